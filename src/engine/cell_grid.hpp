@@ -1,0 +1,44 @@
+#pragma once
+// Uniform grid of cells, each at least one diameter wide, with an intrusive doubly linked list
+// of the particles in each cell. Periodic along x; along y periodic or bounded by walls.
+#include <vector>
+
+namespace gpf {
+
+class CellGrid {
+ public:
+  CellGrid() = default;
+  // Cells of edge at least max(requested, d) that tile length x width exactly.
+  CellGrid(double length, double width, bool periodic_y, double requested_edge, int particles);
+
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  double edge_x() const { return ex_; }
+  double edge_y() const { return ey_; }
+  bool periodic_y() const { return periodic_y_; }
+
+  int cell_of(double x, double y) const;
+  int ix(int cell) const { return cell % nx_; }
+  int iy(int cell) const { return cell / nx_; }
+  int index(int ix, int iy) const { return iy * nx_ + ix; }
+  int wrap_x(int ix) const { return ix < 0 ? ix + nx_ : (ix >= nx_ ? ix - nx_ : ix); }
+  // Row iy if it exists (wrapped when periodic), or -1 beyond a wall.
+  int row(int iy) const {
+    if (iy >= 0 && iy < ny_) return iy;
+    if (!periodic_y_) return -1;
+    return iy < 0 ? iy + ny_ : iy - ny_;
+  }
+
+  int head(int cell) const { return head_[cell]; }
+  int next(int particle) const { return next_[particle]; }
+  void insert(int particle, int cell);
+  void remove(int particle, int cell);
+
+ private:
+  int nx_ = 0, ny_ = 0;
+  double ex_ = 0, ey_ = 0;
+  bool periodic_y_ = false;
+  std::vector<int> head_, next_, prev_;
+};
+
+}  // namespace gpf

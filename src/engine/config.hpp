@@ -1,0 +1,25 @@
+#pragma once
+// Parameters of one engine run, in engine units (d = m = 1, g as given).
+#include <cstdint>
+
+namespace gpf {
+
+enum class BoundaryY { walls, periodic };
+
+struct EngineConfig {
+  int particles = 900;
+  double length = 0;  // L along x (periodic)
+  double width = 31;  // W along y
+  BoundaryY boundary_y = BoundaryY::walls;
+  double gravity = 1;      // g along +x; 0 switches it off
+  double e_n = 0.8;        // disk-disk normal restitution
+  double e_w = 0.8;        // disk-wall normal restitution
+  double beta_w = 0.9;     // disk-wall tangential restitution
+  double tc = 1e-5;        // TC model: elastic if a partner collided less than tc ago
+  std::uint64_t seed = 1;  // initial placement and velocities
+  double temperature = 1;  // initial T0
+  // Cell edge in units of d; 0 picks it from the density (cells of about one particle).
+  double cell_size = 0;
+};
+
+}  // namespace gpf

@@ -1,0 +1,80 @@
+#pragma once
+// Event-time predictions: pure functions of the relative motion, kept apart so that their edge
+// cases (overlap, grazing, turnaround, extreme speeds) can be tested one by one.
+#include <cmath>
+#include <limits>
+
+namespace gpf {
+
+inline constexpr double kNever = std::numeric_limits<double>::infinity();
+
+// Time until two disks at separation (dx, dy) with relative velocity (dvx, dvy) touch at distance
+// sigma. Gravity acts alike on both, so relative motion is linear. Returns kNever if they never
+// meet, 0 if they already overlap while approaching (a round-off overlap collides at once
+// instead of passing through).
+inline double pair_collision_time(double dx, double dy, double dvx, double dvy,
+                                  double sigma2 = 1.0) {
+  const double b = dx * dvx + dy * dvy;
+  if (b >= 0) return kNever;  // receding or moving tangentially
+  const double c = dx * dx + dy * dy - sigma2;
+  if (c <= 0) return 0;  // overlapping and approaching
+  const double a = dvx * dvx + dvy * dvy;
+  const double disc = b * b - a * c;
+  if (disc <= 0) return kNever;  // miss (a graze touches for zero time and changes nothing)
+  // Cancellation-free smaller root of a t^2 + 2 b t + c = 0 with b < 0.
+  return c / (-b + std::sqrt(disc));
+}
+
+// Time until a centre at y moving with vy reaches lo (vy < 0) or hi (vy > 0).
+// A centre already past its wall while moving outward collides at once.
+inline double wall_time(double y, double vy, double lo, double hi) {
+  if (vy < 0) return y <= lo ? 0 : (lo - y) / vy;
+  if (vy > 0) return y >= hi ? 0 : (hi - y) / vy;
+  return kNever;
+}
+
+// Which cell edge a particle reaches first, and when.
+struct Crossing {
+  double time;
+  int dir;  // -1: lower edge, +1: upper edge, 0: none
+};
+
+// Linear crossing of a cell [lo, hi] by a coordinate at u moving with v.
+inline Crossing linear_crossing(double u, double v, double lo, double hi) {
+  if (v > 0) return {std::fmax(0.0, (hi - u) / v), +1};
+  if (v < 0) return {std::fmax(0.0, (lo - u) / v), -1};
+  return {kNever, 0};
+}
+
+// Crossing of [lo, hi] by u(t) = u + v t + g t^2 / 2 with g > 0 (gravity towards hi).
+// The upper edge is always reached eventually (the later root, so that a particle that has just
+// entered through hi and turns back is not sent back at once by round-off). The lower edge is
+// reached only if the particle moves down far enough before it turns around.
+inline Crossing gravity_crossing(double u, double v, double g, double lo, double hi) {
+  if (!(g > 0)) return linear_crossing(u, v, lo, hi);
+  double t_hi;
+  {
+    const double c = u - hi;  // <= 0 inside the cell
+    const double disc = v * v - 2 * g * c;
+    if (disc < 0) {
+      t_hi = 0;  // only possible when round-off put u above hi: leave now
+    } else if (v < 0) {
+      t_hi = (-v + std::sqrt(disc)) / g;
+    } else {
+      const double q = v + std::sqrt(disc);
+      t_hi = q > 0 ? std::fmax(0.0, -2 * c / q) : 0;
+    }
+  }
+  if (v < 0) {
+    const double c = u - lo;  // >= 0 inside the cell
+    if (c <= 0) return {0, -1};
+    const double disc = v * v - 2 * g * c;
+    if (disc >= 0) {
+      const double t_lo = 2 * c / (-v + std::sqrt(disc));  // earlier root, cancellation-free
+      if (t_lo < t_hi) return {t_lo, -1};
+    }
+  }
+  return {t_hi, +1};
+}
+
+}  // namespace gpf

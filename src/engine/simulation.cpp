@@ -1,0 +1,388 @@
+#include "engine/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "engine/collision_rules.hpp"
+#include "engine/initial_state.hpp"
+#include "engine/prediction.hpp"
+
+namespace gpf {
+namespace {
+
+void check_config(const EngineConfig& c) {
+  auto fail = [](const std::string& what) { throw std::invalid_argument(what); };
+  if (c.particles < 1) fail("particles must be >= 1");
+  if (!(c.length >= 3)) fail("channel length must be >= 3 d");
+  if (c.boundary_y == BoundaryY::walls && !(c.width > 1)) fail("width must be > d with walls");
+  if (c.boundary_y == BoundaryY::periodic && !(c.width >= 3))
+    fail("width must be >= 3 d when periodic");
+  if (!(c.gravity >= 0) || !std::isfinite(c.gravity)) fail("gravity must be finite and >= 0");
+  if (!(c.e_n > 0 && c.e_n <= 1)) fail("e_n must be in (0, 1]");
+  if (!(c.e_w > 0 && c.e_w <= 1)) fail("e_w must be in (0, 1]");
+  if (!(c.beta_w >= 0 && c.beta_w <= 1)) fail("beta_w must be in [0, 1]");
+  if (!(c.tc >= 0)) fail("tc must be >= 0");
+  if (!(c.temperature > 0) || !std::isfinite(c.temperature)) fail("temperature must be > 0");
+  if (!(c.cell_size == 0 || c.cell_size >= 1)) fail("cell_size must be 0 (automatic) or >= 1");
+}
+
+// About one disk per cell: fewer cells mean more pair tests per prediction, more cells mean more
+// crossings. In dilute systems this makes cells much larger than d.
+double automatic_cell_edge(const EngineConfig& c) {
+  const double density = c.particles / (c.length * c.width);
+  return std::max(1.0, std::sqrt(1.0 / density));
+}
+
+}  // namespace
+
+Simulation::Simulation(const EngineConfig& config) : config_(config) {
+  check_config(config_);
+  std::vector<DiskState> disks = lattice_placement(config_);
+  draw_maxwellian(disks, config_.temperature, config_.seed);
+  disks_.resize(disks.size());
+  for (size_t i = 0; i < disks.size(); ++i)
+    disks_[i] = {disks[i].x, disks[i].y, disks[i].vx, disks[i].vy, 0, 0, 0, 0};
+  init_common();
+}
+
+Simulation::Simulation(const EngineConfig& config, const std::vector<DiskState>& disks)
+    : config_(config) {
+  config_.particles = static_cast<int>(disks.size());
+  check_config(config_);
+  disks_.resize(disks.size());
+  for (size_t i = 0; i < disks.size(); ++i) {
+    const auto& d = disks[i];
+    if (!std::isfinite(d.x) || !std::isfinite(d.y) || !std::isfinite(d.vx) ||
+        !std::isfinite(d.vy))
+      throw std::invalid_argument("disk " + std::to_string(i) + " has a non-finite state");
+    double x = std::fmod(d.x, config_.length);
+    if (x < 0) x += config_.length;
+    double y = d.y;
+    if (config_.boundary_y == BoundaryY::periodic) {
+      y = std::fmod(y, config_.width);
+      if (y < 0) y += config_.width;
+    } else if (y < 0.5 || y > config_.width - 0.5) {
+      throw std::invalid_argument("disk " + std::to_string(i) + " is outside the walls");
+    }
+    disks_[i] = {x, y, d.vx, d.vy, 0, 0, 0, 0};
+  }
+  init_common();
+  // Overlap check with the engine's own cells: every pair within d sits in neighbouring cells.
+  for (int i = 0; i < size(); ++i) {
+    const int ix = cells_.ix(disks_[i].cell), iy = cells_.iy(disks_[i].cell);
+    for (int oy = -1; oy <= 1; ++oy) {
+      const int r = cells_.row(iy + oy);
+      if (r < 0) continue;
+      for (int ox = -1; ox <= 1; ++ox)
+        for (int j = cells_.head(cells_.index(cells_.wrap_x(ix + ox), r)); j >= 0;
+             j = cells_.next(j)) {
+          if (j <= i) continue;
+          double dx = disks_[i].x - disks_[j].x, dy = disks_[i].y - disks_[j].y;
+          dx -= config_.length * std::nearbyint(dx / config_.length);
+          if (cells_.periodic_y()) dy -= config_.width * std::nearbyint(dy / config_.width);
+          if (dx * dx + dy * dy < 1.0)
+            throw std::invalid_argument("disks " + std::to_string(i) + " and " +
+                                        std::to_string(j) + " overlap");
+        }
+    }
+  }
+}
+
+void Simulation::init_common() {
+  lo_ = 0.5;
+  hi_ = config_.width - 0.5;
+  const double edge = config_.cell_size > 0 ? config_.cell_size : automatic_cell_edge(config_);
+  cells_ = CellGrid(config_.length, config_.width, config_.boundary_y == BoundaryY::periodic,
+                    edge, size());
+  for (int i = 0; i < size(); ++i) {
+    Disk& d = disks_[i];
+    d.t = 0;
+    d.last_collision = -kNever;
+    d.count = 0;
+    d.cell = cells_.cell_of(d.x, d.y);
+    cells_.insert(i, d.cell);
+  }
+  pending_.assign(size(), Pending{kNever, kNever, kNone, 0, 0});
+  queue_.reset(size());
+  for (int i = 0; i < size(); ++i) predict(i);
+}
+
+std::uint64_t Simulation::bytes_per_particle() {
+  // Disk + Pending + heap entry (time, id) + heap position + two cell-list links.
+  return sizeof(Disk) + sizeof(Pending) + sizeof(double) + 2 * sizeof(int) + 2 * sizeof(int);
+}
+
+double Simulation::collisions_per_particle() const {
+  return (2.0 * counters_.pair_collisions + counters_.wall_collisions) / size();
+}
+
+void Simulation::sync(int i, double t) {
+  Disk& d = disks_[i];
+  const double dt = t - d.t;
+  if (dt == 0) return;
+  const double gdt = config_.gravity * dt;
+  d.x += (d.vx + 0.5 * gdt) * dt;
+  d.vx += gdt;
+  d.y += d.vy * dt;
+  d.t = t;
+}
+
+void Simulation::sync_all(double t) {
+  for (int i = 0; i < size(); ++i) sync(i, t);
+  time_ = t;
+}
+
+void Simulation::advance_to(double t) {
+  if (t < time_) throw std::invalid_argument("advance_to: time runs forward only");
+  while (queue_.top_time() <= t) process(queue_.top(), queue_.top_time());
+  sync_all(t);
+}
+
+void Simulation::advance_collisions(std::uint64_t collisions) {
+  const std::uint64_t target = counters_.collisions() + collisions;
+  double last = time_;
+  while (counters_.collisions() < target && queue_.top_time() < kNever) {
+    last = queue_.top_time();
+    process(queue_.top(), last);
+  }
+  sync_all(last);
+}
+
+void Simulation::process(int i, double t) {
+  const Pending& p = pending_[i];
+  if (p.crossing_time <= p.collision_time) {
+    cross_cell(i, t);
+  } else if (p.partner == kWallLow || p.partner == kWallHigh) {
+    collide_wall(i, p.partner == kWallHigh, t);
+  } else if (disks_[p.partner].count == p.partner_count) {
+    collide_pair(i, p.partner, t);
+  } else {
+    // The partner collided since this was predicted: predict afresh from here.
+    ++counters_.stale_events;
+    sync(i, t);
+    predict(i);
+  }
+}
+
+void Simulation::collide_pair(int i, int j, double t) {
+  sync(i, t);
+  sync(j, t);
+  Disk& a = disks_[i];
+  Disk& b = disks_[j];
+  double dx = a.x - b.x, dy = a.y - b.y;
+  const double L = config_.length, W = config_.width;
+  if (dx > 0.5 * L) dx -= L;
+  else if (dx < -0.5 * L) dx += L;
+  if (cells_.periodic_y()) {
+    if (dy > 0.5 * W) dy -= W;
+    else if (dy < -0.5 * W) dy += W;
+  }
+  // Counted as TC-elastic only where the rule changed something (e_n < 1).
+  const bool elastic =
+      config_.e_n < 1 && tc_makes_elastic(t, a.last_collision, b.last_collision, config_.tc);
+  const PairImpulse imp =
+      pair_impulse(dx, dy, a.vx - b.vx, a.vy - b.vy, elastic ? 1.0 : config_.e_n);
+  a.vx += imp.dvx;
+  a.vy += imp.dvy;
+  b.vx -= imp.dvx;
+  b.vy -= imp.dvy;
+  a.last_collision = b.last_collision = t;
+  ++a.count;
+  ++b.count;
+  ++counters_.pair_collisions;
+  if (elastic) ++counters_.tc_elastic;
+  if (observer_)
+    observer_->on_collision({CollisionKind::pair, i, j, t, a.x, a.y, dx, dy, imp.dvx, imp.dvy,
+                             elastic ? 0.0 : imp.energy_loss, elastic});
+  predict(i);
+  predict(j);
+}
+
+void Simulation::collide_wall(int i, bool high, double t) {
+  sync(i, t);
+  Disk& a = disks_[i];
+  a.y = high ? hi_ : lo_;  // remove round-off: the centre is exactly at the wall
+  const bool elastic = config_.e_w < 1 && tc_makes_elastic(t, a.last_collision, -kNever, config_.tc);
+  const WallVelocity v = wall_bounce(a.vx, a.vy, elastic ? 1.0 : config_.e_w, config_.beta_w);
+  const double loss = 0.5 * (a.vx * a.vx + a.vy * a.vy - v.vx * v.vx - v.vy * v.vy);
+  const double dpx = v.vx - a.vx, dpy = v.vy - a.vy;
+  a.vx = v.vx;
+  a.vy = v.vy;
+  a.last_collision = t;
+  ++a.count;
+  ++counters_.wall_collisions;
+  if (elastic) ++counters_.tc_elastic;
+  if (observer_)
+    observer_->on_collision({high ? CollisionKind::wall_high : CollisionKind::wall_low, i, -1, t,
+                             a.x, a.y, 0.0, 0.0, dpx, dpy, loss, elastic});
+  predict(i);
+}
+
+void Simulation::cross_cell(int i, double t) {
+  sync(i, t);
+  ++counters_.cell_crossings;
+  Disk& d = disks_[i];
+  Pending& p = pending_[i];
+  int ix = cells_.ix(d.cell), iy = cells_.iy(d.cell);
+  cells_.remove(i, d.cell);
+  const int nx = cells_.nx(), ny = cells_.ny();
+  // Cells that became neighbours: one column (x move) or one row (y move) beyond the new cell.
+  int new_col = -1, new_row = -1;
+  switch (p.crossing) {
+    case 0:
+      if (ix == 0) ix = nx, d.x += config_.length;
+      --ix;
+      new_col = cells_.wrap_x(ix - 1);
+      break;
+    case 1:
+      if (++ix == nx) ix = 0, d.x -= config_.length;
+      new_col = cells_.wrap_x(ix + 1);
+      break;
+    case 2:
+      if (iy == 0) iy = ny, d.y += config_.width;
+      --iy;
+      new_row = cells_.row(iy - 1);
+      break;
+    default:
+      if (++iy == ny) iy = 0, d.y -= config_.width;
+      new_row = cells_.row(iy + 1);
+      break;
+  }
+  d.cell = cells_.index(ix, iy);
+  cells_.insert(i, d.cell);
+  if (p.crossing <= 1) {
+    for (int oy = -1; oy <= 1; ++oy) {
+      const int r = cells_.row(iy + oy);
+      if (r >= 0) scan_cell(i, cells_.index(new_col, r), p);
+    }
+  } else if (new_row >= 0) {
+    for (int ox = -1; ox <= 1; ++ox) scan_cell(i, cells_.index(cells_.wrap_x(ix + ox), new_row), p);
+  }
+  predict_crossing(i, p);
+  schedule(i);
+}
+
+void Simulation::scan_cell(int i, int cell, Pending& p) {
+  const Disk& a = disks_[i];
+  const double t = a.t, g = config_.gravity;
+  const double L = config_.length, W = config_.width;
+  const bool periodic_y = cells_.periodic_y();
+  for (int j = cells_.head(cell); j >= 0; j = cells_.next(j)) {
+    if (j == i) continue;
+    const Disk& b = disks_[j];
+    const double dt = t - b.t;
+    const double gdt = g * dt;
+    double dx = a.x - (b.x + (b.vx + 0.5 * gdt) * dt);
+    double dy = a.y - (b.y + b.vy * dt);
+    if (dx > 0.5 * L) dx -= L;
+    else if (dx < -0.5 * L) dx += L;
+    if (periodic_y) {
+      if (dy > 0.5 * W) dy -= W;
+      else if (dy < -0.5 * W) dy += W;
+    }
+    const double dvx = a.vx - (b.vx + gdt), dvy = a.vy - b.vy;
+    const double bb = dx * dvx + dy * dvy;
+    if (bb >= 0) continue;
+    const double c = dx * dx + dy * dy - 1.0;
+    double tij = 0;
+    if (c > 0) {
+      const double aa = dvx * dvx + dvy * dvy;
+      const double disc = bb * bb - aa * c;
+      if (disc <= 0) continue;
+      // Cheap rejection of pairs that cannot beat the best time found so far (horizon h): the
+      // closest approach lies within h, or the pair is already inside d at h.
+      const double h = p.collision_time - t;
+      if (-bb > aa * h && (aa * h + 2 * bb) * h + c >= 0) continue;
+      tij = c / (-bb + std::sqrt(disc));
+    }
+    tij += t;
+    if (tij < p.collision_time) {
+      p.collision_time = tij;
+      p.partner = j;
+      p.partner_count = b.count;
+    }
+  }
+}
+
+void Simulation::predict_crossing(int i, Pending& p) {
+  const Disk& d = disks_[i];
+  const int ix = cells_.ix(d.cell), iy = cells_.iy(d.cell);
+  const double ex = cells_.edge_x(), ey = cells_.edge_y();
+  const Crossing cx = gravity_crossing(d.x, d.vx, config_.gravity, ix * ex, (ix + 1) * ex);
+  // With walls the outer rows have no outer edge: the wall comes first.
+  const bool walls = !cells_.periodic_y();
+  const double ylo = (walls && iy == 0) ? -kNever : iy * ey;
+  const double yhi = (walls && iy == cells_.ny() - 1) ? kNever : (iy + 1) * ey;
+  const Crossing cy = linear_crossing(d.y, d.vy, ylo, yhi);
+  if (cx.time <= cy.time) {
+    p.crossing_time = d.t + cx.time;
+    p.crossing = cx.dir > 0 ? 1 : 0;
+  } else {
+    p.crossing_time = d.t + cy.time;
+    p.crossing = cy.dir > 0 ? 3 : 2;
+  }
+}
+
+void Simulation::predict(int i) {
+  const Disk& d = disks_[i];
+  Pending& p = pending_[i];
+  p.collision_time = kNever;
+  p.partner = kNone;
+  if (!cells_.periodic_y()) {
+    const double tw = wall_time(d.y, d.vy, lo_, hi_);
+    if (tw < kNever) {
+      p.collision_time = d.t + tw;
+      p.partner = d.vy < 0 ? kWallLow : kWallHigh;
+    }
+  }
+  const int ix = cells_.ix(d.cell), iy = cells_.iy(d.cell);
+  for (int oy = -1; oy <= 1; ++oy) {
+    const int r = cells_.row(iy + oy);
+    if (r < 0) continue;
+    for (int ox = -1; ox <= 1; ++ox) scan_cell(i, cells_.index(cells_.wrap_x(ix + ox), r), p);
+  }
+  predict_crossing(i, p);
+  schedule(i);
+}
+
+void Simulation::schedule(int i) {
+  const Pending& p = pending_[i];
+  queue_.update(i, std::min(p.collision_time, p.crossing_time));
+}
+
+void Simulation::snapshot(Snapshot& out) const {
+  const int n = size();
+  out.time = time_;
+  out.length = config_.length;
+  out.width = config_.width;
+  out.x.resize(n);
+  out.y.resize(n);
+  out.vx.resize(n);
+  out.vy.resize(n);
+  const double L = config_.length, W = config_.width;
+  for (int i = 0; i < n; ++i) {
+    const Disk& d = disks_[i];
+    double x = d.x;  // a disk may sit a round-off outside [0, L) until its crossing event
+    if (x < 0) x += L;
+    if (x >= L) x -= L;
+    double y = d.y;
+    if (cells_.periodic_y()) {
+      if (y < 0) y += W;
+      if (y >= W) y -= W;
+    }
+    out.x[i] = x;
+    out.y[i] = y;
+    out.vx[i] = d.vx;
+    out.vy[i] = d.vy;
+  }
+}
+
+double Simulation::kinetic_energy() const {
+  double e = 0;
+  for (const Disk& d : disks_) e += d.vx * d.vx + d.vy * d.vy;
+  return 0.5 * e;
+}
+
+}  // namespace gpf

@@ -1,0 +1,126 @@
+#pragma once
+// Event-driven simulation of smooth inelastic disks in a channel (periodic in x, walls or
+// periodic in y) under gravity along +x. One pending event per particle, local clocks, stale
+// events detected by collision counters; all particles are brought to a common time only when
+// the caller asks for it (advance_to, snapshot).
+#include <cstdint>
+#include <vector>
+
+#include "engine/cell_grid.hpp"
+#include "engine/config.hpp"
+#include "engine/event_queue.hpp"
+
+namespace gpf {
+
+struct DiskState {
+  double x, y, vx, vy;
+};
+
+// Positions and velocities of all disks at one common time.
+struct Snapshot {
+  double time = 0;
+  double length = 0, width = 0;
+  std::vector<double> x, y, vx, vy;
+};
+
+enum class CollisionKind { pair, wall_low, wall_high };
+
+// One collision as the statistics see it. For a pair, partner j receives the opposite impulse.
+struct CollisionRecord {
+  CollisionKind kind;
+  int i, j;              // j = -1 for a wall
+  double time;
+  double x, y;           // centre of i at contact
+  double dx, dy;         // r_i - r_j at contact (minimum image); 0 for a wall
+  double dpx, dpy;       // momentum given to i (m = 1)
+  double energy_loss;    // kinetic energy dissipated, >= 0
+  bool tc_elastic;       // made elastic by the TC rule
+};
+
+class CollisionObserver {
+ public:
+  virtual ~CollisionObserver() = default;
+  virtual void on_collision(const CollisionRecord& c) = 0;
+};
+
+struct Counters {
+  std::uint64_t pair_collisions = 0;
+  std::uint64_t wall_collisions = 0;
+  std::uint64_t tc_elastic = 0;  // collisions (pair or wall) made elastic by the TC rule
+  std::uint64_t cell_crossings = 0;
+  std::uint64_t stale_events = 0;
+  std::uint64_t collisions() const { return pair_collisions + wall_collisions; }
+};
+
+class Simulation {
+ public:
+  // Places the disks on a lattice with random vacancies and draws Maxwellian velocities, all
+  // from config.seed. Throws std::invalid_argument if the configuration is impossible.
+  explicit Simulation(const EngineConfig& config);
+  // Starts from given states (tests); throws if disks overlap or leave the channel.
+  Simulation(const EngineConfig& config, const std::vector<DiskState>& disks);
+
+  // Processes every event up to time t, then brings all disks to t.
+  void advance_to(double t);
+  // Processes events until the given number of further collisions (pair + wall) happened, then
+  // brings all disks to the time of the last one.
+  void advance_collisions(std::uint64_t collisions);
+  // Collisions per particle: (2 pair + wall) / N, each disk counting its own collisions.
+  double collisions_per_particle() const;
+
+  double time() const { return time_; }
+  const EngineConfig& config() const { return config_; }
+  const Counters& counters() const { return counters_; }
+  const CellGrid& cells() const { return cells_; }
+  int size() const { return static_cast<int>(disks_.size()); }
+
+  // Disk states at time(); valid after advance_to / advance_collisions (all clocks agree then).
+  void snapshot(Snapshot& out) const;
+  double kinetic_energy() const;
+
+  void set_observer(CollisionObserver* observer) { observer_ = observer; }
+
+  static std::uint64_t bytes_per_particle();
+
+ private:
+  struct Disk {
+    double x, y, vx, vy;  // at local time t
+    double t;
+    double last_collision;  // for the TC rule
+    std::uint32_t count;    // collisions so far: invalidates partners' predictions
+    std::int32_t cell;
+  };
+  // The earliest collision known for a disk and its next cell crossing.
+  struct Pending {
+    double collision_time;
+    double crossing_time;
+    std::int32_t partner;  // disk index, or kWallLow / kWallHigh / kNone
+    std::uint32_t partner_count;
+    std::int32_t crossing;  // 0: -x, 1: +x, 2: -y, 3: +y
+  };
+  static constexpr std::int32_t kNone = -1, kWallLow = -2, kWallHigh = -3;
+
+  void init_common();
+  void sync(int i, double t);
+  void process(int i, double t);
+  void collide_pair(int i, int j, double t);
+  void collide_wall(int i, bool high, double t);
+  void cross_cell(int i, double t);
+  void predict(int i);                         // full re-prediction, disk i at its own clock
+  void scan_cell(int i, int cell, Pending& p); // collisions of i with the disks of one cell
+  void predict_crossing(int i, Pending& p);
+  void schedule(int i);
+  void sync_all(double t);
+
+  EngineConfig config_;
+  double lo_ = 0.5, hi_ = 0.5;  // range of centres between the walls
+  double time_ = 0;
+  std::vector<Disk> disks_;
+  std::vector<Pending> pending_;
+  CellGrid cells_;
+  EventQueue queue_;
+  Counters counters_;
+  CollisionObserver* observer_ = nullptr;
+};
+
+}  // namespace gpf
