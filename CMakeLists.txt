@@ -22,6 +22,7 @@ find_package(CLI11 CONFIG QUIET)
 # --- engine: event-driven core, no dependency on I/O or rendering -------------------------
 add_library(gpf_engine STATIC
   src/engine/cell_grid.cpp
+  src/engine/event_queue.cpp
   src/engine/initial_state.cpp
   src/engine/simulation.cpp)
 target_include_directories(gpf_engine PUBLIC src)

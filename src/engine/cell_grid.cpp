@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace gpf {
 
@@ -17,9 +18,13 @@ CellGrid::CellGrid(double length, double width, bool periodic_y, double requeste
   ny_ = std::max(1, static_cast<int>(std::floor(width / edge)));
   ex_ = length / nx_;
   ey_ = width / ny_;
-  head_.assign(static_cast<size_t>(nx_) * ny_, -1);
-  next_.assign(particles, -1);
-  prev_.assign(particles, -1);
+  // Groemer's bound on points at mutual distance >= d in a convex region of area A and perimeter
+  // P: N <= (2/sqrt 3) A + P/2 + 1. One more slot for a centre a round-off outside the cell.
+  const double bound = 2.0 / std::sqrt(3.0) * ex_ * ey_ + (ex_ + ey_) + 1.0;
+  capacity_ = std::min(particles, static_cast<int>(bound) + 1);
+  count_.assign(static_cast<std::size_t>(nx_) * ny_, 0);
+  members_.assign(count_.size() * capacity_, -1);
+  slot_.assign(particles, -1);
 }
 
 int CellGrid::cell_of(double x, double y) const {
@@ -29,20 +34,17 @@ int CellGrid::cell_of(double x, double y) const {
 }
 
 void CellGrid::insert(int p, int cell) {
-  const int h = head_[cell];
-  next_[p] = h;
-  prev_[p] = -1;
-  if (h >= 0) prev_[h] = p;
-  head_[cell] = p;
+  int& n = count_[cell];
+  if (n == capacity_) throw std::logic_error("cell over its packing bound: disks overlap");
+  members_[static_cast<std::size_t>(cell) * capacity_ + n] = p;
+  slot_[p] = n++;
 }
 
 void CellGrid::remove(int p, int cell) {
-  const int n = next_[p], pr = prev_[p];
-  if (pr >= 0)
-    next_[pr] = n;
-  else
-    head_[cell] = n;
-  if (n >= 0) prev_[n] = pr;
+  int* m = &members_[static_cast<std::size_t>(cell) * capacity_];
+  const int last = m[--count_[cell]];
+  m[slot_[p]] = last;
+  slot_[last] = slot_[p];
 }
 
 }  // namespace gpf

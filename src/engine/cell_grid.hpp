@@ -1,6 +1,8 @@
 #pragma once
-// Uniform grid of cells, each at least one diameter wide, with an intrusive doubly linked list
-// of the particles in each cell. Periodic along x; along y periodic or bounded by walls.
+// Uniform grid of cells, each at least one diameter wide, each holding the indices of its
+// particles in a fixed-capacity slot array (contiguous, so a neighbour scan issues independent
+// loads instead of chasing a linked list). Periodic along x; along y periodic or walls.
+#include <cstddef>
 #include <vector>
 
 namespace gpf {
@@ -29,8 +31,9 @@ class CellGrid {
     return iy < 0 ? iy + ny_ : iy - ny_;
   }
 
-  int head(int cell) const { return head_[cell]; }
-  int next(int particle) const { return next_[particle]; }
+  const int* members(int cell) const { return &members_[static_cast<std::size_t>(cell) * capacity_]; }
+  int count(int cell) const { return count_[cell]; }
+  int capacity() const { return capacity_; }
   void insert(int particle, int cell);
   void remove(int particle, int cell);
 
@@ -38,7 +41,8 @@ class CellGrid {
   int nx_ = 0, ny_ = 0;
   double ex_ = 0, ey_ = 0;
   bool periodic_y_ = false;
-  std::vector<int> head_, next_, prev_;
+  int capacity_ = 0;
+  std::vector<int> members_, count_, slot_;
 };
 
 }  // namespace gpf

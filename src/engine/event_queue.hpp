@@ -1,6 +1,9 @@
 #pragma once
-// One pending event per particle, kept in an indexed binary min-heap on event time: the next
-// event is the top, and a particle's key moves up or down in O(log N) when re-predicted.
+// One pending event per particle in a calendar queue (Paul, J. Comput. Phys. 221, 615, 2007):
+// events of the current time bucket sit in a small binary heap, later ones in unsorted bucket
+// lists, the far future in an overflow list. Updates cost O(1) on average and touch little
+// memory, which is what keeps a million-disk run from stalling on cache misses in a big heap.
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -10,66 +13,71 @@ class EventQueue {
  public:
   explicit EventQueue(int n = 0) { reset(n); }
 
-  void reset(int n) {
-    heap_.resize(n);
-    pos_.resize(n);
-    for (int i = 0; i < n; ++i) {
-      heap_[i] = {kInf, i};
-      pos_[i] = i;
-    }
+  // All n ids pending at time +inf.
+  void reset(int n);
+  int size() const { return static_cast<int>(time_.size()); }
+
+  // The id with the earliest time (ties: any, but always the same for the same history).
+  int top() {
+    if (heap_.empty()) refill();
+    return heap_.empty() ? 0 : heap_[0];
   }
-  int size() const { return static_cast<int>(heap_.size()); }
-  int top() const { return heap_[0].id; }
-  double top_time() const { return heap_[0].time; }
-  double time_of(int id) const { return heap_[pos_[id]].time; }
+  double top_time() {
+    if (heap_.empty()) refill();
+    return heap_.empty() ? kInf : time_[heap_[0]];
+  }
+  double time_of(int id) const { return time_[id]; }
 
   void update(int id, double time) {
-    int k = pos_[id];
-    const double old = heap_[k].time;
-    heap_[k].time = time;
-    if (time < old)
-      sift_up(k);
-    else
-      sift_down(k);
+    unlink(id);
+    time_[id] = time;
+    link(id);
+    // A bucket far too wide piles events into the heap: re-measure, at most once per N updates.
+    if (heap_.size() > kMaxHeap && ++updates_since_retune_ > size()) retune(time_[heap_[0]]);
+  }
+  // Re-measures the bucket width from the pending times (after a bulk of updates).
+  void retune_now() {
+    if (!heap_.empty() || in_ring_ > 0 || size() > 0) retune(top_time_unchecked());
   }
 
  private:
   static constexpr double kInf = __builtin_inf();
-  struct Entry {
-    double time;
-    int id;
-  };
-
-  void place(int k, Entry e) {
-    heap_[k] = e;
-    pos_[e.id] = k;
-  }
-  void sift_up(int k) {
-    const Entry e = heap_[k];
-    while (k > 0) {
-      const int parent = (k - 1) >> 1;
-      if (!(e.time < heap_[parent].time)) break;
-      place(k, heap_[parent]);
-      k = parent;
-    }
-    place(k, e);
-  }
-  void sift_down(int k) {
-    const Entry e = heap_[k];
-    const int n = size();
-    for (;;) {
-      int child = 2 * k + 1;
-      if (child >= n) break;
-      if (child + 1 < n && heap_[child + 1].time < heap_[child].time) ++child;
-      if (!(heap_[child].time < e.time)) break;
-      place(k, heap_[child]);
-      k = child;
-    }
-    place(k, e);
+  static constexpr int kInHeap = -1, kOverflow = -2;
+  static constexpr std::size_t kMaxHeap = 256;
+  double top_time_unchecked() const {
+    double t = kInf;
+    for (double x : time_) t = x < t ? x : t;
+    return t;
   }
 
-  std::vector<Entry> heap_;
-  std::vector<int> pos_;
+  std::int64_t bucket_of(double t) const {
+    const double k = std::floor(t * inv_width_);
+    return k < 9.0e18 ? static_cast<std::int64_t>(k) : INT64_MAX;
+  }
+  void link(int id);
+  void unlink(int id);
+  void refill();                      // advance to the next non-empty bucket
+  void redistribute_overflow();
+  void retune(double now);            // new bucket width from the observed event rate
+  void heap_push(int id);
+  void heap_remove(int pos);
+  void sift_up(int pos);
+  void sift_down(int pos);
+  void list_push(int slot, int id);
+
+  std::vector<double> time_;
+  std::vector<int> where_;   // kInHeap, kOverflow, or a ring slot
+  std::vector<int> hpos_;    // position in heap_ when there
+  std::vector<int> next_, prev_;
+  std::vector<int> head_;    // ring slots, then the overflow list at index slots_
+  std::vector<int> heap_;
+  int slots_ = 1;
+  std::int64_t current_ = 0;  // absolute bucket whose events are in the heap
+  std::int64_t in_ring_ = 0;
+  double inv_width_ = 1;
+  std::int64_t popped_in_cycle_ = 0;  // buckets advanced since the last retune
+  std::int64_t events_in_cycle_ = 0;
+  int updates_since_retune_ = 0;
 };
 
 }  // namespace gpf

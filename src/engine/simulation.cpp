@@ -75,9 +75,10 @@ Simulation::Simulation(const EngineConfig& config, const std::vector<DiskState>&
     for (int oy = -1; oy <= 1; ++oy) {
       const int r = cells_.row(iy + oy);
       if (r < 0) continue;
-      for (int ox = -1; ox <= 1; ++ox)
-        for (int j = cells_.head(cells_.index(cells_.wrap_x(ix + ox), r)); j >= 0;
-             j = cells_.next(j)) {
+      for (int ox = -1; ox <= 1; ++ox) {
+        const int cell = cells_.index(cells_.wrap_x(ix + ox), r);
+        for (int s = 0; s < cells_.count(cell); ++s) {
+          const int j = cells_.members(cell)[s];
           if (j <= i) continue;
           double dx = disks_[i].x - disks_[j].x, dy = disks_[i].y - disks_[j].y;
           dx -= config_.length * std::nearbyint(dx / config_.length);
@@ -86,6 +87,7 @@ Simulation::Simulation(const EngineConfig& config, const std::vector<DiskState>&
             throw std::invalid_argument("disks " + std::to_string(i) + " and " +
                                         std::to_string(j) + " overlap");
         }
+      }
     }
   }
 }
@@ -107,6 +109,7 @@ void Simulation::init_common() {
   pending_.assign(size(), Pending{kNever, kNever, kNone, 0, 0});
   queue_.reset(size());
   for (int i = 0; i < size(); ++i) predict(i);
+  queue_.retune_now();
 }
 
 std::uint64_t Simulation::bytes_per_particle() {
@@ -228,80 +231,97 @@ void Simulation::cross_cell(int i, double t) {
   int ix = cells_.ix(d.cell), iy = cells_.iy(d.cell);
   cells_.remove(i, d.cell);
   const int nx = cells_.nx(), ny = cells_.ny();
-  // Cells that became neighbours: one column (x move) or one row (y move) beyond the new cell.
-  int new_col = -1, new_row = -1;
   switch (p.crossing) {
     case 0:
       if (ix == 0) ix = nx, d.x += config_.length;
       --ix;
-      new_col = cells_.wrap_x(ix - 1);
       break;
     case 1:
       if (++ix == nx) ix = 0, d.x -= config_.length;
-      new_col = cells_.wrap_x(ix + 1);
       break;
     case 2:
       if (iy == 0) iy = ny, d.y += config_.width;
       --iy;
-      new_row = cells_.row(iy - 1);
       break;
     default:
       if (++iy == ny) iy = 0, d.y -= config_.width;
-      new_row = cells_.row(iy + 1);
       break;
   }
   d.cell = cells_.index(ix, iy);
   cells_.insert(i, d.cell);
-  if (p.crossing <= 1) {
-    for (int oy = -1; oy <= 1; ++oy) {
-      const int r = cells_.row(iy + oy);
-      if (r >= 0) scan_cell(i, cells_.index(new_col, r), p);
-    }
-  } else if (new_row >= 0) {
-    for (int ox = -1; ox <= 1; ++ox) scan_cell(i, cells_.index(cells_.wrap_x(ix + ox), new_row), p);
+  // Only the column (x move) or row (y move) beyond the new cell holds new neighbours.
+  switch (p.crossing) {
+    case 0: scan_neighbourhood(i, ix, iy, -1, -1, -1, 1, p); break;
+    case 1: scan_neighbourhood(i, ix, iy, 1, 1, -1, 1, p); break;
+    case 2: scan_neighbourhood(i, ix, iy, -1, 1, -1, -1, p); break;
+    default: scan_neighbourhood(i, ix, iy, -1, 1, 1, 1, p); break;
   }
   predict_crossing(i, p);
   schedule(i);
 }
 
-void Simulation::scan_cell(int i, int cell, Pending& p) {
+void Simulation::scan_cell(int i, int cell, double shift_x, double shift_y, Pending& p) {
   const Disk& a = disks_[i];
   const double t = a.t, g = config_.gravity;
-  const double L = config_.length, W = config_.width;
-  const bool periodic_y = cells_.periodic_y();
-  for (int j = cells_.head(cell); j >= 0; j = cells_.next(j)) {
-    if (j == i) continue;
+  // The shifts carry the periodic image: a disk is always inside its listed cell (up to
+  // round-off) at the current time, because its crossing event would otherwise have come first.
+  const double ax = a.x + shift_x, ay = a.y + shift_y, avx = a.vx, avy = a.vy;
+  const int* members = cells_.members(cell);
+  const int n = cells_.count(cell);
+  double best = p.collision_time;
+  int partner = -1;
+  for (int s = 0; s < n; ++s) {
+    const int j = members[s];
     const Disk& b = disks_[j];
     const double dt = t - b.t;
     const double gdt = g * dt;
-    double dx = a.x - (b.x + (b.vx + 0.5 * gdt) * dt);
-    double dy = a.y - (b.y + b.vy * dt);
-    if (dx > 0.5 * L) dx -= L;
-    else if (dx < -0.5 * L) dx += L;
-    if (periodic_y) {
-      if (dy > 0.5 * W) dy -= W;
-      else if (dy < -0.5 * W) dy += W;
-    }
-    const double dvx = a.vx - (b.vx + gdt), dvy = a.vy - b.vy;
+    const double dx = ax - (b.x + (b.vx + 0.5 * gdt) * dt);
+    const double dy = ay - (b.y + b.vy * dt);
+    const double dvx = avx - (b.vx + gdt), dvy = avy - b.vy;
     const double bb = dx * dvx + dy * dvy;
-    if (bb >= 0) continue;
+    if (bb >= 0 || j == i) continue;  // receding (or itself)
     const double c = dx * dx + dy * dy - 1.0;
-    double tij = 0;
+    double tij = t;
     if (c > 0) {
       const double aa = dvx * dvx + dvy * dvy;
       const double disc = bb * bb - aa * c;
-      if (disc <= 0) continue;
-      // Cheap rejection of pairs that cannot beat the best time found so far (horizon h): the
-      // closest approach lies within h, or the pair is already inside d at h.
-      const double h = p.collision_time - t;
-      if (-bb > aa * h && (aa * h + 2 * bb) * h + c >= 0) continue;
-      tij = c / (-bb + std::sqrt(disc));
+      // Cheap rejection of pairs that cannot beat the best time so far (horizon h): they meet
+      // before h only if the closest approach comes first, or they are inside d at h.
+      const double h = best - t;
+      if (disc <= 0 || (-bb > aa * h && (aa * h + 2 * bb) * h + c >= 0)) continue;
+      tij += c / (-bb + std::sqrt(disc));
     }
-    tij += t;
-    if (tij < p.collision_time) {
-      p.collision_time = tij;
-      p.partner = j;
-      p.partner_count = b.count;
+    if (tij < best) {
+      best = tij;
+      partner = j;
+    }
+  }
+  if (partner >= 0) {
+    p.collision_time = best;
+    p.partner = partner;
+    p.partner_count = disks_[partner].count;
+  }
+}
+
+// Flattened: the per-cell call overhead was a fifth of the neighbour scan.
+[[gnu::flatten]] void Simulation::scan_neighbourhood(int i, int ix, int iy, int from_x, int to_x, int from_y,
+                                    int to_y, Pending& p) {
+  const double L = config_.length, W = config_.width;
+  const int nx = cells_.nx(), ny = cells_.ny();
+  for (int oy = from_y; oy <= to_y; ++oy) {
+    int r = iy + oy;
+    double shift_y = 0;
+    if (r < 0 || r >= ny) {
+      if (!cells_.periodic_y()) continue;
+      shift_y = r < 0 ? W : -W;
+      r = r < 0 ? r + ny : r - ny;
+    }
+    for (int ox = from_x; ox <= to_x; ++ox) {
+      int c = ix + ox;
+      double shift_x = 0;
+      if (c < 0) c += nx, shift_x = L;
+      else if (c >= nx) c -= nx, shift_x = -L;
+      scan_cell(i, cells_.index(c, r), shift_x, shift_y, p);
     }
   }
 }
@@ -337,12 +357,7 @@ void Simulation::predict(int i) {
       p.partner = d.vy < 0 ? kWallLow : kWallHigh;
     }
   }
-  const int ix = cells_.ix(d.cell), iy = cells_.iy(d.cell);
-  for (int oy = -1; oy <= 1; ++oy) {
-    const int r = cells_.row(iy + oy);
-    if (r < 0) continue;
-    for (int ox = -1; ox <= 1; ++ox) scan_cell(i, cells_.index(cells_.wrap_x(ix + ox), r), p);
-  }
+  scan_neighbourhood(i, cells_.ix(d.cell), cells_.iy(d.cell), -1, 1, -1, 1, p);
   predict_crossing(i, p);
   schedule(i);
 }

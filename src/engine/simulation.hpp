@@ -107,7 +107,11 @@ class Simulation {
   void collide_wall(int i, bool high, double t);
   void cross_cell(int i, double t);
   void predict(int i);                         // full re-prediction, disk i at its own clock
-  void scan_cell(int i, int cell, Pending& p); // collisions of i with the disks of one cell
+  // Collisions of i with the disks of one cell (shifted by a periodic image), and with those of
+  // the cells at offsets [from, to] around (ix, iy).
+  void scan_cell(int i, int cell, double shift_x, double shift_y, Pending& p);
+  void scan_neighbourhood(int i, int ix, int iy, int from_x, int to_x, int from_y, int to_y,
+                          Pending& p);
   void predict_crossing(int i, Pending& p);
   void schedule(int i);
   void sync_all(double t);
