@@ -34,6 +34,9 @@ class CellGrid {
   const int* members(int cell) const { return &members_[static_cast<std::size_t>(cell) * capacity_]; }
   int count(int cell) const { return count_[cell]; }
   int capacity() const { return capacity_; }
+  std::size_t memory_bytes() const {
+    return (members_.capacity() + count_.capacity() + slot_.capacity()) * sizeof(int);
+  }
   void insert(int particle, int cell);
   void remove(int particle, int cell);
 

@@ -20,6 +20,10 @@ struct EngineConfig {
   double temperature = 1;  // initial T0
   // Cell edge in units of d; 0 picks it from the density (cells of about one particle).
   double cell_size = 0;
+  // Simulate in a Galilean frame that moves with the mean flow along x (walls slide in it; the
+  // wall rule acts on lab-frame velocities). Same physics, far fewer cell crossings when the
+  // flow is fast. Everything the engine reports is in the lab frame.
+  bool comoving_frame = true;
 };
 
 }  // namespace gpf

@@ -6,7 +6,7 @@ namespace gpf {
 
 // Wanted events per bucket: few enough that the heap stays in L1, enough that bucket
 // advances are rare compared with events.
-static constexpr double kEventsPerBucket = 8;
+static constexpr double kEventsPerBucket = 32;
 
 void EventQueue::reset(int n) {
   time_.assign(n, kInf);
@@ -14,7 +14,7 @@ void EventQueue::reset(int n) {
   hpos_.assign(n, -1);
   next_.assign(n, -1);
   prev_.assign(n, -1);
-  slots_ = std::max(16, n / 2);
+  slots_ = std::max(16, n / 8);
   head_.assign(slots_ + 1, -1);
   heap_.clear();
   heap_.reserve(64);

@@ -27,6 +27,11 @@ class EventQueue {
     return heap_.empty() ? kInf : time_[heap_[0]];
   }
   double time_of(int id) const { return time_[id]; }
+  std::size_t memory_bytes() const {
+    return time_.capacity() * sizeof(double) +
+           (where_.capacity() + hpos_.capacity() + next_.capacity() + prev_.capacity() +
+            head_.capacity() + heap_.capacity()) * sizeof(int);
+  }
 
   void update(int id, double time) {
     unlink(id);

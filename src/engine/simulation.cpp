@@ -112,9 +112,9 @@ void Simulation::init_common() {
   queue_.retune_now();
 }
 
-std::uint64_t Simulation::bytes_per_particle() {
-  // Disk + Pending + heap entry (time, id) + heap position + two cell-list links.
-  return sizeof(Disk) + sizeof(Pending) + sizeof(double) + 2 * sizeof(int) + 2 * sizeof(int);
+std::size_t Simulation::memory_bytes() const {
+  return disks_.capacity() * sizeof(Disk) + pending_.capacity() * sizeof(Pending) +
+         cells_.memory_bytes() + queue_.memory_bytes();
 }
 
 double Simulation::collisions_per_particle() const {
@@ -135,6 +135,22 @@ void Simulation::sync(int i, double t) {
 void Simulation::sync_all(double t) {
   for (int i = 0; i < size(); ++i) sync(i, t);
   time_ = t;
+  if (config_.comoving_frame) follow_mean_flow();
+}
+
+void Simulation::follow_mean_flow() {
+  double mean = 0, square = 0;
+  for (const Disk& d : disks_) mean += d.vx, square += d.vx * d.vx;
+  mean /= size();
+  const double spread = std::sqrt(std::max(square / size() - mean * mean, 0.0));
+  // Re-centring costs a full re-prediction (about one collision per disk), so only when the
+  // mean has drifted by a good fraction of the spread of velocities: crossings then matter.
+  if (!(std::fabs(mean) > 0.25 * spread && std::fabs(mean) > 1e-12)) return;
+  frame_x_ = std::fmod(frame_offset(time_), config_.length);
+  frame_t_ = time_;
+  frame_v_ += mean;
+  for (Disk& d : disks_) d.vx -= mean;
+  for (int i = 0; i < size(); ++i) predict(i);
 }
 
 void Simulation::advance_to(double t) {
@@ -197,8 +213,8 @@ void Simulation::collide_pair(int i, int j, double t) {
   ++counters_.pair_collisions;
   if (elastic) ++counters_.tc_elastic;
   if (observer_)
-    observer_->on_collision({CollisionKind::pair, i, j, t, a.x, a.y, dx, dy, imp.dvx, imp.dvy,
-                             elastic ? 0.0 : imp.energy_loss, elastic});
+    observer_->on_collision({CollisionKind::pair, i, j, t, lab_x(a.x, t), a.y, dx, dy, imp.dvx,
+                             imp.dvy, imp.energy_loss, elastic});
   predict(i);
   predict(j);
 }
@@ -208,10 +224,11 @@ void Simulation::collide_wall(int i, bool high, double t) {
   Disk& a = disks_[i];
   a.y = high ? hi_ : lo_;  // remove round-off: the centre is exactly at the wall
   const bool elastic = config_.e_w < 1 && tc_makes_elastic(t, a.last_collision, -kNever, config_.tc);
-  const WallVelocity v = wall_bounce(a.vx, a.vy, elastic ? 1.0 : config_.e_w, config_.beta_w);
-  const double loss = 0.5 * (a.vx * a.vx + a.vy * a.vy - v.vx * v.vx - v.vy * v.vy);
-  const double dpx = v.vx - a.vx, dpy = v.vy - a.vy;
-  a.vx = v.vx;
+  const double lab_vx = a.vx + frame_v_;  // the wall is at rest in the lab
+  const WallVelocity v = wall_bounce(lab_vx, a.vy, elastic ? 1.0 : config_.e_w, config_.beta_w);
+  const double loss = 0.5 * (lab_vx * lab_vx + a.vy * a.vy - v.vx * v.vx - v.vy * v.vy);
+  const double dpx = v.vx - lab_vx, dpy = v.vy - a.vy;
+  a.vx = v.vx - frame_v_;
   a.vy = v.vy;
   a.last_collision = t;
   ++a.count;
@@ -219,7 +236,7 @@ void Simulation::collide_wall(int i, bool high, double t) {
   if (elastic) ++counters_.tc_elastic;
   if (observer_)
     observer_->on_collision({high ? CollisionKind::wall_high : CollisionKind::wall_low, i, -1, t,
-                             a.x, a.y, 0.0, 0.0, dpx, dpy, loss, elastic});
+                             lab_x(a.x, t), a.y, 0.0, 0.0, dpx, dpy, loss, elastic});
   predict(i);
 }
 
@@ -376,12 +393,10 @@ void Simulation::snapshot(Snapshot& out) const {
   out.y.resize(n);
   out.vx.resize(n);
   out.vy.resize(n);
-  const double L = config_.length, W = config_.width;
+  const double W = config_.width;
   for (int i = 0; i < n; ++i) {
     const Disk& d = disks_[i];
-    double x = d.x;  // a disk may sit a round-off outside [0, L) until its crossing event
-    if (x < 0) x += L;
-    if (x >= L) x -= L;
+    const double x = lab_x(d.x, time_);
     double y = d.y;
     if (cells_.periodic_y()) {
       if (y < 0) y += W;
@@ -389,14 +404,14 @@ void Simulation::snapshot(Snapshot& out) const {
     }
     out.x[i] = x;
     out.y[i] = y;
-    out.vx[i] = d.vx;
+    out.vx[i] = d.vx + frame_v_;
     out.vy[i] = d.vy;
   }
 }
 
 double Simulation::kinetic_energy() const {
   double e = 0;
-  for (const Disk& d : disks_) e += d.vx * d.vx + d.vy * d.vy;
+  for (const Disk& d : disks_) e += (d.vx + frame_v_) * (d.vx + frame_v_) + d.vy * d.vy;
   return 0.5 * e;
 }
 

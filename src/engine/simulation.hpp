@@ -3,6 +3,7 @@
 // periodic in y) under gravity along +x. One pending event per particle, local clocks, stale
 // events detected by collision counters; all particles are brought to a common time only when
 // the caller asks for it (advance_to, snapshot).
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -69,6 +70,7 @@ class Simulation {
   double collisions_per_particle() const;
 
   double time() const { return time_; }
+  double frame_velocity() const { return frame_v_; }
   const EngineConfig& config() const { return config_; }
   const Counters& counters() const { return counters_; }
   const CellGrid& cells() const { return cells_; }
@@ -80,7 +82,8 @@ class Simulation {
 
   void set_observer(CollisionObserver* observer) { observer_ = observer; }
 
-  static std::uint64_t bytes_per_particle();
+  // Memory held by the engine's arrays (disks, predictions, cells, queue).
+  std::size_t memory_bytes() const;
 
  private:
   struct Disk {
@@ -115,6 +118,15 @@ class Simulation {
   void predict_crossing(int i, Pending& p);
   void schedule(int i);
   void sync_all(double t);
+  void follow_mean_flow();  // re-centre the frame on the mean velocity if it drifted
+  double frame_offset(double t) const { return frame_x_ + frame_v_ * (t - frame_t_); }
+  // Lab-frame x in [0, L) of a frame position at time t.
+  double lab_x(double x, double t) const {
+    const double L = config_.length;
+    double lab = std::fmod(x + frame_offset(t), L);
+    if (lab < 0) lab += L;
+    return lab < L ? lab : 0.0;
+  }
 
   EngineConfig config_;
   double lo_ = 0.5, hi_ = 0.5;  // range of centres between the walls
@@ -125,6 +137,8 @@ class Simulation {
   EventQueue queue_;
   Counters counters_;
   CollisionObserver* observer_ = nullptr;
+  // Frame moving at frame_v_ along x: lab x = frame x + frame_offset(t), lab vx = vx + frame_v_.
+  double frame_v_ = 0, frame_x_ = 0, frame_t_ = 0;
 };
 
 }  // namespace gpf

@@ -1,0 +1,115 @@
+// gpf bench: engine speed on the standard cases of the brief, one core, in collisions per
+// second, with the memory per particle and the cost per collision against N.
+#include "cli/bench_command.hpp"
+
+#include <fmt/core.h>
+
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "engine/simulation.hpp"
+
+namespace gpf {
+namespace {
+
+struct BenchCase {
+  std::string name;
+  std::string what;
+  EngineConfig config;
+  double warmup_per_particle;  // let the flow develop before timing
+  double target;               // collisions per second asked for (0: none)
+};
+
+EngineConfig periodic_elastic(int n, double nu) {
+  EngineConfig c;
+  c.particles = n;
+  c.boundary_y = BoundaryY::periodic;
+  c.gravity = 0;
+  c.e_n = c.e_w = c.beta_w = 1;
+  c.width = c.length = std::sqrt(M_PI * n / (4 * nu));
+  return c;
+}
+
+EngineConfig paper_channel(double nu, double e_n, double beta_w) {
+  EngineConfig c;
+  c.particles = 900;
+  c.width = 31;
+  c.length = M_PI * c.particles / (4 * nu * c.width);
+  c.e_n = c.e_w = e_n;
+  c.beta_w = beta_w;
+  c.gravity = 1;
+  c.tc = 1e-5;
+  return c;
+}
+
+struct Measurement {
+  double rate = 0, ns_per_collision = 0, crossings = 0, stale = 0, bytes = 0;
+};
+
+Measurement measure(const EngineConfig& config, double warmup_per_particle, double seconds) {
+  Simulation sim(config);
+  sim.advance_collisions(static_cast<std::uint64_t>(warmup_per_particle * config.particles));
+  const Counters start = sim.counters();
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint64_t chunk = std::max<std::uint64_t>(20000, config.particles / 4);
+  double elapsed = 0;
+  do {
+    sim.advance_collisions(chunk);
+    elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  } while (elapsed < seconds);
+  const Counters& end = sim.counters();
+  const double n = static_cast<double>(end.collisions() - start.collisions());
+  Measurement m;
+  m.rate = n / elapsed;
+  m.ns_per_collision = 1e9 * elapsed / n;
+  m.crossings = (end.cell_crossings - start.cell_crossings) / n;
+  m.stale = (end.stale_events - start.stale_events) / n;
+  m.bytes = static_cast<double>(sim.memory_bytes()) / config.particles;
+  return m;
+}
+
+}  // namespace
+
+int run_bench(const BenchOptions& options) {
+  const std::vector<BenchCase> cases = {
+      {"a", "periodic elastic, nu = 0.70", periodic_elastic(10000, 0.70), 5, 5e6},
+      {"b", "periodic elastic, nu = 0.70", periodic_elastic(1000000, 0.70), 2, 2e6},
+      {"c", "paper channel nu=0.56 e_n=0.8 beta_w=0.9", paper_channel(0.56, 0.8, 0.9), 2000, 3e6},
+      {"d", "dilute channel nu=0.015 e_n=0.99 beta_w=0.1", paper_channel(0.015, 0.99, 0.1), 2000,
+       1e6},
+  };
+  fmt::print("gpf bench: one thread, {:.1f} s per case after warmup\n", options.seconds);
+  fmt::print("{:<4}{:<44}{:>9}{:>12}{:>10}{:>9}{:>10}{:>8}{:>8}\n", "", "case", "N", "coll/s",
+             "target", "ns/coll", "B/disk", "cross", "stale");
+  bool any = false;
+  for (const auto& c : cases) {
+    if (!options.only.empty() && options.only != c.name) continue;
+    any = true;
+    const Measurement m = measure(c.config, c.warmup_per_particle, options.seconds);
+    fmt::print("{:<4}{:<44}{:>9}{:>12.3g}{:>10.2g}{:>9.0f}{:>10.0f}{:>8.2f}{:>8.2f}\n", c.name,
+               c.what, c.config.particles, m.rate, c.target, m.ns_per_collision, m.bytes,
+               m.crossings, m.stale);
+    std::fflush(stdout);
+  }
+  if (options.only.empty() || options.only == "scaling") {
+    any = true;
+    fmt::print("\ncost per collision against N (periodic elastic, nu = 0.70):\n");
+    fmt::print("{:>9}{:>12}{:>10}{:>16}\n", "N", "coll/s", "ns/coll", "ns/coll/log2N");
+    for (int n : {1000, 10000, 100000, 1000000}) {
+      const Measurement m = measure(periodic_elastic(n, 0.70), 2, options.seconds / 2);
+      fmt::print("{:>9}{:>12.3g}{:>10.0f}{:>16.1f}\n", n, m.rate, m.ns_per_collision,
+                 m.ns_per_collision / std::log2(n));
+      std::fflush(stdout);
+    }
+  }
+  if (!any) {
+    fmt::print(stderr, "gpf bench: error: --only {} is not a case; allowed: a, b, c, d, scaling\n",
+               options.only);
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace gpf
