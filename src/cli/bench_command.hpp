@@ -1,0 +1,15 @@
+#pragma once
+// gpf bench: engine speed on standard cases (implemented in bench_command.cpp).
+#include <string>
+
+namespace gpf {
+
+struct BenchOptions {
+  std::string only;
+  double seconds = 2.0;
+  bool quiet = false;
+};
+
+int run_bench(const BenchOptions&);
+
+}  // namespace gpf

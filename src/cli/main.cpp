@@ -1,0 +1,62 @@
+// gpf: event-driven simulation of gravity-driven granular channel flow of inelastic hard disks.
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include <exception>
+#include <string>
+
+#include "cli/bench_command.hpp"
+#include "cli/run_command.hpp"
+
+#ifndef GPF_VERSION
+#define GPF_VERSION "unknown"
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{"gpf: gravity-driven granular channel flow of inelastic hard disks"};
+  app.name("gpf");
+  app.set_version_flag("--version", std::string("gpf ") + GPF_VERSION,
+                       "Print the version and exit");
+  app.require_subcommand(1);
+
+  gpf::RunOptions run;
+  CLI::App* run_cmd = app.add_subcommand("run", "Simulate a scene and write DIR/summary.json");
+  run_cmd->add_option("scene", run.scene, "Scene file (TOML), see docs/scenes.md")->required();
+  run_cmd->add_option("--out", run.out, "Output directory (default: renders/<name>/)");
+  // One value per --set, so that `--set a=1 scene.toml` does not swallow the scene.
+  run_cmd
+      ->add_option("--set", run.overrides,
+                   "Override a scene key: section.key=value (a TOML value), repeatable")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  run_cmd->add_flag("--quiet,-q", run.quiet, "No progress line and no closing message");
+
+  gpf::BenchOptions bench;
+  CLI::App* bench_cmd = app.add_subcommand("bench", "Measure engine speed on standard cases");
+  bench_cmd->add_option("--only", bench.only, "Run only the case with this name");
+  bench_cmd->add_option("--seconds", bench.seconds, "Seconds per case")->check(CLI::PositiveNumber);
+  bench_cmd->add_flag("--quiet,-q", bench.quiet, "Print only the results");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // One line in gpf's own format instead of CLI11's, with the usual status for usage errors.
+    fmt::print(stderr, "gpf: error: {}; see gpf --help\n", e.what());
+    return gpf::kExitUsage;
+  }
+
+  try {
+    if (run_cmd->parsed()) return gpf::run_command(run);
+    if (bench_cmd->parsed()) return gpf::run_bench(bench);
+  } catch (const std::exception& e) {  // the commands report their own errors; this is a backstop
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
+    return gpf::kExitFailure;
+  }
+  return gpf::kExitUsage;
+}

@@ -1,0 +1,24 @@
+#pragma once
+// gpf run: one scene from start to summary.json.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace gpf {
+
+// Exit statuses of gpf: 2 for a bad command line or scene (nothing was run or written), 1 for a
+// failure while running or writing.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitUsage = 2;
+
+struct RunOptions {
+  std::filesystem::path scene;
+  std::filesystem::path out;           // empty: renders/<name>/
+  std::vector<std::string> overrides;  // --set section.key=value, in order
+  bool quiet = false;
+};
+
+int run_command(const RunOptions& options);
+
+}  // namespace gpf

@@ -1,0 +1,656 @@
+#include "io/scene.hpp"
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <string_view>
+
+#include "engine/initial_state.hpp"
+
+namespace gpf {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Close packing of disks, pi / (2 sqrt 3): no area fraction at or above it can exist.
+constexpr double kClosePacking = 0.9069;
+// Smallest channel length and periodic width: below three diameters the minimum-image pair
+// search of the engine is not meaningful.
+constexpr double kMinLength = 3;
+constexpr double kMinPeriodicWidth = 3;
+constexpr size_t kMaxSceneBytes = 1 << 20;
+
+// ---- the table of known keys -------------------------------------------------------------
+// Every key a scene may hold. The unknown-key check, the suggestions and the messages all come
+// from here, so a new section ([stats], [output], ...) is one more entry plus the code that
+// reads its values.
+
+enum class Kind { integer, real, string };
+
+struct Bounds {
+  double lo = -kInf, hi = kInf;
+  bool lo_open = false, hi_open = false;
+  bool contains(double v) const {
+    if (std::isnan(v)) return false;
+    const bool above = lo_open ? v > lo : v >= lo;
+    const bool below = hi_open ? v < hi : v <= hi;
+    return above && below;
+  }
+};
+
+struct KeySpec {
+  std::string_view key;
+  Kind kind;
+  Bounds bounds{};
+  // Replaces the text generated from the bounds where the rule is not an interval.
+  std::string_view allowed_text{};
+};
+
+struct SectionSpec {
+  std::string_view name;  // "" for the top level
+  std::vector<KeySpec> keys;
+};
+
+// [lo, inf), (lo, inf), (lo, hi], (lo, hi), [lo, hi]
+constexpr Bounds at_least(double lo) {
+  return {lo, kInf, false, false};
+}
+constexpr Bounds above(double lo) {
+  return {lo, kInf, true, false};
+}
+constexpr Bounds half_open(double lo, double hi) {
+  return {lo, hi, true, false};
+}
+constexpr Bounds open(double lo, double hi) {
+  return {lo, hi, true, true};
+}
+constexpr Bounds closed(double lo, double hi) {
+  return {lo, hi, false, false};
+}
+
+const std::vector<SectionSpec>& known_sections() {
+  static const std::vector<SectionSpec> sections = {
+      {"",
+       {{"name",
+         Kind::string,
+         {},
+         "a non-empty string of letters, digits, '.', '_' and '-' (not only dots), "
+         "e.g. name = \"plug-formation\""}}},
+      {"system",
+       {{"particles", Kind::integer, closed(1, std::numeric_limits<int>::max())},
+        {"width", Kind::real, above(1)},
+        {"area_fraction", Kind::real, open(0, kClosePacking)},
+        {"boundary_y", Kind::string, {}, "\"walls\" or \"periodic\""},
+        {"gravity", Kind::real, at_least(0)},
+        {"seed", Kind::integer, at_least(0)},
+        {"temperature", Kind::real, above(0)},
+        {"cell_size", Kind::real, at_least(0), "cell_size = 0 (automatic) or cell_size >= 1"}}},
+      {"collisions",
+       {{"e_n", Kind::real, half_open(0, 1)},
+        {"e_w", Kind::real, half_open(0, 1)},
+        {"beta_w", Kind::real, closed(0, 1)},
+        {"tc", Kind::real, at_least(0)}}},
+      {"run",
+       {{"warmup", Kind::real, at_least(0)},
+        {"sample", Kind::real, above(0)},
+        {"sample_every", Kind::real, at_least(0), "sample_every = 0 (automatic) or > 0"}}},
+  };
+  return sections;
+}
+
+const SectionSpec* find_section(std::string_view name) {
+  for (const auto& s : known_sections())
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+const KeySpec* find_key(const SectionSpec& section, std::string_view key) {
+  for (const auto& k : section.keys)
+    if (k.key == key) return &k;
+  return nullptr;
+}
+
+std::string full_key(std::string_view section, std::string_view key) {
+  return section.empty() ? std::string(key) : fmt::format("{}.{}", section, key);
+}
+
+std::string format_number(double v) {
+  if (v == std::floor(v) && std::fabs(v) < 1e15) return fmt::format("{}", std::int64_t(v));
+  return fmt::format("{}", v);
+}
+
+std::string allowed_text(const KeySpec& spec) {
+  if (!spec.allowed_text.empty()) return std::string(spec.allowed_text);
+  const Bounds& b = spec.bounds;
+  const std::string_view k = spec.key;
+  std::string range;
+  if (b.hi == kInf)
+    range = fmt::format("{} {} {}", k, b.lo_open ? ">" : ">=", format_number(b.lo));
+  else
+    range = fmt::format("{} {} {} {} {}", format_number(b.lo), b.lo_open ? "<" : "<=", k,
+                        b.hi_open ? "<" : "<=", format_number(b.hi));
+  return spec.kind == Kind::integer ? "an integer, " + range : range;
+}
+
+// ---- suggestions -----------------------------------------------------------------------------
+
+// Optimal string alignment distance, case-insensitive: a swapped pair of letters counts once,
+// which is the most common typo in key names.
+int edit_distance(std::string_view a, std::string_view b) {
+  const size_t n = a.size(), m = b.size();
+  std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1));
+  for (size_t i = 0; i <= n; ++i) d[i][0] = int(i);
+  for (size_t j = 0; j <= m; ++j) d[0][j] = int(j);
+  auto lower = [](char c) { return char(std::tolower(static_cast<unsigned char>(c))); };
+  for (size_t i = 1; i <= n; ++i)
+    for (size_t j = 1; j <= m; ++j) {
+      const int cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) &&
+          lower(a[i - 2]) == lower(b[j - 1]))
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[n][m];
+}
+
+// The closest candidate if it is close enough to be a plausible typo.
+std::optional<std::string_view> closest(std::string_view word,
+                                        const std::vector<std::string_view>& candidates) {
+  const int limit = word.size() <= 4 ? 1 : 2;
+  std::optional<std::string_view> best;
+  int best_distance = limit + 1;
+  for (auto c : candidates) {
+    const int dist = edit_distance(word, c);
+    if (dist < best_distance) best_distance = dist, best = c;
+  }
+  return best;
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (size_t i = 0; i < items.size(); ++i) out += (i ? ", " : "") + items[i];
+  return out;
+}
+
+std::string allowed_keys_text(const SectionSpec& section) {
+  std::vector<std::string> keys;
+  for (const auto& k : section.keys) keys.emplace_back(k.key);
+  if (section.name.empty()) {
+    for (const auto& s : known_sections())
+      if (!s.name.empty()) keys.push_back(fmt::format("[{}]", s.name));
+    return "allowed at the top level: " + join(keys);
+  }
+  return fmt::format("allowed keys in [{}]: {}", section.name, join(keys));
+}
+
+std::string allowed_sections_text() {
+  std::vector<std::string> names;
+  for (const auto& s : known_sections())
+    if (!s.name.empty()) names.push_back(fmt::format("[{}]", s.name));
+  return "allowed sections: " + join(names);
+}
+
+// "did you mean ...?" for a key not found in `section`: the same name in another section first
+// (a key put under the wrong header), then a near miss within the section.
+std::string suggestion_for_key(const SectionSpec& section, std::string_view key) {
+  for (const auto& s : known_sections())
+    if (&s != &section && find_key(s, key)) {
+      if (s.name.empty()) return fmt::format(" ({} belongs at the top level)", key);
+      return fmt::format(" (did you mean {}? {} belongs in [{}])", full_key(s.name, key), key,
+                         s.name);
+    }
+  std::vector<std::string_view> candidates;
+  for (const auto& k : section.keys) candidates.push_back(k.key);
+  if (auto c = closest(key, candidates))
+    return fmt::format(" (did you mean {}?)", full_key(section.name, *c));
+  return "";
+}
+
+std::string unknown_key_message(const SectionSpec& section, std::string_view key) {
+  return fmt::format("unknown key {}{}; {}", full_key(section.name, key),
+                     suggestion_for_key(section, key), allowed_keys_text(section));
+}
+
+std::string unknown_section_message(std::string_view name) {
+  std::vector<std::string_view> candidates;
+  for (const auto& s : known_sections())
+    if (!s.name.empty()) candidates.push_back(s.name);
+  std::string hint;
+  if (auto c = closest(name, candidates)) hint = fmt::format(" (did you mean [{}]?)", *c);
+  return fmt::format("unknown section [{}]{}; {}", name, hint, allowed_sections_text());
+}
+
+// ---- describing values -----------------------------------------------------------------------
+
+std::string type_name(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a floating-point number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    default:
+      return "nothing";
+  }
+}
+
+// The characters of a one-line value in the document it was parsed from ("" if not available):
+// users recognise what they typed, where a re-printed 0.95 would read 0.94999999999999996.
+std::string source_text(const toml::node& node, std::string_view doc) {
+  const toml::source_region& r = node.source();
+  if (r.begin.line == 0 || r.end.line != r.begin.line || r.end.column <= r.begin.column) return {};
+  size_t start = 0;
+  for (toml::source_index line = 1; line < r.begin.line; ++line) {
+    start = doc.find('\n', start);
+    if (start == std::string_view::npos) return {};
+    ++start;
+  }
+  std::string_view line = doc.substr(start, doc.find('\n', start) - start);
+  // Columns count code points; only for plain ASCII lines are they byte offsets.
+  if (std::any_of(line.begin(), line.end(),
+                  [](char c) { return static_cast<unsigned char>(c) >= 0x80; }))
+    return {};
+  if (r.end.column - 1 > line.size()) return {};
+  return std::string(line.substr(r.begin.column - 1, r.end.column - r.begin.column));
+}
+
+// The value as written, on one line and short enough for a message.
+std::string value_text(const toml::node& node, std::string_view doc) {
+  std::string s = source_text(node, doc);
+  if (s.empty()) {
+    std::ostringstream os;
+    os << toml::node_view<const toml::node>{&node};
+    s = os.str();
+  }
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  if (s.size() > 60) s = s.substr(0, 57) + "...";
+  return s;
+}
+
+bool is_bare_word(std::string_view s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' ||
+           c == '+';
+  });
+}
+
+bool is_valid_name(std::string_view s) {
+  if (s.empty() || std::all_of(s.begin(), s.end(), [](char c) { return c == '.'; })) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
+  });
+}
+
+// ---- overrides -------------------------------------------------------------------------------
+
+struct Override {
+  std::string argument;  // as given, for messages
+  const SectionSpec* section;
+  const KeySpec* key;
+  std::string doc;     // what was parsed, for quoting the value back
+  toml::table holder;  // owns the parsed value, under "v"
+  const toml::node& value() const { return *holder.get("v"); }
+};
+
+// ---- reading a scene -------------------------------------------------------------------------
+
+class SceneReader {
+ public:
+  SceneReader(const toml::table& file, std::string_view text, std::string where)
+      : file_(file), text_(text), where_(std::move(where)) {}
+
+  [[noreturn]] void fail(const std::string& message) const {
+    throw SceneError(fmt::format("{}: {}", where_, message));
+  }
+
+  void add_override(const std::string& argument) {
+    const auto fail_here = [&](const std::string& what) {
+      fail(fmt::format("--set {}: {}", argument, what));
+    };
+    const auto eq = argument.find('=');
+    if (eq == std::string::npos || trim(argument.substr(0, eq)).empty())
+      fail_here("expected section.key=value, e.g. --set collisions.e_n=0.9");
+    const std::string path = trim(argument.substr(0, eq));
+    const std::string text = trim(argument.substr(eq + 1));
+    const auto dot = path.find('.');
+    const std::string section_name = dot == std::string::npos ? "" : path.substr(0, dot);
+    const std::string key_name = dot == std::string::npos ? path : path.substr(dot + 1);
+
+    const SectionSpec* section = find_section(section_name);
+    if (!section) fail_here(unknown_section_message(section_name));
+    if (section_name.empty() && !key_name.empty() && find_section(key_name))
+      fail_here(fmt::format("[{}] is a section; set its keys one at a time, e.g. --set {}.{}=...",
+                            key_name, key_name, find_section(key_name)->keys.front().key));
+    const KeySpec* key = find_key(*section, key_name);
+    if (!key) fail_here(unknown_key_message(*section, key_name));
+    if (text.find_first_of("\r\n") != std::string::npos) fail_here("the value must be on one line");
+
+    // A bare word is a string when a string is expected (--set name=1e5 is the name "1e5"), and
+    // whenever it is not valid TOML (--set system.boundary_y=periodic). Its characters need no
+    // escaping inside a basic string.
+    const bool bare = is_bare_word(text);
+    const std::string as_string = "v = \"" + text + "\"";
+    Override o{
+        argument, section, key, bare && key->kind == Kind::string ? as_string : "v = " + text, {}};
+    try {
+      o.holder = toml::parse(std::string_view(o.doc), std::string_view("--set"));
+    } catch (const toml::parse_error& e) {
+      if (!bare)
+        fail_here(fmt::format("cannot read '{}' as a TOML value ({}); allowed: {}", text,
+                              e.description(), allowed_text(*key)));
+      o.doc = as_string;
+      o.holder = toml::parse(std::string_view(o.doc), std::string_view("--set"));
+    }
+    if (o.holder.size() != 1 || !o.holder.get("v"))
+      fail_here("expected one value after '=', e.g. --set collisions.e_n=0.9");
+    overrides_.push_back(std::move(o));
+  }
+
+  // Unknown sections and keys, and sections that are not tables.
+  void check_layout() const {
+    const SectionSpec& top = *find_section("");
+    for (auto&& [k, node] : file_) {
+      const std::string_view name = k.str();
+      if (const SectionSpec* section = !name.empty() ? find_section(name) : nullptr) {
+        const toml::table* table = node.as_table();
+        if (!table)
+          fail(fmt::format("{} = {} is {}; allowed: a section [{}]; {}", name,
+                           value_text(node, text_), type_name(node), name,
+                           allowed_keys_text(*section)));
+        for (auto&& [kk, _] : *table)
+          if (!find_key(*section, kk.str())) fail(unknown_key_message(*section, kk.str()));
+      } else if (!find_key(top, name)) {
+        if (node.is_table()) fail(unknown_section_message(name));
+        fail(unknown_key_message(top, name));
+      }
+    }
+  }
+
+  std::optional<std::int64_t> integer(std::string_view section, std::string_view key) const {
+    const Found f = lookup(section, key, Kind::integer);
+    if (!f.node) return std::nullopt;
+    const auto* v = f.node->as_integer();
+    if (!v) wrong_type(f);
+    const std::int64_t x = v->get();
+    if (!f.spec->bounds.contains(double(x))) out_of_range(f);
+    return x;
+  }
+
+  std::optional<double> real(std::string_view section, std::string_view key) const {
+    const Found f = lookup(section, key, Kind::real);
+    if (!f.node) return std::nullopt;
+    double x = 0;
+    if (const auto* i = f.node->as_integer())
+      x = double(i->get());
+    else if (const auto* fp = f.node->as_floating_point())
+      x = fp->get();
+    else
+      wrong_type(f);
+    if (!std::isfinite(x) || !f.spec->bounds.contains(x)) out_of_range(f);
+    return x;
+  }
+
+  std::optional<std::string> string(std::string_view section, std::string_view key) const {
+    const Found f = lookup(section, key, Kind::string);
+    if (!f.node) return std::nullopt;
+    const auto* v = f.node->as_string();
+    if (!v) wrong_type(f);
+    return v->get();
+  }
+
+  // For rules beyond a single range: the named key, its value and what would be allowed.
+  [[noreturn]] void reject(std::string_view section, std::string_view key,
+                           const std::string& problem, const std::string& allowed) const {
+    const Found f = lookup(section, key, spec_of(section, key)->kind);
+    const std::string shown = f.node ? " = " + f.shown() : "";
+    fail(fmt::format("{}{} {}; allowed: {}", full_key(section, key), shown, problem, allowed));
+  }
+
+  [[noreturn]] void missing(std::string_view section, std::string_view key) const {
+    const KeySpec* spec = spec_of(section, key);
+    fail(fmt::format("{} is missing; allowed: {}", full_key(section, key), allowed_text(*spec)));
+  }
+
+ private:
+  struct Found {
+    const toml::node* node;
+    const KeySpec* spec;
+    std::string_view section;
+    std::string origin;    // " (from --set)" or ""
+    std::string_view doc;  // the text the value was parsed from
+    std::string shown() const { return value_text(*node, doc) + origin; }
+    std::string key() const { return full_key(section, spec->key); }
+  };
+
+  static std::string trim(std::string s) {
+    const auto not_space = [](unsigned char c) { return !std::isspace(c); };
+    s.erase(s.begin(), std::find_if(s.begin(), s.end(), not_space));
+    s.erase(std::find_if(s.rbegin(), s.rend(), not_space).base(), s.end());
+    return s;
+  }
+
+  static const KeySpec* spec_of(std::string_view section, std::string_view key) {
+    const SectionSpec* s = find_section(section);
+    const KeySpec* k = s ? find_key(*s, key) : nullptr;
+    // Reading a key missing from the table is a programming error: the table is the contract.
+    if (!k) throw std::logic_error("scene key not in the table: " + full_key(section, key));
+    return k;
+  }
+
+  Found lookup(std::string_view section, std::string_view key, Kind kind) const {
+    const KeySpec* spec = spec_of(section, key);
+    if (spec->kind != kind) throw std::logic_error("scene key read as the wrong kind");
+    // The last --set of a key wins, as the command line is read left to right.
+    for (auto it = overrides_.rbegin(); it != overrides_.rend(); ++it)
+      if (it->key == spec) return {&it->value(), spec, section, " (from --set)", it->doc};
+    const toml::node* node = nullptr;
+    if (section.empty()) {
+      node = file_.get(key);
+    } else if (const toml::table* t = file_.get_as<toml::table>(section)) {
+      node = t->get(key);
+    }
+    return {node, spec, section, "", text_};
+  }
+
+  [[noreturn]] void wrong_type(const Found& f) const {
+    const std::string allowed =
+        f.spec->kind == Kind::real ? "a number, " + allowed_text(*f.spec) : allowed_text(*f.spec);
+    fail(fmt::format("{} = {} has the wrong type ({}); allowed: {}", f.key(), f.shown(),
+                     type_name(*f.node), allowed));
+  }
+
+  [[noreturn]] void out_of_range(const Found& f) const {
+    fail(fmt::format("{} = {} is out of range; allowed: {}", f.key(), f.shown(),
+                     allowed_text(*f.spec)));
+  }
+
+  const toml::table& file_;
+  std::string_view text_;
+  std::string where_;
+  std::vector<Override> overrides_;
+};
+
+double channel_length(int particles, double area_fraction, double width) {
+  return std::numbers::pi * particles / (4 * area_fraction * width);
+}
+
+// Packing beyond what the initial lattice can hold: the engine knows the lattice, so ask it,
+// and find the largest area fraction it can place (capacity falls as nu shortens the channel).
+void check_packing(const SceneReader& reader, const EngineConfig& engine, double area_fraction) {
+  auto capacity_at = [&](double nu) {
+    EngineConfig c = engine;
+    c.length = channel_length(engine.particles, nu, engine.width);
+    return lattice_capacity(c);
+  };
+  int capacity;
+  try {
+    capacity = lattice_capacity(engine);
+  } catch (const std::exception& e) {
+    reader.reject("system", "area_fraction",
+                  fmt::format("gives a channel the engine cannot fill ({})", e.what()),
+                  "a smaller area_fraction");
+  }
+  if (capacity >= engine.particles) return;
+  // Bisection for the largest nu whose lattice holds N disks; lo always fits.
+  double lo = 0, hi = area_fraction;
+  try {
+    lo = std::min(area_fraction, 1e-6);
+    if (capacity_at(lo) < engine.particles) lo = 0;
+    for (int iter = 0; iter < 60 && lo > 0; ++iter) {
+      const double mid = 0.5 * (lo + hi);
+      if (capacity_at(mid) >= engine.particles)
+        lo = mid;
+      else
+        hi = mid;
+    }
+  } catch (const std::exception&) {
+    lo = 0;
+  }
+  // Rounded down to 4 digits so that the suggested value itself can be placed.
+  const double shown = std::floor(lo * 1e4) / 1e4;
+  const std::string limit =
+      shown > 0 ? fmt::format("area_fraction <= {} for particles = {}, width = {}, {}", shown,
+                              engine.particles, format_number(engine.width),
+                              engine.boundary_y == BoundaryY::walls ? "walls" : "periodic")
+                : "a wider or shorter channel";
+  reader.reject("system", "area_fraction",
+                fmt::format("packs the disks too densely: the initial lattice holds only {} of "
+                            "the {} disks in the {:.4g} x {:.4g} channel",
+                            capacity, engine.particles, engine.length, engine.width),
+                limit);
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::filesystem::path& path,
+                  const std::vector<std::string>& overrides) {
+  const std::string where = path.string();
+  toml::table file;
+  try {
+    file = toml::parse(text, where);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(fmt::format("{}:{}:{}: TOML syntax error: {}", where, e.source().begin.line,
+                                 e.source().begin.column, e.description()));
+  }
+
+  SceneReader reader(file, text, where);
+  for (const auto& o : overrides) reader.add_override(o);
+  reader.check_layout();
+
+  Scene scene;
+  scene.path = path;
+  scene.text = text;
+  scene.overrides = overrides;
+
+  const auto name = reader.string("", "name");
+  if (!name) reader.missing("", "name");
+  if (!is_valid_name(*name))
+    reader.reject("", "name", "is not a valid name",
+                  allowed_text(*find_key(*find_section(""), "name")));
+  scene.name = *name;
+
+  EngineConfig& e = scene.engine;
+  e.particles = int(reader.integer("system", "particles").value_or(900));
+  e.width = reader.real("system", "width").value_or(31.0);
+  scene.area_fraction = reader.real("system", "area_fraction").value_or(0.56);
+  const std::string boundary = reader.string("system", "boundary_y").value_or("walls");
+  if (boundary == "walls")
+    e.boundary_y = BoundaryY::walls;
+  else if (boundary == "periodic")
+    e.boundary_y = BoundaryY::periodic;
+  else
+    reader.reject("system", "boundary_y", "is not a boundary", "\"walls\" or \"periodic\"");
+  e.gravity = reader.real("system", "gravity").value_or(1.0);
+  e.seed = std::uint64_t(reader.integer("system", "seed").value_or(1));
+  e.temperature = reader.real("system", "temperature").value_or(1.0);
+  e.cell_size = reader.real("system", "cell_size").value_or(0.0);
+  if (e.cell_size > 0 && e.cell_size < 1)
+    reader.reject("system", "cell_size", "is out of range",
+                  "cell_size = 0 (automatic) or cell_size >= 1");
+
+  e.e_n = reader.real("collisions", "e_n").value_or(0.8);
+  e.e_w = reader.real("collisions", "e_w").value_or(e.e_n);  // the wall as a disk of infinite mass
+  e.beta_w = reader.real("collisions", "beta_w").value_or(0.9);
+  e.tc = reader.real("collisions", "tc").value_or(1e-5);
+
+  scene.run.warmup = reader.real("run", "warmup").value_or(1e5);
+  scene.run.sample = reader.real("run", "sample").value_or(3e5);
+  scene.run.sample_every = reader.real("run", "sample_every").value_or(0.0);
+
+  // Geometry: rules that involve more than one key.
+  if (e.boundary_y == BoundaryY::periodic && e.particles < 2)
+    reader.reject("system", "particles",
+                  "never collides in a periodic box, so no collision target can be reached",
+                  "particles >= 2 when system.boundary_y = \"periodic\"");
+  if (e.boundary_y == BoundaryY::periodic && e.width < kMinPeriodicWidth)
+    reader.reject("system", "width", "is too narrow for system.boundary_y = \"periodic\"",
+                  fmt::format("width >= {} when periodic", format_number(kMinPeriodicWidth)));
+  e.length = channel_length(e.particles, scene.area_fraction, e.width);
+  if (e.length < kMinLength) {
+    const double max_nu = std::numbers::pi * e.particles / (4 * kMinLength * e.width);
+    reader.reject(
+        "system", "area_fraction",
+        fmt::format("gives a channel length L = pi N / (4 nu W) = {:.4g} < {} for particles = {} "
+                    "and width = {}",
+                    e.length, format_number(kMinLength), e.particles, format_number(e.width)),
+        fmt::format("L >= {}, i.e. area_fraction <= {:.4g} (or more particles)",
+                    format_number(kMinLength), std::floor(max_nu * 1e4) / 1e4));
+  }
+  check_packing(reader, e, scene.area_fraction);
+  return scene;
+}
+
+Scene load_scene(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status))
+    throw SceneError(fmt::format("{}: scene file not found", path.string()));
+  if (std::filesystem::is_directory(status))
+    throw SceneError(fmt::format("{}: is a directory, not a scene file", path.string()));
+  // stdio rather than iostreams: a failed read (EIO, ...) must be an error, not an empty scene.
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file)
+    throw SceneError(
+        fmt::format("{}: cannot read the scene file: {}", path.string(), std::strerror(errno)));
+  std::string text;
+  char buffer[1 << 16];
+  size_t got;
+  while ((got = std::fread(buffer, 1, sizeof buffer, file)) > 0 && text.size() <= kMaxSceneBytes)
+    text.append(buffer, got);
+  const int err = errno;
+  const bool failed = std::ferror(file);
+  std::fclose(file);
+  if (failed)
+    throw SceneError(
+        fmt::format("{}: cannot read the scene file: {}", path.string(), std::strerror(err)));
+  // Also stops /dev/zero and the like, which would otherwise be read forever.
+  if (text.size() > kMaxSceneBytes)
+    throw SceneError(fmt::format("{}: larger than {} bytes; a scene is a short text file",
+                                 path.string(), kMaxSceneBytes));
+  return parse_scene(text, path, overrides);
+}
+
+}  // namespace gpf

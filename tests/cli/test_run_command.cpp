@@ -1,0 +1,247 @@
+// gpf run end to end: the built binary on tiny scenes in a temporary directory.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Outcome {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class RunCommand : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("gpf-test-cli-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "work");
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  fs::path write_scene(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+
+  // Runs gpf with args from dir_/work, with CI unset so that the binary sees a normal
+  // environment (stderr is a file, so there is no progress line either way).
+  Outcome gpf(const std::string& args) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = "cd '" + (dir_ / "work").string() + "' && env -u CI '" GPF_BINARY "' " +
+                            args + " >'" + out.string() + "' 2>'" + err.string() + "'";
+    const int rc = std::system(cmd.c_str());
+    Outcome o;
+    o.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    o.out = read_text(out);
+    o.err = read_text(err);
+    return o;
+  }
+
+  static json read_json(const fs::path& p) { return json::parse(read_text(p)); }
+
+  fs::path dir_;
+};
+
+const char* kTinyScene = R"(name = "tiny"
+[system]
+particles = 100
+width = 11
+area_fraction = 0.3
+[collisions]
+e_n = 0.9
+[run]
+warmup = 20
+sample = 40
+)";
+
+TEST_F(RunCommand, TinySceneWritesASaneSummary) {
+  const fs::path scene = write_scene("tiny.toml", kTinyScene);
+  const fs::path out = dir_ / "out";
+  const Outcome o = gpf("run '" + scene.string() + "' --out '" + out.string() + "'");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(o.err, "");
+  EXPECT_NE(o.out.find("wrote " + (out / "summary.json").string()), std::string::npos) << o.out;
+  ASSERT_TRUE(fs::exists(out / "summary.json"));
+  // Written atomically: no temporary is left next to it.
+  EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator()), 1);
+
+  const json s = read_json(out / "summary.json");
+  for (const char* key :
+       {"name", "version", "seed", "particles", "length", "width", "area_fraction", "collisions",
+        "collisions_per_particle", "time", "wall_seconds", "collisions_per_second", "temperature",
+        "pressure_Z", "collision_rate", "tc_fraction", "energy_drift", "wall_momentum_ratio",
+        "scene"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  EXPECT_EQ(s["name"], "tiny");
+  EXPECT_EQ(s["particles"], 100);
+  EXPECT_EQ(s["seed"], 1);
+  EXPECT_DOUBLE_EQ(s["width"].get<double>(), 11.0);
+  EXPECT_DOUBLE_EQ(s["length"].get<double>(), std::numbers::pi * 100 / (4 * 0.3 * 11));
+  EXPECT_GE(s["collisions_per_particle"].get<double>(), 60.0);
+  EXPECT_LT(s["collisions_per_particle"].get<double>(), 62.0);  // stops soon after the target
+  EXPECT_GT(s["time"].get<double>(), 0.0);
+  EXPECT_GT(s["collisions"].get<std::uint64_t>(), 100u * 60 / 2 - 1);
+  EXPECT_GT(s["temperature"].get<double>(), 0.0);
+  EXPECT_GT(s["pressure_Z"].get<double>(), 1.0);  // the collision virial is positive
+  EXPECT_GT(s["collision_rate"].get<double>(), 0.0);
+  const double tc = s["tc_fraction"].get<double>();
+  EXPECT_GE(tc, 0.0);
+  EXPECT_LE(tc, 1.0);
+  EXPECT_TRUE(s["energy_drift"].is_null());  // inelastic: drift means nothing
+  ASSERT_TRUE(s["wall_momentum_ratio"].is_number());
+  EXPECT_GT(s["wall_momentum_ratio"].get<double>(), 0.0);
+  EXPECT_GT(s["sampling"]["samples"].get<int>(), 10);
+  EXPECT_DOUBLE_EQ(s["scene"]["collisions"]["e_n"].get<double>(), 0.9);
+  EXPECT_DOUBLE_EQ(s["scene"]["collisions"]["e_w"].get<double>(), 0.9);
+  EXPECT_EQ(s["scene"]["system"]["boundary_y"], "walls");
+  EXPECT_DOUBLE_EQ(s["scene"]["run"]["sample"].get<double>(), 40.0);
+}
+
+TEST_F(RunCommand, ElasticPeriodicBoxMatchesHardDiskTheory) {
+  const fs::path scene = write_scene("box.toml", R"(name = "elastic-small"
+[system]
+particles = 400
+width = 20
+area_fraction = 0.3
+boundary_y = "periodic"
+gravity = 0
+[collisions]
+e_n = 1
+[run]
+warmup = 10
+sample = 60
+)");
+  // Default output directory: renders/<name>/ under the working directory.
+  const Outcome o = gpf("run '" + scene.string() + "' --quiet");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(o.out, "");  // --quiet
+  const fs::path summary = dir_ / "work/renders/elastic-small/summary.json";
+  ASSERT_TRUE(fs::exists(summary));
+  const json s = read_json(summary);
+
+  ASSERT_TRUE(s["energy_drift"].is_number());
+  EXPECT_LT(std::fabs(s["energy_drift"].get<double>()), 1e-10);
+  EXPECT_TRUE(s["wall_momentum_ratio"].is_null());  // no gravity
+  EXPECT_EQ(s["sampling"]["wall_collisions"], 0);
+  EXPECT_DOUBLE_EQ(s["tc_fraction"].get<double>(), 0.0);  // e = 1: the TC rule changes nothing
+  // Elastic with zero total momentum: the temperature stays T0 = 1.
+  EXPECT_NEAR(s["temperature"].get<double>(), 1.0, 1e-9);
+  // Henderson's equation of state and the Enskog collision frequency at nu = 0.3.
+  const double nu = 0.3;
+  const double z_henderson = (1 + nu * nu / 8) / ((1 - nu) * (1 - nu));
+  const double g0 = (1 - 7 * nu / 16) / ((1 - nu) * (1 - nu));
+  const double enskog = 2 * std::sqrt(std::numbers::pi) * (4 * nu / std::numbers::pi) * g0;
+  EXPECT_NEAR(s["pressure_Z"].get<double>(), z_henderson, 0.08 * z_henderson);
+  EXPECT_NEAR(s["collision_rate"].get<double>(), enskog, 0.08 * enskog);
+}
+
+TEST_F(RunCommand, OverridesReachTheRunAndMayPrecedeTheScene) {
+  const fs::path scene = write_scene("tiny.toml", kTinyScene);
+  const Outcome o = gpf("run --set collisions.e_n=0.95 '" + scene.string() +
+                        "' --set system.boundary_y=periodic --out out --quiet");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json s = read_json(dir_ / "work/out/summary.json");
+  EXPECT_DOUBLE_EQ(s["scene"]["collisions"]["e_n"].get<double>(), 0.95);
+  EXPECT_DOUBLE_EQ(s["scene"]["collisions"]["e_w"].get<double>(), 0.95);
+  EXPECT_EQ(s["scene"]["system"]["boundary_y"], "periodic");
+  EXPECT_EQ(s["sampling"]["wall_collisions"], 0);  // no walls left
+  EXPECT_EQ(s["scene"]["overrides"],
+            json::array({"collisions.e_n=0.95", "system.boundary_y=periodic"}));
+}
+
+TEST_F(RunCommand, BadSceneFailsWithOneLineAndWritesNothing) {
+  const fs::path scene = write_scene("bad.toml", "name = \"bad\"\n[collisions]\ne_n = 1.5\n");
+  const fs::path out = dir_ / "out";
+  Outcome o = gpf("run '" + scene.string() + "' --out '" + out.string() + "'");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_EQ(o.err, "gpf: error: " + scene.string() +
+                       ": collisions.e_n = 1.5 is out of range; allowed: 0 < e_n <= 1\n");
+  EXPECT_EQ(o.out, "");
+  EXPECT_FALSE(fs::exists(out));
+  // Nor the default output directory.
+  o = gpf("run '" + scene.string() + "'");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_FALSE(fs::exists(dir_ / "work/renders"));
+}
+
+TEST_F(RunCommand, UnknownOverrideKeyIsNamed) {
+  const fs::path scene = write_scene("tiny.toml", kTinyScene);
+  const Outcome o = gpf("run '" + scene.string() + "' --set collisions.e_nn=0.5");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_EQ(o.err.rfind("gpf: error: ", 0), 0u) << o.err;
+  EXPECT_NE(o.err.find("--set collisions.e_nn=0.5"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("did you mean collisions.e_n?"), std::string::npos) << o.err;
+  EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1);
+  EXPECT_FALSE(fs::exists(dir_ / "work/renders"));
+}
+
+TEST_F(RunCommand, MissingSceneFileIsNamed) {
+  const Outcome o = gpf("run '" + (dir_ / "nope.toml").string() + "'");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_EQ(o.err, "gpf: error: " + (dir_ / "nope.toml").string() + ": scene file not found\n");
+}
+
+TEST_F(RunCommand, UnusableOutputDirectoryFails) {
+  const fs::path scene = write_scene("tiny.toml", kTinyScene);
+  std::ofstream(dir_ / "a-file") << "x";
+  const Outcome o =
+      gpf("run '" + scene.string() + "' --out '" + (dir_ / "a-file/sub").string() + "'");
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("gpf: error: cannot create the output directory"), std::string::npos)
+      << o.err;
+}
+
+TEST_F(RunCommand, HelpListsRunAndBench) {
+  const Outcome o = gpf("--help");
+  EXPECT_EQ(o.status, 0);
+  const auto subcommands = o.out.find("Subcommands:");
+  ASSERT_NE(subcommands, std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("\n  run ", subcommands), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("\n  bench ", subcommands), std::string::npos) << o.out;
+
+  const Outcome run_help = gpf("run --help");
+  EXPECT_EQ(run_help.status, 0);
+  for (const char* option : {"--out", "--set", "--quiet", "scene"})
+    EXPECT_NE(run_help.out.find(option), std::string::npos) << option << "\n" << run_help.out;
+}
+
+TEST_F(RunCommand, VersionAndUsageErrors) {
+  const Outcome v = gpf("--version");
+  EXPECT_EQ(v.status, 0);
+  EXPECT_EQ(v.out.rfind("gpf ", 0), 0u) << v.out;
+  const Outcome none = gpf("");
+  EXPECT_EQ(none.status, 2);
+  EXPECT_EQ(none.err.rfind("gpf: error: ", 0), 0u) << none.err;
+  const Outcome bad_flag = gpf("run x.toml --frobnicate");
+  EXPECT_EQ(bad_flag.status, 2);
+  EXPECT_NE(bad_flag.err.find("--frobnicate"), std::string::npos) << bad_flag.err;
+}
+
+}  // namespace

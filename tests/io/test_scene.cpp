@@ -1,0 +1,555 @@
+// Scene files: defaults, every kind of bad scene, and --set overrides. Each error test checks
+// that the one message names the file, the key and what is allowed.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <numbers>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "io/atomic_file.hpp"
+#include "io/scene.hpp"
+
+namespace gpf {
+namespace {
+
+const std::filesystem::path kFile = "scenes/test.toml";
+
+Scene parse(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  return parse_scene(text, kFile, overrides);
+}
+
+// The message of the SceneError that parsing must throw; fails the test if nothing is thrown.
+std::string error_of(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  try {
+    parse(text, overrides);
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no SceneError for:\n" << text;
+  return "";
+}
+
+void expect_contains(const std::string& message, const std::vector<std::string>& parts) {
+  for (const auto& p : parts)
+    EXPECT_NE(message.find(p), std::string::npos) << "missing \"" << p << "\" in: " << message;
+}
+
+void expect_lacks(const std::string& message, const std::string& part) {
+  EXPECT_EQ(message.find(part), std::string::npos)
+      << "unexpected \"" << part << "\" in: " << message;
+}
+
+double expected_length(int n, double nu, double w) {
+  return std::numbers::pi * n / (4 * nu * w);
+}
+
+// ---- good scenes -------------------------------------------------------------------------------
+
+TEST(SceneParse, OnlyNameGivesAllDefaults) {
+  const Scene s = parse("name = \"x\"\n");
+  EXPECT_EQ(s.name, "x");
+  EXPECT_EQ(s.path, kFile);
+  EXPECT_EQ(s.text, "name = \"x\"\n");
+  EXPECT_EQ(s.engine.particles, 900);
+  EXPECT_DOUBLE_EQ(s.engine.width, 31.0);
+  EXPECT_DOUBLE_EQ(s.area_fraction, 0.56);
+  EXPECT_EQ(s.engine.boundary_y, BoundaryY::walls);
+  EXPECT_DOUBLE_EQ(s.engine.gravity, 1.0);
+  EXPECT_EQ(s.engine.seed, 1u);
+  EXPECT_DOUBLE_EQ(s.engine.temperature, 1.0);
+  EXPECT_DOUBLE_EQ(s.engine.cell_size, 0.0);
+  EXPECT_DOUBLE_EQ(s.engine.e_n, 0.8);
+  EXPECT_DOUBLE_EQ(s.engine.e_w, 0.8);
+  EXPECT_DOUBLE_EQ(s.engine.beta_w, 0.9);
+  EXPECT_DOUBLE_EQ(s.engine.tc, 1e-5);
+  EXPECT_DOUBLE_EQ(s.run.warmup, 1e5);
+  EXPECT_DOUBLE_EQ(s.run.sample, 3e5);
+  EXPECT_DOUBLE_EQ(s.run.sample_every, 0.0);
+  // The paper's dense case: L = 40.7 d (PHYSICS.md).
+  EXPECT_NEAR(s.engine.length, 40.7, 0.05);
+  EXPECT_DOUBLE_EQ(s.engine.length, expected_length(900, 0.56, 31));
+}
+
+TEST(SceneParse, EveryKeyIsRead) {
+  const Scene s = parse(R"(
+name = "all.keys_1"
+[system]
+particles = 400
+width = 21.5
+area_fraction = 0.3
+boundary_y = "periodic"
+gravity = 0
+seed = 42
+temperature = 2.5
+cell_size = 1.5
+[collisions]
+e_n = 0.95
+e_w = 0.7
+beta_w = 0.25
+tc = 0
+[run]
+warmup = 10
+sample = 2.5e3
+sample_every = 0.125
+)");
+  EXPECT_EQ(s.name, "all.keys_1");
+  EXPECT_EQ(s.engine.particles, 400);
+  EXPECT_DOUBLE_EQ(s.engine.width, 21.5);
+  EXPECT_DOUBLE_EQ(s.area_fraction, 0.3);
+  EXPECT_EQ(s.engine.boundary_y, BoundaryY::periodic);
+  EXPECT_DOUBLE_EQ(s.engine.gravity, 0.0);
+  EXPECT_EQ(s.engine.seed, 42u);
+  EXPECT_DOUBLE_EQ(s.engine.temperature, 2.5);
+  EXPECT_DOUBLE_EQ(s.engine.cell_size, 1.5);
+  EXPECT_DOUBLE_EQ(s.engine.e_n, 0.95);
+  EXPECT_DOUBLE_EQ(s.engine.e_w, 0.7);
+  EXPECT_DOUBLE_EQ(s.engine.beta_w, 0.25);
+  EXPECT_DOUBLE_EQ(s.engine.tc, 0.0);
+  EXPECT_DOUBLE_EQ(s.run.warmup, 10.0);
+  EXPECT_DOUBLE_EQ(s.run.sample, 2500.0);
+  EXPECT_DOUBLE_EQ(s.run.sample_every, 0.125);
+  EXPECT_DOUBLE_EQ(s.engine.length, expected_length(400, 0.3, 21.5));
+}
+
+TEST(SceneParse, WallRestitutionDefaultsToDiskRestitution) {
+  EXPECT_DOUBLE_EQ(parse("name = \"x\"\n[collisions]\ne_n = 0.93\n").engine.e_w, 0.93);
+  const Scene both = parse("name = \"x\"\n[collisions]\ne_n = 0.93\ne_w = 0.5\n");
+  EXPECT_DOUBLE_EQ(both.engine.e_n, 0.93);
+  EXPECT_DOUBLE_EQ(both.engine.e_w, 0.5);
+}
+
+TEST(SceneParse, LengthFollowsFromAreaFraction) {
+  // The paper's dilute case: nu = 0.015 gives L = 1520 d (PHYSICS.md).
+  const Scene dilute = parse("name = \"x\"\n[system]\narea_fraction = 0.015\n");
+  EXPECT_NEAR(dilute.engine.length, 1520, 1);
+  const Scene s =
+      parse("name = \"x\"\n[system]\nparticles = 1000\nwidth = 20\narea_fraction = 0.5\n");
+  EXPECT_DOUBLE_EQ(s.engine.length, std::numbers::pi * 1000 / (4 * 0.5 * 20));
+  // Consistency: the box really has the requested area fraction.
+  EXPECT_NEAR(1000 * std::numbers::pi / 4 / (s.engine.length * s.engine.width), 0.5, 1e-12);
+}
+
+TEST(SceneParse, RunLengthsAcceptFloatsAndIntegers) {
+  const Scene s = parse("name = \"x\"\n[run]\nwarmup = 1e5\nsample = 300000\n");
+  EXPECT_DOUBLE_EQ(s.run.warmup, 1e5);
+  EXPECT_DOUBLE_EQ(s.run.sample, 3e5);
+  // Real-valued keys take integers too.
+  EXPECT_DOUBLE_EQ(parse("name = \"x\"\n[system]\nwidth = 25\n").engine.width, 25.0);
+}
+
+TEST(SceneParse, ScenesInTheRepositoryAreValid) {
+  for (const char* name : {"quickstart", "plug-formation", "dilute-rough", "elastic-box"}) {
+    const auto path =
+        std::filesystem::path(GPF_SOURCE_DIR) / "scenes" / (std::string(name) + ".toml");
+    SCOPED_TRACE(path.string());
+    const Scene s = load_scene(path);
+    EXPECT_EQ(s.name, name);
+  }
+  const Scene box = load_scene(std::filesystem::path(GPF_SOURCE_DIR) / "scenes/elastic-box.toml");
+  EXPECT_EQ(box.engine.boundary_y, BoundaryY::periodic);
+  EXPECT_DOUBLE_EQ(box.engine.gravity, 0.0);
+  EXPECT_DOUBLE_EQ(box.engine.e_n, 1.0);
+  EXPECT_EQ(box.engine.particles, 10000);
+}
+
+// ---- out of range --------------------------------------------------------------------------
+
+TEST(SceneRange, MessageMatchesTheDocumentedForm) {
+  EXPECT_EQ(error_of("name = \"x\"\n[collisions]\ne_n = 1.5\n"),
+            "scenes/test.toml: collisions.e_n = 1.5 is out of range; allowed: 0 < e_n <= 1");
+}
+
+struct RangeCase {
+  std::string section, line, key, allowed;
+};
+
+// Readable test names and failure output instead of a byte dump of the struct.
+void PrintTo(const RangeCase& c, std::ostream* os) {
+  *os << c.section << ": " << c.line;
+}
+
+std::string case_name(const ::testing::TestParamInfo<RangeCase>& info) {
+  std::string name = info.param.key + "_" + std::to_string(info.index);
+  std::replace_if(
+      name.begin(), name.end(), [](char c) { return !std::isalnum(c); }, '_');
+  return name;
+}
+
+class SceneRangeTest : public ::testing::TestWithParam<RangeCase> {};
+
+TEST_P(SceneRangeTest, NamesFileKeyValueAndAllowedRange) {
+  const RangeCase& c = GetParam();
+  const std::string text = "name = \"x\"\n[" + c.section + "]\n" + c.line + "\n";
+  const std::string value = c.line.substr(c.line.find('=') + 2);
+  expect_contains(error_of(text), {"scenes/test.toml: ", c.section + "." + c.key + " = " + value,
+                                   "out of range", "allowed: " + c.allowed});
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllBounds, SceneRangeTest,
+    ::testing::Values(
+        RangeCase{"system", "particles = 0", "particles",
+                  "an integer, 1 <= particles <= 2147483647"},
+        RangeCase{"system", "particles = 3000000000", "particles", "an integer, 1 <= particles <="},
+        RangeCase{"system", "width = 1", "width", "width > 1"},
+        RangeCase{"system", "width = -4.0", "width", "width > 1"},
+        RangeCase{"system", "area_fraction = 0", "area_fraction", "0 < area_fraction < 0.9069"},
+        RangeCase{"system", "area_fraction = 0.95", "area_fraction", "0 < area_fraction < 0.9069"},
+        RangeCase{"system", "gravity = -1.0", "gravity", "gravity >= 0"},
+        RangeCase{"system", "gravity = inf", "gravity", "gravity >= 0"},
+        RangeCase{"system", "seed = -1", "seed", "an integer, seed >= 0"},
+        RangeCase{"system", "temperature = 0", "temperature", "temperature > 0"},
+        RangeCase{"system", "cell_size = -1", "cell_size",
+                  "cell_size = 0 (automatic) or cell_size >= 1"},
+        RangeCase{"system", "cell_size = 0.5", "cell_size", "cell_size = 0 (automatic)"},
+        RangeCase{"collisions", "e_n = 0", "e_n", "0 < e_n <= 1"},
+        RangeCase{"collisions", "e_n = nan", "e_n", "0 < e_n <= 1"},
+        RangeCase{"collisions", "e_w = 1.01", "e_w", "0 < e_w <= 1"},
+        RangeCase{"collisions", "beta_w = -0.1", "beta_w", "0 <= beta_w <= 1"},
+        RangeCase{"collisions", "beta_w = 1.1", "beta_w", "0 <= beta_w <= 1"},
+        RangeCase{"collisions", "tc = -1e-5", "tc", "tc >= 0"},
+        RangeCase{"run", "warmup = -1", "warmup", "warmup >= 0"},
+        RangeCase{"run", "sample = 0", "sample", "sample > 0"},
+        RangeCase{"run", "sample_every = -0.5", "sample_every", "sample_every = 0"}),
+    case_name);
+
+TEST(SceneRange, BoundaryMustBeWallsOrPeriodic) {
+  expect_contains(
+      error_of("name = \"x\"\n[system]\nboundary_y = \"wall\"\n"),
+      {"scenes/test.toml: ", "system.boundary_y = \"wall\"", "\"walls\" or \"periodic\""});
+}
+
+// ---- wrong types -----------------------------------------------------------------------------
+
+TEST(SceneType, ParticlesMustBeAnInteger) {
+  expect_contains(error_of("name = \"x\"\n[system]\nparticles = 900.0\n"),
+                  {"scenes/test.toml: ", "system.particles = 900.0", "wrong type",
+                   "a floating-point number", "allowed: an integer, 1 <= particles"});
+}
+
+TEST(SceneType, EachKindOfMismatchIsReported) {
+  expect_contains(error_of("name = \"x\"\n[collisions]\ne_n = \"0.9\"\n"),
+                  {"scenes/test.toml: ", "collisions.e_n = \"0.9\"", "wrong type (a string)",
+                   "allowed: a number, 0 < e_n <= 1"});
+  expect_contains(
+      error_of("name = \"x\"\n[system]\nseed = 1.5\n"),
+      {"scenes/test.toml: ", "system.seed = 1.5", "wrong type", "an integer, seed >= 0"});
+  expect_contains(error_of("name = \"x\"\n[system]\nboundary_y = true\n"),
+                  {"scenes/test.toml: ", "system.boundary_y = true", "wrong type (a boolean)",
+                   "\"walls\" or \"periodic\""});
+  expect_contains(error_of("name = 5\n"),
+                  {"scenes/test.toml: ", "name = 5", "wrong type", "letters, digits"});
+  expect_contains(error_of("name = \"x\"\n[run]\nsample = [1, 2]\n"),
+                  {"scenes/test.toml: ", "run.sample = [", "wrong type (an array)", "sample > 0"});
+}
+
+TEST(SceneType, SectionMustBeATable) {
+  expect_contains(error_of("name = \"x\"\nsystem = 5\n"),
+                  {"scenes/test.toml: ", "system = 5", "an integer", "allowed: a section [system]",
+                   "particles"});
+}
+
+// ---- unknown sections and keys ------------------------------------------------------------------
+
+TEST(SceneUnknown, SectionWithSuggestion) {
+  const std::string m = error_of("name = \"x\"\n[sytem]\nparticles = 9\n");
+  expect_contains(m, {"scenes/test.toml: ", "unknown section [sytem]", "did you mean [system]?",
+                      "allowed sections: [system], [collisions], [run]"});
+}
+
+TEST(SceneUnknown, FarSectionGetsNoSuggestion) {
+  const std::string m = error_of("name = \"x\"\n[render]\nwidth = 9\n");
+  expect_contains(m, {"scenes/test.toml: ", "unknown section [render]", "allowed sections:"});
+  expect_lacks(m, "did you mean");
+}
+
+TEST(SceneUnknown, KeyWithSuggestion) {
+  // A swapped pair of letters is one edit.
+  expect_contains(error_of("name = \"x\"\n[system]\npartilces = 900\n"),
+                  {"scenes/test.toml: ", "unknown key system.partilces",
+                   "did you mean system.particles?", "allowed keys in [system]: particles, width"});
+  expect_contains(error_of("name = \"x\"\n[run]\nsample_evry = 1\n"),
+                  {"unknown key run.sample_evry", "did you mean run.sample_every?"});
+}
+
+TEST(SceneUnknown, KeyInTheWrongSectionPointsToItsSection) {
+  expect_contains(error_of("name = \"x\"\n[system]\ne_n = 0.9\n"),
+                  {"scenes/test.toml: ", "unknown key system.e_n", "did you mean collisions.e_n?",
+                   "allowed keys in [system]"});
+  expect_contains(error_of("name = \"x\"\nparticles = 900\n"),
+                  {"scenes/test.toml: ", "unknown key particles", "did you mean system.particles?",
+                   "allowed at the top level: name, [system]"});
+}
+
+TEST(SceneUnknown, FarKeyGetsNoSuggestion) {
+  const std::string m = error_of("name = \"x\"\n[collisions]\nfriction = 0.3\n");
+  expect_contains(m, {"scenes/test.toml: ", "unknown key collisions.friction",
+                      "allowed keys in [collisions]: e_n, e_w, beta_w, tc"});
+  expect_lacks(m, "did you mean");
+}
+
+TEST(SceneUnknown, NestedTableIsAnUnknownKey) {
+  expect_contains(error_of("name = \"x\"\n[system.walls]\ne = 1\n"),
+                  {"scenes/test.toml: ", "unknown key system.walls", "allowed keys in [system]"});
+}
+
+// ---- name ---------------------------------------------------------------------------------------
+
+TEST(SceneName, MissingNameIsAnError) {
+  expect_contains(error_of("[system]\nparticles = 900\n"),
+                  {"scenes/test.toml: ", "name is missing", "allowed: a non-empty string",
+                   "name = \"plug-formation\""});
+}
+
+TEST(SceneName, NamesThatAreNotSafeDirectoryNamesAreRejected) {
+  for (const char* bad : {"a b", "..", ".", "", "x/y", "renders/../x"}) {
+    SCOPED_TRACE(bad);
+    expect_contains(error_of(std::string("name = \"") + bad + "\"\n"),
+                    {"scenes/test.toml: ", "name = \"", "letters, digits"});
+  }
+  EXPECT_EQ(parse("name = \"A-z_0.9\"\n").name, "A-z_0.9");
+}
+
+// ---- syntax -------------------------------------------------------------------------------------
+
+TEST(SceneSyntax, ReportsLineAndColumn) {
+  const std::string m = error_of("name = \"x\"\n[system]\nparticles = = 3\n");
+  expect_contains(m, {"scenes/test.toml:3:", "TOML syntax error"});
+  const std::regex where(R"(^scenes/test\.toml:3:(\d+): TOML syntax error: .+)");
+  EXPECT_TRUE(std::regex_search(m, where)) << m;
+}
+
+TEST(SceneSyntax, DuplicateKeyIsASyntaxError) {
+  expect_contains(error_of("name = \"x\"\n[collisions]\ne_n = 0.9\ne_n = 0.8\n"),
+                  {"scenes/test.toml:4:", "TOML syntax error"});
+}
+
+// ---- geometry -----------------------------------------------------------------------------------
+
+TEST(SceneGeometry, ChannelShorterThanThreeDiameters) {
+  // L = pi 10 / (4 0.5 31) = 0.51.
+  expect_contains(
+      error_of("name = \"x\"\n[system]\nparticles = 10\narea_fraction = 0.5\n"),
+      {"scenes/test.toml: ", "system.area_fraction = 0.5", "L = pi N / (4 nu W) = 0.5067",
+       "allowed: L >= 3, i.e. area_fraction <= 0.0844"});
+}
+
+TEST(SceneGeometry, PeriodicWidthBelowThree) {
+  expect_contains(
+      error_of("name = \"x\"\n[system]\nboundary_y = \"periodic\"\nwidth = 2.5\nparticles = 10\n"),
+      {"scenes/test.toml: ", "system.width = 2.5", "periodic",
+       "allowed: width >= 3 when periodic"});
+  // The same width is fine between walls.
+  EXPECT_NO_THROW(
+      parse("name = \"x\"\n[system]\nwidth = 2.5\nparticles = 10\narea_fraction = 0.2\n"));
+}
+
+TEST(SceneGeometry, LoneDiskInAPeriodicBox) {
+  // Nothing to collide with: the run could never reach its collision target.
+  expect_contains(
+      error_of("name = \"x\"\n[system]\nboundary_y = \"periodic\"\nparticles = 1\nwidth = 5\n"
+               "area_fraction = 0.01\n"),
+      {"scenes/test.toml: ", "system.particles = 1", "allowed: particles >= 2 when"});
+  // Between walls it bounces.
+  EXPECT_NO_THROW(
+      parse("name = \"x\"\n[system]\nparticles = 1\nwidth = 5\narea_fraction = 0.01\n"));
+}
+
+TEST(SceneGeometry, OverfullLatticeReportsTheAchievableAreaFraction) {
+  const std::string m = error_of("name = \"x\"\n[system]\narea_fraction = 0.9\n");
+  expect_contains(m, {"scenes/test.toml: ", "system.area_fraction = 0.9", "lattice holds only",
+                      "allowed: area_fraction <= "});
+  std::smatch match;
+  ASSERT_TRUE(std::regex_search(m, match, std::regex(R"(area_fraction <= ([0-9.]+))"))) << m;
+  const double limit = std::stod(match[1]);
+  EXPECT_GT(limit, 0.5);
+  EXPECT_LT(limit, 0.9);
+  // The suggested value can be placed, and a little more cannot: it is the real limit.
+  const auto with_nu = [](double nu) {
+    return "name = \"x\"\n[system]\narea_fraction = " + std::to_string(nu) + "\n";
+  };
+  EXPECT_NO_THROW(parse(with_nu(limit)));
+  EXPECT_THROW(parse(with_nu(limit + 0.002)), SceneError);
+}
+
+// ---- overrides ----------------------------------------------------------------------------------
+
+TEST(SceneOverride, ValuesAreTomlValuesAppliedBeforeValidation) {
+  const Scene s = parse("name = \"x\"\n[collisions]\ne_n = 1.5\n",
+                        {"collisions.e_n=0.9", "system.boundary_y=\"periodic\"", "run.warmup=1e3",
+                         "system.particles=400", "name=other"});
+  EXPECT_DOUBLE_EQ(s.engine.e_n, 0.9);
+  EXPECT_DOUBLE_EQ(s.engine.e_w, 0.9);  // follows the overridden e_n
+  EXPECT_EQ(s.engine.boundary_y, BoundaryY::periodic);
+  EXPECT_DOUBLE_EQ(s.run.warmup, 1000);
+  EXPECT_EQ(s.engine.particles, 400);
+  EXPECT_EQ(s.name, "other");
+  EXPECT_EQ(s.overrides.size(), 5u);
+  EXPECT_EQ(s.overrides[0], "collisions.e_n=0.9");
+}
+
+TEST(SceneOverride, BareWordIsAString) {
+  EXPECT_EQ(parse("name = \"x\"\n", {"system.boundary_y=periodic"}).engine.boundary_y,
+            BoundaryY::periodic);
+  // Where a string is expected, a word that also reads as a number stays a string.
+  EXPECT_EQ(parse("name = \"x\"\n", {"name=1e5"}).name, "1e5");
+}
+
+TEST(SceneOverride, LastOneWins) {
+  EXPECT_DOUBLE_EQ(
+      parse("name = \"x\"\n", {"collisions.e_n=0.9", "collisions.e_n=0.95"}).engine.e_n, 0.95);
+}
+
+TEST(SceneOverride, UnknownKeyNamesSet) {
+  expect_contains(error_of("name = \"x\"\n", {"collisions.e_nn=0.9"}),
+                  {"scenes/test.toml: ", "--set collisions.e_nn=0.9", "unknown key collisions.e_nn",
+                   "did you mean collisions.e_n?", "allowed keys in [collisions]"});
+  expect_contains(
+      error_of("name = \"x\"\n", {"sytem.particles=10"}),
+      {"--set sytem.particles=10", "unknown section [sytem]", "did you mean [system]?"});
+  expect_contains(error_of("name = \"x\"\n", {"system=1"}),
+                  {"--set system=1", "[system] is a section", "--set system.particles="});
+}
+
+TEST(SceneOverride, MalformedArgument) {
+  expect_contains(error_of("name = \"x\"\n", {"collisions.e_n"}),
+                  {"scenes/test.toml: ", "--set collisions.e_n", "expected section.key=value"});
+  expect_contains(error_of("name = \"x\"\n", {"=0.9"}),
+                  {"--set =0.9", "expected section.key=value"});
+  expect_contains(error_of("name = \"x\"\n", {"collisions.e_n=[0.9,"}),
+                  {"--set collisions.e_n=[0.9,", "cannot read", "allowed: 0 < e_n <= 1"});
+  // A newline could smuggle in a second key.
+  expect_contains(error_of("name = \"x\"\n", {"collisions.e_n=0.9\ne_w = 0.1"}),
+                  {"--set", "one line"});
+}
+
+TEST(SceneOverride, BadValuesAreReportedAsComingFromSet) {
+  EXPECT_EQ(
+      error_of("name = \"x\"\n", {"collisions.e_n=2"}),
+      "scenes/test.toml: collisions.e_n = 2 (from --set) is out of range; allowed: 0 < e_n <= 1");
+  expect_contains(error_of("name = \"x\"\n", {"system.particles=900.0"}),
+                  {"system.particles = 900.0 (from --set)", "wrong type", "an integer"});
+  expect_contains(error_of("name = \"x\"\n", {"system.boundary_y=sideways"}),
+                  {"system.boundary_y = \"sideways\" (from --set)", "\"walls\" or \"periodic\""});
+}
+
+// ---- files --------------------------------------------------------------------------------------
+
+class SceneFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("gpf-test-scene-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::permissions(dir_ / "locked.toml", std::filesystem::perms::owner_all, ec);
+    std::filesystem::remove_all(dir_, ec);
+  }
+  std::filesystem::path write(const std::string& name, const std::string& text) {
+    const auto p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  static std::string load_error(const std::filesystem::path& p) {
+    try {
+      load_scene(p);
+    } catch (const SceneError& e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "no SceneError for " << p;
+    return "";
+  }
+  std::filesystem::path dir_;
+};
+
+TEST_F(SceneFile, LoadsTextPathAndValues) {
+  const auto p = write("good.toml", "name = \"good\"\n[system]\nparticles = 100\nwidth = 11\n");
+  const Scene s = load_scene(p, {"collisions.e_n=0.99"});
+  EXPECT_EQ(s.name, "good");
+  EXPECT_EQ(s.path, p);
+  EXPECT_EQ(s.text, "name = \"good\"\n[system]\nparticles = 100\nwidth = 11\n");
+  EXPECT_EQ(s.engine.particles, 100);
+  EXPECT_DOUBLE_EQ(s.engine.e_n, 0.99);
+}
+
+TEST_F(SceneFile, MissingFile) {
+  const auto p = dir_ / "nope.toml";
+  const std::string m = load_error(p);
+  expect_contains(m, {p.string() + ": ", "not found"});
+}
+
+TEST_F(SceneFile, DirectoryIsNotAScene) {
+  expect_contains(load_error(dir_), {dir_.string() + ": ", "is a directory"});
+}
+
+TEST_F(SceneFile, UnreadableFile) {
+  const auto p = write("locked.toml", "name = \"x\"\n");
+  std::filesystem::permissions(p, std::filesystem::perms::none);
+  if (::access(p.c_str(), R_OK) != 0) {
+    expect_contains(load_error(p), {p.string() + ": ", "cannot read", "Permission denied"});
+  } else {
+    // Root reads anything; a file that opens but fails to read stands in.
+    if (!std::filesystem::exists("/proc/self/mem")) GTEST_SKIP() << "no /proc";
+    expect_contains(load_error("/proc/self/mem"),
+                    {"/proc/self/mem: ", "cannot read the scene file: Input/output error"});
+  }
+}
+
+TEST_F(SceneFile, EndlessFileIsRefused) {
+  if (!std::filesystem::exists("/dev/zero")) GTEST_SKIP() << "no /dev/zero";
+  expect_contains(load_error("/dev/zero"), {"/dev/zero: ", "larger than"});
+}
+
+TEST_F(SceneFile, ErrorsInAFileNameThatFile) {
+  const auto p = write("bad.toml", "name = \"x\"\n[collisions]\nbeta_w = 2\n");
+  EXPECT_EQ(load_error(p),
+            p.string() + ": collisions.beta_w = 2 is out of range; allowed: 0 <= beta_w <= 1");
+}
+
+}  // namespace
+}  // namespace gpf
+
+// ---- atomic writes (summary.json) ------------------------------------------------------------
+
+namespace gpf {
+namespace {
+
+class AtomicFile : public SceneFile {};
+
+TEST_F(AtomicFile, WritesAndReplacesLeavingNoTemporary) {
+  const auto p = dir_ / "summary.json";
+  write_file_atomically(p, "first");
+  write_file_atomically(p, std::string("second\0binary", 13));
+  std::ifstream in(p, std::ios::binary);
+  const std::string got((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(got, std::string("second\0binary", 13));
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir_),
+                          std::filesystem::directory_iterator()),
+            1);
+}
+
+TEST_F(AtomicFile, FailureNamesThePath) {
+  const auto p = dir_ / "missing-dir" / "summary.json";
+  try {
+    write_file_atomically(p, "x");
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    expect_contains(e.what(), {"cannot write " + p.string(), "No such file or directory"});
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "missing-dir"));
+}
+
+}  // namespace
+}  // namespace gpf
