@@ -225,8 +225,11 @@ void Simulation::collide_wall(int i, bool high, double t) {
   a.y = high ? hi_ : lo_;  // remove round-off: the centre is exactly at the wall
   const bool elastic = config_.e_w < 1 && tc_makes_elastic(t, a.last_collision, -kNever, config_.tc);
   const double lab_vx = a.vx + frame_v_;  // the wall is at rest in the lab
-  const WallVelocity v = wall_bounce(lab_vx, a.vy, elastic ? 1.0 : config_.e_w, config_.beta_w);
-  const double loss = 0.5 * (lab_vx * lab_vx + a.vy * a.vy - v.vx * v.vx - v.vy * v.vy);
+  const double e = elastic ? 1.0 : config_.e_w;
+  const WallVelocity v = wall_bounce(lab_vx, a.vy, e, config_.beta_w);
+  // Written as a sum of non-negative terms: exactly 0 when nothing is lost, never negative.
+  const double loss = 0.5 * ((1 - config_.beta_w * config_.beta_w) * lab_vx * lab_vx +
+                             (1 - e * e) * a.vy * a.vy);
   const double dpx = v.vx - lab_vx, dpy = v.vy - a.vy;
   a.vx = v.vx - frame_v_;
   a.vy = v.vy;
