@@ -28,11 +28,12 @@ void check_config(const EngineConfig& c) {
   if (!(c.cell_size == 0 || c.cell_size >= 1)) fail("cell_size must be 0 (automatic) or >= 1");
 }
 
-// About one disk per cell: fewer cells mean more pair tests per prediction, more cells mean more
-// crossings. In dilute systems this makes cells much larger than d.
+// Dense systems run fastest with the smallest cells (edge d: fewest pair tests per prediction);
+// dilute ones with cells of about one disk (edge ~ 1/sqrt(n)), where fewer crossings matter more
+// than the few extra pair tests. Measured with gpf bench on cases (a), (c) and (d).
 double automatic_cell_edge(const EngineConfig& c) {
   const double density = c.particles / (c.length * c.width);
-  return std::max(1.0, std::sqrt(1.0 / density));
+  return std::max(1.0, std::sqrt(1.0 / density) - 1.0);
 }
 
 }  // namespace
