@@ -65,6 +65,7 @@ if(BUILD_TESTING)
     tests/engine/test_event_queue.cpp
     tests/engine/test_initial_state.cpp
     tests/engine/test_event_logic.cpp
+    tests/engine/test_checkpoint.cpp
     tests/engine/test_invariants.cpp
     tests/engine/test_hard_disk_theory.cpp
     tests/engine/test_channel.cpp)

@@ -1,5 +1,7 @@
 #include "engine/cell_grid.hpp"
 
+#include "engine/archive.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -45,6 +47,18 @@ void CellGrid::remove(int p, int cell) {
   const int last = m[--count_[cell]];
   m[slot_[p]] = last;
   slot_[last] = slot_[p];
+}
+
+void CellGrid::save(ArchiveWriter& out) const {
+  out.tag("CELLGRID");
+  out.put(nx_), out.put(ny_), out.put(ex_), out.put(ey_), out.put(periodic_y_), out.put(capacity_);
+  out.put(members_), out.put(count_), out.put(slot_);
+}
+
+void CellGrid::load(ArchiveReader& in) {
+  in.expect("CELLGRID");
+  in.get(nx_), in.get(ny_), in.get(ex_), in.get(ey_), in.get(periodic_y_), in.get(capacity_);
+  in.get(members_), in.get(count_), in.get(slot_);
 }
 
 }  // namespace gpf

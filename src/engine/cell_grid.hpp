@@ -31,7 +31,9 @@ class CellGrid {
     return iy < 0 ? iy + ny_ : iy - ny_;
   }
 
-  const int* members(int cell) const { return &members_[static_cast<std::size_t>(cell) * capacity_]; }
+  const int* members(int cell) const {
+    return &members_[static_cast<std::size_t>(cell) * capacity_];
+  }
   int count(int cell) const { return count_[cell]; }
   int capacity() const { return capacity_; }
   std::size_t memory_bytes() const {
@@ -39,6 +41,9 @@ class CellGrid {
   }
   void insert(int particle, int cell);
   void remove(int particle, int cell);
+
+  void save(class ArchiveWriter& out) const;
+  void load(class ArchiveReader& in);
 
  private:
   int nx_ = 0, ny_ = 0;

@@ -11,8 +11,8 @@ inline bool tc_makes_elastic(double now, double last_i, double last_j, double tc
 }
 
 struct PairImpulse {
-  double dvx, dvy;      // change of v_i; v_j changes by the opposite
-  double energy_loss;   // kinetic energy lost, >= 0
+  double dvx, dvy;     // change of v_i; v_j changes by the opposite
+  double energy_loss;  // kinetic energy lost, >= 0
 };
 
 // (dx, dy) = r_i - r_j at contact, (gx, gy) = v_i - v_j, sigma2 = d^2. The impulse is applied

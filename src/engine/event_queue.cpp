@@ -1,5 +1,7 @@
 #include "engine/event_queue.hpp"
 
+#include "engine/archive.hpp"
+
 #include <algorithm>
 
 namespace gpf {
@@ -77,7 +79,8 @@ void EventQueue::refill() {
     if (in_ring_ == 0) {
       // Nothing in the ring: jump straight to the earliest overflow event, if any.
       double earliest = kInf;
-      for (int id = head_[slots_]; id >= 0; id = next_[id]) earliest = std::min(earliest, time_[id]);
+      for (int id = head_[slots_]; id >= 0; id = next_[id])
+        earliest = std::min(earliest, time_[id]);
       if (earliest == kInf) return;
       retune(earliest);
       continue;
@@ -181,6 +184,22 @@ void EventQueue::sift_down(int pos) {
   }
   heap_[pos] = id;
   hpos_[id] = pos;
+}
+
+void EventQueue::save(ArchiveWriter& out) const {
+  out.tag("EVQUEUE ");
+  out.put(time_), out.put(where_), out.put(hpos_), out.put(next_), out.put(prev_);
+  out.put(head_), out.put(heap_);
+  out.put(slots_), out.put(current_), out.put(in_ring_), out.put(inv_width_);
+  out.put(popped_in_cycle_), out.put(events_in_cycle_), out.put(updates_since_retune_);
+}
+
+void EventQueue::load(ArchiveReader& in) {
+  in.expect("EVQUEUE ");
+  in.get(time_), in.get(where_), in.get(hpos_), in.get(next_), in.get(prev_);
+  in.get(head_), in.get(heap_);
+  in.get(slots_), in.get(current_), in.get(in_ring_), in.get(inv_width_);
+  in.get(popped_in_cycle_), in.get(events_in_cycle_), in.get(updates_since_retune_);
 }
 
 }  // namespace gpf

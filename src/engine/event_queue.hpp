@@ -30,7 +30,8 @@ class EventQueue {
   std::size_t memory_bytes() const {
     return time_.capacity() * sizeof(double) +
            (where_.capacity() + hpos_.capacity() + next_.capacity() + prev_.capacity() +
-            head_.capacity() + heap_.capacity()) * sizeof(int);
+            head_.capacity() + heap_.capacity()) *
+               sizeof(int);
   }
 
   void update(int id, double time) {
@@ -44,6 +45,9 @@ class EventQueue {
   void retune_now() {
     if (!heap_.empty() || in_ring_ > 0 || size() > 0) retune(top_time_unchecked());
   }
+
+  void save(class ArchiveWriter& out) const;
+  void load(class ArchiveReader& in);
 
  private:
   static constexpr double kInf = __builtin_inf();
@@ -61,9 +65,9 @@ class EventQueue {
   }
   void link(int id);
   void unlink(int id);
-  void refill();                      // advance to the next non-empty bucket
+  void refill();  // advance to the next non-empty bucket
   void redistribute_overflow();
-  void retune(double now);            // new bucket width from the observed event rate
+  void retune(double now);  // new bucket width from the observed event rate
   void heap_push(int id);
   void heap_remove(int pos);
   void sift_up(int pos);
@@ -71,10 +75,10 @@ class EventQueue {
   void list_push(int slot, int id);
 
   std::vector<double> time_;
-  std::vector<int> where_;   // kInHeap, kOverflow, or a ring slot
-  std::vector<int> hpos_;    // position in heap_ when there
+  std::vector<int> where_;  // kInHeap, kOverflow, or a ring slot
+  std::vector<int> hpos_;   // position in heap_ when there
   std::vector<int> next_, prev_;
-  std::vector<int> head_;    // ring slots, then the overflow list at index slots_
+  std::vector<int> head_;  // ring slots, then the overflow list at index slots_
   std::vector<int> heap_;
   int slots_ = 1;
   std::int64_t current_ = 0;  // absolute bucket whose events are in the heap

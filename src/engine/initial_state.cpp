@@ -66,7 +66,9 @@ std::uint64_t splitmix64(std::uint64_t z) {
 
 // Uniform in (0, 1): never 0, so that log() in Box-Muller is finite. Written out instead of
 // std::uniform_real_distribution, whose output is not specified bit for bit across libraries.
-double uniform01(std::mt19937_64& rng) { return ((rng() >> 11) + 0.5) * 0x1.0p-53; }
+double uniform01(std::mt19937_64& rng) {
+  return ((rng() >> 11) + 0.5) * 0x1.0p-53;
+}
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "engine/archive.hpp"
 #include "engine/collision_rules.hpp"
 #include "engine/initial_state.hpp"
 #include "engine/prediction.hpp"
@@ -55,8 +56,7 @@ Simulation::Simulation(const EngineConfig& config, const std::vector<DiskState>&
   disks_.resize(disks.size());
   for (size_t i = 0; i < disks.size(); ++i) {
     const auto& d = disks[i];
-    if (!std::isfinite(d.x) || !std::isfinite(d.y) || !std::isfinite(d.vx) ||
-        !std::isfinite(d.vy))
+    if (!std::isfinite(d.x) || !std::isfinite(d.y) || !std::isfinite(d.vx) || !std::isfinite(d.vy))
       throw std::invalid_argument("disk " + std::to_string(i) + " has a non-finite state");
     double x = std::fmod(d.x, config_.length);
     if (x < 0) x += config_.length;
@@ -85,8 +85,8 @@ Simulation::Simulation(const EngineConfig& config, const std::vector<DiskState>&
           dx -= config_.length * std::nearbyint(dx / config_.length);
           if (cells_.periodic_y()) dy -= config_.width * std::nearbyint(dy / config_.width);
           if (dx * dx + dy * dy < 1.0)
-            throw std::invalid_argument("disks " + std::to_string(i) + " and " +
-                                        std::to_string(j) + " overlap");
+            throw std::invalid_argument("disks " + std::to_string(i) + " and " + std::to_string(j) +
+                                        " overlap");
         }
       }
     }
@@ -97,8 +97,8 @@ void Simulation::init_common() {
   lo_ = 0.5;
   hi_ = config_.width - 0.5;
   const double edge = config_.cell_size > 0 ? config_.cell_size : automatic_cell_edge(config_);
-  cells_ = CellGrid(config_.length, config_.width, config_.boundary_y == BoundaryY::periodic,
-                    edge, size());
+  cells_ = CellGrid(config_.length, config_.width, config_.boundary_y == BoundaryY::periodic, edge,
+                    size());
   for (int i = 0; i < size(); ++i) {
     Disk& d = disks_[i];
     d.t = 0;
@@ -193,11 +193,15 @@ void Simulation::collide_pair(int i, int j, double t) {
   Disk& b = disks_[j];
   double dx = a.x - b.x, dy = a.y - b.y;
   const double L = config_.length, W = config_.width;
-  if (dx > 0.5 * L) dx -= L;
-  else if (dx < -0.5 * L) dx += L;
+  if (dx > 0.5 * L)
+    dx -= L;
+  else if (dx < -0.5 * L)
+    dx += L;
   if (cells_.periodic_y()) {
-    if (dy > 0.5 * W) dy -= W;
-    else if (dy < -0.5 * W) dy += W;
+    if (dy > 0.5 * W)
+      dy -= W;
+    else if (dy < -0.5 * W)
+      dy += W;
   }
   // Counted as TC-elastic only where the rule changed something (e_n < 1).
   const bool elastic =
@@ -224,13 +228,14 @@ void Simulation::collide_wall(int i, bool high, double t) {
   sync(i, t);
   Disk& a = disks_[i];
   a.y = high ? hi_ : lo_;  // remove round-off: the centre is exactly at the wall
-  const bool elastic = config_.e_w < 1 && tc_makes_elastic(t, a.last_collision, -kNever, config_.tc);
+  const bool elastic =
+      config_.e_w < 1 && tc_makes_elastic(t, a.last_collision, -kNever, config_.tc);
   const double lab_vx = a.vx + frame_v_;  // the wall is at rest in the lab
   const double e = elastic ? 1.0 : config_.e_w;
   const WallVelocity v = wall_bounce(lab_vx, a.vy, e, config_.beta_w);
   // Written as a sum of non-negative terms: exactly 0 when nothing is lost, never negative.
-  const double loss = 0.5 * ((1 - config_.beta_w * config_.beta_w) * lab_vx * lab_vx +
-                             (1 - e * e) * a.vy * a.vy);
+  const double loss =
+      0.5 * ((1 - config_.beta_w * config_.beta_w) * lab_vx * lab_vx + (1 - e * e) * a.vy * a.vy);
   const double dpx = v.vx - lab_vx, dpy = v.vy - a.vy;
   a.vx = v.vx - frame_v_;
   a.vy = v.vy;
@@ -272,10 +277,18 @@ void Simulation::cross_cell(int i, double t) {
   cells_.insert(i, d.cell);
   // Only the column (x move) or row (y move) beyond the new cell holds new neighbours.
   switch (p.crossing) {
-    case 0: scan_neighbourhood(i, ix, iy, -1, -1, -1, 1, p); break;
-    case 1: scan_neighbourhood(i, ix, iy, 1, 1, -1, 1, p); break;
-    case 2: scan_neighbourhood(i, ix, iy, -1, 1, -1, -1, p); break;
-    default: scan_neighbourhood(i, ix, iy, -1, 1, 1, 1, p); break;
+    case 0:
+      scan_neighbourhood(i, ix, iy, -1, -1, -1, 1, p);
+      break;
+    case 1:
+      scan_neighbourhood(i, ix, iy, 1, 1, -1, 1, p);
+      break;
+    case 2:
+      scan_neighbourhood(i, ix, iy, -1, 1, -1, -1, p);
+      break;
+    default:
+      scan_neighbourhood(i, ix, iy, -1, 1, 1, 1, p);
+      break;
   }
   predict_crossing(i, p);
   schedule(i);
@@ -325,8 +338,8 @@ void Simulation::scan_cell(int i, int cell, double shift_x, double shift_y, Pend
 }
 
 // Flattened: the per-cell call overhead was a fifth of the neighbour scan.
-[[gnu::flatten]] void Simulation::scan_neighbourhood(int i, int ix, int iy, int from_x, int to_x, int from_y,
-                                    int to_y, Pending& p) {
+[[gnu::flatten]] void Simulation::scan_neighbourhood(int i, int ix, int iy, int from_x, int to_x,
+                                                     int from_y, int to_y, Pending& p) {
   const double L = config_.length, W = config_.width;
   const int nx = cells_.nx(), ny = cells_.ny();
   for (int oy = from_y; oy <= to_y; ++oy) {
@@ -340,8 +353,10 @@ void Simulation::scan_cell(int i, int cell, double shift_x, double shift_y, Pend
     for (int ox = from_x; ox <= to_x; ++ox) {
       int c = ix + ox;
       double shift_x = 0;
-      if (c < 0) c += nx, shift_x = L;
-      else if (c >= nx) c -= nx, shift_x = -L;
+      if (c < 0)
+        c += nx, shift_x = L;
+      else if (c >= nx)
+        c -= nx, shift_x = -L;
       scan_cell(i, cells_.index(c, r), shift_x, shift_y, p);
     }
   }
@@ -417,6 +432,45 @@ double Simulation::kinetic_energy() const {
   double e = 0;
   for (const Disk& d : disks_) e += (d.vx + frame_v_) * (d.vx + frame_v_) + d.vy * d.vy;
   return 0.5 * e;
+}
+
+static constexpr std::uint32_t kStateVersion = 1;
+
+void Simulation::save(std::ostream& out) const {
+  ArchiveWriter w(out);
+  w.tag("GPFSTATE");
+  w.put(kStateVersion);
+  w.put(static_cast<std::uint32_t>(sizeof(Disk))),
+      w.put(static_cast<std::uint32_t>(sizeof(Pending)));
+  w.put(config_), w.put(lo_), w.put(hi_), w.put(time_);
+  w.put(disks_), w.put(pending_);
+  cells_.save(w);
+  queue_.save(w);
+  w.put(counters_);
+  w.put(frame_v_), w.put(frame_x_), w.put(frame_t_);
+  w.tag("GPFSTEND");
+  if (!w.good()) throw std::runtime_error("checkpoint: write failed");
+}
+
+Simulation Simulation::load(std::istream& in) {
+  ArchiveReader r(in);
+  r.expect("GPFSTATE");
+  std::uint32_t version = 0, disk_size = 0, pending_size = 0;
+  r.get(version), r.get(disk_size), r.get(pending_size);
+  if (version != kStateVersion || disk_size != sizeof(Disk) || pending_size != sizeof(Pending))
+    throw std::runtime_error("checkpoint: written by another version of gpf");
+  Simulation s;
+  r.get(s.config_), r.get(s.lo_), r.get(s.hi_), r.get(s.time_);
+  r.get(s.disks_), r.get(s.pending_);
+  s.cells_.load(r);
+  s.queue_.load(r);
+  r.get(s.counters_);
+  r.get(s.frame_v_), r.get(s.frame_x_), r.get(s.frame_t_);
+  r.expect("GPFSTEND");
+  if (s.disks_.size() != static_cast<std::size_t>(s.config_.particles) ||
+      s.pending_.size() != s.disks_.size() || s.queue_.size() != s.size())
+    throw std::runtime_error("checkpoint: inconsistent sizes");
+  return s;
 }
 
 }  // namespace gpf

@@ -5,6 +5,8 @@
 // the caller asks for it (advance_to, snapshot).
 #include <cmath>
 #include <cstdint>
+#include <istream>
+#include <ostream>
 #include <vector>
 
 #include "engine/cell_grid.hpp"
@@ -29,13 +31,13 @@ enum class CollisionKind { pair, wall_low, wall_high };
 // One collision as the statistics see it. For a pair, partner j receives the opposite impulse.
 struct CollisionRecord {
   CollisionKind kind;
-  int i, j;              // j = -1 for a wall
+  int i, j;  // j = -1 for a wall
   double time;
-  double x, y;           // centre of i at contact
-  double dx, dy;         // r_i - r_j at contact (minimum image); 0 for a wall
-  double dpx, dpy;       // momentum given to i (m = 1)
-  double energy_loss;    // kinetic energy dissipated, >= 0
-  bool tc_elastic;       // made elastic by the TC rule
+  double x, y;         // centre of i at contact
+  double dx, dy;       // r_i - r_j at contact (minimum image); 0 for a wall
+  double dpx, dpy;     // momentum given to i (m = 1)
+  double energy_loss;  // kinetic energy dissipated, >= 0
+  bool tc_elastic;     // made elastic by the TC rule
 };
 
 class CollisionObserver {
@@ -82,10 +84,17 @@ class Simulation {
 
   void set_observer(CollisionObserver* observer) { observer_ = observer; }
 
+  // Complete state (everything but the observer), so that a run restored from it continues bit
+  // for bit as if never stopped. Binary, for the same build; load throws on a truncated or
+  // foreign stream and then leaves the simulation unusable.
+  void save(std::ostream& out) const;
+  static Simulation load(std::istream& in);
+
   // Memory held by the engine's arrays (disks, predictions, cells, queue).
   std::size_t memory_bytes() const;
 
  private:
+  Simulation() = default;
   struct Disk {
     double x, y, vx, vy;  // at local time t
     double t;
@@ -109,7 +118,7 @@ class Simulation {
   void collide_pair(int i, int j, double t);
   void collide_wall(int i, bool high, double t);
   void cross_cell(int i, double t);
-  void predict(int i);                         // full re-prediction, disk i at its own clock
+  void predict(int i);  // full re-prediction, disk i at its own clock
   // Collisions of i with the disks of one cell (shifted by a periodic image), and with those of
   // the cells at offsets [from, to] around (ix, iy).
   void scan_cell(int i, int cell, double shift_x, double shift_y, Pending& p);

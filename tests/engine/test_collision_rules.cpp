@@ -31,8 +31,8 @@ TEST(PairImpulse, ConservesMomentumReversesNormalVelocityAndLosesTheStatedEnergy
     const double ax = vix + p.dvx, ay = viy + p.dvy, bx = vjx - p.dvx, by = vjy - p.dvy;
     EXPECT_NEAR(ax + bx, vix + vjx, 1e-15);  // momentum: exact up to one rounding
     EXPECT_NEAR(ay + by, viy + vjy, 1e-15);
-    EXPECT_NEAR((ax - bx) * kx + (ay - by) * ky, -e * gk, 1e-14);   // g'.k = -e g.k
-    EXPECT_NEAR((ax - bx) * -ky + (ay - by) * kx,                    // tangential unchanged
+    EXPECT_NEAR((ax - bx) * kx + (ay - by) * ky, -e * gk, 1e-14);  // g'.k = -e g.k
+    EXPECT_NEAR((ax - bx) * -ky + (ay - by) * kx,                  // tangential unchanged
                 (vix - vjx) * -ky + (viy - vjy) * kx, 1e-14);
     const double e1 = 0.5 * (ax * ax + ay * ay + bx * bx + by * by);
     EXPECT_NEAR(e0 - e1, p.energy_loss, 1e-14);

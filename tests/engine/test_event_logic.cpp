@@ -24,7 +24,9 @@ EngineConfig box(double length, double width, BoundaryY by, double g) {
   return c;
 }
 
-double wrap(double x, double L) { return x - L * std::floor(x / L); }
+double wrap(double x, double L) {
+  return x - L * std::floor(x / L);
+}
 
 }  // namespace
 

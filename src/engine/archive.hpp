@@ -1,0 +1,70 @@
+#pragma once
+// Minimal binary archive for checkpoints: plain values and vectors of plain values, host byte
+// order. A checkpoint is read back by the same build only, which is what bit-identical resume
+// needs; a truncated or foreign stream is an error, never a half-restored state.
+#include <cstdint>
+#include <istream>
+#include <ostream>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+namespace gpf {
+
+class ArchiveWriter {
+ public:
+  explicit ArchiveWriter(std::ostream& out) : out_(out) {}
+  template <class T>
+  void put(const T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out_.write(reinterpret_cast<const char*>(&value), sizeof(T));
+  }
+  template <class T>
+  void put(const std::vector<T>& values) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    put(static_cast<std::uint64_t>(values.size()));
+    out_.write(reinterpret_cast<const char*>(values.data()),
+               static_cast<std::streamsize>(values.size() * sizeof(T)));
+  }
+  void tag(const char (&name)[9]) { out_.write(name, 8); }
+  bool good() const { return out_.good(); }
+
+ private:
+  std::ostream& out_;
+};
+
+class ArchiveReader {
+ public:
+  explicit ArchiveReader(std::istream& in) : in_(in) {}
+  template <class T>
+  void get(T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    read(reinterpret_cast<char*>(&value), sizeof(T));
+  }
+  template <class T>
+  void get(std::vector<T>& values, std::uint64_t max_size = 1ULL << 34) {
+    std::uint64_t n = 0;
+    get(n);
+    if (n > max_size / sizeof(T)) throw std::runtime_error("checkpoint: implausible array size");
+    values.resize(n);
+    read(reinterpret_cast<char*>(values.data()), n * sizeof(T));
+  }
+  // Checks a section name, so that a stream from another version or program is refused.
+  void expect(const char (&name)[9]) {
+    char got[8];
+    read(got, 8);
+    if (std::string(got, 8) != std::string(name, 8))
+      throw std::runtime_error("checkpoint: expected section '" + std::string(name, 8) + "'");
+  }
+
+ private:
+  void read(char* data, std::uint64_t bytes) {
+    in_.read(data, static_cast<std::streamsize>(bytes));
+    if (static_cast<std::uint64_t>(in_.gcount()) != bytes)
+      throw std::runtime_error("checkpoint: truncated");
+  }
+  std::istream& in_;
+};
+
+}  // namespace gpf
