@@ -38,6 +38,16 @@ add_library(gpf_io STATIC
   src/io/atomic_file.cpp)
 target_link_libraries(gpf_io PUBLIC gpf_engine PRIVATE PkgConfig::TOMLPP fmt::fmt nlohmann_json::nlohmann_json)
 
+# --- h5: H5MD 1.1 result files (HDF5 C API; docs/file-format.md) ---------------------------
+# FindHDF5 probes the C library with a C test program, so C must be enabled.
+enable_language(C)
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(gpf_h5 STATIC
+  src/io/h5_support.cpp
+  src/io/h5md_file.cpp
+  src/io/h5md_reader.cpp)
+target_link_libraries(gpf_h5 PUBLIC gpf_engine HDF5::HDF5 PRIVATE fmt::fmt)
+
 # --- command line -------------------------------------------------------------------------
 add_executable(gpf
   src/cli/main.cpp
@@ -71,6 +81,8 @@ if(BUILD_TESTING)
     tests/engine/test_channel.cpp)
   gpf_test(test_io tests/io/test_scene.cpp)
   target_link_libraries(test_io PRIVATE gpf_io)
+  gpf_test(test_h5 tests/io/test_h5md.cpp)
+  target_link_libraries(test_h5 PRIVATE gpf_h5)
   gpf_test(test_cli tests/cli/test_run_command.cpp)
   target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_cli gpf)

@@ -87,11 +87,6 @@ inline double mean_vx(const Snapshot& s) {
   return std::accumulate(s.vx.begin(), s.vx.end(), 0.0) / static_cast<double>(s.vx.size());
 }
 
-// Kinetic temperature per degree of freedom, T = sum (vx^2 + vy^2) / (2 N) (m = 1).
-inline double temperature(const Snapshot& s) {
-  return totals(s).kinetic / static_cast<double>(s.vx.size());
-}
-
 inline Snapshot snapshot_at(Simulation& sim, double t) {
   sim.advance_to(t);
   Snapshot s;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <ostream>
 #include <random>
 #include <vector>
 
@@ -90,6 +91,11 @@ struct FluidCase {
   double luding_accuracy;     // relative, for Z and for the contact value
   double henderson_accuracy;  // relative, for the contact value g0
 };
+
+// Readable test names in ctest (instead of the parameter's bytes).
+void PrintTo(const FluidCase& c, std::ostream* os) {
+  *os << "nu = " << c.nu;
+}
 
 class EquilibriumFluid : public ::testing::TestWithParam<FluidCase> {};
 
