@@ -55,3 +55,21 @@ TEST(TcModel, ElasticOnlyWhenAPartnerCollidedWithinTc) {
   EXPECT_FALSE(tc_makes_elastic(1.0, 1.0 - 2e-5, 1.0 - 3e-5, 1e-5));
   EXPECT_FALSE(tc_makes_elastic(1.0, 1.0, 1.0, 0.0));  // tc = 0 switches the model off
 }
+
+TEST(PairImpulse, ElasticCollisionConservesEnergyWhateverTheContactRoundOff) {
+  // Contact vectors 1e-9 off unit length (far worse than event round-off): energy must still be
+  // conserved to a few ulp, which dividing by the assumed d^2 would miss by ~1e-9.
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 1000; ++k) {
+    const double phi = 3.14159265358979 * u(rng), stretch = 1 + 1e-9 * u(rng);
+    const double kx = stretch * std::cos(phi), ky = stretch * std::sin(phi);
+    const double gx = u(rng), gy = u(rng);
+    if (gx * kx + gy * ky >= 0) continue;
+    const PairImpulse p = pair_impulse(kx, ky, gx, gy, 1.0);
+    // Relative velocity after: g + 2 dv (each partner gets +-dv).
+    const double ax = gx + 2 * p.dvx, ay = gy + 2 * p.dvy;
+    EXPECT_NEAR(ax * ax + ay * ay, gx * gx + gy * gy, 1e-15 * 8);
+    EXPECT_EQ(p.energy_loss, 0.0);
+  }
+}
