@@ -29,7 +29,10 @@ target_include_directories(gpf_engine PUBLIC src)
 
 # --- stats: accumulators fed by snapshots and collision callbacks ------------------------
 add_library(gpf_stats STATIC
-  src/stats/run_summary.cpp)
+  src/stats/run_summary.cpp
+  src/stats/channel_statistics.cpp
+  src/stats/time_series.cpp
+  src/stats/tail_fit.cpp)
 target_link_libraries(gpf_stats PUBLIC gpf_engine)
 
 # --- io: scene files, summaries -----------------------------------------------------------
@@ -52,9 +55,10 @@ target_link_libraries(gpf_h5 PUBLIC gpf_engine HDF5::HDF5 PRIVATE fmt::fmt)
 add_executable(gpf
   src/cli/main.cpp
   src/cli/run_command.cpp
+  src/cli/run_job.cpp
   src/cli/bench_command.cpp
   src/cli/progress.cpp)
-target_link_libraries(gpf PRIVATE gpf_engine gpf_stats gpf_io fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(gpf PRIVATE gpf_engine gpf_stats gpf_io gpf_h5 fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(gpf PRIVATE GPF_VERSION="${PROJECT_VERSION}")
 
 # --- tests --------------------------------------------------------------------------------
@@ -81,6 +85,10 @@ if(BUILD_TESTING)
     tests/engine/test_channel.cpp)
   gpf_test(test_io tests/io/test_scene.cpp)
   target_link_libraries(test_io PRIVATE gpf_io)
+  gpf_test(test_stats
+    tests/stats/test_channel_statistics.cpp
+    tests/stats/test_stats_engine.cpp)
+  target_link_libraries(test_stats PRIVATE gpf_stats)
   gpf_test(test_h5 tests/io/test_h5md.cpp)
   target_link_libraries(test_h5 PRIVATE gpf_h5)
   gpf_test(test_cli tests/cli/test_run_command.cpp)

@@ -1,0 +1,704 @@
+#include "stats/channel_statistics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <istream>
+#include <limits>
+#include <numbers>
+#include <ostream>
+#include <stdexcept>
+
+#include "stats/binary_io.hpp"
+#include "stats/tail_fit.hpp"
+
+namespace gpf {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kPi = std::numbers::pi;
+constexpr char kMagic[9] = "GPFCHST1";
+constexpr std::uint64_t kVersion = 1;
+
+// Central moments of u from its power sums about any origin.
+struct Central {
+  double mean = kNaN, m2 = kNaN, m3 = kNaN, m4 = kNaN;
+};
+Central central(double n, double s1, double s2, double s3, double s4) {
+  Central c;
+  if (!(n > 0)) return c;
+  const double mu = s1 / n, e2 = s2 / n, e3 = s3 / n, e4 = s4 / n;
+  c.mean = mu;
+  c.m2 = e2 - mu * mu;
+  c.m3 = e3 - 3 * mu * e2 + 2 * mu * mu * mu;
+  c.m4 = e4 - 4 * mu * e3 + 6 * mu * mu * e2 - 3 * mu * mu * mu * mu;
+  return c;
+}
+
+Observable make(std::string path, std::vector<std::size_t> shape, std::vector<double> values,
+                std::string unit, std::string description) {
+  return Observable{std::move(path), std::move(shape), std::move(values), std::move(unit),
+                    std::move(description)};
+}
+Observable scalar(std::string path, double v, std::string unit, std::string description) {
+  return make(std::move(path), {}, {v}, std::move(unit), std::move(description));
+}
+
+}  // namespace
+
+const char* to_string(FluctuationMean m) {
+  switch (m) {
+    case FluctuationMean::bin_instantaneous:
+      return "bin_instantaneous";
+    case FluctuationMean::bin_time_averaged:
+      return "bin_time_averaged";
+    case FluctuationMean::channel_instantaneous:
+      return "channel_instantaneous";
+  }
+  return "unknown";
+}
+
+UnitNames unit_names(const EngineConfig& e) {
+  if (e.gravity > 0) return {"sqrt(g d)", "g d", "m g / d", "m g d", "sqrt(d / g)", "sqrt(g / d)"};
+  return {"sqrt(T0/m)", "T0", "T0 / d^2", "T0", "d sqrt(m / T0)", "sqrt(T0 / m) / d"};
+}
+
+ChannelStatistics::ChannelStatistics(const StatsConfig& stats, const EngineConfig& engine)
+    : cfg_(stats), engine_(engine) {
+  if (cfg_.bins < 1 || cfg_.u_hist_bins < 3 || cfg_.cx_hist_bins < 1 || cfg_.blocks < 2 ||
+      !(cfg_.u_hist_max > 0) || !(cfg_.pair_resolution > 0) || !(cfg_.pair_range > 0))
+    throw std::invalid_argument("ChannelStatistics: bad StatsConfig");
+  if (!(engine_.length > 0) || !(engine_.width > 0))
+    throw std::invalid_argument("ChannelStatistics: channel length and width must be > 0");
+  periodic_y_ = engine_.boundary_y == BoundaryY::periodic;
+  bin_h_ = engine_.width / cfg_.bins;
+  // Pairs are binned by their minimum-image |dx|, which never exceeds L / 2.
+  pair_range_ = std::min(cfg_.pair_range, engine_.length / 2);
+  n_dx_ = std::max(1, int(std::floor(pair_range_ / cfg_.pair_resolution + 1e-9)));
+  pair_range_ = n_dx_ * cfg_.pair_resolution;
+  const std::size_t bins = cfg_.bins;
+  series_ = BlockSeries(bins * kBinChannels + kGlobalChannels, cfg_.blocks);
+  ref_x_.assign(bins, 0.0);
+  ref_set_.assign(bins, 0.0);
+  hist_ux_.assign(bins * (cfg_.u_hist_bins + 2), 0.0);
+  hist_uy_.assign(bins * (cfg_.u_hist_bins + 2), 0.0);
+  hist_cx_.assign(bins * (cfg_.cx_hist_bins + 2), 0.0);
+  pairs_.assign(bins * n_dx_ * kPairChannels, 0.0);
+  if (cfg_.cx_max > cfg_.cx_min) {
+    cx_lo_ = cfg_.cx_min;
+    cx_hi_ = cfg_.cx_max;
+    cx_range_set_ = true;
+  }
+}
+
+void ChannelStatistics::begin(double time) {
+  started_ = true;
+  t_begin_ = t_last_ = time;
+}
+
+double ChannelStatistics::sampling_time() const {
+  return t_last_ - t_begin_;
+}
+
+int ChannelStatistics::bin_of(double y) const {
+  int k = int(std::floor(y / bin_h_));
+  if (periodic_y_) {
+    k %= cfg_.bins;
+    if (k < 0) k += cfg_.bins;
+  }
+  return std::clamp(k, 0, cfg_.bins - 1);
+}
+
+void ChannelStatistics::on_collision(const CollisionRecord& c) {
+  if (!started_) return;
+  double* g = series_.current() + global(0);
+  if (c.tc_elastic) g[kTc] += 1;
+  if (c.kind == CollisionKind::pair) {
+    g[kPairs] += 1;
+    g[kPairLoss] += c.energy_loss;
+    g[kVirial] += c.dx * c.dpx + c.dy * c.dpy;
+    add_virial(c);
+    return;
+  }
+  g[kWalls] += 1;
+  g[kWallLoss] += c.energy_loss;
+  if (c.kind == CollisionKind::wall_low) {
+    g[kLowDpx] += c.dpx;
+    g[kLowDpy] += c.dpy;
+  } else {
+    g[kHighDpx] += c.dpx;
+    g[kHighDpy] += c.dpy;
+  }
+}
+
+// Shares r_a dp_b among the bins crossed by the segment from r_j to r_i, by length along y.
+void ChannelStatistics::add_virial(const CollisionRecord& c) {
+  const double v[4] = {c.dx * c.dpx, c.dx * c.dpy, c.dy * c.dpx, c.dy * c.dpy};
+  const double yi = c.y, yj = c.y - c.dy;  // yj may lie outside [0, W) with periodic y
+  const double ya = std::min(yi, yj), yb = std::max(yi, yj), len = yb - ya;
+  double* cur = series_.current();
+  const auto add = [&](int k, double f) {
+    double* b = cur + std::size_t(bin_of((k + 0.5) * bin_h_)) * kBinChannels;
+    b[kVxx] += f * v[0];
+    b[kVxy] += f * v[1];
+    b[kVyx] += f * v[2];
+    b[kVyy] += f * v[3];
+  };
+  const int ka = int(std::floor(ya / bin_h_)), kb = int(std::floor(yb / bin_h_));
+  if (ka == kb || !(len > 0)) {
+    add(int(std::floor(yi / bin_h_)), 1.0);
+    return;
+  }
+  for (int k = ka; k <= kb; ++k) {
+    const double lo = std::max(ya, k * bin_h_), hi = std::min(yb, (k + 1) * bin_h_);
+    if (hi > lo) add(k, (hi - lo) / len);
+  }
+}
+
+void ChannelStatistics::sample(const Snapshot& s) {
+  if (!started_) {
+    begin(s.time);
+    return;
+  }
+  const int n = int(s.x.size());
+  const int bins = cfg_.bins;
+  // Counting sort of the disks by bin: members of bin b are order_[start_[b] .. start_[b+1]).
+  bin_index_.resize(n);
+  start_.assign(bins + 1, 0);
+  double q = 0;
+  for (int i = 0; i < n; ++i) {
+    bin_index_[i] = bin_of(s.y[i]);
+    ++start_[bin_index_[i] + 1];
+    q += s.vx[i];
+  }
+  q = n > 0 ? q / n : 0.0;
+  for (int b = 0; b < bins; ++b) start_[b + 1] += start_[b];
+  order_.resize(n);
+  {
+    std::vector<int>& fill = cursor_;
+    fill.assign(start_.begin(), start_.end() - 1);
+    for (int i = 0; i < n; ++i) order_[fill[bin_index_[i]]++] = i;
+  }
+  if (!cx_range_set_ && n > 0) {
+    double spread = 0;
+    for (int i = 0; i < n; ++i) spread = std::max(spread, std::abs(s.vx[i] - q));
+    const double half = spread > 0 ? 2.5 * spread : 1.0;
+    cx_lo_ = q - half;
+    cx_hi_ = q + half;
+    cx_range_set_ = true;
+  }
+  ux_.resize(n);
+  uy_.resize(n);
+  double* cur = series_.current();
+  const double* tot = series_.totals();
+  const int hb = cfg_.u_hist_bins, cb = cfg_.cx_hist_bins;
+  const double hx = 2 * cfg_.u_hist_max / hb;
+  const double hc = (cx_hi_ - cx_lo_) / cb;
+  // Histogram slot: 0 underflow, 1..nb the bins, nb + 1 overflow.
+  const auto slot = [](double x, double lo, double h, int nb) {
+    const double k = std::floor((x - lo) / h);
+    return k < 0 ? 0 : (k >= nb ? nb + 1 : int(k) + 1);
+  };
+  for (int b = 0; b < bins; ++b) {
+    const int* m = order_.data() + start_[b];
+    const int nb = start_[b + 1] - start_[b];
+    if (nb == 0) continue;
+    double mean_x = 0;
+    for (int k = 0; k < nb; ++k) mean_x += s.vx[m[k]];
+    mean_x /= nb;
+    if (!ref_set_[b]) ref_x_[b] = mean_x, ref_set_[b] = 1;
+    const double ref = ref_x_[b];
+    const double origin = cfg_.mean == FluctuationMean::bin_instantaneous   ? mean_x
+                          : cfg_.mean == FluctuationMean::bin_time_averaged ? ref
+                                                                            : q;
+    double* c = cur + std::size_t(b) * kBinChannels;
+    c[kN] += nb;
+    for (int k = 0; k < nb; ++k) {
+      const int i = m[k];
+      const double cx = s.vx[i] - ref, cy = s.vy[i];
+      const double ux = s.vx[i] - origin, uy = cy;
+      ux_[i] = ux;
+      uy_[i] = uy;
+      c[kCx] += cx;
+      c[kCy] += cy;
+      c[kCxx] += cx * cx;
+      c[kCyy] += cy * cy;
+      const double ux2 = ux * ux, uy2 = uy * uy;
+      c[kUx] += ux;
+      c[kUy] += uy;
+      c[kUxx] += ux2;
+      c[kUyy] += uy2;
+      c[kUxy] += ux * uy;
+      c[kUxxx] += ux2 * ux;
+      c[kUyyy] += uy2 * uy;
+      c[kUxxxx] += ux2 * ux2;
+      c[kUyyyy] += uy2 * uy2;
+    }
+    // Running mean and sigma of u in this bin, this sample included.
+    const double* t = tot + std::size_t(b) * kBinChannels;
+    const double cnt = t[kN] + c[kN];
+    const double mux = (t[kUx] + c[kUx]) / cnt, muy = (t[kUy] + c[kUy]) / cnt;
+    const double sx = std::sqrt((t[kUxx] + c[kUxx]) / cnt - mux * mux);
+    const double sy = std::sqrt((t[kUyy] + c[kUyy]) / cnt - muy * muy);
+    double* hux = hist_ux_.data() + std::size_t(b) * (hb + 2);
+    double* huy = hist_uy_.data() + std::size_t(b) * (hb + 2);
+    double* hcx = hist_cx_.data() + std::size_t(b) * (cb + 2);
+    const double lo = -cfg_.u_hist_max;
+    for (int k = 0; k < nb; ++k) {
+      const int i = m[k];
+      // sigma = 0 (a lone disk about its own mean): no scale yet, nothing to histogram.
+      if (sx > 0) hux[slot((ux_[i] - mux) / sx, lo, hx, hb)] += 1;
+      if (sy > 0) huy[slot((uy_[i] - muy) / sy, lo, hx, hb)] += 1;
+      hcx[slot(s.vx[i], cx_lo_, hc, cb)] += 1;
+    }
+    fill_pairs(s, b, m, nb);
+  }
+  double* g = cur + global(0);
+  g[kSamples] += 1;
+  g[kDuration] += s.time - t_last_;
+  g[kQ] += q;
+  series_.end_sample();
+  t_last_ = s.time;
+}
+
+// Pairs of one bin with minimum-image |dx| < R: sorted by x, each disk looks forward (with
+// wrap-around) until R. Since R <= L / 2 every such pair is met exactly once.
+void ChannelStatistics::fill_pairs(const Snapshot& s, int bin, const int* members, int count) {
+  if (count < 2) return;
+  // Sort (x, index) records rather than indices through s.x: contiguous, ~2x faster.
+  by_x_.resize(count);
+  for (int k = 0; k < count; ++k) by_x_[k] = {s.x[members[k]], members[k]};
+  std::sort(by_x_.begin(), by_x_.end(), [](const XIndex& a, const XIndex& b) {
+    return a.x < b.x || (a.x == b.x && a.i < b.i);
+  });
+  const double L = s.length > 0 ? s.length : engine_.length;
+  const double inv_res = 1 / cfg_.pair_resolution;
+  double* acc = pairs_.data() + std::size_t(bin) * n_dx_ * kPairChannels;
+  for (int a = 0; a < count; ++a) {
+    const int i = by_x_[a].i;
+    const double xi = by_x_[a].x;
+    for (int step = 1; step < count; ++step) {
+      int c = a + step;
+      double dx;
+      if (c < count) {
+        dx = by_x_[c].x - xi;
+      } else {
+        c -= count;
+        dx = by_x_[c].x + L - xi;
+      }
+      if (!(dx < pair_range_)) break;
+      const int k = std::min(int(dx * inv_res), n_dx_ - 1);
+      const int j = by_x_[c].i;
+      double* p = acc + std::size_t(k) * kPairChannels;
+      p[kPairCount] += 1;
+      p[kPxx] += ux_[i] * ux_[j];
+      p[kPyy] += uy_[i] * uy_[j];
+      p[kPxy] += 0.5 * (ux_[i] * uy_[j] + uy_[i] * ux_[j]);
+      p[kPx] += ux_[i] + ux_[j];
+      p[kPy] += uy_[i] + uy_[j];
+    }
+  }
+}
+
+namespace {
+
+// Everything a bin reports, from one set of sums (the whole run or one block).
+struct BinEstimate {
+  double nu, Ux, Uy, T, Txx, Tyy, Txy, skew_x, skew_y, kurt_x, kurt_y, exkurt_x, exkurt_y;
+  double pk_xx, pk_xy, pk_yy, pc_xx, pc_xy, pc_yx, pc_yy;
+  double mean_ux, mean_uy;  // time average of u (0 in bin_instantaneous)
+};
+
+}  // namespace
+
+std::vector<Observable> ChannelStatistics::results() const {
+  const int bins = cfg_.bins;
+  const double L = engine_.length, W = engine_.width, h = bin_h_;
+  const double N = engine_.particles, g_acc = engine_.gravity;
+  const UnitNames u = unit_names(engine_);
+  const std::string mode = to_string(cfg_.mean);
+  const std::size_t nbins = bins;
+
+  const auto bin_estimate = [&](const double* sums, int b) {
+    const double* c = sums + std::size_t(b) * kBinChannels;
+    const double* gl = sums + global(0);
+    const double n = c[kN], samples = gl[kSamples], dur = gl[kDuration];
+    BinEstimate e;
+    const double area = L * h;
+    e.nu = samples > 0 ? n / samples * kPi / 4 / area : kNaN;
+    const Central x = central(n, c[kUx], c[kUxx], c[kUxxx], c[kUxxxx]);
+    const Central y = central(n, c[kUy], c[kUyy], c[kUyyy], c[kUyyyy]);
+    e.Ux = n > 0 ? ref_x_[b] + c[kCx] / n : kNaN;
+    e.Uy = n > 0 ? c[kCy] / n : kNaN;
+    e.Txx = x.m2;
+    e.Tyy = y.m2;
+    e.Txy = n > 0 ? c[kUxy] / n - x.mean * y.mean : kNaN;
+    e.T = (e.Txx + e.Tyy) / 2;
+    e.skew_x = x.m3 / std::pow(x.m2, 1.5);
+    e.skew_y = y.m3 / std::pow(y.m2, 1.5);
+    e.kurt_x = x.m4 / (x.m2 * x.m2);
+    e.kurt_y = y.m4 / (y.m2 * y.m2);
+    e.exkurt_x = e.kurt_x - 3;
+    e.exkurt_y = e.kurt_y - 3;
+    const double density = samples > 0 ? n / samples / area : kNaN;
+    e.pk_xx = density * e.Txx;
+    e.pk_xy = density * e.Txy;
+    e.pk_yy = density * e.Tyy;
+    const double vnorm = dur > 0 ? 1 / (area * dur) : kNaN;
+    e.pc_xx = c[kVxx] * vnorm;
+    e.pc_xy = c[kVxy] * vnorm;
+    e.pc_yx = c[kVyx] * vnorm;
+    e.pc_yy = c[kVyy] * vnorm;
+    e.mean_ux = x.mean;
+    e.mean_uy = y.mean;
+    return e;
+  };
+
+  std::vector<Observable> out;
+  const auto profile = [&](const std::string& name, double BinEstimate::*field,
+                           const std::string& unit, const std::string& what) {
+    std::vector<double> v(nbins), err(nbins);
+    for (int b = 0; b < bins; ++b) {
+      v[b] = bin_estimate(series_.totals(), b).*field;
+      err[b] = series_.error([&](const double* s) { return bin_estimate(s, b).*field; });
+    }
+    out.push_back(make("profiles/" + name, {nbins}, std::move(v), unit, what));
+    out.push_back(make("profiles/" + name + "_err", {nbins}, std::move(err), unit,
+                       "block-average standard error of profiles/" + name));
+  };
+
+  {
+    std::vector<double> y(nbins);
+    for (int b = 0; b < bins; ++b) y[b] = (b + 0.5) * h;
+    out.push_back(make("profiles/y", {nbins}, std::move(y), "d", "bin centres across the width"));
+  }
+  const std::string fl = " (u_x = c_x - " + mode + " mean, u_y = c_y; central)";
+  profile("nu", &BinEstimate::nu, "1", "area fraction: <disk centres in bin> pi d^2/4 / (L dy)");
+  profile("Ux", &BinEstimate::Ux, u.velocity, "time-averaged mean streamwise velocity");
+  profile("Uy", &BinEstimate::Uy, u.velocity, "time-averaged mean wall-normal velocity");
+  profile("T", &BinEstimate::T, u.temperature, "granular temperature (Txx + Tyy) / 2" + fl);
+  profile("Txx", &BinEstimate::Txx, u.temperature, "<u_x^2>" + fl);
+  profile("Tyy", &BinEstimate::Tyy, u.temperature, "<u_y^2>" + fl);
+  profile("Txy", &BinEstimate::Txy, u.temperature, "<u_x u_y>" + fl);
+  profile("skew_ux", &BinEstimate::skew_x, "1", "skewness m3 / m2^1.5 of u_x" + fl);
+  profile("skew_uy", &BinEstimate::skew_y, "1", "skewness m3 / m2^1.5 of u_y" + fl);
+  profile("kurt_ux", &BinEstimate::kurt_x, "1", "kurtosis m4 / m2^2 of u_x (3: Gaussian)" + fl);
+  profile("kurt_uy", &BinEstimate::kurt_y, "1", "kurtosis m4 / m2^2 of u_y (3: Gaussian)" + fl);
+  const std::string kin = "kinetic stress n <u_a u_b>, pressure sign" + fl;
+  const std::string col =
+      "collisional stress sum f r_a dp_b / (L dy t_s), r = r_i - r_j, f = fraction of the "
+      "contact segment in the bin";
+  profile("stress_kinetic_xx", &BinEstimate::pk_xx, u.stress, kin);
+  profile("stress_kinetic_xy", &BinEstimate::pk_xy, u.stress, kin);
+  profile("stress_kinetic_yy", &BinEstimate::pk_yy, u.stress, kin);
+  profile("stress_collisional_xx", &BinEstimate::pc_xx, u.stress, col);
+  profile("stress_collisional_xy", &BinEstimate::pc_xy, u.stress, col + " (a = x, b = y)");
+  profile("stress_collisional_yx", &BinEstimate::pc_yx, u.stress, col + " (a = y, b = x)");
+  profile("stress_collisional_yy", &BinEstimate::pc_yy, u.stress, col);
+  profile("mean_ux", &BinEstimate::mean_ux, u.velocity,
+          "time average of u_x before centring (0 in bin_instantaneous)");
+
+  // --- velocity distributions -----------------------------------------------------------
+  const int hb = cfg_.u_hist_bins, cb = cfg_.cx_hist_bins;
+  const double hx = 2 * cfg_.u_hist_max / hb, hc = (cx_hi_ - cx_lo_) / cb;
+  {
+    std::vector<double> edges(hb + 1);
+    for (int k = 0; k <= hb; ++k) edges[k] = -cfg_.u_hist_max + k * hx;
+    out.push_back(make("vdf/edges_u", {std::size_t(hb + 1)}, std::move(edges), "1",
+                       "bin edges of u / sigma"));
+    std::vector<double> ec(cb + 1);
+    for (int k = 0; k <= cb; ++k) ec[k] = cx_lo_ + k * hc;
+    out.push_back(
+        make("vdf/edges_cx", {std::size_t(cb + 1)}, std::move(ec), u.velocity, "bin edges of c_x"));
+  }
+  const auto density = [&](const std::vector<double>& hist, int nb, double width,
+                           const std::string& name, const std::string& unit,
+                           const std::string& what, bool with_p0) {
+    std::vector<double> p(nbins * nb, kNaN), outside(nbins, kNaN), p0(nbins, kNaN);
+    for (int b = 0; b < bins; ++b) {
+      const double* hh = hist.data() + std::size_t(b) * (nb + 2);
+      double total = 0;
+      for (int k = 0; k < nb + 2; ++k) total += hh[k];
+      if (total <= 0) continue;
+      for (int k = 0; k < nb; ++k) p[b * nb + k] = hh[k + 1] / (total * width);
+      outside[b] = (hh[0] + hh[nb + 1]) / total;
+      p0[b] = nb % 2 ? p[b * nb + nb / 2] : 0.5 * (p[b * nb + nb / 2 - 1] + p[b * nb + nb / 2]);
+    }
+    out.push_back(make("vdf/" + name, {nbins, std::size_t(nb)}, std::move(p), unit, what));
+    out.push_back(make("vdf/" + name + "_outside", {nbins}, std::move(outside), "1",
+                       "fraction of vdf/" + name + " samples outside the histogram range"));
+    if (with_p0)
+      out.push_back(make("vdf/" + name + "_P0", {nbins}, std::move(p0), unit,
+                         "vdf/" + name + " at u = 0 (centre bin), for plots of P / P(0)"));
+  };
+  const std::string hnote =
+      " per bin, normalised density of (u - mu) / sigma with the bin's running mean and sigma;"
+      " u_x about the " +
+      mode + " mean";
+  density(hist_ux_, hb, hx, "ux", "1", "P(u_x / sigma_x)" + hnote, true);
+  density(hist_uy_, hb, hx, "uy", "1", "P(u_y / sigma_y)" + hnote, true);
+  density(hist_cx_, cb, hc, "cx", "1 / (" + u.velocity + ")",
+          "P(c_x) per bin, normalised density of the lab-frame streamwise velocity", false);
+
+  // --- tails and Gaussianity --------------------------------------------------------------
+  {
+    const auto tails = [&](const std::vector<double>& hist, const std::string& comp, int sign) {
+      const std::string side = comp + (sign > 0 ? "_pos" : "_neg");
+      std::vector<double> alpha(nbins), err(nbins), range(2 * nbins), chi2(nbins), ag(nbins);
+      for (int b = 0; b < bins; ++b) {
+        const double* hh = hist.data() + std::size_t(b) * (hb + 2) + 1;
+        const TailFit f = fit_power_tail(hh, hb, cfg_.u_hist_max, sign, cfg_.tail_start,
+                                         cfg_.tail_min_count, cfg_.tail_min_points);
+        alpha[b] = f.alpha;
+        err[b] = f.alpha_err;
+        range[2 * b] = f.from;
+        range[2 * b + 1] = f.to;
+        chi2[b] = f.chi2_per_dof;
+        ag[b] = f.alpha_gaussian;
+      }
+      const std::string what = "power-law exponent of P(u_" + comp + ") ~ |u|^-alpha, " +
+                               (sign > 0 ? "positive" : "negative") +
+                               " tail, weighted least squares on log-log (NaN: refused)";
+      out.push_back(make("tails/alpha_" + side, {nbins}, std::move(alpha), "1", what));
+      out.push_back(make("tails/alpha_" + side + "_err", {nbins}, std::move(err), "1",
+                         "error of tails/alpha_" + side + ", scaled by sqrt(chi2/dof) if > 1"));
+      out.push_back(make("tails/range_" + side, {nbins, 2}, std::move(range), "1",
+                         "|u| / sigma range of the fit (outer bin edges)"));
+      out.push_back(make("tails/chi2_" + side, {nbins}, std::move(chi2), "1",
+                         "chi2 per degree of freedom of the log-log line, counting errors"));
+      out.push_back(make("tails/alpha_gaussian_" + side, {nbins}, std::move(ag), "1",
+                         "alpha the same fit gives for a Gaussian over the same range; the tail "
+                         "is over-populated if tails/alpha_" +
+                             side + " is significantly smaller"));
+    };
+    tails(hist_ux_, "x", +1);
+    tails(hist_ux_, "x", -1);
+    tails(hist_uy_, "y", +1);
+    tails(hist_uy_, "y", -1);
+    for (const auto* comp : {"x", "y"}) {
+      const auto& hist = comp[0] == 'x' ? hist_ux_ : hist_uy_;
+      std::vector<double> l1(nbins), noise(nbins), kl(nbins), ek(nbins), ek_err(nbins);
+      for (int b = 0; b < bins; ++b) {
+        const double* hh = hist.data() + std::size_t(b) * (hb + 2);
+        const GaussianDistance d =
+            gaussian_distance(hh + 1, hb, cfg_.u_hist_max, hh[0], hh[hb + 1]);
+        l1[b] = d.l1;
+        noise[b] = d.l1_noise;
+        kl[b] = d.kl;
+        const auto f = comp[0] == 'x' ? &BinEstimate::exkurt_x : &BinEstimate::exkurt_y;
+        ek[b] = bin_estimate(series_.totals(), b).*f;
+        ek_err[b] = series_.error([&](const double* s) { return bin_estimate(s, b).*f; });
+      }
+      const std::string c = comp;
+      out.push_back(make("gaussianity/l1_" + c, {nbins}, std::move(l1), "1",
+                         "sum |f_k - pi_k| of the u_" + c +
+                             "/sigma histogram against N(0,1) bin probabilities, in [0, 2]"));
+      out.push_back(make(
+          "gaussianity/l1_noise_" + c, {nbins}, std::move(noise), "1",
+          "expected gaussianity/l1_" + c + " for the same number of independent Gaussian draws"));
+      out.push_back(make("gaussianity/kl_" + c, {nbins}, std::move(kl), "1",
+                         "Kullback-Leibler divergence of the histogram from N(0,1), nats"));
+      out.push_back(make("gaussianity/excess_kurtosis_" + c, {nbins}, std::move(ek), "1",
+                         "kurtosis - 3 of u_" + c));
+      out.push_back(make("gaussianity/excess_kurtosis_" + c + "_err", {nbins}, std::move(ek_err),
+                         "1", "block error of gaussianity/excess_kurtosis_" + c));
+    }
+  }
+
+  // --- pair and velocity correlations ------------------------------------------------------
+  {
+    const std::size_t nd = n_dx_;
+    std::vector<double> dx(nd);
+    for (std::size_t k = 0; k < nd; ++k) dx[k] = (k + 0.5) * cfg_.pair_resolution;
+    std::vector<double> g(nbins * nd, kNaN), gerr(nbins * nd, kNaN), cxx(nbins * nd, kNaN),
+        cyy(nbins * nd, kNaN), cxy(nbins * nd, kNaN);
+    for (int b = 0; b < bins; ++b) {
+      const BinEstimate e = bin_estimate(series_.totals(), b);
+      // Ideal-gas count per dx bin at the bin's mean density: samples <N_b>^2 ddx / L.
+      const double visits = series_.totals()[std::size_t(b) * kBinChannels + kN];
+      const double samples = series_.totals()[global(kSamples)];
+      const double norm = samples > 0 ? visits * visits / samples * cfg_.pair_resolution / L : 0;
+      for (std::size_t k = 0; k < nd; ++k) {
+        const double* p = pairs_.data() + (std::size_t(b) * nd + k) * kPairChannels;
+        const double n = p[kPairCount];
+        if (norm > 0) {
+          g[b * nd + k] = n / norm;
+          gerr[b * nd + k] = std::sqrt(n) / norm;
+        }
+        if (n <= 0) continue;
+        const double mx = e.mean_ux, my = e.mean_uy;
+        cxx[b * nd + k] = (p[kPxx] - mx * p[kPx] + n * mx * mx) / n / e.Txx;
+        cyy[b * nd + k] = (p[kPyy] - my * p[kPy] + n * my * my) / n / e.Tyy;
+        cxy[b * nd + k] = (p[kPxy] - 0.5 * (my * p[kPx] + mx * p[kPy]) + n * mx * my) / n / e.Txx;
+      }
+    }
+    out.push_back(make("pair_correlation/dx", {nd}, dx, "d", "centres of the |dx| bins"));
+    out.push_back(
+        make("pair_correlation/g", {nbins, nd}, std::move(g), "1",
+             "g(dx) of pairs with both centres in the bin, |dx| along x (minimum "
+             "image); count L samples / (ddx (sum_samples N_b)^2): pair density over the mean "
+             "density squared, ideal gas = 1 - 1/N"));
+    out.push_back(make("pair_correlation/g_err", {nbins, nd}, std::move(gerr), "1",
+                       "counting (Poisson) error of pair_correlation/g"));
+    out.push_back(
+        make("velocity_correlation/dx", {nd}, std::move(dx), "d", "centres of the |dx| bins"));
+    const std::string vc = " over the pairs of pair_correlation/g, central" + fl;
+    out.push_back(make("velocity_correlation/Cxx", {nbins, nd}, std::move(cxx), "1",
+                       "<u_x(i) u_x(j)> / <u_x^2>" + vc));
+    out.push_back(make("velocity_correlation/Cyy", {nbins, nd}, std::move(cyy), "1",
+                       "<u_y(i) u_y(j)> / <u_y^2>" + vc));
+    out.push_back(make("velocity_correlation/Cxy", {nbins, nd}, std::move(cxy), "1",
+                       "<(u_x(i) u_y(j) + u_y(i) u_x(j)) / 2> / <u_x^2>" + vc));
+  }
+
+  // --- whole system ------------------------------------------------------------------------
+  const double nu = N * kPi / (4 * L * W);
+  const double g0 = (1 - 7 * nu / 16) / ((1 - nu) * (1 - nu));
+  const double lf = kPi / (8 * std::numbers::sqrt2 * nu);
+  out.push_back(scalar("Kn", lf / g0 / W, "1",
+                       "l_f / W, l_f = pi d / (8 sqrt2 nu g0), Henderson g0, nu = N pi/(4 L W)"));
+  out.push_back(scalar("Kn_dilute", lf / W, "1", "Kn with g0 = 1"));
+
+  const auto system_value = [&](auto&& f, const std::string& path, const std::string& unit,
+                                const std::string& what, bool with_err) {
+    out.push_back(scalar(path, f(series_.totals()), unit, what));
+    if (with_err)
+      out.push_back(scalar(path + "_err", series_.error(f), unit, "block error of " + path));
+  };
+  const auto gl = [this](const double* s, int ch) { return s[global(ch)]; };
+  const auto per_time = [&](const double* s, int ch) {
+    const double d = gl(s, kDuration);
+    return d > 0 ? gl(s, ch) / d : kNaN;
+  };
+  system_value(
+      [&](const double* s) { return per_time(s, kPairs) * 2 / N + per_time(s, kWalls) / N; },
+      "collision_rate", u.rate, "collisions per particle per unit time, (2 pairs + walls) / N t_s",
+      true);
+  system_value(
+      [&](const double* s) {
+        const double all = gl(s, kPairs) + gl(s, kWalls);
+        return all > 0 ? gl(s, kTc) / all : kNaN;
+      },
+      "mean_tc_fraction", "1", "collisions made elastic by the TC rule / all collisions", true);
+  system_value(
+      [&](const double* s) {
+        double t2 = 0, n = 0;
+        for (int b = 0; b < bins; ++b) {
+          const double* c = s + std::size_t(b) * kBinChannels;
+          if (!(c[kN] > 0)) continue;
+          t2 += c[kCxx] - c[kCx] * c[kCx] / c[kN] + c[kCyy] - c[kCy] * c[kCy] / c[kN];
+          n += c[kN];
+        }
+        const double T = t2 / (2 * n), Nmean = n / gl(s, kSamples);
+        return 1 + per_time(s, kVirial) / (2 * Nmean * T);
+      },
+      "pressure_Z", "1",
+      "P A / (N T), P A = N T + sum r.dp / (2 t_s), T bin-wise about the time-averaged U_x(y)",
+      true);
+  system_value([&](const double* s) { return per_time(s, kPairLoss) + per_time(s, kWallLoss); },
+               "dissipation_rate", u.energy + " / (" + u.time + ")",
+               "pair + wall energy loss per time", true);
+  system_value([&](const double* s) { return gl(s, kQ) / gl(s, kSamples); }, "mean_flow_rate",
+               u.velocity, "time average of the mean c_x of a snapshot", true);
+  system_value(
+      [&](const double* s) {
+        return g_acc > 0 ? -(per_time(s, kLowDpx) + per_time(s, kHighDpx)) / (N * g_acc) : kNaN;
+      },
+      "momentum_balance", "1",
+      "x-momentum taken by the walls per unit time / (N m g); 1 in steady state", true);
+  system_value(
+      [&](const double* s) {
+        const double loss = per_time(s, kPairLoss) + per_time(s, kWallLoss);
+        return g_acc > 0 ? N * g_acc * gl(s, kQ) / gl(s, kSamples) / loss : kNaN;
+      },
+      "energy_balance", "1", "N m g <c_x> / (pair + wall loss rate); 1 in steady state", true);
+  const std::string per_length = " per unit time per unit length L";
+  system_value(
+      [&](const double* s) { return per_time(s, kLowDpy) / L; }, "wall_low/normal_stress", u.stress,
+      "normal force per length the disks exert on the wall at y = 0 (y-impulse" + per_length + ")",
+      true);
+  system_value([&](const double* s) { return -per_time(s, kLowDpx) / L; }, "wall_low/shear_stress",
+               u.stress,
+               "x-force per length the disks exert on the wall at y = 0 (-x-impulse to disks" +
+                   per_length + ")",
+               true);
+  system_value([&](const double* s) { return -per_time(s, kHighDpy) / L; },
+               "wall_high/normal_stress", u.stress,
+               "normal force per length the disks exert on the wall at y = W", true);
+  system_value([&](const double* s) { return -per_time(s, kHighDpx) / L; },
+               "wall_high/shear_stress", u.stress,
+               "x-force per length the disks exert on the wall at y = W", true);
+
+  out.push_back(scalar("sampling/samples", double(series_.samples()), "1", "sample units used"));
+  out.push_back(scalar("sampling/time", sampling_time(), u.time, "length of the sampling window"));
+  out.push_back(scalar("sampling/blocks", series_.complete_blocks(), "1",
+                       "complete blocks behind the errors"));
+  out.push_back(scalar("sampling/samples_per_block", double(series_.samples_per_block()), "1",
+                       "samples per block"));
+  out.push_back(scalar("sampling/fluctuation_mean", double(int(cfg_.mean)), "1",
+                       "mean removed from c_x: 0 bin_instantaneous, 1 bin_time_averaged, 2 "
+                       "channel_instantaneous; used: " +
+                           mode));
+  return out;
+}
+
+void ChannelStatistics::save(std::ostream& out) const {
+  io::write_header(out, kMagic, kVersion);
+  // The configuration, so that load() can refuse a mismatch.
+  io::write_u64(out, std::uint64_t(cfg_.bins));
+  io::write_u64(out, std::uint64_t(cfg_.mean));
+  io::write_u64(out, std::uint64_t(cfg_.u_hist_bins));
+  io::write_u64(out, std::uint64_t(cfg_.cx_hist_bins));
+  io::write_u64(out, std::uint64_t(n_dx_));
+  io::write_u64(out, std::uint64_t(cfg_.blocks));
+  io::write_f64(out, cfg_.u_hist_max);
+  io::write_f64(out, pair_range_);
+  io::write_f64(out, engine_.length);
+  io::write_f64(out, engine_.width);
+  // State.
+  io::write_u64(out, started_);
+  io::write_f64(out, t_last_);
+  io::write_f64(out, t_begin_);
+  series_.save(out);
+  io::write_vector(out, ref_x_);
+  io::write_vector(out, ref_set_);
+  io::write_vector(out, hist_ux_);
+  io::write_vector(out, hist_uy_);
+  io::write_vector(out, hist_cx_);
+  io::write_u64(out, cx_range_set_);
+  io::write_f64(out, cx_lo_);
+  io::write_f64(out, cx_hi_);
+  io::write_vector(out, pairs_);
+  if (!out) throw std::runtime_error("statistics checkpoint: write failed");
+}
+
+void ChannelStatistics::load(std::istream& in) {
+  io::read_header(in, kMagic, kVersion);
+  const bool same = io::read_u64(in) == std::uint64_t(cfg_.bins) &&
+                    io::read_u64(in) == std::uint64_t(cfg_.mean) &&
+                    io::read_u64(in) == std::uint64_t(cfg_.u_hist_bins) &&
+                    io::read_u64(in) == std::uint64_t(cfg_.cx_hist_bins) &&
+                    io::read_u64(in) == std::uint64_t(n_dx_) &&
+                    io::read_u64(in) == std::uint64_t(cfg_.blocks) &&
+                    io::read_f64(in) == cfg_.u_hist_max && io::read_f64(in) == pair_range_ &&
+                    io::read_f64(in) == engine_.length && io::read_f64(in) == engine_.width;
+  if (!same) throw std::runtime_error("statistics checkpoint: made with another configuration");
+  started_ = io::read_u64(in) != 0;
+  t_last_ = io::read_f64(in);
+  t_begin_ = io::read_f64(in);
+  series_.load(in);
+  ref_x_ = io::read_vector(in);
+  ref_set_ = io::read_vector(in);
+  hist_ux_ = io::read_vector(in);
+  hist_uy_ = io::read_vector(in);
+  hist_cx_ = io::read_vector(in);
+  cx_range_set_ = io::read_u64(in) != 0;
+  cx_lo_ = io::read_f64(in);
+  cx_hi_ = io::read_f64(in);
+  pairs_ = io::read_vector(in);
+  if (ref_x_.size() != std::size_t(cfg_.bins) ||
+      pairs_.size() != std::size_t(cfg_.bins) * n_dx_ * kPairChannels ||
+      series_.width() != std::size_t(cfg_.bins) * kBinChannels + kGlobalChannels)
+    throw std::runtime_error("statistics checkpoint: inconsistent array sizes");
+}
+
+}  // namespace gpf

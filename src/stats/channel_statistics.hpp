@@ -1,0 +1,199 @@
+#pragma once
+// Bin-wise statistics of the channel (PHYSICS.md, "Observables"): profiles, velocity
+// distributions and their tails, pair and velocity correlations, stresses, and the whole-system
+// balances, each with a block-average error. Fed by snapshots at fixed time intervals and by
+// every collision in between.
+//
+// Sampling window. begin(t) opens it (if never called, the first sample() only opens it and is
+// not used). Sample unit k = the snapshot at t_k plus the collisions in (t_{k-1}, t_k]; block
+// errors group consecutive units (stats/block_average.hpp). Collisions before the window opens
+// are ignored, so the observer may be attached early.
+//
+// Definitions (engine units m = d = 1; bins k = 0..bins-1 cover [k h, (k+1) h) of the centre y,
+// h = W / bins; averages <.> run over all disk visits of the bin in all samples):
+// - Fluctuations. u_x = c_x - M_x with M_x by `FluctuationMean`:
+//     bin_instantaneous: the paper's U_x(t), the mean of the disks in the bin at that sample.
+//       Exact to the paper, but biased: <u_x^2> = sigma^2 (1 - 1/N_bin), and pairs in the same
+//       bin at the same time have sum u = 0, so C_xx has an offset of about -1 / (N_bin - 1).
+//     bin_time_averaged: U_x(y), the time average of the bin. Computed exactly (two-pass
+//       equivalent): all power sums are taken about a fixed per-bin reference (the bin mean at
+//       its first non-empty sample) and re-centred at the end; only the histograms use the
+//       running mean (below).
+//     channel_instantaneous: the mean c_x of the whole channel at that sample.
+//   u_y = c_y (paper). Moments (T, skewness, kurtosis, kinetic stress) and correlations are
+//   central: about the final time average of u in the bin, which is 0 in bin_instantaneous.
+// - nu = <N_bin> pi / 4 / (L h); U_x, U_y = <c>; T = (Txx + Tyy) / 2, Txx = <u_x^2>, ...;
+//   skew = m3 / m2^1.5, kurt = m4 / m2^2 (3 for a Gaussian).
+// - Stress (pressure-tensor sign, positive = compressive; force per length):
+//   kinetic P_ab = n <u_a u_b>, n = <N_bin> / (L h);
+//   collisional P_ab = sum_pair-collisions f_k r_a dp_b / (L h t_s), r = r_i - r_j at contact,
+//   dp the impulse on i, f_k the fraction of the segment r_j -> r_i lying in bin k (along y).
+//   The segment rule is the Irving-Kirkwood one: the momentum a collision carries across a line
+//   y = const counts wherever the segment crosses it, so P_yx(y), P_yy(y) obey the local
+//   momentum balance exactly; splitting half to each partner's bin would smear it over d / 2.
+// - Histograms of x = (u - mu) / sigma per bin, mu and sigma = the bin's running mean and std of
+//   u including the current sample (sigma is only known at the end; after a few samples the
+//   running values are within 1/sqrt(samples) of the final ones, so the early mis-scaling is
+//   negligible in a long run). Stored as the normalised density (integral over all x = 1, the
+//   under/overflow fraction outside the range) and its value P(0) at the centre bin, so plots
+//   can show P / P(0).
+// - c_x histogram per bin: raw c_x; range from StatsConfig or, if unset, fixed at the first
+//   sample to mean +- 2.5 x (max |c_x - mean|) over the channel (deterministic, identical for all
+//   later samples, so resumed and merged runs agree). Under/overflow fraction reported.
+// - Tails: stats/tail_fit.hpp on the u/sigma counts; Gaussianity: excess kurtosis, and the L1
+//   distance and KL divergence of the histogram from N(0, 1) with its noise level.
+// - g(dx) per bin, pairs with both centres in the bin, dx = |minimum image x_i - x_j| < R:
+//   the pair density over the square of the bin's mean density. With n = <N_b> / (L h), a
+//   dx-bin of width r holds on average n^2 (L h)^2 g r / L pairs per sample (|dx| of a pair is
+//   uniform on [0, L/2] without correlations), so g = count L / (r samples <N_b>^2). An ideal gas
+//   of N disks in the whole box gives 1 - 1/N (binomial N_b). Normalising by each sample's own
+//   N_b (N_b - 1) instead would impose the canonical sum rule on the few disks of a bin and lift
+//   g by ~(1 - S(0)) / N_b: 5 % for 0.25 d strips at nu = 0.4, 2 % for the paper's bins.
+//   Strip geometry: g(dx) averages the 2D g(r) over r in [dx, sqrt(dx^2 + h^2)] (triangular
+//   weight in the y-offset), so it is non-zero down to dx = sqrt(1 - h^2) and its contact value
+//   is below g(1+) by ~g' h^2 / 12; compare with theory only for h << 1 (see the tests).
+// - C_ab(dx) = <u_a(i) u_b(j)> / <u_a u_a> over the same pairs (central: about the bin's time
+//   average of u). C_xy is symmetrised over the order of the pair, (u_x,i u_y,j + u_y,i u_x,j)/2,
+//   because only |dx| is binned.
+// - Kn = l_f / W, l_f = pi d / (8 sqrt2 nu g0), g0 Henderson or 1 (dilute); nu = N pi/(4 L W).
+// - collision_rate = (2 pairs + walls) / N / t_s; tc_fraction = TC-elastic / all collisions.
+// - pressure_Z = P A / (N T), P A = N T + sum_pairs r . dp / (2 t_s), T the bin-wise granular
+//   temperature about the time-averaged profile U_x(y) (independent of the mode and bin count).
+// - Walls: normal stress = force per length the disks exert on the wall (positive, pushing it
+//   outward), shear stress = x-force per length on the wall, from the impulses per L t_s.
+// - momentum_balance = -(sum wall dp_x) / t_s / (N m g); energy_balance = N m g <Q> /
+//   (pair + wall loss rate), Q the mean c_x of a sample. Both 1 in steady state; NaN if g = 0.
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "engine/config.hpp"
+#include "engine/simulation.hpp"
+#include "stats/block_average.hpp"
+#include "stats/observable.hpp"
+
+namespace gpf {
+
+enum class FluctuationMean { bin_instantaneous, bin_time_averaged, channel_instantaneous };
+const char* to_string(FluctuationMean m);
+
+struct StatsConfig {
+  int bins = 18;
+  FluctuationMean mean = FluctuationMean::bin_instantaneous;
+  int u_hist_bins = 81;  // histogram of u / sigma over [-u_hist_max, u_hist_max]
+  double u_hist_max = 8;
+  int cx_hist_bins = 100;
+  double cx_min = 0, cx_max = 0;  // c_x histogram range; cx_max <= cx_min: fixed at first sample
+  double pair_range = 20;         // R of g and C (clamped to L / 2)
+  double pair_resolution = 0.1;   // dx bin width
+  int blocks = 20;                // minimum number of blocks for errors
+  double tail_start = 2.5;        // |u| / sigma where the tail fits begin
+  double tail_min_count = 10;     // the fit stops at the first bin with fewer counts
+  int tail_min_points = 4;        // fewer usable bins: fit refused (NaN)
+};
+
+class ChannelStatistics : public CollisionObserver {
+ public:
+  // Throws std::invalid_argument on a configuration that cannot work (bins < 1, ...).
+  ChannelStatistics(const StatsConfig& stats, const EngineConfig& engine);
+
+  void begin(double time);
+  void sample(const Snapshot& s);
+  void on_collision(const CollisionRecord& c) override;
+  std::vector<Observable> results() const;
+
+  // Full accumulator state, versioned binary; load() requires the same configuration (throws
+  // std::runtime_error otherwise). save -> load -> continue is bit-identical to not stopping.
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
+
+  const StatsConfig& config() const { return cfg_; }
+  bool started() const { return started_; }
+  std::uint64_t samples() const { return series_.samples(); }
+  double sampling_time() const;
+  int pair_bins() const { return n_dx_; }
+
+ private:
+  // Per-bin sums of one sample unit, laid out [bin][channel] in the block series.
+  enum BinChannel {
+    kN,  // disk visits
+    kCx,
+    kCy,  // sum (c_x - ref_x), sum c_y: U and the mode-free temperature
+    kCxx,
+    kCyy,  // sum (c_x - ref_x)^2, sum c_y^2
+    kUx,
+    kUy,  // power sums of the mode's u
+    kUxx,
+    kUyy,
+    kUxy,
+    kUxxx,
+    kUyyy,
+    kUxxxx,
+    kUyyyy,
+    kVxx,
+    kVxy,
+    kVyx,
+    kVyy,  // collisional virial f r_a dp_b
+    kBinChannels
+  };
+  // Whole-system sums of one sample unit, after the bins.
+  enum GlobalChannel {
+    kSamples,
+    kDuration,
+    kQ,  // kQ: mean c_x of the snapshot
+    kPairs,
+    kWalls,
+    kTc,
+    kPairLoss,
+    kWallLoss,
+    kLowDpx,
+    kLowDpy,
+    kHighDpx,
+    kHighDpy,
+    kVirial,  // sum r . dp over pair collisions
+    kGlobalChannels
+  };
+  // Pair-correlation sums per (bin, dx bin).
+  enum PairChannel { kPairCount, kPxx, kPyy, kPxy, kPx, kPy, kPairChannels };
+
+  int bin_of(double y) const;
+  std::size_t global(int ch) const { return std::size_t(cfg_.bins) * kBinChannels + ch; }
+  void add_virial(const CollisionRecord& c);
+  void fill_pairs(const Snapshot& s, int bin, const int* members, int count);
+
+  StatsConfig cfg_;
+  EngineConfig engine_;
+  bool periodic_y_ = false;
+  double bin_h_ = 1;
+  int n_dx_ = 0;
+  double pair_range_ = 0;
+
+  bool started_ = false;
+  double t_last_ = 0, t_begin_ = 0;
+  BlockSeries series_;
+  std::vector<double> ref_x_, ref_set_;    // per bin
+  std::vector<double> hist_ux_, hist_uy_;  // [bin][u_hist_bins + 2]: under, bins..., over
+  std::vector<double> hist_cx_;            // [bin][cx_hist_bins + 2]
+  double cx_lo_ = 0, cx_hi_ = 0;
+  bool cx_range_set_ = false;
+  std::vector<double> pairs_;  // [bin][dx][kPairChannels]
+
+  // Scratch for sample(), not state.
+  std::vector<int> bin_index_, order_, start_;
+  struct XIndex {
+    double x;
+    int i;
+  };
+  std::vector<double> ux_, uy_;
+  std::vector<int> cursor_;
+  std::vector<XIndex> by_x_;
+};
+
+// Units of a run: "sqrt(g d)", "g d", ... with gravity, "sqrt(T0/m)", "T0", ... without.
+struct UnitNames {
+  std::string velocity, temperature, stress, energy, time, rate;
+};
+UnitNames unit_names(const EngineConfig& engine);
+
+}  // namespace gpf
