@@ -35,7 +35,8 @@ constexpr size_t kMaxSceneBytes = 1 << 20;
 // from here, so a new section ([stats], [output], ...) is one more entry plus the code that
 // reads its values.
 
-enum class Kind { integer, real, string };
+// real_or_auto: a number within the bounds, or the string "auto" ([run] warmup).
+enum class Kind { integer, real, string, real_or_auto };
 
 struct Bounds {
   double lo = -kInf, hi = kInf;
@@ -78,6 +79,11 @@ constexpr Bounds closed(double lo, double hi) {
   return {lo, hi, false, false};
 }
 
+constexpr std::string_view kMeanNames =
+    "\"bin_instantaneous\", \"bin_time_averaged\" or \"channel_instantaneous\"";
+constexpr std::string_view kCxRangeText =
+    "cx_min = cx_max = 0 (automatic range) or cx_min < cx_max";
+
 const std::vector<SectionSpec>& known_sections() {
   static const std::vector<SectionSpec> sections = {
       {"",
@@ -101,9 +107,26 @@ const std::vector<SectionSpec>& known_sections() {
         {"beta_w", Kind::real, closed(0, 1)},
         {"tc", Kind::real, at_least(0)}}},
       {"run",
-       {{"warmup", Kind::real, at_least(0)},
+       {{"warmup", Kind::real_or_auto, at_least(0)},
+        {"warmup_max", Kind::real, above(0)},
+        {"steady_window", Kind::real, above(0)},
         {"sample", Kind::real, above(0)},
         {"sample_every", Kind::real, at_least(0), "sample_every = 0 (automatic) or > 0"}}},
+      {"stats",
+       {{"bins", Kind::integer, closed(1, 1000)},
+        {"mean", Kind::string, {}, kMeanNames},
+        {"u_hist_bins", Kind::integer, closed(3, 10001)},
+        {"u_hist_max", Kind::real, above(0)},
+        {"cx_hist_bins", Kind::integer, closed(3, 100001)},
+        {"cx_min", Kind::real, {}, kCxRangeText},
+        {"cx_max", Kind::real, {}, kCxRangeText},
+        {"pair_range", Kind::real, above(0)},
+        {"pair_resolution", Kind::real, above(0), "0 < pair_resolution < pair_range"},
+        {"blocks", Kind::integer, closed(2, 10000)}}},
+      {"output",
+       {{"trajectory_every", Kind::real, at_least(0), "trajectory_every >= 0 (0 = no trajectory)"},
+        {"checkpoint_every", Kind::real, at_least(0),
+         "checkpoint_every >= 0 (0 = no checkpoints)"}}},
   };
   return sections;
 }
@@ -134,6 +157,15 @@ std::string allowed_text(const KeySpec& spec) {
   const Bounds& b = spec.bounds;
   const std::string_view k = spec.key;
   std::string range;
+  if (spec.kind == Kind::real_or_auto) {
+    // The bound on the number, without the key: "a number >= 0 or \"auto\"".
+    if (b.hi == kInf)
+      range = fmt::format("{} {}", b.lo_open ? ">" : ">=", format_number(b.lo));
+    else
+      range = fmt::format("in {}{}, {}{}", b.lo_open ? "(" : "[", format_number(b.lo),
+                          format_number(b.hi), b.hi_open ? ")" : "]");
+    return fmt::format("a number {} or \"auto\"", range);
+  }
   if (b.hi == kInf)
     range = fmt::format("{} {} {}", k, b.lo_open ? ">" : ">=", format_number(b.lo));
   else
@@ -413,6 +445,30 @@ class SceneReader {
     return x;
   }
 
+  // A number within the bounds, or the string "auto".
+  struct RealOrAuto {
+    bool is_auto = false;
+    double value = 0;
+  };
+  std::optional<RealOrAuto> real_or_auto(std::string_view section, std::string_view key) const {
+    const Found f = lookup(section, key, Kind::real_or_auto);
+    if (!f.node) return std::nullopt;
+    if (const auto* s = f.node->as_string()) {
+      if (s->get() == "auto") return RealOrAuto{true, 0};
+      fail(fmt::format("{} = {} is neither a number nor \"auto\"; allowed: {}", f.key(), f.shown(),
+                       allowed_text(*f.spec)));
+    }
+    double x = 0;
+    if (const auto* i = f.node->as_integer())
+      x = double(i->get());
+    else if (const auto* fp = f.node->as_floating_point())
+      x = fp->get();
+    else
+      wrong_type(f);
+    if (!std::isfinite(x) || !f.spec->bounds.contains(x)) out_of_range(f);
+    return RealOrAuto{false, x};
+  }
+
   std::optional<std::string> string(std::string_view section, std::string_view key) const {
     const Found f = lookup(section, key, Kind::string);
     if (!f.node) return std::nullopt;
@@ -596,9 +652,52 @@ Scene parse_scene(const std::string& text, const std::filesystem::path& path,
   e.beta_w = reader.real("collisions", "beta_w").value_or(0.9);
   e.tc = reader.real("collisions", "tc").value_or(1e-5);
 
-  scene.run.warmup = reader.real("run", "warmup").value_or(1e5);
-  scene.run.sample = reader.real("run", "sample").value_or(3e5);
-  scene.run.sample_every = reader.real("run", "sample_every").value_or(0.0);
+  RunSettings& run = scene.run;
+  if (const auto warmup = reader.real_or_auto("run", "warmup")) {
+    run.warmup_auto = warmup->is_auto;
+    if (!warmup->is_auto) run.warmup = warmup->value;
+  }
+  // Only used with warmup = "auto"; accepted (and range-checked) with a numeric warmup too.
+  run.warmup_max = reader.real("run", "warmup_max").value_or(run.warmup_max);
+  run.steady_window = reader.real("run", "steady_window").value_or(run.steady_window);
+  run.sample = reader.real("run", "sample").value_or(3e5);
+  run.sample_every = reader.real("run", "sample_every").value_or(0.0);
+
+  StatsSettings& st = scene.stats;
+  st.bins = int(reader.integer("stats", "bins").value_or(st.bins));
+  st.mean = reader.string("stats", "mean").value_or(st.mean);
+  if (st.mean != "bin_instantaneous" && st.mean != "bin_time_averaged" &&
+      st.mean != "channel_instantaneous")
+    reader.reject("stats", "mean", "is not a fluctuation mean", std::string(kMeanNames));
+  st.u_hist_bins = int(reader.integer("stats", "u_hist_bins").value_or(st.u_hist_bins));
+  st.u_hist_max = reader.real("stats", "u_hist_max").value_or(st.u_hist_max);
+  st.cx_hist_bins = int(reader.integer("stats", "cx_hist_bins").value_or(st.cx_hist_bins));
+  const auto cx_min = reader.real("stats", "cx_min");
+  const auto cx_max = reader.real("stats", "cx_max");
+  st.cx_min = cx_min.value_or(st.cx_min);
+  st.cx_max = cx_max.value_or(st.cx_max);
+  // Both given: an explicit range, unless both are 0 (automatic). With only one given, the
+  // other keeps its default 0 and cx_max <= cx_min means automatic, as documented.
+  if (cx_min && cx_max && st.cx_max <= st.cx_min && !(st.cx_min == 0 && st.cx_max == 0))
+    reader.reject("stats", "cx_max",
+                  fmt::format("is not above stats.cx_min = {}", format_number(st.cx_min)),
+                  std::string(kCxRangeText));
+  st.pair_range = reader.real("stats", "pair_range").value_or(st.pair_range);
+  const auto pair_resolution = reader.real("stats", "pair_resolution");
+  st.pair_resolution = pair_resolution.value_or(st.pair_resolution);
+  if (!(st.pair_resolution < st.pair_range))
+    reader.reject(
+        "stats", "pair_resolution",
+        fmt::format("{}is not below stats.pair_range = {}",
+                    pair_resolution ? "" : fmt::format("(default {}) ", st.pair_resolution),
+                    format_number(st.pair_range)),
+        "0 < pair_resolution < pair_range");
+  st.blocks = int(reader.integer("stats", "blocks").value_or(st.blocks));
+
+  scene.output.trajectory_every =
+      reader.real("output", "trajectory_every").value_or(scene.output.trajectory_every);
+  scene.output.checkpoint_every =
+      reader.real("output", "checkpoint_every").value_or(scene.output.checkpoint_every);
 
   // Geometry: rules that involve more than one key.
   if (e.boundary_y == BoundaryY::periodic && e.particles < 2)

@@ -17,9 +17,31 @@ class SceneError : public std::runtime_error {
 };
 
 struct RunSettings {
-  double warmup = 1e5;      // collisions per particle before sampling
+  double warmup = 1e5;      // collisions per particle before sampling (if not warmup_auto)
+  bool warmup_auto = false; // warmup = "auto": sample once the flow is steady
+  double warmup_max = 1e6;  // with "auto": give up waiting after this many per particle
+  double steady_window = 2e4;  // with "auto": collisions per particle the flow must stay flat
   double sample = 3e5;      // collisions per particle while sampling
   double sample_every = 0;  // time between samples; 0 = derived from the collision time
+};
+
+// [stats]: how the bin-wise statistics are taken (src/stats/channel_statistics.hpp).
+struct StatsSettings {
+  int bins = 18;
+  std::string mean = "bin_instantaneous";  // or "bin_time_averaged", "channel_instantaneous"
+  int u_hist_bins = 81;
+  double u_hist_max = 8;
+  int cx_hist_bins = 100;
+  double cx_min = 0, cx_max = 0;  // cx_max <= cx_min: range fixed at the first sample
+  double pair_range = 20;
+  double pair_resolution = 0.1;
+  int blocks = 20;
+};
+
+// [output]: what is written besides summary.json and run.h5.
+struct OutputSettings {
+  double trajectory_every = 0;    // time between stored frames; 0 = no trajectory
+  double checkpoint_every = 300;  // wall-clock seconds between checkpoints; 0 = none
 };
 
 struct Scene {
@@ -30,6 +52,8 @@ struct Scene {
   double area_fraction = 0;   // mean nu; engine.length follows from it
   EngineConfig engine;
   RunSettings run;
+  StatsSettings stats;
+  OutputSettings output;
 };
 
 // Reads and validates a scene; each override is "section.key=value" with a TOML value.

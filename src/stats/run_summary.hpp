@@ -16,7 +16,9 @@
 // - energy_balance_ratio: pair + wall dissipation rate over the power of gravity N g <c_x>.
 // - energy_drift: (E_end - E_start) / E_start over the whole run, for conservative runs only.
 #include <cstdint>
+#include <istream>
 #include <optional>
+#include <ostream>
 
 #include "engine/config.hpp"
 #include "engine/simulation.hpp"
@@ -58,6 +60,10 @@ class RunSummary : public CollisionObserver {
   void end_run(double kinetic_energy) { energy_end_ = kinetic_energy; }
 
   RunSummaryResult result() const;
+
+  // Accumulator state for checkpoints (binary, same build).
+  void save(std::ostream& out) const;
+  void load(std::istream& in);
 
  private:
   EngineConfig config_;

@@ -73,6 +73,21 @@ TEST(SceneParse, OnlyNameGivesAllDefaults) {
   EXPECT_DOUBLE_EQ(s.run.warmup, 1e5);
   EXPECT_DOUBLE_EQ(s.run.sample, 3e5);
   EXPECT_DOUBLE_EQ(s.run.sample_every, 0.0);
+  EXPECT_FALSE(s.run.warmup_auto);
+  EXPECT_DOUBLE_EQ(s.run.warmup_max, 1e6);
+  EXPECT_DOUBLE_EQ(s.run.steady_window, 2e4);
+  EXPECT_EQ(s.stats.bins, 18);
+  EXPECT_EQ(s.stats.mean, "bin_instantaneous");
+  EXPECT_EQ(s.stats.u_hist_bins, 81);
+  EXPECT_DOUBLE_EQ(s.stats.u_hist_max, 8.0);
+  EXPECT_EQ(s.stats.cx_hist_bins, 100);
+  EXPECT_DOUBLE_EQ(s.stats.cx_min, 0.0);
+  EXPECT_DOUBLE_EQ(s.stats.cx_max, 0.0);
+  EXPECT_DOUBLE_EQ(s.stats.pair_range, 20.0);
+  EXPECT_DOUBLE_EQ(s.stats.pair_resolution, 0.1);
+  EXPECT_EQ(s.stats.blocks, 20);
+  EXPECT_DOUBLE_EQ(s.output.trajectory_every, 0.0);
+  EXPECT_DOUBLE_EQ(s.output.checkpoint_every, 300.0);
   // The paper's dense case: L = 40.7 d (PHYSICS.md).
   EXPECT_NEAR(s.engine.length, 40.7, 0.05);
   EXPECT_DOUBLE_EQ(s.engine.length, expected_length(900, 0.56, 31));
@@ -97,8 +112,24 @@ beta_w = 0.25
 tc = 0
 [run]
 warmup = 10
+warmup_max = 5e5
+steady_window = 1e3
 sample = 2.5e3
 sample_every = 0.125
+[stats]
+bins = 36
+mean = "bin_time_averaged"
+u_hist_bins = 41
+u_hist_max = 6.5
+cx_hist_bins = 200
+cx_min = -2.5
+cx_max = 12
+pair_range = 10
+pair_resolution = 0.25
+blocks = 50
+[output]
+trajectory_every = 0.5
+checkpoint_every = 60
 )");
   EXPECT_EQ(s.name, "all.keys_1");
   EXPECT_EQ(s.engine.particles, 400);
@@ -116,6 +147,22 @@ sample_every = 0.125
   EXPECT_DOUBLE_EQ(s.run.warmup, 10.0);
   EXPECT_DOUBLE_EQ(s.run.sample, 2500.0);
   EXPECT_DOUBLE_EQ(s.run.sample_every, 0.125);
+  // A numeric warmup with warmup_max and steady_window given: accepted, the number is used.
+  EXPECT_FALSE(s.run.warmup_auto);
+  EXPECT_DOUBLE_EQ(s.run.warmup_max, 5e5);
+  EXPECT_DOUBLE_EQ(s.run.steady_window, 1e3);
+  EXPECT_EQ(s.stats.bins, 36);
+  EXPECT_EQ(s.stats.mean, "bin_time_averaged");
+  EXPECT_EQ(s.stats.u_hist_bins, 41);
+  EXPECT_DOUBLE_EQ(s.stats.u_hist_max, 6.5);
+  EXPECT_EQ(s.stats.cx_hist_bins, 200);
+  EXPECT_DOUBLE_EQ(s.stats.cx_min, -2.5);
+  EXPECT_DOUBLE_EQ(s.stats.cx_max, 12.0);
+  EXPECT_DOUBLE_EQ(s.stats.pair_range, 10.0);
+  EXPECT_DOUBLE_EQ(s.stats.pair_resolution, 0.25);
+  EXPECT_EQ(s.stats.blocks, 50);
+  EXPECT_DOUBLE_EQ(s.output.trajectory_every, 0.5);
+  EXPECT_DOUBLE_EQ(s.output.checkpoint_every, 60.0);
   EXPECT_DOUBLE_EQ(s.engine.length, expected_length(400, 0.3, 21.5));
 }
 
@@ -216,7 +263,32 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"collisions", "beta_w = -0.1", "beta_w", "0 <= beta_w <= 1"},
         RangeCase{"collisions", "beta_w = 1.1", "beta_w", "0 <= beta_w <= 1"},
         RangeCase{"collisions", "tc = -1e-5", "tc", "tc >= 0"},
-        RangeCase{"run", "warmup = -1", "warmup", "warmup >= 0"},
+        RangeCase{"run", "warmup = -1", "warmup", "a number >= 0 or \"auto\""},
+        RangeCase{"run", "warmup = nan", "warmup", "a number >= 0 or \"auto\""},
+        RangeCase{"run", "warmup_max = 0", "warmup_max", "warmup_max > 0"},
+        RangeCase{"run", "steady_window = -2e4", "steady_window", "steady_window > 0"},
+        RangeCase{"stats", "bins = 0", "bins", "an integer, 1 <= bins <= 1000"},
+        RangeCase{"stats", "bins = 1001", "bins", "an integer, 1 <= bins <= 1000"},
+        RangeCase{"stats", "u_hist_bins = 2", "u_hist_bins",
+                  "an integer, 3 <= u_hist_bins <= 10001"},
+        RangeCase{"stats", "u_hist_bins = 10002", "u_hist_bins",
+                  "an integer, 3 <= u_hist_bins <= 10001"},
+        RangeCase{"stats", "u_hist_max = 0", "u_hist_max", "u_hist_max > 0"},
+        RangeCase{"stats", "cx_hist_bins = 2", "cx_hist_bins",
+                  "an integer, 3 <= cx_hist_bins <= 100001"},
+        RangeCase{"stats", "cx_hist_bins = 100002", "cx_hist_bins",
+                  "an integer, 3 <= cx_hist_bins <= 100001"},
+        RangeCase{"stats", "cx_min = -inf", "cx_min", "cx_min = cx_max = 0 (automatic range)"},
+        RangeCase{"stats", "cx_max = nan", "cx_max", "cx_min = cx_max = 0 (automatic range)"},
+        RangeCase{"stats", "pair_range = 0", "pair_range", "pair_range > 0"},
+        RangeCase{"stats", "pair_resolution = 0", "pair_resolution",
+                  "0 < pair_resolution < pair_range"},
+        RangeCase{"stats", "blocks = 1", "blocks", "an integer, 2 <= blocks <= 10000"},
+        RangeCase{"stats", "blocks = 10001", "blocks", "an integer, 2 <= blocks <= 10000"},
+        RangeCase{"output", "trajectory_every = -1", "trajectory_every",
+                  "trajectory_every >= 0 (0 = no trajectory)"},
+        RangeCase{"output", "checkpoint_every = -0.5", "checkpoint_every",
+                  "checkpoint_every >= 0 (0 = no checkpoints)"},
         RangeCase{"run", "sample = 0", "sample", "sample > 0"},
         RangeCase{"run", "sample_every = -0.5", "sample_every", "sample_every = 0"}),
     case_name);
@@ -225,6 +297,254 @@ TEST(SceneRange, BoundaryMustBeWallsOrPeriodic) {
   expect_contains(
       error_of("name = \"x\"\n[system]\nboundary_y = \"wall\"\n"),
       {"scenes/test.toml: ", "system.boundary_y = \"wall\"", "\"walls\" or \"periodic\""});
+}
+
+// ---- [run] warm-up: a number or "auto" ------------------------------------------------------
+
+TEST(SceneWarmup, AutoFromTheFile) {
+  const Scene s = parse("name = \"x\"\n[run]\nwarmup = \"auto\"\n");
+  EXPECT_TRUE(s.run.warmup_auto);
+  EXPECT_DOUBLE_EQ(s.run.warmup_max, 1e6);
+  EXPECT_DOUBLE_EQ(s.run.steady_window, 2e4);
+  const Scene t =
+      parse("name = \"x\"\n[run]\nwarmup = \"auto\"\nwarmup_max = 2e5\nsteady_window = 5e3\n");
+  EXPECT_TRUE(t.run.warmup_auto);
+  EXPECT_DOUBLE_EQ(t.run.warmup_max, 2e5);
+  EXPECT_DOUBLE_EQ(t.run.steady_window, 5e3);
+}
+
+TEST(SceneWarmup, NumbersStayNumbers) {
+  for (const char* v : {"0", "1e5", "250000", "12.5"}) {
+    SCOPED_TRACE(v);
+    const Scene s = parse(std::string("name = \"x\"\n[run]\nwarmup = ") + v + "\n");
+    EXPECT_FALSE(s.run.warmup_auto);
+    EXPECT_DOUBLE_EQ(s.run.warmup, std::stod(v));
+  }
+}
+
+TEST(SceneWarmup, AutoFromSet) {
+  // A bare word, as typed on a command line; also as a quoted TOML string.
+  for (const char* arg : {"run.warmup=auto", "run.warmup=\"auto\"", "run.warmup = auto"}) {
+    SCOPED_TRACE(arg);
+    const Scene s = parse("name = \"x\"\n[run]\nwarmup = 1e3\n", {arg});
+    EXPECT_TRUE(s.run.warmup_auto);
+  }
+  // And back to a number over an "auto" in the file.
+  const Scene n = parse("name = \"x\"\n[run]\nwarmup = \"auto\"\n", {"run.warmup=5e3"});
+  EXPECT_FALSE(n.run.warmup_auto);
+  EXPECT_DOUBLE_EQ(n.run.warmup, 5e3);
+  const Scene m =
+      parse("name = \"x\"\n", {"run.warmup=auto", "run.warmup_max=3e5", "run.steady_window=1e4"});
+  EXPECT_TRUE(m.run.warmup_auto);
+  EXPECT_DOUBLE_EQ(m.run.warmup_max, 3e5);
+  EXPECT_DOUBLE_EQ(m.run.steady_window, 1e4);
+}
+
+TEST(SceneWarmup, OtherStringsAreRejectedNamingBothForms) {
+  for (const char* v : {"\"Auto\"", "\"fast\"", "\"\"", "\"1e5\""}) {
+    SCOPED_TRACE(v);
+    expect_contains(error_of(std::string("name = \"x\"\n[run]\nwarmup = ") + v + "\n"),
+                    {"scenes/test.toml: ", std::string("run.warmup = ") + v,
+                     "neither a number nor \"auto\"", "allowed: a number >= 0 or \"auto\""});
+  }
+  EXPECT_EQ(error_of("name = \"x\"\n", {"run.warmup=automatic"}),
+            "scenes/test.toml: run.warmup = \"automatic\" (from --set) is neither a number nor "
+            "\"auto\"; allowed: a number >= 0 or \"auto\"");
+}
+
+TEST(SceneWarmup, WrongTypeNamesBothForms) {
+  expect_contains(error_of("name = \"x\"\n[run]\nwarmup = true\n"),
+                  {"scenes/test.toml: ", "run.warmup = true", "wrong type (a boolean)",
+                   "allowed: a number >= 0 or \"auto\""});
+  expect_contains(error_of("name = \"x\"\n[run]\nwarmup = [\"auto\"]\n"),
+                  {"scenes/test.toml: ", "run.warmup = [", "wrong type (an array)",
+                   "allowed: a number >= 0 or \"auto\""});
+  expect_contains(error_of("name = \"x\"\n", {"run.warmup=-3"}),
+                  {"scenes/test.toml: ", "run.warmup = -3 (from --set)", "out of range",
+                   "allowed: a number >= 0 or \"auto\""});
+  expect_contains(error_of("name = \"x\"\n", {"run.warmup=[1,"}),
+                  {"scenes/test.toml: ", "--set run.warmup=[1,", "cannot read",
+                   "allowed: a number >= 0 or \"auto\""});
+}
+
+TEST(SceneWarmup, AutoOnlyKeysAreNumbers) {
+  expect_contains(error_of("name = \"x\"\n[run]\nwarmup = \"auto\"\nwarmup_max = \"auto\"\n"),
+                  {"scenes/test.toml: ", "run.warmup_max = \"auto\"", "wrong type (a string)",
+                   "allowed: a number, warmup_max > 0"});
+  expect_contains(error_of("name = \"x\"\n[run]\nsteady_window = true\n"),
+                  {"scenes/test.toml: ", "run.steady_window = true", "wrong type",
+                   "allowed: a number, steady_window > 0"});
+  expect_contains(error_of("name = \"x\"\n[run]\nwarmup = \"auto\"\n", {"run.warmup_max=0"}),
+                  {"scenes/test.toml: ", "run.warmup_max = 0 (from --set)", "out of range",
+                   "allowed: warmup_max > 0"});
+  // Checked also when warmup is a number, where they are not used.
+  expect_contains(error_of("name = \"x\"\n[run]\nwarmup = 10\nsteady_window = 0\n"),
+                  {"scenes/test.toml: ", "run.steady_window = 0", "allowed: steady_window > 0"});
+}
+
+// ---- [stats] and [output] -------------------------------------------------------------------
+
+TEST(SceneStats, EachMeanIsAccepted) {
+  for (const char* m : {"bin_instantaneous", "bin_time_averaged", "channel_instantaneous"}) {
+    SCOPED_TRACE(m);
+    EXPECT_EQ(parse(std::string("name = \"x\"\n[stats]\nmean = \"") + m + "\"\n").stats.mean, m);
+    EXPECT_EQ(parse("name = \"x\"\n", {std::string("stats.mean=") + m}).stats.mean, m);
+  }
+}
+
+TEST(SceneStats, UnknownMeanListsTheThree) {
+  const std::string three =
+      "allowed: \"bin_instantaneous\", \"bin_time_averaged\" or \"channel_instantaneous\"";
+  expect_contains(error_of("name = \"x\"\n[stats]\nmean = \"time_averaged\"\n"),
+                  {"scenes/test.toml: ", "stats.mean = \"time_averaged\"", three});
+  expect_contains(error_of("name = \"x\"\n[stats]\nmean = 1\n"),
+                  {"scenes/test.toml: ", "stats.mean = 1", "wrong type (an integer)", three});
+  expect_contains(error_of("name = \"x\"\n", {"stats.mean=bin"}),
+                  {"scenes/test.toml: ", "stats.mean = \"bin\" (from --set)", three});
+}
+
+TEST(SceneStats, IntegersMustBeIntegers) {
+  expect_contains(error_of("name = \"x\"\n[stats]\nbins = 18.0\n"),
+                  {"scenes/test.toml: ", "stats.bins = 18.0", "wrong type",
+                   "a floating-point number", "allowed: an integer, 1 <= bins <= 1000"});
+  expect_contains(error_of("name = \"x\"\n[stats]\nblocks = \"20\"\n"),
+                  {"scenes/test.toml: ", "stats.blocks = \"20\"", "wrong type (a string)",
+                   "allowed: an integer, 2 <= blocks <= 10000"});
+  expect_contains(error_of("name = \"x\"\n", {"stats.u_hist_bins=1e2"}),
+                  {"scenes/test.toml: ", "stats.u_hist_bins = 1e2 (from --set)", "wrong type",
+                   "allowed: an integer, 3 <= u_hist_bins <= 10001"});
+  expect_contains(error_of("name = \"x\"\n[stats]\ncx_hist_bins = true\n"),
+                  {"scenes/test.toml: ", "stats.cx_hist_bins = true", "wrong type (a boolean)",
+                   "allowed: an integer, 3 <= cx_hist_bins <= 100001"});
+}
+
+TEST(SceneStats, RealsMustBeNumbers) {
+  expect_contains(error_of("name = \"x\"\n[stats]\nu_hist_max = \"8\"\n"),
+                  {"scenes/test.toml: ", "stats.u_hist_max = \"8\"", "wrong type (a string)",
+                   "allowed: a number, u_hist_max > 0"});
+  expect_contains(error_of("name = \"x\"\n[stats]\ncx_min = \"auto\"\n"),
+                  {"scenes/test.toml: ", "stats.cx_min = \"auto\"", "wrong type",
+                   "allowed: a number, cx_min = cx_max = 0 (automatic range) or cx_min < cx_max"});
+  expect_contains(error_of("name = \"x\"\n[stats]\npair_range = [20]\n"),
+                  {"scenes/test.toml: ", "stats.pair_range = [20]", "wrong type (an array)",
+                   "allowed: a number, pair_range > 0"});
+  expect_contains(error_of("name = \"x\"\n[output]\ntrajectory_every = \"never\"\n"),
+                  {"scenes/test.toml: ", "output.trajectory_every = \"never\"", "wrong type",
+                   "allowed: a number, trajectory_every >= 0 (0 = no trajectory)"});
+  expect_contains(error_of("name = \"x\"\n[output]\ncheckpoint_every = false\n"),
+                  {"scenes/test.toml: ", "output.checkpoint_every = false", "wrong type",
+                   "allowed: a number, checkpoint_every >= 0 (0 = no checkpoints)"});
+}
+
+TEST(SceneStats, RangeLimitsAreInclusive) {
+  const Scene lo = parse(
+      "name = \"x\"\n[stats]\nbins = 1\nu_hist_bins = 3\ncx_hist_bins = 3\nblocks = 2\n"
+      "[output]\ntrajectory_every = 0\ncheckpoint_every = 0\n");
+  EXPECT_EQ(lo.stats.bins, 1);
+  EXPECT_EQ(lo.stats.u_hist_bins, 3);
+  EXPECT_EQ(lo.stats.cx_hist_bins, 3);
+  EXPECT_EQ(lo.stats.blocks, 2);
+  EXPECT_DOUBLE_EQ(lo.output.trajectory_every, 0.0);
+  EXPECT_DOUBLE_EQ(lo.output.checkpoint_every, 0.0);
+  const Scene hi = parse(
+      "name = \"x\"\n[stats]\nbins = 1000\nu_hist_bins = 10001\ncx_hist_bins = 100001\n"
+      "blocks = 10000\n");
+  EXPECT_EQ(hi.stats.bins, 1000);
+  EXPECT_EQ(hi.stats.u_hist_bins, 10001);
+  EXPECT_EQ(hi.stats.cx_hist_bins, 100001);
+  EXPECT_EQ(hi.stats.blocks, 10000);
+}
+
+TEST(SceneStats, CxRange) {
+  // Both 0, or neither given: automatic.
+  const Scene zero = parse("name = \"x\"\n[stats]\ncx_min = 0\ncx_max = 0\n");
+  EXPECT_DOUBLE_EQ(zero.stats.cx_min, 0.0);
+  EXPECT_DOUBLE_EQ(zero.stats.cx_max, 0.0);
+  // A fixed range, negative values included.
+  const Scene fixed = parse("name = \"x\"\n[stats]\ncx_min = -3\ncx_max = -1.5\n");
+  EXPECT_DOUBLE_EQ(fixed.stats.cx_min, -3.0);
+  EXPECT_DOUBLE_EQ(fixed.stats.cx_max, -1.5);
+  // Only one given: the other stays 0 (a range [0, 5] here; automatic for cx_min alone, as
+  // cx_max = 0 <= cx_min).
+  EXPECT_DOUBLE_EQ(parse("name = \"x\"\n[stats]\ncx_max = 5\n").stats.cx_max, 5.0);
+  EXPECT_DOUBLE_EQ(parse("name = \"x\"\n[stats]\ncx_min = 3\n").stats.cx_min, 3.0);
+  // Both given, empty or reversed: refused, naming cx_max.
+  const std::string allowed = "allowed: cx_min = cx_max = 0 (automatic range) or cx_min < cx_max";
+  EXPECT_EQ(error_of("name = \"x\"\n[stats]\ncx_min = 5\ncx_max = 2\n"),
+            "scenes/test.toml: stats.cx_max = 2 is not above stats.cx_min = 5; " + allowed);
+  expect_contains(error_of("name = \"x\"\n[stats]\ncx_min = 1.5\ncx_max = 1.5\n"),
+                  {"scenes/test.toml: ", "stats.cx_max = 1.5", "stats.cx_min = 1.5", allowed});
+  expect_contains(error_of("name = \"x\"\n[stats]\ncx_min = 0\ncx_max = -1\n"),
+                  {"scenes/test.toml: ", "stats.cx_max = -1", allowed});
+  // From --set too, and --set can repair it.
+  expect_contains(error_of("name = \"x\"\n[stats]\ncx_min = 2\n", {"stats.cx_max=1"}),
+                  {"scenes/test.toml: ", "stats.cx_max = 1 (from --set)", allowed});
+  EXPECT_DOUBLE_EQ(
+      parse("name = \"x\"\n[stats]\ncx_min = 5\ncx_max = 2\n", {"stats.cx_max=9"}).stats.cx_max,
+      9.0);
+}
+
+TEST(SceneStats, PairResolutionMustBeBelowPairRange) {
+  const std::string allowed = "allowed: 0 < pair_resolution < pair_range";
+  EXPECT_EQ(
+      error_of("name = \"x\"\n[stats]\npair_range = 2\npair_resolution = 2\n"),
+      "scenes/test.toml: stats.pair_resolution = 2 is not below stats.pair_range = 2; " + allowed);
+  expect_contains(
+      error_of("name = \"x\"\n[stats]\npair_resolution = 25\n"),
+      {"scenes/test.toml: ", "stats.pair_resolution = 25", "stats.pair_range = 20", allowed});
+  // The default resolution against a small range: the message says it is the default.
+  expect_contains(error_of("name = \"x\"\n[stats]\npair_range = 0.05\n"),
+                  {"scenes/test.toml: ", "stats.pair_resolution (default 0.1) is not below",
+                   "stats.pair_range = 0.05", allowed});
+  expect_contains(error_of("name = \"x\"\n", {"stats.pair_resolution=30"}),
+                  {"scenes/test.toml: ", "stats.pair_resolution = 30 (from --set)", allowed});
+  const Scene s = parse("name = \"x\"\n[stats]\npair_range = 1\npair_resolution = 0.999\n");
+  EXPECT_DOUBLE_EQ(s.stats.pair_resolution, 0.999);
+}
+
+TEST(SceneStats, UnknownKeyWithSuggestion) {
+  expect_contains(error_of("name = \"x\"\n[stats]\nbin = 18\n"),
+                  {"scenes/test.toml: ", "unknown key stats.bin", "did you mean stats.bins?",
+                   "allowed keys in [stats]: bins, mean, u_hist_bins, u_hist_max, cx_hist_bins, "
+                   "cx_min, cx_max, pair_range, pair_resolution, blocks"});
+  expect_contains(error_of("name = \"x\"\n[stats]\npair_resolutoin = 0.2\n"),
+                  {"scenes/test.toml: ", "unknown key stats.pair_resolutoin",
+                   "did you mean stats.pair_resolution?", "allowed keys in [stats]"});
+  // A key under the wrong header points to its section.
+  expect_contains(error_of("name = \"x\"\n[stats]\nwarmup_max = 1e5\n"),
+                  {"scenes/test.toml: ", "unknown key stats.warmup_max",
+                   "did you mean run.warmup_max?", "allowed keys in [stats]"});
+  expect_contains(error_of("name = \"x\"\n[output]\ncheckpiont_every = 60\n"),
+                  {"scenes/test.toml: ", "unknown key output.checkpiont_every",
+                   "did you mean output.checkpoint_every?",
+                   "allowed keys in [output]: trajectory_every, checkpoint_every"});
+  expect_contains(error_of("name = \"x\"\n", {"stats.bisn=9"}),
+                  {"scenes/test.toml: ", "--set stats.bisn=9", "did you mean stats.bins?",
+                   "allowed keys in [stats]"});
+  expect_contains(error_of("name = \"x\"\n[stast]\nbins = 9\n"),
+                  {"scenes/test.toml: ", "unknown section [stast]", "did you mean [stats]?",
+                   "allowed sections: [system], [collisions], [run], [stats], [output]"});
+}
+
+TEST(SceneStats, OverridesOfStatsAndOutput) {
+  const Scene s =
+      parse("name = \"x\"\n",
+            {"stats.bins=9", "stats.u_hist_max=4.5", "stats.cx_min=-1", "stats.cx_max=4",
+             "output.trajectory_every=0.25", "output.checkpoint_every=0"});
+  EXPECT_EQ(s.stats.bins, 9);
+  EXPECT_DOUBLE_EQ(s.stats.u_hist_max, 4.5);
+  EXPECT_DOUBLE_EQ(s.stats.cx_min, -1.0);
+  EXPECT_DOUBLE_EQ(s.stats.cx_max, 4.0);
+  EXPECT_DOUBLE_EQ(s.output.trajectory_every, 0.25);
+  EXPECT_DOUBLE_EQ(s.output.checkpoint_every, 0.0);
+  expect_contains(error_of("name = \"x\"\n", {"stats.bins=0"}),
+                  {"scenes/test.toml: ", "stats.bins = 0 (from --set)", "out of range",
+                   "allowed: an integer, 1 <= bins <= 1000"});
+  expect_contains(error_of("name = \"x\"\n", {"output.checkpoint_every=-1"}),
+                  {"scenes/test.toml: ", "output.checkpoint_every = -1 (from --set)",
+                   "allowed: checkpoint_every >= 0"});
+  expect_contains(error_of("name = \"x\"\nstats = 1\n"),
+                  {"scenes/test.toml: ", "stats = 1", "allowed: a section [stats]", "bins"});
 }
 
 // ---- wrong types -----------------------------------------------------------------------------
