@@ -20,8 +20,11 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   gpf::RunOptions run;
-  CLI::App* run_cmd = app.add_subcommand("run", "Simulate a scene and write DIR/summary.json");
-  run_cmd->add_option("scene", run.scene, "Scene file (TOML), see docs/scenes.md")->required();
+  CLI::App* run_cmd =
+      app.add_subcommand("run", "Simulate a scene and write DIR/run.h5 and DIR/summary.json");
+  run_cmd->add_option("scene", run.scene, "Scene file (TOML), see docs/scenes.md");
+  run_cmd->add_option("--resume", run.resume,
+                      "Continue the killed run whose checkpoint is in this directory");
   run_cmd->add_option("--out", run.out, "Output directory (default: renders/<name>/)");
   // One value per --set, so that `--set a=1 scene.toml` does not swallow the scene.
   run_cmd
@@ -48,6 +51,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     // One line in gpf's own format instead of CLI11's, with the usual status for usage errors.
     fmt::print(stderr, "gpf: error: {}; see gpf --help\n", e.what());
+    return gpf::kExitUsage;
+  }
+
+  for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
+  if (run_cmd->parsed() && run.scene.empty() == run.resume.empty()) {
+    fmt::print(stderr,
+               "gpf: error: run needs a scene file or --resume DIR (not both); see gpf "
+               "run --help\n");
     return gpf::kExitUsage;
   }
 

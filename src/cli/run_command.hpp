@@ -1,5 +1,5 @@
 #pragma once
-// gpf run: one scene from start to summary.json.
+// gpf run: one scene from start to run.h5 and summary.json, or the resumption of a killed run.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -17,6 +17,8 @@ struct RunOptions {
   std::filesystem::path out;           // empty: renders/<name>/
   std::vector<std::string> overrides;  // --set section.key=value, in order
   bool quiet = false;
+  std::filesystem::path resume;        // non-empty: continue the run checkpointed in this dir
+  std::string command_line;            // as typed, stored in run.h5
 };
 
 int run_command(const RunOptions& options);

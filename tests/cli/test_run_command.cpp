@@ -89,8 +89,11 @@ TEST_F(RunCommand, TinySceneWritesASaneSummary) {
   EXPECT_EQ(o.err, "");
   EXPECT_NE(o.out.find("wrote " + (out / "summary.json").string()), std::string::npos) << o.out;
   ASSERT_TRUE(fs::exists(out / "summary.json"));
-  // Written atomically: no temporary is left next to it.
-  EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator()), 1);
+  // Written atomically: no temporary, checkpoint or partial file is left next to them.
+  std::vector<std::string> files;
+  for (const auto& f : fs::directory_iterator(out)) files.push_back(f.path().filename().string());
+  std::sort(files.begin(), files.end());
+  EXPECT_EQ(files, (std::vector<std::string>{"run.h5", "summary.json"}));
 
   const json s = read_json(out / "summary.json");
   for (const char* key :
@@ -105,7 +108,11 @@ TEST_F(RunCommand, TinySceneWritesASaneSummary) {
   EXPECT_DOUBLE_EQ(s["width"].get<double>(), 11.0);
   EXPECT_DOUBLE_EQ(s["length"].get<double>(), std::numbers::pi * 100 / (4 * 0.3 * 11));
   EXPECT_GE(s["collisions_per_particle"].get<double>(), 60.0);
-  EXPECT_LT(s["collisions_per_particle"].get<double>(), 62.0);  // stops soon after the target
+  // Stops at the first sample past the target: at most one sampling interval beyond it (3x the
+  // mean collisions per interval, since the flow still speeds up after so short a warm-up).
+  const double per_interval =
+      s["sampling"]["sample_every"].get<double>() * s["collision_rate"].get<double>();
+  EXPECT_LT(s["collisions_per_particle"].get<double>(), 60.0 + 3 * per_interval);
   EXPECT_GT(s["time"].get<double>(), 0.0);
   EXPECT_GT(s["collisions"].get<std::uint64_t>(), 100u * 60 / 2 - 1);
   EXPECT_GT(s["temperature"].get<double>(), 0.0);
@@ -117,7 +124,7 @@ TEST_F(RunCommand, TinySceneWritesASaneSummary) {
   EXPECT_TRUE(s["energy_drift"].is_null());  // inelastic: drift means nothing
   ASSERT_TRUE(s["wall_momentum_ratio"].is_number());
   EXPECT_GT(s["wall_momentum_ratio"].get<double>(), 0.0);
-  EXPECT_GT(s["sampling"]["samples"].get<int>(), 10);
+  EXPECT_GT(s["sampling"]["samples"].get<int>(), 5);  // 40 per particle at ~2.5 per sample
   EXPECT_DOUBLE_EQ(s["scene"]["collisions"]["e_n"].get<double>(), 0.9);
   EXPECT_DOUBLE_EQ(s["scene"]["collisions"]["e_w"].get<double>(), 0.9);
   EXPECT_EQ(s["scene"]["system"]["boundary_y"], "walls");

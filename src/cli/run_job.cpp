@@ -1,0 +1,558 @@
+#include "cli/run_job.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "cli/progress.hpp"
+#include "engine/archive.hpp"
+#include "engine/simulation.hpp"
+#include "io/atomic_file.hpp"
+#include "io/h5md_file.hpp"
+#include "stats/channel_statistics.hpp"
+#include "stats/run_summary.hpp"
+#include "stats/time_series.hpp"
+
+#ifndef GPF_VERSION
+#define GPF_VERSION "unknown"
+#endif
+
+namespace gpf {
+namespace {
+
+using Json = nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+constexpr char kCheckpointName[] = "checkpoint.gpf";
+constexpr char kTrajectoryName[] = "trajectory.partial";
+constexpr std::uint32_t kCheckpointVersion = 1;
+// Collisions per particle between warm-up time-series points, and samples per time-series
+// point while sampling: the series resolves the approach to steady state without growing
+// beyond ~1e5 points even for long runs.
+constexpr double kWarmupStepMax = 10;
+constexpr std::uint64_t kSamplesPerSeriesPoint = 20;
+// The steady-state test reads the whole series: run it every few steps, not every one.
+constexpr std::uint64_t kSteadyCheckEvery = 20;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+FluctuationMean fluctuation_mean(const std::string& name) {
+  if (name == "bin_time_averaged") return FluctuationMean::bin_time_averaged;
+  if (name == "channel_instantaneous") return FluctuationMean::channel_instantaneous;
+  return FluctuationMean::bin_instantaneous;
+}
+
+StatsConfig stats_config(const Scene& scene) {
+  const StatsSettings& s = scene.stats;
+  StatsConfig c;
+  c.bins = s.bins;
+  c.mean = fluctuation_mean(s.mean);
+  c.u_hist_bins = s.u_hist_bins;
+  c.u_hist_max = s.u_hist_max;
+  c.cx_hist_bins = s.cx_hist_bins;
+  c.cx_min = s.cx_min;
+  c.cx_max = s.cx_max;
+  c.pair_range = s.pair_range;
+  c.pair_resolution = s.pair_resolution;
+  c.blocks = s.blocks;
+  return c;
+}
+
+RunScales run_scales(const EngineConfig& e) {
+  const bool g = e.gravity > 0;
+  return {e.width, g ? std::sqrt(e.gravity * e.width) : std::sqrt(e.temperature),
+          g ? e.gravity * e.width : e.temperature, g};
+}
+
+// Enskog collision frequency per particle, 2 sqrt(pi) n d g0 sqrt(T/m), Henderson's g0: the
+// first guess of the warm-up step before any rate is measured.
+double enskog_rate(const Scene& scene, double temperature) {
+  const double nu = scene.area_fraction;
+  const double n = scene.engine.particles / (scene.engine.length * scene.engine.width);
+  const double g0 = (1 - 7 * nu / 16) / ((1 - nu) * (1 - nu));
+  return 2 * std::sqrt(std::numbers::pi) * n * g0 * std::sqrt(temperature);
+}
+
+class FanOut : public CollisionObserver {
+ public:
+  FanOut(CollisionObserver& a, CollisionObserver& b) : a_(a), b_(b) {}
+  void on_collision(const CollisionRecord& c) override {
+    a_.on_collision(c);
+    b_.on_collision(c);
+  }
+
+ private:
+  CollisionObserver& a_;
+  CollisionObserver& b_;
+};
+
+void put_string(ArchiveWriter& w, const std::string& s) {
+  w.put(std::vector<char>(s.begin(), s.end()));
+}
+std::string get_string(ArchiveReader& r) {
+  std::vector<char> v;
+  r.get(v);
+  return std::string(v.begin(), v.end());
+}
+
+// The scene with every default filled in, as the run used it.
+Json scene_json(const Scene& scene) {
+  const EngineConfig& e = scene.engine;
+  const StatsSettings& st = scene.stats;
+  return {
+      {"file", scene.path.string()},
+      {"overrides", scene.overrides},
+      {"name", scene.name},
+      {"system",
+       {{"particles", e.particles},
+        {"width", e.width},
+        {"area_fraction", scene.area_fraction},
+        {"boundary_y", e.boundary_y == BoundaryY::walls ? "walls" : "periodic"},
+        {"gravity", e.gravity},
+        {"seed", e.seed},
+        {"temperature", e.temperature},
+        {"cell_size", e.cell_size}}},
+      {"collisions", {{"e_n", e.e_n}, {"e_w", e.e_w}, {"beta_w", e.beta_w}, {"tc", e.tc}}},
+      {"run",
+       {{"warmup", scene.run.warmup_auto ? Json("auto") : Json(scene.run.warmup)},
+        {"warmup_max", scene.run.warmup_max},
+        {"steady_window", scene.run.steady_window},
+        {"sample", scene.run.sample},
+        {"sample_every", scene.run.sample_every}}},
+      {"stats",
+       {{"bins", st.bins},
+        {"mean", st.mean},
+        {"u_hist_bins", st.u_hist_bins},
+        {"u_hist_max", st.u_hist_max},
+        {"cx_hist_bins", st.cx_hist_bins},
+        {"cx_min", st.cx_min},
+        {"cx_max", st.cx_max},
+        {"pair_range", st.pair_range},
+        {"pair_resolution", st.pair_resolution},
+        {"blocks", st.blocks}}},
+      {"output",
+       {{"trajectory_every", scene.output.trajectory_every},
+        {"checkpoint_every", scene.output.checkpoint_every}}},
+  };
+}
+
+}  // namespace
+
+struct RunJob::State {
+  Scene scene;
+  std::filesystem::path out;
+  std::string command_line;
+  std::optional<Simulation> sim;
+  ChannelStatistics stats;
+  TimeSeries series;
+  RunSummary summary;
+  FanOut fanout{summary, stats};
+  RunClock clock;
+  std::FILE* trajectory = nullptr;  // frames as they come, copied into run.h5 at the end
+  Snapshot snap;
+  Clock::time_point session_start = Clock::now(), last_checkpoint = Clock::now();
+
+  State(const Scene& sc, std::filesystem::path dir, std::string cmd)
+      : scene(sc),
+        out(std::move(dir)),
+        command_line(std::move(cmd)),
+        stats(stats_config(sc), sc.engine),
+        series(sc.engine),
+        summary(sc.engine) {}
+  ~State() {
+    if (trajectory) std::fclose(trajectory);
+  }
+
+  std::filesystem::path checkpoint_path() const { return out / kCheckpointName; }
+  std::filesystem::path trajectory_path() const { return out / kTrajectoryName; }
+
+  void open_trajectory(bool truncate_to_checkpoint) {
+    if (!(scene.output.trajectory_every > 0)) return;
+    const auto path = trajectory_path();
+    if (truncate_to_checkpoint) {
+      // Frames written after the checkpoint are redone by the resumed run.
+      std::error_code ec;
+      std::filesystem::resize_file(path, clock.trajectory_bytes, ec);
+      if (ec)
+        throw std::runtime_error(
+            fmt::format("cannot resume the trajectory {}: {}", path.string(), ec.message()));
+      trajectory = std::fopen(path.c_str(), "ab");
+    } else {
+      trajectory = std::fopen(path.c_str(), "wb");
+    }
+    if (!trajectory) throw std::runtime_error(fmt::format("cannot write {}", path.string()));
+  }
+
+  void write_frame() {
+    Simulation& s = *sim;
+    s.snapshot(snap);
+    const std::int64_t step = std::int64_t(s.counters().collisions());
+    const std::size_t n = snap.x.size();
+    bool ok = std::fwrite(&step, sizeof step, 1, trajectory) == 1 &&
+              std::fwrite(&snap.time, sizeof(double), 1, trajectory) == 1;
+    for (const auto* v : {&snap.x, &snap.y, &snap.vx, &snap.vy})
+      ok = ok && std::fwrite(v->data(), sizeof(double), n, trajectory) == n;
+    if (!ok) throw std::runtime_error(fmt::format("cannot write {}", trajectory_path().string()));
+    clock.trajectory_bytes += sizeof step + sizeof(double) * (1 + 4 * n);
+    ++clock.frames;
+  }
+
+  // Advances to time t, stopping for every trajectory frame on the way.
+  void advance_to(double t) {
+    const double every = scene.output.trajectory_every;
+    if (every > 0)
+      while (double(clock.frames) * every <= t) {
+        sim->advance_to(std::max(sim->time(), double(clock.frames) * every));
+        write_frame();
+      }
+    sim->advance_to(t);
+  }
+
+  void record_series() {
+    sim->snapshot(snap);
+    series.sample(snap, sim->counters());
+    ++clock.series_points;
+  }
+
+  void save_checkpoint() {
+    if (trajectory && (std::fflush(trajectory) != 0 || ::fsync(fileno(trajectory)) != 0))
+      throw std::runtime_error(fmt::format("cannot write {}", trajectory_path().string()));
+    clock.wall_seconds += seconds_since(session_start);
+    session_start = Clock::now();
+    std::ostringstream bytes;
+    ArchiveWriter w(bytes);
+    w.tag("GPFCHECK");
+    w.put(kCheckpointVersion);
+    put_string(w, scene.text);
+    put_string(w, scene.path.string());
+    w.put(std::uint64_t(scene.overrides.size()));
+    for (const auto& o : scene.overrides) put_string(w, o);
+    put_string(w, command_line);
+    w.put(clock);
+    sim->save(bytes);
+    stats.save(bytes);
+    series.save(bytes);
+    summary.save(bytes);
+    w.tag("GPFCKEND");
+    write_file_atomically(checkpoint_path(), bytes.str());
+    last_checkpoint = Clock::now();
+  }
+
+  void maybe_checkpoint() {
+    const double every = scene.output.checkpoint_every;
+    if (every > 0 && seconds_since(last_checkpoint) >= every) save_checkpoint();
+  }
+
+  void warmup(Progress& progress) {
+    const RunSettings& run = scene.run;
+    Simulation& s = *sim;
+    const double target = run.warmup_auto ? run.warmup_max : run.warmup;
+    const double step_cpp =
+        std::clamp((run.warmup_auto ? run.steady_window : run.warmup) / 200, 0.5, kWarmupStepMax);
+    if (clock.warmup_chunk_dt == 0) {
+      clock.warmup_chunk_dt = step_cpp / enskog_rate(scene, scene.engine.temperature);
+      record_series();  // the state at t = 0
+    }
+    while (s.collisions_per_particle() < target) {
+      const double t0 = s.time(), c0 = s.collisions_per_particle();
+      advance_to(t0 + clock.warmup_chunk_dt);
+      record_series();
+      const double rate = (s.collisions_per_particle() - c0) / (s.time() - t0);
+      // Next step of about step_cpp collisions per particle; doubled while nothing happens.
+      clock.warmup_chunk_dt = rate > 0 ? step_cpp / rate : 2 * clock.warmup_chunk_dt;
+      if (rate > 0) clock.rate_estimate = rate;
+      progress.update(run.warmup_auto ? "warmup (auto)" : "warmup", s.collisions_per_particle(),
+                      target, s.counters().collisions());
+      if (run.warmup_auto && s.collisions_per_particle() >= run.steady_window &&
+          clock.series_points % kSteadyCheckEvery == 0) {
+        if (const auto since = series.steady_since(run.steady_window)) {
+          clock.steady = true;
+          clock.steady_since = *since;
+          break;
+        }
+      }
+      maybe_checkpoint();
+    }
+    if (!(clock.rate_estimate > 0)) {
+      s.snapshot(snap);
+      double sum2 = 0, mx = 0;
+      for (double v : snap.vx) mx += v;
+      mx /= double(snap.vx.size());
+      for (std::size_t i = 0; i < snap.vx.size(); ++i)
+        sum2 += (snap.vx[i] - mx) * (snap.vx[i] - mx) + snap.vy[i] * snap.vy[i];
+      clock.rate_estimate = enskog_rate(scene, sum2 / (2.0 * double(snap.vx.size())));
+    }
+    // One sample per 2.5 collisions per particle: consecutive samples are then nearly
+    // independent, and the statistics (~150 us per sample at N = 900) cost under 20 % of the
+    // engine's time.
+    clock.sample_every = run.sample_every > 0 ? run.sample_every : 2.5 / clock.rate_estimate;
+    clock.warmup_end_cpp = clock.sampling_origin_cpp = s.collisions_per_particle();
+    clock.warmup_end_time = clock.sampling_begin = s.time();
+    stats.begin(s.time());
+    summary.begin_sampling(s.time());
+    clock.phase = 1;
+  }
+
+  void sample(Progress& progress) {
+    Simulation& s = *sim;
+    s.set_observer(&fanout);
+    const double target = clock.sampling_origin_cpp + scene.run.sample;
+    std::uint64_t idle = 0;
+    while (s.collisions_per_particle() < target) {
+      const std::uint64_t before = s.counters().collisions();
+      ++clock.samples;
+      advance_to(clock.sampling_begin + double(clock.samples) * clock.sample_every);
+      s.snapshot(snap);
+      stats.sample(snap);
+      summary.sample(snap);
+      if (clock.samples % kSamplesPerSeriesPoint == 0) record_series();
+      progress.update("sample", s.collisions_per_particle() - clock.sampling_origin_cpp,
+                      scene.run.sample, s.counters().collisions());
+      idle = s.counters().collisions() == before ? idle + 1 : 0;
+      if (idle >= 1000000)
+        throw std::runtime_error(fmt::format(
+            "no collision in the last {} sampling intervals (t = {:.6g}); the run cannot reach "
+            "its target",
+            idle, s.time()));
+      maybe_checkpoint();
+    }
+    s.set_observer(nullptr);
+    summary.end_sampling(s.time());
+    summary.end_run(s.kinetic_energy());
+    clock.phase = 2;
+  }
+
+  std::vector<Observable> run_observables() const {
+    const auto scalar = [](std::string path, double v, std::string unit, std::string what) {
+      return Observable{std::move(path), {}, {v}, std::move(unit), std::move(what)};
+    };
+    const std::string t_unit = scene.engine.gravity > 0 ? "sqrt(d/g)" : "d/sqrt(T0)";
+    return {
+        scalar("run/steady_state_reached", clock.steady ? 1 : 0, "1",
+               scene.run.warmup_auto
+                   ? "1 if flow rate and kinetic energy were flat within their noise before "
+                     "sampling began (warmup = auto), 0 if warmup_max came first"
+                   : "warm-up of a fixed length: not tested (always 0)"),
+        scalar("run/steady_since", clock.steady ? clock.steady_since : NAN, t_unit,
+               "time from which the flow was steady (NaN if not detected)"),
+        scalar("run/warmup_collisions_per_particle", clock.warmup_end_cpp, "1",
+               "collisions per particle when sampling began"),
+        scalar("run/warmup_time", clock.warmup_end_time, t_unit, "time when sampling began"),
+        scalar("run/sample_every", clock.sample_every, t_unit, "time between samples"),
+        scalar("run/samples", double(clock.samples), "1", "samples taken"),
+    };
+  }
+
+  void write_run_file() {
+    const auto path = out / "run.h5";
+    H5mdHeader header;
+    const char* user = std::getenv("USER");
+    header.author = user && *user ? user : "unknown";
+    header.creator_version = GPF_VERSION;
+    header.scales = run_scales(scene.engine);
+    header.length = scene.engine.length;
+    header.width = scene.engine.width;
+    header.boundary_y = scene.engine.boundary_y;
+    H5mdWriter w(path, header);
+    if (trajectory) {
+      std::fflush(trajectory);
+      std::ifstream in(trajectory_path(), std::ios::binary);
+      const std::size_t n = std::size_t(scene.engine.particles);
+      Snapshot frame;
+      frame.length = scene.engine.length;
+      frame.width = scene.engine.width;
+      for (auto* v : {&frame.x, &frame.y, &frame.vx, &frame.vy}) v->resize(n);
+      for (std::uint64_t k = 0; k < clock.frames; ++k) {
+        std::int64_t step = 0;
+        in.read(reinterpret_cast<char*>(&step), sizeof step);
+        in.read(reinterpret_cast<char*>(&frame.time), sizeof(double));
+        for (auto* v : {&frame.x, &frame.y, &frame.vx, &frame.vy})
+          in.read(reinterpret_cast<char*>(v->data()), std::streamsize(n * sizeof(double)));
+        if (!in)
+          throw std::runtime_error(
+              fmt::format("{}: trajectory frame {} is missing", trajectory_path().string(), k));
+        w.append_frame(step, frame.time, frame);
+      }
+    }
+    // Time series as H5MD observables /observables/<name>/{step,time,value}.
+    const std::vector<Observable> series_data = series.results();
+    const std::vector<double>& times = series.time();
+    for (const Observable& o : series_data) {
+      const std::string name = o.path.substr(o.path.find('/') + 1);
+      if (name == "time") continue;
+      w.describe_observable(name, o.unit, o.description);
+      for (std::size_t i = 0; i < o.values.size(); ++i)
+        w.append_observable(name, std::int64_t(i), times[i], o.values[i]);
+    }
+    std::vector<Observable> results = stats.results();
+    for (Observable& o : run_observables()) results.push_back(std::move(o));
+    w.write(results);
+    std::string scene_text = scene.text;
+    for (const auto& o : scene.overrides) scene_text += "\n# --set " + o;
+    w.write_parameters(scene_text, command_line, scene.engine.seed, GPF_VERSION);
+    w.close();
+  }
+};
+
+RunJob::RunJob(const Scene& scene, std::filesystem::path out_dir, std::string command_line)
+    : s_(std::make_unique<State>(scene, std::move(out_dir), std::move(command_line))) {
+  s_->sim.emplace(scene.engine);
+  s_->summary.start_run(s_->sim->kinetic_energy());
+  s_->open_trajectory(false);
+}
+
+RunJob::RunJob(std::unique_ptr<State> state) : s_(std::move(state)) {}
+RunJob::~RunJob() = default;
+
+const Scene& RunJob::scene() const {
+  return s_->scene;
+}
+
+std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir) {
+  const auto path = out_dir / kCheckpointName;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("{}: no checkpoint to resume from", path.string()));
+  try {
+    ArchiveReader r(in);
+    r.expect("GPFCHECK");
+    std::uint32_t version = 0;
+    r.get(version);
+    if (version != kCheckpointVersion)
+      throw std::runtime_error("written by another version of gpf");
+    const std::string text = get_string(r), scene_path = get_string(r);
+    std::uint64_t n_overrides = 0;
+    r.get(n_overrides);
+    std::vector<std::string> overrides;
+    for (std::uint64_t k = 0; k < n_overrides && k < 100000; ++k)
+      overrides.push_back(get_string(r));
+    const std::string command_line = get_string(r);
+    // The scene as it was when the run started, not as the file may read now.
+    const Scene scene = parse_scene(text, scene_path, overrides);
+    auto state = std::make_unique<State>(scene, out_dir, command_line);
+    r.get(state->clock);
+    state->sim.emplace(Simulation::load(in));
+    state->stats.load(in);
+    state->series.load(in);
+    state->summary.load(in);
+    r.expect("GPFCKEND");
+    state->open_trajectory(true);
+    return std::unique_ptr<RunJob>(new RunJob(std::move(state)));
+  } catch (const SceneError& e) {
+    throw std::runtime_error(
+        fmt::format("{}: the stored scene no longer parses: {}", path.string(), e.what()));
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(fmt::format("{}: cannot resume: {}", path.string(), e.what()));
+  }
+}
+
+void RunJob::run(Progress& progress, bool quiet) {
+  State& s = *s_;
+  if (s.clock.phase == 0) s.warmup(progress);
+  if (s.clock.phase == 1) s.sample(progress);
+  progress.finish();
+  s.clock.wall_seconds += seconds_since(s.session_start);
+  s.session_start = Clock::now();
+  s.write_run_file();
+
+  const Simulation& sim = *s.sim;
+  const RunSummaryResult r = s.summary.result();
+  const EngineConfig& e = s.scene.engine;
+  const auto opt = [](const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); };
+  const auto finite = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+  Json j;
+  j["name"] = s.scene.name;
+  j["version"] = GPF_VERSION;
+  j["units"] =
+      "engine units: d = m = 1, g as given; time in sqrt(d/g) (with gravity off, velocities in "
+      "sqrt(T0/m))";
+  j["seed"] = e.seed;
+  j["particles"] = e.particles;
+  j["length"] = e.length;
+  j["width"] = e.width;
+  j["area_fraction"] = s.scene.area_fraction;
+  j["collisions"] = sim.counters().collisions();
+  j["pair_collisions"] = sim.counters().pair_collisions;
+  j["wall_collisions"] = sim.counters().wall_collisions;
+  j["collisions_per_particle"] = sim.collisions_per_particle();
+  j["time"] = sim.time();
+  j["wall_seconds"] = s.clock.wall_seconds;
+  j["collisions_per_second"] =
+      s.clock.wall_seconds > 0 ? Json(double(sim.counters().collisions()) / s.clock.wall_seconds)
+                               : Json(nullptr);
+  j["temperature"] = opt(r.temperature);
+  j["temperature_definition"] =
+      "time average of sum |v - V(t)|^2 / (2 N), V(t) the instantaneous mean velocity of all "
+      "disks (bin-wise profiles are in run.h5)";
+  j["pressure"] = opt(r.pressure);
+  j["pressure_Z"] = opt(r.pressure_Z);
+  j["collision_rate"] = opt(r.collision_rate);
+  j["tc_fraction"] = opt(r.tc_fraction);
+  j["energy_drift"] = opt(r.energy_drift);
+  j["wall_momentum_rate"] = opt(r.wall_momentum_rate);
+  j["wall_momentum_ratio"] = opt(r.wall_momentum_ratio);
+  j["mean_velocity_x"] = opt(r.mean_velocity_x);
+  j["pair_loss_rate"] = opt(r.pair_loss_rate);
+  j["wall_loss_rate"] = opt(r.wall_loss_rate);
+  j["energy_balance_ratio"] = opt(r.energy_balance_ratio);
+  // Headline scalars of the bin-wise statistics (their definitions: docs/file-format.md).
+  for (const Observable& o : s.stats.results())
+    if (o.shape.empty() && o.path.find('/') == std::string::npos) j[o.path] = finite(o.values[0]);
+  j["steady_state"] = {
+      {"warmup", s.scene.run.warmup_auto ? Json("auto") : Json(s.scene.run.warmup)},
+      {"reached", s.scene.run.warmup_auto ? Json(s.clock.steady) : Json(nullptr)},
+      {"since_time", s.clock.steady ? Json(s.clock.steady_since) : Json(nullptr)},
+      {"warmup_collisions_per_particle", s.clock.warmup_end_cpp},
+      {"note", s.scene.run.warmup_auto && !s.clock.steady
+                   ? "NOT steady: warmup_max was reached before the flow rate and kinetic "
+                     "energy were flat; the statistics describe a flow still developing"
+                   : ""}};
+  j["sampling"] = {{"samples", s.clock.samples},
+                   {"time", r.sampling_time},
+                   {"sample_every", s.clock.sample_every},
+                   {"sample_every_automatic", s.scene.run.sample_every == 0},
+                   {"collision_rate_estimate", s.clock.rate_estimate},
+                   {"collision_rate_estimate_method",
+                    "measured over the last warm-up step (Enskog if the warm-up was empty)"},
+                   {"pair_collisions", r.pair_collisions},
+                   {"wall_collisions", r.wall_collisions},
+                   {"tc_elastic", r.tc_elastic}};
+  j["files"] = {{"run", "run.h5"}, {"trajectory_frames", s.clock.frames}};
+  j["scene"] = scene_json(s.scene);
+  const auto summary_path = s.out / "summary.json";
+  write_file_atomically(summary_path, j.dump(2) + "\n");
+
+  std::error_code ec;
+  std::filesystem::remove(s.checkpoint_path(), ec);
+  if (s.trajectory) {
+    std::fclose(s.trajectory);
+    s.trajectory = nullptr;
+    std::filesystem::remove(s.trajectory_path(), ec);
+  }
+  if (!quiet) {
+    fmt::print("gpf: {}: {:.6g} collisions per particle in {:.3g} s ({:.3g} collisions/s)\n",
+               s.scene.name, sim.collisions_per_particle(), s.clock.wall_seconds,
+               s.clock.wall_seconds > 0 ? double(sim.counters().collisions()) / s.clock.wall_seconds
+                                        : 0.0);
+    if (s.scene.run.warmup_auto)
+      fmt::print("gpf: {}\n",
+                 s.clock.steady ? fmt::format("steady state from t = {:.6g}", s.clock.steady_since)
+                                : std::string("NOT steady: warmup_max reached first"));
+    fmt::print("gpf: wrote {}\ngpf: wrote {}\n", (s.out / "run.h5").string(),
+               summary_path.string());
+  }
+}
+
+}  // namespace gpf

@@ -1,0 +1,56 @@
+#pragma once
+// One run of a scene, from the first collision to run.h5 and summary.json: warm-up (fixed or
+// until the flow is steady), sampling at fixed time intervals, optional trajectory frames, and
+// checkpoints from which a killed run resumes bit for bit.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "io/scene.hpp"
+
+namespace gpf {
+
+class Progress;
+
+// Everything about the run's progress that is not inside the engine or the accumulators:
+// plain values, stored verbatim in checkpoints.
+struct RunClock {
+  int phase = 0;               // 0 warm-up, 1 sampling, 2 finished
+  double warmup_chunk_dt = 0;  // time per warm-up step (re-estimated each step)
+  double sample_every = 0;     // time between samples
+  double rate_estimate = 0;    // collisions per particle per unit time (for sample_every)
+  double warmup_end_cpp = 0;   // collisions per particle when sampling began
+  double warmup_end_time = 0;
+  bool steady = false;      // with warm-up "auto": steady state reached
+  double steady_since = 0;  // time from which the flow was steady
+  double sampling_origin_cpp = 0;
+  double sampling_begin = 0;  // time of sampling start
+  std::uint64_t samples = 0;  // samples taken
+  std::uint64_t frames = 0;   // trajectory frames written
+  std::uint64_t trajectory_bytes = 0;
+  std::uint64_t series_points = 0;
+  double wall_seconds = 0;  // accumulated over all sessions of this run
+};
+
+class RunJob {
+ public:
+  // A new run of the scene into out_dir (created).
+  RunJob(const Scene& scene, std::filesystem::path out_dir, std::string command_line);
+  // Resumes the run whose checkpoint is in out_dir; throws std::runtime_error if there is none
+  // or it is unreadable.
+  static std::unique_ptr<RunJob> resume(const std::filesystem::path& out_dir);
+  ~RunJob();
+
+  // Runs to the end, writes run.h5 and summary.json; progress on `progress`.
+  void run(Progress& progress, bool quiet);
+
+  const Scene& scene() const;
+
+ private:
+  struct State;
+  explicit RunJob(std::unique_ptr<State> state);
+  std::unique_ptr<State> s_;
+};
+
+}  // namespace gpf
