@@ -1,0 +1,144 @@
+// A run killed at arbitrary moments and resumed each time ends bit-identical to the run that
+// was never killed: every observable, every time-series point and every trajectory frame.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "engine/simulation.hpp"
+#include "io/h5md_reader.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kScene = R"(name = "resume"
+[system]
+particles = 400
+width = 15
+area_fraction = 0.4
+[collisions]
+e_n = 0.9
+beta_w = 0.6
+[run]
+warmup = 400
+sample = 2500
+[stats]
+pair_range = 5
+[output]
+trajectory_every = 2.0
+checkpoint_every = 0.02
+)";
+
+class Resume : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("gpf-test-resume-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "scene.toml") << kScene;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  // Starts gpf with args; kills it after `kill_after` seconds unless negative. Returns the exit
+  // status, or -SIGKILL when it was killed.
+  int gpf(const std::vector<std::string>& args, double kill_after = -1) {
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      std::vector<char*> argv{const_cast<char*>(GPF_BINARY)};
+      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      std::freopen("/dev/null", "w", stdout);
+      ::execv(GPF_BINARY, argv.data());
+      ::_exit(127);
+    }
+    if (kill_after >= 0) {
+      const auto until =
+          std::chrono::steady_clock::now() + std::chrono::duration<double>(kill_after);
+      int status = 0;
+      while (std::chrono::steady_clock::now() < until) {
+        if (::waitpid(pid, &status, WNOHANG) == pid)
+          return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      return -SIGKILL;
+    }
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+  fs::path dir_;
+};
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+void expect_identical_runs(const fs::path& a, const fs::path& b) {
+  const gpf::H5mdReader ra(a), rb(b);
+  ASSERT_EQ(ra.observables(), rb.observables());
+  for (const auto& path : ra.observables()) {
+    EXPECT_TRUE(same_bits(ra.read(path).values, rb.read(path).values)) << path;
+  }
+  ASSERT_EQ(ra.series(), rb.series());
+  for (const auto& name : ra.series()) {
+    const auto sa = ra.read_series(name), sb = rb.read_series(name);
+    EXPECT_TRUE(same_bits(sa.value, sb.value) && same_bits(sa.time, sb.time)) << name;
+  }
+  ASSERT_EQ(ra.frames(), rb.frames());
+  ASSERT_GT(ra.frames(), 10u);
+  gpf::Snapshot fa, fb;
+  for (std::size_t k = 0; k < ra.frames(); ++k) {
+    EXPECT_EQ(ra.read_frame(k, fa), rb.read_frame(k, fb));
+    EXPECT_TRUE(same_bits(fa.x, fb.x) && same_bits(fa.vx, fb.vx) && same_bits(fa.vy, fb.vy))
+        << "frame " << k;
+  }
+}
+
+}  // namespace
+
+TEST_F(Resume, KilledAndResumedRunMatchesTheUnkilledOneBitForBit) {
+  const std::string scene = (dir_ / "scene.toml").string();
+  ASSERT_EQ(gpf({"run", scene, "--out", (dir_ / "whole").string(), "--quiet"}), 0);
+
+  const fs::path killed = dir_ / "killed";
+  // First session: killed early in the warm-up, after a checkpoint or two.
+  ASSERT_EQ(gpf({"run", scene, "--out", killed.string(), "--quiet"}, 0.15), -SIGKILL);
+  ASSERT_TRUE(fs::exists(killed / "checkpoint.gpf"));
+  ASSERT_FALSE(fs::exists(killed / "run.h5"));
+  // Then resumed and killed again at other moments (warm-up, sampling), then to the end.
+  int sessions = 1, status = -SIGKILL;
+  for (double after : {0.12, 0.2, 0.33}) {
+    status = gpf({"run", "--resume", killed.string(), "--quiet"}, after);
+    ++sessions;
+    if (status != -SIGKILL) break;
+  }
+  if (status == -SIGKILL) status = gpf({"run", "--resume", killed.string(), "--quiet"}), ++sessions;
+  ASSERT_EQ(status, 0);
+  EXPECT_GE(sessions, 3);                               // the run really was cut several times
+  EXPECT_FALSE(fs::exists(killed / "checkpoint.gpf"));  // finished runs leave no checkpoint
+  expect_identical_runs(dir_ / "whole" / "run.h5", killed / "run.h5");
+}
+
+TEST_F(Resume, NothingToResumeOrCorruptCheckpointIsAClearError) {
+  EXPECT_EQ(gpf({"run", "--resume", (dir_ / "nowhere").string(), "--quiet"}), 1);
+  fs::create_directories(dir_ / "bad");
+  std::ofstream(dir_ / "bad" / "checkpoint.gpf") << "GPFCHECK but then garbage";
+  EXPECT_EQ(gpf({"run", "--resume", (dir_ / "bad").string(), "--quiet"}), 1);
+}
