@@ -550,6 +550,14 @@ void RunJob::run(Progress& progress, bool quiet) {
       fmt::print("gpf: {}\n",
                  s.clock.steady ? fmt::format("steady state from t = {:.6g}", s.clock.steady_since)
                                 : std::string("NOT steady: warmup_max reached first"));
+    const auto value = [&](const char* key) {
+      return j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
+    };
+    if (e.gravity > 0)
+      fmt::print("gpf: momentum balance {:.4f} +- {:.4f}, energy balance {:.4f} +- {:.4f} (1 in "
+                 "steady state)\n",
+                 value("momentum_balance"), value("momentum_balance_err"),
+                 value("energy_balance"), value("energy_balance_err"));
     fmt::print("gpf: wrote {}\ngpf: wrote {}\n", (s.out / "run.h5").string(),
                summary_path.string());
   }
