@@ -50,6 +50,12 @@ class ArchiveReader {
     values.resize(n);
     read(reinterpret_cast<char*>(values.data()), n * sizeof(T));
   }
+  template <class T>
+  T value() {
+    T v{};
+    get(v);
+    return v;
+  }
   // Checks a section name, so that a stream from another version or program is refused.
   void expect(const char (&name)[9]) {
     char got[8];

@@ -18,7 +18,7 @@
 #include <ostream>
 #include <vector>
 
-#include "stats/binary_io.hpp"
+#include "engine/archive.hpp"
 
 namespace gpf {
 
@@ -86,26 +86,28 @@ class BlockSeries {
   }
 
   void save(std::ostream& out) const {
-    io::write_u64(out, width_);
-    io::write_u64(out, std::uint64_t(min_blocks_));
-    io::write_u64(out, per_block_);
-    io::write_u64(out, in_partial_);
-    io::write_u64(out, samples_);
-    io::write_vector(out, current_);
-    io::write_vector(out, partial_);
-    io::write_vector(out, totals_);
-    io::write_vector(out, blocks_);
+    ArchiveWriter w(out);
+    w.put(std::uint64_t(width_));
+    w.put(std::uint64_t(std::uint64_t(min_blocks_)));
+    w.put(std::uint64_t(per_block_));
+    w.put(std::uint64_t(in_partial_));
+    w.put(std::uint64_t(samples_));
+    w.put(current_);
+    w.put(partial_);
+    w.put(totals_);
+    w.put(blocks_);
   }
   void load(std::istream& in) {
-    width_ = io::read_u64(in);
-    min_blocks_ = int(io::read_u64(in));
-    per_block_ = io::read_u64(in);
-    in_partial_ = io::read_u64(in);
-    samples_ = io::read_u64(in);
-    current_ = io::read_vector(in);
-    partial_ = io::read_vector(in);
-    totals_ = io::read_vector(in);
-    blocks_ = io::read_vector(in);
+    ArchiveReader r(in);
+    width_ = r.value<std::uint64_t>();
+    min_blocks_ = int(r.value<std::uint64_t>());
+    per_block_ = r.value<std::uint64_t>();
+    in_partial_ = r.value<std::uint64_t>();
+    samples_ = r.value<std::uint64_t>();
+    current_ = r.value<std::vector<double>>();
+    partial_ = r.value<std::vector<double>>();
+    totals_ = r.value<std::vector<double>>();
+    blocks_ = r.value<std::vector<double>>();
   }
 
  private:

@@ -8,7 +8,7 @@
 #include <ostream>
 #include <stdexcept>
 
-#include "stats/binary_io.hpp"
+#include "engine/archive.hpp"
 #include "stats/tail_fit.hpp"
 
 namespace gpf {
@@ -642,59 +642,64 @@ std::vector<Observable> ChannelStatistics::results() const {
 }
 
 void ChannelStatistics::save(std::ostream& out) const {
-  io::write_header(out, kMagic, kVersion);
+  ArchiveWriter w(out);
+  w.tag(kMagic);
+  w.put(std::uint64_t(kVersion));
   // The configuration, so that load() can refuse a mismatch.
-  io::write_u64(out, std::uint64_t(cfg_.bins));
-  io::write_u64(out, std::uint64_t(cfg_.mean));
-  io::write_u64(out, std::uint64_t(cfg_.u_hist_bins));
-  io::write_u64(out, std::uint64_t(cfg_.cx_hist_bins));
-  io::write_u64(out, std::uint64_t(n_dx_));
-  io::write_u64(out, std::uint64_t(cfg_.blocks));
-  io::write_f64(out, cfg_.u_hist_max);
-  io::write_f64(out, pair_range_);
-  io::write_f64(out, engine_.length);
-  io::write_f64(out, engine_.width);
+  w.put(std::uint64_t(std::uint64_t(cfg_.bins)));
+  w.put(std::uint64_t(std::uint64_t(cfg_.mean)));
+  w.put(std::uint64_t(std::uint64_t(cfg_.u_hist_bins)));
+  w.put(std::uint64_t(std::uint64_t(cfg_.cx_hist_bins)));
+  w.put(std::uint64_t(std::uint64_t(n_dx_)));
+  w.put(std::uint64_t(std::uint64_t(cfg_.blocks)));
+  w.put(double(cfg_.u_hist_max));
+  w.put(double(pair_range_));
+  w.put(double(engine_.length));
+  w.put(double(engine_.width));
   // State.
-  io::write_u64(out, started_);
-  io::write_f64(out, t_last_);
-  io::write_f64(out, t_begin_);
+  w.put(std::uint64_t(started_));
+  w.put(double(t_last_));
+  w.put(double(t_begin_));
   series_.save(out);
-  io::write_vector(out, ref_x_);
-  io::write_vector(out, ref_set_);
-  io::write_vector(out, hist_ux_);
-  io::write_vector(out, hist_uy_);
-  io::write_vector(out, hist_cx_);
-  io::write_u64(out, cx_range_set_);
-  io::write_f64(out, cx_lo_);
-  io::write_f64(out, cx_hi_);
-  io::write_vector(out, pairs_);
+  w.put(ref_x_);
+  w.put(ref_set_);
+  w.put(hist_ux_);
+  w.put(hist_uy_);
+  w.put(hist_cx_);
+  w.put(std::uint64_t(cx_range_set_));
+  w.put(double(cx_lo_));
+  w.put(double(cx_hi_));
+  w.put(pairs_);
   if (!out) throw std::runtime_error("statistics checkpoint: write failed");
 }
 
 void ChannelStatistics::load(std::istream& in) {
-  io::read_header(in, kMagic, kVersion);
-  const bool same = io::read_u64(in) == std::uint64_t(cfg_.bins) &&
-                    io::read_u64(in) == std::uint64_t(cfg_.mean) &&
-                    io::read_u64(in) == std::uint64_t(cfg_.u_hist_bins) &&
-                    io::read_u64(in) == std::uint64_t(cfg_.cx_hist_bins) &&
-                    io::read_u64(in) == std::uint64_t(n_dx_) &&
-                    io::read_u64(in) == std::uint64_t(cfg_.blocks) &&
-                    io::read_f64(in) == cfg_.u_hist_max && io::read_f64(in) == pair_range_ &&
-                    io::read_f64(in) == engine_.length && io::read_f64(in) == engine_.width;
+  ArchiveReader r(in);
+  r.expect(kMagic);
+  if (r.value<std::uint64_t>() != kVersion)
+    throw std::runtime_error("checkpoint: statistics written by another version of gpf");
+  const bool same = r.value<std::uint64_t>() == std::uint64_t(cfg_.bins) &&
+                    r.value<std::uint64_t>() == std::uint64_t(cfg_.mean) &&
+                    r.value<std::uint64_t>() == std::uint64_t(cfg_.u_hist_bins) &&
+                    r.value<std::uint64_t>() == std::uint64_t(cfg_.cx_hist_bins) &&
+                    r.value<std::uint64_t>() == std::uint64_t(n_dx_) &&
+                    r.value<std::uint64_t>() == std::uint64_t(cfg_.blocks) &&
+                    r.value<double>() == cfg_.u_hist_max && r.value<double>() == pair_range_ &&
+                    r.value<double>() == engine_.length && r.value<double>() == engine_.width;
   if (!same) throw std::runtime_error("statistics checkpoint: made with another configuration");
-  started_ = io::read_u64(in) != 0;
-  t_last_ = io::read_f64(in);
-  t_begin_ = io::read_f64(in);
+  started_ = r.value<std::uint64_t>() != 0;
+  t_last_ = r.value<double>();
+  t_begin_ = r.value<double>();
   series_.load(in);
-  ref_x_ = io::read_vector(in);
-  ref_set_ = io::read_vector(in);
-  hist_ux_ = io::read_vector(in);
-  hist_uy_ = io::read_vector(in);
-  hist_cx_ = io::read_vector(in);
-  cx_range_set_ = io::read_u64(in) != 0;
-  cx_lo_ = io::read_f64(in);
-  cx_hi_ = io::read_f64(in);
-  pairs_ = io::read_vector(in);
+  ref_x_ = r.value<std::vector<double>>();
+  ref_set_ = r.value<std::vector<double>>();
+  hist_ux_ = r.value<std::vector<double>>();
+  hist_uy_ = r.value<std::vector<double>>();
+  hist_cx_ = r.value<std::vector<double>>();
+  cx_range_set_ = r.value<std::uint64_t>() != 0;
+  cx_lo_ = r.value<double>();
+  cx_hi_ = r.value<double>();
+  pairs_ = r.value<std::vector<double>>();
   if (ref_x_.size() != std::size_t(cfg_.bins) ||
       pairs_.size() != std::size_t(cfg_.bins) * n_dx_ * kPairChannels ||
       series_.width() != std::size_t(cfg_.bins) * kBinChannels + kGlobalChannels)

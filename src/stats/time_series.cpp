@@ -6,7 +6,7 @@
 #include <limits>
 #include <ostream>
 
-#include "stats/binary_io.hpp"
+#include "engine/archive.hpp"
 #include "stats/channel_statistics.hpp"
 
 namespace gpf {
@@ -135,19 +135,23 @@ std::optional<double> steady_since_series(const std::vector<double>& time,
 }
 
 void TimeSeries::save(std::ostream& out) const {
-  io::write_header(out, kMagic, kVersion);
-  for (const auto* v : {&time_, &energy_, &temperature_, &flow_, &cpp_, &tc_fraction_})
-    io::write_vector(out, *v);
-  io::write_u64(out, last_collisions_);
-  io::write_u64(out, last_tc_);
+  ArchiveWriter w(out);
+  w.tag(kMagic);
+  w.put(std::uint64_t(kVersion));
+  for (const auto* v : {&time_, &energy_, &temperature_, &flow_, &cpp_, &tc_fraction_}) w.put(*v);
+  w.put(std::uint64_t(last_collisions_));
+  w.put(std::uint64_t(last_tc_));
 }
 
 void TimeSeries::load(std::istream& in) {
-  io::read_header(in, kMagic, kVersion);
+  ArchiveReader r(in);
+  r.expect(kMagic);
+  if (r.value<std::uint64_t>() != kVersion)
+    throw std::runtime_error("checkpoint: statistics written by another version of gpf");
   for (auto* v : {&time_, &energy_, &temperature_, &flow_, &cpp_, &tc_fraction_})
-    *v = io::read_vector(in);
-  last_collisions_ = io::read_u64(in);
-  last_tc_ = io::read_u64(in);
+    *v = r.value<std::vector<double>>();
+  last_collisions_ = r.value<std::uint64_t>();
+  last_tc_ = r.value<std::uint64_t>();
 }
 
 }  // namespace gpf
