@@ -17,8 +17,8 @@ struct RunOptions {
   std::filesystem::path out;           // empty: renders/<name>/
   std::vector<std::string> overrides;  // --set section.key=value, in order
   bool quiet = false;
-  std::filesystem::path resume;        // non-empty: continue the run checkpointed in this dir
-  std::string command_line;            // as typed, stored in run.h5
+  std::filesystem::path resume;  // non-empty: continue the run checkpointed in this dir
+  std::string command_line;      // as typed, stored in run.h5
 };
 
 int run_command(const RunOptions& options);

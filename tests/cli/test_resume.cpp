@@ -53,9 +53,10 @@ class Resume : public ::testing::Test {
     fs::remove_all(dir_, ec);
   }
 
-  // Starts gpf with args; kills it after `kill_after` seconds unless negative. Returns the exit
-  // status, or -SIGKILL when it was killed.
-  int gpf(const std::vector<std::string>& args, double kill_after = -1) {
+  // Starts gpf with args; kills it after `kill_after` seconds (unless negative), or as soon as
+  // `kill_when` exists (unless empty). Returns the exit status, or -SIGKILL when it was killed.
+  int gpf(const std::vector<std::string>& args, double kill_after = -1,
+          const fs::path& kill_when = {}) {
     const pid_t pid = ::fork();
     if (pid == 0) {
       std::vector<char*> argv{const_cast<char*>(GPF_BINARY)};
@@ -65,20 +66,21 @@ class Resume : public ::testing::Test {
       ::execv(GPF_BINARY, argv.data());
       ::_exit(127);
     }
-    if (kill_after >= 0) {
-      const auto until =
-          std::chrono::steady_clock::now() + std::chrono::duration<double>(kill_after);
-      int status = 0;
+    int status = 0;
+    if (kill_after >= 0 || !kill_when.empty()) {
+      // A file condition waits at most 60 s: a loaded machine slows the run, not the test logic.
+      const double limit = kill_when.empty() ? kill_after : 60.0;
+      const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit);
       while (std::chrono::steady_clock::now() < until) {
         if (::waitpid(pid, &status, WNOHANG) == pid)
           return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+        if (!kill_when.empty() && fs::exists(kill_when)) break;
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       }
       ::kill(pid, SIGKILL);
       ::waitpid(pid, &status, 0);
       return -SIGKILL;
     }
-    int status = 0;
     ::waitpid(pid, &status, 0);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
@@ -118,8 +120,9 @@ TEST_F(Resume, KilledAndResumedRunMatchesTheUnkilledOneBitForBit) {
   ASSERT_EQ(gpf({"run", scene, "--out", (dir_ / "whole").string(), "--quiet"}), 0);
 
   const fs::path killed = dir_ / "killed";
-  // First session: killed early in the warm-up, after a checkpoint or two.
-  ASSERT_EQ(gpf({"run", scene, "--out", killed.string(), "--quiet"}, 0.15), -SIGKILL);
+  // First session: killed in the warm-up, as soon as its first checkpoint is on disk.
+  ASSERT_EQ(gpf({"run", scene, "--out", killed.string(), "--quiet"}, -1, killed / "checkpoint.gpf"),
+            -SIGKILL);
   ASSERT_TRUE(fs::exists(killed / "checkpoint.gpf"));
   ASSERT_FALSE(fs::exists(killed / "run.h5"));
   // Then resumed and killed again at other moments (warm-up, sampling), then to the end.
