@@ -56,6 +56,7 @@ add_executable(gpf
   src/cli/main.cpp
   src/cli/run_command.cpp
   src/cli/run_job.cpp
+  src/cli/sweep_command.cpp
   src/cli/bench_command.cpp
   src/cli/progress.cpp)
 target_link_libraries(gpf PRIVATE gpf_engine gpf_stats gpf_io gpf_h5 fmt::fmt nlohmann_json::nlohmann_json)
@@ -91,7 +92,8 @@ if(BUILD_TESTING)
   target_link_libraries(test_stats PRIVATE gpf_stats)
   gpf_test(test_h5 tests/io/test_h5md.cpp)
   target_link_libraries(test_h5 PRIVATE gpf_h5)
-  gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp)
+  gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
+    tests/cli/test_sweep.cpp)
   target_link_libraries(test_cli PRIVATE gpf_h5 nlohmann_json::nlohmann_json)
   add_dependencies(test_cli gpf)
 endif()

@@ -7,6 +7,7 @@
 
 #include "cli/bench_command.hpp"
 #include "cli/run_command.hpp"
+#include "cli/sweep_command.hpp"
 
 #ifndef GPF_VERSION
 #define GPF_VERSION "unknown"
@@ -33,6 +34,21 @@ int main(int argc, char** argv) {
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
   run_cmd->add_flag("--quiet,-q", run.quiet, "No progress line and no closing message");
+
+  gpf::SweepOptions sweep;
+  CLI::App* sweep_cmd = app.add_subcommand(
+      "sweep", "Run every point of a scene's [sweep] into DIR/<point>/ and write DIR/index.json");
+  sweep_cmd->add_option("scene", sweep.scene, "Scene file (TOML) with a [sweep] section")
+      ->required();
+  sweep_cmd->add_option("-j,--jobs", sweep.jobs, "Points run at the same time (default: cores)")
+      ->check(CLI::PositiveNumber);
+  sweep_cmd->add_option("--out", sweep.out, "Output directory (default: renders/<name>/)");
+  sweep_cmd
+      ->add_option("--set", sweep.overrides,
+                   "Override a scene key for every point: section.key=value, repeatable")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  sweep_cmd->add_flag("--quiet,-q", sweep.quiet, "Only failures on stderr");
 
   gpf::BenchOptions bench;
   CLI::App* bench_cmd = app.add_subcommand("bench", "Measure engine speed on standard cases");
@@ -64,6 +80,7 @@ int main(int argc, char** argv) {
 
   try {
     if (run_cmd->parsed()) return gpf::run_command(run);
+    if (sweep_cmd->parsed()) return gpf::sweep_command(sweep);
     if (bench_cmd->parsed()) return gpf::run_bench(bench);
   } catch (const std::exception& e) {  // the commands report their own errors; this is a backstop
     fmt::print(stderr, "gpf: error: {}\n", e.what());

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
 #include <memory>
 #include <stdexcept>
 
@@ -14,6 +16,14 @@ namespace {
 
 void print_error(const std::string& message) {
   fmt::print(stderr, "gpf: error: {}\n", message);
+}
+
+// The key of a --set argument, "collisions.e_n" for " collisions.e_n = 0.9".
+std::string set_key(const std::string& argument) {
+  std::string key = argument.substr(0, argument.find('='));
+  key.erase(std::remove_if(key.begin(), key.end(), [](unsigned char c) { return std::isspace(c); }),
+            key.end());
+  return key;
 }
 
 }  // namespace
@@ -33,6 +43,23 @@ int run_command(const RunOptions& options) {
       scene = load_scene(options.scene, options.overrides);
     } catch (const SceneError& e) {
       print_error(e.what());
+      return kExitUsage;
+    }
+    // A sweep file runs as one of its points only when every swept key is given: running the
+    // base scene with the lists silently ignored would not be what the file asks for.
+    std::vector<std::string> missing;
+    for (const auto& key : scene.swept_keys) {
+      const bool given = std::any_of(options.overrides.begin(), options.overrides.end(),
+                                     [&](const std::string& o) { return set_key(o) == key; });
+      if (!given) missing.push_back(key);
+    }
+    if (!missing.empty()) {
+      std::string keys;
+      for (const auto& k : missing) keys += (keys.empty() ? "" : ", ") + k;
+      print_error(fmt::format(
+          "{}: is a sweep (its [sweep] lists {}); run it with gpf sweep, or run one point with "
+          "--set for each of {}",
+          scene.path.string(), keys, keys));
       return kExitUsage;
     }
     // Created before the run, so that an unwritable place fails now rather than after hours.

@@ -149,7 +149,53 @@ Json scene_json(const Scene& scene) {
   };
 }
 
+std::string identity_of(Json scene) {
+  scene.erase("file");
+  scene.erase("overrides");
+  if (scene.contains("output") && scene["output"].is_object())
+    scene["output"].erase("checkpoint_every");
+  return scene.dump();
+}
+
+// The part of a checkpoint that says what was run: the scene and the command line.
+struct CheckpointHeader {
+  std::string text, scene_path, command_line;
+  std::vector<std::string> overrides;
+};
+
+CheckpointHeader read_checkpoint_header(ArchiveReader& r) {
+  r.expect("GPFCHECK");
+  std::uint32_t version = 0;
+  r.get(version);
+  if (version != kCheckpointVersion) throw std::runtime_error("written by another version of gpf");
+  CheckpointHeader h;
+  h.text = get_string(r);
+  h.scene_path = get_string(r);
+  std::uint64_t n_overrides = 0;
+  r.get(n_overrides);
+  for (std::uint64_t k = 0; k < n_overrides && k < 100000; ++k)
+    h.overrides.push_back(get_string(r));
+  h.command_line = get_string(r);
+  return h;
+}
+
 }  // namespace
+
+std::string scene_identity(const Scene& scene) {
+  return identity_of(scene_json(scene));
+}
+
+std::optional<std::string> stored_scene_identity(const std::filesystem::path& summary_json) {
+  std::ifstream in(summary_json);
+  if (!in) return std::nullopt;
+  try {
+    const Json j = Json::parse(in);
+    if (!j.contains("scene") || !j["scene"].is_object()) return std::nullopt;
+    return identity_of(j["scene"]);
+  } catch (const Json::exception&) {
+    return std::nullopt;
+  }
+}
 
 struct RunJob::State {
   Scene scene;
@@ -427,21 +473,10 @@ std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir) {
   if (!in) throw std::runtime_error(fmt::format("{}: no checkpoint to resume from", path.string()));
   try {
     ArchiveReader r(in);
-    r.expect("GPFCHECK");
-    std::uint32_t version = 0;
-    r.get(version);
-    if (version != kCheckpointVersion)
-      throw std::runtime_error("written by another version of gpf");
-    const std::string text = get_string(r), scene_path = get_string(r);
-    std::uint64_t n_overrides = 0;
-    r.get(n_overrides);
-    std::vector<std::string> overrides;
-    for (std::uint64_t k = 0; k < n_overrides && k < 100000; ++k)
-      overrides.push_back(get_string(r));
-    const std::string command_line = get_string(r);
+    const CheckpointHeader h = read_checkpoint_header(r);
     // The scene as it was when the run started, not as the file may read now.
-    const Scene scene = parse_scene(text, scene_path, overrides);
-    auto state = std::make_unique<State>(scene, out_dir, command_line);
+    const Scene scene = parse_scene(h.text, h.scene_path, h.overrides);
+    auto state = std::make_unique<State>(scene, out_dir, h.command_line);
     r.get(state->clock);
     state->sim.emplace(Simulation::load(in));
     state->stats.load(in);
@@ -455,6 +490,22 @@ std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir) {
         fmt::format("{}: the stored scene no longer parses: {}", path.string(), e.what()));
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(fmt::format("{}: cannot resume: {}", path.string(), e.what()));
+  }
+}
+
+Scene RunJob::checkpoint_scene(const std::filesystem::path& out_dir) {
+  const auto path = out_dir / kCheckpointName;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("{}: no checkpoint to resume from", path.string()));
+  try {
+    ArchiveReader r(in);
+    const CheckpointHeader h = read_checkpoint_header(r);
+    return parse_scene(h.text, h.scene_path, h.overrides);
+  } catch (const SceneError& e) {
+    throw std::runtime_error(
+        fmt::format("{}: the stored scene no longer parses: {}", path.string(), e.what()));
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(fmt::format("{}: cannot read: {}", path.string(), e.what()));
   }
 }
 
@@ -554,10 +605,11 @@ void RunJob::run(Progress& progress, bool quiet) {
       return j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
     };
     if (e.gravity > 0)
-      fmt::print("gpf: momentum balance {:.4f} +- {:.4f}, energy balance {:.4f} +- {:.4f} (1 in "
-                 "steady state)\n",
-                 value("momentum_balance"), value("momentum_balance_err"),
-                 value("energy_balance"), value("energy_balance_err"));
+      fmt::print(
+          "gpf: momentum balance {:.4f} +- {:.4f}, energy balance {:.4f} +- {:.4f} (1 in "
+          "steady state)\n",
+          value("momentum_balance"), value("momentum_balance_err"), value("energy_balance"),
+          value("energy_balance_err"));
     fmt::print("gpf: wrote {}\ngpf: wrote {}\n", (s.out / "run.h5").string(),
                summary_path.string());
   }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "io/scene.hpp"
@@ -40,6 +41,9 @@ class RunJob {
   // Resumes the run whose checkpoint is in out_dir; throws std::runtime_error if there is none
   // or it is unreadable.
   static std::unique_ptr<RunJob> resume(const std::filesystem::path& out_dir);
+  // The scene of the run checkpointed in out_dir, without loading its state (cheap); throws
+  // std::runtime_error like resume().
+  static Scene checkpoint_scene(const std::filesystem::path& out_dir);
   ~RunJob();
 
   // Runs to the end, writes run.h5 and summary.json; progress on `progress`.
@@ -52,5 +56,14 @@ class RunJob {
   explicit RunJob(std::unique_ptr<State> state);
   std::unique_ptr<State> s_;
 };
+
+// What identifies a scene's results: the scene with every default filled in, as summary.json
+// stores it under "scene", minus what cannot change a result: the file it was read from, the
+// overrides that produced it and output.checkpoint_every. Two scenes with the same identity give
+// the same run, whatever their files' comments or [sweep] lists say.
+std::string scene_identity(const Scene& scene);
+// The identity of the scene a finished run's summary.json was written for; nullopt if the file
+// is missing or cannot be read as a summary.
+std::optional<std::string> stored_scene_identity(const std::filesystem::path& summary_json);
 
 }  // namespace gpf

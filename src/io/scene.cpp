@@ -29,6 +29,10 @@ constexpr double kClosePacking = 0.9069;
 constexpr double kMinLength = 3;
 constexpr double kMinPeriodicWidth = 3;
 constexpr size_t kMaxSceneBytes = 1 << 20;
+// The table of a sweep's lists: not a section of scene keys, so not in known_sections().
+constexpr std::string_view kSweepSection = "sweep";
+constexpr std::string_view kSweepAllowed =
+    "a section [sweep] of \"section.key\" = [value, ...], e.g. \"collisions.e_n\" = [0.9, 0.8]";
 
 // ---- the table of known keys -------------------------------------------------------------
 // Every key a scene may hold. The unknown-key check, the suggestions and the messages all come
@@ -220,6 +224,7 @@ std::string allowed_keys_text(const SectionSpec& section) {
   if (section.name.empty()) {
     for (const auto& s : known_sections())
       if (!s.name.empty()) keys.push_back(fmt::format("[{}]", s.name));
+    keys.push_back(fmt::format("[{}]", kSweepSection));
     return "allowed at the top level: " + join(keys);
   }
   return fmt::format("allowed keys in [{}]: {}", section.name, join(keys));
@@ -229,6 +234,7 @@ std::string allowed_sections_text() {
   std::vector<std::string> names;
   for (const auto& s : known_sections())
     if (!s.name.empty()) names.push_back(fmt::format("[{}]", s.name));
+  names.push_back(fmt::format("[{}]", kSweepSection));
   return "allowed sections: " + join(names);
 }
 
@@ -257,6 +263,7 @@ std::string unknown_section_message(std::string_view name) {
   std::vector<std::string_view> candidates;
   for (const auto& s : known_sections())
     if (!s.name.empty()) candidates.push_back(s.name);
+  candidates.push_back(kSweepSection);
   std::string hint;
   if (auto c = closest(name, candidates)) hint = fmt::format(" (did you mean [{}]?)", *c);
   return fmt::format("unknown section [{}]{}; {}", name, hint, allowed_sections_text());
@@ -340,6 +347,9 @@ bool is_valid_name(std::string_view s) {
 
 struct Override {
   std::string argument;  // as given, for messages
+  // How messages name the value: "" for a --set ("collisions.e_n = 2 (from --set)"), else the
+  // place it came from, e.g. sweep."collisions.e_n" for a point of a sweep.
+  std::string label;
   const SectionSpec* section;
   const KeySpec* key;
   std::string doc;     // what was parsed, for quoting the value back
@@ -358,9 +368,10 @@ class SceneReader {
     throw SceneError(fmt::format("{}: {}", where_, message));
   }
 
-  void add_override(const std::string& argument) {
+  void add_override(const std::string& argument, const std::string& label = {}) {
     const auto fail_here = [&](const std::string& what) {
-      fail(fmt::format("--set {}: {}", argument, what));
+      fail(label.empty() ? fmt::format("--set {}: {}", argument, what)
+                         : fmt::format("{}: {}", label, what));
     };
     const auto eq = argument.find('=');
     if (eq == std::string::npos || trim(argument.substr(0, eq)).empty())
@@ -371,6 +382,8 @@ class SceneReader {
     const std::string section_name = dot == std::string::npos ? "" : path.substr(0, dot);
     const std::string key_name = dot == std::string::npos ? path : path.substr(dot + 1);
 
+    if (section_name == kSweepSection)
+      fail_here("[sweep] lists cannot be set with --set; edit the scene file");
     const SectionSpec* section = find_section(section_name);
     if (!section) fail_here(unknown_section_message(section_name));
     if (section_name.empty() && !key_name.empty() && find_section(key_name))
@@ -385,8 +398,12 @@ class SceneReader {
     // escaping inside a basic string.
     const bool bare = is_bare_word(text);
     const std::string as_string = "v = \"" + text + "\"";
-    Override o{
-        argument, section, key, bare && key->kind == Kind::string ? as_string : "v = " + text, {}};
+    Override o{argument,
+               label,
+               section,
+               key,
+               bare && key->kind == Kind::string ? as_string : "v = " + text,
+               {}};
     try {
       o.holder = toml::parse(std::string_view(o.doc), std::string_view("--set"));
     } catch (const toml::parse_error& e) {
@@ -406,6 +423,13 @@ class SceneReader {
     const SectionSpec& top = *find_section("");
     for (auto&& [k, node] : file_) {
       const std::string_view name = k.str();
+      if (name == kSweepSection) {
+        // Its contents are checked by parse_sweep; a plain `gpf run` only needs the key names.
+        if (!node.is_table())
+          fail(fmt::format("{} = {} is {}; allowed: {}", name, value_text(node, text_),
+                           type_name(node), kSweepAllowed));
+        continue;
+      }
       if (const SectionSpec* section = !name.empty() ? find_section(name) : nullptr) {
         const toml::table* table = node.as_table();
         if (!table)
@@ -482,7 +506,7 @@ class SceneReader {
                            const std::string& problem, const std::string& allowed) const {
     const Found f = lookup(section, key, spec_of(section, key)->kind);
     const std::string shown = f.node ? " = " + f.shown() : "";
-    fail(fmt::format("{}{} {}; allowed: {}", full_key(section, key), shown, problem, allowed));
+    fail(fmt::format("{}{} {}; allowed: {}", f.key(), shown, problem, allowed));
   }
 
   [[noreturn]] void missing(std::string_view section, std::string_view key) const {
@@ -497,8 +521,9 @@ class SceneReader {
     std::string_view section;
     std::string origin;    // " (from --set)" or ""
     std::string_view doc;  // the text the value was parsed from
+    std::string label;     // replaces the key's name in messages (a sweep's list), or ""
     std::string shown() const { return value_text(*node, doc) + origin; }
-    std::string key() const { return full_key(section, spec->key); }
+    std::string key() const { return label.empty() ? full_key(section, spec->key) : label; }
   };
 
   static std::string trim(std::string s) {
@@ -521,14 +546,16 @@ class SceneReader {
     if (spec->kind != kind) throw std::logic_error("scene key read as the wrong kind");
     // The last --set of a key wins, as the command line is read left to right.
     for (auto it = overrides_.rbegin(); it != overrides_.rend(); ++it)
-      if (it->key == spec) return {&it->value(), spec, section, " (from --set)", it->doc};
+      if (it->key == spec)
+        return {&it->value(), spec,     section, it->label.empty() ? " (from --set)" : "",
+                it->doc,      it->label};
     const toml::node* node = nullptr;
     if (section.empty()) {
       node = file_.get(key);
     } else if (const toml::table* t = file_.get_as<toml::table>(section)) {
       node = t->get(key);
     }
-    return {node, spec, section, "", text_};
+    return {node, spec, section, "", text_, ""};
   }
 
   [[noreturn]] void wrong_type(const Found& f) const {
@@ -599,27 +626,52 @@ void check_packing(const SceneReader& reader, const EngineConfig& engine, double
                 limit);
 }
 
-}  // namespace
-
-Scene parse_scene(const std::string& text, const std::filesystem::path& path,
-                  const std::vector<std::string>& overrides) {
-  const std::string where = path.string();
-  toml::table file;
+toml::table parse_toml(const std::string& text, const std::string& where) {
   try {
-    file = toml::parse(text, where);
+    return toml::parse(text, where);
   } catch (const toml::parse_error& e) {
     throw SceneError(fmt::format("{}:{}:{}: TOML syntax error: {}", where, e.source().begin.line,
                                  e.source().begin.column, e.description()));
   }
+}
 
+// The entries of [sweep] in the order they are written: toml++ keeps tables sorted by key, but
+// the documented order of a sweep's points follows the file.
+std::vector<std::pair<std::string, const toml::node*>> sweep_entries(const toml::table& file) {
+  std::vector<std::pair<std::string, const toml::node*>> entries;
+  if (const toml::table* sweep = file.get_as<toml::table>(kSweepSection))
+    for (auto&& [k, node] : *sweep) entries.emplace_back(std::string(k.str()), &node);
+  const auto position = [](const toml::node* n) {
+    return std::pair(n->source().begin.line, n->source().begin.column);
+  };
+  std::stable_sort(entries.begin(), entries.end(), [&](const auto& a, const auto& b) {
+    return position(a.second) < position(b.second);
+  });
+  return entries;
+}
+
+// An override with the place it came from, for messages: {"collisions.e_n=0.9",
+// "sweep.\"collisions.e_n\""}.
+struct LabelledOverride {
+  std::string argument;
+  std::string label;
+};
+
+Scene build_scene(const toml::table& file, const std::string& text,
+                  const std::filesystem::path& path, const std::vector<std::string>& overrides,
+                  const std::vector<LabelledOverride>& labelled) {
+  const std::string where = path.string();
   SceneReader reader(file, text, where);
   for (const auto& o : overrides) reader.add_override(o);
+  for (const auto& o : labelled) reader.add_override(o.argument, o.label);
   reader.check_layout();
 
   Scene scene;
   scene.path = path;
   scene.text = text;
   scene.overrides = overrides;
+  for (const auto& o : labelled) scene.overrides.push_back(o.argument);
+  for (const auto& [key, node] : sweep_entries(file)) scene.swept_keys.push_back(key);
 
   const auto name = reader.string("", "name");
   if (!name) reader.missing("", "name");
@@ -722,7 +774,198 @@ Scene parse_scene(const std::string& text, const std::filesystem::path& path,
   return scene;
 }
 
-Scene load_scene(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+// ---- sweeps ------------------------------------------------------------------------------
+
+// Folder names keep what is safe on every filesystem and in a shell without quoting.
+std::string folder_safe(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' ||
+          c == '+'))
+      c = '_';
+  return out;
+}
+
+// The key's name in folder names: without its section, unless another section has a key of
+// the same name.
+std::string short_key(const SectionSpec& section, const KeySpec& key) {
+  for (const auto& s : known_sections())
+    if (&s != &section && find_key(s, key.key)) return full_key(section.name, key.key);
+  return std::string(key.key);
+}
+
+bool same_value(const SweepValue& a, const SweepValue& b) {
+  const auto number = [](const SweepValue& v) -> std::optional<double> {
+    if (const auto* i = std::get_if<std::int64_t>(&v.value)) return double(*i);
+    if (const auto* d = std::get_if<double>(&v.value)) return *d;
+    return std::nullopt;
+  };
+  // 1 and 1.0 are the same point (the reader accepts an integer for a number).
+  if (number(a) && number(b)) return *number(a) == *number(b);
+  return a.value == b.value;
+}
+
+SweepValue sweep_value(const toml::node& node, std::string_view doc) {
+  SweepValue v;
+  v.toml = source_text(node, doc);
+  if (v.toml.empty()) {
+    std::ostringstream os;
+    os << toml::node_view<const toml::node>{&node};
+    v.toml = os.str();
+  }
+  if (const auto* s = node.as_string()) {
+    v.value = s->get();
+    v.folder = folder_safe(s->get());
+  } else {
+    if (const auto* i = node.as_integer())
+      v.value = i->get();
+    else if (const auto* f = node.as_floating_point())
+      v.value = f->get();
+    else if (const auto* b = node.as_boolean())
+      v.value = b->get();
+    v.folder = folder_safe(v.toml);
+  }
+  return v;
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::filesystem::path& path,
+                  const std::vector<std::string>& overrides) {
+  const toml::table file = parse_toml(text, path.string());
+  return build_scene(file, text, path, overrides, {});
+}
+
+Sweep parse_sweep(const std::string& text, const std::filesystem::path& path,
+                  const std::vector<std::string>& overrides) {
+  const std::string where = path.string();
+  const toml::table file = parse_toml(text, where);
+  Sweep sweep;
+  sweep.path = path;
+  const toml::node* section = file.get(kSweepSection);
+  if (!section) {  // a plain scene: one point, in the output directory itself
+    SweepPoint point;
+    point.scene = build_scene(file, text, path, overrides, {});
+    sweep.name = point.scene.name;
+    sweep.points.push_back(std::move(point));
+    return sweep;
+  }
+  const auto fail = [&](const std::string& label, const std::string& what) {
+    // "sweep."k" = [] is empty" reads as one phrase; other messages follow a colon.
+    throw SceneError(
+        fmt::format("{}: {}{}{}", where, label, what.starts_with("=") ? " " : ": ", what));
+  };
+  if (!section->is_table())
+    throw SceneError(fmt::format("{}: sweep = {} is {}; allowed: {}", where,
+                                 value_text(*section, text), type_name(*section), kSweepAllowed));
+
+  struct Axis {
+    std::string key, label, short_name;
+    std::vector<SweepValue> values;
+  };
+  std::vector<Axis> axes;
+  for (const auto& [key, node] : sweep_entries(file)) {
+    const std::string label = fmt::format("sweep.\"{}\"", key);
+    const auto dot = key.find('.');
+    const std::string section_name = dot == std::string::npos ? "" : key.substr(0, dot);
+    const std::string key_name = dot == std::string::npos ? key : key.substr(dot + 1);
+    const SectionSpec* spec_section = find_section(section_name);
+    if (!spec_section || section_name == kSweepSection)
+      fail(label, unknown_section_message(section_name) +
+                      "; a swept key is written \"section.key\", e.g. \"collisions.e_n\"");
+    const KeySpec* spec = find_key(*spec_section, key_name);
+    if (!spec) fail(label, unknown_key_message(*spec_section, key_name));
+    if (spec_section->name.empty() && spec->key == "name")
+      fail(label,
+           "name cannot be swept: all points share the sweep's name and are told apart by their "
+           "folders; allowed: any key of [system], [collisions], [run], [stats], [output]");
+    for (const auto& o : overrides) {
+      const auto eq = o.find('=');
+      std::string set_key = o.substr(0, eq);
+      set_key.erase(std::remove_if(set_key.begin(), set_key.end(),
+                                   [](unsigned char c) { return std::isspace(c); }),
+                    set_key.end());
+      if (set_key == key)
+        fail(label, fmt::format("is swept, so --set {} would replace the whole list; allowed: "
+                                "edit the list in the file, or --set keys that are not swept",
+                                o));
+    }
+    const std::string allowed =
+        fmt::format("a non-empty list of distinct values, each {}", allowed_text(*spec));
+    const toml::array* list = node->as_array();
+    if (!list)
+      fail(label, fmt::format("= {} is {}, not a list; allowed: {}, e.g. \"{}\" = [{}]",
+                              value_text(*node, text), type_name(*node), allowed, key,
+                              value_text(*node, text)));
+    if (list->empty()) fail(label, fmt::format("= [] is empty; allowed: {}", allowed));
+    Axis axis{key, label, short_key(*spec_section, *spec), {}};
+    for (const toml::node& element : *list) {
+      if (element.is_table() || element.is_array())
+        fail(label, fmt::format("holds {} ({}); allowed: {}", type_name(element),
+                                value_text(element, text), allowed));
+      SweepValue v = sweep_value(element, text);
+      for (const SweepValue& seen : axis.values)
+        if (same_value(seen, v))
+          fail(label, fmt::format("lists the value {} twice (as {} and {}); allowed: {}", seen.toml,
+                                  seen.toml, v.toml, allowed));
+      axis.values.push_back(std::move(v));
+    }
+    axes.push_back(std::move(axis));
+  }
+  if (axes.empty())
+    fail("[sweep]",
+         fmt::format("is empty; allowed: {}, or no [sweep] for a single run", kSweepAllowed));
+
+  // The cartesian product as nested loops: the first key is the outermost, the last varies
+  // fastest, so the points of fig1 come out in the order the paper's axis runs.
+  std::size_t count = 1;
+  for (const Axis& a : axes) {
+    count *= a.values.size();
+    if (count > 100000)
+      fail("[sweep]", "has more than 100000 points; allowed: at most 100000 points");
+  }
+  for (const Axis& a : axes) sweep.keys.push_back(a.key);
+  std::vector<std::size_t> index(axes.size(), 0);
+  for (std::size_t n = 0; n < count; ++n) {
+    SweepPoint point;
+    std::vector<LabelledOverride> labelled;
+    for (std::size_t k = 0; k < axes.size(); ++k) {
+      const SweepValue& v = axes[k].values[index[k]];
+      point.parameters.emplace_back(axes[k].key, v);
+      point.overrides.push_back(axes[k].key + "=" + v.toml);
+      labelled.push_back({point.overrides.back(), axes[k].label});
+      point.folder += (k ? "," : "") + axes[k].short_name + "=" + v.folder;
+    }
+    try {
+      point.scene = build_scene(file, text, path, overrides, labelled);
+    } catch (const SceneError& e) {
+      // A rule between keys may fail for one combination only: say which.
+      if (axes.size() == 1) throw;
+      throw SceneError(fmt::format("{} (at the sweep point {})", e.what(), point.folder));
+    }
+    if (point.folder.size() > 200)
+      fail("[sweep]", fmt::format("gives the folder name {}..., longer than 200 characters; "
+                                  "allowed: shorter values",
+                                  point.folder.substr(0, 60)));
+    for (const SweepPoint& p : sweep.points)
+      if (p.folder == point.folder)
+        fail("[sweep]", fmt::format("gives two points the same folder {} (values that differ "
+                                    "only in characters replaced by '_'); allowed: values whose "
+                                    "letters, digits, '.', '_', '+', '-' differ",
+                                    point.folder));
+    sweep.points.push_back(std::move(point));
+    for (std::size_t k = axes.size(); k-- > 0;) {
+      if (++index[k] < axes[k].values.size()) break;
+      index[k] = 0;
+    }
+  }
+  sweep.name = sweep.points.front().scene.name;  // --set name= may have changed it
+  return sweep;
+}
+
+namespace {
+
+std::string read_scene_text(const std::filesystem::path& path) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(status))
@@ -749,7 +992,17 @@ Scene load_scene(const std::filesystem::path& path, const std::vector<std::strin
   if (text.size() > kMaxSceneBytes)
     throw SceneError(fmt::format("{}: larger than {} bytes; a scene is a short text file",
                                  path.string(), kMaxSceneBytes));
-  return parse_scene(text, path, overrides);
+  return text;
+}
+
+}  // namespace
+
+Scene load_scene(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+  return parse_scene(read_scene_text(path), path, overrides);
+}
+
+Sweep load_sweep(const std::filesystem::path& path, const std::vector<std::string>& overrides) {
+  return parse_sweep(read_scene_text(path), path, overrides);
 }
 
 }  // namespace gpf

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "engine/config.hpp"
@@ -17,12 +18,12 @@ class SceneError : public std::runtime_error {
 };
 
 struct RunSettings {
-  double warmup = 1e5;      // collisions per particle before sampling (if not warmup_auto)
-  bool warmup_auto = false; // warmup = "auto": sample once the flow is steady
-  double warmup_max = 1e6;  // with "auto": give up waiting after this many per particle
+  double warmup = 1e5;         // collisions per particle before sampling (if not warmup_auto)
+  bool warmup_auto = false;    // warmup = "auto": sample once the flow is steady
+  double warmup_max = 1e6;     // with "auto": give up waiting after this many per particle
   double steady_window = 2e4;  // with "auto": collisions per particle the flow must stay flat
-  double sample = 3e5;      // collisions per particle while sampling
-  double sample_every = 0;  // time between samples; 0 = derived from the collision time
+  double sample = 3e5;         // collisions per particle while sampling
+  double sample_every = 0;     // time between samples; 0 = derived from the collision time
 };
 
 // [stats]: how the bin-wise statistics are taken (src/stats/channel_statistics.hpp).
@@ -45,11 +46,14 @@ struct OutputSettings {
 };
 
 struct Scene {
-  std::string name;           // output goes to renders/<name>/ unless --out is given
-  std::filesystem::path path; // the file it came from
-  std::string text;           // the file's text, as read
+  std::string name;                    // output goes to renders/<name>/ unless --out is given
+  std::filesystem::path path;          // the file it came from
+  std::string text;                    // the file's text, as read
   std::vector<std::string> overrides;  // --set arguments applied on top, in order
-  double area_fraction = 0;   // mean nu; engine.length follows from it
+  // The keys listed in the file's [sweep] section, as written ("system.area_fraction"); empty
+  // for a plain scene. parse_scene only records them: parse_sweep validates the section.
+  std::vector<std::string> swept_keys;
+  double area_fraction = 0;  // mean nu; engine.length follows from it
   EngineConfig engine;
   RunSettings run;
   StatsSettings stats;
@@ -61,6 +65,38 @@ Scene load_scene(const std::filesystem::path& path, const std::vector<std::strin
 
 // Same from text already in memory (path is used in messages only).
 Scene parse_scene(const std::string& text, const std::filesystem::path& path,
+                  const std::vector<std::string>& overrides = {});
+
+// ---- sweeps ------------------------------------------------------------------------------
+// A sweep is a scene file with a [sweep] section of "section.key" = [values]. Every point of the
+// cartesian product is the base scene plus one --set override per swept key, so it is an
+// ordinary Scene with the same validation (docs/scenes.md, "Sweeps").
+
+struct SweepValue {
+  std::string toml;    // as a TOML value, as written in the file: 0.015, "auto"
+  std::string folder;  // as it appears in the folder name: 0.015, auto
+  std::variant<std::int64_t, double, bool, std::string> value;
+};
+
+struct SweepPoint {
+  std::string folder;  // "area_fraction=0.015,e_n=0.99"; "" for a plain scene (no [sweep])
+  std::vector<std::pair<std::string, SweepValue>> parameters;  // full key, value; in key order
+  std::vector<std::string> overrides;  // "system.area_fraction=0.015", ... (without --set)
+  Scene scene;  // the base scene with the command line's and the point's overrides, validated
+};
+
+struct Sweep {
+  std::string name;
+  std::filesystem::path path;
+  std::vector<std::string> keys;  // in file order; the first varies slowest
+  std::vector<SweepPoint> points;
+};
+
+// Reads a scene file with or without [sweep] (a plain scene is a sweep of one point) and
+// validates every point; overrides (--set) apply to all points and may not name a swept key.
+// Throws SceneError naming the file, sweep."key" and the allowed values.
+Sweep load_sweep(const std::filesystem::path& path, const std::vector<std::string>& overrides = {});
+Sweep parse_sweep(const std::string& text, const std::filesystem::path& path,
                   const std::vector<std::string>& overrides = {});
 
 }  // namespace gpf

@@ -1,0 +1,337 @@
+// gpf sweep end to end: the built binary on tiny sweeps in a temporary directory.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "io/h5md_reader.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Outcome {
+  int status = -1;
+  std::string out, err;
+};
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+json read_json(const fs::path& p) {
+  return json::parse(read_text(p));
+}
+
+// Two swept keys of two values each; the runs take milliseconds.
+const char* kBase = R"(name = "tiny"
+[system]
+particles = 60
+width = 9
+area_fraction = 0.3
+[collisions]
+e_n = 0.9
+[run]
+warmup = 50
+sample = 300
+[stats]
+bins = 4
+pair_range = 3
+)";
+const char* kSweep2x2 = R"([sweep]
+"system.area_fraction" = [0.2, 0.3]
+"collisions.e_n" = [0.95, 0.9]
+)";
+const std::vector<std::string> kFolders2x2 = {
+    "area_fraction=0.2,e_n=0.95", "area_fraction=0.2,e_n=0.9", "area_fraction=0.3,e_n=0.95",
+    "area_fraction=0.3,e_n=0.9"};
+
+class Sweep : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("gpf-test-sweep-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  fs::path write_scene(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+
+  // Runs gpf with args from dir_, CI unset (stderr is a file, so no status line either way).
+  Outcome gpf(const std::string& args) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = "cd '" + dir_.string() + "' && env -u CI '" GPF_BINARY "' " + args +
+                            " >'" + out.string() + "' 2>'" + err.string() + "'";
+    const int rc = std::system(cmd.c_str());
+    Outcome o;
+    o.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    o.out = read_text(out);
+    o.err = read_text(err);
+    return o;
+  }
+
+  fs::path dir_;
+};
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// Every observable of two run.h5 files bit for bit.
+void expect_identical_results(const fs::path& a, const fs::path& b) {
+  const gpf::H5mdReader ra(a), rb(b);
+  ASSERT_EQ(ra.observables(), rb.observables());
+  ASSERT_FALSE(ra.observables().empty());
+  for (const auto& path : ra.observables())
+    EXPECT_TRUE(same_bits(ra.read(path).values, rb.read(path).values)) << a << ": " << path;
+}
+
+// The summary's numbers without those that measure the machine rather than the flow.
+json physics_of(json summary) {
+  for (const char* k : {"wall_seconds", "collisions_per_second"}) summary.erase(k);
+  summary["scene"].erase("file");
+  return summary;
+}
+
+}  // namespace
+
+TEST_F(Sweep, RunsEveryPointThenSkipsThemWhenRunAgain) {
+  write_scene("s.toml", std::string(kBase) + kSweep2x2);
+  const Outcome first = gpf("sweep s.toml -j 2 --out out");
+  ASSERT_EQ(first.status, 0) << first.err;
+  const json index = read_json(dir_ / "out" / "index.json");
+  ASSERT_EQ(index["points"].size(), 4u);
+  EXPECT_EQ(index["keys"], json({"system.area_fraction", "collisions.e_n"}));
+  for (std::size_t k = 0; k < 4; ++k) {
+    const json& p = index["points"][k];
+    // File order, first key slowest, as documented; the folder names the values as written.
+    EXPECT_EQ(p["folder"], kFolders2x2[k]);
+    EXPECT_EQ(p["name"], "tiny/" + kFolders2x2[k]);
+    EXPECT_EQ(p["status"], "finished");
+    EXPECT_EQ(p["action"], "started");
+    EXPECT_GT(p["collisions_per_second"].get<double>(), 0);
+    EXPECT_TRUE(p["momentum_balance"].is_number());
+    const fs::path folder = dir_ / "out" / kFolders2x2[k];
+    ASSERT_TRUE(fs::exists(folder / "run.h5"));
+    EXPECT_FALSE(fs::exists(folder / "checkpoint.gpf"));
+    // Each folder really holds its own point.
+    const json s = read_json(folder / "summary.json");
+    EXPECT_EQ(s["scene"]["system"]["area_fraction"], p["parameters"]["system.area_fraction"]);
+    EXPECT_EQ(s["scene"]["collisions"]["e_n"], p["parameters"]["collisions.e_n"]);
+    EXPECT_EQ(s["scene"]["collisions"]["e_w"], p["parameters"]["collisions.e_n"]);
+  }
+  EXPECT_EQ(index["points"][1]["parameters"]["collisions.e_n"], 0.9);
+  EXPECT_NE(first.out.find("[4/4]"), std::string::npos) << first.out;
+
+  const auto stamp = fs::last_write_time(dir_ / "out" / kFolders2x2[0] / "run.h5");
+  const std::string summary = read_text(dir_ / "out" / kFolders2x2[0] / "summary.json");
+  const Outcome again = gpf("sweep s.toml --out out");
+  ASSERT_EQ(again.status, 0) << again.err;
+  const json index2 = read_json(dir_ / "out" / "index.json");
+  for (const json& p : index2["points"]) {
+    EXPECT_EQ(p["status"], "finished");
+    EXPECT_EQ(p["action"], "skipped");
+  }
+  EXPECT_EQ(fs::last_write_time(dir_ / "out" / kFolders2x2[0] / "run.h5"), stamp);
+  EXPECT_EQ(read_text(dir_ / "out" / kFolders2x2[0] / "summary.json"), summary);
+  // The kept values come from the stored summaries.
+  EXPECT_EQ(index2["points"][2]["momentum_balance"], index["points"][2]["momentum_balance"]);
+  EXPECT_NE(again.out.find("skipped"), std::string::npos);
+}
+
+TEST_F(Sweep, ParallelPointsGiveTheSameResultsAsOneAtATime) {
+  write_scene("s.toml", std::string(kBase) + kSweep2x2);
+  ASSERT_EQ(gpf("sweep s.toml -j 1 --out one --quiet").status, 0);
+  ASSERT_EQ(gpf("sweep s.toml -j 2 --out two --quiet").status, 0);
+  for (const auto& f : kFolders2x2) {
+    expect_identical_results(dir_ / "one" / f / "run.h5", dir_ / "two" / f / "run.h5");
+    EXPECT_EQ(physics_of(read_json(dir_ / "one" / f / "summary.json")),
+              physics_of(read_json(dir_ / "two" / f / "summary.json")))
+        << f;
+  }
+  // ... and different points differ (the comparison above is not vacuous).
+  EXPECT_NE(physics_of(read_json(dir_ / "one" / kFolders2x2[0] / "summary.json"))["temperature"],
+            physics_of(read_json(dir_ / "one" / kFolders2x2[1] / "summary.json"))["temperature"]);
+}
+
+TEST_F(Sweep, KilledPointIsResumedAndEndsAsIfNeverKilled) {
+  // One point, long enough (about a second) to be killed after its first checkpoint.
+  const std::string scene = R"(name = "long"
+[system]
+particles = 400
+width = 15
+area_fraction = 0.4
+[collisions]
+e_n = 0.9
+[run]
+warmup = 300
+sample = 3000
+[stats]
+pair_range = 5
+[output]
+checkpoint_every = 0.02
+[sweep]
+"collisions.beta_w" = [0.6]
+)";
+  write_scene("long.toml", scene);
+  const fs::path point = dir_ / "out" / "beta_w=0.6";
+  // The run the sweep itself would start, killed once it has checkpointed.
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::chdir(dir_.c_str());
+    std::freopen("/dev/null", "w", stdout);
+    ::execl(GPF_BINARY, GPF_BINARY, "run", "long.toml", "--out", point.c_str(), "--quiet", "--set",
+            "collisions.beta_w=0.6", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!fs::exists(point / "checkpoint.gpf") && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it could be killed";
+  ASSERT_TRUE(fs::exists(point / "checkpoint.gpf"));
+  ASSERT_FALSE(fs::exists(point / "run.h5"));
+
+  const Outcome o = gpf("sweep long.toml --out out");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json p = read_json(dir_ / "out" / "index.json")["points"][0];
+  EXPECT_EQ(p["action"], "resumed");
+  EXPECT_EQ(p["status"], "finished");
+  EXPECT_FALSE(fs::exists(point / "checkpoint.gpf"));
+  ASSERT_EQ(gpf("sweep long.toml --out whole --quiet").status, 0);
+  expect_identical_results(point / "run.h5", dir_ / "whole" / "beta_w=0.6" / "run.h5");
+}
+
+TEST_F(Sweep, BadSweepEntriesAreOneClearErrorAndNothingRuns) {
+  struct Case {
+    std::string entry;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      {R"("system.area_fractoin" = [0.1])",
+       {R"(sweep."system.area_fractoin")", "unknown key system.area_fractoin",
+        "did you mean system.area_fraction?"}},
+      {R"("e_n" = [0.9])", {R"(sweep."e_n")", "did you mean collisions.e_n?"}},
+      {R"("system.area_fraction" = [])",
+       {R"(sweep."system.area_fraction" = [] is empty)", "0 < area_fraction < 0.9069"}},
+      {R"("system.area_fraction" = 0.1)",
+       {R"(sweep."system.area_fraction" = 0.1 is a floating-point number, not a list)"}},
+      {R"("system.area_fraction" = [0.1, 2])",
+       {R"(sweep."system.area_fraction" = 2 is out of range)",
+        "allowed: 0 < area_fraction < 0.9069"}},
+      {R"("system.area_fraction" = [0.1, "dense"])",
+       {R"(sweep."system.area_fraction" = "dense" has the wrong type (a string))"}},
+      {R"("system.particles" = [60, 1.5])",
+       {R"(sweep."system.particles" = 1.5 has the wrong type)", "an integer"}},
+      {R"("collisions.e_n" = [0.9, 0.90])", {R"(sweep."collisions.e_n")", "twice"}},
+      {R"("name" = ["a", "b"])", {R"(sweep."name")", "cannot be swept"}},
+      // Valid alone, impossible together with the base scene: the point is named.
+      {"\"system.area_fraction\" = [0.3, 0.89]\n\"collisions.e_n\" = [0.9]",
+       {R"(sweep."system.area_fraction" = 0.89 packs the disks too densely)",
+        "at the sweep point area_fraction=0.89,e_n=0.9"}},
+  };
+  for (const Case& c : cases) {
+    write_scene("bad.toml", std::string(kBase) + "[sweep]\n" + c.entry + "\n");
+    const Outcome o = gpf("sweep bad.toml --out out");
+    EXPECT_EQ(o.status, 2) << c.entry;
+    EXPECT_EQ(o.err.rfind("gpf: error: bad.toml: ", 0), 0u) << o.err;
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+    for (const auto& e : c.expected) EXPECT_NE(o.err.find(e), std::string::npos) << o.err;
+    EXPECT_FALSE(fs::exists(dir_ / "out")) << c.entry;  // validated before anything runs
+  }
+  // --set of a swept key would silently drop the list.
+  write_scene("s.toml", std::string(kBase) + kSweep2x2);
+  const Outcome o = gpf("sweep s.toml --out out --set system.area_fraction=0.1");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find(R"(sweep."system.area_fraction": is swept)"), std::string::npos) << o.err;
+  // gpf run does not silently run the base scene of a sweep file...
+  const Outcome run = gpf("run s.toml --out r --quiet");
+  EXPECT_EQ(run.status, 2);
+  EXPECT_NE(run.err.find("is a sweep"), std::string::npos) << run.err;
+  EXPECT_FALSE(fs::exists(dir_ / "r"));
+  // ... but runs one point when every swept key is given.
+  EXPECT_EQ(gpf("run s.toml --out r --quiet --set system.area_fraction=0.2 --set "
+                "collisions.e_n=0.9")
+                .status,
+            0);
+}
+
+TEST_F(Sweep, FolderWithAnotherScenesResultsIsRefused) {
+  write_scene("s.toml", std::string(kBase) + kSweep2x2);
+  ASSERT_EQ(gpf("sweep s.toml --out out --quiet").status, 0);
+  const fs::path victim = dir_ / "out" / kFolders2x2[3] / "summary.json";
+  const std::string before = read_text(victim);
+  // Same sweep, another base scene: every stored point is of a different scene.
+  std::string other = std::string(kBase) + kSweep2x2;
+  other.replace(other.find("particles = 60"), 14, "particles = 61");
+  write_scene("s.toml", other);
+  const Outcome o = gpf("sweep s.toml --out out");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("holds the results of a different scene"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("system.particles = 61 in this sweep, 60 in the stored run"),
+            std::string::npos)
+      << o.err;
+  EXPECT_EQ(read_text(victim), before);
+  // A change that only a swept key's base value sees is no change at all: still skipped.
+  std::string same = std::string(kBase) + kSweep2x2;
+  same.replace(same.find("e_n = 0.9"), 9, "e_n = 0.5");
+  write_scene("s.toml", same);
+  const Outcome again = gpf("sweep s.toml --out out");
+  EXPECT_EQ(again.status, 0) << again.err;
+  for (const json& p : read_json(dir_ / "out" / "index.json")["points"])
+    EXPECT_EQ(p["action"], "skipped");
+}
+
+TEST_F(Sweep, AFailingPointIsReportedAndTheOthersFinish) {
+  write_scene("s.toml", std::string(kBase) + kSweep2x2);
+  fs::create_directories(dir_ / "out");
+  // A file where the second point's folder should be: that point cannot even start.
+  std::ofstream(dir_ / "out" / kFolders2x2[1]) << "in the way";
+  const Outcome o = gpf("sweep s.toml --out out -j 2");
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("tiny/" + kFolders2x2[1] + ": failed"), std::string::npos) << o.err;
+  const json index = read_json(dir_ / "out" / "index.json");
+  for (std::size_t k = 0; k < 4; ++k)
+    EXPECT_EQ(index["points"][k]["status"], k == 1 ? "failed" : "finished") << k;
+  EXPECT_TRUE(index["points"][1]["error"].is_string());
+}
+
+TEST_F(Sweep, APlainSceneIsASweepOfOnePointInTheOutputDirectory) {
+  write_scene("plain.toml", kBase);
+  const Outcome o = gpf("sweep plain.toml");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_TRUE(fs::exists(dir_ / "renders" / "tiny" / "run.h5"));  // where gpf run puts it
+  const json index = read_json(dir_ / "renders" / "tiny" / "index.json");
+  ASSERT_EQ(index["points"].size(), 1u);
+  EXPECT_EQ(index["points"][0]["folder"], ".");
+  EXPECT_EQ(index["points"][0]["name"], "tiny");
+  EXPECT_TRUE(index["points"][0]["parameters"].empty());
+  EXPECT_EQ(index["points"][0]["status"], "finished");
+}
