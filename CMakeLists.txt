@@ -94,6 +94,6 @@ if(BUILD_TESTING)
   target_link_libraries(test_h5 PRIVATE gpf_h5)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
     tests/cli/test_sweep.cpp)
-  target_link_libraries(test_cli PRIVATE gpf_h5 nlohmann_json::nlohmann_json)
+  target_link_libraries(test_cli PRIVATE gpf_h5 gpf_io nlohmann_json::nlohmann_json)
   add_dependencies(test_cli gpf)
 endif()

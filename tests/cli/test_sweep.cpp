@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "io/h5md_reader.hpp"
+#include "io/scene.hpp"
 
 namespace {
 
@@ -334,4 +335,40 @@ TEST_F(Sweep, APlainSceneIsASweepOfOnePointInTheOutputDirectory) {
   EXPECT_EQ(index["points"][0]["name"], "tiny");
   EXPECT_TRUE(index["points"][0]["parameters"].empty());
   EXPECT_EQ(index["points"][0]["status"], "finished");
+}
+
+// The paper's scenes: its parameters, and the values of each figure in the documented order.
+TEST(PaperScenes, HoldThePapersParametersAndPoints) {
+  struct Expected {
+    const char* file;
+    std::string key;
+    std::vector<double> values;
+    double nu, e_n, beta_w;  // at the first point
+  };
+  const std::vector<double> densities = {0.015, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.56};
+  const std::vector<Expected> all = {
+      {"fig1-smooth.toml", "system.area_fraction", densities, 0.015, 0.99, 0.9},
+      {"fig2-3-dissipation.toml", "collisions.e_n", {0.99, 0.95, 0.9, 0.85, 0.8}, 0.56, 0.99, 0.9},
+      {"fig4-rough.toml", "system.area_fraction", densities, 0.015, 0.99, 0.1},
+      {"fig4-roughness.toml", "collisions.beta_w", {0.1, 0.3, 0.5, 0.7, 0.9}, 0.015, 0.99, 0.1},
+  };
+  for (const Expected& x : all) {
+    const gpf::Sweep sweep = gpf::load_sweep(fs::path(GPF_SOURCE_DIR) / "scenes" / x.file);
+    ASSERT_EQ(sweep.keys, std::vector<std::string>{x.key}) << x.file;
+    ASSERT_EQ(sweep.points.size(), x.values.size()) << x.file;
+    for (std::size_t k = 0; k < x.values.size(); ++k) {
+      EXPECT_EQ(std::get<double>(sweep.points[k].parameters[0].second.value), x.values[k]);
+      const gpf::Scene& s = sweep.points[k].scene;
+      EXPECT_EQ(s.engine.particles, 900) << x.file;
+      EXPECT_EQ(s.engine.width, 31.0) << x.file;
+      EXPECT_EQ(s.stats.bins, 18) << x.file;
+      EXPECT_EQ(s.run.sample, 3e5) << x.file;
+      EXPECT_TRUE(s.run.warmup_auto) << x.file;
+      EXPECT_EQ(s.engine.e_w, s.engine.e_n) << x.file;
+    }
+    const gpf::Scene& first = sweep.points[0].scene;
+    EXPECT_EQ(first.area_fraction, x.nu) << x.file;
+    EXPECT_EQ(first.engine.e_n, x.e_n) << x.file;
+    EXPECT_EQ(first.engine.beta_w, x.beta_w) << x.file;
+  }
 }
