@@ -51,6 +51,38 @@ add_library(gpf_h5 STATIC
   src/io/h5md_reader.cpp)
 target_link_libraries(gpf_h5 PUBLIC gpf_engine HDF5::HDF5 PRIVATE fmt::fmt)
 
+# --- render: off-screen OpenGL (OSMesa or EGL), disks, colour maps, PNG ---------------------
+# libOSMesa is opened at run time (gl_osmesa.cpp), so only its header is needed here; libEGL is
+# glvnd's dispatcher and carries no GL symbols. Nothing links libGL: GL entry points come from
+# each backend's GetProcAddress (gl_functions.hpp).
+pkg_check_modules(OSMESA REQUIRED osmesa)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
+# The shaders are read from the source tree at run time (edit without rebuilding) and embedded
+# into the library as a fallback for installed binaries; editing one re-runs this step.
+set(GPF_SHADERS disk.vert disk.frag solid.vert solid.frag)
+set(GPF_EMBEDDED_SHADERS "")
+foreach(shader IN LISTS GPF_SHADERS)
+  file(READ ${CMAKE_SOURCE_DIR}/shaders/${shader} shader_text)
+  string(APPEND GPF_EMBEDDED_SHADERS "{\"${shader}\", R\"gpf_glsl(${shader_text})gpf_glsl\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/${shader})
+endforeach()
+file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/generated/render/embedded_shaders.inc
+  CONTENT "${GPF_EMBEDDED_SHADERS}" @ONLY)
+add_library(gpf_render STATIC
+  src/render/gl_context.cpp
+  src/render/gl_osmesa.cpp
+  src/render/gl_egl.cpp
+  src/render/shader.cpp
+  src/render/disk_pass.cpp
+  src/render/colormap.cpp
+  src/render/png_writer.cpp)
+target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
+  ${CMAKE_BINARY_DIR}/generated)
+target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
+target_link_libraries(gpf_render PRIVATE PkgConfig::EGL PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS})
+
 # --- command line -------------------------------------------------------------------------
 add_executable(gpf
   src/cli/main.cpp
@@ -94,4 +126,6 @@ if(BUILD_TESTING)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp)
   target_link_libraries(test_cli PRIVATE gpf_h5 nlohmann_json::nlohmann_json)
   add_dependencies(test_cli gpf)
+  gpf_test(test_render tests/render/test_render.cpp)
+  target_link_libraries(test_render PRIVATE gpf_render)
 endif()

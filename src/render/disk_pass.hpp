@@ -1,0 +1,93 @@
+#pragma once
+// Draws the disks of a channel (periodic in x, walls or periodic in y) into a rectangle of the
+// framebuffer, one instanced anti-aliased quad per disk and per periodic image in view. Takes
+// plain arrays, like the engine's Snapshot, so it knows nothing of the engine itself.
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "render/gl_context.hpp"
+#include "render/image.hpp"
+#include "render/shader.hpp"
+
+namespace gpf::render {
+
+// The channel: x in [0, length) periodic; y in [0, width], walls at y = 0 and y = width or
+// periodic in y.
+struct Channel {
+  double length = 0, width = 0;
+  bool walls = true;
+};
+
+// The disks: centres (world units), one radius for all unless radii is given, one colour each.
+struct Disks {
+  std::span<const double> x, y;
+  std::span<const Rgba8> colour;
+  double radius = 0.5;
+  std::span<const double> radii = {};  // per disk; overrides radius when not empty
+};
+
+// World window to show: x in [x0, x1], y in [y0, y1].
+struct Camera {
+  double x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+};
+
+// A rectangle of the image in pixels, origin at the top left (as in the PNG).
+struct Viewport {
+  int x = 0, y = 0, width = 0, height = 0;
+};
+
+// World -> image pixels for a camera in a viewport: one scale for both axes (the aspect ratio is
+// kept), the camera's window centred in the viewport, world y upwards, image y downwards.
+// Pixel (i, j) covers [i, i+1) x [j, j+1).
+struct Mapping {
+  double scale = 1;  // pixels per world unit
+  double left = 0;   // image x of world x = 0
+  double top = 0;    // image y of world y = 0
+  double px(double x) const { return left + x * scale; }
+  double py(double y) const { return top - y * scale; }
+  double world_x(double px) const { return (px - left) / scale; }
+  double world_y(double py) const { return (top - py) / scale; }
+};
+Mapping make_mapping(const Camera& camera, const Viewport& viewport);
+
+struct DiskStyle {
+  Rgba8 wall{60, 60, 60, 255};
+  double wall_px = 3;  // band drawn just outside y = 0 and y = width; 0 draws none
+};
+
+class DiskPass {
+ public:
+  // Builds the programs and buffers in context (which must outlive the pass). Throws GlError.
+  explicit DiskPass(GlContext& context);
+  ~DiskPass();
+  DiskPass(const DiskPass&) = delete;
+  DiskPass& operator=(const DiskPass&) = delete;
+
+  // Draws disks (and walls) clipped to viewport, blending over what is there. Every disk is
+  // drawn at each periodic image x + k length (and y + k width without walls) that overlaps the
+  // visible window, so a disk straddling x = 0 or x = length shows on both sides. Throws
+  // std::invalid_argument if the arrays differ in size, GlError on a GL failure.
+  void draw(const Channel& channel, const Disks& disks, const Camera& camera,
+            const Viewport& viewport, const DiskStyle& style = {});
+
+  // Instances drawn by the last draw (disks plus periodic images in view).
+  std::size_t last_instance_count() const { return instances_.size(); }
+
+ private:
+  struct Instance {
+    float x, y, radius;
+    Rgba8 colour;
+  };
+  void draw_walls(const Channel& channel, const Mapping& m, const Viewport& vp,
+                  const DiskStyle& style);
+
+  GlContext& context_;
+  std::unique_ptr<ShaderProgram> disk_program_, solid_program_;
+  int u_scale_ = -1, u_offset_ = -1, u_target_ = -1, u_solid_target_ = -1, u_solid_colour_ = -1;
+  unsigned disk_vao_ = 0, quad_vbo_ = 0, instance_vbo_ = 0;
+  unsigned solid_vao_ = 0, solid_vbo_ = 0;
+  std::vector<Instance> instances_;
+};
+
+}  // namespace gpf::render
