@@ -83,6 +83,9 @@ target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
 target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
 target_link_libraries(gpf_render PRIVATE PkgConfig::EGL PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS})
 
+add_executable(render_bench bench/render_bench.cpp)
+target_link_libraries(render_bench PRIVATE gpf_render)
+
 # --- command line -------------------------------------------------------------------------
 add_executable(gpf
   src/cli/main.cpp
