@@ -68,6 +68,13 @@ unsigned compile(const GlFunctions& gl, GLenum type, const ShaderSource& source,
 
 }  // namespace
 
+const char* embedded_shader(std::string_view name) {
+  for (const EmbeddedShader& e : kEmbedded) {
+    if (name == e.name) return e.text;
+  }
+  return nullptr;
+}
+
 ShaderSource load_shader(std::string_view name) {
   ShaderSource s;
   s.name = std::string(name);
@@ -83,12 +90,10 @@ ShaderSource load_shader(std::string_view name) {
       return s;
     }
   }
-  for (const EmbeddedShader& e : kEmbedded) {
-    if (s.name == e.name) {
-      s.text = e.text;
-      s.origin = "embedded";
-      return s;
-    }
+  if (const char* text = embedded_shader(s.name)) {
+    s.text = text;
+    s.origin = "embedded";
+    return s;
   }
   throw GlError("shader " + s.name + " not found (looked in $GPF_SHADER_DIR, the source " +
                 "tree's shaders/ and the embedded copies)");

@@ -17,6 +17,8 @@ struct ShaderSource {
 
 // Throws GlError naming the shader if it is neither on disk nor embedded.
 ShaderSource load_shader(std::string_view name);
+// The copy of shaders/<name> embedded at build time, or nullptr if there is none.
+const char* embedded_shader(std::string_view name);
 
 // A linked vertex + fragment program, owned by one context (destroy it before the context).
 class ShaderProgram {

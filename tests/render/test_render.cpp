@@ -189,6 +189,13 @@ TEST_P(RenderBackend, ShadersComeFromTheSourceTree) {
   EXPECT_NE(s.origin.find("shaders/disk.frag"), std::string::npos) << s.origin;
   EXPECT_NE(s.text.find("smoothstep"), std::string::npos);
   EXPECT_THROW(load_shader("no-such.vert"), GlError);
+  // The fallback embedded at build time is the very file in the source tree.
+  for (const char* name : {"disk.vert", "disk.frag", "solid.vert", "solid.frag"}) {
+    const char* embedded = embedded_shader(name);
+    ASSERT_NE(embedded, nullptr) << name;
+    EXPECT_EQ(std::string(embedded), load_shader(name).text) << name;
+  }
+  EXPECT_EQ(embedded_shader("no-such.vert"), nullptr);
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, RenderBackend, ::testing::Values(Backend::osmesa, Backend::egl),
@@ -224,6 +231,15 @@ TEST(RenderBackends, BothRenderIdenticalImages) {
   }
   EXPECT_EQ(differ, 0u);
   EXPECT_GT(drawn, a.rgba.size() / 4 / 4) << "the scene should cover a good part of the frame";
+}
+
+TEST(RenderBackends, AutomaticPrefersEgl) {
+  std::string why;
+  auto egl = try_context(Backend::egl, why);
+  if (!egl) GTEST_SKIP() << why;
+  egl.reset();
+  auto ctx = GlContext::create(Backend::automatic, 16, 16);
+  EXPECT_EQ(ctx->backend(), Backend::egl);
 }
 
 TEST(RenderBackends, NamesAndBadRequests) {
