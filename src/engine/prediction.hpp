@@ -33,6 +33,10 @@ inline double wall_time(double y, double vy, double lo, double hi) {
   return kNever;
 }
 
+// max(0, t) that also maps NaN to 0, like std::fmax, but inlined: fmax is a libm call under
+// IEEE semantics, and it sat in the hot path of every crossing prediction.
+inline double clamp_to_zero(double t) { return t > 0 ? t : 0.0; }
+
 // Which cell edge a particle reaches first, and when.
 struct Crossing {
   double time;
@@ -41,8 +45,8 @@ struct Crossing {
 
 // Linear crossing of a cell [lo, hi] by a coordinate at u moving with v.
 inline Crossing linear_crossing(double u, double v, double lo, double hi) {
-  if (v > 0) return {std::fmax(0.0, (hi - u) / v), +1};
-  if (v < 0) return {std::fmax(0.0, (lo - u) / v), -1};
+  if (v > 0) return {clamp_to_zero((hi - u) / v), +1};
+  if (v < 0) return {clamp_to_zero((lo - u) / v), -1};
   return {kNever, 0};
 }
 
@@ -62,7 +66,7 @@ inline Crossing gravity_crossing(double u, double v, double g, double lo, double
       t_hi = (-v + std::sqrt(disc)) / g;
     } else {
       const double q = v + std::sqrt(disc);
-      t_hi = q > 0 ? std::fmax(0.0, -2 * c / q) : 0;
+      t_hi = q > 0 ? clamp_to_zero(-2 * c / q) : 0;
     }
   }
   if (v < 0) {
