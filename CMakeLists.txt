@@ -24,8 +24,13 @@ add_library(gpf_engine STATIC
   src/engine/cell_grid.cpp
   src/engine/event_queue.cpp
   src/engine/initial_state.cpp
+  src/engine/pair_batch.cpp
   src/engine/simulation.cpp)
 target_include_directories(gpf_engine PUBLIC src)
+# sqrt need not set errno, and no FP exception is ever trapped: both leave every IEEE value as
+# it is, and they let the pair kernel compute all lanes and select, i.e. vectorise.
+target_compile_options(gpf_engine PRIVATE -fno-math-errno)
+set_source_files_properties(src/engine/pair_batch.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 
 # --- stats: accumulators fed by snapshots and collision callbacks ------------------------
 add_library(gpf_stats STATIC

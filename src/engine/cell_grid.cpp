@@ -23,7 +23,8 @@ CellGrid::CellGrid(double length, double width, bool periodic_y, double requeste
   const double bound = 2.0 / std::sqrt(3.0) * ex_ * ey_ + (ex_ + ey_) + 1.0;
   capacity_ = std::min(particles, static_cast<int>(bound) + 1);
   count_.assign(static_cast<std::size_t>(nx_) * ny_, 0);
-  members_.assign(count_.size() * capacity_, -1);
+  // Padded so that append_members may copy kCopySlots slots from the last cell.
+  members_.assign(count_.size() * capacity_ + kCopySlots, -1);
   slot_.assign(particles, -1);
 }
 

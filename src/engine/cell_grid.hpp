@@ -3,6 +3,7 @@
 // particles in a fixed-capacity slot array (contiguous, so a neighbour scan issues independent
 // loads instead of chasing a linked list). Periodic along x; along y periodic or walls.
 #include <cstddef>
+#include <cstring>
 #include <vector>
 
 namespace gpf {
@@ -36,6 +37,17 @@ class CellGrid {
   int capacity() const { return capacity_; }
   std::size_t memory_bytes() const {
     return (members_.capacity() + count_.capacity() + slot_.capacity()) * sizeof(int);
+  }
+  // Appends the members of a cell to out[k...] and returns the new k. The first kCopySlots slots
+  // are copied at once whatever the count (out needs kCopySlots of room beyond k): no loop whose
+  // length the branch predictor has to guess, except in the rare fuller cell.
+  static constexpr int kCopySlots = 8;
+  int append_members(int cell, int* out, int k) const {
+    const int* m = members(cell);
+    const int n = count_[cell];
+    std::memcpy(out + k, m, kCopySlots * sizeof(int));
+    for (int s = kCopySlots; s < n; ++s) out[k + s] = m[s];
+    return k + n;
   }
   void insert(int particle, int cell);
   void remove(int particle, int cell);

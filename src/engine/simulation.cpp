@@ -108,6 +108,7 @@ void Simulation::init_common() {
     cells_.insert(i, d.cell);
   }
   pending_.assign(size(), Pending{kNever, kNever, kNone, 0, 0});
+  batch_.reserve(9 * cells_.capacity() + 16 + CellGrid::kCopySlots);
   queue_.reset(size());
   for (int i = 0; i < size(); ++i) predict(i);
   queue_.retune_now();
@@ -272,63 +273,33 @@ void Simulation::cross_cell(int i, double t) {
   cells_.insert(i, d.cell);
   // Only the column (x move) or row (y move) beyond the new cell holds new neighbours.
   switch (p.crossing) {
-    case 0: scan_neighbourhood(i, ix, iy, -1, -1, -1, 1, p); break;
-    case 1: scan_neighbourhood(i, ix, iy, 1, 1, -1, 1, p); break;
-    case 2: scan_neighbourhood(i, ix, iy, -1, 1, -1, -1, p); break;
-    default: scan_neighbourhood(i, ix, iy, -1, 1, 1, 1, p); break;
+    case 0: scan_neighbourhood<-1, -1, -1, 1>(i, ix, iy, p); break;
+    case 1: scan_neighbourhood<1, 1, -1, 1>(i, ix, iy, p); break;
+    case 2: scan_neighbourhood<-1, 1, -1, -1>(i, ix, iy, p); break;
+    default: scan_neighbourhood<-1, 1, 1, 1>(i, ix, iy, p); break;
   }
   predict_crossing(i, p);
   schedule(i);
 }
 
-void Simulation::scan_cell(int i, int cell, double shift_x, double shift_y, Pending& p) {
-  const Disk& a = disks_[i];
-  const double t = a.t, g = config_.gravity;
-  // The shifts carry the periodic image: a disk is always inside its listed cell (up to
-  // round-off) at the current time, because its crossing event would otherwise have come first.
-  const double ax = a.x + shift_x, ay = a.y + shift_y, avx = a.vx, avy = a.vy;
-  const int* members = cells_.members(cell);
-  const int n = cells_.count(cell);
-  double best = p.collision_time;
-  int partner = -1;
-  for (int s = 0; s < n; ++s) {
-    const int j = members[s];
-    const Disk& b = disks_[j];
-    const double dt = t - b.t;
-    const double gdt = g * dt;
-    const double dx = ax - (b.x + (b.vx + 0.5 * gdt) * dt);
-    const double dy = ay - (b.y + b.vy * dt);
-    const double dvx = avx - (b.vx + gdt), dvy = avy - b.vy;
-    const double bb = dx * dvx + dy * dvy;
-    if (bb >= 0 || j == i) continue;  // receding (or itself)
-    const double c = dx * dx + dy * dy - 1.0;
-    double tij = t;
-    if (c > 0) {
-      const double aa = dvx * dvx + dvy * dvy;
-      const double disc = bb * bb - aa * c;
-      // Cheap rejection of pairs that cannot beat the best time so far (horizon h): they meet
-      // before h only if the closest approach comes first, or they are inside d at h.
-      const double h = best - t;
-      if (disc <= 0 || (-bb > aa * h && (aa * h + 2 * bb) * h + c >= 0)) continue;
-      tij += c / (-bb + std::sqrt(disc));
-    }
-    if (tij < best) {
-      best = tij;
-      partner = j;
-    }
-  }
-  if (partner >= 0) {
-    p.collision_time = best;
-    p.partner = partner;
-    p.partner_count = disks_[partner].count;
-  }
-}
-
-// Flattened: the per-cell call overhead was a fifth of the neighbour scan.
-[[gnu::flatten]] void Simulation::scan_neighbourhood(int i, int ix, int iy, int from_x, int to_x, int from_y,
-                                    int to_y, Pending& p) {
+// Collisions of i with the members of the cells at offsets [from, to] around (ix, iy): their
+// indices and states are gathered into the batch, cell by cell in a fixed order, then tested all
+// at once. A disk is always inside its listed cell (up to round-off) at the current time, because
+// its crossing event would otherwise have come first; cells reached across a periodic edge carry
+// the image shift.
+// The offsets are template arguments so that the cell loops unroll: with run-time bounds the mix
+// of full scans and crossing scans cost three mispredicts per scan.
+template <int from_x, int to_x, int from_y, int to_y>
+void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
   const double L = config_.length, W = config_.width;
   const int nx = cells_.nx(), ny = cells_.ny();
+  int* id = batch_.id();
+  int n = 0, visited = 0;
+  constexpr int kCells = (to_x - from_x + 1) * (to_y - from_y + 1);
+  int ends[kCells];
+  double cell_sx[kCells], cell_sy[kCells];
+  bool shifted = false;
+#pragma GCC unroll 3
   for (int oy = from_y; oy <= to_y; ++oy) {
     int r = iy + oy;
     double shift_y = 0;
@@ -337,13 +308,48 @@ void Simulation::scan_cell(int i, int cell, double shift_x, double shift_y, Pend
       shift_y = r < 0 ? W : -W;
       r = r < 0 ? r + ny : r - ny;
     }
+#pragma GCC unroll 3
     for (int ox = from_x; ox <= to_x; ++ox) {
       int c = ix + ox;
       double shift_x = 0;
       if (c < 0) c += nx, shift_x = L;
       else if (c >= nx) c -= nx, shift_x = -L;
-      scan_cell(i, cells_.index(c, r), shift_x, shift_y, p);
+      n = cells_.append_members(cells_.index(c, r), id, n);
+      ends[visited] = n;
+      cell_sx[visited] = shift_x;
+      cell_sy[visited] = shift_y;
+      ++visited;
+      shifted |= shift_x != 0 || shift_y != 0;
     }
+  }
+  // Padded with i itself (never found approaching itself) to a whole number of vectors, and to at
+  // least kLanes, a little above the usual count: the loops over candidates then nearly always
+  // run the same number of times, and their exits are predicted.
+  constexpr int kLanes = kCells == 9 ? 12 : 4;
+  const int lanes = n <= kLanes ? kLanes : (n + 3) & ~3;
+  for (int s = n; s < lanes; ++s) id[s] = i;
+  double *x = batch_.x(), *y = batch_.y(), *vx = batch_.vx(), *vy = batch_.vy(), *t = batch_.t();
+  for (int s = 0; s < lanes; ++s) {
+    const Disk& b = disks_[id[s]];
+    x[s] = b.x;
+    y[s] = b.y;
+    vx[s] = b.vx;
+    vy[s] = b.vy;
+    t[s] = b.t;
+  }
+  if (shifted) {
+    double *sx = batch_.shift_x(), *sy = batch_.shift_y();
+    for (int q = 0, s = 0; q < visited; ++q)
+      for (; s < ends[q]; ++s) sx[s] = cell_sx[q], sy[s] = cell_sy[q];
+  }
+  const Disk& a = disks_[i];
+  double best = p.collision_time;
+  const int first =
+      batch_.earliest(lanes, shifted, a.x, a.y, a.vx, a.vy, a.t, config_.gravity, best);
+  if (first >= 0) {
+    p.collision_time = best;
+    p.partner = id[first];
+    p.partner_count = disks_[p.partner].count;
   }
 }
 
@@ -378,7 +384,7 @@ void Simulation::predict(int i) {
       p.partner = d.vy < 0 ? kWallLow : kWallHigh;
     }
   }
-  scan_neighbourhood(i, cells_.ix(d.cell), cells_.iy(d.cell), -1, 1, -1, 1, p);
+  scan_neighbourhood<-1, 1, -1, 1>(i, cells_.ix(d.cell), cells_.iy(d.cell), p);
   predict_crossing(i, p);
   schedule(i);
 }

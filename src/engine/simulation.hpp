@@ -10,6 +10,7 @@
 #include "engine/cell_grid.hpp"
 #include "engine/config.hpp"
 #include "engine/event_queue.hpp"
+#include "engine/pair_batch.hpp"
 
 namespace gpf {
 
@@ -110,11 +111,9 @@ class Simulation {
   void collide_wall(int i, bool high, double t);
   void cross_cell(int i, double t);
   void predict(int i);                         // full re-prediction, disk i at its own clock
-  // Collisions of i with the disks of one cell (shifted by a periodic image), and with those of
-  // the cells at offsets [from, to] around (ix, iy).
-  void scan_cell(int i, int cell, double shift_x, double shift_y, Pending& p);
-  void scan_neighbourhood(int i, int ix, int iy, int from_x, int to_x, int from_y, int to_y,
-                          Pending& p);
+  // Collisions of i with the disks of the cells at offsets [from, to] around (ix, iy).
+  template <int from_x, int to_x, int from_y, int to_y>
+  void scan_neighbourhood(int i, int ix, int iy, Pending& p);
   void predict_crossing(int i, Pending& p);
   void schedule(int i);
   void sync_all(double t);
@@ -135,6 +134,7 @@ class Simulation {
   std::vector<Pending> pending_;
   CellGrid cells_;
   EventQueue queue_;
+  PairBatch batch_;  // scratch arrays of scan_neighbourhood
   Counters counters_;
   CollisionObserver* observer_ = nullptr;
   // Frame moving at frame_v_ along x: lab x = frame x + frame_offset(t), lab vx = vx + frame_v_.

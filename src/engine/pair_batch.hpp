@@ -1,0 +1,43 @@
+#pragma once
+// Batched pair predictions. The candidate partners of one disk (the members of its neighbouring
+// cells) are first copied into arrays, one per coordinate; then all their collision times come
+// out of one loop without data-dependent branches, which the compiler vectorises. Tested one
+// pair at a time, the "approaching?" and "do they meet?" branches were each taken about half the
+// time at random and cost ~10 mispredicts per prediction, a third of the run time in dense
+// systems.
+#include <vector>
+
+namespace gpf {
+
+class PairBatch {
+ public:
+  // Room for `capacity` candidates.
+  void reserve(int capacity);
+
+  // Candidate s: index, state at its own clock, and the periodic image shift added to the
+  // scanning disk's position for it (0 unless the cell was reached across a periodic edge).
+  int* id() { return id_.data(); }
+  double* x() { return x_.data(); }
+  double* y() { return y_.data(); }
+  double* vx() { return vx_.data(); }
+  double* vy() { return vy_.data(); }
+  double* t() { return t_.data(); }
+  double* shift_x() { return sx_.data(); }
+  double* shift_y() { return sy_.data(); }
+
+  // Position in the candidate list of the disk that the disk at (ax, ay) with (avx, avy) at time
+  // t meets first, strictly before `best` (then lowered to that time), or -1. The first n
+  // candidates are tested (n a multiple of 4), with the shifts when `shifted`. The arithmetic is
+  // that of pair_collision_time applied to the candidate moved to time t under gravity g, so the
+  // times are those of a one-by-one scan in the same order, to the bit. The scanning disk may be
+  // among the candidates (also as a periodic image): its relative velocity is exactly 0, so it is
+  // never found approaching.
+  int earliest(int n, bool shifted, double ax, double ay, double avx, double avy, double t,
+               double g, double& best);
+
+ private:
+  std::vector<int> id_;
+  std::vector<double> x_, y_, vx_, vy_, t_, sx_, sy_, zero_, time_;
+};
+
+}  // namespace gpf
