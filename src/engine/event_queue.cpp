@@ -9,11 +9,7 @@ namespace gpf {
 static constexpr double kEventsPerBucket = 32;
 
 void EventQueue::reset(int n) {
-  time_.assign(n, kInf);
-  where_.assign(n, kOverflow);
-  hpos_.assign(n, -1);
-  next_.assign(n, -1);
-  prev_.assign(n, -1);
+  node_.assign(n, Node{kInf, kOverflow, -1, -1, -1});
   slots_ = std::max(16, n / 8);
   head_.assign(slots_ + 1, -1);
   heap_.clear();
@@ -27,16 +23,16 @@ void EventQueue::reset(int n) {
 
 void EventQueue::list_push(int slot, int id) {
   const int h = head_[slot];
-  next_[id] = h;
-  prev_[id] = -1;
-  if (h >= 0) prev_[h] = id;
+  node_[id].next = h;
+  node_[id].prev = -1;
+  if (h >= 0) node_[h].prev = id;
   head_[slot] = id;
-  where_[id] = slot == slots_ ? kOverflow : slot;
+  node_[id].where = slot == slots_ ? kOverflow : slot;
   if (slot != slots_) ++in_ring_;
 }
 
 void EventQueue::link(int id) {
-  const std::int64_t k = bucket_of(time_[id]);
+  const std::int64_t k = bucket_of(node_[id].time);
   if (k <= current_) {
     heap_push(id);
   } else if (k - current_ < slots_) {
@@ -47,18 +43,18 @@ void EventQueue::link(int id) {
 }
 
 void EventQueue::unlink(int id) {
-  const int w = where_[id];
+  const int w = node_[id].where;
   if (w == kInHeap) {
-    heap_remove(hpos_[id]);
+    heap_remove(node_[id].hpos);
     return;
   }
   const int slot = w == kOverflow ? slots_ : w;
-  const int n = next_[id], p = prev_[id];
+  const int n = node_[id].next, p = node_[id].prev;
   if (p >= 0)
-    next_[p] = n;
+    node_[p].next = n;
   else
     head_[slot] = n;
-  if (n >= 0) prev_[n] = p;
+  if (n >= 0) node_[n].prev = p;
   if (w != kOverflow) --in_ring_;
 }
 
@@ -66,7 +62,7 @@ void EventQueue::redistribute_overflow() {
   int id = head_[slots_];
   head_[slots_] = -1;
   while (id >= 0) {
-    const int next = next_[id];
+    const int next = node_[id].next;
     link(id);
     id = next;
   }
@@ -77,7 +73,7 @@ void EventQueue::refill() {
     if (in_ring_ == 0) {
       // Nothing in the ring: jump straight to the earliest overflow event, if any.
       double earliest = kInf;
-      for (int id = head_[slots_]; id >= 0; id = next_[id]) earliest = std::min(earliest, time_[id]);
+      for (int id = head_[slots_]; id >= 0; id = node_[id].next) earliest = std::min(earliest, node_[id].time);
       if (earliest == kInf) return;
       retune(earliest);
       continue;
@@ -89,7 +85,7 @@ void EventQueue::refill() {
     int id = head_[slot];
     head_[slot] = -1;
     while (id >= 0) {
-      const int next = next_[id];
+      const int next = node_[id].next;
       --in_ring_;
       heap_push(id);
       id = next;
@@ -99,7 +95,7 @@ void EventQueue::refill() {
     if (popped_in_cycle_ >= slots_ && !heap_.empty()) {
       const double per_bucket = static_cast<double>(events_in_cycle_) / popped_in_cycle_;
       if (per_bucket > 4 * kEventsPerBucket || per_bucket < 0.25 * kEventsPerBucket)
-        retune(time_[heap_[0]]);
+        retune(node_[heap_[0]].time);
       popped_in_cycle_ = events_in_cycle_ = 0;
     }
   }
@@ -109,9 +105,9 @@ void EventQueue::retune(double now) {
   // Global event rate from the pending times: each id's wait is roughly exponential with mean
   // tau, so R = N / tau = N ln 2 / median(wait). The median shrugs off imminent outliers.
   std::vector<double> waits;
-  waits.reserve(time_.size());
-  for (double t : time_)
-    if (t < kInf) waits.push_back(std::max(t - now, 0.0));
+  waits.reserve(node_.size());
+  for (const Node& n : node_)
+    if (n.time < kInf) waits.push_back(std::max(n.time - now, 0.0));
   double rate = 1;
   if (!waits.empty()) {
     auto mid = waits.begin() + waits.size() / 2;
@@ -119,10 +115,10 @@ void EventQueue::retune(double now) {
     rate = *mid > 0 ? waits.size() * 0.6931471805599453 / *mid : 1e300;
   }
   std::vector<int> all;
-  all.reserve(time_.size());
+  all.reserve(node_.size());
   for (int id : heap_) all.push_back(id);
   for (int s = 0; s <= slots_; ++s)
-    for (int id = head_[s]; id >= 0; id = next_[id]) all.push_back(id);
+    for (int id = head_[s]; id >= 0; id = node_[id].next) all.push_back(id);
   std::sort(all.begin(), all.end());  // re-insertion order must not depend on the old layout
   heap_.clear();
   std::fill(head_.begin(), head_.end(), -1);
@@ -136,10 +132,10 @@ void EventQueue::retune(double now) {
 }
 
 void EventQueue::heap_push(int id) {
-  where_[id] = kInHeap;
+  node_[id].where = kInHeap;
   heap_.push_back(id);
-  hpos_[id] = static_cast<int>(heap_.size()) - 1;
-  sift_up(hpos_[id]);
+  node_[id].hpos = static_cast<int>(heap_.size()) - 1;
+  sift_up(node_[id].hpos);
 }
 
 void EventQueue::heap_remove(int pos) {
@@ -147,40 +143,40 @@ void EventQueue::heap_remove(int pos) {
   heap_.pop_back();
   if (pos == static_cast<int>(heap_.size())) return;
   heap_[pos] = last;
-  hpos_[last] = pos;
+  node_[last].hpos = pos;
   sift_up(pos);
-  sift_down(hpos_[last]);
+  sift_down(node_[last].hpos);
 }
 
 void EventQueue::sift_up(int pos) {
   const int id = heap_[pos];
-  const double t = time_[id];
+  const double t = node_[id].time;
   while (pos > 0) {
     const int parent = (pos - 1) >> 1;
-    if (!(t < time_[heap_[parent]])) break;
+    if (!(t < node_[heap_[parent]].time)) break;
     heap_[pos] = heap_[parent];
-    hpos_[heap_[pos]] = pos;
+    node_[heap_[pos]].hpos = pos;
     pos = parent;
   }
   heap_[pos] = id;
-  hpos_[id] = pos;
+  node_[id].hpos = pos;
 }
 
 void EventQueue::sift_down(int pos) {
   const int id = heap_[pos];
-  const double t = time_[id];
+  const double t = node_[id].time;
   const int n = static_cast<int>(heap_.size());
   for (;;) {
     int child = 2 * pos + 1;
     if (child >= n) break;
-    if (child + 1 < n && time_[heap_[child + 1]] < time_[heap_[child]]) ++child;
-    if (!(time_[heap_[child]] < t)) break;
+    if (child + 1 < n && node_[heap_[child + 1]].time < node_[heap_[child]].time) ++child;
+    if (!(node_[heap_[child]].time < t)) break;
     heap_[pos] = heap_[child];
-    hpos_[heap_[pos]] = pos;
+    node_[heap_[pos]].hpos = pos;
     pos = child;
   }
   heap_[pos] = id;
-  hpos_[id] = pos;
+  node_[id].hpos = pos;
 }
 
 }  // namespace gpf

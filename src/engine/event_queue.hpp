@@ -15,7 +15,7 @@ class EventQueue {
 
   // All n ids pending at time +inf.
   void reset(int n);
-  int size() const { return static_cast<int>(time_.size()); }
+  int size() const { return static_cast<int>(node_.size()); }
 
   // The id with the earliest time (ties: any, but always the same for the same history).
   int top() {
@@ -24,21 +24,19 @@ class EventQueue {
   }
   double top_time() {
     if (heap_.empty()) refill();
-    return heap_.empty() ? kInf : time_[heap_[0]];
+    return heap_.empty() ? kInf : node_[heap_[0]].time;
   }
-  double time_of(int id) const { return time_[id]; }
+  double time_of(int id) const { return node_[id].time; }
   std::size_t memory_bytes() const {
-    return time_.capacity() * sizeof(double) +
-           (where_.capacity() + hpos_.capacity() + next_.capacity() + prev_.capacity() +
-            head_.capacity() + heap_.capacity()) * sizeof(int);
+    return node_.capacity() * sizeof(Node) + (head_.capacity() + heap_.capacity()) * sizeof(int);
   }
 
   void update(int id, double time) {
     unlink(id);
-    time_[id] = time;
+    node_[id].time = time;
     link(id);
     // A bucket far too wide piles events into the heap: re-measure, at most once per N updates.
-    if (heap_.size() > kMaxHeap && ++updates_since_retune_ > size()) retune(time_[heap_[0]]);
+    if (heap_.size() > kMaxHeap && ++updates_since_retune_ > size()) retune(node_[heap_[0]].time);
   }
   // Re-measures the bucket width from the pending times (after a bulk of updates).
   void retune_now() {
@@ -51,7 +49,7 @@ class EventQueue {
   static constexpr std::size_t kMaxHeap = 256;
   double top_time_unchecked() const {
     double t = kInf;
-    for (double x : time_) t = x < t ? x : t;
+    for (const Node& n : node_) t = n.time < t ? n.time : t;
     return t;
   }
 
@@ -70,10 +68,15 @@ class EventQueue {
   void sift_down(int pos);
   void list_push(int slot, int id);
 
-  std::vector<double> time_;
-  std::vector<int> where_;   // kInHeap, kOverflow, or a ring slot
-  std::vector<int> hpos_;    // position in heap_ when there
-  std::vector<int> next_, prev_;
+  // Everything the queue keeps per id in one 24-byte record: an update then misses the cache
+  // once for the id (and once per list neighbour) instead of once per array.
+  struct Node {
+    double time;
+    int where;  // kInHeap, kOverflow, or a ring slot
+    int hpos;   // position in heap_ when there
+    int next, prev;
+  };
+  std::vector<Node> node_;
   std::vector<int> head_;    // ring slots, then the overflow list at index slots_
   std::vector<int> heap_;
   int slots_ = 1;
