@@ -17,12 +17,11 @@ namespace {
 #endif
 
 // Position of the earliest collision strictly before `best` (then lowered to it), or -1.
-GPF_MULTIVERSION
-int first_collision(int n, const double* __restrict x, const double* __restrict y,
-                    const double* __restrict vx, const double* __restrict vy,
-                    const double* __restrict bt, const double* __restrict sx,
-                    const double* __restrict sy, double ax, double ay, double avx, double avy,
-                    double t, double g, double* __restrict out, double& best) {
+[[gnu::always_inline]] inline int first_collision_body(
+    int n, const double* __restrict x, const double* __restrict y, const double* __restrict vx,
+    const double* __restrict vy, const double* __restrict bt, const double* __restrict sx,
+    const double* __restrict sy, double ax, double ay, double avx, double avy, double t, double g,
+    double* __restrict out, double& best) {
   for (int s = 0; s < n; ++s) {
     const double dt = t - bt[s];
     const double gdt = g * dt;
@@ -53,6 +52,20 @@ int first_collision(int n, const double* __restrict x, const double* __restrict 
   int first = 0;
   for (int s = n - 1; s >= 0; --s) first = out[s] == earliest ? s : first;
   return first;
+}
+
+// The usual lane count of a full scan gets its own copy with the count known: the loops unroll,
+// with no vector remainder to branch around.
+GPF_MULTIVERSION
+int first_collision(int n, const double* __restrict x, const double* __restrict y,
+                    const double* __restrict vx, const double* __restrict vy,
+                    const double* __restrict bt, const double* __restrict sx,
+                    const double* __restrict sy, double ax, double ay, double avx, double avy,
+                    double t, double g, double* __restrict out, double& best) {
+  if (n == PairBatch::kFullScanLanes)
+    return first_collision_body(PairBatch::kFullScanLanes, x, y, vx, vy, bt, sx, sy, ax, ay, avx,
+                                avy, t, g, out, best);
+  return first_collision_body(n, x, y, vx, vy, bt, sx, sy, ax, ay, avx, avy, t, g, out, best);
 }
 
 }  // namespace

@@ -11,6 +11,10 @@ namespace gpf {
 
 class PairBatch {
  public:
+  // Lanes of a full 3 x 3 scan when the cells hold no more than usual: a little above the mean
+  // count of a dense fluid (~9 with the disk itself), so that nearly every scan has this length.
+  static constexpr int kFullScanLanes = 12;
+
   // Room for `capacity` candidates.
   void reserve(int capacity);
 

@@ -325,7 +325,7 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
   // Padded with i itself (never found approaching itself) to a whole number of vectors, and to at
   // least kLanes, a little above the usual count: the loops over candidates then nearly always
   // run the same number of times, and their exits are predicted.
-  constexpr int kLanes = kCells == 9 ? 12 : 4;
+  constexpr int kLanes = kCells == 9 ? PairBatch::kFullScanLanes : 4;
   const int lanes = n <= kLanes ? kLanes : (n + 3) & ~3;
   for (int s = n; s < lanes; ++s) id[s] = i;
   double *x = batch_.x(), *y = batch_.y(), *vx = batch_.vx(), *vy = batch_.vy(), *t = batch_.t();
