@@ -29,11 +29,13 @@ void check_config(const EngineConfig& c) {
 }
 
 // Dense systems run fastest with the smallest cells (edge d: fewest pair tests per prediction);
-// dilute ones with cells of about one disk (edge ~ 1/sqrt(n)), where fewer crossings matter more
-// than the few extra pair tests. Measured with gpf bench on cases (a), (c) and (d).
+// less dense ones with cells of about two mean spacings s = 1/sqrt(n): since pair tests are
+// batched and vectorised, a few more of them cost less than the crossings they save. Measured
+// with the batched kernel on channels at nu = 0.015, 0.1, 0.3, 0.56 and case a (optima about
+// 13-20, 3, 2, 1, 1; this rule gives 13, 4.1, 1.7, 1, 1).
 double automatic_cell_edge(const EngineConfig& c) {
   const double density = c.particles / (c.length * c.width);
-  return std::max(1.0, std::sqrt(1.0 / density) - 1.0);
+  return std::max(1.0, 2.0 * std::sqrt(1.0 / density) - 1.5);
 }
 
 }  // namespace
