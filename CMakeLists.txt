@@ -66,6 +66,7 @@ if(BUILD_TESTING)
   endfunction()
   gpf_test(test_engine
     tests/engine/test_prediction.cpp
+    tests/engine/test_pair_batch.cpp
     tests/engine/test_collision_rules.cpp
     tests/engine/test_event_queue.cpp
     tests/engine/test_initial_state.cpp
