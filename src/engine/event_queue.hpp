@@ -27,6 +27,10 @@ class EventQueue {
     return heap_.empty() ? kInf : node_[heap_[0]].time;
   }
   double time_of(int id) const { return node_[id].time; }
+  // The ids most likely to come next after top(): the children of the heap root (-1 if none).
+  int runner_up(int k) const {
+    return static_cast<std::size_t>(k + 1) < heap_.size() ? heap_[k + 1] : -1;
+  }
   std::size_t memory_bytes() const {
     return node_.capacity() * sizeof(Node) + (head_.capacity() + heap_.capacity()) * sizeof(int);
   }

@@ -174,6 +174,14 @@ void Simulation::advance_collisions(std::uint64_t collisions) {
 }
 
 void Simulation::process(int i, double t) {
+  // Start loading the records of the likely next events: with a million disks each event's disk
+  // is a cache miss, which this overlaps with the work on the current one.
+  for (int k = 0; k < 2; ++k) {
+    const int next = queue_.runner_up(k);
+    if (next < 0) continue;
+    __builtin_prefetch(&disks_[next]);
+    __builtin_prefetch(&pending_[next]);
+  }
   const Pending& p = pending_[i];
   if (p.crossing_time <= p.collision_time) {
     cross_cell(i, t);
