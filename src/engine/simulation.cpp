@@ -165,10 +165,18 @@ void Simulation::advance_to(double t) {
 
 void Simulation::advance_collisions(std::uint64_t collisions) {
   const std::uint64_t target = counters_.collisions() + collisions;
+  // Gives up after this many events without a collision: a system that can no longer collide
+  // (one disk in a periodic box) would otherwise cross cells forever. A dilute channel has a few
+  // crossings per collision, so the bound is never near a live run.
+  const std::uint64_t patience = 1000 * std::uint64_t(size()) + 1000000;
+  std::uint64_t idle = 0, seen = counters_.collisions();
   double last = time_;
-  while (counters_.collisions() < target && queue_.top_time() < kNever) {
+  while (counters_.collisions() < target && queue_.top_time() < kNever && idle < patience) {
     last = queue_.top_time();
     process(queue_.top(), last);
+    const std::uint64_t now = counters_.collisions();
+    idle = now == seen ? idle + 1 : 0;
+    seen = now;
   }
   sync_all(last);
 }

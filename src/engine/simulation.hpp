@@ -67,7 +67,8 @@ class Simulation {
   // Processes every event up to time t, then brings all disks to t.
   void advance_to(double t);
   // Processes events until the given number of further collisions (pair + wall) happened, then
-  // brings all disks to the time of the last one.
+  // brings all disks to the time of the last one. Returns early if no collision can come (no
+  // event left, or 1000 N + 1e6 events in a row without one): check counters() after.
   void advance_collisions(std::uint64_t collisions);
   // Collisions per particle: (2 pair + wall) / N, each disk counting its own collisions.
   double collisions_per_particle() const;

@@ -122,3 +122,14 @@ TEST(EventLogic, HeadOnPairInAChannelSwapsVelocities) {
   EXPECT_DOUBLE_EQ(snap.vx[0], -1.0);
   EXPECT_DOUBLE_EQ(snap.vx[1], 1.0);
 }
+
+TEST(EventLogic, AdvanceByCollisionsReturnsWhenNoCollisionCanCome) {
+  // One disk in a periodic box crosses cells forever and never collides: the call must return
+  // (with no collision counted) instead of running for ever.
+  EngineConfig c = box(10, 10, BoundaryY::periodic, 0.0);
+  Simulation s(c, {{5.0, 5.0, 0.7, 0.3}});
+  s.advance_collisions(1);
+  EXPECT_EQ(s.counters().collisions(), 0u);
+  EXPECT_GT(s.counters().cell_crossings, 1000000u);
+  EXPECT_GT(s.time(), 0.0);
+}
