@@ -40,7 +40,8 @@ constexpr std::string_view kSweepAllowed =
 // reads its values.
 
 // real_or_auto: a number within the bounds, or the string "auto" ([run] warmup).
-enum class Kind { integer, real, string, real_or_auto };
+// range_or_auto: [lo, hi] of two finite numbers with lo < hi, or the string "auto" ([render]).
+enum class Kind { integer, real, string, real_or_auto, range_or_auto };
 
 struct Bounds {
   double lo = -kInf, hi = kInf;
@@ -85,6 +86,11 @@ constexpr Bounds closed(double lo, double hi) {
 
 constexpr std::string_view kMeanNames =
     "\"bin_instantaneous\", \"bin_time_averaged\" or \"channel_instantaneous\"";
+constexpr std::string_view kColorByNames = "\"ux\", \"uy\", \"speed\", \"cx\" or \"density\"";
+constexpr std::string_view kColormapNames = "\"auto\", \"viridis\" or \"coolwarm\"";
+constexpr std::string_view kGlNames = "\"auto\", \"osmesa\" or \"egl\"";
+constexpr std::string_view kRenderRangeText =
+    "\"auto\" or [lo, hi] with finite numbers lo < hi, e.g. range = [-0.5, 0.5]";
 constexpr std::string_view kCxRangeText =
     "cx_min = cx_max = 0 (automatic range) or cx_min < cx_max";
 
@@ -131,6 +137,14 @@ const std::vector<SectionSpec>& known_sections() {
        {{"trajectory_every", Kind::real, at_least(0), "trajectory_every >= 0 (0 = no trajectory)"},
         {"checkpoint_every", Kind::real, at_least(0),
          "checkpoint_every >= 0 (0 = no checkpoints)"}}},
+      {"render",
+       {{"every", Kind::real, at_least(0), "every >= 0 (0 = no frames)"},
+        {"width", Kind::integer, closed(16, 8192)},
+        {"height", Kind::integer, closed(16, 8192)},
+        {"color_by", Kind::string, {}, kColorByNames},
+        {"colormap", Kind::string, {}, kColormapNames},
+        {"range", Kind::range_or_auto, {}, kRenderRangeText},
+        {"gl", Kind::string, {}, kGlNames}}},
   };
   return sections;
 }
@@ -493,6 +507,40 @@ class SceneReader {
     return RealOrAuto{false, x};
   }
 
+  // [lo, hi] with lo < hi, or the string "auto".
+  struct RangeOrAuto {
+    bool is_auto = false;
+    double lo = 0, hi = 0;
+  };
+  std::optional<RangeOrAuto> range_or_auto(std::string_view section, std::string_view key) const {
+    const Found f = lookup(section, key, Kind::range_or_auto);
+    if (!f.node) return std::nullopt;
+    const auto bad = [&](const std::string& problem) {
+      fail(fmt::format("{} = {} {}; allowed: {}", f.key(), f.shown(), problem,
+                       allowed_text(*f.spec)));
+    };
+    if (const auto* s = f.node->as_string()) {
+      if (s->get() == "auto") return RangeOrAuto{true, 0, 0};
+      bad("is neither [lo, hi] nor \"auto\"");
+    }
+    const auto* list = f.node->as_array();
+    if (!list) wrong_type(f);
+    if (list->size() != 2) bad(fmt::format("has {} elements, not 2", list->size()));
+    double v[2] = {0, 0};
+    for (std::size_t i = 0; i < 2; ++i) {
+      const toml::node& n = *list->get(i);
+      if (const auto* in = n.as_integer())
+        v[i] = double(in->get());
+      else if (const auto* fp = n.as_floating_point())
+        v[i] = fp->get();
+      else
+        bad(fmt::format("holds {}, not a number", type_name(n)));
+      if (!std::isfinite(v[i])) bad("holds a value that is not finite");
+    }
+    if (!(v[0] < v[1])) bad("is not increasing (lo must be below hi)");
+    return RangeOrAuto{false, v[0], v[1]};
+  }
+
   std::optional<std::string> string(std::string_view section, std::string_view key) const {
     const Found f = lookup(section, key, Kind::string);
     if (!f.node) return std::nullopt;
@@ -751,6 +799,26 @@ Scene build_scene(const toml::table& file, const std::string& text,
   scene.output.checkpoint_every =
       reader.real("output", "checkpoint_every").value_or(scene.output.checkpoint_every);
 
+  RenderSettings& rs = scene.render;
+  rs.every = reader.real("render", "every").value_or(rs.every);
+  rs.width = int(reader.integer("render", "width").value_or(rs.width));
+  rs.height = int(reader.integer("render", "height").value_or(rs.height));
+  rs.color_by = reader.string("render", "color_by").value_or(rs.color_by);
+  if (rs.color_by != "ux" && rs.color_by != "uy" && rs.color_by != "speed" && rs.color_by != "cx" &&
+      rs.color_by != "density")
+    reader.reject("render", "color_by", "is not a field", std::string(kColorByNames));
+  rs.colormap = reader.string("render", "colormap").value_or(rs.colormap);
+  if (rs.colormap != "auto" && rs.colormap != "viridis" && rs.colormap != "coolwarm")
+    reader.reject("render", "colormap", "is not a colour map", std::string(kColormapNames));
+  if (const auto range = reader.range_or_auto("render", "range")) {
+    rs.range_auto = range->is_auto;
+    rs.range_lo = range->lo;
+    rs.range_hi = range->hi;
+  }
+  rs.gl = reader.string("render", "gl").value_or(rs.gl);
+  if (rs.gl != "auto" && rs.gl != "osmesa" && rs.gl != "egl")
+    reader.reject("render", "gl", "is not a GL backend", std::string(kGlNames));
+
   // Geometry: rules that involve more than one key.
   if (e.boundary_y == BoundaryY::periodic && e.particles < 2)
     reader.reject("system", "particles",
@@ -878,7 +946,8 @@ Sweep parse_sweep(const std::string& text, const std::filesystem::path& path,
     if (spec_section->name.empty() && spec->key == "name")
       fail(label,
            "name cannot be swept: all points share the sweep's name and are told apart by their "
-           "folders; allowed: any key of [system], [collisions], [run], [stats], [output]");
+           "folders; allowed: any key of [system], [collisions], [run], [stats], [output], "
+           "[render]");
     for (const auto& o : overrides) {
       const auto eq = o.find('=');
       std::string set_key = o.substr(0, eq);

@@ -45,6 +45,17 @@ struct OutputSettings {
   double checkpoint_every = 300;  // wall-clock seconds between checkpoints; 0 = none
 };
 
+// [render]: PNG frames drawn during the run (src/render/frame_renderer.hpp, docs/scenes.md).
+struct RenderSettings {
+  double every = 0;  // time between frames; 0 = no frames
+  int width = 1920, height = 1080;
+  std::string color_by = "ux";    // "ux", "uy", "speed", "cx" or "density"
+  std::string colormap = "auto";  // "auto", "viridis" or "coolwarm"
+  bool range_auto = true;         // range = "auto": fixed from the first rendered frame
+  double range_lo = 0, range_hi = 0;
+  std::string gl = "auto";  // "auto", "osmesa" or "egl"
+};
+
 struct Scene {
   std::string name;                    // output goes to renders/<name>/ unless --out is given
   std::filesystem::path path;          // the file it came from
@@ -58,6 +69,7 @@ struct Scene {
   RunSettings run;
   StatsSettings stats;
   OutputSettings output;
+  RenderSettings render;
 };
 
 // Reads and validates a scene; each override is "section.key=value" with a TOML value.

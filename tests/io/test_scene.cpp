@@ -523,7 +523,7 @@ TEST(SceneStats, UnknownKeyWithSuggestion) {
                    "allowed keys in [stats]"});
   expect_contains(error_of("name = \"x\"\n[stast]\nbins = 9\n"),
                   {"scenes/test.toml: ", "unknown section [stast]", "did you mean [stats]?",
-                   "allowed sections: [system], [collisions], [run], [stats], [output]"});
+                   "allowed sections: [system], [collisions], [run], [stats], [output], [render]"});
 }
 
 TEST(SceneStats, OverridesOfStatsAndOutput) {
@@ -545,6 +545,79 @@ TEST(SceneStats, OverridesOfStatsAndOutput) {
                    "allowed: checkpoint_every >= 0"});
   expect_contains(error_of("name = \"x\"\nstats = 1\n"),
                   {"scenes/test.toml: ", "stats = 1", "allowed: a section [stats]", "bins"});
+}
+
+// ---- [render] --------------------------------------------------------------------------------
+
+TEST(SceneRender, DefaultsAreNoFramesAt1080p) {
+  const Scene s = parse("name = \"x\"\n");
+  EXPECT_DOUBLE_EQ(s.render.every, 0.0);
+  EXPECT_EQ(s.render.width, 1920);
+  EXPECT_EQ(s.render.height, 1080);
+  EXPECT_EQ(s.render.color_by, "ux");
+  EXPECT_EQ(s.render.colormap, "auto");
+  EXPECT_TRUE(s.render.range_auto);
+  EXPECT_EQ(s.render.gl, "auto");
+}
+
+TEST(SceneRender, EveryKeyIsRead) {
+  const Scene s = parse(R"(name = "x"
+[render]
+every = 2.5
+width = 640
+height = 360
+color_by = "density"
+colormap = "coolwarm"
+range = [0.1, 0.8]
+gl = "osmesa"
+)");
+  EXPECT_DOUBLE_EQ(s.render.every, 2.5);
+  EXPECT_EQ(s.render.width, 640);
+  EXPECT_EQ(s.render.height, 360);
+  EXPECT_EQ(s.render.color_by, "density");
+  EXPECT_EQ(s.render.colormap, "coolwarm");
+  EXPECT_FALSE(s.render.range_auto);
+  EXPECT_DOUBLE_EQ(s.render.range_lo, 0.1);
+  EXPECT_DOUBLE_EQ(s.render.range_hi, 0.8);
+  EXPECT_EQ(s.render.gl, "osmesa");
+}
+
+TEST(SceneRender, OverridesIncludingRangeAsListOrAuto) {
+  const Scene s = parse("name = \"x\"\n[render]\nrange = [0, 1]\n",
+                        {"render.every=5", "render.color_by=speed", "render.range=auto"});
+  EXPECT_DOUBLE_EQ(s.render.every, 5.0);
+  EXPECT_EQ(s.render.color_by, "speed");
+  EXPECT_TRUE(s.render.range_auto);
+  const Scene t = parse("name = \"x\"\n", {"render.range=[-2, 3]"});
+  EXPECT_FALSE(t.render.range_auto);
+  EXPECT_DOUBLE_EQ(t.render.range_lo, -2.0);
+  EXPECT_DOUBLE_EQ(t.render.range_hi, 3.0);
+}
+
+TEST(SceneRender, BadValuesNameKeyAndAllowed) {
+  expect_contains(error_of("name = \"x\"\n[render]\nwidth = 8\n"),
+                  {"scenes/test.toml: ", "render.width = 8", "out of range",
+                   "an integer, 16 <= width <= 8192"});
+  expect_contains(error_of("name = \"x\"\n", {"render.height=9000"}),
+                  {"render.height = 9000 (from --set)", "16 <= height <= 8192"});
+  expect_contains(error_of("name = \"x\"\n[render]\nevery = -1\n"),
+                  {"render.every = -1", "every >= 0 (0 = no frames)"});
+  expect_contains(error_of("name = \"x\"\n[render]\ncolor_by = \"vx\"\n"),
+                  {"render.color_by = \"vx\"", "is not a field",
+                   "\"ux\", \"uy\", \"speed\", \"cx\" or \"density\""});
+  expect_contains(error_of("name = \"x\"\n[render]\ncolormap = \"jet\"\n"),
+                  {"render.colormap = \"jet\"", "\"auto\", \"viridis\" or \"coolwarm\""});
+  expect_contains(error_of("name = \"x\"\n[render]\ngl = \"vulkan\"\n"),
+                  {"render.gl = \"vulkan\"", "\"auto\", \"osmesa\" or \"egl\""});
+  for (const char* bad : {"[1, 0]", "[1]", "[0, \"a\"]", "\"fixed\"", "3"}) {
+    const std::string m = error_of(std::string("name = \"x\"\n[render]\nrange = ") + bad + "\n");
+    expect_contains(m, {"scenes/test.toml: ", "render.range = ", "\"auto\" or [lo, hi]"});
+  }
+  expect_contains(error_of("name = \"x\"\n[render]\nrange = [1, 0]\n"), {"not increasing"});
+  expect_contains(
+      error_of("name = \"x\"\n[render]\nframes = 3\n"),
+      {"unknown key render.frames",
+       "allowed keys in [render]: every, width, height, color_by, colormap, range, gl"});
 }
 
 // ---- wrong types -----------------------------------------------------------------------------
@@ -586,8 +659,8 @@ TEST(SceneUnknown, SectionWithSuggestion) {
 }
 
 TEST(SceneUnknown, FarSectionGetsNoSuggestion) {
-  const std::string m = error_of("name = \"x\"\n[render]\nwidth = 9\n");
-  expect_contains(m, {"scenes/test.toml: ", "unknown section [render]", "allowed sections:"});
+  const std::string m = error_of("name = \"x\"\n[graphics]\nwidth = 9\n");
+  expect_contains(m, {"scenes/test.toml: ", "unknown section [graphics]", "allowed sections:"});
   expect_lacks(m, "did you mean");
 }
 
