@@ -64,6 +64,7 @@ pkg_check_modules(OSMESA REQUIRED osmesa)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(Freetype REQUIRED)
 # The shaders are read from the source tree at run time (edit without rebuilding) and embedded
 # into the library as a fallback for installed binaries; editing one re-runs this step.
 set(GPF_SHADERS disk.vert disk.frag solid.vert solid.frag)
@@ -82,11 +83,16 @@ add_library(gpf_render STATIC
   src/render/shader.cpp
   src/render/disk_pass.cpp
   src/render/colormap.cpp
-  src/render/png_writer.cpp)
+  src/render/png_writer.cpp
+  src/render/text.cpp
+  src/render/colorbar.cpp
+  src/render/fields.cpp
+  src/render/frame_renderer.cpp)
 target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
   ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
-target_link_libraries(gpf_render PRIVATE PkgConfig::EGL PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS})
+target_link_libraries(gpf_render PRIVATE PkgConfig::EGL PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt
+  ${CMAKE_DL_LIBS})
 
 add_executable(render_bench bench/render_bench.cpp)
 target_link_libraries(render_bench PRIVATE gpf_render)
@@ -99,7 +105,8 @@ add_executable(gpf
   src/cli/sweep_command.cpp
   src/cli/bench_command.cpp
   src/cli/progress.cpp)
-target_link_libraries(gpf PRIVATE gpf_engine gpf_stats gpf_io gpf_h5 fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(gpf PRIVATE gpf_engine gpf_stats gpf_io gpf_h5 gpf_render fmt::fmt
+  nlohmann_json::nlohmann_json)
 target_compile_definitions(gpf PRIVATE GPF_VERSION="${PROJECT_VERSION}")
 
 # --- tests --------------------------------------------------------------------------------
@@ -135,8 +142,8 @@ if(BUILD_TESTING)
   target_link_libraries(test_h5 PRIVATE gpf_h5)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
     tests/cli/test_sweep.cpp)
-  target_link_libraries(test_cli PRIVATE gpf_h5 gpf_io nlohmann_json::nlohmann_json)
+  target_link_libraries(test_cli PRIVATE gpf_h5 gpf_io gpf_render nlohmann_json::nlohmann_json)
   add_dependencies(test_cli gpf)
-  gpf_test(test_render tests/render/test_render.cpp)
+  gpf_test(test_render tests/render/test_render.cpp tests/render/test_frame.cpp)
   target_link_libraries(test_render PRIVATE gpf_render)
 endif()

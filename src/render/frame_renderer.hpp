@@ -1,0 +1,94 @@
+#pragma once
+// One complete frame of a run: the whole channel with its disks coloured by a field, a colour
+// bar with the field's name, unit and tick values, and a caption line at the top. Takes only a
+// FrameState (positions and velocities), never the engine.
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "render/colorbar.hpp"
+#include "render/colormap.hpp"
+#include "render/disk_pass.hpp"
+#include "render/fields.hpp"
+#include "render/gl_context.hpp"
+#include "render/image.hpp"
+#include "render/text.hpp"
+
+namespace gpf::render {
+
+struct FrameOptions {
+  int width = 1920, height = 1080;
+  Field field = Field::ux;
+  std::string colormap = "auto";  // "auto": coolwarm for signed fields, viridis otherwise
+  bool range_auto = true;         // else [range_lo, range_hi]
+  double range_lo = 0, range_hi = 0;
+  Backend backend = Backend::automatic;
+  std::filesystem::path font = kDefaultFontPath;
+  int bins = 18;                              // strips for the bin-local mean velocity
+  std::string velocity_unit = "\u221a(g d)";  // shown on the colour bar of velocity fields
+};
+
+// Where the parts of the last frame went, in image pixels (top-left origin).
+struct FrameLayout {
+  Viewport caption;    // the band of the caption line
+  Viewport channel;    // the area the channel is fitted into
+  Viewport bar;        // the colour bar's gradient, exactly
+  Viewport bar_title;  // the colour bar's title text
+  int caption_px = 0;  // caption font size
+  Mapping mapping;     // world -> pixels of the channel
+};
+
+inline constexpr Rgba8 kFrameBackground{24, 24, 28, 255};
+
+class FrameRenderer {
+ public:
+  // Opens the font and the GL context; throws FontError naming the font's path, GlError naming
+  // the backend, std::invalid_argument for a bad colour map name.
+  explicit FrameRenderer(const FrameOptions& options);
+  ~FrameRenderer();
+  FrameRenderer(const FrameRenderer&) = delete;
+  FrameRenderer& operator=(const FrameRenderer&) = delete;
+
+  // Draws one frame; the returned image stays valid until the next call. The first frame fixes
+  // the colour range when it is automatic.
+  const Image& render(const FrameState& state, std::string_view caption);
+
+  const FrameLayout& layout() const { return layout_; }
+  const Colormap& colormap() const { return *map_; }
+  // The colour bar's title: the field's label and unit.
+  std::string bar_title() const;
+  Font& font() { return font_; }
+  const GlContext& context() const { return *context_; }
+
+  // The colour range; fixed by the first frame (or by the options) and then never changed.
+  bool range_fixed() const { return range_fixed_; }
+  double range_lo() const { return lo_; }
+  double range_hi() const { return hi_; }
+  // Restores a range fixed earlier (a resumed run keeps the colours of its first frame).
+  void fix_range(double lo, double hi);
+
+ private:
+  FrameOptions options_;
+  Font font_;
+  std::unique_ptr<GlContext> context_;
+  std::unique_ptr<DiskPass> pass_;
+  const Colormap* map_ = nullptr;
+  bool range_fixed_ = false;
+  double lo_ = 0, hi_ = 1;
+  FrameLayout layout_;
+  Image image_;
+  std::vector<double> values_;
+  std::vector<Rgba8> colours_;
+};
+
+// The automatic range of a field's values: 2 % and 98 % percentiles, or [-p, p] with p the 98 %
+// percentile of |value| for signed fields; widened when all values are (nearly) equal.
+void robust_range(const std::vector<double>& values, bool symmetric, double& lo, double& hi);
+
+// "t = 123.4 √(d/g)    1.2e4 collisions per particle    e_n = 0.9    ν = 0.56    β_w = 0.9"
+std::string frame_caption(double time, std::string_view time_unit, double collisions_per_particle,
+                          double e_n, double nu, double beta_w);
+
+}  // namespace gpf::render
