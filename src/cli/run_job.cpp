@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
@@ -20,6 +21,8 @@
 #include "engine/simulation.hpp"
 #include "io/atomic_file.hpp"
 #include "io/h5md_file.hpp"
+#include "render/frame_renderer.hpp"
+#include "render/png_writer.hpp"
 #include "stats/channel_statistics.hpp"
 #include "stats/run_summary.hpp"
 #include "stats/time_series.hpp"
@@ -36,7 +39,8 @@ using Clock = std::chrono::steady_clock;
 
 constexpr char kCheckpointName[] = "checkpoint.gpf";
 constexpr char kTrajectoryName[] = "trajectory.partial";
-constexpr std::uint32_t kCheckpointVersion = 1;
+// 2: RunClock gained the [render] frame counter and colour range.
+constexpr std::uint32_t kCheckpointVersion = 2;
 // Collisions per particle between warm-up time-series points, and samples per time-series
 // point while sampling: the series resolves the approach to steady state without growing
 // beyond ~1e5 points even for long runs.
@@ -146,12 +150,23 @@ Json scene_json(const Scene& scene) {
       {"output",
        {{"trajectory_every", scene.output.trajectory_every},
         {"checkpoint_every", scene.output.checkpoint_every}}},
+      {"render",
+       {{"every", scene.render.every},
+        {"width", scene.render.width},
+        {"height", scene.render.height},
+        {"color_by", scene.render.color_by},
+        {"colormap", scene.render.colormap},
+        {"range", scene.render.range_auto
+                      ? Json("auto")
+                      : Json::array({scene.render.range_lo, scene.render.range_hi})},
+        {"gl", scene.render.gl}}},
   };
 }
 
 std::string identity_of(Json scene) {
   scene.erase("file");
   scene.erase("overrides");
+  scene.erase("render");  // pictures of a run do not change its results
   if (scene.contains("output") && scene["output"].is_object())
     scene["output"].erase("checkpoint_every");
   return scene.dump();
@@ -208,6 +223,7 @@ struct RunJob::State {
   FanOut fanout{summary, stats};
   RunClock clock;
   std::FILE* trajectory = nullptr;  // frames as they come, copied into run.h5 at the end
+  std::unique_ptr<render::FrameRenderer> renderer;  // with [render] every > 0
   Snapshot snap;
   Clock::time_point session_start = Clock::now(), last_checkpoint = Clock::now();
 
@@ -256,14 +272,75 @@ struct RunJob::State {
     ++clock.frames;
   }
 
-  // Advances to time t, stopping for every trajectory frame on the way.
-  void advance_to(double t) {
-    const double every = scene.output.trajectory_every;
-    if (every > 0)
-      while (double(clock.frames) * every <= t) {
-        sim->advance_to(std::max(sim->time(), double(clock.frames) * every));
-        write_frame();
+  std::filesystem::path frames_dir() const { return out / "frames"; }
+
+  // Opens the font and the GL context before the first collision, so that a machine that
+  // cannot draw fails at once rather than after hours of simulation.
+  void open_renderer(bool resuming) {
+    const RenderSettings& r = scene.render;
+    if (!(r.every > 0)) return;
+    render::FrameOptions o;
+    o.width = r.width;
+    o.height = r.height;
+    o.field = render::parse_field(r.color_by);
+    o.colormap = r.colormap;
+    o.range_auto = r.range_auto;
+    o.range_lo = r.range_lo;
+    o.range_hi = r.range_hi;
+    o.backend = render::parse_backend(r.gl);
+    o.bins = scene.stats.bins;
+    o.velocity_unit = scene.engine.gravity > 0 ? "\u221a(g d)" : "\u221a(T\u2080/m)";
+    try {
+      renderer = std::make_unique<render::FrameRenderer>(o);
+    } catch (const render::GlError& e) {
+      throw std::runtime_error(fmt::format("[render]: cannot draw frames: {}", e.what()));
+    } catch (const render::FontError& e) {
+      throw std::runtime_error(fmt::format("[render]: cannot draw frames: {}", e.what()));
+    }
+    if (clock.render_range_fixed) renderer->fix_range(clock.render_lo, clock.render_hi);
+    std::filesystem::create_directories(frames_dir());
+    if (!resuming) {
+      // A new run into a folder used before: its frames must not mix with the old ones.
+      for (const auto& entry : std::filesystem::directory_iterator(frames_dir())) {
+        const std::string name = entry.path().filename().string();
+        if (name.starts_with("frame_") && name.ends_with(".png")) std::filesystem::remove(entry);
       }
+    }
+  }
+
+  void render_frame() {
+    Simulation& s = *sim;
+    s.snapshot(snap);
+    const render::FrameState state{
+        snap.time, snap.length, snap.width, scene.engine.boundary_y == BoundaryY::walls,
+        snap.x,    snap.y,      snap.vx,    snap.vy};
+    const std::string caption = render::frame_caption(
+        snap.time, scene.engine.gravity > 0 ? "\u221a(d/g)" : "d/\u221aT\u2080",
+        s.collisions_per_particle(), scene.engine.e_n, scene.area_fraction, scene.engine.beta_w);
+    const render::Image& image = renderer->render(state, caption);
+    render::write_png(frames_dir() / fmt::format("frame_{:06d}.png", clock.render_frames), image);
+    ++clock.render_frames;
+    clock.render_range_fixed = true;
+    clock.render_lo = renderer->range_lo();
+    clock.render_hi = renderer->range_hi();
+  }
+
+  // Advances to time t, stopping on the way for every trajectory frame and every rendered frame
+  // (the next stop is the earlier of the two; a time shared by both is one stop).
+  void advance_to(double t) {
+    constexpr double never = std::numeric_limits<double>::infinity();
+    const double traj_every = scene.output.trajectory_every;
+    const double render_every = renderer ? scene.render.every : 0;
+    for (;;) {
+      const double next_traj = traj_every > 0 ? double(clock.frames) * traj_every : never;
+      const double next_render =
+          render_every > 0 ? double(clock.render_frames) * render_every : never;
+      const double next = std::min(next_traj, next_render);
+      if (!(next <= t)) break;
+      sim->advance_to(std::max(sim->time(), next));
+      if (next_traj == next) write_frame();
+      if (next_render == next) render_frame();
+    }
     sim->advance_to(t);
   }
 
@@ -457,6 +534,7 @@ RunJob::RunJob(const Scene& scene, std::filesystem::path out_dir, std::string co
     : s_(std::make_unique<State>(scene, std::move(out_dir), std::move(command_line))) {
   s_->sim.emplace(scene.engine);
   s_->summary.start_run(s_->sim->kinetic_energy());
+  s_->open_renderer(false);
   s_->open_trajectory(false);
 }
 
@@ -483,6 +561,7 @@ std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir) {
     state->series.load(in);
     state->summary.load(in);
     r.expect("GPFCKEND");
+    state->open_renderer(true);
     state->open_trajectory(true);
     return std::unique_ptr<RunJob>(new RunJob(std::move(state)));
   } catch (const SceneError& e) {
@@ -580,7 +659,9 @@ void RunJob::run(Progress& progress, bool quiet) {
                    {"pair_collisions", r.pair_collisions},
                    {"wall_collisions", r.wall_collisions},
                    {"tc_elastic", r.tc_elastic}};
-  j["files"] = {{"run", "run.h5"}, {"trajectory_frames", s.clock.frames}};
+  j["files"] = {{"run", "run.h5"},
+                {"trajectory_frames", s.clock.frames},
+                {"rendered_frames", s.clock.render_frames}};
   j["scene"] = scene_json(s.scene);
   const auto summary_path = s.out / "summary.json";
   write_file_atomically(summary_path, j.dump(2) + "\n");

@@ -32,6 +32,11 @@ struct RunClock {
   std::uint64_t trajectory_bytes = 0;
   std::uint64_t series_points = 0;
   double wall_seconds = 0;  // accumulated over all sessions of this run
+  // [render]: PNG frames drawn so far (frame k is at time k * render.every), and the colour
+  // range the first one fixed, so that a resumed run numbers and colours its frames the same.
+  std::uint64_t render_frames = 0;
+  bool render_range_fixed = false;
+  double render_lo = 0, render_hi = 0;
 };
 
 class RunJob {

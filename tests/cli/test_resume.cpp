@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <thread>
 #include <vector>
@@ -137,6 +138,43 @@ TEST_F(Resume, KilledAndResumedRunMatchesTheUnkilledOneBitForBit) {
   EXPECT_GE(sessions, 3);                               // the run really was cut several times
   EXPECT_FALSE(fs::exists(killed / "checkpoint.gpf"));  // finished runs leave no checkpoint
   expect_identical_runs(dir_ / "whole" / "run.h5", killed / "run.h5");
+}
+
+std::string file_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST_F(Resume, RenderedFramesContinueTheirNumberingAndColours) {
+  const std::string scene = (dir_ / "scene.toml").string();
+  const std::vector<std::string> render = {
+      "--set",  "render.every=4",   "--set", "render.width=80",
+      "--set",  "render.height=48", "--set", "output.trajectory_every=0",
+      "--quiet"};
+  auto with = [&](std::vector<std::string> args) {
+    args.insert(args.end(), render.begin(), render.end());
+    return args;
+  };
+  ASSERT_EQ(gpf(with({"run", scene, "--out", (dir_ / "whole").string()})), 0);
+  const fs::path killed = dir_ / "killed";
+  ASSERT_EQ(gpf(with({"run", scene, "--out", killed.string()}), -1, killed / "checkpoint.gpf"),
+            -SIGKILL);
+  ASSERT_TRUE(fs::exists(killed / "checkpoint.gpf"));
+  std::size_t before_resume = 0;
+  for (const auto& e : fs::directory_iterator(killed / "frames")) (void)e, ++before_resume;
+  ASSERT_EQ(gpf({"run", "--resume", killed.string(), "--quiet"}), 0);
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir_ / "whole" / "frames"))
+    names.push_back(e.path().filename().string());
+  ASSERT_GT(names.size(), 5u);
+  std::size_t in_killed = 0;
+  for (const auto& e : fs::directory_iterator(killed / "frames")) (void)e, ++in_killed;
+  EXPECT_EQ(in_killed, names.size());
+  EXPECT_LT(before_resume, names.size());  // the resumed session drew frames of its own
+  // Same numbers, same pixels: the resumed run redrew what came after its checkpoint with the
+  // colour range of the first frame.
+  for (const auto& n : names)
+    EXPECT_EQ(file_bytes(dir_ / "whole" / "frames" / n), file_bytes(killed / "frames" / n)) << n;
 }
 
 TEST_F(Resume, NothingToResumeOrCorruptCheckpointIsAClearError) {

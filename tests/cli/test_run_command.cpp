@@ -13,6 +13,8 @@
 #include <sstream>
 #include <string>
 
+#include "render/png_writer.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -167,6 +169,35 @@ sample = 60
   const double enskog = 2 * std::sqrt(std::numbers::pi) * (4 * nu / std::numbers::pi) * g0;
   EXPECT_NEAR(s["pressure_Z"].get<double>(), z_henderson, 0.08 * z_henderson);
   EXPECT_NEAR(s["collision_rate"].get<double>(), enskog, 0.08 * enskog);
+}
+
+TEST_F(RunCommand, RenderWritesOneFramePerIntervalAtTheConfiguredSize) {
+  const fs::path scene = write_scene("tiny.toml", kTinyScene);
+  const Outcome o =
+      gpf("run '" + scene.string() + "' --out out --quiet --set render.every=0.5 " +
+          "--set render.width=96 --set render.height=64 --set render.color_by=density");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json s = read_json(dir_ / "work" / "out" / "summary.json");
+  // Frames at t = 0, 0.5, 1, ... up to the end of the run.
+  const auto expected = static_cast<std::size_t>(std::floor(s["time"].get<double>() / 0.5)) + 1;
+  ASSERT_GT(expected, 3u);
+  EXPECT_EQ(s["files"]["rendered_frames"].get<std::size_t>(), expected);
+  std::size_t count = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "work" / "out" / "frames")) {
+    ++count;
+    EXPECT_TRUE(e.path().filename().string().starts_with("frame_")) << e.path();
+  }
+  EXPECT_EQ(count, expected);
+  for (std::size_t k : {std::size_t(0), expected - 1}) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06zu.png", k);
+    const gpf::render::Image img = gpf::render::read_png(dir_ / "work" / "out" / "frames" / name);
+    EXPECT_EQ(img.width, 96) << name;
+    EXPECT_EQ(img.height, 64) << name;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "work" / "out" / "frames" /
+                          ("frame_" + std::string(6 - std::to_string(expected).size(), '0') +
+                           std::to_string(expected) + ".png")));
 }
 
 TEST_F(RunCommand, OverridesReachTheRunAndMayPrecedeTheScene) {
