@@ -10,7 +10,7 @@ namespace gpf::render {
 namespace {
 constexpr Rgba8 kText{235, 235, 235, 255};
 constexpr Rgba8 kWall{150, 150, 155, 255};
-constexpr Rgba8 kChannelBackground{44, 44, 52, 255};
+constexpr Rgba8 kChannelBackground{84, 84, 92, 255};
 // Room kept around the channel for the wall bands, in d: walls are drawn outside y in [0, W].
 constexpr double kWallMargin = 0.3;
 }  // namespace
@@ -80,9 +80,9 @@ const Image& FrameRenderer::render(const FrameState& s, std::string_view caption
   const int W = options_.width, H = options_.height;
   const int margin = std::max(4, H / 60);
   FrameLayout& L = layout_;
-  L.caption_px = std::clamp(H * 26 / 1000, 8, 160);
+  L.caption_px = std::clamp(H * 30 / 1000, 8, 160);
   L.caption = {margin, margin, W - 2 * margin, L.caption_px * 14 / 10};
-  ColorbarStyle bar_style{std::max(7, L.caption_px * 85 / 100), L.caption_px, kText};
+  ColorbarStyle bar_style{std::max(7, L.caption_px * 9 / 10), L.caption_px, kText};
   const int bar_h = std::max(6, H / 45);
   const int bar_band = bar_h + colorbar_extra_height(bar_style, bar_h);
   const int top = L.caption.y + L.caption.height + margin;
