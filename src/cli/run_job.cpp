@@ -293,9 +293,12 @@ struct RunJob::State {
     try {
       renderer = std::make_unique<render::FrameRenderer>(o);
     } catch (const render::GlError& e) {
-      throw std::runtime_error(fmt::format("[render]: cannot draw frames: {}", e.what()));
+      throw std::runtime_error(fmt::format(
+          "[render] needs an OpenGL context for its frames (render.gl = \"{}\"; allowed: \"auto\", "
+          "\"osmesa\", \"egl\"): {}",
+          r.gl, e.what()));
     } catch (const render::FontError& e) {
-      throw std::runtime_error(fmt::format("[render]: cannot draw frames: {}", e.what()));
+      throw std::runtime_error(fmt::format("[render] needs a font for its frames: {}", e.what()));
     }
     if (clock.render_range_fixed) renderer->fix_range(clock.render_lo, clock.render_hi);
     std::filesystem::create_directories(frames_dir());

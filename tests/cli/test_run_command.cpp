@@ -200,6 +200,28 @@ TEST_F(RunCommand, RenderWritesOneFramePerIntervalAtTheConfiguredSize) {
                            std::to_string(expected) + ".png")));
 }
 
+TEST_F(RunCommand, NoGlContextFailsBeforeTheRunNamingTheBackend) {
+  const fs::path scene = write_scene("tiny.toml", kTinyScene);
+  // glvnd with no vendor library: EGL cannot give a display, as on a machine without Mesa's EGL.
+  const fs::path err = dir_ / "stderr.txt";
+  const std::string cmd =
+      "cd '" + (dir_ / "work").string() +
+      "' && env -u CI __EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent.json '" GPF_BINARY "' run '" +
+      scene.string() + "' --out out --quiet --set render.every=1 --set render.gl=egl 2>'" +
+      err.string() + "'";
+  const int rc = std::system(cmd.c_str());
+  const int status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  if (status == 0) GTEST_SKIP() << "this EGL does not go through glvnd: cannot make it fail";
+  EXPECT_EQ(status, 1);
+  const std::string message = read_text(err);
+  EXPECT_NE(message.find("gpf: error: "), std::string::npos) << message;
+  EXPECT_NE(message.find("render.gl = \"egl\""), std::string::npos) << message;
+  EXPECT_NE(message.find("egl: "), std::string::npos) << message;
+  EXPECT_EQ(std::count(message.begin(), message.end(), '\n'), 1) << message;
+  EXPECT_FALSE(fs::exists(dir_ / "work" / "out" / "summary.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "work" / "out" / "frames"));
+}
+
 TEST_F(RunCommand, OverridesReachTheRunAndMayPrecedeTheScene) {
   const fs::path scene = write_scene("tiny.toml", kTinyScene);
   const Outcome o = gpf("run --set collisions.e_n=0.95 '" + scene.string() +
