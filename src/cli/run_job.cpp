@@ -319,7 +319,8 @@ struct RunJob::State {
         snap.x,    snap.y,      snap.vx,    snap.vy};
     const std::string caption = render::frame_caption(
         snap.time, scene.engine.gravity > 0 ? "\u221a(d/g)" : "d/\u221aT\u2080",
-        s.collisions_per_particle(), scene.engine.e_n, scene.area_fraction, scene.engine.beta_w);
+        s.collisions_per_particle(), scene.engine.e_n, scene.area_fraction,
+        state.walls ? scene.engine.beta_w : std::numeric_limits<double>::quiet_NaN());
     const render::Image& image = renderer->render(state, caption);
     render::write_png(frames_dir() / fmt::format("frame_{:06d}.png", clock.render_frames), image);
     ++clock.render_frames;

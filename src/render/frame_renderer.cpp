@@ -35,10 +35,12 @@ void robust_range(const std::vector<double>& values, bool symmetric, double& lo,
 
 std::string frame_caption(double time, std::string_view time_unit, double cpp, double e_n,
                           double nu, double beta_w) {
-  return fmt::format(
-      "t = {:.1f} {}      {:.4g} collisions per particle      e_n = {:g}      \u03bd = {:g}"
-      "      \u03b2_w = {:g}",
-      time, time_unit, cpp, e_n, nu, beta_w);
+  std::string s = fmt::format(
+      "t = {:.1f} {}      {:.4g} collisions per particle      e_n = {:g}      \u03bd = {:g}", time,
+      time_unit, cpp, e_n, nu);
+  // Without walls (a periodic box) the wall's roughness means nothing: NaN leaves it out.
+  if (std::isfinite(beta_w)) s += fmt::format("      \u03b2_w = {:g}", beta_w);
+  return s;
 }
 
 FrameRenderer::FrameRenderer(const FrameOptions& options) : options_(options), font_(options.font) {

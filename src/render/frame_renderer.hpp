@@ -87,7 +87,8 @@ class FrameRenderer {
 // percentile of |value| for signed fields; widened when all values are (nearly) equal.
 void robust_range(const std::vector<double>& values, bool symmetric, double& lo, double& hi);
 
-// "t = 123.4 √(d/g)    1.2e4 collisions per particle    e_n = 0.9    ν = 0.56    β_w = 0.9"
+// "t = 123.4 √(d/g)    1.2e4 collisions per particle    e_n = 0.9    ν = 0.56    β_w = 0.9";
+// a NaN beta_w (no walls) is left out.
 std::string frame_caption(double time, std::string_view time_unit, double collisions_per_particle,
                           double e_n, double nu, double beta_w);
 

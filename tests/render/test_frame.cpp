@@ -189,6 +189,15 @@ TEST(Text, WiderStringsMeasureWiderAndDrawInsideTheirExtent) {
   EXPECT_EQ(img.at(5, 20).r, 0);  // left of the pen start nothing is drawn
 }
 
+TEST(Frame, CaptionNamesTheParametersAndLeavesOutBetaWithoutWalls) {
+  const std::string with = frame_caption(12.34, "s", 1234.5, 0.9, 0.56, 0.8);
+  for (const char* part : {"t = 12.3 s", "1234 collisions per particle", "e_n = 0.9",
+                           "\u03bd = 0.56", "\u03b2_w = 0.8"})
+    EXPECT_NE(with.find(part), std::string::npos) << part << " in " << with;
+  const std::string without = frame_caption(1, "s", 1, 1, 0.7, std::nan(""));
+  EXPECT_EQ(without.find("\u03b2_w"), std::string::npos) << without;
+}
+
 TEST(Colorbar, TicksAreRoundAndLabelsUseAMinusSign) {
   double step = 0;
   const auto t = nice_ticks(-0.37, 0.37, 5, &step);
