@@ -173,6 +173,10 @@ sample = 60
 
 TEST_F(RunCommand, RenderWritesOneFramePerIntervalAtTheConfiguredSize) {
   const fs::path scene = write_scene("tiny.toml", kTinyScene);
+  // A frame left by an earlier run into the same folder, and a file that is not a frame.
+  fs::create_directories(dir_ / "work" / "out" / "frames");
+  std::ofstream(dir_ / "work" / "out" / "frames" / "frame_000999.png") << "old";
+  std::ofstream(dir_ / "work" / "out" / "frames" / "notes.txt") << "mine";
   const Outcome o =
       gpf("run '" + scene.string() + "' --out out --quiet --set render.every=0.5 " +
           "--set render.width=96 --set render.height=64 --set render.color_by=density");
@@ -183,11 +187,10 @@ TEST_F(RunCommand, RenderWritesOneFramePerIntervalAtTheConfiguredSize) {
   ASSERT_GT(expected, 3u);
   EXPECT_EQ(s["files"]["rendered_frames"].get<std::size_t>(), expected);
   std::size_t count = 0;
-  for (const auto& e : fs::directory_iterator(dir_ / "work" / "out" / "frames")) {
-    ++count;
-    EXPECT_TRUE(e.path().filename().string().starts_with("frame_")) << e.path();
-  }
-  EXPECT_EQ(count, expected);
+  for (const auto& e : fs::directory_iterator(dir_ / "work" / "out" / "frames"))
+    count += e.path().filename().string().starts_with("frame_");
+  EXPECT_EQ(count, expected);  // the old frame_000999.png is gone with the new run
+  EXPECT_TRUE(fs::exists(dir_ / "work" / "out" / "frames" / "notes.txt"));
   for (std::size_t k : {std::size_t(0), expected - 1}) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%06zu.png", k);
