@@ -80,7 +80,8 @@ const Image& FrameRenderer::render(const FrameState& s, std::string_view caption
 
   // Layout, in proportion to the frame's height so that a 960x540 still reads like a 1080p one.
   const int W = options_.width, H = options_.height;
-  const int margin = std::max(4, H / 60);
+  // From the smaller side, so a tall narrow frame keeps room for the channel.
+  const int margin = std::max(2, std::min(W, H) / 60);
   FrameLayout& L = layout_;
   L.caption_px = std::clamp(H * 30 / 1000, 8, 160);
   L.caption = {margin, margin, W - 2 * margin, L.caption_px * 14 / 10};
@@ -88,14 +89,15 @@ const Image& FrameRenderer::render(const FrameState& s, std::string_view caption
   const int bar_h = std::max(6, H / 45);
   const int bar_band = bar_h + colorbar_extra_height(bar_style, bar_h);
   const int top = L.caption.y + L.caption.height + margin;
-  L.channel = {margin, top, W - 2 * margin, std::max(1, H - top - bar_band - 2 * margin)};
+  L.channel = {margin, top, std::max(1, W - 2 * margin),
+               std::max(1, H - top - bar_band - 2 * margin)};
   const double y0 = s.walls ? -kWallMargin : 0, y1 = s.walls ? s.width + kWallMargin : s.width;
   const Camera camera{0, s.length, y0, y1};
   L.mapping = make_mapping(camera, L.channel);
   // The viewport shrunk to the channel itself: a wider one would fill its sides with periodic
   // images, and the frame would seem to show more disks than there are.
-  const int channel_px = static_cast<int>(std::ceil(s.length * L.mapping.scale));
-  const int channel_py = static_cast<int>(std::ceil((y1 - y0) * L.mapping.scale));
+  const int channel_px = std::max(1, static_cast<int>(std::ceil(s.length * L.mapping.scale)));
+  const int channel_py = std::max(1, static_cast<int>(std::ceil((y1 - y0) * L.mapping.scale)));
   L.channel = {L.channel.x + (L.channel.width - channel_px) / 2,
                L.channel.y + (L.channel.height - channel_py) / 2, channel_px, channel_py};
   L.mapping = make_mapping(camera, L.channel);

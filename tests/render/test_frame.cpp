@@ -162,6 +162,21 @@ TEST(Frame, FixedRangeFromTheOptions) {
   EXPECT_EQ(r->colormap().name(), "coolwarm");
 }
 
+TEST(Frame, ExtremeFrameSizesStillDrawTheChannel) {
+  for (auto [w, h] : {std::pair{16, 16}, std::pair{16, 2048}, std::pair{2048, 16}}) {
+    FrameOptions o = small(Field::speed);
+    o.width = w;
+    o.height = h;
+    std::string why;
+    auto r = make(o, why);
+    if (!r) GTEST_SKIP() << why;
+    const Image& img = r->render(Synthetic(1.0).state(), "caption");
+    EXPECT_EQ(img.width, w);
+    EXPECT_EQ(img.height, h);
+    EXPECT_GE(r->layout().channel.width, 1) << w << "x" << h;
+  }
+}
+
 TEST(Frame, MissingFontIsOneErrorNamingThePath) {
   FrameOptions o = small(Field::ux);
   o.font = "/nonexistent/fonts/DejaVuSans.ttf";
