@@ -89,39 +89,63 @@ const Image& FrameRenderer::render(const FrameState& s, std::string_view caption
   const int bar_h = std::max(6, H / 45);
   const int bar_band = bar_h + colorbar_extra_height(bar_style, bar_h);
   const int top = L.caption.y + L.caption.height + margin;
-  L.channel = {margin, top, std::max(1, W - 2 * margin),
-               std::max(1, H - top - bar_band - 2 * margin)};
+  const Viewport area{margin, top, std::max(1, W - 2 * margin),
+                      std::max(1, H - top - bar_band - 2 * margin)};
   const double y0 = s.walls ? -kWallMargin : 0, y1 = s.walls ? s.width + kWallMargin : s.width;
-  const Camera camera{0, s.length, y0, y1};
-  L.mapping = make_mapping(camera, L.channel);
-  // The viewport shrunk to the channel itself: a wider one would fill its sides with periodic
+  // The whole channel, cut into k strips of length L/k stacked top to bottom when that shows
+  // the disks larger: a long dilute channel (L/W ~ 50) would otherwise be a line of dots.
+  const int gap = margin;
+  int k = 1;
+  double scale = 0;
+  for (int n = 1; n <= 64; ++n) {
+    const double sc = std::min(area.width / (s.length / n),
+                               double(area.height - (n - 1) * gap) / (n * (y1 - y0)));
+    if (sc > scale * 1.0001) {
+      scale = sc;
+      k = n;
+    } else if (n > k + 1) {
+      break;  // the scale only falls once the strips no longer fit in height
+    }
+  }
+  // Strips exactly as large as the channel: a wider viewport would fill its sides with periodic
   // images, and the frame would seem to show more disks than there are.
-  const int channel_px = std::max(1, static_cast<int>(std::ceil(s.length * L.mapping.scale)));
-  const int channel_py = std::max(1, static_cast<int>(std::ceil((y1 - y0) * L.mapping.scale)));
-  L.channel = {L.channel.x + (L.channel.width - channel_px) / 2,
-               L.channel.y + (L.channel.height - channel_py) / 2, channel_px, channel_py};
-  L.mapping = make_mapping(camera, L.channel);
-  const int bar_w = std::clamp(channel_px, W * 2 / 5, W * 7 / 10);
+  const int strip_w = std::max(1, static_cast<int>(std::ceil(s.length / k * scale)));
+  const int strip_h = std::max(1, static_cast<int>(std::ceil((y1 - y0) * scale)));
+  const int stack_h = k * strip_h + (k - 1) * gap;
+  L.strips.clear();
+  L.strip_mappings.clear();
+  std::vector<Camera> cameras;
+  for (int i = 0; i < k; ++i) {
+    cameras.push_back({s.length * i / k, s.length * (i + 1) / k, y0, y1});
+    L.strips.push_back({area.x + (area.width - strip_w) / 2,
+                        area.y + (area.height - stack_h) / 2 + i * (strip_h + gap), strip_w,
+                        strip_h});
+    L.strip_mappings.push_back(make_mapping(cameras.back(), L.strips.back()));
+  }
+  L.channel = {L.strips.front().x, L.strips.front().y, strip_w, stack_h};
+  L.mapping = L.strip_mappings.front();
+  const int bar_w = std::clamp(strip_w, W * 2 / 5, W * 7 / 10);
   L.bar = {(W - bar_w) / 2, L.channel.y + L.channel.height + margin, bar_w, bar_h};
 
   const Channel channel{s.length, s.width, s.walls};
   const Disks disks{s.x, s.y, colours_, 0.5, {}};
-  DiskStyle style{kWall, std::max(2.0, 0.2 * L.mapping.scale)};
+  DiskStyle style{kWall, std::max(2.0, 0.2 * scale)};
   context_->clear(kFrameBackground);
-  {
+  const GlFunctions& gl = context_->gl();
+  for (int i = 0; i < k; ++i) {
     // The channel's inside a shade lighter than the frame, so its ends show where no wall does.
-    const GlFunctions& gl = context_->gl();
+    const Viewport& c = L.strips[i];
+    const Mapping& m = L.strip_mappings[i];
+    const int inner_top = static_cast<int>(std::lround(m.py(s.width)));
+    const int inner_bottom = static_cast<int>(std::lround(m.py(0)));
     gl.Enable(GL_SCISSOR_TEST);
-    const Viewport& c = L.channel;
-    const int inner_top = static_cast<int>(std::lround(L.mapping.py(s.width)));
-    const int inner_bottom = static_cast<int>(std::lround(L.mapping.py(0)));
-    gl.Scissor(c.x, H - inner_bottom, c.width, inner_bottom - inner_top);
+    gl.Scissor(c.x, H - inner_bottom, c.width, std::max(0, inner_bottom - inner_top));
     gl.ClearColor(kChannelBackground.r / 255.0f, kChannelBackground.g / 255.0f,
                   kChannelBackground.b / 255.0f, 1.0f);
     gl.Clear(GL_COLOR_BUFFER_BIT);
     gl.Disable(GL_SCISSOR_TEST);
+    pass_->draw(channel, disks, cameras[i], c, style);
   }
-  pass_->draw(channel, disks, camera, L.channel, style);
   context_->read_pixels(image_);
 
   const TextExtent ce = font_.measure(caption, L.caption_px);

@@ -32,12 +32,16 @@ struct FrameOptions {
 
 // Where the parts of the last frame went, in image pixels (top-left origin).
 struct FrameLayout {
-  Viewport caption;    // the band of the caption line
-  Viewport channel;    // the area the channel is fitted into
+  Viewport caption;  // the band of the caption line
+  Viewport channel;  // the bounding box of the channel's strips
+  // The channel is drawn in strips (one unless it is long): strip i shows x in
+  // [i L / k, (i + 1) L / k], top to bottom, with its own world -> pixel mapping.
+  std::vector<Viewport> strips;
+  std::vector<Mapping> strip_mappings;
   Viewport bar;        // the colour bar's gradient, exactly
   Viewport bar_title;  // the colour bar's title text
   int caption_px = 0;  // caption font size
-  Mapping mapping;     // world -> pixels of the channel
+  Mapping mapping;     // world -> pixels of the first strip
 };
 
 inline constexpr Rgba8 kFrameBackground{24, 24, 28, 255};

@@ -82,6 +82,7 @@ TEST(Frame, ColourBarEndsHaveTheMapsEndColours) {
   EXPECT_TRUE(near(img.at(bar.x + bar.width - 1, mid), hi, 3))
       << str(img.at(bar.x + bar.width - 1, mid)) << " vs " << str(hi);
   EXPECT_FALSE(near(lo, hi, 30));
+  EXPECT_EQ(r->layout().strips.size(), 1u);  // a channel of L/W = 2 fits whole
   // Just outside the bar's ends is background again: the gradient fills exactly the bar.
   EXPECT_EQ(img.at(bar.x - 2, mid), kFrameBackground);
   EXPECT_EQ(img.at(bar.x + bar.width + 1, mid), kFrameBackground);
@@ -145,6 +146,38 @@ TEST(Frame, AutomaticRangeIsFixedByTheFirstFrame) {
   // Its neighbour's c_x did triple, and its colour shows it: the frames do differ.
   const int qx = static_cast<int>(m.px(15.5));
   EXPECT_FALSE(near(b.at(qx, py), a.at(qx, py), 10));
+}
+
+TEST(Frame, LongChannelIsDrawnInStripsThatContinueEachOther) {
+  // 200 x 5 with walls in 480 x 270: one strip would make a disk 2 px wide.
+  std::vector<double> x, y, vx, vy;
+  for (int i = 0; i < 100; ++i) {
+    x.push_back(2.0 * i + 1);
+    y.push_back(2.5);
+    vx.push_back(i < 75 ? 0.0 : 1.0);  // the disks at x >= 151 are at the top of the range
+    vy.push_back(0);
+  }
+  FrameOptions o = small(Field::cx);
+  o.range_auto = false;
+  o.range_lo = 0;
+  o.range_hi = 1;
+  std::string why;
+  auto r = make(o, why);
+  if (!r) GTEST_SKIP() << why;
+  const Image& img = r->render(FrameState{0, 200, 5, true, x, y, vx, vy}, "");
+  const FrameLayout& l = r->layout();
+  const int k = static_cast<int>(l.strips.size());
+  ASSERT_GT(k, 1);
+  EXPECT_GT(l.strip_mappings[0].scale, 480.0 / 200 * 1.5);  // larger than in one strip
+  for (int i = 1; i < k; ++i) EXPECT_GT(l.strips[i].y, l.strips[i - 1].y);  // top to bottom
+  const Rgba8 low = r->colormap().map8(0, 0, 1), high = r->colormap().map8(1, 0, 1);
+  // Disk 80 at x = 161 and disk 10 at x = 21, each in the strip that holds its x.
+  for (auto [xi, colour] : {std::pair{161.0, high}, std::pair{21.0, low}}) {
+    const int i = static_cast<int>(xi / (200.0 / k));
+    const Mapping& m = l.strip_mappings[i];
+    const int px = static_cast<int>(m.px(xi)), py = static_cast<int>(m.py(2.5));
+    EXPECT_TRUE(near(img.at(px, py), colour, 2)) << "x = " << xi << ": " << str(img.at(px, py));
+  }
 }
 
 TEST(Frame, FixedRangeFromTheOptions) {
