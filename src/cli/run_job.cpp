@@ -549,7 +549,12 @@ const Scene& RunJob::scene() const {
   return s_->scene;
 }
 
-std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir) {
+namespace {
+
+// Opens out_dir's checkpoint, reads its header and the scene stored in it, and hands them to
+// body; every failure becomes one error naming the checkpoint file and `doing`.
+template <class Body>
+auto with_checkpoint(const std::filesystem::path& out_dir, const char* doing, Body body) {
   const auto path = out_dir / kCheckpointName;
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(fmt::format("{}: no checkpoint to resume from", path.string()));
@@ -558,38 +563,38 @@ std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir) {
     const CheckpointHeader h = read_checkpoint_header(r);
     // The scene as it was when the run started, not as the file may read now.
     const Scene scene = parse_scene(h.text, h.scene_path, h.overrides);
-    auto state = std::make_unique<State>(scene, out_dir, h.command_line);
-    r.get(state->clock);
-    state->sim.emplace(Simulation::load(in));
-    state->stats.load(in);
-    state->series.load(in);
-    state->summary.load(in);
-    r.expect("GPFCKEND");
-    state->open_renderer(true);
-    state->open_trajectory(true);
-    return std::unique_ptr<RunJob>(new RunJob(std::move(state)));
+    return body(in, r, h, scene);
   } catch (const SceneError& e) {
     throw std::runtime_error(
         fmt::format("{}: the stored scene no longer parses: {}", path.string(), e.what()));
   } catch (const std::runtime_error& e) {
-    throw std::runtime_error(fmt::format("{}: cannot resume: {}", path.string(), e.what()));
+    throw std::runtime_error(fmt::format("{}: {}: {}", path.string(), doing, e.what()));
   }
 }
 
+}  // namespace
+
+std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir) {
+  return with_checkpoint(
+      out_dir, "cannot resume",
+      [&](std::istream& in, ArchiveReader& r, const CheckpointHeader& h, const Scene& scene) {
+        auto state = std::make_unique<State>(scene, out_dir, h.command_line);
+        r.get(state->clock);
+        state->sim.emplace(Simulation::load(in));
+        state->stats.load(in);
+        state->series.load(in);
+        state->summary.load(in);
+        r.expect("GPFCKEND");
+        state->open_renderer(true);
+        state->open_trajectory(true);
+        return std::unique_ptr<RunJob>(new RunJob(std::move(state)));
+      });
+}
+
 Scene RunJob::checkpoint_scene(const std::filesystem::path& out_dir) {
-  const auto path = out_dir / kCheckpointName;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(fmt::format("{}: no checkpoint to resume from", path.string()));
-  try {
-    ArchiveReader r(in);
-    const CheckpointHeader h = read_checkpoint_header(r);
-    return parse_scene(h.text, h.scene_path, h.overrides);
-  } catch (const SceneError& e) {
-    throw std::runtime_error(
-        fmt::format("{}: the stored scene no longer parses: {}", path.string(), e.what()));
-  } catch (const std::runtime_error& e) {
-    throw std::runtime_error(fmt::format("{}: cannot read: {}", path.string(), e.what()));
-  }
+  return with_checkpoint(out_dir, "cannot read",
+                         [](std::istream&, ArchiveReader&, const CheckpointHeader&,
+                            const Scene& scene) { return scene; });
 }
 
 void RunJob::run(Progress& progress, bool quiet) {
