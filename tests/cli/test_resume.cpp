@@ -17,9 +17,12 @@
 #include "engine/simulation.hpp"
 #include "io/h5md_reader.hpp"
 
+#include "cli_test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
+using gpf_test::same_bits;
 
 const char* kScene = R"(name = "resume"
 [system]
@@ -88,10 +91,6 @@ class Resume : public ::testing::Test {
 
   fs::path dir_;
 };
-
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
 
 void expect_identical_runs(const fs::path& a, const fs::path& b) {
   const gpf::H5mdReader ra(a), rb(b);

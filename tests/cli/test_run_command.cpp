@@ -15,22 +15,15 @@
 
 #include "render/png_writer.hpp"
 
+#include "cli_test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
+using gpf_test::Outcome;
+using gpf_test::read_json;
+using gpf_test::read_text;
 using nlohmann::json;
-
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 class RunCommand : public ::testing::Test {
  protected:
@@ -65,8 +58,6 @@ class RunCommand : public ::testing::Test {
     o.err = read_text(err);
     return o;
   }
-
-  static json read_json(const fs::path& p) { return json::parse(read_text(p)); }
 
   fs::path dir_;
 };

@@ -18,26 +18,16 @@
 #include "io/h5md_reader.hpp"
 #include "io/scene.hpp"
 
+#include "cli_test_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
+using gpf_test::Outcome;
+using gpf_test::read_json;
+using gpf_test::read_text;
+using gpf_test::same_bits;
 using nlohmann::json;
-
-struct Outcome {
-  int status = -1;
-  std::string out, err;
-};
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-json read_json(const fs::path& p) {
-  return json::parse(read_text(p));
-}
 
 // Two swept keys of two values each; the runs take milliseconds.
 const char* kBase = R"(name = "tiny"
@@ -97,10 +87,6 @@ class Sweep : public ::testing::Test {
 
   fs::path dir_;
 };
-
-bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
-}
 
 // Every observable of two run.h5 files bit for bit.
 void expect_identical_results(const fs::path& a, const fs::path& b) {
