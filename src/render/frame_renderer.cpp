@@ -13,6 +13,7 @@ constexpr Rgba8 kWall{150, 150, 155, 255};
 constexpr Rgba8 kChannelBackground{84, 84, 92, 255};
 // Room kept around the channel for the wall bands, in d: walls are drawn outside y in [0, W].
 constexpr double kWallMargin = 0.3;
+constexpr double kClosePacking = 0.9069;  // pi / (2 sqrt 3), hexagonal close packing of disks
 }  // namespace
 
 void robust_range(const std::vector<double>& values, bool symmetric, double& lo, double& hi) {
@@ -71,8 +72,11 @@ std::string FrameRenderer::bar_title() const {
 const Image& FrameRenderer::render(const FrameState& s, std::string_view caption) {
   compute_field(options_.field, s, options_.bins, values_);
   if (!range_fixed_) {
-    double lo, hi;
-    robust_range(values_, field_is_signed(options_.field), lo, hi);
+    double lo = 0, hi = kClosePacking;
+    // The area fraction has a natural scale, from empty to close packing; percentiles of the
+    // first frame (often the uniform starting lattice) would saturate a plug that forms later.
+    if (options_.field != Field::density)
+      robust_range(values_, field_is_signed(options_.field), lo, hi);
     fix_range(lo, hi);
   }
   colours_.resize(values_.size());
