@@ -65,6 +65,8 @@ pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Freetype REQUIRED)
+# Movies (movie_writer.cpp): FFmpeg's libraries, found through their pkg-config files.
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 # The shaders are read from the source tree at run time (edit without rebuilding) and embedded
 # into the library as a fallback for installed binaries; editing one re-runs this step.
 set(GPF_SHADERS disk.vert disk.frag solid.vert solid.frag)
@@ -87,11 +89,12 @@ add_library(gpf_render STATIC
   src/render/text.cpp
   src/render/colorbar.cpp
   src/render/fields.cpp
-  src/render/frame_renderer.cpp)
+  src/render/frame_renderer.cpp
+  src/render/movie_writer.cpp)
 target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
   ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
-target_link_libraries(gpf_render PRIVATE PkgConfig::EGL PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt
+target_link_libraries(gpf_render PRIVATE PkgConfig::EGL PkgConfig::LIBAV PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt
   ${CMAKE_DL_LIBS})
 
 add_executable(render_bench bench/render_bench.cpp)
@@ -146,4 +149,7 @@ if(BUILD_TESTING)
   add_dependencies(test_cli gpf)
   gpf_test(test_render tests/render/test_render.cpp tests/render/test_frame.cpp)
   target_link_libraries(test_render PRIVATE gpf_render)
+  # Reads movies back with libavformat/libavcodec, independently of the writer.
+  gpf_test(test_movie tests/render/test_movie.cpp)
+  target_link_libraries(test_movie PRIVATE gpf_render PkgConfig::LIBAV)
 endif()

@@ -1,0 +1,275 @@
+// MovieWriter: the movie is read back with libavformat/libavcodec (not with the writer's own
+// code) and checked for what a player relies on: codec, frame count, size, duration, moov before
+// mdat, and pixels that still look like the frames that went in.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "render/movie_writer.hpp"
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavformat/avformat.h>
+#include <libswscale/swscale.h>
+}
+
+using namespace gpf::render;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr Rgba8 kBackground{20, 40, 160, 255};
+constexpr Rgba8 kSquare{230, 200, 30, 255};
+constexpr int kSide = 16;
+
+// Frame k: a kSide square whose left edge moves 4 pixels a frame, so frames differ and their
+// order can be checked.
+int square_x(int k) {
+  return 2 + 4 * k;
+}
+constexpr int kSquareY = 16;
+
+Image frame(int w, int h, int k) {
+  Image image(w, h);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const bool in =
+          x >= square_x(k) && x < square_x(k) + kSide && y >= kSquareY && y < kSquareY + kSide;
+      const Rgba8 c = in ? kSquare : kBackground;
+      std::uint8_t* p = &image.rgba[(std::size_t(y) * w + x) * 4];
+      p[0] = c.r, p[1] = c.g, p[2] = c.b, p[3] = c.a;
+    }
+  return image;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("gpf_test_movie_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// The file's top-level MP4 boxes in order (ISO 14496-12: 32-bit size and type, size 1 means a
+// 64-bit size follows, size 0 runs to the end of the file).
+std::vector<std::string> top_level_boxes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<std::string> boxes;
+  const std::uint64_t file_size = fs::file_size(path);
+  std::uint64_t pos = 0;
+  while (pos + 8 <= file_size) {
+    in.seekg(std::streamoff(pos));
+    unsigned char head[16];
+    in.read(reinterpret_cast<char*>(head), 8);
+    std::uint64_t size = 0;
+    for (int i = 0; i < 4; ++i) size = size << 8 | head[i];
+    boxes.emplace_back(reinterpret_cast<char*>(head + 4), 4);
+    if (size == 1) {
+      in.read(reinterpret_cast<char*>(head + 8), 8);
+      size = 0;
+      for (int i = 8; i < 16; ++i) size = size << 8 | head[i];
+    } else if (size == 0) {
+      size = file_size - pos;
+    }
+    if (size < 8) break;  // corrupt: stop rather than loop
+    pos += size;
+  }
+  return boxes;
+}
+
+struct Decoded {
+  AVCodecID codec = AV_CODEC_ID_NONE;
+  int width = 0, height = 0;
+  double duration = 0;  // seconds, from the stream
+  AVRational frame_rate{0, 1};
+  std::vector<Image> frames;  // decoded and converted back to RGBA
+};
+
+// Decodes every frame with libavcodec and converts it back to RGBA with swscale's default
+// (BT.601 limited range, the inverse of what the writer used).
+Decoded decode(const fs::path& path) {
+  Decoded d;
+  AVFormatContext* format = nullptr;
+  if (avformat_open_input(&format, path.c_str(), nullptr, nullptr) < 0) return d;
+  avformat_find_stream_info(format, nullptr);
+  const int index = av_find_best_stream(format, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
+  if (index < 0) {
+    avformat_close_input(&format);
+    return d;
+  }
+  AVStream* stream = format->streams[index];
+  d.codec = stream->codecpar->codec_id;
+  d.width = stream->codecpar->width;
+  d.height = stream->codecpar->height;
+  d.duration = stream->duration * av_q2d(stream->time_base);
+  d.frame_rate = stream->avg_frame_rate;
+  const AVCodec* codec = avcodec_find_decoder(d.codec);
+  AVCodecContext* decoder = avcodec_alloc_context3(codec);
+  avcodec_parameters_to_context(decoder, stream->codecpar);
+  avcodec_open2(decoder, codec, nullptr);
+  AVPacket* packet = av_packet_alloc();
+  AVFrame* picture = av_frame_alloc();
+  SwsContext* sws = nullptr;
+  auto receive = [&] {
+    while (avcodec_receive_frame(decoder, picture) == 0) {
+      sws = sws_getCachedContext(sws, picture->width, picture->height,
+                                 AVPixelFormat(picture->format), picture->width, picture->height,
+                                 AV_PIX_FMT_RGBA, SWS_BILINEAR, nullptr, nullptr, nullptr);
+      Image image(picture->width, picture->height);
+      std::uint8_t* dst[1] = {image.rgba.data()};
+      const int dst_stride[1] = {image.width * 4};
+      sws_scale(sws, picture->data, picture->linesize, 0, picture->height, dst, dst_stride);
+      d.frames.push_back(std::move(image));
+    }
+  };
+  while (av_read_frame(format, packet) >= 0) {
+    if (packet->stream_index == index) avcodec_send_packet(decoder, packet);
+    av_packet_unref(packet);
+    receive();
+  }
+  avcodec_send_packet(decoder, nullptr);
+  receive();
+  sws_freeContext(sws);
+  av_frame_free(&picture);
+  av_packet_free(&packet);
+  avcodec_free_context(&decoder);
+  avformat_close_input(&format);
+  return d;
+}
+
+// Mean colour of the w x h block at (x0, y0).
+std::array<double, 3> mean(const Image& image, int x0, int y0, int w, int h) {
+  std::array<double, 3> sum{0, 0, 0};
+  for (int y = y0; y < y0 + h; ++y)
+    for (int x = x0; x < x0 + w; ++x) {
+      const Rgba8 c = image.at(x, y);
+      sum[0] += c.r, sum[1] += c.g, sum[2] += c.b;
+    }
+  for (double& s : sum) s /= double(w) * h;
+  return sum;
+}
+
+// Tolerance for a block's mean colour: yuv420p at 8 bits limited range rounds each channel by
+// about 1 level on the way in and out, and CRF 23 on flat areas adds a few more; the inner
+// block (2 pixels away from every edge) avoids the chroma shared with the other colour. 8 of 255
+// still tells the square (230, 200, 30) from the background (20, 40, 160) by a factor > 15.
+constexpr double kColourTolerance = 8;
+
+void expect_colour(const std::array<double, 3>& got, Rgba8 want, const std::string& where) {
+  EXPECT_NEAR(got[0], want.r, kColourTolerance) << where << " red";
+  EXPECT_NEAR(got[1], want.g, kColourTolerance) << where << " green";
+  EXPECT_NEAR(got[2], want.b, kColourTolerance) << where << " blue";
+}
+
+TEST(Movie, TwelveFramesReadBackAsWritten) {
+  const fs::path dir = temp_dir("twelve");
+  const fs::path path = dir / "movie.mp4";
+  constexpr int kW = 64, kH = 48, kFps = 10, kFrames = 12;
+  std::string codec;
+  {
+    MovieWriter movie(path, kW, kH, kFps);
+    codec = movie.codec_name();
+    for (int k = 0; k < kFrames; ++k) movie.add(frame(kW, kH, k));
+    // Nothing under the final name until close(): a reader never sees half a movie.
+    EXPECT_FALSE(fs::exists(path));
+    movie.close();
+    EXPECT_EQ(movie.frames(), kFrames);
+  }
+  ASSERT_TRUE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(dir / "movie.mp4.part"));
+
+  const Decoded d = decode(path);
+  if (codec == "mpeg4")
+    EXPECT_EQ(d.codec, AV_CODEC_ID_MPEG4);
+  else
+    EXPECT_EQ(d.codec, AV_CODEC_ID_H264) << "encoder " << codec;
+  EXPECT_EQ(d.width, kW);
+  EXPECT_EQ(d.height, kH);
+  ASSERT_EQ(d.frames.size(), std::size_t(kFrames));
+  EXPECT_NEAR(d.duration, double(kFrames) / kFps, 1.0 / kFps);
+  EXPECT_NEAR(av_q2d(d.frame_rate), kFps, 0.01);
+
+  // moov first (faststart), then mdat.
+  const std::vector<std::string> boxes = top_level_boxes(path);
+  const auto at = [&](const char* type) {
+    return std::find(boxes.begin(), boxes.end(), type) - boxes.begin();
+  };
+  ASSERT_LT(at("moov"), std::ptrdiff_t(boxes.size()));
+  ASSERT_LT(at("mdat"), std::ptrdiff_t(boxes.size()));
+  EXPECT_LT(at("moov"), at("mdat"));
+
+  // Frames in order, each with the square where that frame put it and background elsewhere.
+  for (int k : {0, 5, 11}) {
+    const Image& image = d.frames[std::size_t(k)];
+    const std::string where = "frame " + std::to_string(k);
+    expect_colour(mean(image, square_x(k) + 2, kSquareY + 2, kSide - 4, kSide - 4), kSquare,
+                  where + " square");
+    expect_colour(mean(image, 0, 0, kW, 12), kBackground, where + " top rows");
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Movie, OddSizesAreCroppedToEven) {
+  const fs::path dir = temp_dir("odd");
+  const fs::path path = dir / "odd.mp4";
+  MovieWriter movie(path, 65, 49, 10);
+  EXPECT_EQ(movie.width(), 64);
+  EXPECT_EQ(movie.height(), 48);
+  for (int k = 0; k < 3; ++k) movie.add(frame(65, 49, k));
+  movie.close();
+  const Decoded d = decode(path);
+  EXPECT_EQ(d.width, 64);
+  EXPECT_EQ(d.height, 48);
+  EXPECT_EQ(d.frames.size(), 3u);
+  fs::remove_all(dir);
+}
+
+TEST(Movie, UnwritablePathIsNamedInTheError) {
+  const fs::path path = fs::temp_directory_path() / "gpf_no_such_dir_for_movies" / "m.mp4";
+  fs::remove_all(path.parent_path());
+  try {
+    MovieWriter movie(path, 64, 48, 10);
+    FAIL() << "expected a MovieError";
+  } catch (const MovieError& e) {
+    EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+    // The libav reason is included, not just "failed".
+    EXPECT_NE(std::string(e.what()).find("No such file or directory"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Movie, WrongFrameSizeIsRejectedAndLeavesNoFile) {
+  const fs::path dir = temp_dir("wrong");
+  const fs::path path = dir / "w.mp4";
+  {
+    MovieWriter movie(path, 64, 48, 10);
+    EXPECT_THROW(movie.add(frame(32, 48, 0)), MovieError);
+  }  // destroyed without close(): abandoned
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(dir / "w.mp4.part"));
+  fs::remove_all(dir);
+}
+
+// Not a correctness test: prints the encoding speed at 1080p. Flat synthetic frames encode
+// faster than rendered disks, so this is an upper bound.
+TEST(Movie, EncodingSpeedAt1080p) {
+  const fs::path dir = temp_dir("speed");
+  constexpr int kFrames = 24;
+  std::vector<Image> frames;
+  for (int k = 0; k < 4; ++k) frames.push_back(frame(1920, 1080, k * 20));
+  MovieWriter movie(dir / "speed.mp4", 1920, 1080, 30);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < kFrames; ++k) movie.add(frames[std::size_t(k % 4)]);
+  movie.close();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("%s veryfast crf 23, 1920x1080: %.1f fps\n", movie.codec_name().c_str(), kFrames / s);
+  EXPECT_EQ(movie.frames(), kFrames);
+  fs::remove_all(dir);
+}
+
+}  // namespace
