@@ -145,7 +145,8 @@ if(BUILD_TESTING)
   target_link_libraries(test_h5 PRIVATE gpf_h5)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
     tests/cli/test_sweep.cpp)
-  target_link_libraries(test_cli PRIVATE gpf_h5 gpf_io gpf_render nlohmann_json::nlohmann_json)
+  target_link_libraries(test_cli PRIVATE gpf_h5 gpf_io gpf_render nlohmann_json::nlohmann_json
+    PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
   gpf_test(test_render tests/render/test_render.cpp tests/render/test_frame.cpp)
   target_link_libraries(test_render PRIVATE gpf_render)

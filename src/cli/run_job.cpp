@@ -22,6 +22,7 @@
 #include "io/atomic_file.hpp"
 #include "io/h5md_file.hpp"
 #include "render/frame_renderer.hpp"
+#include "render/movie_writer.hpp"
 #include "render/png_writer.hpp"
 #include "stats/channel_statistics.hpp"
 #include "stats/run_summary.hpp"
@@ -160,6 +161,11 @@ Json scene_json(const Scene& scene) {
                       ? Json("auto")
                       : Json::array({scene.render.range_lo, scene.render.range_hi})},
         {"gl", scene.render.gl}}},
+      {"movie",
+       {{"enabled", scene.movie.enabled},
+        {"fps", scene.movie.fps},
+        {"crf", scene.movie.crf},
+        {"preset", scene.movie.preset}}},
   };
 }
 
@@ -167,6 +173,7 @@ std::string identity_of(Json scene) {
   scene.erase("file");
   scene.erase("overrides");
   scene.erase("render");  // pictures of a run do not change its results
+  scene.erase("movie");
   if (scene.contains("output") && scene["output"].is_object())
     scene["output"].erase("checkpoint_every");
   return scene.dump();
@@ -273,6 +280,28 @@ struct RunJob::State {
   }
 
   std::filesystem::path frames_dir() const { return out / "frames"; }
+  std::filesystem::path movie_path() const { return out / "movie.mp4"; }
+
+  // DIR/movie.mp4 from the PNG files of this run's frames, encoded once at the end: a resumed
+  // run then needs nothing stored about a half-written movie, and its movie holds every frame
+  // (those drawn before the checkpoint too). Returns the encoding time in seconds.
+  double write_movie() {
+    const auto t0 = Clock::now();
+    const auto frame_path = [&](std::uint64_t k) {
+      return frames_dir() / fmt::format("frame_{:06d}.png", k);
+    };
+    render::Image image = render::read_png(frame_path(0));
+    render::MovieOptions options;
+    options.crf = scene.movie.crf;
+    options.preset = scene.movie.preset;
+    render::MovieWriter movie(movie_path(), image.width, image.height, scene.movie.fps, options);
+    for (std::uint64_t k = 0; k < clock.render_frames; ++k) {
+      if (k > 0) image = render::read_png(frame_path(k));
+      movie.add(image);
+    }
+    movie.close();
+    return seconds_since(t0);
+  }
 
   // Opens the font and the GL context before the first collision, so that a machine that
   // cannot draw fails at once rather than after hours of simulation.
@@ -540,6 +569,9 @@ RunJob::RunJob(const Scene& scene, std::filesystem::path out_dir, std::string co
   s_->summary.start_run(s_->sim->kinetic_energy());
   s_->open_renderer(false);
   s_->open_trajectory(false);
+  // A new run into a folder used before: an old movie would not show this run.
+  std::error_code ignored;
+  std::filesystem::remove(s_->movie_path(), ignored);
 }
 
 RunJob::RunJob(std::unique_ptr<State> state) : s_(std::move(state)) {}
@@ -605,6 +637,9 @@ void RunJob::run(Progress& progress, bool quiet) {
   s.clock.wall_seconds += seconds_since(s.session_start);
   s.session_start = Clock::now();
   s.write_run_file();
+  const bool movie = s.scene.movie.enabled && s.renderer && s.clock.render_frames > 0;
+  double movie_seconds = 0;
+  if (movie) movie_seconds = s.write_movie();
 
   const Simulation& sim = *s.sim;
   const RunSummaryResult r = s.summary.result();
@@ -670,7 +705,8 @@ void RunJob::run(Progress& progress, bool quiet) {
                    {"tc_elastic", r.tc_elastic}};
   j["files"] = {{"run", "run.h5"},
                 {"trajectory_frames", s.clock.frames},
-                {"rendered_frames", s.clock.render_frames}};
+                {"rendered_frames", s.clock.render_frames},
+                {"movie", movie ? Json("movie.mp4") : Json(nullptr)}};
   j["scene"] = scene_json(s.scene);
   const auto summary_path = s.out / "summary.json";
   write_file_atomically(summary_path, j.dump(2) + "\n");
@@ -687,6 +723,9 @@ void RunJob::run(Progress& progress, bool quiet) {
                s.scene.name, sim.collisions_per_particle(), s.clock.wall_seconds,
                s.clock.wall_seconds > 0 ? double(sim.counters().collisions()) / s.clock.wall_seconds
                                         : 0.0);
+    if (movie)
+      fmt::print("gpf: {}: {} frames at {} fps, encoded in {:.3g} s\n", s.movie_path().string(),
+                 s.clock.render_frames, s.scene.movie.fps, movie_seconds);
     if (s.scene.run.warmup_auto)
       fmt::print("gpf: {}\n",
                  s.clock.steady ? fmt::format("steady state from t = {:.6g}", s.clock.steady_since)

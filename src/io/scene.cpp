@@ -41,7 +41,7 @@ constexpr std::string_view kSweepAllowed =
 
 // real_or_auto: a number within the bounds, or the string "auto" ([run] warmup).
 // range_or_auto: [lo, hi] of two finite numbers with lo < hi, or the string "auto" ([render]).
-enum class Kind { integer, real, string, real_or_auto, range_or_auto };
+enum class Kind { integer, real, string, boolean, real_or_auto, range_or_auto };
 
 struct Bounds {
   double lo = -kInf, hi = kInf;
@@ -89,6 +89,9 @@ constexpr std::string_view kMeanNames =
 constexpr std::string_view kColorByNames = "\"ux\", \"uy\", \"speed\", \"cx\" or \"density\"";
 constexpr std::string_view kColormapNames = "\"auto\", \"viridis\" or \"coolwarm\"";
 constexpr std::string_view kGlNames = "\"auto\", \"osmesa\" or \"egl\"";
+constexpr std::string_view kPresetNames =
+    "\"ultrafast\", \"superfast\", \"veryfast\", \"faster\", \"fast\", \"medium\", \"slow\", "
+    "\"slower\", \"veryslow\"";
 constexpr std::string_view kRenderRangeText =
     "\"auto\" or [lo, hi] with finite numbers lo < hi, e.g. range = [-0.5, 0.5]";
 constexpr std::string_view kCxRangeText =
@@ -145,6 +148,11 @@ const std::vector<SectionSpec>& known_sections() {
         {"colormap", Kind::string, {}, kColormapNames},
         {"range", Kind::range_or_auto, {}, kRenderRangeText},
         {"gl", Kind::string, {}, kGlNames}}},
+      {"movie",
+       {{"enabled", Kind::boolean, {}, "true or false"},
+        {"fps", Kind::integer, closed(1, 240)},
+        {"crf", Kind::integer, closed(0, 51)},
+        {"preset", Kind::string, {}, kPresetNames}}},
   };
   return sections;
 }
@@ -541,6 +549,14 @@ class SceneReader {
     return RangeOrAuto{false, v[0], v[1]};
   }
 
+  std::optional<bool> boolean(std::string_view section, std::string_view key) const {
+    const Found f = lookup(section, key, Kind::boolean);
+    if (!f.node) return std::nullopt;
+    const auto* v = f.node->as_boolean();
+    if (!v) wrong_type(f);
+    return v->get();
+  }
+
   std::optional<std::string> string(std::string_view section, std::string_view key) const {
     const Found f = lookup(section, key, Kind::string);
     if (!f.node) return std::nullopt;
@@ -819,6 +835,23 @@ Scene build_scene(const toml::table& file, const std::string& text,
   if (rs.gl != "auto" && rs.gl != "osmesa" && rs.gl != "egl")
     reader.reject("render", "gl", "is not a GL backend", std::string(kGlNames));
 
+  MovieSettings& ms = scene.movie;
+  ms.enabled = reader.boolean("movie", "enabled").value_or(ms.enabled);
+  ms.fps = int(reader.integer("movie", "fps").value_or(ms.fps));
+  ms.crf = int(reader.integer("movie", "crf").value_or(ms.crf));
+  ms.preset = reader.string("movie", "preset").value_or(ms.preset);
+  {
+    // x264's own list (x264.h, x264_preset_names): checked here so a typo fails before the run.
+    static constexpr std::string_view kPresets[] = {"ultrafast", "superfast", "veryfast",
+                                                    "faster",    "fast",      "medium",
+                                                    "slow",      "slower",    "veryslow"};
+    if (std::find(std::begin(kPresets), std::end(kPresets), ms.preset) == std::end(kPresets))
+      reader.reject("movie", "preset", "is not an x264 preset", std::string(kPresetNames));
+  }
+  if (ms.enabled && scene.render.every <= 0)
+    reader.reject("movie", "enabled", "needs frames to make a movie from",
+                  "enabled = false, or render.every > 0");
+
   // Geometry: rules that involve more than one key.
   if (e.boundary_y == BoundaryY::periodic && e.particles < 2)
     reader.reject("system", "particles",
@@ -947,7 +980,7 @@ Sweep parse_sweep(const std::string& text, const std::filesystem::path& path,
       fail(label,
            "name cannot be swept: all points share the sweep's name and are told apart by their "
            "folders; allowed: any key of [system], [collisions], [run], [stats], [output], "
-           "[render]");
+           "[render], [movie]");
     for (const auto& o : overrides) {
       const auto eq = o.find('=');
       std::string set_key = o.substr(0, eq);

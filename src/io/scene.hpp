@@ -56,6 +56,14 @@ struct RenderSettings {
   std::string gl = "auto";  // "auto", "osmesa" or "egl"
 };
 
+// [movie]: DIR/movie.mp4 made from [render]'s frames at the end of a run (docs/scenes.md).
+struct MovieSettings {
+  bool enabled = false;
+  int fps = 30;
+  int crf = 23;                     // x264 constant rate factor, 0 (lossless) .. 51
+  std::string preset = "veryfast";  // an x264 preset name
+};
+
 struct Scene {
   std::string name;                    // output goes to renders/<name>/ unless --out is given
   std::filesystem::path path;          // the file it came from
@@ -70,6 +78,7 @@ struct Scene {
   StatsSettings stats;
   OutputSettings output;
   RenderSettings render;
+  MovieSettings movie;
 };
 
 // Reads and validates a scene; each override is "section.key=value" with a TOML value.

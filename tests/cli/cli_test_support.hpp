@@ -8,6 +8,10 @@
 #include <string>
 #include <vector>
 
+extern "C" {
+#include <libavformat/avformat.h>
+}
+
 namespace gpf_test {
 
 struct Outcome {
@@ -28,6 +32,36 @@ inline nlohmann::json read_json(const std::filesystem::path& p) {
 
 inline bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+// What a player sees in an MP4 file: its video stream's size, frame rate and number of frames
+// (one packet per frame in MP4). All zero if the file cannot be opened.
+struct MovieInfo {
+  int width = 0, height = 0;
+  double fps = 0;
+  long frames = 0;
+};
+
+inline MovieInfo probe_movie(const std::filesystem::path& p) {
+  MovieInfo info;
+  AVFormatContext* format = nullptr;
+  if (avformat_open_input(&format, p.c_str(), nullptr, nullptr) < 0) return info;
+  avformat_find_stream_info(format, nullptr);
+  const int index = av_find_best_stream(format, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
+  if (index >= 0) {
+    const AVStream* stream = format->streams[index];
+    info.width = stream->codecpar->width;
+    info.height = stream->codecpar->height;
+    info.fps = av_q2d(stream->avg_frame_rate);
+    AVPacket* packet = av_packet_alloc();
+    while (av_read_frame(format, packet) >= 0) {
+      info.frames += packet->stream_index == index;
+      av_packet_unref(packet);
+    }
+    av_packet_free(&packet);
+  }
+  avformat_close_input(&format);
+  return info;
 }
 
 }  // namespace gpf_test

@@ -22,6 +22,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using gpf_test::probe_movie;
 using gpf_test::same_bits;
 
 const char* kScene = R"(name = "resume"
@@ -147,9 +148,9 @@ std::string file_bytes(const fs::path& p) {
 TEST_F(Resume, RenderedFramesContinueTheirNumberingAndColours) {
   const std::string scene = (dir_ / "scene.toml").string();
   const std::vector<std::string> render = {
-      "--set",  "render.every=4",   "--set", "render.width=80",
-      "--set",  "render.height=48", "--set", "output.trajectory_every=0",
-      "--quiet"};
+      "--set", "render.every=4",     "--set",  "render.width=80",
+      "--set", "render.height=48",   "--set",  "output.trajectory_every=0",
+      "--set", "movie.enabled=true", "--quiet"};
   auto with = [&](std::vector<std::string> args) {
     args.insert(args.end(), render.begin(), render.end());
     return args;
@@ -174,6 +175,11 @@ TEST_F(Resume, RenderedFramesContinueTheirNumberingAndColours) {
   // colour range of the first frame.
   for (const auto& n : names)
     EXPECT_EQ(file_bytes(dir_ / "whole" / "frames" / n), file_bytes(killed / "frames" / n)) << n;
+  // The movie is encoded at the end from all the frame files, so the resumed run's movie has
+  // the frames of both sessions, like the uninterrupted one.
+  EXPECT_FALSE(fs::exists(killed / "movie.mp4.part"));
+  EXPECT_EQ(probe_movie(killed / "movie.mp4").frames, long(names.size()));
+  EXPECT_EQ(probe_movie(dir_ / "whole" / "movie.mp4").frames, long(names.size()));
 }
 
 TEST_F(Resume, NothingToResumeOrCorruptCheckpointIsAClearError) {

@@ -20,7 +20,9 @@
 namespace {
 
 namespace fs = std::filesystem;
+using gpf_test::MovieInfo;
 using gpf_test::Outcome;
+using gpf_test::probe_movie;
 using gpf_test::read_json;
 using gpf_test::read_text;
 using nlohmann::json;
@@ -192,6 +194,31 @@ TEST_F(RunCommand, RenderWritesOneFramePerIntervalAtTheConfiguredSize) {
   EXPECT_FALSE(fs::exists(dir_ / "work" / "out" / "frames" /
                           ("frame_" + std::string(6 - std::to_string(expected).size(), '0') +
                            std::to_string(expected) + ".png")));
+}
+
+TEST_F(RunCommand, MovieHoldsEveryRenderedFrameAtTheConfiguredRate) {
+  const fs::path scene = write_scene("tiny.toml", kTinyScene);
+  // A movie left by an earlier run into the same folder must not survive a run without one.
+  fs::create_directories(dir_ / "work" / "out");
+  std::ofstream(dir_ / "work" / "out" / "movie.mp4") << "old";
+  ASSERT_EQ(gpf("run '" + scene.string() + "' --out out --quiet").status, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "work" / "out" / "movie.mp4"));
+
+  const Outcome o = gpf("run '" + scene.string() +
+                        "' --out out --quiet --set render.every=0.5 --set render.width=97 " +
+                        "--set render.height=64 --set movie.enabled=true --set movie.fps=5");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const json s = read_json(dir_ / "work" / "out" / "summary.json");
+  EXPECT_EQ(s["files"]["movie"], "movie.mp4");
+  EXPECT_EQ(s["scene"]["movie"]["fps"], 5);
+  const MovieInfo m = probe_movie(dir_ / "work" / "out" / "movie.mp4");
+  EXPECT_EQ(m.frames, s["files"]["rendered_frames"].get<long>());
+  EXPECT_GT(m.frames, 3);
+  EXPECT_EQ(m.width, 96);  // 97 rounded down to even for yuv420p
+  EXPECT_EQ(m.height, 64);
+  EXPECT_NEAR(m.fps, 5.0, 1e-9);
+  EXPECT_NE(o.err.find("cropped to 96x64"), std::string::npos) << o.err;
+  EXPECT_FALSE(fs::exists(dir_ / "work" / "out" / "movie.mp4.part"));
 }
 
 TEST_F(RunCommand, NoGlContextFailsBeforeTheRunNamingTheBackend) {

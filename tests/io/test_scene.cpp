@@ -521,9 +521,10 @@ TEST(SceneStats, UnknownKeyWithSuggestion) {
   expect_contains(error_of("name = \"x\"\n", {"stats.bisn=9"}),
                   {"scenes/test.toml: ", "--set stats.bisn=9", "did you mean stats.bins?",
                    "allowed keys in [stats]"});
-  expect_contains(error_of("name = \"x\"\n[stast]\nbins = 9\n"),
-                  {"scenes/test.toml: ", "unknown section [stast]", "did you mean [stats]?",
-                   "allowed sections: [system], [collisions], [run], [stats], [output], [render]"});
+  expect_contains(
+      error_of("name = \"x\"\n[stast]\nbins = 9\n"),
+      {"scenes/test.toml: ", "unknown section [stast]", "did you mean [stats]?",
+       "allowed sections: [system], [collisions], [run], [stats], [output], [render], [movie]"});
 }
 
 TEST(SceneStats, OverridesOfStatsAndOutput) {
@@ -618,6 +619,46 @@ TEST(SceneRender, BadValuesNameKeyAndAllowed) {
       error_of("name = \"x\"\n[render]\nframes = 3\n"),
       {"unknown key render.frames",
        "allowed keys in [render]: every, width, height, color_by, colormap, range, gl"});
+}
+
+// ---- [movie] ---------------------------------------------------------------------------------
+
+TEST(SceneMovie, DefaultsAreOffAt30FpsCrf23Veryfast) {
+  const Scene s = parse("name = \"x\"\n");
+  EXPECT_FALSE(s.movie.enabled);
+  EXPECT_EQ(s.movie.fps, 30);
+  EXPECT_EQ(s.movie.crf, 23);
+  EXPECT_EQ(s.movie.preset, "veryfast");
+}
+
+TEST(SceneMovie, ValuesFromFileAndOverrides) {
+  const Scene s = parse(
+      "name = \"x\"\n[render]\nevery = 2\n[movie]\nenabled = true\nfps = 12\ncrf = 30\n"
+      "preset = \"medium\"\n");
+  EXPECT_TRUE(s.movie.enabled);
+  EXPECT_EQ(s.movie.fps, 12);
+  EXPECT_EQ(s.movie.crf, 30);
+  EXPECT_EQ(s.movie.preset, "medium");
+  const Scene t =
+      parse("name = \"x\"\n", {"render.every=1", "movie.enabled=true", "movie.preset=ultrafast"});
+  EXPECT_TRUE(t.movie.enabled);
+  EXPECT_EQ(t.movie.preset, "ultrafast");
+}
+
+TEST(SceneMovie, BadValuesNameKeyAndAllowed) {
+  expect_contains(error_of("name = \"x\"\n[render]\nevery = 1\n[movie]\nenabled = 1\n"),
+                  {"scenes/test.toml: ", "movie.enabled = 1", "wrong type", "true or false"});
+  expect_contains(error_of("name = \"x\"\n[movie]\nfps = 0\n"),
+                  {"movie.fps = 0", "out of range", "1 <= fps <= 240"});
+  expect_contains(error_of("name = \"x\"\n", {"movie.crf=52"}),
+                  {"movie.crf = 52 (from --set)", "0 <= crf <= 51"});
+  expect_contains(error_of("name = \"x\"\n[movie]\npreset = \"quick\"\n"),
+                  {"movie.preset = \"quick\"", "is not an x264 preset", "\"veryfast\""});
+  // A movie is made from [render]'s frames: enabling it without frames is a mistake to report.
+  expect_contains(error_of("name = \"x\"\n[movie]\nenabled = true\n"),
+                  {"movie.enabled = true", "needs frames", "render.every > 0"});
+  expect_contains(error_of("name = \"x\"\n[movie]\nfsp = 10\n"),
+                  {"unknown key movie.fsp", "allowed keys in [movie]: enabled, fps, crf, preset"});
 }
 
 // ---- wrong types -----------------------------------------------------------------------------
