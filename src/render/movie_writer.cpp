@@ -157,7 +157,7 @@ MovieWriter::MovieWriter(const std::filesystem::path& path, int width, int heigh
   } else if (m.codec == "libopenh264") {
     e->bit_rate = std::int64_t(even_w) * even_h * fps / 8;  // no CRF: ~0.125 bit per pixel
   } else {
-    // mpeg4 has no CRF; a fixed quantiser is its constant-quality mode. crf 23 -> q 4.
+    // mpeg4 has no CRF; a fixed quantiser is its constant-quality mode. crf 23 -> q 3.
     e->flags |= AV_CODEC_FLAG_QSCALE;
     e->global_quality = FF_QP2LAMBDA * std::clamp(options.crf / 6, 2, 31);
   }

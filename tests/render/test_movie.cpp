@@ -214,6 +214,45 @@ TEST(Movie, TwelveFramesReadBackAsWritten) {
   fs::remove_all(dir);
 }
 
+// The encoders used without libx264 must give a playable movie too: MPEG-4 part 2 (always built
+// into FFmpeg) asked for by name, and an unknown name falling back with one note on stderr.
+TEST(Movie, Mpeg4EncoderWritesAPlayableMovie) {
+  const fs::path dir = temp_dir("mpeg4");
+  const fs::path path = dir / "m4.mp4";
+  MovieOptions options;
+  options.codec = "mpeg4";
+  MovieWriter movie(path, 64, 48, 10, options);
+  ASSERT_EQ(movie.codec_name(), "mpeg4");
+  for (int k = 0; k < 12; ++k) movie.add(frame(64, 48, k));
+  movie.close();
+  const Decoded d = decode(path);
+  EXPECT_EQ(d.codec, AV_CODEC_ID_MPEG4);
+  ASSERT_EQ(d.frames.size(), 12u);
+  EXPECT_NEAR(d.duration, 1.2, 0.1);
+  // MPEG-4 part 2 at q 3 is coarser than x264 at CRF 23: twice the tolerance.
+  const Image& image = d.frames[5];
+  const auto square = mean(image, square_x(5) + 2, kSquareY + 2, kSide - 4, kSide - 4);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(square[std::size_t(c)], (&kSquare.r)[c], 2 * kColourTolerance) << "channel " << c;
+  fs::remove_all(dir);
+}
+
+TEST(Movie, UnknownEncoderFallsBackAndSaysSo) {
+  const fs::path dir = temp_dir("fallback");
+  MovieOptions options;
+  options.codec = "no_such_encoder";
+  testing::internal::CaptureStderr();
+  MovieWriter movie(dir / "f.mp4", 64, 48, 10, options);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(movie.codec_name(), "no_such_encoder");
+  EXPECT_NE(err.find("no_such_encoder is not available"), std::string::npos) << err;
+  EXPECT_NE(err.find(movie.codec_name()), std::string::npos) << err;
+  movie.add(frame(64, 48, 0));
+  movie.close();
+  EXPECT_EQ(decode(dir / "f.mp4").frames.size(), 1u);
+  fs::remove_all(dir);
+}
+
 TEST(Movie, OddSizesAreCroppedToEven) {
   const fs::path dir = temp_dir("odd");
   const fs::path path = dir / "odd.mp4";
