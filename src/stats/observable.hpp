@@ -8,11 +8,11 @@
 namespace gpf {
 
 struct Observable {
-  std::string path;                 // relative to /observables, e.g. "profiles/Ux"
-  std::vector<std::size_t> shape;   // row-major; empty = scalar
-  std::vector<double> values;       // product(shape) values (1 for a scalar)
-  std::string unit;                 // engine units, e.g. "sqrt(g d)", "1" if dimensionless
-  std::string description;          // one line: what it is, how it was computed
+  std::string path;                // relative to /observables, e.g. "profiles/Ux"
+  std::vector<std::size_t> shape;  // row-major; empty = scalar
+  std::vector<double> values;      // product(shape) values (1 for a scalar)
+  std::string unit;                // engine units, e.g. "sqrt(g d)", "1" if dimensionless
+  std::string description;         // one line: what it is, how it was computed
 };
 
 // Physical scales of a run, stored as attributes so that users can convert to the paper's
