@@ -1,5 +1,8 @@
 #pragma once
 // Small helpers shared by the end-to-end tests of the gpf binary.
+#include <sys/wait.h>
+
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -62,6 +65,22 @@ inline MovieInfo probe_movie(const std::filesystem::path& p) {
   }
   avformat_close_input(&format);
   return info;
+}
+
+// Runs the gpf binary (GPF_BINARY) with args from the directory cwd, CI unset so that it sees
+// a normal environment; stdout and stderr go through files in scratch (so there is no progress
+// line either way).
+inline Outcome run_gpf(const std::filesystem::path& cwd, const std::filesystem::path& scratch,
+                       const std::string& args) {
+  const auto out = scratch / "stdout.txt", err = scratch / "stderr.txt";
+  const std::string cmd = "cd '" + cwd.string() + "' && env -u CI '" GPF_BINARY "' " + args +
+                          " >'" + out.string() + "' 2>'" + err.string() + "'";
+  const int rc = std::system(cmd.c_str());
+  Outcome o;
+  o.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  o.out = read_text(out);
+  o.err = read_text(err);
+  return o;
 }
 
 }  // namespace gpf_test

@@ -72,18 +72,7 @@ class Sweep : public ::testing::Test {
     return p;
   }
 
-  // Runs gpf with args from dir_, CI unset (stderr is a file, so no status line either way).
-  Outcome gpf(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = "cd '" + dir_.string() + "' && env -u CI '" GPF_BINARY "' " + args +
-                            " >'" + out.string() + "' 2>'" + err.string() + "'";
-    const int rc = std::system(cmd.c_str());
-    Outcome o;
-    o.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    o.out = read_text(out);
-    o.err = read_text(err);
-    return o;
-  }
+  Outcome gpf(const std::string& args) { return gpf_test::run_gpf(dir_, dir_, args); }
 
   fs::path dir_;
 };
