@@ -148,6 +148,12 @@ if(BUILD_TESTING)
   target_link_libraries(test_cli PRIVATE gpf_h5 gpf_io gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
+  # The reduced reproduction of the paper's qualitative claims (full one: scripts/reproduce.sh).
+  gpf_test(test_reproduction tests/reproduction/test_claims.cpp)
+  target_include_directories(test_reproduction PRIVATE tests/cli)
+  target_link_libraries(test_reproduction PRIVATE gpf_h5 nlohmann_json::nlohmann_json
+    PkgConfig::LIBAV)
+  add_dependencies(test_reproduction gpf)
   gpf_test(test_render tests/render/test_render.cpp tests/render/test_frame.cpp)
   target_link_libraries(test_render PRIVATE gpf_render)
   # Reads movies back with libavformat/libavcodec, independently of the writer.
