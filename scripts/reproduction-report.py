@@ -117,6 +117,17 @@ def cxx_profile(point, b):
     return dx, C
 
 
+def negative_beyond(dx, C, window=10):
+    """Separation beyond which C, averaged over `window` bins (1 d: longer than the crystal's
+    period, whose peaks C follows), stays negative; nan if it ends non-negative."""
+    smooth = np.convolve(C, np.ones(window) / window, mode="valid")
+    centres = np.convolve(dx, np.ones(window) / window, mode="valid")
+    if smooth[-1] >= 0:
+        return float("nan")
+    nonneg = np.nonzero(smooth >= 0)[0]
+    return float(centres[nonneg[-1] + 1]) if len(nonneg) else float(centres[0])
+
+
 def first_zero(dx, C, window=5):
     smooth = np.convolve(C, np.ones(window) / window, mode="same")
     for k in range(window, len(C) - window):
@@ -191,7 +202,7 @@ def fig23_rows(sweep):
     pts = sorted(sweep["points"], key=lambda p: -param(p, "collisions.e_n"))
     head = ("| e_n | nu bins 9-10 | nu bins 1, 18 | exc. kurt. u_x bin 1 | skew u_x bin 5 | "
             "exc. kurt. u_x bin 9 | α_x bin 9 (+, −) | α_y bin 9 (+, −) | α Gaussian | "
-            "g order bin 9 | C_xx zero bin 9 | t_c fraction |")
+            "g order bin 9 | C_xx < 0 beyond | t_c fraction |")
     table = [head, "|" + "---|" * 12]
     for p in pts:
         c = centre_bins(p)
@@ -213,7 +224,7 @@ def fig23_rows(sweep):
             f"{pm(ay[0], aye[0], 1)}, {pm(ay[1], aye[1], 1)}",
             f"{p.get('tails/alpha_gaussian_x_pos')[b9]:.1f}",
             f"{order_amplitude(p, b9):.3f}",
-            f"{first_zero(dx, C):.1f}",
+            f"{negative_beyond(dx, C):.1f}",
             f"{float(p.get('mean_tc_fraction')):.2e}"]) + " |")
     tables.append("\n".join(table))
     by_en = {param(p, "collisions.e_n"): p for p in pts}
@@ -223,7 +234,8 @@ def fig23_rows(sweep):
         k1 = [abs(p.get("gaussianity/excess_kurtosis_x")[p.bin_at(1)]) for p in pts]
         rows.append(("ν = 0.56, β_w = 0.9: P(u_x) in bin 1 stays close to a Gaussian for every e_n "
                      "(Fig. 2a, upper inset)",
-                     f"max over e_n of \\|excess kurtosis\\| in bin 1: {max(k1):.2f}; skewness at "
+                     f"max over e_n of \\|excess kurtosis\\| in bin 1: {max(k1):.2f} (\"close to\": "
+                     f"<= {3 * GAUSS_KURT:.1f}); skewness at "
                      f"e_n = 0.8: {pm(p08.get('profiles/skew_ux')[b1], p08.err('profiles/skew_ux')[b1])}",
                      verdict(max(k1) <= 3 * GAUSS_KURT)))
         s5 = [(param(p, "collisions.e_n"), p.get("profiles/skew_ux")[p.bin_at(5)]) for p in pts]
@@ -262,16 +274,19 @@ def fig23_rows(sweep):
                          f"e_n = 0.8, {a099:.3f} at e_n = 0.99 (a liquid's g is flat there)",
                          verdict(a08 >= 3 * a099 and a08 >= 0.1)))
         dx, C = cxx_profile(p08, b9)
-        zero = first_zero(dx, C)
+        zero = negative_beyond(dx, C)
         far = (dx >= 10) & (dx <= 20)
         cmin = float(np.min(np.convolve(C, np.ones(5) / 5, mode="same")[far]))
         base = centring_baseline(p08, b9)
         rows.append(("C_xx in bin 9 at e_n = 0.8 is strong, and negative beyond x/d ~ 10 "
                      "(Fig. 3b, upper inset)",
-                     f"C_xx(1 d) = {C[np.searchsorted(dx, 1.0)]:.2f}; first zero at x/d = {zero:.1f}; "
+                     f"C_xx(1 d) = {C[np.searchsorted(dx, 1.0)]:.2f}; averaged over 1 d, C_xx stays "
+                     f"negative beyond x/d = {zero:.1f}; "
                      f"minimum over 10 <= x/d <= 20: {cmin:.3f}; the centring on the bin's "
                      f"instantaneous mean alone gives −1/(n−1) = {base:.3f} (n disks in the bin)",
-                     verdict(zero <= 15 and cmin < 0)))
+                     verdict(zero <= 15 and cmin < 0) + (
+                         f" in sign; the length, {zero:.0f} d, is shorter than the paper's ~10 d"
+                         if zero < 7 else "")))
     return rows, "\n\n".join(tables)
 
 
@@ -501,7 +516,9 @@ column "α Gaussian" over the same range, so only an α well below it means over
 {t23 or '_fig2-3-dissipation has no finished points._'}
 
 "g order" is the standard deviation of g(x) over 3 <= x/d <= 8 (0 for a liquid, whose g is
-flat there); "C_xx zero" the first separation where the five-bin smoothed C_xx changes sign.
+flat there); "C_xx < 0 beyond" the separation beyond which C_xx in bin 9, averaged over 1 d,
+stays negative. The centring on the bin's instantaneous mean alone makes C_xx = −1/(n−1) at
+every separation (n disks in the bin: about −0.01 to −0.02 here).
 
 ## Figure 4: rough walls
 
