@@ -90,6 +90,11 @@ add_library(gpf_render STATIC
   src/render/colorbar.cpp
   src/render/fields.cpp
   src/render/frame_renderer.cpp
+  src/render/camera.cpp
+  src/render/spacetime.cpp
+  src/render/window_stats.cpp
+  src/render/panel_layout.cpp
+  src/render/overlay.cpp
   src/render/movie_writer.cpp)
 target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
   ${CMAKE_BINARY_DIR}/generated)
@@ -105,6 +110,8 @@ add_executable(gpf
   src/cli/main.cpp
   src/cli/run_command.cpp
   src/cli/run_job.cpp
+  src/cli/frame_session.cpp
+  src/cli/render_command.cpp
   src/cli/sweep_command.cpp
   src/cli/bench_command.cpp
   src/cli/progress.cpp)
@@ -148,7 +155,8 @@ if(BUILD_TESTING)
   target_link_libraries(test_cli PRIVATE gpf_h5 gpf_io gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
-  gpf_test(test_render tests/render/test_render.cpp tests/render/test_frame.cpp)
+  gpf_test(test_render tests/render/test_render.cpp tests/render/test_frame.cpp
+    tests/render/test_camera.cpp tests/render/test_spacetime.cpp tests/render/test_reference.cpp)
   target_link_libraries(test_render PRIVATE gpf_render)
   # Reads movies back with libavformat/libavcodec, independently of the writer.
   gpf_test(test_movie tests/render/test_movie.cpp)

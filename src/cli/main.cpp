@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/bench_command.hpp"
+#include "cli/render_command.hpp"
 #include "cli/run_command.hpp"
 #include "cli/sweep_command.hpp"
 
@@ -34,6 +35,27 @@ int main(int argc, char** argv) {
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
   run_cmd->add_flag("--quiet,-q", run.quiet, "No progress line and no closing message");
+  run_cmd->add_option("--gl", run.gl, "OpenGL backend for [render] frames (overrides render.gl)")
+      ->check(CLI::IsMember({"auto", "osmesa", "egl"}));
+
+  gpf::RenderOptions render;
+  CLI::App* render_cmd = app.add_subcommand(
+      "render", "Draw the frames of a stored trajectory (DIR/run.h5) again, without simulating");
+  render_cmd->add_option("run", render.run, "A run's run.h5 with a trajectory")->required();
+  render_cmd->add_option("--color", render.color,
+                         "Colour disks by ux, uy, speed, cx or density (render.color_by)");
+  render_cmd->add_option("--camera", render.camera,
+                         "channel, window or wall (render.camera; window and wall need "
+                         "--set render.x_range=[x0,x1])");
+  render_cmd->add_option("--out", render.out, "Output directory (default: DIR/render/)");
+  render_cmd->add_option("--gl", render.gl, "OpenGL backend: auto, osmesa or egl (render.gl)");
+  render_cmd
+      ->add_option("--set", render.overrides,
+                   "Override a [render] or [movie] key: render.key=value, repeatable")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  render_cmd->add_flag("--movie", render.movie, "Also encode OUT/movie.mp4 from the frames");
+  render_cmd->add_flag("--quiet,-q", render.quiet, "No closing message");
 
   gpf::SweepOptions sweep;
   CLI::App* sweep_cmd = app.add_subcommand(
@@ -81,6 +103,7 @@ int main(int argc, char** argv) {
   try {
     if (run_cmd->parsed()) return gpf::run_command(run);
     if (sweep_cmd->parsed()) return gpf::sweep_command(sweep);
+    if (render_cmd->parsed()) return gpf::render_command(render);
     if (bench_cmd->parsed()) return gpf::run_bench(bench);
   } catch (const std::exception& e) {  // the commands report their own errors; this is a backstop
     fmt::print(stderr, "gpf: error: {}\n", e.what());

@@ -32,7 +32,7 @@ int run_command(const RunOptions& options) {
   std::unique_ptr<RunJob> job;
   if (!options.resume.empty()) {
     try {
-      job = RunJob::resume(options.resume);
+      job = RunJob::resume(options.resume, options.gl);
     } catch (const std::exception& e) {
       print_error(e.what());
       return kExitFailure;
@@ -40,7 +40,9 @@ int run_command(const RunOptions& options) {
   } else {
     Scene scene;
     try {
-      scene = load_scene(options.scene, options.overrides);
+      std::vector<std::string> overrides = options.overrides;
+      if (!options.gl.empty()) overrides.push_back("render.gl=" + options.gl);
+      scene = load_scene(options.scene, overrides);
     } catch (const SceneError& e) {
       print_error(e.what());
       return kExitUsage;

@@ -19,6 +19,7 @@ struct RunOptions {
   bool quiet = false;
   std::filesystem::path resume;  // non-empty: continue the run checkpointed in this dir
   std::string command_line;      // as typed, stored in run.h5
+  std::string gl;                // --gl: replaces render.gl (also when resuming)
 };
 
 int run_command(const RunOptions& options);

@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "cli/frame_session.hpp"
 #include "cli/progress.hpp"
 #include "engine/archive.hpp"
 #include "engine/simulation.hpp"
@@ -41,7 +42,8 @@ using Clock = std::chrono::steady_clock;
 constexpr char kCheckpointName[] = "checkpoint.gpf";
 constexpr char kTrajectoryName[] = "trajectory.partial";
 // 2: RunClock gained the [render] frame counter and colour range.
-constexpr std::uint32_t kCheckpointVersion = 2;
+// 3: the frames' session state (co-moving offset, overlay window, space-time rows).
+constexpr std::uint32_t kCheckpointVersion = 3;
 // Collisions per particle between warm-up time-series points, and samples per time-series
 // point while sampling: the series resolves the approach to steady state without growing
 // beyond ~1e5 points even for long runs.
@@ -113,6 +115,17 @@ std::string get_string(ArchiveReader& r) {
   return std::string(v.begin(), v.end());
 }
 
+Json panels_json(const std::vector<PanelSettings>& panels) {
+  Json out = Json::array();
+  for (const PanelSettings& p : panels) {
+    Json j = {{"kind", p.kind}};
+    if (!p.bins.empty()) j["bins"] = p.bins;
+    if (!p.at_auto) j["at"] = Json::array({p.at[0], p.at[1], p.at[2], p.at[3]});
+    out.push_back(j);
+  }
+  return out;
+}
+
 // The scene with every default filled in, as the run used it.
 Json scene_json(const Scene& scene) {
   const EngineConfig& e = scene.engine;
@@ -160,7 +173,21 @@ Json scene_json(const Scene& scene) {
         {"range", scene.render.range_auto
                       ? Json("auto")
                       : Json::array({scene.render.range_lo, scene.render.range_hi})},
-        {"gl", scene.render.gl}}},
+        {"gl", scene.render.gl},
+        {"camera", scene.render.camera},
+        {"x_range", scene.render.x_range_set ? Json::array({scene.render.x_lo, scene.render.x_hi})
+                                             : Json(nullptr)},
+        {"wall", scene.render.wall},
+        {"wall_depth", scene.render.wall_depth},
+        {"comoving", scene.render.comoving},
+        {"comoving_bins", Json::array({scene.render.comoving_lo, scene.render.comoving_hi})},
+        {"bin_lines", scene.render.bin_lines},
+        {"bin_numbers", scene.render.bin_numbers},
+        {"spacetime", scene.render.spacetime},
+        {"spacetime_bins", Json::array({scene.render.spacetime_lo, scene.render.spacetime_hi})},
+        {"spacetime_columns", scene.render.spacetime_columns},
+        {"window", scene.render.window},
+        {"panels", panels_json(scene.render.panels)}}},
       {"movie",
        {{"enabled", scene.movie.enabled},
         {"fps", scene.movie.fps},
@@ -229,8 +256,8 @@ struct RunJob::State {
   RunSummary summary;
   FanOut fanout{summary, stats};
   RunClock clock;
-  std::FILE* trajectory = nullptr;  // frames as they come, copied into run.h5 at the end
-  std::unique_ptr<render::FrameRenderer> renderer;  // with [render] every > 0
+  std::FILE* trajectory = nullptr;         // frames as they come, copied into run.h5 at the end
+  std::unique_ptr<FrameSession> renderer;  // with [render] every > 0
   Snapshot snap;
   Clock::time_point session_start = Clock::now(), last_checkpoint = Clock::now();
 
@@ -308,28 +335,8 @@ struct RunJob::State {
   void open_renderer(bool resuming) {
     const RenderSettings& r = scene.render;
     if (!(r.every > 0)) return;
-    render::FrameOptions o;
-    o.width = r.width;
-    o.height = r.height;
-    o.field = render::parse_field(r.color_by);
-    o.colormap = r.colormap;
-    o.range_auto = r.range_auto;
-    o.range_lo = r.range_lo;
-    o.range_hi = r.range_hi;
-    o.backend = render::parse_backend(r.gl);
-    o.bins = scene.stats.bins;
-    o.velocity_unit = scene.engine.gravity > 0 ? "\u221a(g d)" : "\u221a(T\u2080/m)";
-    try {
-      renderer = std::make_unique<render::FrameRenderer>(o);
-    } catch (const render::GlError& e) {
-      throw std::runtime_error(fmt::format(
-          "[render] needs an OpenGL context for its frames (render.gl = \"{}\"; allowed: \"auto\", "
-          "\"osmesa\", \"egl\"): {}",
-          r.gl, e.what()));
-    } catch (const render::FontError& e) {
-      throw std::runtime_error(fmt::format("[render] needs a font for its frames: {}", e.what()));
-    }
-    if (clock.render_range_fixed) renderer->fix_range(clock.render_lo, clock.render_hi);
+    renderer = std::make_unique<FrameSession>(scene);
+    if (clock.render_range_fixed) renderer->renderer().fix_range(clock.render_lo, clock.render_hi);
     std::filesystem::create_directories(frames_dir());
     if (!resuming) {
       // A new run into a folder used before: its frames must not mix with the old ones.
@@ -337,26 +344,23 @@ struct RunJob::State {
         const std::string name = entry.path().filename().string();
         if (name.starts_with("frame_") && name.ends_with(".png")) std::filesystem::remove(entry);
       }
+      std::error_code ignored;
+      std::filesystem::remove(spacetime_path(), ignored);
     }
   }
 
   void render_frame() {
     Simulation& s = *sim;
     s.snapshot(snap);
-    const render::FrameState state{
-        snap.time, snap.length, snap.width, scene.engine.boundary_y == BoundaryY::walls,
-        snap.x,    snap.y,      snap.vx,    snap.vy};
-    const std::string caption = render::frame_caption(
-        snap.time, scene.engine.gravity > 0 ? "\u221a(d/g)" : "d/\u221aT\u2080",
-        s.collisions_per_particle(), scene.engine.e_n, scene.area_fraction,
-        state.walls ? scene.engine.beta_w : std::numeric_limits<double>::quiet_NaN());
-    const render::Image& image = renderer->render(state, caption);
+    const render::Image& image = renderer->draw(snap, s.collisions_per_particle());
     render::write_png(frames_dir() / fmt::format("frame_{:06d}.png", clock.render_frames), image);
     ++clock.render_frames;
     clock.render_range_fixed = true;
-    clock.render_lo = renderer->range_lo();
-    clock.render_hi = renderer->range_hi();
+    clock.render_lo = renderer->renderer().range_lo();
+    clock.render_hi = renderer->renderer().range_hi();
   }
+
+  std::filesystem::path spacetime_path() const { return out / "spacetime.png"; }
 
   // Advances to time t, stopping on the way for every trajectory frame and every rendered frame
   // (the next stop is the earlier of the two; a time shared by both is one stop).
@@ -402,9 +406,12 @@ struct RunJob::State {
     stats.save(bytes);
     series.save(bytes);
     summary.save(bytes);
+    if (renderer) renderer->save(w);
     w.tag("GPFCKEND");
     write_file_atomically(checkpoint_path(), bytes.str());
     last_checkpoint = Clock::now();
+    // The diagram so far, so that a long run shows its waves before it ends.
+    if (renderer) renderer->write_spacetime(spacetime_path());
   }
 
   void maybe_checkpoint() {
@@ -606,7 +613,8 @@ auto with_checkpoint(const std::filesystem::path& out_dir, const char* doing, Bo
 
 }  // namespace
 
-std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir) {
+std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir,
+                                       const std::string& gl) {
   return with_checkpoint(
       out_dir, "cannot resume",
       [&](std::istream& in, ArchiveReader& r, const CheckpointHeader& h, const Scene& scene) {
@@ -616,8 +624,10 @@ std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir) {
         state->stats.load(in);
         state->series.load(in);
         state->summary.load(in);
-        r.expect("GPFCKEND");
+        if (!gl.empty()) state->scene.render.gl = gl;
         state->open_renderer(true);
+        if (state->renderer) state->renderer->load(r);
+        r.expect("GPFCKEND");
         state->open_trajectory(true);
         return std::unique_ptr<RunJob>(new RunJob(std::move(state)));
       });
@@ -637,6 +647,7 @@ void RunJob::run(Progress& progress, bool quiet) {
   s.clock.wall_seconds += seconds_since(s.session_start);
   s.session_start = Clock::now();
   s.write_run_file();
+  if (s.renderer) s.renderer->write_spacetime(s.spacetime_path());
   const bool movie = s.scene.movie.enabled && s.renderer && s.clock.render_frames > 0;
   double movie_seconds = 0;
   if (movie) movie_seconds = s.write_movie();
@@ -706,6 +717,9 @@ void RunJob::run(Progress& progress, bool quiet) {
   j["files"] = {{"run", "run.h5"},
                 {"trajectory_frames", s.clock.frames},
                 {"rendered_frames", s.clock.render_frames},
+                {"spacetime", s.renderer && s.renderer->has_spacetime() && s.clock.render_frames > 0
+                                  ? Json("spacetime.png")
+                                  : Json(nullptr)},
                 {"movie", movie ? Json("movie.mp4") : Json(nullptr)}};
   j["scene"] = scene_json(s.scene);
   const auto summary_path = s.out / "summary.json";

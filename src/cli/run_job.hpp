@@ -44,8 +44,9 @@ class RunJob {
   // A new run of the scene into out_dir (created).
   RunJob(const Scene& scene, std::filesystem::path out_dir, std::string command_line);
   // Resumes the run whose checkpoint is in out_dir; throws std::runtime_error if there is none
-  // or it is unreadable.
-  static std::unique_ptr<RunJob> resume(const std::filesystem::path& out_dir);
+  // or it is unreadable. A non-empty gl replaces the stored scene's render.gl (gpf run --gl).
+  static std::unique_ptr<RunJob> resume(const std::filesystem::path& out_dir,
+                                        const std::string& gl = {});
   // The scene of the run checkpointed in out_dir, without loading its state (cheap); throws
   // std::runtime_error like resume().
   static Scene checkpoint_scene(const std::filesystem::path& out_dir);

@@ -41,7 +41,19 @@ constexpr std::string_view kSweepAllowed =
 
 // real_or_auto: a number within the bounds, or the string "auto" ([run] warmup).
 // range_or_auto: [lo, hi] of two finite numbers with lo < hi, or the string "auto" ([render]).
-enum class Kind { integer, real, string, boolean, real_or_auto, range_or_auto };
+// pair: [lo, hi] of two finite numbers with lo < hi; bin_pair: [lo, hi] of integers
+// 1 <= lo <= hi <= stats.bins; panels: an array of tables ([[render.panels]]).
+enum class Kind {
+  integer,
+  real,
+  string,
+  boolean,
+  real_or_auto,
+  range_or_auto,
+  pair,
+  bin_pair,
+  panels
+};
 
 struct Bounds {
   double lo = -kInf, hi = kInf;
@@ -94,6 +106,17 @@ constexpr std::string_view kPresetNames =
     "\"slower\", \"veryslow\"";
 constexpr std::string_view kRenderRangeText =
     "\"auto\" or [lo, hi] with finite numbers lo < hi, e.g. range = [-0.5, 0.5]";
+constexpr std::string_view kCameraNames = "\"channel\", \"window\" or \"wall\"";
+constexpr std::string_view kWallNames = "\"bottom\" or \"top\"";
+constexpr std::string_view kBinPairText =
+    "[lo, hi], integers 1 <= lo <= hi <= stats.bins, e.g. [9, 10]";
+constexpr std::string_view kXRangeText =
+    "[x0, x1] in d with finite x0 < x1 and x1 - x0 <= the channel length, e.g. [0, 40]";
+constexpr std::string_view kPanelKinds = "\"pdf_ux\", \"pdf_uy\", \"Ux\", \"T\" or \"nu\"";
+constexpr std::string_view kPanelsText =
+    "an array of tables {kind = \"pdf_ux\" | \"pdf_uy\" | \"Ux\" | \"T\" | \"nu\", bins = [...] "
+    "(pdf panels only), at = [x, y, w, h] (optional, fractions of the frame)}, e.g. "
+    "panels = [{kind = \"pdf_ux\", bins = [1, 9]}, {kind = \"Ux\"}]";
 constexpr std::string_view kCxRangeText =
     "cx_min = cx_max = 0 (automatic range) or cx_min < cx_max";
 
@@ -147,7 +170,21 @@ const std::vector<SectionSpec>& known_sections() {
         {"color_by", Kind::string, {}, kColorByNames},
         {"colormap", Kind::string, {}, kColormapNames},
         {"range", Kind::range_or_auto, {}, kRenderRangeText},
-        {"gl", Kind::string, {}, kGlNames}}},
+        {"gl", Kind::string, {}, kGlNames},
+        {"camera", Kind::string, {}, kCameraNames},
+        {"x_range", Kind::pair, {}, kXRangeText},
+        {"wall", Kind::string, {}, kWallNames},
+        {"wall_depth", Kind::real, above(0), "0 < wall_depth <= system.width"},
+        {"comoving", Kind::boolean, {}, "true or false"},
+        {"comoving_bins", Kind::bin_pair, {}, kBinPairText},
+        {"bin_lines", Kind::boolean, {}, "true or false"},
+        {"bin_numbers", Kind::boolean, {}, "true or false"},
+        {"spacetime", Kind::boolean, {}, "true or false; true needs render.every > 0"},
+        {"spacetime_bins", Kind::bin_pair, {}, kBinPairText},
+        {"spacetime_columns", Kind::integer, closed(0, 10000),
+         "an integer, 0 (one column per d, at most 4096) or 2 <= spacetime_columns <= 10000"},
+        {"window", Kind::integer, closed(1, 100000)},
+        {"panels", Kind::panels, {}, kPanelsText}}},
       {"movie",
        {{"enabled", Kind::boolean, {}, "true or false"},
         {"fps", Kind::integer, closed(1, 240)},
@@ -549,6 +586,125 @@ class SceneReader {
     return RangeOrAuto{false, v[0], v[1]};
   }
 
+  // [lo, hi] of two finite numbers, lo < hi.
+  std::optional<std::pair<double, double>> pair(std::string_view section,
+                                                std::string_view key) const {
+    const Found f = lookup(section, key, Kind::pair);
+    if (!f.node) return std::nullopt;
+    const auto bad = [&](const std::string& problem) {
+      fail(fmt::format("{} = {} {}; allowed: {}", f.key(), f.shown(), problem,
+                       allowed_text(*f.spec)));
+    };
+    const auto* list = f.node->as_array();
+    if (!list) wrong_type(f);
+    if (list->size() != 2) bad(fmt::format("has {} elements, not 2", list->size()));
+    double v[2] = {0, 0};
+    for (std::size_t i = 0; i < 2; ++i) {
+      const toml::node& n = *list->get(i);
+      if (const auto* in = n.as_integer())
+        v[i] = double(in->get());
+      else if (const auto* fp = n.as_floating_point())
+        v[i] = fp->get();
+      else
+        bad(fmt::format("holds {}, not a number", type_name(n)));
+      if (!std::isfinite(v[i])) bad("holds a value that is not finite");
+    }
+    if (!(v[0] < v[1])) bad("is not increasing (x0 must be below x1)");
+    return std::pair(v[0], v[1]);
+  }
+
+  // [lo, hi] of integers 1 <= lo <= hi <= bins.
+  std::optional<std::pair<int, int>> bin_pair(std::string_view section, std::string_view key,
+                                              int bins) const {
+    const Found f = lookup(section, key, Kind::bin_pair);
+    if (!f.node) return std::nullopt;
+    const auto bad = [&](const std::string& problem) {
+      fail(fmt::format("{} = {} {}; allowed: {} (stats.bins = {})", f.key(), f.shown(), problem,
+                       allowed_text(*f.spec), bins));
+    };
+    const auto* list = f.node->as_array();
+    if (!list) wrong_type(f);
+    if (list->size() != 2) bad(fmt::format("has {} elements, not 2", list->size()));
+    std::int64_t v[2] = {0, 0};
+    for (std::size_t i = 0; i < 2; ++i) {
+      const auto* in = list->get(i)->as_integer();
+      if (!in) bad(fmt::format("holds {}, not an integer", type_name(*list->get(i))));
+      v[i] = in->get();
+    }
+    if (v[0] < 1 || v[1] > bins || v[0] > v[1]) bad("is not a band of bins");
+    return std::pair(int(v[0]), int(v[1]));
+  }
+
+  // The overlay panels: an array of tables, each checked key by key.
+  std::optional<std::vector<PanelSettings>> panels(std::string_view section, std::string_view key,
+                                                   int bins) const {
+    const Found f = lookup(section, key, Kind::panels);
+    if (!f.node) return std::nullopt;
+    const auto* list = f.node->as_array();
+    if (!list) wrong_type(f);
+    std::vector<PanelSettings> out;
+    for (std::size_t i = 0; i < list->size(); ++i) {
+      const std::string name = fmt::format("{}[{}]", f.key(), i);
+      const auto bad = [&](const std::string& what, std::string_view allowed) {
+        fail(fmt::format("{}{} {}; allowed: {}", name, f.origin, what, allowed));
+      };
+      const toml::table* t = list->get(i)->as_table();
+      if (!t) bad(fmt::format("is {}, not a table", type_name(*list->get(i))), kPanelsText);
+      for (auto&& [k, node] : *t)
+        if (k.str() != "kind" && k.str() != "bins" && k.str() != "at")
+          bad(fmt::format("has the unknown key {}", k.str()), "keys kind, bins, at");
+      PanelSettings p;
+      const auto* kind = t->get_as<std::string>("kind");
+      if (!kind) bad("has no kind (a string)", kPanelKinds);
+      p.kind = kind->get();
+      const bool pdf = p.kind == "pdf_ux" || p.kind == "pdf_uy";
+      if (!pdf && p.kind != "Ux" && p.kind != "T" && p.kind != "nu")
+        bad(fmt::format("has kind = \"{}\", not a panel kind", p.kind), kPanelKinds);
+      const std::string bins_allowed =
+          fmt::format("bins = [b, ...], 1 to 6 distinct integers 1 <= b <= stats.bins = {}", bins);
+      if (const toml::node* b = t->get("bins")) {
+        if (!pdf)
+          bad(fmt::format("has bins, but a {} profile spans all bins", p.kind),
+              "bins only with kind = \"pdf_ux\" or \"pdf_uy\"");
+        const auto* arr = b->as_array();
+        if (!arr || arr->empty() || arr->size() > 6)
+          bad("has bins that are not a list of 1 to 6 bins", bins_allowed);
+        for (const toml::node& e : *arr) {
+          const auto* v = e.as_integer();
+          if (!v || v->get() < 1 || v->get() > bins)
+            bad(fmt::format("has bins = {}", value_text(*b, f.doc)), bins_allowed);
+          if (std::find(p.bins.begin(), p.bins.end(), int(v->get())) != p.bins.end())
+            bad(fmt::format("lists bin {} twice", v->get()), bins_allowed);
+          p.bins.push_back(int(v->get()));
+        }
+      } else if (pdf) {
+        bad("has no bins", bins_allowed);
+      }
+      if (const toml::node* a = t->get("at")) {
+        constexpr std::string_view at_allowed =
+            "at = [x, y, w, h]: fractions of the frame from its top-left corner, x, y >= 0, "
+            "w, h >= 0.05, x + w <= 1, y + h <= 1";
+        const auto* arr = a->as_array();
+        if (!arr || arr->size() != 4) bad("has an at that is not [x, y, w, h]", at_allowed);
+        for (std::size_t j = 0; j < 4; ++j) {
+          const toml::node& e = *arr->get(j);
+          if (const auto* in = e.as_integer())
+            p.at[j] = double(in->get());
+          else if (const auto* fp = e.as_floating_point())
+            p.at[j] = fp->get();
+          else
+            bad(fmt::format("has at = {}", value_text(*a, f.doc)), at_allowed);
+        }
+        if (!(p.at[0] >= 0 && p.at[1] >= 0 && p.at[2] >= 0.05 && p.at[3] >= 0.05 &&
+              p.at[0] + p.at[2] <= 1 + 1e-9 && p.at[1] + p.at[3] <= 1 + 1e-9))
+          bad(fmt::format("has at = {}", value_text(*a, f.doc)), at_allowed);
+        p.at_auto = false;
+      }
+      out.push_back(std::move(p));
+    }
+    return out;
+  }
+
   std::optional<bool> boolean(std::string_view section, std::string_view key) const {
     const Found f = lookup(section, key, Kind::boolean);
     if (!f.node) return std::nullopt;
@@ -835,6 +991,46 @@ Scene build_scene(const toml::table& file, const std::string& text,
   if (rs.gl != "auto" && rs.gl != "osmesa" && rs.gl != "egl")
     reader.reject("render", "gl", "is not a GL backend", std::string(kGlNames));
 
+  rs.camera = reader.string("render", "camera").value_or(rs.camera);
+  if (rs.camera != "channel" && rs.camera != "window" && rs.camera != "wall")
+    reader.reject("render", "camera", "is not a camera", std::string(kCameraNames));
+  if (const auto xr = reader.pair("render", "x_range")) {
+    rs.x_range_set = true;
+    rs.x_lo = xr->first;
+    rs.x_hi = xr->second;
+  }
+  if (rs.camera != "channel" && !rs.x_range_set)
+    reader.fail(
+        fmt::format("render.x_range is missing; render.camera = \"{}\" needs it; allowed: {}",
+                    rs.camera, kXRangeText));
+  rs.wall = reader.string("render", "wall").value_or(rs.wall);
+  if (rs.wall != "bottom" && rs.wall != "top")
+    reader.reject("render", "wall", "is not a wall", std::string(kWallNames));
+  rs.wall_depth = reader.real("render", "wall_depth").value_or(rs.wall_depth);
+  rs.comoving = reader.boolean("render", "comoving").value_or(rs.comoving);
+  rs.comoving_lo = 1, rs.comoving_hi = st.bins;
+  if (const auto b = reader.bin_pair("render", "comoving_bins", st.bins))
+    rs.comoving_lo = b->first, rs.comoving_hi = b->second;
+  rs.bin_lines = reader.boolean("render", "bin_lines").value_or(rs.bin_lines);
+  rs.bin_numbers = reader.boolean("render", "bin_numbers").value_or(rs.bin_numbers);
+  rs.spacetime = reader.boolean("render", "spacetime").value_or(rs.spacetime);
+  rs.spacetime_lo = 1, rs.spacetime_hi = st.bins;
+  if (const auto b = reader.bin_pair("render", "spacetime_bins", st.bins))
+    rs.spacetime_lo = b->first, rs.spacetime_hi = b->second;
+  rs.spacetime_columns =
+      int(reader.integer("render", "spacetime_columns").value_or(rs.spacetime_columns));
+  if (rs.spacetime_columns == 1)
+    reader.reject("render", "spacetime_columns", "is out of range",
+                  "0 (one column per d, at most 4096) or 2 <= spacetime_columns <= 10000");
+  rs.window = int(reader.integer("render", "window").value_or(rs.window));
+  if (auto p = reader.panels("render", "panels", st.bins)) rs.panels = std::move(*p);
+  if (rs.spacetime && rs.every <= 0)
+    reader.reject("render", "spacetime", "needs frames: its rows are taken at the frames",
+                  "spacetime = false, or render.every > 0");
+  if (!rs.panels.empty() && rs.every <= 0)
+    reader.reject("render", "panels", "needs frames to be drawn into",
+                  "no panels, or render.every > 0");
+
   MovieSettings& ms = scene.movie;
   ms.enabled = reader.boolean("movie", "enabled").value_or(ms.enabled);
   ms.fps = int(reader.integer("movie", "fps").value_or(ms.fps));
@@ -871,6 +1067,19 @@ Scene build_scene(const toml::table& file, const std::string& text,
         fmt::format("L >= {}, i.e. area_fraction <= {:.4g} (or more particles)",
                     format_number(kMinLength), std::floor(max_nu * 1e4) / 1e4));
   }
+  // [render] rules that need the channel's geometry.
+  if (rs.camera == "wall" && e.boundary_y != BoundaryY::walls)
+    reader.reject("render", "camera", "shows a wall, but this channel has none",
+                  "\"channel\" or \"window\" when system.boundary_y = \"periodic\"");
+  if (rs.x_range_set && rs.x_hi - rs.x_lo > e.length * (1 + 1e-12))
+    reader.reject("render", "x_range",
+                  fmt::format("is longer than the channel (L = {:.4g})", e.length),
+                  std::string(kXRangeText));
+  if (rs.wall_depth > e.width)
+    reader.reject("render", "wall_depth",
+                  fmt::format("is deeper than the channel is wide (system.width = {})",
+                              format_number(e.width)),
+                  "0 < wall_depth <= system.width");
   check_packing(reader, e, scene.area_fraction);
   return scene;
 }

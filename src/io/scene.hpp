@@ -45,6 +45,14 @@ struct OutputSettings {
   double checkpoint_every = 300;  // wall-clock seconds between checkpoints; 0 = none
 };
 
+// One overlay panel of [render] panels (src/render/overlay.hpp, docs/scenes.md).
+struct PanelSettings {
+  std::string kind;             // "pdf_ux", "pdf_uy", "Ux", "T" or "nu"
+  std::vector<int> bins;        // pdf panels: the bins (1-based) drawn, one curve each
+  bool at_auto = true;          // no `at`: stacked in the column at the right of the frame
+  double at[4] = {0, 0, 0, 0};  // x, y, width, height as fractions of the frame (top-left origin)
+};
+
 // [render]: PNG frames drawn during the run (src/render/frame_renderer.hpp, docs/scenes.md).
 struct RenderSettings {
   double every = 0;  // time between frames; 0 = no frames
@@ -54,6 +62,22 @@ struct RenderSettings {
   bool range_auto = true;         // range = "auto": fixed from the first rendered frame
   double range_lo = 0, range_hi = 0;
   std::string gl = "auto";  // "auto", "osmesa" or "egl"
+  // Camera (src/render/camera.hpp): "channel", "window" (x_range) or "wall" (x_range, wall,
+  // wall_depth); comoving moves it with the mean c_x of bins comoving_bins.
+  std::string camera = "channel";
+  bool x_range_set = false;
+  double x_lo = 0, x_hi = 0;
+  std::string wall = "bottom";  // or "top"
+  double wall_depth = 6;
+  bool comoving = false;
+  int comoving_lo = 1, comoving_hi = 0;  // 0: stats.bins (filled in by the reader)
+  bool bin_lines = false, bin_numbers = false;
+  // DIR/spacetime.png (src/render/spacetime.hpp): area fraction of bins spacetime_lo ... hi.
+  bool spacetime = false;
+  int spacetime_lo = 1, spacetime_hi = 0;  // 0: stats.bins (filled in by the reader)
+  int spacetime_columns = 0;               // 0: one per d of channel length, at most 4096
+  int window = 50;                         // frames the overlay panels average over
+  std::vector<PanelSettings> panels;
 };
 
 // [movie]: DIR/movie.mp4 made from [render]'s frames at the end of a run (docs/scenes.md).

@@ -1,13 +1,16 @@
 #pragma once
-// One complete frame of a run: the whole channel with its disks coloured by a field, a colour
-// bar with the field's name, unit and tick values, and a caption line at the top. Takes only a
-// FrameState (positions and velocities), never the engine.
+// One complete frame of a run: the part of the channel a camera shows (camera.hpp) with its disks
+// coloured by a field, optional bin lines and numbers, a colour bar with the field's name, unit
+// and tick values, and a caption line at the top; optionally a column at the right left free
+// for overlay panels (overlay.hpp). Takes only a FrameState (positions and velocities), never
+// the engine.
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "render/camera.hpp"
 #include "render/colorbar.hpp"
 #include "render/colormap.hpp"
 #include "render/disk_pass.hpp"
@@ -28,23 +31,41 @@ struct FrameOptions {
   std::filesystem::path font = kDefaultFontPath;
   int bins = 18;                              // strips for the bin-local mean velocity
   std::string velocity_unit = "\u221a(g d)";  // shown on the colour bar of velocity fields
+  CameraSpec camera;                          // what part of the channel is shown
+  bool bin_lines = false;                     // dashed lines between the `bins` strips
+  bool bin_numbers = false;                   // the strips' numbers (1 at y = 0) at the left
+  double side_fraction = 0;  // width of a column at the right kept free for panels, of W
 };
 
 // Where the parts of the last frame went, in image pixels (top-left origin).
 struct FrameLayout {
-  Viewport caption;  // the band of the caption line
-  Viewport channel;  // the bounding box of the channel's strips
-  // The channel is drawn in strips (one unless it is long): strip i shows x in
-  // [i L / k, (i + 1) L / k], top to bottom, with its own world -> pixel mapping.
+  int width = 0, height = 0;  // the frame
+  Viewport caption;           // the band of the caption line
+  Viewport channel;           // the bounding box of the channel's strips
+  // The camera's view is drawn in strips (one unless it is long): strip i shows x in
+  // [x0 + i w / k, x0 + (i + 1) w / k] (w = x1 - x0 of the view), top to bottom, with its own
+  // world -> pixel mapping. For the whole channel x0 = the co-moving offset (0 without).
   std::vector<Viewport> strips;
   std::vector<Mapping> strip_mappings;
   Viewport bar;        // the colour bar's gradient, exactly
   Viewport bar_title;  // the colour bar's title text
   int caption_px = 0;  // caption font size
   Mapping mapping;     // world -> pixels of the first strip
+  WorldRect view;      // the world rectangle shown (all strips together)
+  Viewport side;       // the column kept for panels (width 0 without one)
+  Viewport content;    // where the channel may go: the frame less caption, bar and side
 };
 
 inline constexpr Rgba8 kFrameBackground{24, 24, 28, 255};
+
+// Something drawn over a frame in two steps, like the overlay panels: geometry with GL into the
+// framebuffer before it is read back, then text into the image after.
+class FrameOverlay {
+ public:
+  virtual ~FrameOverlay() = default;
+  virtual void draw_gl(const FrameLayout& layout, Font& font) = 0;
+  virtual void draw_text(Image& image, Font& font, const FrameLayout& layout) = 0;
+};
 
 class FrameRenderer {
  public:
@@ -55,9 +76,11 @@ class FrameRenderer {
   FrameRenderer(const FrameRenderer&) = delete;
   FrameRenderer& operator=(const FrameRenderer&) = delete;
 
-  // Draws one frame; the returned image stays valid until the next call. The first frame fixes
-  // the colour range when it is automatic.
-  const Image& render(const FrameState& state, std::string_view caption);
+  // Draws one frame with the camera moved by x_offset along x (the co-moving offset; 0 for a
+  // fixed camera); the returned image stays valid until the next call, and overlays may draw
+  // into it. The first frame fixes the colour range when it is automatic.
+  Image& render(const FrameState& state, std::string_view caption, double x_offset = 0,
+                FrameOverlay* overlay = nullptr);
 
   const FrameLayout& layout() const { return layout_; }
   const Colormap& colormap() const { return *map_; }
@@ -65,6 +88,8 @@ class FrameRenderer {
   std::string bar_title() const;
   Font& font() { return font_; }
   const GlContext& context() const { return *context_; }
+  GlContext& context() { return *context_; }
+  const FrameOptions& options() const { return options_; }
 
   // The colour range; fixed by the first frame (or by the options) and then never changed.
   bool range_fixed() const { return range_fixed_; }
@@ -81,6 +106,7 @@ class FrameRenderer {
   const Colormap* map_ = nullptr;
   bool range_fixed_ = false;
   double lo_ = 0, hi_ = 1;
+  void draw_bins(const FrameState& s);
   FrameLayout layout_;
   Image image_;
   std::vector<double> values_;

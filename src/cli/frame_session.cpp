@@ -1,0 +1,170 @@
+#include "cli/frame_session.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "render/overlay.hpp"
+#include "render/png_writer.hpp"
+#include "render/spacetime.hpp"
+#include "render/window_stats.hpp"
+
+namespace gpf {
+
+std::string frame_time_unit(const Scene& scene) {
+  return scene.engine.gravity > 0 ? "\u221a(d/g)" : "d/\u221aT\u2080";
+}
+
+namespace {
+
+render::CameraSpec camera_spec(const RenderSettings& r) {
+  render::CameraSpec c;
+  c.kind = render::parse_camera(r.camera);
+  c.x0 = r.x_lo;
+  c.x1 = r.x_hi;
+  c.wall = render::parse_wall_side(r.wall);
+  c.wall_depth = r.wall_depth;
+  return c;
+}
+
+std::vector<render::Panel> panels_of(const RenderSettings& r) {
+  std::vector<render::Panel> out;
+  for (const PanelSettings& s : r.panels) {
+    render::Panel p;
+    p.kind = render::parse_panel_kind(s.kind);
+    p.bins = s.bins;
+    p.at_auto = s.at_auto;
+    std::copy(std::begin(s.at), std::end(s.at), std::begin(p.at));
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+}  // namespace
+
+FrameSession::FrameSession(const Scene& scene)
+    : scene_(scene), walls_(scene.engine.boundary_y == BoundaryY::walls) {
+  const RenderSettings& r = scene.render;
+  const bool gravity = scene.engine.gravity > 0;
+  render::FrameOptions o;
+  o.width = r.width;
+  o.height = r.height;
+  o.field = render::parse_field(r.color_by);
+  o.colormap = r.colormap;
+  o.range_auto = r.range_auto;
+  o.range_lo = r.range_lo;
+  o.range_hi = r.range_hi;
+  o.backend = render::parse_backend(r.gl);
+  o.bins = scene.stats.bins;
+  o.velocity_unit = gravity ? "\u221a(g d)" : "\u221a(T\u2080/m)";
+  o.camera = camera_spec(r);
+  o.bin_lines = r.bin_lines;
+  o.bin_numbers = r.bin_numbers;
+  const std::vector<render::Panel> panels = panels_of(r);
+  o.side_fraction = render::side_fraction(panels);
+  try {
+    renderer_ = std::make_unique<render::FrameRenderer>(o);
+    if (!panels.empty()) {
+      render::OverlayOptions oo;
+      oo.panels = panels;
+      oo.length = scene.engine.length;
+      oo.width = scene.engine.width;
+      oo.velocity_unit = o.velocity_unit;
+      oo.temperature_unit = gravity ? "g d" : "T\u2080";
+      overlay_ = std::make_unique<render::OverlayPainter>(renderer_->context(), std::move(oo));
+    }
+  } catch (const render::GlError& e) {
+    throw std::runtime_error(fmt::format(
+        "[render] needs an OpenGL context for its frames (render.gl = \"{}\"; allowed: \"auto\", "
+        "\"osmesa\", \"egl\"): {}",
+        r.gl, e.what()));
+  } catch (const render::FontError& e) {
+    throw std::runtime_error(fmt::format("[render] needs a font for its frames: {}", e.what()));
+  }
+  if (!panels.empty()) {
+    render::WindowOptions wo;
+    wo.bins = scene.stats.bins;
+    wo.frames = r.window;
+    for (const render::Panel& p : panels)
+      for (int b : p.bins)
+        if (std::find(wo.pdf_bins.begin(), wo.pdf_bins.end(), b) == wo.pdf_bins.end())
+          wo.pdf_bins.push_back(b);
+    window_ = std::make_unique<render::WindowStats>(wo);
+  }
+  if (r.spacetime) {
+    render::SpacetimeOptions so;
+    so.bins = scene.stats.bins;
+    so.bin_lo = r.spacetime_lo;
+    so.bin_hi = r.spacetime_hi;
+    // About one column per d: finer than a disk resolves nothing a density wave shows.
+    so.columns = r.spacetime_columns > 0
+                     ? r.spacetime_columns
+                     : std::clamp(static_cast<int>(std::lround(scene.engine.length)), 2, 4096);
+    spacetime_ =
+        std::make_unique<render::SpacetimeDiagram>(so, scene.engine.length, scene.engine.width);
+  }
+}
+
+FrameSession::~FrameSession() {
+  overlay_.reset();  // its GL objects go before the renderer's context
+}
+
+render::FrameState FrameSession::state_of(const Snapshot& snap) const {
+  return {snap.time, snap.length, snap.width, walls_, snap.x, snap.y, snap.vx, snap.vy};
+}
+
+const render::Image& FrameSession::draw(const Snapshot& snap, double cpp) {
+  const RenderSettings& r = scene_.render;
+  const render::FrameState state = state_of(snap);
+  double offset = 0;
+  if (r.comoving) {
+    const double mean = render::band_mean_velocity(snap.y, snap.vx, snap.width, scene_.stats.bins,
+                                                   r.comoving_lo, r.comoving_hi);
+    offset = comoving_.advance(snap.time, mean, snap.length);
+  }
+  if (window_) window_->add(state);
+  if (spacetime_) spacetime_->add(state, offset);
+  if (overlay_) overlay_->set_window(window_.get());
+  const std::string caption = render::frame_caption(
+      snap.time, frame_time_unit(scene_), cpp, scene_.engine.e_n, scene_.area_fraction,
+      walls_ ? scene_.engine.beta_w : std::numeric_limits<double>::quiet_NaN());
+  return renderer_->render(state, caption, offset, overlay_.get());
+}
+
+void FrameSession::write_spacetime(const std::filesystem::path& path) const {
+  if (!spacetime_ || spacetime_->rows() == 0) return;
+  render::SpacetimeDiagram::Style st;
+  st.width = scene_.render.width;
+  st.height = scene_.render.height;
+  st.time_unit = frame_time_unit(scene_);
+  st.comoving = scene_.render.comoving;
+  const render::Image image = spacetime_->draw(renderer_->font(), render::Colormap::viridis(), st);
+  render::write_png(path, image);
+}
+
+void FrameSession::save(ArchiveWriter& w) const {
+  w.tag("GPFFRAME");
+  w.put(comoving_);
+  w.put(window_ ? window_->save() : std::vector<double>{});
+  w.put(spacetime_ ? spacetime_->times() : std::vector<double>{});
+  w.put(spacetime_ ? spacetime_->values() : std::vector<double>{});
+}
+
+void FrameSession::load(ArchiveReader& r) {
+  r.expect("GPFFRAME");
+  r.get(comoving_);
+  std::vector<double> window, times, values;
+  r.get(window);
+  r.get(times);
+  r.get(values);
+  try {
+    if (window_) window_->restore(window);
+    if (spacetime_) spacetime_->restore(std::move(times), std::move(values));
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string("checkpoint: ") + e.what());
+  }
+}
+
+}  // namespace gpf

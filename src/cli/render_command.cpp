@@ -1,0 +1,167 @@
+#include "cli/render_command.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "cli/frame_session.hpp"
+#include "cli/run_command.hpp"
+#include "io/h5md_reader.hpp"
+#include "io/scene.hpp"
+#include "render/fields.hpp"
+#include "render/movie_writer.hpp"
+#include "render/png_writer.hpp"
+
+namespace gpf {
+
+namespace {
+
+void print_error(const std::string& message) {
+  fmt::print(stderr, "gpf: error: {}\n", message);
+}
+
+constexpr char kSetPrefix[] = "\n# --set ";
+
+}  // namespace
+
+void split_stored_scene(const std::string& stored, std::string& text,
+                        std::vector<std::string>& overrides) {
+  // gpf run wrote the scene's text and then "\n# --set X" per override, in order: peel them off
+  // the end, so a "# --set" comment inside the file itself stays part of its text.
+  text = stored;
+  std::vector<std::string> found;
+  for (;;) {
+    const auto pos = text.rfind(kSetPrefix);
+    if (pos == std::string::npos || text.find('\n', pos + 1) != std::string::npos) break;
+    found.push_back(text.substr(pos + sizeof kSetPrefix - 1));
+    text.erase(pos);
+  }
+  overrides.assign(found.rbegin(), found.rend());
+}
+
+int render_command(const RenderOptions& o) {
+  // Flags first: a wrong field or backend is a usage error, whatever the file holds.
+  if (!o.color.empty()) {
+    try {
+      render::parse_field(o.color);
+    } catch (const std::invalid_argument&) {
+      print_error(
+          fmt::format("--color {} is not a field; allowed: ux, uy, speed, cx, density", o.color));
+      return kExitUsage;
+    }
+  }
+  if (!o.gl.empty() && o.gl != "auto" && o.gl != "osmesa" && o.gl != "egl") {
+    print_error(fmt::format("--gl {} is not a GL backend; allowed: auto, osmesa, egl", o.gl));
+    return kExitUsage;
+  }
+  for (const std::string& s : o.overrides)
+    if (!s.starts_with("render.") && !s.starts_with("movie.")) {
+      print_error(fmt::format(
+          "--set {}: gpf render changes only how frames are drawn; allowed: render.KEY=VALUE "
+          "or movie.KEY=VALUE",
+          s));
+      return kExitUsage;
+    }
+
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(o.run, ec)) {
+    print_error(fmt::format("{}: no such file (gpf render takes a run's run.h5)", o.run.string()));
+    return kExitFailure;
+  }
+  std::optional<H5mdReader> reader;
+  std::optional<H5mdParameters> parameters;
+  try {
+    reader.emplace(o.run);
+    parameters = reader->parameters();
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return kExitFailure;
+  }
+  if (reader->frames() == 0) {
+    print_error(fmt::format(
+        "{}: holds no trajectory (/particles/all); gpf render needs one: run the scene with "
+        "output.trajectory_every > 0",
+        o.run.string()));
+    return kExitFailure;
+  }
+  if (!parameters) {
+    print_error(fmt::format("{}: holds no /parameters/scene to take the render settings from",
+                            o.run.string()));
+    return kExitFailure;
+  }
+
+  std::string text;
+  std::vector<std::string> overrides;
+  split_stored_scene(parameters->scene, text, overrides);
+  const std::filesystem::path where = o.run.string() + ":/parameters/scene";
+  Scene scene;
+  try {
+    // render.every only decides when gpf run draws; here the frames are the trajectory's, but
+    // rules such as "spacetime needs frames" read it, so it is set to their spacing.
+    const Scene stored = parse_scene(text, where, overrides);
+    overrides.push_back(fmt::format("render.every={}", stored.output.trajectory_every));
+    if (!o.color.empty()) overrides.push_back("render.color_by=" + o.color);
+    if (!o.camera.empty()) overrides.push_back("render.camera=" + o.camera);
+    if (!o.gl.empty()) overrides.push_back("render.gl=" + o.gl);
+    overrides.insert(overrides.end(), o.overrides.begin(), o.overrides.end());
+    scene = parse_scene(text, where, overrides);
+  } catch (const SceneError& e) {
+    print_error(e.what());
+    return kExitUsage;
+  }
+  if (static_cast<std::size_t>(scene.engine.particles) != reader->particles()) {
+    print_error(fmt::format("{}: the trajectory holds {} disks, its scene {}", o.run.string(),
+                            reader->particles(), scene.engine.particles));
+    return kExitFailure;
+  }
+
+  const std::filesystem::path out = o.out.empty() ? o.run.parent_path() / "render" : o.out;
+  const std::filesystem::path frames = out / "frames";
+  try {
+    std::filesystem::create_directories(frames);
+    // Frames of an earlier gpf render into the same place must not mix with these.
+    for (const auto& entry : std::filesystem::directory_iterator(frames)) {
+      const std::string name = entry.path().filename().string();
+      if (name.starts_with("frame_") && name.ends_with(".png")) std::filesystem::remove(entry);
+    }
+  } catch (const std::filesystem::filesystem_error& e) {
+    print_error(
+        fmt::format("cannot write the output directory {}: {}", out.string(), e.code().message()));
+    return kExitFailure;
+  }
+
+  try {
+    FrameSession session(scene);
+    std::optional<render::MovieWriter> movie;
+    Snapshot snap;
+    const double n = double(reader->particles());
+    for (std::size_t k = 0; k < reader->frames(); ++k) {
+      const std::int64_t step = reader->read_frame(k, snap);
+      const render::Image& image = session.draw(snap, double(step) / n);
+      render::write_png(frames / fmt::format("frame_{:06d}.png", k), image);
+      if (o.movie) {
+        if (!movie) {
+          render::MovieOptions mo;
+          mo.crf = scene.movie.crf;
+          mo.preset = scene.movie.preset;
+          movie.emplace(out / "movie.mp4", image.width, image.height, scene.movie.fps, mo);
+        }
+        movie->add(image);
+      }
+    }
+    if (movie) movie->close();
+    session.write_spacetime(out / "spacetime.png");
+    if (!o.quiet) {
+      fmt::print("gpf: wrote {} frames to {}\n", reader->frames(), frames.string());
+      if (session.has_spacetime()) fmt::print("gpf: wrote {}\n", (out / "spacetime.png").string());
+      if (movie) fmt::print("gpf: wrote {}\n", (out / "movie.mp4").string());
+    }
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace gpf

@@ -1,0 +1,124 @@
+#include "render/overlay.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "render/plot.hpp"
+
+namespace gpf::render {
+
+struct OverlayPainter::Impl {
+  explicit Impl(GlContext& c) : pass(c) {}
+  PlotPass pass;
+  std::vector<PlotSpec> specs;
+  std::vector<PlotLayout> layouts;
+};
+
+OverlayPainter::OverlayPainter(GlContext& context, OverlayOptions options)
+    : impl_(std::make_unique<Impl>(context)), options_(std::move(options)) {}
+
+OverlayPainter::~OverlayPainter() = default;
+
+namespace {
+
+PlotSpec pdf_spec(const Panel& p, const WindowStats& w, int height) {
+  PlotSpec s;
+  const int c = p.kind == PanelKind::pdf_ux ? 0 : 1;
+  s.title = fmt::format("P(u_{}/\u03c3) over the last {} frames", c == 0 ? "x" : "y", w.frames());
+  s.x.label = c == 0 ? "u_x/\u03c3" : "u_y/\u03c3";
+  s.x.lo = -5, s.x.hi = 5;
+  s.y.label = "P";
+  s.y.scale = AxisScale::log10;
+  s.y.lo = 1e-3, s.y.hi = 2;
+  s.style = PlotStyle::overlay(height);
+  s.legend = LegendPosition::top_right;
+  for (std::size_t k = 0; k < p.bins.size(); ++k) {
+    const Pdf pdf = w.pdf(p.bins[k], c);
+    Series curve;
+    curve.label = fmt::format("bin {}", p.bins[k]);
+    curve.x = pdf.edges;
+    curve.y = pdf.p;
+    for (double& v : curve.y)
+      if (!(v > 0)) v = std::nan("");  // an empty bin breaks the line on the log axis
+    curve.steps = true;
+    curve.colour = series_colour(static_cast<int>(k));
+    curve.line_px = std::max(1.5, height / 160.0);
+    s.series.push_back(std::move(curve));
+  }
+  // The Gaussian with P(0) = 1, for reference.
+  Series g;
+  g.label = "Gaussian";
+  for (int i = 0; i <= 200; ++i) {
+    const double x = -5 + 10.0 * i / 200;
+    g.x.push_back(x);
+    g.y.push_back(std::exp(-0.5 * x * x));
+  }
+  g.colour = {235, 235, 235, 255};
+  g.line = LineStyle::dashed;
+  g.line_px = std::max(1.0, height / 240.0);
+  g.dash_px = std::max(4.0, height / 40.0);
+  s.series.push_back(std::move(g));
+  return s;
+}
+
+PlotSpec profile_spec(const Panel& p, const WindowStats& w, const OverlayOptions& o, int height) {
+  PlotSpec s;
+  s.style = PlotStyle::overlay(height);
+  s.legend = LegendPosition::none;
+  s.x.label = "y/W";
+  s.x.lo = 0, s.x.hi = 1;
+  Series line;
+  std::vector<double> v;
+  if (p.kind == PanelKind::Ux) {
+    v = w.Ux();
+    s.y.label = "U_x  [" + o.velocity_unit + "]";
+    s.title = "streamwise velocity U_x";
+  } else if (p.kind == PanelKind::T) {
+    v = w.T();
+    s.y.label = "T  [" + o.temperature_unit + "]";
+    s.title = "granular temperature T";
+    s.y.lo = 0;
+  } else {
+    v = w.nu(o.length, o.width);
+    s.y.label = "\u03bd";
+    s.title = "area fraction \u03bd";
+    s.y.lo = 0;
+  }
+  s.title += fmt::format(", last {} frames", w.frames());
+  for (double y : w.y_centres(o.width)) line.x.push_back(y / o.width);
+  line.y = v;
+  line.colour = series_colour(0);
+  line.line_px = std::max(1.5, height / 160.0);
+  line.marker = Marker::circle;
+  line.marker_px = std::max(4.0, height / 45.0);
+  s.series.push_back(std::move(line));
+  return s;
+}
+
+}  // namespace
+
+void OverlayPainter::draw_gl(const FrameLayout& layout, Font& font) {
+  viewports_ = place_panels(options_.panels, layout.width, layout.height, layout.side);
+  impl_->specs.clear();
+  impl_->layouts.clear();
+  if (!stats_ || stats_->frames() == 0) return;
+  for (std::size_t i = 0; i < options_.panels.size(); ++i) {
+    const Panel& p = options_.panels[i];
+    const int h = viewports_[i].height;
+    impl_->specs.push_back(p.kind == PanelKind::pdf_ux || p.kind == PanelKind::pdf_uy
+                               ? pdf_spec(p, *stats_, h)
+                               : profile_spec(p, *stats_, options_, h));
+    impl_->layouts.push_back(layout_plot(impl_->specs.back(), viewports_[i], font));
+    impl_->pass.draw(impl_->specs.back(), impl_->layouts.back());
+  }
+}
+
+void OverlayPainter::draw_text(Image& image, Font& font, const FrameLayout&) {
+  for (std::size_t i = 0; i < impl_->specs.size(); ++i)
+    draw_plot_text(image, font, impl_->specs[i], impl_->layouts[i]);
+}
+
+}  // namespace gpf::render
