@@ -233,23 +233,59 @@ PlotLayout layout_plot(const PlotSpec& spec, const Viewport& panel, Font& font) 
   for (std::size_t i = 0; i < spec.series.size(); ++i)
     if (!spec.series[i].label.empty()) L.legend_entries.push_back(static_cast<int>(i));
   if (spec.legend != LegendPosition::none && !L.legend_entries.empty()) {
-    L.legend_row = s.legend_px * 14 / 10;
-    L.legend_sample = s.legend_px * 24 / 10;
-    int w = 0;
-    for (int i : L.legend_entries)
-      w = std::max(w, font.measure(spec.series[i].label, s.legend_px).width);
-    const int pad = std::max(2, s.legend_px / 2);
-    L.legend.width = pad + L.legend_sample + pad + w + pad;
-    L.legend.height = pad + static_cast<int>(L.legend_entries.size()) * L.legend_row;
     const int inset = std::max(2, s.padding / 2) + s.tick_length;
-    const bool right_side =
-        spec.legend == LegendPosition::top_right || spec.legend == LegendPosition::bottom_right;
-    const bool top_side =
-        spec.legend == LegendPosition::top_right || spec.legend == LegendPosition::top_left;
-    L.legend.x =
-        right_side ? L.frame.x + L.frame.width - inset - L.legend.width : L.frame.x + inset;
-    L.legend.y =
-        top_side ? L.frame.y + inset : L.frame.y + L.frame.height - inset - L.legend.height;
+    // Smaller type until the legend fits inside the box (long fit labels, small panels).
+    for (L.legend_px = s.legend_px;; L.legend_px = std::max(6, L.legend_px * 9 / 10)) {
+      L.legend_row = L.legend_px * 14 / 10;
+      L.legend_sample = L.legend_px * 24 / 10;
+      int w = 0;
+      for (int i : L.legend_entries)
+        w = std::max(w, font.measure(spec.series[i].label, L.legend_px).width);
+      const int pad = std::max(2, L.legend_px / 2);
+      L.legend.width = pad + L.legend_sample + pad + w + pad;
+      L.legend.height = pad + static_cast<int>(L.legend_entries.size()) * L.legend_row;
+      const bool fits = L.legend.width <= L.frame.width - 2 * inset &&
+                        L.legend.height <= L.frame.height - 2 * inset;
+      if (fits || L.legend_px <= 6) break;
+    }
+    const auto place = [&](LegendPosition p) {
+      const bool right_side = p == LegendPosition::top_right || p == LegendPosition::bottom_right;
+      const bool top_side = p == LegendPosition::top_right || p == LegendPosition::top_left;
+      Viewport v = L.legend;
+      v.x = right_side ? L.frame.x + L.frame.width - inset - v.width : L.frame.x + inset;
+      v.y = top_side ? L.frame.y + inset : L.frame.y + L.frame.height - inset - v.height;
+      return v;
+    };
+    if (spec.legend != LegendPosition::automatic) {
+      L.legend = place(spec.legend);
+    } else {
+      // The corner that hides the fewest data: points, and lines sampled every few pixels.
+      std::vector<std::array<double, 2>> pts;
+      for (const Series& ser : spec.series) {
+        const std::size_t n = std::min(ser.x.size(), ser.y.size());
+        for (std::size_t i = 0; i < n; ++i) {
+          const double x = L.x.to_pixel(ser.x[i]), y = L.y.to_pixel(ser.y[i]);
+          if (!std::isfinite(x + y)) continue;
+          pts.push_back({x, y});
+          if (i + 1 < n && ser.line != LineStyle::none) {
+            const double x1 = L.x.to_pixel(ser.x[i + 1]), y1 = L.y.to_pixel(ser.y[i + 1]);
+            if (!std::isfinite(x1 + y1)) continue;
+            const int steps = std::min(200, static_cast<int>(std::hypot(x1 - x, y1 - y) / 4));
+            for (int k = 1; k < steps; ++k)
+              pts.push_back({x + (x1 - x) * k / steps, y + (y1 - y) * k / steps});
+          }
+        }
+      }
+      std::size_t best = std::numeric_limits<std::size_t>::max();
+      for (LegendPosition p : {LegendPosition::top_right, LegendPosition::top_left,
+                               LegendPosition::bottom_right, LegendPosition::bottom_left}) {
+        const Viewport v = place(p);
+        std::size_t hidden = 0;
+        for (const auto& q : pts)
+          hidden += q[0] >= v.x && q[0] < v.x + v.width && q[1] >= v.y && q[1] < v.y + v.height;
+        if (hidden < best) best = hidden, L.legend = v;
+      }
+    }
   }
   return L;
 }
@@ -522,7 +558,7 @@ void PlotPass::draw(const PlotSpec& spec, const PlotLayout& L) {
     b.segment(lx0, ly1, lx1, ly1, bw, st.axes);
     b.segment(lx0, ly0, lx0, ly1, bw, st.axes);
     b.segment(lx1, ly0, lx1, ly1, bw, st.axes);
-    const int pad = std::max(2, st.legend_px / 2);
+    const int pad = std::max(2, L.legend_px / 2);
     for (std::size_t k = 0; k < L.legend_entries.size(); ++k) {
       const Series& s = spec.series[L.legend_entries[k]];
       const double cy = L.legend.y + pad / 2.0 + (k + 0.5) * L.legend_row;
@@ -607,12 +643,12 @@ void draw_plot_text(Image& image, Font& font, const PlotSpec& spec, const PlotLa
               spec.title, s.title_px, s.text);
   }
   if (L.legend.width > 0) {
-    const int pad = std::max(2, s.legend_px / 2);
-    const int mid = s.legend_px * 36 / 100;
+    const int pad = std::max(2, L.legend_px / 2);
+    const int mid = L.legend_px * 36 / 100;
     for (std::size_t k = 0; k < L.legend_entries.size(); ++k) {
       const int cy = L.legend.y + pad / 2 + static_cast<int>((k + 0.5) * L.legend_row);
       font.draw(image, L.legend.x + pad + L.legend_sample + pad, cy + mid,
-                spec.series[L.legend_entries[k]].label, s.legend_px, s.text);
+                spec.series[L.legend_entries[k]].label, L.legend_px, s.text);
     }
   }
 }

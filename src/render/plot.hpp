@@ -52,7 +52,8 @@ struct Series {
   double marker_px = 9;  // marker diameter, pixels
 };
 
-enum class LegendPosition { none, top_right, top_left, bottom_right, bottom_left };
+// automatic: the corner of the box that hides the fewest data points.
+enum class LegendPosition { none, top_right, top_left, bottom_right, bottom_left, automatic };
 
 struct PlotStyle {
   Rgba8 background{255, 255, 255, 255};  // the whole panel; alpha < 255 lets a frame show through
@@ -77,7 +78,7 @@ struct PlotSpec {
   std::string title;  // Font markup; empty: none
   Axis x, y;
   std::vector<Series> series;
-  LegendPosition legend = LegendPosition::top_right;
+  LegendPosition legend = LegendPosition::automatic;
   PlotStyle style;
 };
 
@@ -123,6 +124,7 @@ struct PlotLayout {
   Ticks x_ticks, y_ticks;
   Viewport legend;                        // zero size when there is none
   int legend_row = 0, legend_sample = 0;  // legend row height and line-sample width
+  int legend_px = 0;                      // legend font size (style's, or smaller to fit)
   std::vector<int> legend_entries;        // indices of the series listed, in order
 };
 
