@@ -69,7 +69,7 @@ find_package(Freetype REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 # The shaders are read from the source tree at run time (edit without rebuilding) and embedded
 # into the library as a fallback for installed binaries; editing one re-runs this step.
-set(GPF_SHADERS disk.vert disk.frag solid.vert solid.frag)
+set(GPF_SHADERS disk.vert disk.frag solid.vert solid.frag line.vert line.frag)
 set(GPF_EMBEDDED_SHADERS "")
 foreach(shader IN LISTS GPF_SHADERS)
   file(READ ${CMAKE_SOURCE_DIR}/shaders/${shader} shader_text)
@@ -90,6 +90,7 @@ add_library(gpf_render STATIC
   src/render/colorbar.cpp
   src/render/fields.cpp
   src/render/frame_renderer.cpp
+  src/render/plot.cpp
   src/render/camera.cpp
   src/render/spacetime.cpp
   src/render/window_stats.cpp
@@ -156,7 +157,8 @@ if(BUILD_TESTING)
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
   gpf_test(test_render tests/render/test_render.cpp tests/render/test_frame.cpp
-    tests/render/test_camera.cpp tests/render/test_spacetime.cpp tests/render/test_reference.cpp)
+    tests/render/test_plot.cpp tests/render/test_camera.cpp tests/render/test_spacetime.cpp
+    tests/render/test_reference.cpp)
   target_link_libraries(test_render PRIVATE gpf_render)
   # Reads movies back with libavformat/libavcodec, independently of the writer.
   gpf_test(test_movie tests/render/test_movie.cpp)
