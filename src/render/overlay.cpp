@@ -24,21 +24,28 @@ OverlayPainter::~OverlayPainter() = default;
 
 namespace {
 
+// "bin 1 (wall)", "bin 9 (centre)", "bin 4".
+std::string bin_name(int bin, int bins) {
+  if (bin == 1 || bin == bins) return fmt::format("bin {} (wall)", bin);
+  if (bin == (bins + 1) / 2 || bin == bins / 2 + 1) return fmt::format("bin {} (centre)", bin);
+  return fmt::format("bin {}", bin);
+}
+
 PlotSpec pdf_spec(const Panel& p, const WindowStats& w, int height) {
   PlotSpec s;
   const int c = p.kind == PanelKind::pdf_ux ? 0 : 1;
-  s.title = fmt::format("P(u_{}/\u03c3) over the last {} frames", c == 0 ? "x" : "y", w.frames());
-  s.x.label = c == 0 ? "u_x/\u03c3" : "u_y/\u03c3";
+  s.title = fmt::format("P(u_{}/\u03c3), last {} frames", c == 0 ? "x" : "y", w.frames());
+  s.x.label = fmt::format("u_{}/\u03c3", c == 0 ? "x" : "y");
   s.x.lo = -5, s.x.hi = 5;
-  s.y.label = "P";
+  s.y.label = std::string(1, 'P');
   s.y.scale = AxisScale::log10;
   s.y.lo = 1e-3, s.y.hi = 2;
   s.style = PlotStyle::overlay(height);
-  s.legend = LegendPosition::top_right;
+  s.legend = LegendPosition::automatic;
   for (std::size_t k = 0; k < p.bins.size(); ++k) {
     const Pdf pdf = w.pdf(p.bins[k], c);
     Series curve;
-    curve.label = fmt::format("bin {}", p.bins[k]);
+    curve.label = bin_name(p.bins[k], w.options().bins);
     curve.x = pdf.edges;
     curve.y = pdf.p;
     for (double& v : curve.y)
@@ -107,7 +114,9 @@ void OverlayPainter::draw_gl(const FrameLayout& layout, Font& font) {
   if (!stats_ || stats_->frames() == 0) return;
   for (std::size_t i = 0; i < options_.panels.size(); ++i) {
     const Panel& p = options_.panels[i];
-    const int h = viewports_[i].height;
+    // Type sized from the frame, not the panel: four stacked panels would otherwise get
+    // captions too small to read in a talk.
+    const int h = std::max(viewports_[i].height, layout.height * 35 / 100);
     impl_->specs.push_back(p.kind == PanelKind::pdf_ux || p.kind == PanelKind::pdf_uy
                                ? pdf_spec(p, *stats_, h)
                                : profile_spec(p, *stats_, options_, h));
