@@ -1006,7 +1006,9 @@ Scene build_scene(const toml::table& file, const std::string& text,
   rs.wall = reader.string("render", "wall").value_or(rs.wall);
   if (rs.wall != "bottom" && rs.wall != "top")
     reader.reject("render", "wall", "is not a wall", std::string(kWallNames));
-  rs.wall_depth = reader.real("render", "wall_depth").value_or(rs.wall_depth);
+  const auto wall_depth = reader.real("render", "wall_depth");
+  // The default is 6 d, or the whole width of a narrower channel.
+  rs.wall_depth = wall_depth.value_or(std::min(rs.wall_depth, e.width));
   rs.comoving = reader.boolean("render", "comoving").value_or(rs.comoving);
   rs.comoving_lo = 1, rs.comoving_hi = st.bins;
   if (const auto b = reader.bin_pair("render", "comoving_bins", st.bins))

@@ -621,6 +621,114 @@ TEST(SceneRender, BadValuesNameKeyAndAllowed) {
        "allowed keys in [render]: every, width, height, color_by, colormap, range, gl"});
 }
 
+TEST(SceneRender, CamerasSpaceTimeAndPanelsWithTheirDefaults) {
+  const Scene d = parse("name = \"x\"\n");
+  EXPECT_EQ(d.render.camera, "channel");
+  EXPECT_FALSE(d.render.x_range_set);
+  EXPECT_FALSE(d.render.comoving);
+  EXPECT_EQ(d.render.comoving_lo, 1);
+  EXPECT_EQ(d.render.comoving_hi, 18);  // all of stats.bins
+  EXPECT_EQ(d.render.spacetime_hi, 18);
+  EXPECT_EQ(d.render.window, 50);
+  EXPECT_TRUE(d.render.panels.empty());
+  const Scene s = parse(R"(name = "x"
+[stats]
+bins = 10
+[render]
+every = 1
+camera = "wall"
+x_range = [5, 25]
+wall = "top"
+wall_depth = 4.5
+comoving = true
+comoving_bins = [5, 6]
+bin_lines = true
+spacetime = true
+spacetime_bins = [4, 7]
+spacetime_columns = 80
+window = 20
+[[render.panels]]
+kind = "pdf_ux"
+bins = [1, 5]
+[[render.panels]]
+kind = "nu"
+at = [0.1, 0.2, 0.3, 0.4]
+[[render.panels]]
+kind = "T"
+)");
+  EXPECT_EQ(s.render.camera, "wall");
+  EXPECT_DOUBLE_EQ(s.render.x_lo, 5);
+  EXPECT_DOUBLE_EQ(s.render.x_hi, 25);
+  EXPECT_EQ(s.render.wall, "top");
+  EXPECT_DOUBLE_EQ(s.render.wall_depth, 4.5);
+  EXPECT_EQ(s.render.comoving_lo, 5);
+  EXPECT_EQ(s.render.comoving_hi, 6);
+  EXPECT_TRUE(s.render.bin_lines);
+  EXPECT_FALSE(s.render.bin_numbers);
+  EXPECT_EQ(s.render.spacetime_lo, 4);
+  EXPECT_EQ(s.render.spacetime_columns, 80);
+  EXPECT_EQ(s.render.window, 20);
+  ASSERT_EQ(s.render.panels.size(), 3u);
+  EXPECT_EQ(s.render.panels[0].kind, "pdf_ux");
+  EXPECT_EQ(s.render.panels[0].bins, (std::vector<int>{1, 5}));
+  EXPECT_TRUE(s.render.panels[0].at_auto);
+  EXPECT_FALSE(s.render.panels[1].at_auto);
+  EXPECT_DOUBLE_EQ(s.render.panels[1].at[3], 0.4);
+  EXPECT_EQ(s.render.panels[2].kind, "T");
+  // --set takes the same values, panels too.
+  const Scene o =
+      parse("name = \"x\"\n", {"render.every=1", "render.camera=window", "render.x_range=[0, 10]",
+                               "render.panels=[{kind=\"pdf_uy\", bins=[9]}]"});
+  EXPECT_EQ(o.render.camera, "window");
+  ASSERT_EQ(o.render.panels.size(), 1u);
+  EXPECT_EQ(o.render.panels[0].bins, std::vector<int>{9});
+}
+
+TEST(SceneRender, BadCamerasBandsAndPanelsNameKeyAndAllowed) {
+  const std::string n = "name = \"x\"\n[render]\nevery = 1\n";
+  expect_contains(error_of(n + "camera = \"zoom\"\n"),
+                  {"scenes/test.toml: ", "render.camera = \"zoom\"", "is not a camera",
+                   "\"channel\", \"window\" or \"wall\""});
+  expect_contains(error_of(n + "camera = \"window\"\n"),
+                  {"render.x_range is missing", "render.camera = \"window\" needs it"});
+  expect_contains(error_of(n + "camera = \"window\"\nx_range = [0, 100]\n"),
+                  {"render.x_range = [0, 100]", "longer than the channel (L = 40.72)"});
+  expect_contains(error_of(n + "camera = \"window\"\nx_range = [5, 5]\n"),
+                  {"render.x_range = [5, 5]", "not increasing"});
+  expect_contains(
+      error_of(n + "camera = \"wall\"\nx_range = [0, 9]\n", {"system.boundary_y=periodic"}),
+      {"render.camera = \"wall\"", "this channel has none"});
+  expect_contains(error_of(n + "wall = \"left\"\n"),
+                  {"render.wall = \"left\"", "\"bottom\" or \"top\""});
+  expect_contains(error_of(n + "wall_depth = 40\n"),
+                  {"render.wall_depth = 40", "deeper than the channel is wide"});
+  expect_contains(error_of(n + "comoving_bins = [0, 3]\n"),
+                  {"render.comoving_bins = [0, 3]", "not a band of bins", "stats.bins = 18"});
+  expect_contains(error_of(n + "spacetime_bins = [5, 19]\n"),
+                  {"render.spacetime_bins = [5, 19]", "1 <= lo <= hi <= stats.bins"});
+  expect_contains(error_of(n + "spacetime_bins = [2.5, 3]\n"), {"not an integer"});
+  expect_contains(error_of(n + "spacetime_columns = 1\n"), {"render.spacetime_columns = 1"});
+  expect_contains(error_of("name = \"x\"\n[render]\nspacetime = true\n"),
+                  {"render.spacetime = true", "needs frames", "render.every > 0"});
+  expect_contains(error_of("name = \"x\"\n[render]\npanels = [{kind = \"Ux\"}]\n"),
+                  {"render.panels = ", "needs frames", "render.every > 0"});
+  expect_contains(error_of(n + "panels = [{kind = \"pdf\"}]\n"),
+                  {"render.panels[0] has kind = \"pdf\", not a panel kind", "\"pdf_ux\""});
+  expect_contains(error_of(n + "panels = [{kind = \"pdf_ux\"}]\n"),
+                  {"render.panels[0] has no bins", "1 to 6 distinct integers"});
+  expect_contains(error_of(n + "panels = [{kind = \"Ux\"}, {kind = \"pdf_ux\", bins = [30]}]\n"),
+                  {"render.panels[1] has bins = [30]", "stats.bins = 18"});
+  expect_contains(error_of(n + "panels = [{kind = \"T\", bins = [1]}]\n"),
+                  {"render.panels[0] has bins, but a T profile spans all bins"});
+  expect_contains(error_of(n + "panels = [{kind = \"T\", where = 1}]\n"),
+                  {"render.panels[0] has the unknown key where", "keys kind, bins, at"});
+  expect_contains(error_of(n + "panels = [{kind = \"T\", at = [0.9, 0, 0.2, 0.5]}]\n"),
+                  {"render.panels[0] has at = [0.9, 0, 0.2, 0.5]", "x + w <= 1"});
+  expect_contains(error_of(n + "panels = [3]\n"), {"render.panels[0] is an integer, not a table"});
+  expect_contains(error_of("name = \"x\"\n", {"render.every=1", "render.panels=[{kind=\"X\"}]"}),
+                  {"render.panels[0] (from --set) has kind = \"X\""});
+}
+
 // ---- [movie] ---------------------------------------------------------------------------------
 
 TEST(SceneMovie, DefaultsAreOffAt30FpsCrf23Veryfast) {
