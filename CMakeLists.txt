@@ -152,7 +152,7 @@ if(BUILD_TESTING)
   gpf_test(test_h5 tests/io/test_h5md.cpp)
   target_link_libraries(test_h5 PRIVATE gpf_h5)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
-    tests/cli/test_sweep.cpp)
+    tests/cli/test_sweep.cpp tests/cli/test_render_command.cpp)
   target_link_libraries(test_cli PRIVATE gpf_h5 gpf_io gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)

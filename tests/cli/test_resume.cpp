@@ -182,6 +182,40 @@ TEST_F(Resume, RenderedFramesContinueTheirNumberingAndColours) {
   EXPECT_EQ(probe_movie(dir_ / "whole" / "movie.mp4").frames, long(names.size()));
 }
 
+TEST_F(Resume, CoMovingFramesPanelsAndSpaceTimeContinueAsIfUninterrupted) {
+  // The frames' own state (co-moving offset, the panels' window, the diagram's rows) is in the
+  // checkpoint: a resumed run's frames and diagram are byte for byte those of a whole run.
+  const std::string scene = (dir_ / "scene.toml").string();
+  const std::vector<std::string> render = {
+      "--set",  "render.every=4",
+      "--set",  "render.width=120",
+      "--set",  "render.height=72",
+      "--set",  "output.trajectory_every=0",
+      "--set",  "render.comoving=true",
+      "--set",  "render.spacetime=true",
+      "--set",  "render.window=5",
+      "--set",  "render.panels=[{kind=\"pdf_ux\",bins=[1,9]},{kind=\"T\"}]",
+      "--quiet"};
+  auto with = [&](std::vector<std::string> args) {
+    args.insert(args.end(), render.begin(), render.end());
+    return args;
+  };
+  ASSERT_EQ(gpf(with({"run", scene, "--out", (dir_ / "whole").string()})), 0);
+  const fs::path killed = dir_ / "killed";
+  ASSERT_EQ(gpf(with({"run", scene, "--out", killed.string()}), -1, killed / "checkpoint.gpf"),
+            -SIGKILL);
+  ASSERT_EQ(gpf({"run", "--resume", killed.string(), "--quiet"}), 0);
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir_ / "whole" / "frames"))
+    names.push_back(e.path().filename().string());
+  ASSERT_GT(names.size(), 5u);
+  for (const auto& n : names)
+    EXPECT_TRUE(file_bytes(dir_ / "whole" / "frames" / n) == file_bytes(killed / "frames" / n))
+        << n;
+  ASSERT_TRUE(fs::exists(dir_ / "whole" / "spacetime.png"));
+  EXPECT_TRUE(file_bytes(dir_ / "whole" / "spacetime.png") == file_bytes(killed / "spacetime.png"));
+}
+
 TEST_F(Resume, NothingToResumeOrCorruptCheckpointIsAClearError) {
   EXPECT_EQ(gpf({"run", "--resume", (dir_ / "nowhere").string(), "--quiet"}), 1);
   fs::create_directories(dir_ / "bad");

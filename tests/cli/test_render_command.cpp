@@ -1,0 +1,132 @@
+// gpf render end to end: a tiny run with a trajectory drawn again, with overrides, and every
+// error the command promises to report in one line.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "io/h5md_reader.hpp"
+#include "render/png_writer.hpp"
+
+#include "cli_test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using gpf_test::Outcome;
+
+const char* kScene = R"(name = "stored"
+[system]
+particles = 100
+width = 11
+area_fraction = 0.3
+[collisions]
+e_n = 0.9
+[run]
+warmup = 20
+sample = 40
+[output]
+trajectory_every = 0.5
+[render]
+width = 96
+height = 64
+color_by = "density"
+)";
+
+class RenderCommand : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    // One stored run for all tests (a --set override too, to check it is carried over).
+    dir() = fs::temp_directory_path() / ("gpf-test-render-" + std::to_string(::getpid()));
+    fs::remove_all(dir());
+    fs::create_directories(dir() / "work");
+    std::ofstream(dir() / "stored.toml") << kScene;
+    const Outcome o = gpf_test::run_gpf(
+        dir() / "work", dir(),
+        "run '" + (dir() / "stored.toml").string() + "' --out run --quiet --set render.height=72");
+    ASSERT_EQ(o.status, 0) << o.err;
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(dir(), ec);
+  }
+  static fs::path& dir() {
+    static fs::path d;
+    return d;
+  }
+  Outcome gpf(const std::string& args) { return gpf_test::run_gpf(dir() / "work", dir(), args); }
+  static std::size_t frames_in(const fs::path& d) {
+    std::size_t n = 0;
+    for (const auto& e : fs::directory_iterator(d))
+      n += e.path().filename().string().starts_with("frame_");
+    return n;
+  }
+};
+
+}  // namespace
+
+TEST_F(RenderCommand, DrawsEveryStoredFrameWithTheRunsSettingsAndItsOverrides) {
+  const std::size_t stored = gpf::H5mdReader(dir() / "work/run/run.h5").frames();
+  ASSERT_GT(stored, 3u);
+  const Outcome o = gpf("render run/run.h5 --quiet --set render.spacetime=true");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(frames_in(dir() / "work/run/render/frames"), stored);
+  const gpf::render::Image first =
+      gpf::render::read_png(dir() / "work/run/render/frames/frame_000000.png");
+  EXPECT_EQ(first.width, 96);   // from the scene file
+  EXPECT_EQ(first.height, 72);  // from the run's --set
+  const gpf::render::Image st = gpf::render::read_png(dir() / "work/run/render/spacetime.png");
+  EXPECT_EQ(st.width, 96);
+  // Same trajectory, same settings: the same pixels again (frames are deterministic).
+  const Outcome again = gpf("render run/run.h5 --quiet --out again --set render.spacetime=true");
+  ASSERT_EQ(again.status, 0) << again.err;
+  const auto bytes = [](const fs::path& p) { return gpf_test::read_text(p); };
+  EXPECT_EQ(bytes(dir() / "work/run/render/frames/frame_000003.png"),
+            bytes(dir() / "work/again/frames/frame_000003.png"));
+}
+
+TEST_F(RenderCommand, ColourCameraPanelsAndMovieCanBeChanged) {
+  const Outcome o =
+      gpf("render run/run.h5 --quiet --out other --color ux --camera wall --gl auto --movie "
+          "--set 'render.x_range=[0,10]' --set render.width=160 --set render.height=90 "
+          "--set 'render.panels=[{kind=\"pdf_ux\",bins=[1]}]'");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const gpf::render::Image f = gpf::render::read_png(dir() / "work/other/frames/frame_000001.png");
+  EXPECT_EQ(f.width, 160);
+  EXPECT_EQ(gpf_test::probe_movie(dir() / "work/other/movie.mp4").frames,
+            long(frames_in(dir() / "work/other/frames")));
+  EXPECT_FALSE(fs::exists(dir() / "work/other/spacetime.png"));  // not asked for
+}
+
+TEST_F(RenderCommand, ErrorsAreOneLineNamingWhatIsWrong) {
+  Outcome o = gpf("render nowhere/run.h5");
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("nowhere/run.h5: no such file"), std::string::npos) << o.err;
+  // A run without trajectory.
+  std::ofstream(dir() / "plain.toml")
+      << std::string(kScene).substr(0, std::string(kScene).find("[output]"));
+  ASSERT_EQ(gpf("run '" + (dir() / "plain.toml").string() + "' --out plain --quiet").status, 0);
+  o = gpf("render plain/run.h5");
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("plain/run.h5: holds no trajectory"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("output.trajectory_every > 0"), std::string::npos) << o.err;
+  o = gpf("render run/run.h5 --color vx");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("--color vx is not a field; allowed: ux, uy, speed, cx, density"),
+            std::string::npos)
+      << o.err;
+  o = gpf("render run/run.h5 --set run.sample=5");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("allowed: render.KEY=VALUE or movie.KEY=VALUE"), std::string::npos);
+  o = gpf("render run/run.h5 --camera window");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("run.h5:/parameters/scene: render.x_range is missing"), std::string::npos)
+      << o.err;
+  std::ofstream(dir() / "work/junk.h5") << "not hdf5";
+  o = gpf("render junk.h5");
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("junk.h5"), std::string::npos) << o.err;
+  for (const std::string& err : {o.err}) EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1);
+}
