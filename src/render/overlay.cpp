@@ -105,6 +105,26 @@ PlotSpec profile_spec(const Panel& p, const WindowStats& w, const OverlayOptions
   return s;
 }
 
+// Whether the title, centred over the axes box as the plot module draws it, stays inside the
+// panel.
+bool title_fits(const PlotSpec& s, const PlotLayout& l, Font& font) {
+  const int w = font.measure(s.title, s.style.title_px).width;
+  const int left = l.frame.x + (l.frame.width - w) / 2;
+  return left >= l.panel.x && left + w <= l.panel.x + l.panel.width;
+}
+
+// Lays out a panel with its title as long as the panel allows: the full one, then without its
+// ", last N frames", then none (a narrow panel still shows its axes' labels).
+PlotLayout layout_fitting(PlotSpec& s, const Viewport& panel, Font& font) {
+  PlotLayout l = layout_plot(s, panel, font);
+  if (s.title.empty() || title_fits(s, l, font)) return l;
+  s.title = s.title.substr(0, s.title.find(", last"));
+  l = layout_plot(s, panel, font);
+  if (title_fits(s, l, font)) return l;
+  s.title.clear();
+  return layout_plot(s, panel, font);
+}
+
 }  // namespace
 
 void OverlayPainter::draw_gl(const FrameLayout& layout, Font& font) {
@@ -120,7 +140,7 @@ void OverlayPainter::draw_gl(const FrameLayout& layout, Font& font) {
     impl_->specs.push_back(p.kind == PanelKind::pdf_ux || p.kind == PanelKind::pdf_uy
                                ? pdf_spec(p, *stats_, h)
                                : profile_spec(p, *stats_, options_, h));
-    impl_->layouts.push_back(layout_plot(impl_->specs.back(), viewports_[i], font));
+    impl_->layouts.push_back(layout_fitting(impl_->specs.back(), viewports_[i], font));
     impl_->pass.draw(impl_->specs.back(), impl_->layouts.back());
   }
 }

@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <random>
 #include <vector>
 
 #include "render/colormap.hpp"
+#include "render/frame_renderer.hpp"
 #include "render/overlay.hpp"
 #include "render/spacetime.hpp"
 #include "render/text.hpp"
@@ -197,4 +199,55 @@ TEST(Panels, StackedPanelsFillTheSideColumnWithoutOverlapAndPlacedOnesSitAtTheir
   // Only placed panels: no side column.
   panels.erase(panels.begin(), panels.begin() + 2);
   EXPECT_EQ(side_fraction(panels), 0.0);
+}
+
+TEST(Panels, ARenderedPanelCoversItsViewportAndNothingElse) {
+  // The same frame with and without a positioned panel: pixels change inside the panel's
+  // rectangle (its translucent background and curves) and nowhere outside it.
+  FrameOptions o;
+  o.width = 320, o.height = 180;
+  o.field = Field::cx;
+  std::unique_ptr<FrameRenderer> r;
+  try {
+    r = std::make_unique<FrameRenderer>(o);
+  } catch (const GlError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  const Lattice l(0, 30, 6, 1.0);
+  std::vector<double> vx = l.vx;
+  for (std::size_t i = 0; i < vx.size(); ++i) vx[i] += 0.1 * std::sin(double(i));
+  const FrameState s{1, 30, 6, true, l.x, l.y, vx, l.vy};
+  const Image plain = r->render(s, "t = 1");
+  Panel p;
+  p.kind = PanelKind::Ux;
+  p.at_auto = false;
+  p.at[0] = 0.5, p.at[1] = 0.25, p.at[2] = 0.4, p.at[3] = 0.5;
+  OverlayOptions oo;
+  oo.panels = {p};
+  oo.length = 30, oo.width = 6;
+  OverlayPainter painter(r->context(), oo);
+  WindowOptions wo;
+  wo.bins = 6;
+  WindowStats w(wo);
+  w.add(s);
+  painter.set_window(&w);
+  const Image with = r->render(s, "t = 1", 0, &painter);
+  ASSERT_EQ(painter.viewports().size(), 1u);
+  const Viewport v = painter.viewports()[0];
+  EXPECT_EQ(v.x, 160);
+  EXPECT_EQ(v.y, 45);
+  EXPECT_EQ(v.width, 128);
+  EXPECT_EQ(v.height, 90);
+  std::size_t inside = 0, changed_inside = 0, changed_outside = 0;
+  for (int y = 0; y < with.height; ++y)
+    for (int x = 0; x < with.width; ++x) {
+      const bool in = x >= v.x && x < v.x + v.width && y >= v.y && y < v.y + v.height;
+      const bool changed = !(with.at(x, y) == plain.at(x, y));
+      inside += in;
+      (in ? changed_inside : changed_outside) += changed;
+      if (!in && changed && changed_outside < 5) ADD_FAILURE() << "changed at " << x << "," << y;
+    }
+  EXPECT_EQ(changed_outside, 0u);
+  // The background darkens every pixel that was not already near black.
+  EXPECT_GT(changed_inside, inside / 2);
 }
