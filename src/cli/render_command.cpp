@@ -23,6 +23,33 @@ void print_error(const std::string& message) {
 
 constexpr char kSetPrefix[] = "\n# --set ";
 
+// Collisions per particle at time t for the caption: (2 pair + wall collisions) / N, which the
+// trajectory's step (all collisions) cannot give, so it is interpolated linearly in time from
+// the run's time series; 2 step / N (every collision a pair one) if there is none.
+class CollisionsPerParticle {
+ public:
+  explicit CollisionsPerParticle(const H5mdReader& r) {
+    try {
+      series_ = r.read_series("collisions_per_particle");
+    } catch (const std::exception&) {
+      series_ = {};
+    }
+  }
+  double at(double t, std::int64_t step, double n) const {
+    const auto& ts = series_.time;
+    if (ts.size() < 2 || ts.size() != series_.value.size()) return 2.0 * double(step) / n;
+    const auto it = std::upper_bound(ts.begin(), ts.end(), t);
+    const std::size_t k = std::clamp<std::size_t>(std::size_t(it - ts.begin()), 1, ts.size() - 1);
+    const double t0 = ts[k - 1], t1 = ts[k];
+    const double v0 = series_.value[k - 1], v1 = series_.value[k];
+    if (!(t1 > t0)) return v0;
+    return v0 + (v1 - v0) * (t - t0) / (t1 - t0);
+  }
+
+ private:
+  TimeSeries series_;
+};
+
 }  // namespace
 
 void split_stored_scene(const std::string& stored, std::string& text,
@@ -136,9 +163,10 @@ int render_command(const RenderOptions& o) {
     std::optional<render::MovieWriter> movie;
     Snapshot snap;
     const double n = double(reader->particles());
+    const CollisionsPerParticle cpp(*reader);
     for (std::size_t k = 0; k < reader->frames(); ++k) {
       const std::int64_t step = reader->read_frame(k, snap);
-      const render::Image& image = session.draw(snap, double(step) / n);
+      const render::Image& image = session.draw(snap, cpp.at(snap.time, step, n));
       render::write_png(frames / fmt::format("frame_{:06d}.png", k), image);
       if (o.movie) {
         if (!movie) {
