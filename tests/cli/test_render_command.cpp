@@ -130,3 +130,20 @@ TEST_F(RenderCommand, ErrorsAreOneLineNamingWhatIsWrong) {
   EXPECT_NE(o.err.find("junk.h5"), std::string::npos) << o.err;
   for (const std::string& err : {o.err}) EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1);
 }
+
+TEST_F(RenderCommand, RunTakesAGlBackendThatOverridesTheScene) {
+  Outcome o = gpf("run '" + (dir() / "stored.toml").string() +
+                  "' --out gl --quiet --gl vulkan --set render.every=5");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("--gl"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("osmesa"), std::string::npos) << o.err;
+  // A backend this machine has: the run draws with it, and summary.json records it.
+  for (const std::string gl : {"osmesa", "egl"}) {
+    o = gpf("run '" + (dir() / "stored.toml").string() + "' --out gl-" + gl +
+            " --quiet --set render.every=5 --set render.gl=auto --gl " + gl);
+    if (o.status != 0 && o.err.find("OpenGL context") != std::string::npos) continue;  // absent
+    ASSERT_EQ(o.status, 0) << o.err;
+    const auto s = gpf_test::read_json(dir() / "work" / ("gl-" + gl) / "summary.json");
+    EXPECT_EQ(s["scene"]["render"]["gl"], gl);
+  }
+}
