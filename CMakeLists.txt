@@ -69,7 +69,7 @@ find_package(Freetype REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 # The shaders are read from the source tree at run time (edit without rebuilding) and embedded
 # into the library as a fallback for installed binaries; editing one re-runs this step.
-set(GPF_SHADERS disk.vert disk.frag solid.vert solid.frag)
+set(GPF_SHADERS disk.vert disk_point.vert disk.frag solid.vert solid.frag)
 set(GPF_EMBEDDED_SHADERS "")
 foreach(shader IN LISTS GPF_SHADERS)
   file(READ ${CMAKE_SOURCE_DIR}/shaders/${shader} shader_text)
@@ -148,7 +148,8 @@ if(BUILD_TESTING)
   target_link_libraries(test_cli PRIVATE gpf_h5 gpf_io gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
-  gpf_test(test_render tests/render/test_render.cpp tests/render/test_frame.cpp)
+  gpf_test(test_render tests/render/test_render.cpp tests/render/test_frame.cpp
+    tests/render/test_disk_paths.cpp)
   target_link_libraries(test_render PRIVATE gpf_render)
   # Reads movies back with libavformat/libavcodec, independently of the writer.
   gpf_test(test_movie tests/render/test_movie.cpp)

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -69,10 +70,13 @@ int main(int argc, char** argv) {
       Image image;
       std::vector<double> draw_ms, read_ms, png_ms;
       const auto out = std::filesystem::temp_directory_path() / "gpf_render_bench.png";
+      const char* env_path = std::getenv("GPF_DISK_PATH");
+      DiskStyle style;
+      if (env_path && std::string(env_path) == "quads") style.path = DiskPath::quads;
       for (int f = 0; f < frames + 1; ++f) {
         auto t0 = Clock::now();
         ctx->clear(Rgba8{255, 255, 255, 255});
-        pass.draw(channel, disks, camera, {0, 0, W, H});
+        pass.draw(channel, disks, camera, {0, 0, W, H}, style);
         ctx->make_current();
         ctx->gl().Finish();
         const double d = ms_since(t0);

@@ -1,6 +1,9 @@
 #version 330 core
-// One instanced quad per disk. All geometry is computed in framebuffer pixels so that the
-// fragment shader can anti-alias over exactly one pixel and the radius is exact in pixels.
+// One instanced quad per disk: the path for disks too large for a point, or whose centre lies
+// outside the framebuffer (GL drops a point whose centre is clipped). All geometry is in
+// framebuffer pixels so that the fragment shader can anti-alias over exactly one pixel and the
+// radius is exact in pixels; disk.frag is shared with the point path (disk_point.vert), so both
+// give the same pixels.
 
 layout(location = 0) in vec2 a_corner;   // quad corner in [-1, 1]^2 (triangle strip)
 layout(location = 1) in vec2 a_centre;   // per instance: centre, world units
@@ -11,16 +14,16 @@ uniform float u_scale;  // pixels per world unit (isotropic: the aspect ratio is
 uniform vec2 u_offset;  // framebuffer pixel position of the world origin
 uniform vec2 u_target;  // framebuffer size in pixels
 
-out vec2 v_local;  // offset from the disk centre, pixels
+flat out vec2 v_centre;  // disk centre, framebuffer pixels
 flat out float v_radius;
 flat out vec4 v_colour;
 
 void main() {
   float r = a_radius * u_scale;
-  // One extra pixel around the disk leaves room for the anti-aliased fringe.
-  v_local = a_corner * (r + 1.0);
+  v_centre = u_offset + a_centre * u_scale;
   v_radius = r;
   v_colour = a_colour;
-  vec2 pixel = u_offset + a_centre * u_scale + v_local;
+  // One extra pixel around the disk leaves room for the anti-aliased fringe.
+  vec2 pixel = v_centre + a_corner * (r + 1.0);
   gl_Position = vec4(pixel / u_target * 2.0 - 1.0, 0.0, 1.0);
 }

@@ -1,9 +1,13 @@
 #include "render/disk_pass.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <mutex>
 #include <stdexcept>
+#include <utility>
 
 namespace gpf::render {
 
@@ -22,19 +26,62 @@ Mapping make_mapping(const Camera& c, const Viewport& vp) {
   return m;
 }
 
+namespace {
+// Per-disk attributes (locations 1-3, shared by both disk programs) from the bound buffer.
+void instance_attributes(const GlFunctions& gl, GLsizei stride, GLuint divisor,
+                         std::size_t x_offset, std::size_t radius_offset,
+                         std::size_t colour_offset) {
+  gl.EnableVertexAttribArray(1);
+  gl.VertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void*>(x_offset));
+  gl.VertexAttribDivisor(1, divisor);
+  gl.EnableVertexAttribArray(2);
+  gl.VertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, stride,
+                         reinterpret_cast<const void*>(radius_offset));
+  gl.VertexAttribDivisor(2, divisor);
+  gl.EnableVertexAttribArray(3);
+  gl.VertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride,
+                         reinterpret_cast<const void*>(colour_offset));
+  gl.VertexAttribDivisor(3, divisor);
+}
+
+// llvmpipe bins every frame's primitives into memory it allocates for the frame (tens of MB for
+// 1e5 disks) and frees after it; glibc then hands the pages back to the kernel, and in this VM
+// each fresh page costs a fault of tens of microseconds: the same 1e5-disk frame took 240 ms
+// instead of 80 ms of CPU (perf stat: ~7000 page faults per frame). Keeping freed memory in the
+// process for reuse removes that. Process-wide, set once; gpf is the only user of its heap.
+void keep_freed_memory() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's maximum: blocks up to 32 MB from the heap
+    mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  });
+}
+}  // namespace
+
 DiskPass::DiskPass(GlContext& context) : context_(context) {
+  keep_freed_memory();
   context_.make_current();
-  disk_program_ =
-      std::make_unique<ShaderProgram>(context_, load_shader("disk.vert"), load_shader("disk.frag"));
+  const ShaderSource frag = load_shader("disk.frag");
+  disk_program_ = std::make_unique<ShaderProgram>(context_, load_shader("disk.vert"), frag);
+  point_program_ = std::make_unique<ShaderProgram>(context_, load_shader("disk_point.vert"), frag);
   solid_program_ = std::make_unique<ShaderProgram>(context_, load_shader("solid.vert"),
                                                    load_shader("solid.frag"));
-  u_scale_ = disk_program_->uniform("u_scale");
-  u_offset_ = disk_program_->uniform("u_offset");
-  u_target_ = disk_program_->uniform("u_target");
+  for (auto [program, u] :
+       {std::pair{disk_program_.get(), &u_quad_}, std::pair{point_program_.get(), &u_point_}}) {
+    u->scale = program->uniform("u_scale");
+    u->offset = program->uniform("u_offset");
+    u->target = program->uniform("u_target");
+  }
   u_solid_target_ = solid_program_->uniform("u_target");
   u_solid_colour_ = solid_program_->uniform("u_colour");
 
   const GlFunctions& gl = context_.gl();
+  // The driver's point size range; GetIntegerv rounds the float limit, so step one pixel back.
+  GLint range[2] = {1, 1};
+  gl.GetIntegerv(GL_POINT_SIZE_RANGE, range);
+  max_point_px_ = std::max(1, range[1] - 1);
+
+  const auto stride = static_cast<GLsizei>(sizeof(Instance));
   static constexpr float kCorners[] = {-1, -1, 1, -1, -1, 1, 1, 1};
   gl.GenVertexArrays(1, &disk_vao_);
   gl.BindVertexArray(disk_vao_);
@@ -45,19 +92,15 @@ DiskPass::DiskPass(GlContext& context) : context_(context) {
   gl.VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
   gl.GenBuffers(1, &instance_vbo_);
   gl.BindBuffer(GL_ARRAY_BUFFER, instance_vbo_);
-  const auto stride = static_cast<GLsizei>(sizeof(Instance));
-  gl.EnableVertexAttribArray(1);
-  gl.VertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, stride,
-                         reinterpret_cast<const void*>(offsetof(Instance, x)));
-  gl.VertexAttribDivisor(1, 1);
-  gl.EnableVertexAttribArray(2);
-  gl.VertexAttribPointer(2, 1, GL_FLOAT, GL_FALSE, stride,
-                         reinterpret_cast<const void*>(offsetof(Instance, radius)));
-  gl.VertexAttribDivisor(2, 1);
-  gl.EnableVertexAttribArray(3);
-  gl.VertexAttribPointer(3, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride,
-                         reinterpret_cast<const void*>(offsetof(Instance, colour)));
-  gl.VertexAttribDivisor(3, 1);
+  instance_attributes(gl, stride, 1, offsetof(Instance, x), offsetof(Instance, radius),
+                      offsetof(Instance, colour));
+
+  gl.GenVertexArrays(1, &point_vao_);
+  gl.BindVertexArray(point_vao_);
+  gl.GenBuffers(1, &point_vbo_);
+  gl.BindBuffer(GL_ARRAY_BUFFER, point_vbo_);
+  instance_attributes(gl, stride, 0, offsetof(Instance, x), offsetof(Instance, radius),
+                      offsetof(Instance, colour));
 
   gl.GenVertexArrays(1, &solid_vao_);
   gl.BindVertexArray(solid_vao_);
@@ -73,10 +116,10 @@ DiskPass::~DiskPass() {
   try {
     context_.make_current();
     const GlFunctions& gl = context_.gl();
-    const unsigned buffers[] = {quad_vbo_, instance_vbo_, solid_vbo_};
-    gl.DeleteBuffers(3, buffers);
-    const unsigned arrays[] = {disk_vao_, solid_vao_};
-    gl.DeleteVertexArrays(2, arrays);
+    const unsigned buffers[] = {quad_vbo_, instance_vbo_, point_vbo_, solid_vbo_};
+    gl.DeleteBuffers(4, buffers);
+    const unsigned arrays[] = {disk_vao_, point_vao_, solid_vao_};
+    gl.DeleteVertexArrays(3, arrays);
   } catch (const GlError&) {
     // The context is going away anyway; its objects go with it.
   }
@@ -106,9 +149,15 @@ void DiskPass::draw(const Channel& channel, const Disks& disks, const Camera& ca
   const double wx0 = m.world_x(vp.x), wx1 = m.world_x(vp.x + vp.width);
   const double wy0 = m.world_y(vp.y + vp.height), wy1 = m.world_y(vp.y);
 
-  instances_.clear();
-  instances_.reserve(n + n / 8);
+  points_.clear();
+  quads_.clear();
+  points_.reserve(n + n / 8);
   const double L = channel.length, W = channel.width;
+  const int H = context_.height();
+  const double fb_w = context_.width(), fb_h = H;
+  // Framebuffer pixels of the world origin (GL's y upwards), as the vertex shaders compute it.
+  const double ox = m.left, oy = H - m.top;
+  const bool all_quads = style.path == DiskPath::quads;
   for (std::size_t i = 0; i < n; ++i) {
     const double r = disks.radii.empty() ? disks.radius : disks.radii[i];
     int kx0, kx1, ky0 = 0, ky1 = 0;
@@ -118,34 +167,58 @@ void DiskPass::draw(const Channel& channel, const Disks& disks, const Camera& ca
     } else if (disks.y[i] + r < wy0 || disks.y[i] - r > wy1) {
       continue;
     }
+    const bool point_size_ok = 2 * (r * m.scale + 1) <= max_point_px_;
     for (int ky = ky0; ky <= ky1; ++ky) {
       for (int kx = kx0; kx <= kx1; ++kx) {
-        instances_.push_back({static_cast<float>(disks.x[i] + kx * L),
-                              static_cast<float>(disks.y[i] + ky * W), static_cast<float>(r),
-                              disks.colour[i]});
+        const double x = disks.x[i] + kx * L, y = disks.y[i] + ky * W;
+        const Instance inst{static_cast<float>(x), static_cast<float>(y), static_cast<float>(r),
+                            disks.colour[i]};
+        // GL drops a point whose centre is outside the clip volume (the framebuffer), even if
+        // part of its square would show: such disks go as quads. Half a pixel of margin keeps
+        // float round-off in the shader from putting a centre just outside.
+        const double cx = ox + x * m.scale, cy = oy + y * m.scale;
+        if (!all_quads && point_size_ok && cx >= 0.5 && cx <= fb_w - 0.5 && cy >= 0.5 &&
+            cy <= fb_h - 0.5)
+          points_.push_back(inst);
+        else
+          quads_.push_back(inst);
       }
     }
   }
 
   context_.make_current();
   const GlFunctions& gl = context_.gl();
-  const int H = context_.height();
   // GL's framebuffer y runs upwards from the bottom row; the viewport is given top-down.
   gl.Enable(GL_SCISSOR_TEST);
   gl.Scissor(vp.x, H - (vp.y + vp.height), vp.width, vp.height);
   gl.Enable(GL_BLEND);
   gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-  if (!instances_.empty()) {
+  const auto set_uniforms = [&](const DiskUniforms& u) {
+    gl.Uniform1f(u.scale, static_cast<float>(m.scale));
+    gl.Uniform2f(u.offset, static_cast<float>(ox), static_cast<float>(oy));
+    gl.Uniform2f(u.target, static_cast<float>(fb_w), static_cast<float>(fb_h));
+  };
+  // Orphan and refill: the driver need not wait for the previous frame's draw.
+  const auto upload = [&](unsigned vbo, const std::vector<Instance>& v) {
+    gl.BindBuffer(GL_ARRAY_BUFFER, vbo);
+    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(Instance)), v.data(),
+                  GL_STREAM_DRAW);
+  };
+  if (!points_.empty()) {
+    gl.Enable(GL_PROGRAM_POINT_SIZE);
+    gl.UseProgram(point_program_->id());
+    set_uniforms(u_point_);
+    gl.BindVertexArray(point_vao_);
+    upload(point_vbo_, points_);
+    gl.DrawArrays(GL_POINTS, 0, static_cast<GLsizei>(points_.size()));
+    gl.Disable(GL_PROGRAM_POINT_SIZE);
+  }
+  if (!quads_.empty()) {
     gl.UseProgram(disk_program_->id());
-    gl.Uniform1f(u_scale_, static_cast<float>(m.scale));
-    gl.Uniform2f(u_offset_, static_cast<float>(m.left), static_cast<float>(H - m.top));
-    gl.Uniform2f(u_target_, static_cast<float>(context_.width()), static_cast<float>(H));
+    set_uniforms(u_quad_);
     gl.BindVertexArray(disk_vao_);
-    gl.BindBuffer(GL_ARRAY_BUFFER, instance_vbo_);
-    // Orphan and refill: the driver need not wait for the previous frame's draw.
-    gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instances_.size() * sizeof(Instance)),
-                  instances_.data(), GL_STREAM_DRAW);
-    gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(instances_.size()));
+    upload(instance_vbo_, quads_);
+    gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(quads_.size()));
   }
   if (channel.walls) draw_walls(channel, m, vp, style);
   gl.BindVertexArray(0);

@@ -1,7 +1,8 @@
 #pragma once
 // Draws the disks of a channel (periodic in x, walls or periodic in y) into a rectangle of the
-// framebuffer, one instanced anti-aliased quad per disk and per periodic image in view. Takes
-// plain arrays, like the engine's Snapshot, so it knows nothing of the engine itself.
+// framebuffer, one anti-aliased point sprite (or, for large disks, an instanced quad) per disk
+// and per periodic image in view. Takes plain arrays, like the engine's Snapshot, so it knows
+// nothing of the engine itself.
 #include <memory>
 #include <span>
 #include <vector>
@@ -51,9 +52,19 @@ struct Mapping {
 };
 Mapping make_mapping(const Camera& camera, const Viewport& viewport);
 
+// How disks reach the rasteriser. Both give the same pixels (one fragment shader, distances
+// from gl_FragCoord): points cost one vertex per disk, instanced quads four, and on llvmpipe the
+// vertex and per-instance work dominates for small disks (README.md, "Render speed", has the
+// numbers).
+enum class DiskPath {
+  automatic,  // points, except disks too large for a point or centred outside the framebuffer
+  quads,      // instanced quads for every disk (the reference the point path is tested against)
+};
+
 struct DiskStyle {
   Rgba8 wall{60, 60, 60, 255};
   double wall_px = 3;  // band drawn just outside y = 0 and y = width; 0 draws none
+  DiskPath path = DiskPath::automatic;
 };
 
 class DiskPass {
@@ -71,10 +82,16 @@ class DiskPass {
   void draw(const Channel& channel, const Disks& disks, const Camera& camera,
             const Viewport& viewport, const DiskStyle& style = {});
 
-  // Instances drawn by the last draw (disks plus periodic images in view).
-  std::size_t last_instance_count() const { return instances_.size(); }
+  // Instances drawn by the last draw (disks plus periodic images in view), and how many of
+  // them went as points.
+  std::size_t last_instance_count() const { return points_.size() + quads_.size(); }
+  std::size_t last_point_count() const { return points_.size(); }
+  // The largest point the driver draws, pixels (llvmpipe: 255); larger disks are quads.
+  double max_point_px() const { return max_point_px_; }
 
  private:
+  // 16 bytes per disk: world centre and radius as float (exact to ~1e-5 px in a 1080p frame),
+  // colour packed as RGBA8.
   struct Instance {
     float x, y, radius;
     Rgba8 colour;
@@ -84,10 +101,16 @@ class DiskPass {
 
   GlContext& context_;
   std::unique_ptr<ShaderProgram> disk_program_, solid_program_;
-  int u_scale_ = -1, u_offset_ = -1, u_target_ = -1, u_solid_target_ = -1, u_solid_colour_ = -1;
+  std::unique_ptr<ShaderProgram> point_program_;
+  struct DiskUniforms {
+    int scale = -1, offset = -1, target = -1;
+  } u_quad_, u_point_;
+  int u_solid_target_ = -1, u_solid_colour_ = -1;
   unsigned disk_vao_ = 0, quad_vbo_ = 0, instance_vbo_ = 0;
+  unsigned point_vao_ = 0, point_vbo_ = 0;
   unsigned solid_vao_ = 0, solid_vbo_ = 0;
-  std::vector<Instance> instances_;
+  double max_point_px_ = 1;
+  std::vector<Instance> points_, quads_;
 };
 
 }  // namespace gpf::render

@@ -187,10 +187,11 @@ TEST_P(RenderBackend, BrokenShaderNamesFileAndDriverLog) {
 TEST_P(RenderBackend, ShadersComeFromTheSourceTree) {
   const ShaderSource s = load_shader("disk.frag");
   EXPECT_NE(s.origin.find("shaders/disk.frag"), std::string::npos) << s.origin;
-  EXPECT_NE(s.text.find("smoothstep"), std::string::npos);
+  EXPECT_NE(s.text.find("gl_FragCoord"), std::string::npos);
   EXPECT_THROW(load_shader("no-such.vert"), GlError);
   // The fallback embedded at build time is the very file in the source tree.
-  for (const char* name : {"disk.vert", "disk.frag", "solid.vert", "solid.frag"}) {
+  for (const char* name :
+       {"disk.vert", "disk_point.vert", "disk.frag", "solid.vert", "solid.frag"}) {
     const char* embedded = embedded_shader(name);
     ASSERT_NE(embedded, nullptr) << name;
     EXPECT_EQ(std::string(embedded), load_shader(name).text) << name;

@@ -1,0 +1,153 @@
+// The disk pass's two paths: point sprites (one vertex per disk, the fast path) and instanced
+// quads (large disks, disks centred outside the framebuffer, and the reference). Both use the
+// same fragment shader with distances from gl_FragCoord, so on disks that do not overlap they
+// must give the same pixels.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "render/disk_pass.hpp"
+#include "render/gl_context.hpp"
+
+using namespace gpf::render;
+
+namespace {
+
+constexpr int kW = 200, kH = 120;  // 10 px per world unit with the camera below
+constexpr Rgba8 kBackground{10, 20, 30, 255};
+
+struct DiskSet {
+  std::vector<double> x, y, r;
+  std::vector<Rgba8> colour;
+  Disks disks() const { return Disks{x, y, colour, 0.5, r}; }
+};
+
+std::unique_ptr<GlContext> context_or_skip(std::string& why) {
+  try {
+    return GlContext::create(Backend::automatic, kW, kH);
+  } catch (const GlError& e) {
+    why = e.what();
+    return nullptr;
+  }
+}
+
+Image draw(GlContext& ctx, DiskPass& pass, const DiskSet& s, const Channel& channel,
+           const Camera& camera, DiskPath path) {
+  ctx.clear(kBackground);
+  DiskStyle style;
+  style.path = path;
+  pass.draw(channel, s.disks(), camera, {0, 0, kW, kH}, style);
+  return ctx.read_pixels();
+}
+
+// Largest difference of any channel of any pixel, and how many pixels differ at all.
+int max_difference(const Image& a, const Image& b, int& differing) {
+  int worst = 0;
+  differing = 0;
+  for (std::size_t p = 0; p < a.rgba.size(); p += 4) {
+    int d = 0;
+    for (std::size_t c = 0; c < 4; ++c) d = std::max(d, std::abs(a.rgba[p + c] - b.rgba[p + c]));
+    worst = std::max(worst, d);
+    differing += d > 0;
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST(DiskPaths, PointsAndQuadsGiveTheSamePixels) {
+  std::string why;
+  auto ctx = context_or_skip(why);
+  if (!ctx) GTEST_SKIP() << why;
+  DiskPass pass(*ctx);
+  // Non-overlapping disks (blending order then cannot matter) of radius 0.3 ... 25 px at random
+  // sub-pixel positions, opaque and translucent; some straddle x = 0 / L, so that their periodic
+  // images (centred outside the framebuffer) take the quad path in the same draw.
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> ux(-0.5, 20.5), uy(0.0, 10.0), ur(0.03, 2.5), u8(0, 255);
+  DiskSet s;
+  for (int tries = 0; tries < 4000 && s.x.size() < 60; ++tries) {
+    const double x = ux(rng), y = uy(rng), r = ur(rng) * ur(rng) / 2.5 + 0.03;
+    bool free = true;
+    for (std::size_t j = 0; j < s.x.size() && free; ++j) {
+      // Fringes reach 0.05 world units (half a pixel) beyond each radius; L = 20 periodic.
+      const double dx = std::remainder(x - s.x[j], 20.0), dy = y - s.y[j];
+      free = std::hypot(dx, dy) > r + s.r[j] + 0.2;
+    }
+    if (!free) continue;
+    s.x.push_back(std::fmod(x + 20.0, 20.0));
+    s.y.push_back(y);
+    s.r.push_back(r);
+    s.colour.push_back(Rgba8{std::uint8_t(u8(rng)), std::uint8_t(u8(rng)), std::uint8_t(u8(rng)),
+                             std::uint8_t(s.x.size() % 3 == 0 ? 140 : 255)});
+  }
+  ASSERT_GE(s.x.size(), 40u);
+  const Channel channel{20.0, 10.0, true};
+  const Camera camera{0, 20, -1, 11};
+  const Image quads = draw(*ctx, pass, s, channel, camera, DiskPath::quads);
+  EXPECT_EQ(pass.last_point_count(), 0u);
+  const std::size_t instances = pass.last_instance_count();
+  const Image mixed = draw(*ctx, pass, s, channel, camera, DiskPath::automatic);
+  EXPECT_EQ(pass.last_instance_count(), instances);
+  // Most go as points, the periodic images centred beyond x = 0 or x = L as quads.
+  EXPECT_GT(pass.last_point_count(), instances / 2);
+  EXPECT_LT(pass.last_point_count(), instances);
+  int differing = 0;
+  // Same shader, same inputs: identical pixels are expected. One level of tolerance allows a
+  // driver to round a centre computed by the two vertex shaders differently in the last bit;
+  // a point square too small to hold the fringe would differ by tens of levels.
+  EXPECT_LE(max_difference(quads, mixed, differing), 1);
+  std::printf("points vs quads: %d of %d pixels differ\n", differing, kW * kH);
+}
+
+TEST(DiskPaths, DiskCentredOutsideTheFramebufferStillShowsItsPart) {
+  std::string why;
+  auto ctx = context_or_skip(why);
+  if (!ctx) GTEST_SKIP() << why;
+  DiskPass pass(*ctx);
+  const Rgba8 colour{250, 200, 20, 255};
+  DiskSet s;
+  // The camera starts at x = 2: the disk at x = 1.8 (r = 0.5) is centred 2 px left of the
+  // framebuffer, its right part covers pixels 0..2; its image at x = 21.8 is centred inside.
+  s.x = {1.8};
+  s.y = {5.05};
+  s.r = {0.5};
+  s.colour = {colour};
+  const Image img =
+      draw(*ctx, pass, s, Channel{20.0, 10.0, true}, Camera{2, 22, -1, 11}, DiskPath::automatic);
+  EXPECT_EQ(pass.last_instance_count(), 2u);
+  EXPECT_EQ(pass.last_point_count(), 1u);
+  EXPECT_EQ(img.at(1, 59), colour);       // 0.35 from the centre: inside
+  EXPECT_EQ(img.at(6, 59), kBackground);  // 0.85 from the centre: outside
+  EXPECT_EQ(img.at(198, 59), colour);     // the image at 21.8, drawn as a point
+}
+
+TEST(DiskPaths, DiskLargerThanTheLargestPointIsAQuad) {
+  std::string why;
+  auto ctx = context_or_skip(why);
+  if (!ctx) GTEST_SKIP() << why;
+  DiskPass pass(*ctx);
+  const Rgba8 colour{40, 220, 90, 255};
+  // Radius just beyond what a point can hold, centred in the frame.
+  const double r_px = pass.max_point_px() / 2;
+  DiskSet s;
+  s.x = {10.05};
+  s.y = {5.05};
+  s.r = {r_px / 10};
+  s.colour = {colour};
+  const Image img =
+      draw(*ctx, pass, s, Channel{20.0, 10.0, false}, Camera{0, 20, -1, 11}, DiskPath::automatic);
+  EXPECT_EQ(pass.last_point_count(), 0u);
+  EXPECT_GE(pass.last_instance_count(), 1u);
+  // llvmpipe's points go to 255 px, so this disk covers the whole 200x120 frame.
+  if (r_px > 120) {
+    EXPECT_EQ(img.at(0, 0), colour);
+  }
+  EXPECT_EQ(img.at(100, 59), colour);
+}
