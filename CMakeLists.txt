@@ -90,11 +90,15 @@ add_library(gpf_render STATIC
   src/render/colorbar.cpp
   src/render/fields.cpp
   src/render/frame_renderer.cpp
-  src/render/movie_writer.cpp)
+  src/render/movie_writer.cpp
+  src/render/movie_concat.cpp
+  src/render/frame_queue.cpp
+  src/render/frame_sink.cpp)
 target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
   ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
-target_link_libraries(gpf_render PRIVATE PkgConfig::EGL PkgConfig::LIBAV PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt
+find_package(Threads REQUIRED)
+target_link_libraries(gpf_render PUBLIC Threads::Threads PRIVATE PkgConfig::EGL PkgConfig::LIBAV PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt
   ${CMAKE_DL_LIBS})
 
 add_executable(render_bench bench/render_bench.cpp)

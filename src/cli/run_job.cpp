@@ -22,8 +22,7 @@
 #include "io/atomic_file.hpp"
 #include "io/h5md_file.hpp"
 #include "render/frame_renderer.hpp"
-#include "render/movie_writer.hpp"
-#include "render/png_writer.hpp"
+#include "render/frame_sink.hpp"
 #include "stats/channel_statistics.hpp"
 #include "stats/run_summary.hpp"
 #include "stats/time_series.hpp"
@@ -153,6 +152,7 @@ Json scene_json(const Scene& scene) {
         {"checkpoint_every", scene.output.checkpoint_every}}},
       {"render",
        {{"every", scene.render.every},
+        {"frames", scene.render.frames},
         {"width", scene.render.width},
         {"height", scene.render.height},
         {"color_by", scene.render.color_by},
@@ -231,6 +231,7 @@ struct RunJob::State {
   RunClock clock;
   std::FILE* trajectory = nullptr;  // frames as they come, copied into run.h5 at the end
   std::unique_ptr<render::FrameRenderer> renderer;  // with [render] every > 0
+  std::unique_ptr<render::FrameSink> sink;          // PNG files and movie of its frames
   Snapshot snap;
   Clock::time_point session_start = Clock::now(), last_checkpoint = Clock::now();
 
@@ -279,30 +280,6 @@ struct RunJob::State {
     ++clock.frames;
   }
 
-  std::filesystem::path frames_dir() const { return out / "frames"; }
-  std::filesystem::path movie_path() const { return out / "movie.mp4"; }
-
-  // DIR/movie.mp4 from the PNG files of this run's frames, encoded once at the end: a resumed
-  // run then needs nothing stored about a half-written movie, and its movie holds every frame
-  // (those drawn before the checkpoint too). Returns the encoding time in seconds.
-  double write_movie() {
-    const auto t0 = Clock::now();
-    const auto frame_path = [&](std::uint64_t k) {
-      return frames_dir() / fmt::format("frame_{:06d}.png", k);
-    };
-    render::Image image = render::read_png(frame_path(0));
-    render::MovieOptions options;
-    options.crf = scene.movie.crf;
-    options.preset = scene.movie.preset;
-    render::MovieWriter movie(movie_path(), image.width, image.height, scene.movie.fps, options);
-    for (std::uint64_t k = 0; k < clock.render_frames; ++k) {
-      if (k > 0) image = render::read_png(frame_path(k));
-      movie.add(image);
-    }
-    movie.close();
-    return seconds_since(t0);
-  }
-
   // Opens the font and the GL context before the first collision, so that a machine that
   // cannot draw fails at once rather than after hours of simulation.
   void open_renderer(bool resuming) {
@@ -330,14 +307,20 @@ struct RunJob::State {
       throw std::runtime_error(fmt::format("[render] needs a font for its frames: {}", e.what()));
     }
     if (clock.render_range_fixed) renderer->fix_range(clock.render_lo, clock.render_hi);
-    std::filesystem::create_directories(frames_dir());
-    if (!resuming) {
-      // A new run into a folder used before: its frames must not mix with the old ones.
-      for (const auto& entry : std::filesystem::directory_iterator(frames_dir())) {
-        const std::string name = entry.path().filename().string();
-        if (name.starts_with("frame_") && name.ends_with(".png")) std::filesystem::remove(entry);
-      }
-    }
+    open_frame_sink(resuming);
+  }
+
+  // Frames go to worker threads (PNG files, the movie's encoder) while the run goes on;
+  // docs/scenes.md [movie] describes the movie's parts and how a resumed run completes it.
+  void open_frame_sink(bool resuming) {
+    render::FrameSinkOptions o;
+    o.dir = out;
+    o.png = scene.render.frames;
+    o.movie = scene.movie.enabled;
+    o.fps = scene.movie.fps;
+    o.movie_options.crf = scene.movie.crf;
+    o.movie_options.preset = scene.movie.preset;
+    sink = std::make_unique<render::FrameSink>(o, clock.render_frames, resuming);
   }
 
   void render_frame() {
@@ -351,7 +334,7 @@ struct RunJob::State {
         s.collisions_per_particle(), scene.engine.e_n, scene.area_fraction,
         state.walls ? scene.engine.beta_w : std::numeric_limits<double>::quiet_NaN());
     const render::Image& image = renderer->render(state, caption);
-    render::write_png(frames_dir() / fmt::format("frame_{:06d}.png", clock.render_frames), image);
+    sink->add(image, clock.render_frames);
     ++clock.render_frames;
     clock.render_range_fixed = true;
     clock.render_lo = renderer->range_lo();
@@ -384,6 +367,8 @@ struct RunJob::State {
   }
 
   void save_checkpoint() {
+    // The frames counted in the checkpoint must be on disk (and the movie's part closed) first.
+    if (sink) sink->checkpoint();
     if (trajectory && (std::fflush(trajectory) != 0 || ::fsync(fileno(trajectory)) != 0))
       throw std::runtime_error(fmt::format("cannot write {}", trajectory_path().string()));
     clock.wall_seconds += seconds_since(session_start);
@@ -571,7 +556,7 @@ RunJob::RunJob(const Scene& scene, std::filesystem::path out_dir, std::string co
   s_->open_trajectory(false);
   // A new run into a folder used before: an old movie would not show this run.
   std::error_code ignored;
-  std::filesystem::remove(s_->movie_path(), ignored);
+  std::filesystem::remove(s_->out / "movie.mp4", ignored);
 }
 
 RunJob::RunJob(std::unique_ptr<State> state) : s_(std::move(state)) {}
@@ -637,9 +622,9 @@ void RunJob::run(Progress& progress, bool quiet) {
   s.clock.wall_seconds += seconds_since(s.session_start);
   s.session_start = Clock::now();
   s.write_run_file();
+  if (s.sink) s.sink->finish();
+  const render::FrameSinkReport frames = s.sink ? s.sink->report() : render::FrameSinkReport{};
   const bool movie = s.scene.movie.enabled && s.renderer && s.clock.render_frames > 0;
-  double movie_seconds = 0;
-  if (movie) movie_seconds = s.write_movie();
 
   const Simulation& sim = *s.sim;
   const RunSummaryResult r = s.summary.result();
@@ -724,8 +709,13 @@ void RunJob::run(Progress& progress, bool quiet) {
                s.clock.wall_seconds > 0 ? double(sim.counters().collisions()) / s.clock.wall_seconds
                                         : 0.0);
     if (movie)
-      fmt::print("gpf: {}: {} frames at {} fps, encoded in {:.3g} s\n", s.movie_path().string(),
-                 s.clock.render_frames, s.scene.movie.fps, movie_seconds);
+      fmt::print(
+          "gpf: {}: {} frames at {} fps ({:.3g} s of movie); this session encoded {} frames in "
+          "{:.3g} s of its encoder thread{}, joined {} part(s) in {:.2g} s\n",
+          s.sink->movie_path().string(), frames.movie_frames, s.scene.movie.fps,
+          double(frames.movie_frames) / s.scene.movie.fps, frames.frames, frames.encode_seconds,
+          s.scene.render.frames ? fmt::format(" (PNG: {:.3g} s)", frames.png_seconds) : "",
+          frames.parts, frames.join_seconds);
     if (s.scene.run.warmup_auto)
       fmt::print("gpf: {}\n",
                  s.clock.steady ? fmt::format("steady state from t = {:.6g}", s.clock.steady_since)

@@ -142,6 +142,7 @@ const std::vector<SectionSpec>& known_sections() {
          "checkpoint_every >= 0 (0 = no checkpoints)"}}},
       {"render",
        {{"every", Kind::real, at_least(0), "every >= 0 (0 = no frames)"},
+        {"frames", Kind::boolean, {}, "true or false"},
         {"width", Kind::integer, closed(16, 8192)},
         {"height", Kind::integer, closed(16, 8192)},
         {"color_by", Kind::string, {}, kColorByNames},
@@ -817,6 +818,7 @@ Scene build_scene(const toml::table& file, const std::string& text,
 
   RenderSettings& rs = scene.render;
   rs.every = reader.real("render", "every").value_or(rs.every);
+  rs.frames = reader.boolean("render", "frames").value_or(rs.frames);
   rs.width = int(reader.integer("render", "width").value_or(rs.width));
   rs.height = int(reader.integer("render", "height").value_or(rs.height));
   rs.color_by = reader.string("render", "color_by").value_or(rs.color_by);
@@ -851,6 +853,9 @@ Scene build_scene(const toml::table& file, const std::string& text,
   if (ms.enabled && scene.render.every <= 0)
     reader.reject("movie", "enabled", "needs frames to make a movie from",
                   "enabled = false, or render.every > 0");
+  if (!rs.frames && rs.every > 0 && !ms.enabled)
+    reader.reject("render", "frames", "leaves the frames nowhere to go without a movie",
+                  "frames = true, or movie.enabled = true");
 
   // Geometry: rules that involve more than one key.
   if (e.boundary_y == BoundaryY::periodic && e.particles < 2)

@@ -47,7 +47,8 @@ struct OutputSettings {
 
 // [render]: PNG frames drawn during the run (src/render/frame_renderer.hpp, docs/scenes.md).
 struct RenderSettings {
-  double every = 0;  // time between frames; 0 = no frames
+  double every = 0;    // time between frames; 0 = no frames
+  bool frames = true;  // PNG files of the frames (false: only the movie, needs [movie])
   int width = 1920, height = 1080;
   std::string color_by = "ux";    // "ux", "uy", "speed", "cx" or "density"
   std::string colormap = "auto";  // "auto", "viridis" or "coolwarm"

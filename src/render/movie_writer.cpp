@@ -146,6 +146,7 @@ MovieWriter::MovieWriter(const std::filesystem::path& path, int width, int heigh
   e->pix_fmt = AV_PIX_FMT_YUV420P;
   e->time_base = AVRational{1, fps};  // pts counts frames
   e->framerate = AVRational{fps, 1};
+  e->thread_count = std::max(1, options.threads);
   // swscale's default RGB->YUV is BT.601 limited range; saying so lets players undo it exactly.
   e->colorspace = AVCOL_SPC_SMPTE170M;
   e->color_range = AVCOL_RANGE_MPEG;

@@ -616,9 +616,22 @@ TEST(SceneRender, BadValuesNameKeyAndAllowed) {
   }
   expect_contains(error_of("name = \"x\"\n[render]\nrange = [1, 0]\n"), {"not increasing"});
   expect_contains(
-      error_of("name = \"x\"\n[render]\nframes = 3\n"),
-      {"unknown key render.frames",
-       "allowed keys in [render]: every, width, height, color_by, colormap, range, gl"});
+      error_of("name = \"x\"\n[render]\nfps = 3\n"),
+      {"unknown key render.fps",
+       "allowed keys in [render]: every, frames, width, height, color_by, colormap, range, gl"});
+  expect_contains(error_of("name = \"x\"\n[render]\nframes = 3\n"),
+                  {"render.frames = 3", "true or false"});
+}
+
+TEST(SceneRender, FramesFalseNeedsAMovie) {
+  EXPECT_TRUE(parse("name = \"x\"\n").render.frames);
+  expect_contains(error_of("name = \"x\"\n[render]\nevery = 1\nframes = false\n"),
+                  {"render.frames = false", "nowhere to go without a movie",
+                   "frames = true, or movie.enabled = true"});
+  const Scene s =
+      parse("name = \"x\"\n[render]\nevery = 1\nframes = false\n[movie]\nenabled = true\n");
+  EXPECT_FALSE(s.render.frames);
+  EXPECT_TRUE(s.movie.enabled);
 }
 
 // ---- [movie] ---------------------------------------------------------------------------------

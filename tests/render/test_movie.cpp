@@ -3,6 +3,7 @@
 // mdat, and pixels that still look like the frames that went in.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "render/movie_concat.hpp"
 #include "render/movie_writer.hpp"
 
 extern "C" {
@@ -291,6 +293,55 @@ TEST(Movie, WrongFrameSizeIsRejectedAndLeavesNoFile) {
   }  // destroyed without close(): abandoned
   EXPECT_FALSE(fs::exists(path));
   EXPECT_FALSE(fs::exists(dir / "w.mp4.part"));
+  fs::remove_all(dir);
+}
+
+// Parts of 5, 1 and 6 frames (one part as short as a checkpoint can make it), with veryfast's
+// B-frames, joined without re-encoding: one movie whose frames are all the parts' in order.
+TEST(Movie, PartsJoinIntoOneMovieWithEveryFrameInOrder) {
+  const fs::path dir = temp_dir("join");
+  const int sizes[] = {5, 1, 6};
+  std::vector<fs::path> parts;
+  int k = 0;
+  for (int n : sizes) {
+    parts.push_back(dir / ("part" + std::to_string(parts.size()) + ".mp4"));
+    MovieWriter movie(parts.back(), 96, 64, 30);
+    for (int i = 0; i < n; ++i) movie.add(frame(96, 64, k++));
+    movie.close();
+  }
+  const fs::path joined = dir / "movie.mp4";
+  EXPECT_EQ(concatenate_movies(parts, joined, 30), 12);
+  const Decoded d = decode(joined);
+  ASSERT_EQ(d.frames.size(), 12u);
+  EXPECT_NEAR(d.duration, 12 / 30.0, 1e-6);
+  EXPECT_EQ(d.frame_rate.num * 1, 30 * d.frame_rate.den);
+  for (int i = 0; i < 12; ++i)
+    expect_colour(
+        mean(d.frames[std::size_t(i)], square_x(i) + 2, kSquareY + 2, kSide - 4, kSide - 4),
+        kSquare, "frame " + std::to_string(i));
+  EXPECT_FALSE(fs::exists(dir / "movie.mp4.part"));
+  const std::vector<std::string> boxes = top_level_boxes(joined);
+  const auto at = [&](const char* box) { return std::find(boxes.begin(), boxes.end(), box); };
+  EXPECT_LT(at("moov"), at("mdat"));  // still playable while it downloads
+  fs::remove_all(dir);
+}
+
+TEST(Movie, PartsOfOtherSizesAreNotJoined) {
+  const fs::path dir = temp_dir("join_bad");
+  const fs::path a = dir / "a.mp4", b = dir / "b.mp4";
+  for (const auto& [path, w] : {std::pair{a, 96}, std::pair{b, 64}}) {
+    MovieWriter movie(path, w, 64, 30);
+    movie.add(frame(w, 64, 0));
+    movie.close();
+  }
+  try {
+    concatenate_movies({a, b}, dir / "movie.mp4", 30);
+    FAIL() << "parts of different sizes were joined";
+  } catch (const MovieError& e) {
+    EXPECT_NE(std::string(e.what()).find("b.mp4"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "movie.mp4"));
+  EXPECT_FALSE(fs::exists(dir / "movie.mp4.part"));
   fs::remove_all(dir);
 }
 
