@@ -175,11 +175,39 @@ TEST_F(Resume, RenderedFramesContinueTheirNumberingAndColours) {
   // colour range of the first frame.
   for (const auto& n : names)
     EXPECT_EQ(file_bytes(dir_ / "whole" / "frames" / n), file_bytes(killed / "frames" / n)) << n;
-  // The movie is encoded at the end from all the frame files, so the resumed run's movie has
-  // the frames of both sessions, like the uninterrupted one.
+  // The movie is encoded in parts that end at checkpoints and joined at the end, so the
+  // resumed run's movie has the frames of both sessions, like the uninterrupted one.
   EXPECT_FALSE(fs::exists(killed / "movie.mp4.part"));
   EXPECT_EQ(probe_movie(killed / "movie.mp4").frames, long(names.size()));
   EXPECT_EQ(probe_movie(dir_ / "whole" / "movie.mp4").frames, long(names.size()));
+}
+
+// Without PNG files the movie is all there is: a run killed several times still ends with a
+// movie of every frame, like the uninterrupted run's.
+TEST_F(Resume, MovieWithoutPngFramesHoldsEveryFrameAfterResumes) {
+  const std::string scene = (dir_ / "scene.toml").string();
+  const std::vector<std::string> render = {
+      "--set",  "render.every=4",     "--set", "render.width=80",
+      "--set",  "render.height=48",   "--set", "output.trajectory_every=0",
+      "--set",  "movie.enabled=true", "--set", "render.frames=false",
+      "--quiet"};
+  auto with = [&](std::vector<std::string> args) {
+    args.insert(args.end(), render.begin(), render.end());
+    return args;
+  };
+  ASSERT_EQ(gpf(with({"run", scene, "--out", (dir_ / "whole").string()})), 0);
+  const long frames = probe_movie(dir_ / "whole" / "movie.mp4").frames;
+  ASSERT_GT(frames, 5);
+  EXPECT_FALSE(fs::exists(dir_ / "whole" / "frames"));
+  const fs::path killed = dir_ / "killed";
+  ASSERT_EQ(gpf(with({"run", scene, "--out", killed.string()}), -1, killed / "checkpoint.gpf"),
+            -SIGKILL);
+  int status = gpf({"run", "--resume", killed.string(), "--quiet"}, 0.15);
+  if (status == -SIGKILL) status = gpf({"run", "--resume", killed.string(), "--quiet"});
+  ASSERT_EQ(status, 0);
+  EXPECT_EQ(probe_movie(killed / "movie.mp4").frames, frames);
+  EXPECT_FALSE(fs::exists(killed / "movie-parts"));
+  EXPECT_FALSE(fs::exists(killed / "frames"));
 }
 
 TEST_F(Resume, NothingToResumeOrCorruptCheckpointIsAClearError) {

@@ -7,13 +7,18 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "render/frame_queue.hpp"
+#include "render/frame_sink.hpp"
 #include "render/movie_concat.hpp"
 #include "render/movie_writer.hpp"
+#include "render/png_writer.hpp"
 
 extern "C" {
 #include <libavcodec/avcodec.h>
@@ -48,6 +53,12 @@ Image frame(int w, int h, int k) {
       p[0] = c.r, p[1] = c.g, p[2] = c.b, p[3] = c.a;
     }
   return image;
+}
+
+std::string fmt_frame(int k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%06d.png", k);
+  return name;
 }
 
 fs::path temp_dir(const std::string& name) {
@@ -342,6 +353,122 @@ TEST(Movie, PartsOfOtherSizesAreNotJoined) {
   }
   EXPECT_FALSE(fs::exists(dir / "movie.mp4"));
   EXPECT_FALSE(fs::exists(dir / "movie.mp4.part"));
+  fs::remove_all(dir);
+}
+
+TEST(FrameQueue, FramesAreConsumedInOrderAndErrorsReachThePusher) {
+  std::vector<std::uint64_t> seen;
+  std::vector<int> first_pixel;
+  {
+    FrameQueue q(
+        [&](const Image& image, std::uint64_t index) {
+          seen.push_back(index);
+          first_pixel.push_back(image.rgba[0]);
+        },
+        2);
+    Image image(4, 4);
+    for (std::uint64_t k = 0; k < 20; ++k) {
+      image.rgba[0] = std::uint8_t(k);  // the queue must hold a copy, not the caller's buffer
+      q.push(image, k);
+    }
+    q.drain();
+  }
+  ASSERT_EQ(seen.size(), 20u);
+  for (std::size_t k = 0; k < 20; ++k) {
+    EXPECT_EQ(seen[k], k);
+    EXPECT_EQ(first_pixel[k], int(k));
+  }
+  FrameQueue failing(
+      [](const Image&, std::uint64_t index) {
+        if (index == 3) throw std::runtime_error("disk full at frame 3");
+      },
+      2);
+  const Image image(4, 4);
+  bool thrown = false;
+  try {
+    for (std::uint64_t k = 0; k < 100; ++k) failing.push(image, k);
+    failing.drain();
+  } catch (const std::runtime_error& e) {
+    thrown = true;
+    EXPECT_STREQ(e.what(), "disk full at frame 3");
+  }
+  EXPECT_TRUE(thrown);
+}
+
+// A run killed after its checkpoint at frame 6 and resumed from it: the resumed sink drops what
+// was written after the checkpoint and its movie has frames 0..9, each once, in order.
+TEST(FrameSink, ResumedMovieHoldsEveryFrameOnce) {
+  const fs::path dir = temp_dir("sink");
+  FrameSinkOptions o;
+  o.dir = dir;
+  o.png = true;
+  o.movie = true;
+  // The test is about which frame lands where; at CRF 23 a 3-frame part of this tiny flat
+  // picture comes out ~9 levels off in red, at CRF 12 well inside the tolerance.
+  o.movie_options.crf = 12;
+  {
+    FrameSink sink(o, 0, false);
+    for (std::uint64_t k = 0; k < 3; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.checkpoint();
+    for (std::uint64_t k = 3; k < 6; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.checkpoint();  // the checkpoint the run resumes from: 6 frames
+    for (std::uint64_t k = 6; k < 8; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.checkpoint();  // closed, but the kill came before its checkpoint file was written
+    sink.add(frame(96, 64, 8), 8);
+  }  // killed: the open part is abandoned
+  // A SIGKILL leaves the open part's temporary file behind, too.
+  std::ofstream(dir / "movie-parts" / "open_000008.mp4.part") << "half a movie";
+  EXPECT_TRUE(fs::exists(dir / "movie-parts" / FrameSink::part_name(6, 8)));
+  {
+    FrameSink sink(o, 6, true);
+    EXPECT_FALSE(fs::exists(dir / "movie-parts" / FrameSink::part_name(6, 8)));
+    EXPECT_FALSE(fs::exists(dir / "movie-parts" / "open_000008.mp4.part"));
+    for (std::uint64_t k = 6; k < 10; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.finish();
+    EXPECT_EQ(sink.report().movie_frames, 10);
+    EXPECT_EQ(sink.report().parts, 3);  // 0-3, 3-6, 6-10
+  }
+  EXPECT_FALSE(fs::exists(dir / "movie-parts"));
+  const Decoded d = decode(dir / "movie.mp4");
+  ASSERT_EQ(d.frames.size(), 10u);
+  for (int i = 0; i < 10; ++i)
+    expect_colour(
+        mean(d.frames[std::size_t(i)], square_x(i) + 2, kSquareY + 2, kSide - 4, kSide - 4),
+        kSquare, "frame " + std::to_string(i));
+  // The PNG files are the frames as drawn, lossless.
+  for (int i = 0; i < 10; ++i)
+    EXPECT_TRUE(read_png(dir / "frames" / fmt_frame(i)).rgba == frame(96, 64, i).rgba) << i;
+  fs::remove_all(dir);
+}
+
+TEST(FrameSink, MissingPartsAreOneErrorAndPngOnlyWritesNoMovie) {
+  const fs::path dir = temp_dir("sink_missing");
+  FrameSinkOptions o;
+  o.dir = dir;
+  o.movie = true;
+  o.png = false;
+  {
+    FrameSink sink(o, 0, false);
+    for (std::uint64_t k = 0; k < 4; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.checkpoint();
+  }
+  // The checkpoint claims 6 frames, the parts hold 4: the movie cannot be completed.
+  try {
+    FrameSink sink(o, 6, true);
+    FAIL() << "a movie with a gap was resumed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("movie-parts"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "frames"));  // png = false writes none
+  // A new run into the folder starts afresh.
+  o.movie = false;
+  o.png = true;
+  FrameSink sink(o, 0, false);
+  sink.add(frame(96, 64, 0), 0);
+  sink.finish();
+  EXPECT_FALSE(fs::exists(dir / "movie-parts"));
+  EXPECT_FALSE(fs::exists(dir / "movie.mp4"));
+  EXPECT_TRUE(fs::exists(dir / "frames" / fmt_frame(0)));
   fs::remove_all(dir);
 }
 
