@@ -93,7 +93,8 @@ add_library(gpf_render STATIC
   src/render/movie_writer.cpp
   src/render/movie_concat.cpp
   src/render/frame_queue.cpp
-  src/render/frame_sink.cpp)
+  src/render/frame_sink.cpp
+  src/render/render_benchmark.cpp)
 target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
   ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/bench_command.hpp"
+#include "render/render_benchmark.hpp"
 #include "cli/run_command.hpp"
 #include "cli/sweep_command.hpp"
 
@@ -55,6 +56,10 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--only", bench.only, "Run only the case with this name");
   bench_cmd->add_option("--seconds", bench.seconds, "Seconds per case")->check(CLI::PositiveNumber);
   bench_cmd->add_flag("--quiet,-q", bench.quiet, "Print only the results");
+  bool bench_render = false;
+  bench_cmd->add_flag("--render", bench_render,
+                      "Measure the renderer instead: frames/s at 1920x1080 for N = 900 and 1e5, "
+                      "PNG and H.264 separately");
 
   try {
     app.parse(argc, argv);
@@ -81,7 +86,8 @@ int main(int argc, char** argv) {
   try {
     if (run_cmd->parsed()) return gpf::run_command(run);
     if (sweep_cmd->parsed()) return gpf::sweep_command(sweep);
-    if (bench_cmd->parsed()) return gpf::run_bench(bench);
+    if (bench_cmd->parsed())
+      return bench_render ? gpf::render::run_render_benchmark({}) : gpf::run_bench(bench);
   } catch (const std::exception& e) {  // the commands report their own errors; this is a backstop
     fmt::print(stderr, "gpf: error: {}\n", e.what());
     return gpf::kExitFailure;
