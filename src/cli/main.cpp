@@ -6,9 +6,9 @@
 #include <string>
 
 #include "cli/bench_command.hpp"
-#include "render/render_benchmark.hpp"
 #include "cli/run_command.hpp"
 #include "cli/sweep_command.hpp"
+#include "render/render_benchmark.hpp"
 
 #ifndef GPF_VERSION
 #define GPF_VERSION "unknown"

@@ -156,8 +156,8 @@ void frame_figures(std::FILE* out, const RenderBenchOptions& o) {
       d.advance(0.05, c);
       const FrameState state{f * 0.05, c.length, c.width, true, d.x, d.y, d.vx, d.vy};
       Stopwatch w;
-      const Image& image = renderer->render(
-          state, frame_caption(f * 0.05, "\u221a(d/g)", 12.3 * f, 0.8, 0.56, 0.9));
+      const Image& image =
+          renderer->render(state, frame_caption(f * 0.05, "\u221a(d/g)", 12.3 * f, 0.8, 0.56, 0.9));
       const Timing t = w.elapsed();
       Stopwatch wp;
       write_png(png_path, image);
