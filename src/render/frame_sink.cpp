@@ -91,12 +91,7 @@ FrameSink::FrameSink(const FrameSinkOptions& options, std::uint64_t frames_done,
         if (p.first != covered) break;
         covered = p.end;
       }
-      if (covered != frames_done)
-        throw std::runtime_error(fmt::format(
-            "{}: the movie's parts hold frames 0 .. {} but the checkpoint is at frame {}; the "
-            "movie cannot be completed (start the run again, or resume with movie.enabled = "
-            "false)",
-            parts_dir().string(), covered, frames_done));
+      if (covered != frames_done) encode_from_png(covered, frames_done);
     }
     movie_queue_ = std::make_unique<FrameQueue>(
         [this](const Image& image, std::uint64_t) { writer_->add(image); }, options_.queue_frames);
@@ -108,6 +103,33 @@ FrameSink::~FrameSink() {
   // temporary file, and a resumed run draws those frames again.
   png_queue_.reset();
   movie_queue_.reset();
+}
+
+void FrameSink::encode_from_png(std::uint64_t first, std::uint64_t end) {
+  // Parts are missing (removed by hand, or the run was started by a gpf that made its movie
+  // from the PNG files at the end): frames first .. end-1 are encoded again from their PNG
+  // files, into one part that replaces whatever parts start at or after first.
+  const auto png = [&](std::uint64_t k) {
+    return frames_dir() / fmt::format("frame_{:06d}.png", k);
+  };
+  for (std::uint64_t k = first; k < end; ++k)
+    if (!fs::exists(png(k)))
+      throw std::runtime_error(fmt::format(
+          "{}: the movie's parts hold frames 0 .. {} of the {} drawn before the checkpoint, and "
+          "{} is missing to encode the rest again; the movie cannot be completed (start the run "
+          "again)",
+          parts_dir().string(), first, end, png(k).string()));
+  for (const Part& p : finished_parts(parts_dir()))
+    if (p.first >= first) fs::remove(p.path);
+  const fs::path open = parts_dir() / fmt::format("open_{:06d}.mp4", first);
+  Image image = read_png(png(first));
+  MovieWriter movie(open, image.width, image.height, options_.fps, options_.movie_options);
+  for (std::uint64_t k = first; k < end; ++k) {
+    if (k > first) image = read_png(png(k));
+    movie.add(image);
+  }
+  movie.close();
+  fs::rename(open, parts_dir() / part_name(first, end));
 }
 
 void FrameSink::open_part(const Image& first_frame) {

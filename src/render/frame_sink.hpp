@@ -6,7 +6,8 @@
 // end at checkpoints (frames first .. end-1), and joined without re-encoding at the end. A
 // resumed run keeps the parts that end at or before its checkpoint's frame count, removes the
 // rest (frames drawn after the checkpoint are drawn again) and continues with a new part, so
-// its movie holds every frame without needing the PNG files.
+// its movie holds every frame without needing the PNG files. (Missing parts are encoded again
+// from the PNG files, if they are there.)
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -43,8 +44,10 @@ struct FrameSinkReport {
 class FrameSink {
  public:
   // frames_done: frames drawn before (a resumed run's checkpoint count; 0 for a new run). A new
-  // run (resuming false) removes the directory's old PNG frames, movie parts and movie. Throws
-  // std::runtime_error if a resumed run's movie parts do not cover frames 0 .. frames_done-1.
+  // run (resuming false) removes the directory's old PNG frames, movie parts and movie. If a
+  // resumed run's movie parts do not cover frames 0 .. frames_done-1, the rest is encoded again
+  // from the PNG files; throws std::runtime_error naming the first missing one if they are not
+  // there either.
   FrameSink(const FrameSinkOptions& options, std::uint64_t frames_done, bool resuming);
   ~FrameSink();  // without finish(): stops the workers; finished parts stay for a resume
   FrameSink(const FrameSink&) = delete;
@@ -66,6 +69,7 @@ class FrameSink {
   static std::string part_name(std::uint64_t first, std::uint64_t end);
 
  private:
+  void encode_from_png(std::uint64_t first, std::uint64_t end);
   void open_part(const Image& first_frame);
   void close_part();
 

@@ -441,6 +441,35 @@ TEST(FrameSink, ResumedMovieHoldsEveryFrameOnce) {
   fs::remove_all(dir);
 }
 
+// A part removed by hand (or a run begun by a gpf that encoded its movie from the PNG files at
+// the end): the resumed sink encodes the missing frames again from their PNG files.
+TEST(FrameSink, MissingPartsAreEncodedAgainFromThePngFiles) {
+  const fs::path dir = temp_dir("sink_png");
+  FrameSinkOptions o;
+  o.dir = dir;
+  o.movie = true;
+  o.movie_options.crf = 12;  // as above: the test is about order, not the codec's quality
+  {
+    FrameSink sink(o, 0, false);
+    for (std::uint64_t k = 0; k < 3; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.checkpoint();
+    for (std::uint64_t k = 3; k < 7; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.checkpoint();
+  }
+  fs::remove(dir / "movie-parts" / FrameSink::part_name(0, 3));
+  FrameSink sink(o, 7, true);
+  for (std::uint64_t k = 7; k < 9; ++k) sink.add(frame(96, 64, int(k)), k);
+  sink.finish();
+  EXPECT_EQ(sink.report().parts, 2);  // 0-7 encoded again, 7-9
+  const Decoded d = decode(dir / "movie.mp4");
+  ASSERT_EQ(d.frames.size(), 9u);
+  for (int i = 0; i < 9; ++i)
+    expect_colour(
+        mean(d.frames[std::size_t(i)], square_x(i) + 2, kSquareY + 2, kSide - 4, kSide - 4),
+        kSquare, "frame " + std::to_string(i));
+  fs::remove_all(dir);
+}
+
 TEST(FrameSink, MissingPartsAreOneErrorAndPngOnlyWritesNoMovie) {
   const fs::path dir = temp_dir("sink_missing");
   FrameSinkOptions o;
@@ -452,12 +481,14 @@ TEST(FrameSink, MissingPartsAreOneErrorAndPngOnlyWritesNoMovie) {
     for (std::uint64_t k = 0; k < 4; ++k) sink.add(frame(96, 64, int(k)), k);
     sink.checkpoint();
   }
-  // The checkpoint claims 6 frames, the parts hold 4: the movie cannot be completed.
+  // The checkpoint claims 6 frames, the parts hold 4, and there are no PNG files to encode
+  // the rest from: the movie cannot be completed.
   try {
     FrameSink sink(o, 6, true);
     FAIL() << "a movie with a gap was resumed";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("movie-parts"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("frame_000004.png"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir / "frames"));  // png = false writes none
   // A new run into the folder starts afresh.
