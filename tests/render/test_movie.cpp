@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -334,6 +335,24 @@ TEST(Movie, PartsJoinIntoOneMovieWithEveryFrameInOrder) {
   const std::vector<std::string> boxes = top_level_boxes(joined);
   const auto at = [&](const char* box) { return std::find(boxes.begin(), boxes.end(), box); };
   EXPECT_LT(at("moov"), at("mdat"));  // still playable while it downloads
+  fs::remove_all(dir);
+}
+
+// x264 runs on 2 threads (MovieOptions::threads), and its output is deterministic for a fixed
+// thread count: the same frames give the same file, byte for byte.
+TEST(Movie, SameFramesGiveTheSameBytes) {
+  const fs::path dir = temp_dir("same");
+  std::string bytes[2];
+  for (int run = 0; run < 2; ++run) {
+    const fs::path path = dir / ("m" + std::to_string(run) + ".mp4");
+    MovieWriter movie(path, 96, 64, 30);
+    for (int k = 0; k < 12; ++k) movie.add(frame(96, 64, k));
+    movie.close();
+    std::ifstream in(path, std::ios::binary);
+    bytes[run].assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  EXPECT_GT(bytes[0].size(), 1000u);
+  EXPECT_TRUE(bytes[0] == bytes[1]);
   fs::remove_all(dir);
 }
 
