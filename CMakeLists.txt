@@ -69,7 +69,7 @@ find_package(Freetype REQUIRED)
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 # The shaders are read from the source tree at run time (edit without rebuilding) and embedded
 # into the library as a fallback for installed binaries; editing one re-runs this step.
-set(GPF_SHADERS disk.vert disk.frag solid.vert solid.frag line.vert line.frag)
+set(GPF_SHADERS disk.vert disk_point.vert disk.frag solid.vert solid.frag line.vert line.frag)
 set(GPF_EMBEDDED_SHADERS "")
 foreach(shader IN LISTS GPF_SHADERS)
   file(READ ${CMAKE_SOURCE_DIR}/shaders/${shader} shader_text)
@@ -96,11 +96,16 @@ add_library(gpf_render STATIC
   src/render/window_stats.cpp
   src/render/panel_layout.cpp
   src/render/overlay.cpp
-  src/render/movie_writer.cpp)
+  src/render/movie_writer.cpp
+  src/render/movie_concat.cpp
+  src/render/frame_queue.cpp
+  src/render/frame_sink.cpp
+  src/render/render_benchmark.cpp)
 target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
   ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
-target_link_libraries(gpf_render PRIVATE PkgConfig::EGL PkgConfig::LIBAV PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt
+find_package(Threads REQUIRED)
+target_link_libraries(gpf_render PUBLIC Threads::Threads PRIVATE PkgConfig::EGL PkgConfig::LIBAV PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt
   ${CMAKE_DL_LIBS})
 
 add_executable(render_bench bench/render_bench.cpp)
@@ -164,7 +169,7 @@ if(BUILD_TESTING)
   add_dependencies(test_reproduction gpf)
   gpf_test(test_render tests/render/test_render.cpp tests/render/test_frame.cpp
     tests/render/test_plot.cpp tests/render/test_camera.cpp tests/render/test_spacetime.cpp
-    tests/render/test_reference.cpp)
+    tests/render/test_reference.cpp tests/render/test_disk_paths.cpp)
   target_link_libraries(test_render PRIVATE gpf_render)
   # Reads movies back with libavformat/libavcodec, independently of the writer.
   gpf_test(test_movie tests/render/test_movie.cpp)

@@ -9,6 +9,7 @@
 #include "cli/render_command.hpp"
 #include "cli/run_command.hpp"
 #include "cli/sweep_command.hpp"
+#include "render/render_benchmark.hpp"
 
 #ifndef GPF_VERSION
 #define GPF_VERSION "unknown"
@@ -77,6 +78,10 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--only", bench.only, "Run only the case with this name");
   bench_cmd->add_option("--seconds", bench.seconds, "Seconds per case")->check(CLI::PositiveNumber);
   bench_cmd->add_flag("--quiet,-q", bench.quiet, "Print only the results");
+  bool bench_render = false;
+  bench_cmd->add_flag("--render", bench_render,
+                      "Measure the renderer instead: frames/s at 1920x1080 for N = 900 and 1e5, "
+                      "PNG and H.264 separately");
 
   try {
     app.parse(argc, argv);
@@ -104,7 +109,8 @@ int main(int argc, char** argv) {
     if (run_cmd->parsed()) return gpf::run_command(run);
     if (sweep_cmd->parsed()) return gpf::sweep_command(sweep);
     if (render_cmd->parsed()) return gpf::render_command(render);
-    if (bench_cmd->parsed()) return gpf::run_bench(bench);
+    if (bench_cmd->parsed())
+      return bench_render ? gpf::render::run_render_benchmark({}) : gpf::run_bench(bench);
   } catch (const std::exception& e) {  // the commands report their own errors; this is a backstop
     fmt::print(stderr, "gpf: error: {}\n", e.what());
     return gpf::kExitFailure;

@@ -3,15 +3,23 @@
 // mdat, and pixels that still look like the frames that went in.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "render/frame_queue.hpp"
+#include "render/frame_sink.hpp"
+#include "render/movie_concat.hpp"
 #include "render/movie_writer.hpp"
+#include "render/png_writer.hpp"
 
 extern "C" {
 #include <libavcodec/avcodec.h>
@@ -46,6 +54,12 @@ Image frame(int w, int h, int k) {
       p[0] = c.r, p[1] = c.g, p[2] = c.b, p[3] = c.a;
     }
   return image;
+}
+
+std::string fmt_frame(int k) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%06d.png", k);
+  return name;
 }
 
 fs::path temp_dir(const std::string& name) {
@@ -291,6 +305,220 @@ TEST(Movie, WrongFrameSizeIsRejectedAndLeavesNoFile) {
   }  // destroyed without close(): abandoned
   EXPECT_FALSE(fs::exists(path));
   EXPECT_FALSE(fs::exists(dir / "w.mp4.part"));
+  fs::remove_all(dir);
+}
+
+// Parts of 5, 1 and 6 frames (one part as short as a checkpoint can make it), with veryfast's
+// B-frames, joined without re-encoding: one movie whose frames are all the parts' in order.
+TEST(Movie, PartsJoinIntoOneMovieWithEveryFrameInOrder) {
+  const fs::path dir = temp_dir("join");
+  const int sizes[] = {5, 1, 6};
+  std::vector<fs::path> parts;
+  int k = 0;
+  for (int n : sizes) {
+    parts.push_back(dir / ("part" + std::to_string(parts.size()) + ".mp4"));
+    MovieWriter movie(parts.back(), 96, 64, 30);
+    for (int i = 0; i < n; ++i) movie.add(frame(96, 64, k++));
+    movie.close();
+  }
+  const fs::path joined = dir / "movie.mp4";
+  EXPECT_EQ(concatenate_movies(parts, joined, 30), 12);
+  const Decoded d = decode(joined);
+  ASSERT_EQ(d.frames.size(), 12u);
+  EXPECT_NEAR(d.duration, 12 / 30.0, 1e-6);
+  EXPECT_EQ(d.frame_rate.num * 1, 30 * d.frame_rate.den);
+  for (int i = 0; i < 12; ++i)
+    expect_colour(
+        mean(d.frames[std::size_t(i)], square_x(i) + 2, kSquareY + 2, kSide - 4, kSide - 4),
+        kSquare, "frame " + std::to_string(i));
+  EXPECT_FALSE(fs::exists(dir / "movie.mp4.part"));
+  const std::vector<std::string> boxes = top_level_boxes(joined);
+  const auto at = [&](const char* box) { return std::find(boxes.begin(), boxes.end(), box); };
+  EXPECT_LT(at("moov"), at("mdat"));  // still playable while it downloads
+  fs::remove_all(dir);
+}
+
+// x264 runs on 2 threads (MovieOptions::threads), and its output is deterministic for a fixed
+// thread count: the same frames give the same file, byte for byte.
+TEST(Movie, SameFramesGiveTheSameBytes) {
+  const fs::path dir = temp_dir("same");
+  std::string bytes[2];
+  for (int run = 0; run < 2; ++run) {
+    const fs::path path = dir / ("m" + std::to_string(run) + ".mp4");
+    MovieWriter movie(path, 96, 64, 30);
+    for (int k = 0; k < 12; ++k) movie.add(frame(96, 64, k));
+    movie.close();
+    std::ifstream in(path, std::ios::binary);
+    bytes[run].assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  EXPECT_GT(bytes[0].size(), 1000u);
+  EXPECT_TRUE(bytes[0] == bytes[1]);
+  fs::remove_all(dir);
+}
+
+TEST(Movie, PartsOfOtherSizesAreNotJoined) {
+  const fs::path dir = temp_dir("join_bad");
+  const fs::path a = dir / "a.mp4", b = dir / "b.mp4";
+  for (const auto& [path, w] : {std::pair{a, 96}, std::pair{b, 64}}) {
+    MovieWriter movie(path, w, 64, 30);
+    movie.add(frame(w, 64, 0));
+    movie.close();
+  }
+  try {
+    concatenate_movies({a, b}, dir / "movie.mp4", 30);
+    FAIL() << "parts of different sizes were joined";
+  } catch (const MovieError& e) {
+    EXPECT_NE(std::string(e.what()).find("b.mp4"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "movie.mp4"));
+  EXPECT_FALSE(fs::exists(dir / "movie.mp4.part"));
+  fs::remove_all(dir);
+}
+
+TEST(FrameQueue, FramesAreConsumedInOrderAndErrorsReachThePusher) {
+  std::vector<std::uint64_t> seen;
+  std::vector<int> first_pixel;
+  {
+    FrameQueue q(
+        [&](const Image& image, std::uint64_t index) {
+          seen.push_back(index);
+          first_pixel.push_back(image.rgba[0]);
+        },
+        2);
+    Image image(4, 4);
+    for (std::uint64_t k = 0; k < 20; ++k) {
+      image.rgba[0] = std::uint8_t(k);  // the queue must hold a copy, not the caller's buffer
+      q.push(image, k);
+    }
+    q.drain();
+  }
+  ASSERT_EQ(seen.size(), 20u);
+  for (std::size_t k = 0; k < 20; ++k) {
+    EXPECT_EQ(seen[k], k);
+    EXPECT_EQ(first_pixel[k], int(k));
+  }
+  FrameQueue failing(
+      [](const Image&, std::uint64_t index) {
+        if (index == 3) throw std::runtime_error("disk full at frame 3");
+      },
+      2);
+  const Image image(4, 4);
+  bool thrown = false;
+  try {
+    for (std::uint64_t k = 0; k < 100; ++k) failing.push(image, k);
+    failing.drain();
+  } catch (const std::runtime_error& e) {
+    thrown = true;
+    EXPECT_STREQ(e.what(), "disk full at frame 3");
+  }
+  EXPECT_TRUE(thrown);
+}
+
+// A run killed after its checkpoint at frame 6 and resumed from it: the resumed sink drops what
+// was written after the checkpoint and its movie has frames 0..9, each once, in order.
+TEST(FrameSink, ResumedMovieHoldsEveryFrameOnce) {
+  const fs::path dir = temp_dir("sink");
+  FrameSinkOptions o;
+  o.dir = dir;
+  o.png = true;
+  o.movie = true;
+  // The test is about which frame lands where; at CRF 23 a 3-frame part of this tiny flat
+  // picture comes out ~9 levels off in red, at CRF 12 well inside the tolerance.
+  o.movie_options.crf = 12;
+  {
+    FrameSink sink(o, 0, false);
+    for (std::uint64_t k = 0; k < 3; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.checkpoint();
+    for (std::uint64_t k = 3; k < 6; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.checkpoint();  // the checkpoint the run resumes from: 6 frames
+    for (std::uint64_t k = 6; k < 8; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.checkpoint();  // closed, but the kill came before its checkpoint file was written
+    sink.add(frame(96, 64, 8), 8);
+  }  // killed: the open part is abandoned
+  // A SIGKILL leaves the open part's temporary file behind, too.
+  std::ofstream(dir / "movie-parts" / "open_000008.mp4.part") << "half a movie";
+  EXPECT_TRUE(fs::exists(dir / "movie-parts" / FrameSink::part_name(6, 8)));
+  {
+    FrameSink sink(o, 6, true);
+    EXPECT_FALSE(fs::exists(dir / "movie-parts" / FrameSink::part_name(6, 8)));
+    EXPECT_FALSE(fs::exists(dir / "movie-parts" / "open_000008.mp4.part"));
+    for (std::uint64_t k = 6; k < 10; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.finish();
+    EXPECT_EQ(sink.report().movie_frames, 10);
+    EXPECT_EQ(sink.report().parts, 3);  // 0-3, 3-6, 6-10
+  }
+  EXPECT_FALSE(fs::exists(dir / "movie-parts"));
+  const Decoded d = decode(dir / "movie.mp4");
+  ASSERT_EQ(d.frames.size(), 10u);
+  for (int i = 0; i < 10; ++i)
+    expect_colour(
+        mean(d.frames[std::size_t(i)], square_x(i) + 2, kSquareY + 2, kSide - 4, kSide - 4),
+        kSquare, "frame " + std::to_string(i));
+  // The PNG files are the frames as drawn, lossless.
+  for (int i = 0; i < 10; ++i)
+    EXPECT_TRUE(read_png(dir / "frames" / fmt_frame(i)).rgba == frame(96, 64, i).rgba) << i;
+  fs::remove_all(dir);
+}
+
+// A part removed by hand (or a run begun by a gpf that encoded its movie from the PNG files at
+// the end): the resumed sink encodes the missing frames again from their PNG files.
+TEST(FrameSink, MissingPartsAreEncodedAgainFromThePngFiles) {
+  const fs::path dir = temp_dir("sink_png");
+  FrameSinkOptions o;
+  o.dir = dir;
+  o.movie = true;
+  o.movie_options.crf = 12;  // as above: the test is about order, not the codec's quality
+  {
+    FrameSink sink(o, 0, false);
+    for (std::uint64_t k = 0; k < 3; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.checkpoint();
+    for (std::uint64_t k = 3; k < 7; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.checkpoint();
+  }
+  fs::remove(dir / "movie-parts" / FrameSink::part_name(0, 3));
+  FrameSink sink(o, 7, true);
+  for (std::uint64_t k = 7; k < 9; ++k) sink.add(frame(96, 64, int(k)), k);
+  sink.finish();
+  EXPECT_EQ(sink.report().parts, 2);  // 0-7 encoded again, 7-9
+  const Decoded d = decode(dir / "movie.mp4");
+  ASSERT_EQ(d.frames.size(), 9u);
+  for (int i = 0; i < 9; ++i)
+    expect_colour(
+        mean(d.frames[std::size_t(i)], square_x(i) + 2, kSquareY + 2, kSide - 4, kSide - 4),
+        kSquare, "frame " + std::to_string(i));
+  fs::remove_all(dir);
+}
+
+TEST(FrameSink, MissingPartsAreOneErrorAndPngOnlyWritesNoMovie) {
+  const fs::path dir = temp_dir("sink_missing");
+  FrameSinkOptions o;
+  o.dir = dir;
+  o.movie = true;
+  o.png = false;
+  {
+    FrameSink sink(o, 0, false);
+    for (std::uint64_t k = 0; k < 4; ++k) sink.add(frame(96, 64, int(k)), k);
+    sink.checkpoint();
+  }
+  // The checkpoint claims 6 frames, the parts hold 4, and there are no PNG files to encode
+  // the rest from: the movie cannot be completed.
+  try {
+    FrameSink sink(o, 6, true);
+    FAIL() << "a movie with a gap was resumed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("movie-parts"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("frame_000004.png"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "frames"));  // png = false writes none
+  // A new run into the folder starts afresh.
+  o.movie = false;
+  o.png = true;
+  FrameSink sink(o, 0, false);
+  sink.add(frame(96, 64, 0), 0);
+  sink.finish();
+  EXPECT_FALSE(fs::exists(dir / "movie-parts"));
+  EXPECT_FALSE(fs::exists(dir / "movie.mp4"));
+  EXPECT_TRUE(fs::exists(dir / "frames" / fmt_frame(0)));
   fs::remove_all(dir);
 }
 
