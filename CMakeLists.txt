@@ -108,6 +108,9 @@ add_executable(gpf
   src/cli/run_job.cpp
   src/cli/sweep_command.cpp
   src/cli/bench_command.cpp
+  src/cli/plot_panels.cpp
+  src/cli/plot_command.cpp
+  src/cli/figures_command.cpp
   src/cli/progress.cpp)
 target_link_libraries(gpf PRIVATE gpf_engine gpf_stats gpf_io gpf_h5 gpf_render fmt::fmt
   nlohmann_json::nlohmann_json)
@@ -145,7 +148,7 @@ if(BUILD_TESTING)
   gpf_test(test_h5 tests/io/test_h5md.cpp)
   target_link_libraries(test_h5 PRIVATE gpf_h5)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
-    tests/cli/test_sweep.cpp)
+    tests/cli/test_sweep.cpp tests/cli/test_plot_command.cpp)
   target_link_libraries(test_cli PRIVATE gpf_h5 gpf_io gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)

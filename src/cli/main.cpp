@@ -6,6 +6,8 @@
 #include <string>
 
 #include "cli/bench_command.hpp"
+#include "cli/figures_command.hpp"
+#include "cli/plot_command.hpp"
 #include "cli/run_command.hpp"
 #include "cli/sweep_command.hpp"
 
@@ -56,6 +58,27 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--seconds", bench.seconds, "Seconds per case")->check(CLI::PositiveNumber);
   bench_cmd->add_flag("--quiet,-q", bench.quiet, "Print only the results");
 
+  gpf::PlotOptions plot;
+  CLI::App* plot_cmd = app.add_subcommand(
+      "plot", "Draw one run's distributions, profiles, correlations or tails as a PNG");
+  plot_cmd->add_option("file", plot.file, "The run: DIR/run.h5 or DIR")->required();
+  plot_cmd->add_option("--what", plot.what, "vdf, profiles, gx, cxx or tails")->required();
+  plot_cmd->add_option("--bins", plot.bins,
+                       "Bins to draw, 1..N across the channel, 1 and N at the walls (default "
+                       "1,5,9)");
+  plot_cmd->add_option("--out", plot.out, "PNG file (default: DIR/plot-<what>.png)");
+  plot_cmd->add_option("--size", plot.size, "Image size WIDTHxHEIGHT (default 1600x1200)");
+  plot_cmd->add_option("--gl", plot.gl, "GL backend: auto, osmesa or egl (default auto)");
+
+  gpf::FiguresOptions figures;
+  CLI::App* figures_cmd = app.add_subcommand(
+      "figures", "Draw the paper's figure panels from a gpf sweep directory (DIR/index.json)");
+  figures_cmd->add_option("dir", figures.dir, "Sweep output directory")->required();
+  figures_cmd->add_option("--out", figures.out, "Output directory (default: DIR/figures)");
+  figures_cmd->add_option("--size", figures.size, "Panel size WIDTHxHEIGHT (default 1600x1200)");
+  figures_cmd->add_option("--gl", figures.gl, "GL backend: auto, osmesa or egl (default auto)");
+  figures_cmd->add_flag("--quiet,-q", figures.quiet, "Print nothing but errors");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -82,6 +105,8 @@ int main(int argc, char** argv) {
     if (run_cmd->parsed()) return gpf::run_command(run);
     if (sweep_cmd->parsed()) return gpf::sweep_command(sweep);
     if (bench_cmd->parsed()) return gpf::run_bench(bench);
+    if (plot_cmd->parsed()) return gpf::plot_command(plot);
+    if (figures_cmd->parsed()) return gpf::figures_command(figures);
   } catch (const std::exception& e) {  // the commands report their own errors; this is a backstop
     fmt::print(stderr, "gpf: error: {}\n", e.what());
     return gpf::kExitFailure;

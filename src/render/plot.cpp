@@ -85,7 +85,9 @@ Ticks log_ticks(double lo, double hi) {
   const double l0 = std::log10(lo) - 1e-9, l1 = std::log10(hi) + 1e-9;
   const int e0 = static_cast<int>(std::ceil(l0)), e1 = static_cast<int>(std::floor(l1));
   const int decades = e1 - e0 + 1;
-  if (decades >= 2) {
+  // Over less than about two and a half decades, decades alone would label only two or three
+  // ticks: 1, 2 and 5 times each decade are labelled instead (below).
+  if (decades >= 2 && l1 - l0 >= 2.5) {
     int every = 1;
     for (int k : {1, 2, 5, 10, 20, 50, 100})
       if (decades / k <= 7) {
@@ -110,13 +112,15 @@ Ticks log_ticks(double lo, double hi) {
         }
     return t;
   }
-  // Within about one decade, decades alone would leave the axis with one tick or none.
   for (int e = e0 - 1; e <= e1; ++e)
-    for (int m : {1, 2, 5}) {
+    for (int m = 1; m <= 9; ++m) {
       const double v = m * std::pow(10.0, e);
-      if (std::log10(v) >= l0 && std::log10(v) <= l1) {
+      if (std::log10(v) < l0 || std::log10(v) > l1) continue;
+      if (m == 1 || m == 2 || m == 5) {
         t.major.push_back(v);
         t.labels.push_back(tick_label(v, std::pow(10.0, e)));
+      } else {
+        t.minor.push_back(v);
       }
     }
   if (t.major.size() >= 3) return t;
@@ -284,6 +288,15 @@ PlotLayout layout_plot(const PlotSpec& spec, const Viewport& panel, Font& font) 
         for (const auto& q : pts)
           hidden += q[0] >= v.x && q[0] < v.x + v.width && q[1] >= v.y && q[1] < v.y + v.height;
         if (hidden < best) best = hidden, L.legend = v;
+      }
+      // Data in every corner: the legend goes to the right of a narrower box (unless that would
+      // leave the box less than half the panel).
+      const int outside = L.legend.width + 2 * inset;
+      if (best > 0 && L.frame.width - outside > panel.width / 2) {
+        L.frame.width -= outside;
+        L.x.p1 = L.frame.x + L.frame.width;
+        L.legend.x = L.frame.x + L.frame.width + 2 * inset;
+        L.legend.y = L.frame.y;
       }
     }
   }
@@ -655,26 +668,38 @@ void draw_plot_text(Image& image, Font& font, const PlotSpec& spec, const PlotLa
 
 // --- whole images ------------------------------------------------------------------------------
 
-Image render_plots(const std::vector<PlotSpec>& specs, const std::vector<Viewport>& panels,
-                   int width, int height, Backend backend, const std::filesystem::path& font_path) {
+PlotCanvas::PlotCanvas(int width, int height, Backend backend, const std::filesystem::path& font)
+    : font_(font),
+      context_(GlContext::create(backend, width, height)),
+      pass_(std::make_unique<PlotPass>(*context_)) {}
+
+PlotCanvas::~PlotCanvas() {
+  pass_.reset();  // its GL objects go before the context
+}
+
+const Image& PlotCanvas::render(const std::vector<PlotSpec>& specs,
+                                const std::vector<Viewport>& panels) {
   if (specs.size() != panels.size())
-    throw std::invalid_argument("render_plots: one viewport per plot is needed");
-  Font font(font_path);
-  std::unique_ptr<GlContext> context = GlContext::create(backend, width, height);
+    throw std::invalid_argument("PlotCanvas::render: one viewport per plot is needed");
   std::vector<PlotLayout> layouts;
   for (std::size_t i = 0; i < specs.size(); ++i)
-    layouts.push_back(layout_plot(specs[i], panels[i], font));
-  Image image;
-  {
-    PlotPass pass(*context);
-    Rgba8 bg = specs.empty() ? Rgba8{255, 255, 255, 255} : specs.front().style.background;
-    bg.a = 255;
-    context->clear(bg);
-    for (std::size_t i = 0; i < specs.size(); ++i) pass.draw(specs[i], layouts[i]);
-    context->read_pixels(image);
-  }
-  for (std::size_t i = 0; i < specs.size(); ++i) draw_plot_text(image, font, specs[i], layouts[i]);
-  return image;
+    layouts.push_back(layout_plot(specs[i], panels[i], font_));
+  Rgba8 bg = specs.empty() ? Rgba8{255, 255, 255, 255} : specs.front().style.background;
+  bg.a = 255;
+  context_->clear(bg);
+  for (std::size_t i = 0; i < specs.size(); ++i) pass_->draw(specs[i], layouts[i]);
+  context_->read_pixels(image_);
+  for (std::size_t i = 0; i < specs.size(); ++i)
+    draw_plot_text(image_, font_, specs[i], layouts[i]);
+  return image_;
+}
+
+Image render_plots(const std::vector<PlotSpec>& specs, const std::vector<Viewport>& panels,
+                   int width, int height, Backend backend, const std::filesystem::path& font) {
+  if (specs.size() != panels.size())
+    throw std::invalid_argument("render_plots: one viewport per plot is needed");
+  PlotCanvas canvas(width, height, backend, font);
+  return canvas.render(specs, panels);
 }
 
 Image render_plot(const PlotSpec& spec, int width, int height, Backend backend,

@@ -52,7 +52,7 @@ struct Series {
   double marker_px = 9;  // marker diameter, pixels
 };
 
-// automatic: the corner of the box that hides the fewest data points.
+// automatic: the corner of the box that hides no data, or else outside the box on the right.
 enum class LegendPosition { none, top_right, top_left, bottom_right, bottom_left, automatic };
 
 struct PlotStyle {
@@ -94,7 +94,8 @@ struct Ticks {
 // Round ticks over [lo, hi] (1, 2 or 5 times a power of ten apart, about target of them).
 Ticks linear_ticks(double lo, double hi, int target);
 // Decades 10^k inside [lo, hi] (0 < lo < hi), every second or fifth one if there are many; a
-// range within one decade falls back to 1, 2, 5 x 10^k (or to linear ticks if that is too few).
+// range of less than 2.5 decades gets 1, 2, 5 x 10^k as plain numbers (or linear ticks if even
+// those are fewer than three).
 Ticks log_ticks(double lo, double hi);
 // "10⁻³", "10⁰", "10²": the decade's label with superscript digits.
 std::string decade_label(int exponent);
@@ -157,6 +158,28 @@ class PlotPass {
 // Blends the panel's text (tick labels, axis labels, title, legend labels) into image, which
 // holds the framebuffer read back after PlotPass::draw. The y label is drawn rotated.
 void draw_plot_text(Image& image, Font& font, const PlotSpec& spec, const PlotLayout& layout);
+
+// An image of fixed size with its own GL context, font and pass, for drawing many figures in a
+// row without a context each (gpf figures). Throws GlError, FontError.
+class PlotCanvas {
+ public:
+  PlotCanvas(int width, int height, Backend backend = Backend::automatic,
+             const std::filesystem::path& font = kDefaultFontPath);
+  ~PlotCanvas();
+  PlotCanvas(const PlotCanvas&) = delete;
+  PlotCanvas& operator=(const PlotCanvas&) = delete;
+
+  // Clears to the first spec's background (opaque), draws each spec in its viewport; the image
+  // stays valid until the next call.
+  const Image& render(const std::vector<PlotSpec>& specs, const std::vector<Viewport>& panels);
+  Font& font() { return font_; }
+
+ private:
+  Font font_;
+  std::unique_ptr<GlContext> context_;
+  std::unique_ptr<PlotPass> pass_;
+  Image image_;
+};
 
 // Several panels in one image of width x height: each spec in its viewport. Opens its own GL
 // context (backend) and font. Throws GlError, FontError.

@@ -79,6 +79,10 @@ TEST(PlotTicks, LogTicksAreDecadesWithMinorTicks) {
   ASSERT_EQ(narrow.major.size(), 3u);
   EXPECT_EQ(narrow.labels[0], "0.5");
   EXPECT_EQ(narrow.labels[2], "2");
+  // Under 2.5 decades: 1-2-5 labels as plain numbers, the rest minor.
+  const Ticks two = log_ticks(0.1, 8);
+  ASSERT_EQ(two.labels, (std::vector<std::string>{"0.1", "0.2", "0.5", "1", "2", "5"}));
+  EXPECT_EQ(two.minor.size(), 6u + 6u - 1u);  // 0.3 0.4 0.6-0.9, 3 4 6 7 (8 is the end: in)
   const Ticks tiny = log_ticks(2, 9);
   ASSERT_GE(tiny.major.size(), 2u);
   for (double v : tiny.major) {

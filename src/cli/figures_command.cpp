@@ -1,0 +1,348 @@
+#include "cli/figures_command.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "cli/plot_command.hpp"
+#include "cli/plot_panels.hpp"
+#include "cli/run_command.hpp"
+#include "io/atomic_file.hpp"
+#include "render/png_writer.hpp"
+
+namespace gpf {
+
+namespace {
+
+using nlohmann::json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct Point {
+  std::string folder;
+  json parameters;
+  double value = kNaN;  // the swept value (first key)
+  std::string label;    // "ν = 0.3"
+  std::unique_ptr<RunData> run;
+};
+
+// How a swept or fixed key is written on a plot.
+std::string key_symbol(const std::string& key) {
+  if (key == "system.area_fraction") return "\u03bd";
+  if (key == "collisions.e_n") return "e_n";
+  if (key == "collisions.beta_w") return "\u03b2_w";
+  if (key == "collisions.e_w") return "e_w";
+  const auto dot = key.rfind('.');
+  return dot == std::string::npos ? key : key.substr(dot + 1);
+}
+
+std::string value_text(const json& v) {
+  if (v.is_number()) return fmt::format("{:g}", v.get<double>());
+  if (v.is_string()) return v.get<std::string>();
+  return v.dump();
+}
+
+std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A scene value of a point from its summary.json ("collisions.beta_w" -> scene.collisions.beta_w).
+double scene_value(const std::filesystem::path& summary, const std::string& key) {
+  try {
+    const json j = json::parse(read_text(summary));
+    const auto dot = key.find('.');
+    const json& v = j.at("scene").at(key.substr(0, dot)).at(key.substr(dot + 1));
+    return v.is_number() ? v.get<double>() : kNaN;
+  } catch (const std::exception&) {
+    return kNaN;
+  }
+}
+
+// Bin k of the paper's 18 in a run of n bins (the same place across the channel).
+int paper_bin(int k, int n) {
+  if (n == 18) return k;
+  return std::clamp(static_cast<int>(std::lround((k - 0.5) * n / 18.0 + 0.5)), 1, n);
+}
+
+class Drawer {
+ public:
+  Drawer(const std::filesystem::path& out, int width, int height, render::Backend backend,
+         bool quiet)
+      : out_(out), width_(width), height_(height), canvas_(width, height, backend), quiet_(quiet) {}
+
+  void draw(const std::string& file, const std::string& panel, const std::string& what,
+            render::PlotSpec spec, const std::vector<int>& bins, std::size_t points) {
+    const auto& image = canvas_.render({std::move(spec)}, {{0, 0, width_, height_}});
+    render::write_png(out_ / file, image);
+    index_.push_back(
+        {{"file", file}, {"panel", panel}, {"what", what}, {"bins", bins}, {"points", points}});
+    if (!quiet_) fmt::print("{}\n", (out_ / file).string());
+  }
+  const json& index() const { return index_; }
+
+ private:
+  std::filesystem::path out_;
+  int width_, height_;
+  render::PlotCanvas canvas_;  // one GL context for all panels
+  bool quiet_;
+  json index_ = json::array();
+};
+
+}  // namespace
+
+std::string detect_figure(const std::vector<std::string>& keys, double beta_w) {
+  if (keys.size() != 1) return "generic";
+  if (keys[0] == "collisions.e_n") return "fig2-3";
+  if (keys[0] == "collisions.beta_w") return "fig4-roughness";
+  if (keys[0] == "system.area_fraction") {
+    if (!std::isfinite(beta_w)) return "generic";
+    // The paper's smooth walls are beta_w = 0.9, its rough ones 0.1.
+    return beta_w >= 0.5 ? "fig1" : "fig4-density";
+  }
+  return "generic";
+}
+
+int figures_command(const FiguresOptions& o) {
+  int width = 0, height = 0;
+  render::Backend backend = render::Backend::automatic;
+  try {
+    parse_size(o.size, width, height);
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    return kExitUsage;
+  }
+  try {
+    backend = render::parse_backend(o.gl);
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "gpf figures: error: --gl: {}\n", e.what());
+    return kExitUsage;
+  }
+  const std::filesystem::path index_path = o.dir / "index.json";
+  json index;
+  std::vector<std::string> keys;
+  try {
+    if (!std::filesystem::is_regular_file(index_path))
+      throw std::runtime_error(index_path.string() +
+                               ": no such file (not a gpf sweep directory; see gpf sweep)");
+    index = json::parse(read_text(index_path));
+    keys = index.at("keys").get<std::vector<std::string>>();
+    if (!index.at("points").is_array()) throw std::runtime_error("points is not a list");
+  } catch (const json::exception& e) {
+    fmt::print(stderr, "gpf figures: error: {}: not a gpf sweep index ({})\n", index_path.string(),
+               e.what());
+    return kExitFailure;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    return kExitFailure;
+  }
+
+  // The finished points (a partly finished sweep draws what it has).
+  std::vector<Point> points;
+  json missing = json::array();
+  for (const json& p : index.at("points")) {
+    Point pt;
+    pt.folder = p.value("folder", "");
+    pt.parameters = p.value("parameters", json::object());
+    const std::filesystem::path file = o.dir / pt.folder / "run.h5";
+    const std::string status = p.value("status", "unknown");
+    try {
+      pt.run = std::make_unique<RunData>(load_run(file));
+    } catch (const std::exception& e) {
+      missing.push_back({{"folder", pt.folder}, {"status", status}, {"reason", e.what()}});
+      continue;
+    }
+    if (!keys.empty() && pt.parameters.contains(keys[0]) && pt.parameters[keys[0]].is_number())
+      pt.value = pt.parameters[keys[0]].get<double>();
+    for (const std::string& k : keys)
+      if (pt.parameters.contains(k))
+        pt.label +=
+            (pt.label.empty() ? "" : ", ") + key_symbol(k) + " = " + value_text(pt.parameters[k]);
+    if (pt.label.empty()) pt.label = pt.folder;
+    points.push_back(std::move(pt));
+  }
+  if (points.empty()) {
+    fmt::print(stderr,
+               "gpf figures: error: {}: none of the {} points has a finished run.h5 yet; nothing "
+               "drawn\n",
+               o.dir.string(), index.at("points").size());
+    return kExitFailure;
+  }
+
+  const std::filesystem::path first_summary = o.dir / points.front().folder / "summary.json";
+  json fixed = json::object();
+  for (const char* k : {"system.area_fraction", "collisions.e_n", "collisions.beta_w"}) {
+    if (std::find(keys.begin(), keys.end(), k) != keys.end()) continue;
+    const double v = scene_value(first_summary, k);
+    fixed[k] = std::isfinite(v) ? json(v) : json(nullptr);
+  }
+  const double beta_w =
+      fixed.contains("collisions.beta_w") && fixed["collisions.beta_w"].is_number()
+          ? fixed["collisions.beta_w"].get<double>()
+          : kNaN;
+  const std::string figure = detect_figure(keys, beta_w);
+  std::string fixed_text;
+  for (auto it = fixed.begin(); it != fixed.end(); ++it)
+    if (it.value().is_number())
+      fixed_text +=
+          (fixed_text.empty() ? "" : ", ") + key_symbol(it.key()) + " = " + value_text(it.value());
+
+  // The GL context first: if there is none, no directory is made either.
+  const std::filesystem::path out = o.out.empty() ? o.dir / "figures" : o.out;
+  std::unique_ptr<Drawer> drawer;
+  try {
+    drawer = std::make_unique<Drawer>(out, width, height, backend, o.quiet);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    return kExitFailure;
+  }
+  try {
+    std::filesystem::create_directories(out);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "gpf figures: error: cannot create {}: {}\n", out.string(), e.what());
+    return kExitFailure;
+  }
+  Drawer& d = *drawer;
+  const int h = height;
+  const std::size_t n = points.size();
+  const auto curves_in_bin = [&](int k) {
+    std::vector<VdfCurve> c;
+    for (const Point& p : points) c.push_back({p.run.get(), paper_bin(k, p.run->bins), p.label});
+    return c;
+  };
+  const auto all_runs = [&] {
+    std::vector<Labelled> r;
+    for (const Point& p : points) r.push_back({p.run.get(), p.label});
+    return r;
+  };
+  const auto titled = [&](render::PlotSpec s, const std::string& t) {
+    s.title = fixed_text.empty() ? t : t + "    (" + fixed_text + ")";
+    return s;
+  };
+  const auto vdf_panels = [&](const std::string& prefix, const std::string& panel, char c,
+                              bool log_x, const std::vector<int>& bins) {
+    for (int b : bins) {
+      d.draw(fmt::format("{}-u{}-bin{}.png", prefix, c, b), panel,
+             fmt::format("P(u_{})/P(0) in bin {} for each point{}", c, b, log_x ? ", log-log" : ""),
+             titled(vdf_plot(curves_in_bin(b), c, log_x, h), fmt::format("bin {}", b)), {b}, n);
+    }
+  };
+  const auto profile_panels = [&](const std::string& prefix, const std::string& panel) {
+    for (const char* f : {"Ux", "T", "nu"})
+      d.draw(fmt::format("{}-{}.png", prefix, f), panel,
+             fmt::format("profile of {} across the channel for each point", f),
+             titled(profile_plot(all_runs(), f, h), "profiles"), {}, n);
+  };
+
+  try {
+    if (figure == "fig1") {
+      vdf_panels("fig1a", "1a", 'x', false, {1, 5, 9});
+      vdf_panels("fig1a", "1a", 'y', false, {1, 5, 9});
+      ScalarSeries kn{"", {}, {}, {}};
+      for (const Point& p : points) {
+        kn.x.push_back(p.value);
+        kn.y.push_back(p.run->Kn);
+      }
+      d.draw("fig1a-Kn.png", "1a, left inset", "Knudsen number against the area fraction",
+             titled(scalar_plot({kn}, "\u03bd", "Kn", true, h), "Kn"), {}, n);
+      profile_panels("fig1b", "1b");
+    } else if (figure == "fig2-3") {
+      vdf_panels("fig2a", "2a", 'x', false, {9, 1});
+      // Bin 5: the skewness of each point in the legend.
+      std::vector<VdfCurve> c5 = curves_in_bin(5);
+      for (VdfCurve& c : c5)
+        c.label +=
+            fmt::format(", skew {:.2f}", c.run->skew_ux[static_cast<std::size_t>(c.bin - 1)]);
+      d.draw("fig2a-ux-bin5.png", "2a, lower inset", "P(u_x)/P(0) in bin 5, skewness in the legend",
+             titled(vdf_plot(c5, 'x', false, h), "bin 5"), {5}, n);
+      // α at the centre: the tails of bins 9 and 10 (mirror images), both signs, weighted by
+      // their errors.
+      std::vector<ScalarSeries> alpha;
+      for (char c : {'x', 'y'}) {
+        ScalarSeries s{fmt::format("\u03b1_{}", c), {}, {}, {}};
+        for (const Point& p : points) {
+          double sw = 0, swa = 0;
+          for (int k : {9, 10})
+            for (bool positive : {true, false}) {
+              double a = 0, e = 0;
+              tail_exponent(*p.run, c, positive, paper_bin(k, p.run->bins), a, e);
+              if (std::isfinite(a) && e > 0) sw += 1 / (e * e), swa += a / (e * e);
+            }
+          s.x.push_back(p.value);
+          s.y.push_back(sw > 0 ? swa / sw : kNaN);
+          s.y_err.push_back(sw > 0 ? 1 / std::sqrt(sw) : kNaN);
+        }
+        alpha.push_back(std::move(s));
+      }
+      d.draw("fig2a-alpha.png", "2a, left inset",
+             "tail exponents alpha_x, alpha_y at the centre (bins 9, 10, both tails) against e_n",
+             titled(scalar_plot(alpha, "e_n", "\u03b1", false, h), "power-law exponents"), {9, 10},
+             n);
+      vdf_panels("fig2b", "2b", 'y', true, {9, 5, 14});
+      profile_panels("fig3a", "3a");
+      // Figure 3b: correlations at the strongest dissipation, and g(x) at the weakest.
+      const auto by_value = [](const Point& a, const Point& b) { return a.value < b.value; };
+      const Point& lo = *std::min_element(points.begin(), points.end(), by_value);
+      const Point& hi = *std::max_element(points.begin(), points.end(), by_value);
+      const auto bins_of = [&](const Point& p) {
+        std::vector<VdfCurve> c;
+        for (int k : {1, 5, 9})
+          c.push_back({p.run.get(), paper_bin(k, p.run->bins), fmt::format("bin {}", k)});
+        return c;
+      };
+      const std::string lo_text = value_text(lo.value), hi_text = value_text(hi.value);
+      d.draw(fmt::format("fig3b-g-en{}.png", lo_text), "3b",
+             "g(x) in bins 1, 5, 9 at the smallest e_n",
+             titled(correlation_plot(bins_of(lo), "g", h), "e_n = " + lo_text), {1, 5, 9}, 1);
+      d.draw(fmt::format("fig3b-cxx-en{}.png", lo_text), "3b, upper inset",
+             "C_xx(x) in bins 1, 5, 9 at the smallest e_n",
+             titled(correlation_plot(bins_of(lo), "cxx", h), "e_n = " + lo_text), {1, 5, 9}, 1);
+      d.draw(fmt::format("fig3b-g-en{}.png", hi_text), "3b, lower inset",
+             "g(x) in bins 1, 5, 9 at the largest e_n",
+             titled(correlation_plot(bins_of(hi), "g", h), "e_n = " + hi_text), {1, 5, 9}, 1);
+    } else if (figure == "fig4-density") {
+      vdf_panels("fig4", "4", 'x', false, {1});
+      vdf_panels("fig4", "4, upper inset", 'x', false, {9});
+    } else if (figure == "fig4-roughness") {
+      vdf_panels("fig4-inset", "4, lower inset", 'x', false, {1});
+    } else {
+      vdf_panels("vdf", "-", 'x', false, {1, 5, 9});
+      profile_panels("profiles", "-");
+    }
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    return kExitFailure;
+  }
+
+  json used = json::array();
+  for (const Point& p : points)
+    used.push_back({{"folder", p.folder}, {"parameters", p.parameters}});
+  const json result = {{"sweep", index.value("name", "")},
+                       {"dir", o.dir.string()},
+                       {"figure", figure},
+                       {"keys", keys},
+                       {"fixed", fixed},
+                       {"points_used", used},
+                       {"points_missing", missing},
+                       {"panels", d.index()}};
+  try {
+    write_file_atomically(out / "figures.json", result.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    return kExitFailure;
+  }
+  if (!o.quiet)
+    fmt::print("{}: {} panels of {} from {} of {} points\n", (out / "figures.json").string(),
+               d.index().size(), figure, points.size(), index.at("points").size());
+  return kExitOk;
+}
+
+}  // namespace gpf

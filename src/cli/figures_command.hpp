@@ -1,0 +1,27 @@
+#pragma once
+// gpf figures: the panels of the paper's figures 1 to 4 drawn from a gpf sweep directory. Which
+// figure a sweep reproduces is read from its index.json (the swept key) and the points' scenes
+// (the fixed values: smooth or rough walls); only finished points are drawn, and DIR/figures/
+// figures.json lists what was drawn from what (docs/plots.md).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace gpf {
+
+struct FiguresOptions {
+  std::filesystem::path dir;  // a `gpf sweep` output directory with index.json
+  std::filesystem::path out;  // empty: dir/figures
+  std::string size = "1600x1200";
+  std::string gl = "auto";
+  bool quiet = false;
+};
+
+// The figure a sweep reproduces: "fig1" (area fraction, smooth walls), "fig2-3" (e_n),
+// "fig4-density" (area fraction, rough walls), "fig4-roughness" (beta_w), or "generic".
+// keys: the swept keys; beta_w: the walls' fixed roughness (NaN if unknown).
+std::string detect_figure(const std::vector<std::string>& keys, double beta_w);
+
+int figures_command(const FiguresOptions& options);
+
+}  // namespace gpf

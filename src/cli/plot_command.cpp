@@ -1,0 +1,120 @@
+#include "cli/plot_command.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <exception>
+#include <stdexcept>
+#include <vector>
+
+#include "cli/plot_panels.hpp"
+#include "cli/run_command.hpp"
+#include "render/png_writer.hpp"
+
+namespace gpf {
+
+namespace {
+constexpr std::array<const char*, 5> kKinds = {"vdf", "profiles", "gx", "cxx", "tails"};
+}
+
+std::string plot_kinds() {
+  std::string s;
+  for (const char* k : kKinds) s += (s.empty() ? "" : ", ") + std::string(k);
+  return s;
+}
+
+void parse_size(const std::string& text, int& width, int& height) {
+  const auto x = text.find('x');
+  const auto number = [](const std::string& s, int& v) {
+    std::size_t used = 0;
+    try {
+      v = std::stoi(s, &used);
+    } catch (const std::exception&) {
+      return false;
+    }
+    return used == s.size() && v >= 16 && v <= 16384;
+  };
+  if (x == std::string::npos || !number(text.substr(0, x), width) ||
+      !number(text.substr(x + 1), height))
+    throw std::invalid_argument("--size: '" + text +
+                                "' is not WIDTHxHEIGHT with both in 16..16384 (e.g. 1600x1200)");
+}
+
+int plot_command(const PlotOptions& o) {
+  // Everything is checked and drawn before the one write at the end: a bad option, a missing
+  // or foreign file or a bin out of range leaves nothing behind.
+  bool known = false;
+  for (const char* k : kKinds) known = known || o.what == k;
+  if (!known) {
+    fmt::print(stderr, "gpf plot: error: --what '{}' is not one of {}\n", o.what, plot_kinds());
+    return kExitUsage;
+  }
+  int width = 0, height = 0;
+  render::Backend backend = render::Backend::automatic;
+  try {
+    parse_size(o.size, width, height);
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "gpf plot: error: {}\n", e.what());
+    return kExitUsage;
+  }
+  try {
+    backend = render::parse_backend(o.gl);
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "gpf plot: error: --gl: {}\n", e.what());
+    return kExitUsage;
+  }
+  std::filesystem::path file = o.file;
+  if (std::filesystem::is_directory(file)) file /= "run.h5";
+  RunData run;
+  try {
+    run = load_run(file);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "gpf plot: error: {}\n", e.what());
+    return kExitFailure;
+  }
+  std::vector<int> bins;
+  try {
+    bins = parse_bins(o.bins, run.bins);
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "gpf plot: error: {} ({})\n", e.what(), file.string());
+    return kExitUsage;
+  }
+  const std::filesystem::path out =
+      o.out.empty() ? file.parent_path() / ("plot-" + o.what + ".png") : o.out;
+
+  std::vector<VdfCurve> curves;
+  for (int b : bins) curves.push_back({&run, b, fmt::format("bin {}", b)});
+  std::vector<render::PlotSpec> specs;
+  std::vector<render::Viewport> panels;
+  const bool wide = width >= height;
+  if (o.what == "vdf" || o.what == "tails") {
+    // Two panels, u_x and u_y, side by side (or stacked in a tall image).
+    panels =
+        wide ? render::grid_panels(width, height, 1, 2) : render::grid_panels(width, height, 2, 1);
+    const int h = panels[0].height;
+    for (char c : {'x', 'y'})
+      specs.push_back(o.what == "vdf" ? vdf_plot(curves, c, false, h) : tails_plot(curves, c, h));
+  } else if (o.what == "profiles") {
+    panels =
+        wide ? render::grid_panels(width, height, 1, 3) : render::grid_panels(width, height, 3, 1);
+    const std::vector<Labelled> runs{{&run, ""}};
+    for (const char* f : {"Ux", "T", "nu"})
+      specs.push_back(profile_plot(runs, f, std::min(panels[0].height, panels[0].width * 4 / 3)));
+  } else {
+    panels = {{0, 0, width, height}};
+    specs.push_back(correlation_plot(curves, o.what == "gx" ? "g" : "cxx", height));
+  }
+  for (render::PlotSpec& s : specs) s.title = file.parent_path().filename().string();
+
+  try {
+    const render::Image image = render::render_plots(specs, panels, width, height, backend);
+    render::write_png(out, image);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "gpf plot: error: {}\n", e.what());
+    return kExitFailure;
+  }
+  fmt::print("{}\n", out.string());
+  return kExitOk;
+}
+
+}  // namespace gpf

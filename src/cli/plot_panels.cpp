@@ -1,0 +1,372 @@
+#include "cli/plot_panels.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "io/h5md_reader.hpp"
+
+namespace gpf {
+
+using render::Axis;
+using render::AxisScale;
+using render::LineStyle;
+using render::Marker;
+using render::PlotSpec;
+using render::PlotStyle;
+using render::Series;
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::vector<double> read(const H5mdReader& r, const std::string& path, std::size_t expected) {
+  Observable o = r.read(path);
+  if (expected && o.values.size() != expected)
+    throw std::runtime_error(fmt::format("{}: /observables/{} has {} values, expected {}",
+                                         r.path().string(), path, o.values.size(), expected));
+  return std::move(o.values);
+}
+
+// Row of a bins x n array.
+std::vector<double> row(const std::vector<double>& a, int bins, int bin0) {
+  const std::size_t n = a.size() / static_cast<std::size_t>(bins);
+  return {a.begin() + static_cast<std::ptrdiff_t>(bin0 * n),
+          a.begin() + static_cast<std::ptrdiff_t>((bin0 + 1) * n)};
+}
+
+std::vector<double> centres(const std::vector<double>& edges) {
+  std::vector<double> c;
+  for (std::size_t i = 0; i + 1 < edges.size(); ++i) c.push_back(0.5 * (edges[i] + edges[i + 1]));
+  return c;
+}
+
+// Line and marker sizes in proportion to the panel, so that a 4K plot reads like a small one.
+double unit_px(int height) {
+  return std::max(1.0, height / 500.0);
+}
+
+Series styled(int index, int height) {
+  Series s;
+  s.colour = render::series_colour(index);
+  s.marker = render::series_marker(index);
+  s.line_px = 1.6 * unit_px(height);
+  s.marker_px = 7 * unit_px(height);
+  s.dash_px = 10 * unit_px(height);
+  return s;
+}
+
+Series gaussian(double lo, double hi, bool positive_only, int height) {
+  Series g;
+  g.label = "Gaussian";
+  g.colour = {0, 0, 0, 255};
+  g.line = LineStyle::dashed;
+  g.line_px = 1.6 * unit_px(height);
+  g.dash_px = 10 * unit_px(height);
+  const int n = 400;
+  for (int i = 0; i <= n; ++i) {
+    const double u = positive_only ? std::exp(std::log(lo) + (std::log(hi) - std::log(lo)) * i / n)
+                                   : lo + (hi - lo) * i / n;
+    g.x.push_back(u);
+    g.y.push_back(std::exp(-0.5 * u * u));
+  }
+  return g;
+}
+
+char upper(char c) {
+  return c == 'x' ? 'x' : 'y';
+}
+
+}  // namespace
+
+RunData load_run(const std::filesystem::path& path) {
+  const H5mdReader r(path);
+  RunData d;
+  d.path = path;
+  d.scales = r.header().scales;
+  d.y = read(r, "profiles/y", 0);
+  d.bins = static_cast<int>(d.y.size());
+  if (d.bins < 1) throw std::runtime_error(path.string() + ": /observables/profiles/y is empty");
+  const auto nb = static_cast<std::size_t>(d.bins);
+  if (!(d.scales.width > 0) || !(d.scales.velocity > 0) || !(d.scales.temperature > 0))
+    throw std::runtime_error(path.string() +
+                             ": /observables lacks the scale attributes W, velocity_scale and "
+                             "temperature_scale");
+  d.Ux = read(r, "profiles/Ux", nb);
+  d.Ux_err = read(r, "profiles/Ux_err", nb);
+  d.T = read(r, "profiles/T", nb);
+  d.T_err = read(r, "profiles/T_err", nb);
+  d.nu = read(r, "profiles/nu", nb);
+  d.nu_err = read(r, "profiles/nu_err", nb);
+  d.skew_ux = read(r, "profiles/skew_ux", nb);
+  d.edges_u = read(r, "vdf/edges_u", 0);
+  if (d.edges_u.size() < 2) throw std::runtime_error(path.string() + ": vdf/edges_u too short");
+  d.ux = read(r, "vdf/ux", nb * (d.edges_u.size() - 1));
+  d.uy = read(r, "vdf/uy", nb * (d.edges_u.size() - 1));
+  d.ux_P0 = read(r, "vdf/ux_P0", nb);
+  d.uy_P0 = read(r, "vdf/uy_P0", nb);
+  d.dx = read(r, "pair_correlation/dx", 0);
+  d.g = read(r, "pair_correlation/g", nb * d.dx.size());
+  d.g_err = read(r, "pair_correlation/g_err", nb * d.dx.size());
+  d.cxx = read(r, "velocity_correlation/Cxx", nb * d.dx.size());
+  const auto tail = [&](const std::string& name) {
+    RunData::Tail t;
+    t.alpha = read(r, "tails/alpha_" + name, nb);
+    t.alpha_err = read(r, "tails/alpha_" + name + "_err", nb);
+    t.range = read(r, "tails/range_" + name, 2 * nb);
+    return t;
+  };
+  d.x_pos = tail("x_pos");
+  d.x_neg = tail("x_neg");
+  d.y_pos = tail("y_pos");
+  d.y_neg = tail("y_neg");
+  d.Kn = read(r, "Kn", 1).front();
+  return d;
+}
+
+std::vector<int> parse_bins(const std::string& text, int max) {
+  std::vector<int> bins;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, comma - start);
+    std::size_t used = 0;
+    int b = 0;
+    try {
+      b = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (item.empty() || used != item.size() || b < 1 || b > max)
+      throw std::invalid_argument(
+          fmt::format("--bins: '{}' is not a bin; bins are numbered 1..{} (1 and {} at the walls)",
+                      item, max, max));
+    bins.push_back(b);
+    start = comma + 1;
+  }
+  return bins;
+}
+
+PlotSpec vdf_plot(const std::vector<VdfCurve>& curves, char component, bool log_x, int height) {
+  PlotSpec p;
+  p.style = PlotStyle::paper(height);
+  const char c = upper(component);
+  p.x.label =
+      log_x ? fmt::format("u_{}/σ_{}  (u_{} > 0)", c, c, c) : fmt::format("u_{}/σ_{}", c, c);
+  p.y.label = fmt::format("P(u_{})/P(0)", c);
+  p.y.scale = AxisScale::log10;
+  if (log_x) p.x.scale = AxisScale::log10;
+  double umax = 0, pmin = 1;
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    const RunData& run = *curves[k].run;
+    const int b = curves[k].bin - 1;
+    const std::vector<double> u = centres(run.edges_u);
+    const std::vector<double> P = row(component == 'x' ? run.ux : run.uy, run.bins, b);
+    const double P0 = (component == 'x' ? run.ux_P0 : run.uy_P0)[static_cast<std::size_t>(b)];
+    Series s = styled(static_cast<int>(k), height);
+    s.label = curves[k].label;
+    s.line_px = 0.8 * unit_px(height);
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      if (log_x && !(u[i] > 0)) continue;
+      const double v = P0 > 0 ? P[i] / P0 : kNaN;
+      s.x.push_back(u[i]);
+      s.y.push_back(v > 0 ? v : kNaN);  // empty bins break the line on the log axis
+      if (v > 0) {
+        umax = std::max(umax, std::fabs(u[i]));
+        pmin = std::min(pmin, v);
+      }
+    }
+    p.series.push_back(std::move(s));
+  }
+  // Room to the data's widest nonzero bin, and down to its smallest value (at most 1e-6: below,
+  // a few counts in 1e8 samples are noise).
+  umax = std::max(umax, 3.0);
+  if (log_x) {
+    p.x.lo = 0.1;
+    p.x.hi = std::ceil(umax);
+  } else {
+    p.x.lo = -std::ceil(umax);
+    p.x.hi = std::ceil(umax);
+  }
+  p.y.lo = std::max(1e-6, std::pow(10.0, std::floor(std::log10(pmin))));
+  p.y.hi = 3;
+  p.series.push_back(gaussian(log_x ? 0.1 : -std::ceil(umax), std::ceil(umax), log_x, height));
+  return p;
+}
+
+PlotSpec profile_plot(const std::vector<Labelled>& runs, const std::string& field, int height) {
+  PlotSpec p;
+  p.style = PlotStyle::paper(height);
+  p.x.label = "y/W";
+  p.x.lo = 0;
+  p.x.hi = 1;
+  if (field == "Ux") {
+    p.y.label = "U_x/\u221a(gW)";
+  } else if (field == "T") {
+    p.y.label = "T/(gW)";
+  } else if (field == "nu") {
+    p.y.label = "\u03bd";
+  } else {
+    throw std::invalid_argument("profile_plot: field must be Ux, T or nu, not " + field);
+  }
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const RunData& r = *runs[k].run;
+    Series s = styled(static_cast<int>(k), height);
+    s.label = runs[k].label;
+    const std::vector<double>& v = field == "Ux" ? r.Ux : field == "T" ? r.T : r.nu;
+    const std::vector<double>& e = field == "Ux" ? r.Ux_err : field == "T" ? r.T_err : r.nu_err;
+    const double scale = field == "Ux"  ? r.scales.velocity
+                         : field == "T" ? r.scales.temperature
+                                        : 1.0;
+    for (int b = 0; b < r.bins; ++b) {
+      s.x.push_back(r.y[b] / r.scales.width);
+      s.y.push_back(v[b] / scale);
+      s.y_err.push_back(e[b] / scale);
+    }
+    p.series.push_back(std::move(s));
+  }
+  if (field != "Ux") p.y.lo = 0;  // T and ν are positive: from zero, as in the paper
+  return p;
+}
+
+PlotSpec correlation_plot(const std::vector<VdfCurve>& curves, const std::string& which,
+                          int height) {
+  PlotSpec p;
+  p.style = PlotStyle::paper(height);
+  p.x.label = "x/d";
+  const bool g = which == "g";
+  if (!g && which != "cxx")
+    throw std::invalid_argument("correlation_plot: which must be g or cxx, not " + which);
+  p.y.label = g ? "g(x)" : "C_xx(x)";
+  double xmax = 0;
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    const RunData& r = *curves[k].run;
+    const std::vector<double> v = row(g ? r.g : r.cxx, r.bins, curves[k].bin - 1);
+    Series s = styled(static_cast<int>(k), height);
+    s.label = curves[k].label;
+    s.marker = Marker::none;
+    s.x = r.dx;
+    s.y = v;
+    if (!r.dx.empty()) xmax = std::max(xmax, r.dx.back() + 0.5 * (r.dx[1] - r.dx[0]));
+    p.series.push_back(std::move(s));
+  }
+  p.x.lo = 0;
+  if (xmax > 0) p.x.hi = xmax;
+  if (g) p.y.lo = 0;
+  // The reference: no correlation (g = 1, C = 0).
+  Series ref;
+  ref.colour = {120, 120, 120, 255};
+  ref.line = LineStyle::dashed;
+  ref.line_px = unit_px(height);
+  ref.dash_px = 8 * unit_px(height);
+  ref.x = {0, xmax > 0 ? xmax : 1};
+  ref.y = {g ? 1.0 : 0.0, g ? 1.0 : 0.0};
+  p.series.insert(p.series.begin(), ref);
+  return p;
+}
+
+void tail_exponent(const RunData& run, char component, bool positive, int bin, double& alpha,
+                   double& err) {
+  const RunData::Tail& t =
+      component == 'x' ? (positive ? run.x_pos : run.x_neg) : (positive ? run.y_pos : run.y_neg);
+  alpha = t.alpha[static_cast<std::size_t>(bin - 1)];
+  err = t.alpha_err[static_cast<std::size_t>(bin - 1)];
+}
+
+PlotSpec tails_plot(const std::vector<VdfCurve>& curves, char component, int height) {
+  PlotSpec p;
+  p.style = PlotStyle::paper(height);
+  const char c = upper(component);
+  p.x.label = fmt::format("|u_{}|/σ_{}", c, c);
+  p.y.label = fmt::format("P(u_{})/P(0)", c);
+  p.x.scale = p.y.scale = AxisScale::log10;
+  double umax = 3, pmin = 1;
+  int index = 0;
+  for (const VdfCurve& cv : curves) {
+    const RunData& r = *cv.run;
+    const int b = cv.bin - 1;
+    const std::vector<double> u = centres(r.edges_u);
+    const std::vector<double> P = row(component == 'x' ? r.ux : r.uy, r.bins, b);
+    const double P0 = (component == 'x' ? r.ux_P0 : r.uy_P0)[static_cast<std::size_t>(b)];
+    for (bool positive : {true, false}) {
+      Series s = styled(index, height);
+      s.line = LineStyle::none;
+      if (!positive)
+        s.marker = s.marker == Marker::square ? Marker::open_square : Marker::open_circle;
+      for (std::size_t i = 0; i < u.size(); ++i) {
+        if (positive ? !(u[i] > 0) : !(u[i] < 0)) continue;
+        const double v = P0 > 0 ? P[i] / P0 : kNaN;
+        if (!(v > 0)) continue;
+        s.x.push_back(std::fabs(u[i]));
+        s.y.push_back(v);
+        umax = std::max(umax, std::fabs(u[i]));
+        pmin = std::min(pmin, v);
+      }
+      // The fitted power law over its range, anchored to the histogram inside that range (the
+      // file keeps the exponent, not the amplitude: log A is the mean of log P + α log u).
+      double alpha = 0, err = 0;
+      tail_exponent(r, component, positive, cv.bin, alpha, err);
+      const RunData::Tail& t =
+          component == 'x' ? (positive ? r.x_pos : r.x_neg) : (positive ? r.y_pos : r.y_neg);
+      const double lo = t.range[2 * static_cast<std::size_t>(b)];
+      const double hi = t.range[2 * static_cast<std::size_t>(b) + 1];
+      std::string fit = "fit refused";
+      if (std::isfinite(alpha) && lo > 0 && hi > lo) {
+        double sum = 0;
+        int n = 0;
+        for (std::size_t i = 0; i < s.x.size(); ++i)
+          if (s.x[i] >= lo && s.x[i] <= hi) {
+            sum += std::log(s.y[i]) + alpha * std::log(s.x[i]);
+            ++n;
+          }
+        if (n > 0) {
+          Series line;
+          line.colour = s.colour;
+          line.line = positive ? LineStyle::solid : LineStyle::dashed;
+          line.line_px = 1.6 * unit_px(height);
+          line.dash_px = 8 * unit_px(height);
+          for (int i = 0; i <= 20; ++i) {
+            const double x = lo * std::pow(hi / lo, i / 20.0);
+            line.x.push_back(x);
+            line.y.push_back(std::exp(sum / n) * std::pow(x, -alpha));
+          }
+          p.series.push_back(std::move(line));
+        }
+        fit = fmt::format("α = {:.2f} ± {:.2f}", alpha, err);
+      }
+      s.label = fmt::format("{}, u_{} {} 0: {}", cv.label, c, positive ? ">" : "<", fit);
+      p.series.push_back(std::move(s));
+      ++index;
+    }
+  }
+  p.x.lo = 0.3;
+  p.x.hi = std::ceil(umax);
+  p.y.lo = std::max(1e-6, std::pow(10.0, std::floor(std::log10(pmin))));
+  p.y.hi = 3;
+  Series gauss = gaussian(0.3, std::ceil(umax), true, height);
+  p.series.push_back(std::move(gauss));
+  return p;
+}
+
+PlotSpec scalar_plot(const std::vector<ScalarSeries>& series, const std::string& x_label,
+                     const std::string& y_label, bool log_y, int height) {
+  PlotSpec p;
+  p.style = PlotStyle::paper(height);
+  p.x.label = x_label;
+  p.y.label = y_label;
+  if (log_y) p.y.scale = AxisScale::log10;
+  for (std::size_t k = 0; k < series.size(); ++k) {
+    Series s = styled(static_cast<int>(k), height);
+    s.label = series[k].label;
+    s.x = series[k].x;
+    s.y = series[k].y;
+    s.y_err = series[k].y_err;
+    p.series.push_back(std::move(s));
+  }
+  if (series.size() < 2) p.legend = render::LegendPosition::none;
+  return p;
+}
+
+}  // namespace gpf

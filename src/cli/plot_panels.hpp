@@ -1,0 +1,85 @@
+#pragma once
+// The plots of one or several runs in the paper's scalings, as PlotSpecs: velocity
+// distributions P(u/σ)/P(0) with the Gaussian, profiles of U_x/sqrt(gW), T/(gW) and ν against
+// y/W, g(x) and C_xx(x) per bin, and the power-law tails with their fitted exponents. Used by
+// gpf plot (one run) and gpf figures (one series per point of a sweep).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "render/plot.hpp"
+#include "stats/observable.hpp"
+
+namespace gpf {
+
+// What the plots need from one run.h5 (docs/file-format.md), arrays per bin row-major.
+struct RunData {
+  std::filesystem::path path;
+  RunScales scales;
+  int bins = 0;           // bins across the channel; the paper numbers them 1..bins
+  std::vector<double> y;  // bin centres, d
+  std::vector<double> Ux, Ux_err, T, T_err, nu, nu_err;
+  std::vector<double> edges_u;       // u / sigma histogram edges
+  std::vector<double> ux, uy;        // bins x (edges_u - 1) densities
+  std::vector<double> ux_P0, uy_P0;  // per bin, the density at u = 0
+  std::vector<double> skew_ux;
+  std::vector<double> dx, g, g_err, cxx;  // dx per separation, g and Cxx bins x dx
+  // Tail fits per bin: exponent, error and |u|/sigma range (bins x 2) of each tail.
+  struct Tail {
+    std::vector<double> alpha, alpha_err, range;
+  };
+  Tail x_pos, x_neg, y_pos, y_neg;
+  double Kn = 0;
+};
+
+// Reads a run; throws std::runtime_error "<file>: <what is missing>" for anything that is not
+// a finished gpf result with the datasets above.
+RunData load_run(const std::filesystem::path& path);
+
+// One run of a plot's series: its data and its legend text ("bin 5", "ν = 0.3").
+struct Labelled {
+  const RunData* run;
+  std::string label;
+};
+
+// P(u_i/σ_i)/P(0) in bin (1-based) of each run, markers joined by thin lines, log y, with the
+// Gaussian exp(-u²/2) dashed. component 'x' or 'y'. log_x: log-log over u > 0 (the paper's
+// figure 2b). Several bins of one run: pass the run several times with one bin each.
+struct VdfCurve {
+  const RunData* run;
+  int bin;  // 1-based
+  std::string label;
+};
+render::PlotSpec vdf_plot(const std::vector<VdfCurve>& curves, char component, bool log_x,
+                          int height);
+
+// Profile of one field across the channel for each run: "Ux" (U_x/sqrt(gW)), "T" (T/(gW)) or
+// "nu", against y/W, with error bars.
+render::PlotSpec profile_plot(const std::vector<Labelled>& runs, const std::string& field,
+                              int height);
+
+// g(x) ("g") or C_xx(x) ("cxx") against x/d for each curve's bin.
+render::PlotSpec correlation_plot(const std::vector<VdfCurve>& curves, const std::string& which,
+                                  int height);
+
+// The tails P(|u|/σ)/P(0) on log-log for u > 0 (filled) and u < 0 (open), with the fitted power
+// laws |u|^-α over their fit ranges and α ± error in the legend.
+render::PlotSpec tails_plot(const std::vector<VdfCurve>& curves, char component, int height);
+
+// A scalar per point against a swept parameter (Kn against ν, α against e_n).
+struct ScalarSeries {
+  std::string label;
+  std::vector<double> x, y, y_err;
+};
+render::PlotSpec scalar_plot(const std::vector<ScalarSeries>& series, const std::string& x_label,
+                             const std::string& y_label, bool log_y, int height);
+
+// The exponent of a tail of bin (1-based): alpha, err (NaN if the fit was refused).
+void tail_exponent(const RunData& run, char component, bool positive, int bin, double& alpha,
+                   double& err);
+
+// Parses "1,5,9" into bins, each in 1..max; throws std::invalid_argument naming the bad item and
+// the allowed range.
+std::vector<int> parse_bins(const std::string& text, int max);
+
+}  // namespace gpf

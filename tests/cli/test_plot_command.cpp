@@ -1,0 +1,216 @@
+// gpf plot and gpf figures end to end: the built binary on tiny runs and sweeps in a temporary
+// directory. What is checked: the PNGs exist with the requested size and are not blank, the
+// figure detected from a sweep, the index of what was drawn, and that bad input is one error
+// line, a non-zero exit and no file.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "render/png_writer.hpp"
+
+#include "cli_test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using gpf_test::Outcome;
+using gpf_test::read_json;
+using nlohmann::json;
+
+// Milliseconds per run; 9 bins so that bin 10 is out of range.
+std::string base_scene(double beta_w) {
+  return "name = \"tiny\"\n[system]\nparticles = 60\nwidth = 9\narea_fraction = 0.3\n"
+         "[collisions]\ne_n = 0.9\nbeta_w = " +
+         std::to_string(beta_w) +
+         "\n[run]\nwarmup = 50\nsample = 300\n[stats]\nbins = 9\n"
+         "pair_range = 3\n";
+}
+
+std::set<std::string> listing(const fs::path& dir) {
+  std::set<std::string> names;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    names.insert(fs::relative(e.path(), dir).string());
+  return names;
+}
+
+// The number of distinct colours in the image, up to a cap: a blank or one-colour image has 1.
+int distinct_colours(const gpf::render::Image& im) {
+  std::set<std::uint32_t> seen;
+  for (std::size_t i = 0; i + 3 < im.rgba.size() && seen.size() < 50; i += 4)
+    seen.insert(im.rgba[i] | im.rgba[i + 1] << 8 | im.rgba[i + 2] << 16);
+  return static_cast<int>(seen.size());
+}
+
+class PlotCommand : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("gpf-test-plot-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "tiny.toml") << base_scene(0.9);
+    run_ok_ = gpf("run tiny.toml --out run --quiet").status == 0;
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  void SetUp() override { ASSERT_TRUE(run_ok_) << "the tiny run failed"; }
+
+  static Outcome gpf(const std::string& args) { return gpf_test::run_gpf(dir_, dir_ / ".", args); }
+
+  // Runs a failing gpf plot and checks that it printed one line, returned status, and left the
+  // run directory as it was.
+  void expect_refused(const std::string& args, int status, const std::string& words) {
+    const auto before = listing(dir_ / "run");
+    const Outcome o = gpf("plot " + args);
+    EXPECT_EQ(o.status, status) << args << "\n" << o.err;
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+    EXPECT_NE(o.err.find(words), std::string::npos) << o.err;
+    EXPECT_EQ(o.err.rfind("gpf plot: error: ", 0), 0u) << o.err;
+    EXPECT_EQ(listing(dir_ / "run"), before) << args;
+  }
+
+  static fs::path dir_;
+  static bool run_ok_;
+};
+fs::path PlotCommand::dir_;
+bool PlotCommand::run_ok_ = false;
+
+}  // namespace
+
+TEST_F(PlotCommand, EveryKindMakesAPngOfTheRequestedSize) {
+  for (const char* what : {"vdf", "profiles", "gx", "cxx", "tails"}) {
+    const fs::path out = dir_ / (std::string(what) + ".png");
+    const Outcome o = gpf(std::string("plot run/run.h5 --what ") + what + " --size 640x480 --out " +
+                          out.string());
+    ASSERT_EQ(o.status, 0) << what << ": " << o.err;
+    const gpf::render::Image im = gpf::render::read_png(out);
+    EXPECT_EQ(im.width, 640) << what;
+    EXPECT_EQ(im.height, 480) << what;
+    // Axes, text, series in several colours: far more than a blank image's one colour.
+    EXPECT_GT(distinct_colours(im), 10) << what;
+  }
+  // The default name is next to run.h5, and a directory stands for its run.h5.
+  const Outcome o = gpf("plot run --what profiles --size 320x240 --bins 2,9");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(gpf::render::read_png(dir_ / "run" / "plot-profiles.png").width, 320);
+  fs::remove(dir_ / "run" / "plot-profiles.png");
+}
+
+TEST_F(PlotCommand, BadInputIsOneErrorLineAndNoFile) {
+  expect_refused("run/run.h5 --what histogram", 2, "not one of vdf, profiles, gx, cxx, tails");
+  expect_refused("run/run.h5 --what vdf --bins 10", 2, "numbered 1..9");
+  expect_refused("run/run.h5 --what vdf --bins 0,1", 2, "numbered 1..9");
+  expect_refused("run/run.h5 --what vdf --bins 1,x", 2, "'x' is not a bin");
+  expect_refused("run/run.h5 --what vdf --size 20x", 2, "--size");
+  expect_refused("run/run.h5 --what vdf --gl vulkan", 2, "vulkan");
+  expect_refused("run/missing.h5 --what vdf", 1, "missing.h5: no such file");
+  std::ofstream(dir_ / "run" / "fake.h5") << "not hdf5\n";
+  expect_refused("run/fake.h5 --what vdf", 1, "fake.h5: not an HDF5 file");
+  fs::remove(dir_ / "run" / "fake.h5");
+  expect_refused("run/run.h5 --what vdf --out run/no/such/dir/x.png", 1, "x.png");
+}
+
+namespace {
+
+class Figures : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("gpf-test-figures-" + std::to_string(::getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  Outcome gpf(const std::string& args) { return gpf_test::run_gpf(dir_, dir_, args); }
+
+  // Sweeps the tiny scene over sweep_line into DIR/out and draws its figures at 400x300.
+  json sweep_and_draw(double beta_w, const std::string& sweep_line) {
+    std::ofstream(dir_ / "s.toml") << base_scene(beta_w) << "[sweep]\n" << sweep_line << "\n";
+    const Outcome s = gpf("sweep s.toml --out out -j 2 --quiet");
+    EXPECT_EQ(s.status, 0) << s.err;
+    const Outcome f = gpf("figures out --size 400x300 --quiet");
+    EXPECT_EQ(f.status, 0) << f.err;
+    return read_json(dir_ / "out" / "figures" / "figures.json");
+  }
+
+  // Every panel listed exists as a 400x300 PNG; returns their file names.
+  std::set<std::string> check_panels(const json& index) {
+    std::set<std::string> files;
+    for (const json& p : index.at("panels")) {
+      const std::string f = p.at("file");
+      files.insert(f);
+      const gpf::render::Image im = gpf::render::read_png(dir_ / "out" / "figures" / f);
+      EXPECT_EQ(im.width, 400) << f;
+      EXPECT_EQ(im.height, 300) << f;
+      EXPECT_GT(distinct_colours(im), 10) << f;
+    }
+    return files;
+  }
+
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(Figures, AreaFractionSweepWithSmoothWallsIsFigure1) {
+  const json index = sweep_and_draw(0.9, "\"system.area_fraction\" = [0.2, 0.3]");
+  EXPECT_EQ(index.at("figure"), "fig1");
+  EXPECT_EQ(index.at("fixed").at("collisions.beta_w"), 0.9);
+  EXPECT_EQ(index.at("points_used").size(), 2u);
+  const auto files = check_panels(index);
+  for (const char* f : {"fig1a-ux-bin1.png", "fig1a-uy-bin9.png", "fig1a-Kn.png", "fig1b-Ux.png",
+                        "fig1b-T.png", "fig1b-nu.png"})
+    EXPECT_EQ(files.count(f), 1u) << f;
+}
+
+TEST_F(Figures, RoughWallsAndDissipationSweepsAreTheirFigures) {
+  const json rough = sweep_and_draw(0.1, "\"system.area_fraction\" = [0.2, 0.3]");
+  EXPECT_EQ(rough.at("figure"), "fig4-density");
+  EXPECT_EQ(check_panels(rough), (std::set<std::string>{"fig4-ux-bin1.png", "fig4-ux-bin9.png"}));
+  fs::remove_all(dir_ / "out");
+  const json en = sweep_and_draw(0.9, "\"collisions.e_n\" = [0.95, 0.8]");
+  EXPECT_EQ(en.at("figure"), "fig2-3");
+  const auto files = check_panels(en);
+  for (const char* f :
+       {"fig2a-alpha.png", "fig2a-ux-bin5.png", "fig2b-uy-bin14.png", "fig3a-nu.png",
+        "fig3b-g-en0.8.png", "fig3b-cxx-en0.8.png", "fig3b-g-en0.95.png"})
+    EXPECT_EQ(files.count(f), 1u) << f;
+}
+
+TEST_F(Figures, UnfinishedPointsAreListedAndBadDirectoriesRefused) {
+  std::ofstream(dir_ / "s.toml") << base_scene(0.5)
+                                 << "[sweep]\n\"collisions.beta_w\" = [0.1, 0.5]\n";
+  ASSERT_EQ(gpf("sweep s.toml --out out --quiet").status, 0);
+  fs::remove(dir_ / "out" / "beta_w=0.5" / "run.h5");  // as if that point were still running
+  const Outcome f = gpf("figures out --size 400x300 --out figs --quiet");
+  ASSERT_EQ(f.status, 0) << f.err;
+  const json index = read_json(dir_ / "figs" / "figures.json");
+  EXPECT_EQ(index.at("figure"), "fig4-roughness");
+  ASSERT_EQ(index.at("points_used").size(), 1u);
+  ASSERT_EQ(index.at("points_missing").size(), 1u);
+  EXPECT_EQ(index.at("points_missing")[0].at("folder"), "beta_w=0.5");
+
+  // No point finished, and no sweep at all: one error line, nothing written.
+  fs::remove(dir_ / "out" / "beta_w=0.1" / "run.h5");
+  const Outcome none = gpf("figures out --out figs2");
+  EXPECT_EQ(none.status, 1);
+  EXPECT_NE(none.err.find("none of the 2 points has a finished run.h5"), std::string::npos)
+      << none.err;
+  EXPECT_FALSE(fs::exists(dir_ / "figs2"));
+  const Outcome nodir = gpf("figures nowhere");
+  EXPECT_EQ(nodir.status, 1);
+  EXPECT_NE(nodir.err.find("nowhere/index.json: no such file"), std::string::npos) << nodir.err;
+  EXPECT_EQ(std::count(nodir.err.begin(), nodir.err.end(), '\n'), 1) << nodir.err;
+  EXPECT_FALSE(fs::exists(dir_ / "nowhere"));
+}
