@@ -48,6 +48,12 @@ std::string value_text(const json& v) {
   return v.dump();
 }
 
+// A number with a real minus sign, as on the axes.
+std::string signed_text(double v, int decimals) {
+  const std::string s = fmt::format("{:.{}f}", std::fabs(v), decimals);
+  return v < 0 && s.find_first_not_of("0.") != std::string::npos ? "\u2212" + s : s;
+}
+
 std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p);
   std::ostringstream s;
@@ -259,8 +265,7 @@ int figures_command(const FiguresOptions& o) {
       // Bin 5: the skewness of each point in the legend.
       std::vector<VdfCurve> c5 = curves_in_bin(5);
       for (VdfCurve& c : c5)
-        c.label +=
-            fmt::format(", skew {:.2f}", c.run->skew_ux[static_cast<std::size_t>(c.bin - 1)]);
+        c.label += ", skew " + signed_text(c.run->skew_ux[static_cast<std::size_t>(c.bin - 1)], 2);
       d.draw("fig2a-ux-bin5.png", "2a, lower inset", "P(u_x)/P(0) in bin 5, skewness in the legend",
              titled(vdf_plot(c5, 'x', false, h), "bin 5"), {5}, n);
       // α at the centre: the tails of bins 9 and 10 (mirror images), both signs, weighted by

@@ -158,7 +158,7 @@ PlotSpec vdf_plot(const std::vector<VdfCurve>& curves, char component, bool log_
   p.y.label = fmt::format("P(u_{})/P(0)", c);
   p.y.scale = AxisScale::log10;
   if (log_x) p.x.scale = AxisScale::log10;
-  double umax = 0, pmin = 1;
+  double umax = 0, pmin = 1, pmax = 1;
   for (std::size_t k = 0; k < curves.size(); ++k) {
     const RunData& run = *curves[k].run;
     const int b = curves[k].bin - 1;
@@ -176,6 +176,7 @@ PlotSpec vdf_plot(const std::vector<VdfCurve>& curves, char component, bool log_
       if (v > 0) {
         umax = std::max(umax, std::fabs(u[i]));
         pmin = std::min(pmin, v);
+        pmax = std::max(pmax, v);
       }
     }
     p.series.push_back(std::move(s));
@@ -191,7 +192,8 @@ PlotSpec vdf_plot(const std::vector<VdfCurve>& curves, char component, bool log_
     p.x.hi = std::ceil(umax);
   }
   p.y.lo = std::max(1e-6, std::pow(10.0, std::floor(std::log10(pmin))));
-  p.y.hi = 3;
+  // P(0) = 1, but an asymmetric distribution (rough walls) peaks higher, away from u = 0.
+  p.y.hi = std::max(3.0, 1.6 * pmax);
   p.series.push_back(gaussian(log_x ? 0.1 : -std::ceil(umax), std::ceil(umax), log_x, height));
   return p;
 }

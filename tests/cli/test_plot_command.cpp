@@ -214,3 +214,11 @@ TEST_F(Figures, UnfinishedPointsAreListedAndBadDirectoriesRefused) {
   EXPECT_EQ(std::count(nodir.err.begin(), nodir.err.end(), '\n'), 1) << nodir.err;
   EXPECT_FALSE(fs::exists(dir_ / "nowhere"));
 }
+
+TEST_F(Figures, OtherSweepsGetGenericPanels) {
+  const json index = sweep_and_draw(0.9, "\"system.seed\" = [1, 2]");
+  EXPECT_EQ(index.at("figure"), "generic");
+  const auto files = check_panels(index);
+  EXPECT_EQ(files, (std::set<std::string>{"vdf-ux-bin1.png", "vdf-ux-bin5.png", "vdf-ux-bin9.png",
+                                          "profiles-Ux.png", "profiles-T.png", "profiles-nu.png"}));
+}

@@ -301,3 +301,29 @@ TEST(PlotDraw, OverlayPanelIsTranslucentOverTheFrame) {
   EXPECT_LT(c.r, 20);
   EXPECT_TRUE(near(pixel(image, L.x.to_pixel(5), L.y.to_pixel(5)), {255, 255, 0, 255}, 10));
 }
+
+TEST(PlotDraw, StepHistogramRunsFlatOverEachBin) {
+  PlotSpec spec = fixed_spec("steps");
+  Series h;
+  h.x = {0, 5, 10};  // edges
+  h.y = {2, 8};
+  h.steps = true;
+  h.colour = kRed;
+  h.line_px = 3;
+  spec.series = {h};
+  Drawn d;
+  std::string why;
+  if (!draw(spec, d, why)) GTEST_SKIP() << why;
+  const PlotLayout& L = d.layout;
+  const auto at = [&](double x, double y) {
+    return pixel(d.image, L.x.to_pixel(x), L.y.to_pixel(y));
+  };
+  EXPECT_TRUE(near(at(1, 2), kRed, 10));
+  EXPECT_TRUE(near(at(4, 2), kRed, 10));
+  EXPECT_TRUE(near(at(6, 8), kRed, 10));
+  EXPECT_TRUE(near(at(9, 8), kRed, 10));
+  EXPECT_TRUE(near(at(5, 5), kRed, 40));  // the riser between the bins
+  // Nothing above the first bin or below the second.
+  EXPECT_TRUE(near(at(2.5, 5), kWhite, 2));
+  EXPECT_TRUE(near(at(7.5, 5), kWhite, 2));
+}
