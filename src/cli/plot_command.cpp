@@ -104,7 +104,8 @@ int plot_command(const PlotOptions& o) {
     panels = {{0, 0, width, height}};
     specs.push_back(correlation_plot(curves, o.what == "gx" ? "g" : "cxx", height));
   }
-  for (render::PlotSpec& s : specs) s.title = file.parent_path().filename().string();
+  const std::string title = run_title(file);
+  for (render::PlotSpec& s : specs) s.title = title;
 
   try {
     const render::Image image = render::render_plots(specs, panels, width, height, backend);

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 
 #include "io/h5md_reader.hpp"
@@ -124,6 +127,30 @@ RunData load_run(const std::filesystem::path& path) {
   d.y_neg = tail("y_neg");
   d.Kn = read(r, "Kn", 1).front();
   return d;
+}
+
+std::string run_title(const std::filesystem::path& run_h5) {
+  // Names are shown as they are, not as markup: "area_fraction=0.1" must not grow subscripts.
+  const auto plain = [](std::string s) {
+    std::replace(s.begin(), s.end(), '_', ' ');
+    return s;
+  };
+  std::string fallback = plain(std::filesystem::absolute(run_h5).parent_path().filename().string());
+  try {
+    std::ifstream in(run_h5.parent_path() / "summary.json");
+    if (!in) return fallback;
+    std::ostringstream text;
+    text << in.rdbuf();
+    const nlohmann::json j = nlohmann::json::parse(text.str());
+    const nlohmann::json& scene = j.at("scene");
+    return fmt::format("{}: \u03bd = {:g}, e_n = {:g}, \u03b2_w = {:g}",
+                       plain(j.value("name", fallback)),
+                       scene.at("system").at("area_fraction").get<double>(),
+                       scene.at("collisions").at("e_n").get<double>(),
+                       scene.at("collisions").at("beta_w").get<double>());
+  } catch (const std::exception&) {
+    return fallback;  // a title is no reason to refuse a plot
+  }
 }
 
 std::vector<int> parse_bins(const std::string& text, int max) {

@@ -78,6 +78,10 @@ render::PlotSpec scalar_plot(const std::vector<ScalarSeries>& series, const std:
 void tail_exponent(const RunData& run, char component, bool positive, int bin, double& alpha,
                    double& err);
 
+// "quickstart: ν = 0.56, e_n = 0.9, β_w = 0.9" from the summary.json next to run_h5 (the scene's
+// name and its area fraction, e_n and beta_w); the directory's name if there is none.
+std::string run_title(const std::filesystem::path& run_h5);
+
 // Parses "1,5,9" into bins, each in 1..max; throws std::invalid_argument naming the bad item and
 // the allowed range.
 std::vector<int> parse_bins(const std::string& text, int max);

@@ -651,9 +651,27 @@ void draw_plot_text(Image& image, Font& font, const PlotSpec& spec, const PlotLa
     draw_rotated(image, font, spec.y.label, s.label_px, cx, L.frame.y + L.frame.height / 2, s.text);
   }
   if (!spec.title.empty()) {
-    const TextExtent e = font.measure(spec.title, s.title_px);
-    font.draw(image, L.frame.x + (L.frame.width - e.width) / 2, L.panel.y + s.padding + e.ascent,
-              spec.title, s.title_px, s.text);
+    // Centred over the box, but kept inside the panel; smaller type if it is wider than that.
+    int px = s.title_px;
+    TextExtent e = font.measure(spec.title, px);
+    const int room = L.panel.width - 2 * s.padding;
+    std::string title = spec.title;
+    while (e.width > room && px > 6) e = font.measure(title, px = std::max(6, px * 9 / 10));
+    // Still too wide: cut it (by whole UTF-8 characters) and end it with an ellipsis.
+    const std::string ellipsis = "\u2026";
+    while (e.width > room && !title.empty()) {
+      if (title.ends_with(ellipsis)) title.resize(title.size() - ellipsis.size());
+      while (!title.empty() && (static_cast<unsigned char>(title.back()) & 0xC0) == 0x80)
+        title.pop_back();  // continuation bytes of the last character
+      if (!title.empty()) title.pop_back();
+      title += ellipsis;
+      e = font.measure(title, px);
+    }
+    const int x = std::clamp(
+        L.frame.x + (L.frame.width - e.width) / 2, L.panel.x + s.padding,
+        std::max(L.panel.x + s.padding, L.panel.x + L.panel.width - s.padding - e.width));
+    font.draw(image, x, L.panel.y + s.padding + font.measure(title, s.title_px).ascent, title, px,
+              s.text);
   }
   if (L.legend.width > 0) {
     const int pad = std::max(2, L.legend_px / 2);

@@ -327,3 +327,38 @@ TEST(PlotDraw, StepHistogramRunsFlatOverEachBin) {
   EXPECT_TRUE(near(at(2.5, 5), kWhite, 2));
   EXPECT_TRUE(near(at(7.5, 5), kWhite, 2));
 }
+
+TEST(PlotDraw, LongTitlesShrinkOrAreCutToTheirPanel) {
+  const std::vector<Viewport> panels = grid_panels(960, 360, 1, 2);
+  ASSERT_EQ(panels.size(), 2u);
+  EXPECT_EQ(panels[1].x, 480);
+  EXPECT_EQ(panels[1].width, 480);
+  Font font(kDefaultFontPath);
+  // Dark pixels in the title band of the left panel, and in the right panel's band left of its
+  // own short title (where a spilled left title would land). Both panels have the same layout.
+  const auto bands = [&](const std::string& title, int& left, int& right) {
+    const PlotSpec l = fixed_spec(title), r = fixed_spec("R");
+    const Image im = render_plots({l, r}, panels, 960, 360);
+    if (const char* dir = std::getenv("GPF_TEST_PLOT_DIR"))
+      write_png(std::filesystem::path(dir) / ("title" + std::to_string(title.size()) + ".png"), im);
+    const PlotLayout R = layout_plot(r, panels[1], font);
+    left = right = 0;
+    // Above the boxes, right of the y tick labels (the top one reaches above the box).
+    for (int y = 0; y < R.frame.y - 2; ++y) {
+      for (int x = R.frame.x + 2; x < R.frame.x + R.frame.width / 2 - 20; ++x)
+        right += im.at(x, y).r < 250;
+      for (int x = R.frame.x - panels[1].x + 2; x < panels[1].x; ++x) left += im.at(x, y).r < 200;
+    }
+  };
+  int left = 0, right = 0;
+  try {
+    bands(std::string(50, 'W'), left, right);  // fits at a smaller size
+  } catch (const GlError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  EXPECT_GT(left, 50);
+  EXPECT_EQ(right, 0);
+  bands(std::string(400, 'W'), left, right);  // too long even at 6 px: cut
+  EXPECT_GT(left, 50);
+  EXPECT_EQ(right, 0);
+}
