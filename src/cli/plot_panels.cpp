@@ -143,11 +143,14 @@ std::string run_title(const std::filesystem::path& run_h5) {
     text << in.rdbuf();
     const nlohmann::json j = nlohmann::json::parse(text.str());
     const nlohmann::json& scene = j.at("scene");
-    return fmt::format("{}: \u03bd = {:g}, e_n = {:g}, \u03b2_w = {:g}",
-                       plain(j.value("name", fallback)),
-                       scene.at("system").at("area_fraction").get<double>(),
-                       scene.at("collisions").at("e_n").get<double>(),
-                       scene.at("collisions").at("beta_w").get<double>());
+    std::string title =
+        fmt::format("{}: \u03bd = {:g}, e_n = {:g}", plain(j.value("name", fallback)),
+                    scene.at("system").at("area_fraction").get<double>(),
+                    scene.at("collisions").at("e_n").get<double>());
+    // Without walls their roughness means nothing.
+    if (scene.at("system").value("boundary_y", "walls") == "walls")
+      title += fmt::format(", \u03b2_w = {:g}", scene.at("collisions").at("beta_w").get<double>());
+    return title;
   } catch (const std::exception&) {
     return fallback;  // a title is no reason to refuse a plot
   }
@@ -231,10 +234,12 @@ PlotSpec profile_plot(const std::vector<Labelled>& runs, const std::string& fiel
   p.x.label = "y/W";
   p.x.lo = 0;
   p.x.hi = 1;
+  // With gravity off the scales are those of the initial temperature T0 (docs/file-format.md).
+  const bool gravity = runs.empty() || runs.front().run->scales.gravity;
   if (field == "Ux") {
-    p.y.label = "U_x/\u221a(gW)";
+    p.y.label = gravity ? "U_x/\u221a(gW)" : "U_x/\u221aT_0";
   } else if (field == "T") {
-    p.y.label = "T/(gW)";
+    p.y.label = gravity ? "T/(gW)" : "T/T_0";
   } else if (field == "nu") {
     p.y.label = "\u03bd";
   } else {

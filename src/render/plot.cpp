@@ -152,9 +152,14 @@ AxisRange axis_range(const Axis& axis, const std::vector<Series>& series, bool i
   if (log) {
     lo = std::pow(10.0, std::floor(std::log10(lo) + 1e-9));
     hi = std::pow(10.0, std::ceil(std::log10(hi) - 1e-9));
-  } else if (hi > lo) {
-    const double pad = 0.04 * (hi - lo);
-    lo -= pad, hi += pad;
+  } else {
+    // Room beyond the data at the free ends, in proportion to the span shown (a fixed lo = 0 under
+    // values near 0.7 leaves room above 0.7 too).
+    const double l = axis.lo.value_or(lo), h = axis.hi.value_or(hi);
+    if (h > l) {
+      if (!axis.lo) lo = l - 0.04 * (h - l);
+      if (!axis.hi) hi = h + 0.04 * (h - l);
+    }
   }
   AxisRange r{axis.lo.value_or(lo), axis.hi.value_or(hi)};
   if (log) {

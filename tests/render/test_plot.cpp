@@ -108,6 +108,13 @@ TEST(PlotAxes, RangesFollowTheDataWithFixedEndsKept) {
   EXPECT_NEAR(x.hi, 3.12, 1e-12);
   lin.lo = 0;
   EXPECT_DOUBLE_EQ(axis_range(lin, {s}, false).lo, 0);
+  // Values 0.68 .. 0.72 over a fixed lo = 0: room above in proportion to the span shown.
+  Series nu;
+  nu.x = {0, 1};
+  nu.y = {0.68, 0.72};
+  Axis from_zero;
+  from_zero.lo = 0;
+  EXPECT_NEAR(axis_range(from_zero, {nu}, true).hi, 0.72 * 1.04, 1e-12);
   // One value: widened around it, and error bars count.
   Series one;
   one.x = {5};
