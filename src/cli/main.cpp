@@ -69,6 +69,9 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("--out", plot.out, "PNG file (default: DIR/plot-<what>.png)");
   plot_cmd->add_option("--size", plot.size, "Image size WIDTHxHEIGHT (default 1600x1200)");
   plot_cmd->add_option("--gl", plot.gl, "GL backend: auto, osmesa or egl (default auto)");
+  plot_cmd->footer(
+      "In the paper's scalings: P(u/sigma)/P(0), U_x/sqrt(gW), T/(gW), nu against y/W. "
+      "See docs/plots.md.");
 
   gpf::FiguresOptions figures;
   CLI::App* figures_cmd = app.add_subcommand(
@@ -78,6 +81,10 @@ int main(int argc, char** argv) {
   figures_cmd->add_option("--size", figures.size, "Panel size WIDTHxHEIGHT (default 1600x1200)");
   figures_cmd->add_option("--gl", figures.gl, "GL backend: auto, osmesa or egl (default auto)");
   figures_cmd->add_flag("--quiet,-q", figures.quiet, "Print nothing but errors");
+  figures_cmd->footer(
+      "The figure (1, 2-3, 4) is told from the swept key and the walls; only finished "
+      "points are drawn; DIR/figures/figures.json lists the panels. See "
+      "docs/plots.md.");
 
   try {
     app.parse(argc, argv);
