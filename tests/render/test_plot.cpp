@@ -369,3 +369,34 @@ TEST(PlotDraw, LongTitlesShrinkOrAreCutToTheirPanel) {
   EXPECT_GT(left, 50);
   EXPECT_EQ(right, 0);
 }
+
+TEST(PlotDraw, DegenerateDataStillGivesAFramedPanel) {
+  // No data, NaNs, and only zeros on a log axis: finite ranges, a box, no exception.
+  PlotSpec spec;
+  spec.style = PlotStyle::paper(300);
+  spec.y.scale = AxisScale::log10;
+  Series empty;
+  Series holes;
+  holes.x = {0, 1, 2, 3};
+  holes.y = {0, std::nan(""), 0, -1};
+  holes.y_err = {1, 1, std::nan(""), 1};
+  holes.label = "holes";
+  spec.series = {empty, holes};
+  const AxisRange y = axis_range(spec.y, spec.series, true);
+  EXPECT_NEAR(y.lo, 0.1, 1e-12);  // nothing positive: one decade either side of 1
+  EXPECT_NEAR(y.hi, 10, 1e-12);
+  const AxisRange x = axis_range(Axis{}, {empty}, false);
+  EXPECT_DOUBLE_EQ(x.lo, -1);
+  EXPECT_DOUBLE_EQ(x.hi, 1);
+  Image im;
+  try {
+    im = render_plot(spec, 400, 300);
+  } catch (const GlError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  Font font(kDefaultFontPath);
+  const PlotLayout L = layout_plot(spec, {0, 0, 400, 300}, font);
+  EXPECT_GT(L.frame.width, 200);
+  EXPECT_GT(L.frame.height, 150);
+  EXPECT_TRUE(near(im.at(L.frame.x, L.frame.y + L.frame.height / 2), {0, 0, 0, 255}, 60));
+}
