@@ -220,7 +220,7 @@ int figures_command(const FiguresOptions& o) {
   const int h = height;
   const std::size_t n = points.size();
   const auto curves_in_bin = [&](int k) {
-    std::vector<VdfCurve> c;
+    std::vector<BinCurve> c;
     for (const Point& p : points) c.push_back({p.run.get(), paper_bin(k, p.run->bins), p.label});
     return c;
   };
@@ -263,8 +263,8 @@ int figures_command(const FiguresOptions& o) {
     } else if (figure == "fig2-3") {
       vdf_panels("fig2a", "2a", 'x', false, {9, 1});
       // Bin 5: the skewness of each point in the legend.
-      std::vector<VdfCurve> c5 = curves_in_bin(5);
-      for (VdfCurve& c : c5)
+      std::vector<BinCurve> c5 = curves_in_bin(5);
+      for (BinCurve& c : c5)
         c.label += ", skew " + signed_text(c.run->skew_ux[static_cast<std::size_t>(c.bin - 1)], 2);
       d.draw("fig2a-ux-bin5.png", "2a, lower inset", "P(u_x)/P(0) in bin 5, skewness in the legend",
              titled(vdf_plot(c5, 'x', false, h), "bin 5"), {5}, n);
@@ -298,7 +298,7 @@ int figures_command(const FiguresOptions& o) {
       const Point& lo = *std::min_element(points.begin(), points.end(), by_value);
       const Point& hi = *std::max_element(points.begin(), points.end(), by_value);
       const auto bins_of = [&](const Point& p) {
-        std::vector<VdfCurve> c;
+        std::vector<BinCurve> c;
         for (int k : {1, 5, 9})
           c.push_back({p.run.get(), paper_bin(k, p.run->bins), fmt::format("bin {}", k)});
         return c;

@@ -82,7 +82,7 @@ int plot_command(const PlotOptions& o) {
   const std::filesystem::path out =
       o.out.empty() ? file.parent_path() / ("plot-" + o.what + ".png") : o.out;
 
-  std::vector<VdfCurve> curves;
+  std::vector<BinCurve> curves;
   for (int b : bins) curves.push_back({&run, b, fmt::format("bin {}", b)});
   std::vector<render::PlotSpec> specs;
   std::vector<render::Viewport> panels;

@@ -78,8 +78,9 @@ Series gaussian(double lo, double hi, bool positive_only, int height) {
   return g;
 }
 
-char upper(char c) {
-  return c == 'x' ? 'x' : 'y';
+// The component's letter for labels; anything but 'x' is the wall-normal one.
+char axis_letter(char component) {
+  return component == 'x' ? 'x' : 'y';
 }
 
 }  // namespace
@@ -179,10 +180,10 @@ std::vector<int> parse_bins(const std::string& text, int max) {
   return bins;
 }
 
-PlotSpec vdf_plot(const std::vector<VdfCurve>& curves, char component, bool log_x, int height) {
+PlotSpec vdf_plot(const std::vector<BinCurve>& curves, char component, bool log_x, int height) {
   PlotSpec p;
   p.style = PlotStyle::paper(height);
-  const char c = upper(component);
+  const char c = axis_letter(component);
   p.x.label =
       log_x ? fmt::format("u_{}/σ_{}  (u_{} > 0)", c, c, c) : fmt::format("u_{}/σ_{}", c, c);
   p.y.label = fmt::format("P(u_{})/P(0)", c);
@@ -265,7 +266,7 @@ PlotSpec profile_plot(const std::vector<Labelled>& runs, const std::string& fiel
   return p;
 }
 
-PlotSpec correlation_plot(const std::vector<VdfCurve>& curves, const std::string& which,
+PlotSpec correlation_plot(const std::vector<BinCurve>& curves, const std::string& which,
                           int height) {
   PlotSpec p;
   p.style = PlotStyle::paper(height);
@@ -309,16 +310,16 @@ void tail_exponent(const RunData& run, char component, bool positive, int bin, d
   err = t.alpha_err[static_cast<std::size_t>(bin - 1)];
 }
 
-PlotSpec tails_plot(const std::vector<VdfCurve>& curves, char component, int height) {
+PlotSpec tails_plot(const std::vector<BinCurve>& curves, char component, int height) {
   PlotSpec p;
   p.style = PlotStyle::paper(height);
-  const char c = upper(component);
+  const char c = axis_letter(component);
   p.x.label = fmt::format("|u_{}|/σ_{}", c, c);
   p.y.label = fmt::format("P(u_{})/P(0)", c);
   p.x.scale = p.y.scale = AxisScale::log10;
   double umax = 3, pmin = 1;
   int index = 0;
-  for (const VdfCurve& cv : curves) {
+  for (const BinCurve& cv : curves) {
     const RunData& r = *cv.run;
     const int b = cv.bin - 1;
     const std::vector<double> u = centres(r.edges_u);

@@ -42,15 +42,16 @@ struct Labelled {
   std::string label;
 };
 
-// P(u_i/σ_i)/P(0) in bin (1-based) of each run, markers joined by thin lines, log y, with the
-// Gaussian exp(-u²/2) dashed. component 'x' or 'y'. log_x: log-log over u > 0 (the paper's
-// figure 2b). Several bins of one run: pass the run several times with one bin each.
-struct VdfCurve {
+// One curve: a bin (1-based) of a run, with its legend text. Several bins of one run: the run
+// several times with one bin each.
+struct BinCurve {
   const RunData* run;
   int bin;  // 1-based
   std::string label;
 };
-render::PlotSpec vdf_plot(const std::vector<VdfCurve>& curves, char component, bool log_x,
+// P(u_i/σ_i)/P(0) of each curve, markers joined by thin lines, log y, with the Gaussian
+// exp(-u²/2) dashed. component 'x' or 'y'. log_x: log-log over u > 0 (the paper's figure 2b).
+render::PlotSpec vdf_plot(const std::vector<BinCurve>& curves, char component, bool log_x,
                           int height);
 
 // Profile of one field across the channel for each run: "Ux" (U_x/sqrt(gW)), "T" (T/(gW)) or
@@ -59,12 +60,12 @@ render::PlotSpec profile_plot(const std::vector<Labelled>& runs, const std::stri
                               int height);
 
 // g(x) ("g") or C_xx(x) ("cxx") against x/d for each curve's bin.
-render::PlotSpec correlation_plot(const std::vector<VdfCurve>& curves, const std::string& which,
+render::PlotSpec correlation_plot(const std::vector<BinCurve>& curves, const std::string& which,
                                   int height);
 
 // The tails P(|u|/σ)/P(0) on log-log for u > 0 (filled) and u < 0 (open), with the fitted power
 // laws |u|^-α over their fit ranges and α ± error in the legend.
-render::PlotSpec tails_plot(const std::vector<VdfCurve>& curves, char component, int height);
+render::PlotSpec tails_plot(const std::vector<BinCurve>& curves, char component, int height);
 
 // A scalar per point against a swept parameter (Kn against ν, α against e_n).
 struct ScalarSeries {
