@@ -172,7 +172,7 @@ int figures_command(const FiguresOptions& o) {
       if (pt.parameters.contains(k))
         pt.label +=
             (pt.label.empty() ? "" : ", ") + key_symbol(k) + " = " + value_text(pt.parameters[k]);
-    if (pt.label.empty()) pt.label = pt.folder;
+    if (pt.label.empty()) pt.label = pt.folder == "." ? index.value("name", "run") : pt.folder;
     points.push_back(std::move(pt));
   }
   if (points.empty()) {
