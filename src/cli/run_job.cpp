@@ -256,8 +256,8 @@ struct RunJob::State {
   RunSummary summary;
   FanOut fanout{summary, stats};
   RunClock clock;
-  std::FILE* trajectory = nullptr;         // frames as they come, copied into run.h5 at the end
-  std::unique_ptr<FrameSession> renderer;  // with [render] every > 0
+  std::FILE* trajectory = nullptr;          // frames as they come, copied into run.h5 at the end
+  std::unique_ptr<FrameSession> renderer;   // with [render] every > 0
   std::unique_ptr<render::FrameSink> sink;  // PNG files and movie of its frames
   Snapshot snap;
   Clock::time_point session_start = Clock::now(), last_checkpoint = Clock::now();

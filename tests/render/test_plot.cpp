@@ -79,6 +79,10 @@ TEST(PlotTicks, LogTicksAreDecadesWithMinorTicks) {
   ASSERT_EQ(narrow.major.size(), 3u);
   EXPECT_EQ(narrow.labels[0], "0.5");
   EXPECT_EQ(narrow.labels[2], "2");
+  // Under 2.5 decades: 1-2-5 labels as plain numbers, the rest minor.
+  const Ticks two = log_ticks(0.1, 8);
+  ASSERT_EQ(two.labels, (std::vector<std::string>{"0.1", "0.2", "0.5", "1", "2", "5"}));
+  EXPECT_EQ(two.minor.size(), 6u + 6u - 1u);  // 0.3 0.4 0.6-0.9, 3 4 6 7 (8 is the end: in)
   const Ticks tiny = log_ticks(2, 9);
   ASSERT_GE(tiny.major.size(), 2u);
   for (double v : tiny.major) {
@@ -104,6 +108,13 @@ TEST(PlotAxes, RangesFollowTheDataWithFixedEndsKept) {
   EXPECT_NEAR(x.hi, 3.12, 1e-12);
   lin.lo = 0;
   EXPECT_DOUBLE_EQ(axis_range(lin, {s}, false).lo, 0);
+  // Values 0.68 .. 0.72 over a fixed lo = 0: room above in proportion to the span shown.
+  Series nu;
+  nu.x = {0, 1};
+  nu.y = {0.68, 0.72};
+  Axis from_zero;
+  from_zero.lo = 0;
+  EXPECT_NEAR(axis_range(from_zero, {nu}, true).hi, 0.72 * 1.04, 1e-12);
   // One value: widened around it, and error bars count.
   Series one;
   one.x = {5};
@@ -296,4 +307,96 @@ TEST(PlotDraw, OverlayPanelIsTranslucentOverTheFrame) {
   EXPECT_NEAR(c.b, 98, 4);
   EXPECT_LT(c.r, 20);
   EXPECT_TRUE(near(pixel(image, L.x.to_pixel(5), L.y.to_pixel(5)), {255, 255, 0, 255}, 10));
+}
+
+TEST(PlotDraw, StepHistogramRunsFlatOverEachBin) {
+  PlotSpec spec = fixed_spec("steps");
+  Series h;
+  h.x = {0, 5, 10};  // edges
+  h.y = {2, 8};
+  h.steps = true;
+  h.colour = kRed;
+  h.line_px = 3;
+  spec.series = {h};
+  Drawn d;
+  std::string why;
+  if (!draw(spec, d, why)) GTEST_SKIP() << why;
+  const PlotLayout& L = d.layout;
+  const auto at = [&](double x, double y) {
+    return pixel(d.image, L.x.to_pixel(x), L.y.to_pixel(y));
+  };
+  EXPECT_TRUE(near(at(1, 2), kRed, 10));
+  EXPECT_TRUE(near(at(4, 2), kRed, 10));
+  EXPECT_TRUE(near(at(6, 8), kRed, 10));
+  EXPECT_TRUE(near(at(9, 8), kRed, 10));
+  EXPECT_TRUE(near(at(5, 5), kRed, 40));  // the riser between the bins
+  // Nothing above the first bin or below the second.
+  EXPECT_TRUE(near(at(2.5, 5), kWhite, 2));
+  EXPECT_TRUE(near(at(7.5, 5), kWhite, 2));
+}
+
+TEST(PlotDraw, LongTitlesShrinkOrAreCutToTheirPanel) {
+  const std::vector<Viewport> panels = grid_panels(960, 360, 1, 2);
+  ASSERT_EQ(panels.size(), 2u);
+  EXPECT_EQ(panels[1].x, 480);
+  EXPECT_EQ(panels[1].width, 480);
+  Font font(kDefaultFontPath);
+  // Dark pixels in the title band of the left panel, and in the right panel's band left of its
+  // own short title (where a spilled left title would land). Both panels have the same layout.
+  const auto bands = [&](const std::string& title, int& left, int& right) {
+    const PlotSpec l = fixed_spec(title), r = fixed_spec("R");
+    const Image im = render_plots({l, r}, panels, 960, 360);
+    if (const char* dir = std::getenv("GPF_TEST_PLOT_DIR"))
+      write_png(std::filesystem::path(dir) / ("title" + std::to_string(title.size()) + ".png"), im);
+    const PlotLayout R = layout_plot(r, panels[1], font);
+    left = right = 0;
+    // Above the boxes, right of the y tick labels (the top one reaches above the box).
+    for (int y = 0; y < R.frame.y - 2; ++y) {
+      for (int x = R.frame.x + 2; x < R.frame.x + R.frame.width / 2 - 20; ++x)
+        right += im.at(x, y).r < 250;
+      for (int x = R.frame.x - panels[1].x + 2; x < panels[1].x; ++x) left += im.at(x, y).r < 200;
+    }
+  };
+  int left = 0, right = 0;
+  try {
+    bands(std::string(50, 'W'), left, right);  // fits at a smaller size
+  } catch (const GlError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  EXPECT_GT(left, 50);
+  EXPECT_EQ(right, 0);
+  bands(std::string(400, 'W'), left, right);  // too long even at 6 px: cut
+  EXPECT_GT(left, 50);
+  EXPECT_EQ(right, 0);
+}
+
+TEST(PlotDraw, DegenerateDataStillGivesAFramedPanel) {
+  // No data, NaNs, and only zeros on a log axis: finite ranges, a box, no exception.
+  PlotSpec spec;
+  spec.style = PlotStyle::paper(300);
+  spec.y.scale = AxisScale::log10;
+  Series empty;
+  Series holes;
+  holes.x = {0, 1, 2, 3};
+  holes.y = {0, std::nan(""), 0, -1};
+  holes.y_err = {1, 1, std::nan(""), 1};
+  holes.label = "holes";
+  spec.series = {empty, holes};
+  const AxisRange y = axis_range(spec.y, spec.series, true);
+  EXPECT_NEAR(y.lo, 0.1, 1e-12);  // nothing positive: one decade either side of 1
+  EXPECT_NEAR(y.hi, 10, 1e-12);
+  const AxisRange x = axis_range(Axis{}, {empty}, false);
+  EXPECT_DOUBLE_EQ(x.lo, -1);
+  EXPECT_DOUBLE_EQ(x.hi, 1);
+  Image im;
+  try {
+    im = render_plot(spec, 400, 300);
+  } catch (const GlError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  Font font(kDefaultFontPath);
+  const PlotLayout L = layout_plot(spec, {0, 0, 400, 300}, font);
+  EXPECT_GT(L.frame.width, 200);
+  EXPECT_GT(L.frame.height, 150);
+  EXPECT_TRUE(near(im.at(L.frame.x, L.frame.y + L.frame.height / 2), {0, 0, 0, 255}, 60));
 }
