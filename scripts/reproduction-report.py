@@ -102,6 +102,23 @@ def centre_bins(point):
     return [point.bin_at(9), point.bin_at(10)]
 
 
+def centre_alpha(point, axis):
+    """Tail exponent at the centre: inverse-variance mean over bins 9 and 10 and both tails
+    (the same combination gpf figures plots), and its error."""
+    values, weights = [], []
+    for b in centre_bins(point):
+        for side in ["pos", "neg"]:
+            a = point.get(f"tails/alpha_{axis}_{side}")[b]
+            e = point.err(f"tails/alpha_{axis}_{side}")[b]
+            if np.isfinite(a) and np.isfinite(e) and e > 0:
+                values.append(a)
+                weights.append(1 / e**2)
+    if not values:
+        return float("nan"), float("nan")
+    w = np.array(weights)
+    return float(np.sum(w * np.array(values)) / np.sum(w)), float(1 / np.sqrt(np.sum(w)))
+
+
 def order_amplitude(point, b, lo=3.0, hi=8.0):
     """Standard deviation of g(dx) over lo <= dx <= hi: ~0 for a liquid (g = 1 beyond a few d),
     of order one for a crystal's persisting peaks."""
@@ -268,20 +285,26 @@ def fig23_rows(sweep):
                      f"(hexagonal close packing 0.9069)",
                      verdict(nuc >= 0.8)))
         b9 = p08.bin_at(9)
-        axs = [(param(p, "collisions.e_n"), p.get("tails/alpha_x_pos")[p.bin_at(9)],
-                p.get("tails/alpha_y_pos")[p.bin_at(9)]) for p in pts]
+        axs = [(param(p, "collisions.e_n"), *centre_alpha(p, "x"), *centre_alpha(p, "y"))
+               for p in pts]
         low = [a for a in axs if a[0] < 0.85 + 1e-9]
         ax_low = [a[1] for a in low]
-        ay_low = [a[2] for a in low]
-        spread_x = (max(ax_low) - min(ax_low)) if ax_low else float("nan")
+        ay_low = [a[3] for a in low]
+        spread = max(max(ax_low) - min(ax_low), max(ay_low) - min(ay_low)) if low else float("nan")
         close = all(abs(a - 7) <= 1.5 for a in ax_low) and all(abs(a - 5.5) <= 1.5 for a in ay_low)
+        same = low and all(abs(a[1] - a[3]) < 0.5 for a in low)
         rows.append(("Power-law tails at the centre, α_x ≈ 7 and α_y ≈ 5.5, nearly constant for "
                      "e_n < 0.85 (Fig. 2, left insets)",
-                     "α_x, α_y (positive tail, bin 9): " +
-                     ", ".join(f"{x:.1f}, {y:.1f} (e_n = {e:g})" for e, x, y in axs) +
+                     "α_x, α_y (both tails of bins 9 and 10, inverse-variance mean, as in "
+                     "fig2a-alpha.png): " +
+                     ", ".join(f"{x:.2f} ± {xe:.2f}, {y:.2f} ± {ye:.2f} (e_n = {e:g})"
+                               for e, x, xe, y, ye in axs) +
                      f"; a Gaussian gives {p08.get('tails/alpha_gaussian_x_pos')[b9]:.1f} over the "
-                     f"same fit range; spread of α_x for e_n <= 0.85: {spread_x:.1f}",
-                     verdict(close)))
+                     f"same fit range; largest change for e_n <= 0.85: {spread:.2f}",
+                     verdict(close and spread < 1) + (
+                         " in size and constancy; gpf finds α_x = α_y there, not α_x > α_y (the "
+                         "single tails differ by ~1 either way, with the skewness: see the table)"
+                         if same else "")))
         if p099 is not None:
             a08, a099 = order_amplitude(p08, b9), order_amplitude(p099, p099.bin_at(9))
             rows.append(("g(x) in bin 9 turns from liquid-like (e_n = 0.99) to crystal-like "
@@ -384,10 +407,10 @@ def sensitivity_section(runs, base):
             b9 = p.bin_at(9)
             out["exc. kurt. u_x bin 9"] = (float(p.get("gaussianity/excess_kurtosis_x")[b9]),
                                            float(p.err("gaussianity/excess_kurtosis_x")[b9]), 2)
-            out["α_x bin 9"] = (float(p.get("tails/alpha_x_pos")[b9]),
-                                float(p.err("tails/alpha_x_pos")[b9]), 1)
-            out["α_y bin 9"] = (float(p.get("tails/alpha_y_pos")[b9]),
-                                float(p.err("tails/alpha_y_pos")[b9]), 1)
+            ax, axe = centre_alpha(p, "x")
+            ay, aye = centre_alpha(p, "y")
+            out["α_x centre"] = (ax, axe, 2)
+            out["α_y centre"] = (ay, aye, 2)
             out["g order bin 9"] = (order_amplitude(p, b9), None, 3)
         else:
             b1 = p.bin_at(1)
