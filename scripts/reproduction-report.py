@@ -488,15 +488,22 @@ def wall_times(runs, names):
 
 
 def figures_section(figures_dir, doc_dir):
+    """The PNGs gpf figures drew, two to a row, grouped by sweep."""
     if not figures_dir or not os.path.isdir(figures_dir):
         return "_No figures found: run `gpf figures` on the sweep folders (scripts/reproduce.sh does)._"
     out = []
-    for root, _, files in sorted(os.walk(figures_dir)):
-        for f in sorted(files):
-            if f.endswith(".png"):
-                path = os.path.relpath(os.path.join(root, f), doc_dir)
-                out.append(f"![{f}]({path})")
-    return "\n\n".join(out) if out else "_No figures found._"
+    for sweep in sorted(os.listdir(figures_dir)):
+        folder = os.path.join(figures_dir, sweep)
+        if not os.path.isdir(folder):
+            continue
+        pngs = sorted(f for f in os.listdir(folder) if f.endswith(".png"))
+        if not pngs:
+            continue
+        out.append(f"### {sweep}\n")
+        out.append("<p>" + "\n".join(
+            f'<img src="{os.path.relpath(os.path.join(folder, f), doc_dir)}" width="49%" '
+            f'alt="{sweep}: {f[:-4]}">' for f in pngs) + "</p>\n")
+    return "\n".join(out) if out else "_No figures found._"
 
 
 def main():
