@@ -172,7 +172,9 @@ void EventQueue::sift_down(int pos) {
   for (;;) {
     int child = 2 * pos + 1;
     if (child >= n) break;
-    if (child + 1 < n && node_[heap_[child + 1]].time < node_[heap_[child]].time) ++child;
+    // The smaller child by a select: which one it is is a coin toss for the branch predictor.
+    const int right = child + 1 < n ? child + 1 : child;
+    child += node_[heap_[right]].time < node_[heap_[child]].time;
     if (!(node_[heap_[child]].time < t)) break;
     heap_[pos] = heap_[child];
     node_[heap_[pos]].hpos = pos;

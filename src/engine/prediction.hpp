@@ -46,10 +46,12 @@ struct Crossing {
 };
 
 // Linear crossing of a cell [lo, hi] by a coordinate at u moving with v.
+// Written with selects: the sign of v is random, and the branches on it cost about two
+// mispredicts per collision in a dense box.
 inline Crossing linear_crossing(double u, double v, double lo, double hi) {
-  if (v > 0) return {clamp_to_zero((hi - u) / v), +1};
-  if (v < 0) return {clamp_to_zero((lo - u) / v), -1};
-  return {kNever, 0};
+  const double edge = v > 0 ? hi : lo;
+  const double t = clamp_to_zero((edge - u) / v);  // v = 0: +-inf or NaN, replaced below
+  return {v != 0 ? t : kNever, (v > 0) - (v < 0)};
 }
 
 // Crossing of [lo, hi] by u(t) = u + v t + g t^2 / 2 with g > 0 (gravity towards hi).

@@ -396,13 +396,10 @@ void Simulation::predict_crossing(int i, Pending& p) {
   const double ylo = (walls && iy == 0) ? -kNever : iy * ey;
   const double yhi = (walls && iy == cells_.ny() - 1) ? kNever : (iy + 1) * ey;
   const Crossing cy = linear_crossing(d.y, d.vy, ylo, yhi);
-  if (cx.time <= cy.time) {
-    p.crossing_time = d.t + cx.time;
-    p.crossing = cx.dir > 0 ? 1 : 0;
-  } else {
-    p.crossing_time = d.t + cy.time;
-    p.crossing = cy.dir > 0 ? 3 : 2;
-  }
+  // Selects, not a branch: which edge comes first is a coin toss.
+  const bool along_x = cx.time <= cy.time;
+  p.crossing_time = d.t + (along_x ? cx.time : cy.time);
+  p.crossing = along_x ? (cx.dir > 0 ? 1 : 0) : (cy.dir > 0 ? 3 : 2);
 }
 
 void Simulation::predict(int i) {
