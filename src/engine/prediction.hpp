@@ -49,7 +49,8 @@ struct Crossing {
 // Written with selects: the sign of v is random, and the branches on it cost about two
 // mispredicts per collision in a dense box.
 inline Crossing linear_crossing(double u, double v, double lo, double hi) {
-  const double edge = v > 0 ? hi : lo;
+  const double edges[2] = {lo, hi};  // indexed: GCC turns `v > 0 ? hi : lo` into a branch
+  const double edge = edges[v > 0];
   const double t = clamp_to_zero((edge - u) / v);  // v = 0: +-inf or NaN, replaced below
   return {v != 0 ? t : kNever, (v > 0) - (v < 0)};
 }
