@@ -24,9 +24,10 @@ CellGrid::CellGrid(double length, double width, bool periodic_y, double requeste
   // P: N <= (2/sqrt 3) A + P/2 + 1. One more slot for a centre a round-off outside the cell.
   const double bound = 2.0 / std::sqrt(3.0) * ex_ * ey_ + (ex_ + ey_) + 1.0;
   capacity_ = std::min(particles, static_cast<int>(bound) + 1);
-  count_.assign(static_cast<std::size_t>(nx_) * ny_, 0);
-  // Padded so that append_members may copy kCopySlots slots from the last cell.
-  members_.assign(count_.size() * capacity_ + kCopySlots, -1);
+  // Counts 0, slots -1; padded so that append_members may copy kCopySlots slots from the last cell.
+  const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
+  blocks_.assign(cells * (capacity_ + 1) + kCopySlots, -1);
+  for (std::size_t c = 0; c < cells; ++c) blocks_[c * (capacity_ + 1)] = 0;
   slot_.assign(particles, -1);
 }
 
@@ -37,15 +38,17 @@ int CellGrid::cell_of(double x, double y) const {
 }
 
 void CellGrid::insert(int p, int cell) {
-  int& n = count_[cell];
+  int* b = block(cell);
+  int& n = b[0];
   if (n == capacity_) throw std::logic_error("cell over its packing bound: disks overlap");
-  members_[static_cast<std::size_t>(cell) * capacity_ + n] = p;
+  b[1 + n] = p;
   slot_[p] = n++;
 }
 
 void CellGrid::remove(int p, int cell) {
-  int* m = &members_[static_cast<std::size_t>(cell) * capacity_];
-  const int last = m[--count_[cell]];
+  int* b = block(cell);
+  int* m = b + 1;
+  const int last = m[--b[0]];
   m[slot_[p]] = last;
   slot_[last] = slot_[p];
 }
@@ -53,13 +56,16 @@ void CellGrid::remove(int p, int cell) {
 void CellGrid::save(ArchiveWriter& out) const {
   out.tag("CELLGRID");
   out.put(nx_), out.put(ny_), out.put(ex_), out.put(ey_), out.put(periodic_y_), out.put(capacity_);
-  out.put(members_), out.put(count_), out.put(slot_);
+  out.put(blocks_), out.put(slot_);
 }
 
 void CellGrid::load(ArchiveReader& in) {
   in.expect("CELLGRID");
   in.get(nx_), in.get(ny_), in.get(ex_), in.get(ey_), in.get(periodic_y_), in.get(capacity_);
-  in.get(members_), in.get(count_), in.get(slot_);
+  in.get(blocks_), in.get(slot_);
+  const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
+  if (nx_ < 1 || ny_ < 1 || capacity_ < 1 || blocks_.size() != cells * (capacity_ + 1) + kCopySlots)
+    throw std::runtime_error("checkpoint: inconsistent cell grid");
 }
 
 }  // namespace gpf

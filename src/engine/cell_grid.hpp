@@ -1,7 +1,9 @@
 #pragma once
 // Uniform grid of cells, each at least one diameter wide, each holding the indices of its
 // particles in a fixed-capacity slot array (contiguous, so a neighbour scan issues independent
-// loads instead of chasing a linked list). Periodic along x; along y periodic or walls.
+// loads instead of chasing a linked list). Each cell's count sits just before its slots, so that
+// a row of three cells is one contiguous run of memory: with a million disks a separate count
+// array cost an extra cache miss per row scanned. Periodic along x; along y periodic or walls.
 #include <cstddef>
 #include <cstring>
 #include <vector>
@@ -32,21 +34,18 @@ class CellGrid {
     return iy < 0 ? iy + ny_ : iy - ny_;
   }
 
-  const int* members(int cell) const {
-    return &members_[static_cast<std::size_t>(cell) * capacity_];
-  }
-  int count(int cell) const { return count_[cell]; }
+  const int* members(int cell) const { return block(cell) + 1; }
+  int count(int cell) const { return *block(cell); }
   int capacity() const { return capacity_; }
-  std::size_t memory_bytes() const {
-    return (members_.capacity() + count_.capacity() + slot_.capacity()) * sizeof(int);
-  }
+  std::size_t memory_bytes() const { return (blocks_.capacity() + slot_.capacity()) * sizeof(int); }
   // Appends the members of a cell to out[k...] and returns the new k. The first kCopySlots slots
   // are copied at once whatever the count (out needs kCopySlots of room beyond k): no loop whose
   // length the branch predictor has to guess, except in the rare fuller cell.
   static constexpr int kCopySlots = 8;
   int append_members(int cell, int* out, int k) const {
-    const int* m = members(cell);
-    const int n = count_[cell];
+    const int* b = block(cell);
+    const int n = b[0];
+    const int* m = b + 1;
     std::memcpy(out + k, m, kCopySlots * sizeof(int));
     for (int s = kCopySlots; s < n; ++s) out[k + s] = m[s];
     return k + n;
@@ -62,7 +61,12 @@ class CellGrid {
   double ex_ = 0, ey_ = 0;
   bool periodic_y_ = false;
   int capacity_ = 0;
-  std::vector<int> members_, count_, slot_;
+  // Per cell: the count, then capacity_ slots.
+  const int* block(int cell) const {
+    return &blocks_[static_cast<std::size_t>(cell) * (capacity_ + 1)];
+  }
+  int* block(int cell) { return &blocks_[static_cast<std::size_t>(cell) * (capacity_ + 1)]; }
+  std::vector<int> blocks_, slot_;
 };
 
 }  // namespace gpf

@@ -455,7 +455,8 @@ double Simulation::kinetic_energy() const {
   return 0.5 * e;
 }
 
-static constexpr std::uint32_t kStateVersion = 1;
+// 2: cell counts stored with their slots.
+static constexpr std::uint32_t kStateVersion = 2;
 
 void Simulation::save(std::ostream& out) const {
   ArchiveWriter w(out);
