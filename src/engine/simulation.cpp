@@ -360,7 +360,11 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
   // run the same number of times, and their exits are predicted.
   constexpr int kLanes = kCells == 9 ? PairBatch::kFullScanLanes : 4;
   const int lanes = n <= kLanes ? kLanes : (n + 3) & ~3;
-  for (int s = n; s < lanes; ++s) id[s] = i;
+  // A fixed number of padding stores (the batch has room): a loop to `lanes` would exit at a
+  // different count nearly every time, a mispredict per scan.
+  static_assert(kPadSlots >= PairBatch::kFullScanLanes);
+  for (int s = 0; s < kPadSlots; ++s) id[n + s] = i;
+  for (int s = n + kPadSlots; s < lanes; ++s) id[s] = i;  // a crowded neighbourhood only
   double *x = batch_.x(), *y = batch_.y(), *vx = batch_.vx(), *vy = batch_.vy(), *t = batch_.t();
   for (int s = 0; s < lanes; ++s) {
     const Disk& b = disks_[id[s]];

@@ -146,7 +146,10 @@ class Simulation {
   EventQueue queue_;
   PairBatch batch_;  // scratch arrays of scan_neighbourhood
   // Room for every candidate of a full 3 x 3 scan, padding and the slot-copy overrun.
-  void reserve_scratch() { batch_.reserve(9 * cells_.capacity() + 16 + CellGrid::kCopySlots); }
+  static constexpr int kPadSlots = 12;
+  void reserve_scratch() {
+    batch_.reserve(9 * cells_.capacity() + kPadSlots + 16 + CellGrid::kCopySlots);
+  }
   Counters counters_;
   CollisionObserver* observer_ = nullptr;
   // Frame moving at frame_v_ along x: lab x = frame x + frame_offset(t), lab vx = vx + frame_v_.
