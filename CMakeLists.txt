@@ -132,6 +132,7 @@ if(BUILD_TESTING)
     tests/engine/test_initial_state.cpp
     tests/engine/test_event_logic.cpp
     tests/engine/test_checkpoint.cpp
+    tests/engine/test_storage_sort.cpp
     tests/engine/test_invariants.cpp
     tests/engine/test_hard_disk_theory.cpp
     tests/engine/test_channel.cpp)

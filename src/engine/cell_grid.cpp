@@ -53,6 +53,17 @@ void CellGrid::remove(int p, int cell) {
   slot_[last] = slot_[p];
 }
 
+void CellGrid::renumber(const std::vector<int>& new_of) {
+  const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
+  for (std::size_t c = 0; c < cells; ++c) {
+    int* b = block(static_cast<int>(c));
+    for (int s = 0; s < b[0]; ++s) b[1 + s] = new_of[b[1 + s]];
+  }
+  std::vector<int> slot(slot_.size());
+  for (std::size_t p = 0; p < slot_.size(); ++p) slot[new_of[p]] = slot_[p];
+  slot_.swap(slot);
+}
+
 void CellGrid::save(ArchiveWriter& out) const {
   out.tag("CELLGRID");
   out.put(nx_), out.put(ny_), out.put(ex_), out.put(ey_), out.put(periodic_y_), out.put(capacity_);

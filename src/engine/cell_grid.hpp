@@ -52,6 +52,8 @@ class CellGrid {
   }
   void insert(int particle, int cell);
   void remove(int particle, int cell);
+  // Particle p becomes new_of[p]; every cell keeps its members in the same slots.
+  void renumber(const std::vector<int>& new_of);
 
   void save(class ArchiveWriter& out) const;
   void load(class ArchiveReader& in);

@@ -24,6 +24,9 @@ struct EngineConfig {
   // wall rule acts on lab-frame velocities). Same physics, far fewer cell crossings when the
   // flow is fast. Everything the engine reports is in the lab frame.
   bool comoving_frame = true;
+  // Large systems (N >= 16384) re-sort their storage in cell order now and then, so that
+  // neighbours stay close in memory. Invisible in every result; off only to test exactly that.
+  bool sort_storage = true;
 };
 
 }  // namespace gpf

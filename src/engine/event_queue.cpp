@@ -184,6 +184,20 @@ void EventQueue::sift_down(int pos) {
   node_[id].hpos = pos;
 }
 
+void EventQueue::renumber(const std::vector<int>& new_of) {
+  auto map = [&](int id) { return id >= 0 ? new_of[id] : id; };
+  std::vector<Node> node(node_.size());
+  for (std::size_t id = 0; id < node_.size(); ++id) {
+    Node n = node_[id];
+    n.next = map(n.next);
+    n.prev = map(n.prev);
+    node[new_of[id]] = n;
+  }
+  node_.swap(node);
+  for (int& id : heap_) id = new_of[id];
+  for (int& id : head_) id = map(id);
+}
+
 void EventQueue::save(ArchiveWriter& out) const {
   out.tag("EVQUEUE ");
   out.put(node_), out.put(head_), out.put(heap_);

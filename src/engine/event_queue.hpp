@@ -47,6 +47,9 @@ class EventQueue {
     if (!heap_.empty() || in_ring_ > 0 || size() > 0) retune(top_time_unchecked());
   }
 
+  // Id p becomes new_of[p], with every list and the heap kept as they are.
+  void renumber(const std::vector<int>& new_of);
+
   void save(class ArchiveWriter& out) const;
   void load(class ArchiveReader& in);
 

@@ -110,6 +110,10 @@ void Simulation::init_common() {
     cells_.insert(i, d.cell);
   }
   pending_.assign(size(), Pending{kNever, kNever, kNone, 0, 0});
+  id_of_.resize(size());
+  index_of_.resize(size());
+  for (int i = 0; i < size(); ++i) id_of_[i] = index_of_[i] = i;
+  schedule_next_sort();
   reserve_scratch();
   queue_.reset(size());
   for (int i = 0; i < size(); ++i) predict(i);
@@ -118,7 +122,45 @@ void Simulation::init_common() {
 
 std::size_t Simulation::memory_bytes() const {
   return disks_.capacity() * sizeof(Disk) + pending_.capacity() * sizeof(Pending) +
-         cells_.memory_bytes() + queue_.memory_bytes();
+         (id_of_.capacity() + index_of_.capacity()) * sizeof(std::int32_t) + cells_.memory_bytes() +
+         queue_.memory_bytes();
+}
+
+void Simulation::schedule_next_sort() {
+  next_sort_crossings_ =
+      config_.sort_storage && size() >= kSortMinParticles
+          ? counters_.cell_crossings + std::uint64_t(kSortCrossingsPerDisk) * std::uint64_t(size())
+          : UINT64_MAX;
+}
+
+void Simulation::sort_storage() {
+  const int n = size();
+  // New order: cell by cell (rows of cells along x), members in their slot order, so that cell
+  // scans visit candidates in the same order as before and pair times come out identical.
+  std::vector<std::int32_t> old_of;
+  old_of.reserve(n);
+  const int cells = cells_.nx() * cells_.ny();
+  for (int c = 0; c < cells; ++c)
+    for (int s = 0; s < cells_.count(c); ++s) old_of.push_back(cells_.members(c)[s]);
+  if (static_cast<int>(old_of.size()) != n) throw std::logic_error("sort_storage: lost a disk");
+  std::vector<std::int32_t> new_of(n);
+  for (int k = 0; k < n; ++k) new_of[old_of[k]] = k;
+  std::vector<Disk> disks(n);
+  std::vector<Pending> pending(n);
+  for (int k = 0; k < n; ++k) {
+    const int old = old_of[k];
+    disks[k] = disks_[old];
+    pending[k] = pending_[old];
+    if (pending[k].partner >= 0) pending[k].partner = new_of[pending[k].partner];
+    index_of_[id_of_[old]] = k;
+  }
+  for (int id = 0; id < n; ++id) id_of_[index_of_[id]] = id;
+  disks_.swap(disks);
+  pending_.swap(pending);
+  cells_.renumber(new_of);
+  queue_.renumber(new_of);
+  ++counters_.storage_sorts;
+  schedule_next_sort();
 }
 
 double Simulation::collisions_per_particle() const {
@@ -143,8 +185,13 @@ void Simulation::sync_all(double t) {
 }
 
 void Simulation::follow_mean_flow() {
+  // Summed in the users' order of disks, whatever the storage order: the same bits with or
+  // without sort_storage.
   double mean = 0, square = 0;
-  for (const Disk& d : disks_) mean += d.vx, square += d.vx * d.vx;
+  for (int id = 0; id < size(); ++id) {
+    const Disk& d = disks_[index_of_[id]];
+    mean += d.vx, square += d.vx * d.vx;
+  }
   mean /= size();
   const double spread = std::sqrt(std::max(square / size() - mean * mean, 0.0));
   // Re-centring costs a full re-prediction (about one collision per disk), so only when the
@@ -159,7 +206,10 @@ void Simulation::follow_mean_flow() {
 
 void Simulation::advance_to(double t) {
   if (t < time_) throw std::invalid_argument("advance_to: time runs forward only");
-  while (queue_.top_time() <= t) process(queue_.top(), queue_.top_time());
+  while (queue_.top_time() <= t) {
+    process(queue_.top(), queue_.top_time());
+    maybe_sort_storage();
+  }
   sync_all(t);
 }
 
@@ -174,6 +224,7 @@ void Simulation::advance_collisions(std::uint64_t collisions) {
   while (counters_.collisions() < target && queue_.top_time() < kNever && idle < patience) {
     last = queue_.top_time();
     process(queue_.top(), last);
+    maybe_sort_storage();
     const std::uint64_t now = counters_.collisions();
     idle = now == seen ? idle + 1 : 0;
     seen = now;
@@ -196,7 +247,15 @@ void Simulation::process(int i, double t) {
   } else if (p.partner == kWallLow || p.partner == kWallHigh) {
     collide_wall(i, p.partner == kWallHigh, t);
   } else if (disks_[p.partner].count == p.partner_count) {
-    collide_pair(i, p.partner, t);
+    // If the partner predicted this same collision at the same time, which of the two events
+    // the queue hands out first depends on the storage order (sort_storage): order the pair by
+    // id then, so that the record's i and j do not.
+    const int j = p.partner;
+    const Pending& q = pending_[j];
+    if (q.partner == i && q.collision_time == t && id_of_[i] > id_of_[j])
+      collide_pair(j, i, t);
+    else
+      collide_pair(i, j, t);
   } else {
     // The partner collided since this was predicted: predict afresh from here.
     ++counters_.stale_events;
@@ -237,8 +296,8 @@ void Simulation::collide_pair(int i, int j, double t) {
   ++counters_.pair_collisions;
   if (elastic) ++counters_.tc_elastic;
   if (observer_)
-    observer_->on_collision({CollisionKind::pair, i, j, t, lab_x(a.x, t), a.y, dx, dy, imp.dvx,
-                             imp.dvy, imp.energy_loss, elastic});
+    observer_->on_collision({CollisionKind::pair, id_of_[i], id_of_[j], t, lab_x(a.x, t), a.y, dx,
+                             dy, imp.dvx, imp.dvy, imp.energy_loss, elastic});
   predict(i);
   predict(j);
 }
@@ -263,8 +322,8 @@ void Simulation::collide_wall(int i, bool high, double t) {
   ++counters_.wall_collisions;
   if (elastic) ++counters_.tc_elastic;
   if (observer_)
-    observer_->on_collision({high ? CollisionKind::wall_high : CollisionKind::wall_low, i, -1, t,
-                             lab_x(a.x, t), a.y, 0.0, 0.0, dpx, dpy, loss, elastic});
+    observer_->on_collision({high ? CollisionKind::wall_high : CollisionKind::wall_low, id_of_[i],
+                             -1, t, lab_x(a.x, t), a.y, 0.0, 0.0, dpx, dpy, loss, elastic});
   predict(i);
 }
 
@@ -440,26 +499,30 @@ void Simulation::snapshot(Snapshot& out) const {
   const double W = config_.width;
   for (int i = 0; i < n; ++i) {
     const Disk& d = disks_[i];
+    const int id = id_of_[i];
     const double x = lab_x(d.x, time_);
     double y = d.y;
     if (cells_.periodic_y()) {
       if (y < 0) y += W;
       if (y >= W) y -= W;
     }
-    out.x[i] = x;
-    out.y[i] = y;
-    out.vx[i] = d.vx + frame_v_;
-    out.vy[i] = d.vy;
+    out.x[id] = x;
+    out.y[id] = y;
+    out.vx[id] = d.vx + frame_v_;
+    out.vy[id] = d.vy;
   }
 }
 
 double Simulation::kinetic_energy() const {
   double e = 0;
-  for (const Disk& d : disks_) e += (d.vx + frame_v_) * (d.vx + frame_v_) + d.vy * d.vy;
+  for (int id = 0; id < size(); ++id) {  // in the users' order, as in follow_mean_flow
+    const Disk& d = disks_[index_of_[id]];
+    e += (d.vx + frame_v_) * (d.vx + frame_v_) + d.vy * d.vy;
+  }
   return 0.5 * e;
 }
 
-// 2: cell counts stored with their slots.
+// 2: cell counts stored with their slots; storage order and its map to ids.
 static constexpr std::uint32_t kStateVersion = 2;
 
 void Simulation::save(std::ostream& out) const {
@@ -469,7 +532,7 @@ void Simulation::save(std::ostream& out) const {
   w.put(static_cast<std::uint32_t>(sizeof(Disk))),
       w.put(static_cast<std::uint32_t>(sizeof(Pending)));
   w.put(config_), w.put(lo_), w.put(hi_), w.put(time_);
-  w.put(disks_), w.put(pending_);
+  w.put(disks_), w.put(pending_), w.put(id_of_), w.put(next_sort_crossings_);
   cells_.save(w);
   queue_.save(w);
   w.put(counters_);
@@ -487,7 +550,7 @@ Simulation Simulation::load(std::istream& in) {
     throw std::runtime_error("checkpoint: written by another version of gpf");
   Simulation s;
   r.get(s.config_), r.get(s.lo_), r.get(s.hi_), r.get(s.time_);
-  r.get(s.disks_), r.get(s.pending_);
+  r.get(s.disks_), r.get(s.pending_), r.get(s.id_of_), r.get(s.next_sort_crossings_);
   s.cells_.load(r);
   s.queue_.load(r);
   r.get(s.counters_);
@@ -495,8 +558,16 @@ Simulation Simulation::load(std::istream& in) {
   r.expect("GPFSTEND");
   s.reserve_scratch();  // scratch, not state
   if (s.disks_.size() != static_cast<std::size_t>(s.config_.particles) ||
-      s.pending_.size() != s.disks_.size() || s.queue_.size() != s.size())
+      s.pending_.size() != s.disks_.size() || s.id_of_.size() != s.disks_.size() ||
+      s.queue_.size() != s.size())
     throw std::runtime_error("checkpoint: inconsistent sizes");
+  s.index_of_.assign(s.size(), -1);
+  for (int k = 0; k < s.size(); ++k) {
+    const int id = s.id_of_[k];
+    if (id < 0 || id >= s.size() || s.index_of_[id] >= 0)
+      throw std::runtime_error("checkpoint: storage order is not a permutation");
+    s.index_of_[id] = k;
+  }
   return s;
 }
 

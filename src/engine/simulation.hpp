@@ -53,6 +53,7 @@ struct Counters {
   std::uint64_t tc_elastic = 0;  // collisions (pair or wall) made elastic by the TC rule
   std::uint64_t cell_crossings = 0;
   std::uint64_t stale_events = 0;
+  std::uint64_t storage_sorts = 0;  // renumberings of the storage (sort_storage)
   std::uint64_t collisions() const { return pair_collisions + wall_collisions; }
 };
 
@@ -95,6 +96,18 @@ class Simulation {
   // Memory held by the engine's arrays (disks, predictions, cells, queue).
   std::size_t memory_bytes() const;
 
+  // Re-orders the disks' storage in cell order, so that the candidates of a neighbour scan sit
+  // in a few runs of memory instead of one cache line each (what a large system waits for once
+  // the disks have moved away from their initial, sorted places). Invisible from outside:
+  // snapshots, collision records, ids and the trajectory are those of a run without it. Called
+  // by the engine itself when config().sort_storage, N >= kSortMinParticles and the disks have
+  // crossed kSortCrossingsPerDisk cells each on average since the last sort.
+  void sort_storage();
+  // Where the disk with this id is stored now (diagnostics and tests).
+  int storage_index(int id) const { return index_of_[id]; }
+  static constexpr int kSortMinParticles = 16384;
+  static constexpr int kSortCrossingsPerDisk = 8;
+
  private:
   Simulation() = default;
   struct Disk {
@@ -115,6 +128,10 @@ class Simulation {
   static constexpr std::int32_t kNone = -1, kWallLow = -2, kWallHigh = -3;
 
   void init_common();
+  void maybe_sort_storage() {
+    if (counters_.cell_crossings >= next_sort_crossings_) sort_storage();
+  }
+  void schedule_next_sort();
   void sync(int i, double t);
   void process(int i, double t);
   void collide_pair(int i, int j, double t);
@@ -141,6 +158,9 @@ class Simulation {
   double lo_ = 0.5, hi_ = 0.5;  // range of centres between the walls
   double time_ = 0;
   std::vector<Disk> disks_;
+  // Storage index k holds the disk users know as id_of_[k]; index_of_ is the inverse.
+  std::vector<std::int32_t> id_of_, index_of_;
+  std::uint64_t next_sort_crossings_ = 0;  // cell_crossings count of the next automatic sort
   std::vector<Pending> pending_;
   CellGrid cells_;
   EventQueue queue_;
