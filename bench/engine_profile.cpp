@@ -4,6 +4,7 @@
 // Usage: engine_profile box|channel N NU WARMUP_PER_PARTICLE COLLISIONS
 // Not a CMake target (built by hand against the engine sources, with -g for cg_annotate):
 //   g++ -O3 -g -std=c++20 -Isrc -fno-math-errno bench/engine_profile.cpp src/engine/*.cpp
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -36,11 +37,14 @@ int main(int argc, char** argv) {
   gpf::Simulation sim(c);
   sim.advance_collisions(static_cast<std::uint64_t>(std::atof(argv[4]) * c.particles));
   const gpf::Counters start = sim.counters();
+  const auto t0 = std::chrono::steady_clock::now();
   sim.advance_collisions(std::strtoull(argv[5], nullptr, 10));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const gpf::Counters& end = sim.counters();
   const double n = static_cast<double>(end.collisions() - start.collisions());
-  std::printf("collisions %.0f crossings/coll %.3f stale/coll %.3f E %.17g\n", n,
-              (end.cell_crossings - start.cell_crossings) / n,
+  std::printf("collisions %.0f ns/coll %.0f crossings/coll %.3f stale/coll %.3f E %.17g\n", n,
+              n > 0 ? 1e9 * seconds / n : 0.0, (end.cell_crossings - start.cell_crossings) / n,
               (end.stale_events - start.stale_events) / n, sim.kinetic_energy());
   return 0;
 }
