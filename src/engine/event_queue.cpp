@@ -172,7 +172,9 @@ void EventQueue::sift_down(int pos) {
   for (;;) {
     int child = 2 * pos + 1;
     if (child >= n) break;
-    if (child + 1 < n && node_[heap_[child + 1]].time < node_[heap_[child]].time) ++child;
+    // The smaller child by a select: which one it is is a coin toss for the branch predictor.
+    const int right = child + 1 < n ? child + 1 : child;
+    child += node_[heap_[right]].time < node_[heap_[child]].time;
     if (!(node_[heap_[child]].time < t)) break;
     heap_[pos] = heap_[child];
     node_[heap_[pos]].hpos = pos;
@@ -180,6 +182,20 @@ void EventQueue::sift_down(int pos) {
   }
   heap_[pos] = id;
   node_[id].hpos = pos;
+}
+
+void EventQueue::renumber(const std::vector<int>& new_of) {
+  auto map = [&](int id) { return id >= 0 ? new_of[id] : id; };
+  std::vector<Node> node(node_.size());
+  for (std::size_t id = 0; id < node_.size(); ++id) {
+    Node n = node_[id];
+    n.next = map(n.next);
+    n.prev = map(n.prev);
+    node[new_of[id]] = n;
+  }
+  node_.swap(node);
+  for (int& id : heap_) id = new_of[id];
+  for (int& id : head_) id = map(id);
 }
 
 void EventQueue::save(ArchiveWriter& out) const {
