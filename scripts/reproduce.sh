@@ -26,7 +26,7 @@ done
 rm -rf docs/reproduction.partial
 mkdir -p docs/reproduction.partial
 for sweep in fig1-smooth fig2-3-dissipation fig4-rough fig4-roughness; do
-  "$gpf" figures "$runs/$sweep" --out "docs/reproduction.partial/$sweep"
+  "$gpf" figures "$runs/$sweep" --out "docs/reproduction.partial/$sweep" --size 1200x900 --quiet
 done
 rm -rf docs/reproduction
 mv docs/reproduction.partial docs/reproduction
