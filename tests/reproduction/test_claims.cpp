@@ -6,6 +6,7 @@
 // Each run takes a few seconds. The thresholds sit between what the claim predicts and what its
 // negation would give, with the margins taken from the measured values noted at each check.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -24,7 +25,9 @@ class Claims : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    scratch_ = fs::temp_directory_path() / (std::string("gpf_claims_") + info->name());
+    // The process id keeps concurrent test runs (other build trees) out of each other's way.
+    scratch_ = fs::temp_directory_path() /
+               (std::string("gpf_claims_") + info->name() + "_" + std::to_string(::getpid()));
     fs::remove_all(scratch_);
     fs::create_directories(scratch_);
   }
