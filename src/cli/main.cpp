@@ -49,7 +49,15 @@ int main(int argc, char** argv) {
                          "Colour disks by ux, uy, speed, cx or density (render.color_by)");
   render_cmd->add_option("--camera", render.camera,
                          "channel, window or wall (render.camera; window and wall need "
-                         "--set render.x_range=[x0,x1])");
+                         "--x-range)");
+  render_cmd
+      ->add_option("--x-range", render.x_range,
+                   "The x range in d a window or wall camera shows (render.x_range)")
+      ->type_name("X0,X1");
+  render_cmd
+      ->add_option("--wall-depth", render.wall_depth,
+                   "The band of y in d next to the wall a wall camera shows (render.wall_depth)")
+      ->type_name("D");
   render_cmd->add_option("--out", render.out, "Output directory (default: DIR/render/)");
   render_cmd->add_option("--gl", render.gl, "OpenGL backend: auto, osmesa or egl (render.gl)");
   render_cmd

@@ -3,6 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdlib>
+#include <optional>
 #include <stdexcept>
 
 #include "cli/frame_session.hpp"
@@ -50,6 +54,49 @@ class CollisionsPerParticle {
   TimeSeries series_;
 };
 
+// A whole string as one number (strtod, nothing left over), or nothing. Range checks are the
+// scene's: the flags become --set overrides and are validated like the scene file's keys.
+std::optional<double> parse_number(const std::string& s) {
+  if (s.empty() || std::isspace(static_cast<unsigned char>(s.front()))) return std::nullopt;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (end != s.c_str() + s.size() || errno == ERANGE) return std::nullopt;
+  return v;
+}
+
+// --x-range X0,X1 and --wall-depth D as render.* overrides; false (after one error line) when
+// the flag's text is not numbers, so that the TOML override never sees the raw text.
+bool flag_overrides(const RenderOptions& o, std::vector<std::string>& out) {
+  if (!o.x_range.empty()) {
+    const auto comma = o.x_range.find(',');
+    const auto x0 =
+        comma == std::string::npos ? std::nullopt : parse_number(o.x_range.substr(0, comma));
+    const auto x1 =
+        comma == std::string::npos ? std::nullopt : parse_number(o.x_range.substr(comma + 1));
+    if (!x0 || !x1) {
+      print_error(fmt::format(
+          "--x-range {} is not two numbers; allowed: X0,X1 in d, finite, X0 < X1, X1 - X0 <= "
+          "the channel's length (render.x_range)",
+          o.x_range));
+      return false;
+    }
+    out.push_back(fmt::format("render.x_range=[{},{}]", *x0, *x1));
+  }
+  if (!o.wall_depth.empty()) {
+    const auto d = parse_number(o.wall_depth);
+    if (!d) {
+      print_error(
+          fmt::format("--wall-depth {} is not a number; allowed: D in d, 0 < D <= system.width "
+                      "(render.wall_depth)",
+                      o.wall_depth));
+      return false;
+    }
+    out.push_back(fmt::format("render.wall_depth={}", *d));
+  }
+  return true;
+}
+
 }  // namespace
 
 void split_stored_scene(const std::string& stored, std::string& text,
@@ -82,6 +129,8 @@ int render_command(const RenderOptions& o) {
     print_error(fmt::format("--gl {} is not a GL backend; allowed: auto, osmesa, egl", o.gl));
     return kExitUsage;
   }
+  std::vector<std::string> flag_sets;
+  if (!flag_overrides(o, flag_sets)) return kExitUsage;
   for (const std::string& s : o.overrides)
     if (!s.starts_with("render.") && !s.starts_with("movie.")) {
       print_error(fmt::format(
@@ -130,6 +179,7 @@ int render_command(const RenderOptions& o) {
     overrides.push_back(fmt::format("render.every={}", stored.output.trajectory_every));
     if (!o.color.empty()) overrides.push_back("render.color_by=" + o.color);
     if (!o.camera.empty()) overrides.push_back("render.camera=" + o.camera);
+    overrides.insert(overrides.end(), flag_sets.begin(), flag_sets.end());
     if (!o.gl.empty()) overrides.push_back("render.gl=" + o.gl);
     overrides.insert(overrides.end(), o.overrides.begin(), o.overrides.end());
     scene = parse_scene(text, where, overrides);

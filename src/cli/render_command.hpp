@@ -12,6 +12,8 @@ struct RenderOptions {
   std::filesystem::path out;           // empty: DIR/render/
   std::string color;                   // --color FIELD: render.color_by
   std::string camera;                  // --camera NAME: render.camera
+  std::string x_range;                 // --x-range X0,X1: render.x_range
+  std::string wall_depth;              // --wall-depth D: render.wall_depth
   std::string gl;                      // --gl: render.gl
   std::vector<std::string> overrides;  // --set render.key=value / movie.key=value
   bool movie = false;                  // --movie: also OUT/movie.mp4

@@ -147,3 +147,66 @@ TEST_F(RenderCommand, RunTakesAGlBackendThatOverridesTheScene) {
     EXPECT_EQ(s["scene"]["render"]["gl"], gl);
   }
 }
+
+TEST_F(RenderCommand, XRangeAndWallDepthFlagsAreTheSceneKeys) {
+  // The flags are --set render.x_range / render.wall_depth in another spelling: the same pixels.
+  const std::string size =
+      "render run/run.h5 --quiet --set render.width=160 --set render.height=90 ";
+  const std::string common = size + "--camera wall ";
+  Outcome o = gpf(common + "--out flags --x-range -3,9 --wall-depth 3");
+  ASSERT_EQ(o.status, 0) << o.err;
+  o = gpf(common + "--out sets --set 'render.x_range=[-3,9]' --set render.wall_depth=3");
+  ASSERT_EQ(o.status, 0) << o.err;
+  o = gpf(common + "--out deeper --x-range -3,9 --wall-depth 6");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const auto frame = [&](const std::string& out) {
+    return gpf_test::read_text(dir() / "work" / out / "frames/frame_000002.png");
+  };
+  EXPECT_EQ(frame("flags"), frame("sets"));
+  EXPECT_NE(frame("flags"), frame("deeper"));  // so --wall-depth does reach the camera
+  // A window camera over another range differs too (--x-range is not ignored).
+  o = gpf(size + "--out window --camera window --x-range 0,12");
+  ASSERT_EQ(o.status, 0) << o.err;
+  o = gpf(size + "--out window2 --camera window --x-range 6,18");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(frame("window"), frame("window2"));
+}
+
+TEST_F(RenderCommand, XRangeAndWallDepthErrorsNameTheFlagOrTheKey) {
+  const auto one_line = [](const Outcome& o) {
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+  };
+  // Not numbers: the flag itself is named, with what it allows.
+  for (const std::string bad : {"5", "a,b", "1,2,3", "1, 2", ","}) {
+    const Outcome o = gpf("render run/run.h5 --camera window --x-range '" + bad + "'");
+    EXPECT_EQ(o.status, 2) << bad;
+    EXPECT_NE(o.err.find("--x-range " + bad + " is not two numbers; allowed: X0,X1"),
+              std::string::npos)
+        << o.err;
+    one_line(o);
+  }
+  Outcome o = gpf("render run/run.h5 --camera wall --x-range 0,5 --wall-depth deep");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("--wall-depth deep is not a number; allowed: D in d, 0 < D <= "),
+            std::string::npos)
+      << o.err;
+  one_line(o);
+  // Numbers out of range: the scene's own validation, naming the key.
+  o = gpf("render run/run.h5 --camera window --x-range 9,2");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("render.x_range"), std::string::npos) << o.err;
+  one_line(o);
+  o = gpf("render run/run.h5 --camera window --x-range 0,1000");  // longer than L (~24 d)
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("render.x_range"), std::string::npos) << o.err;
+  one_line(o);
+  o = gpf("render run/run.h5 --camera wall --x-range 0,5 --wall-depth 12");  // W = 11
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("render.wall_depth"), std::string::npos) << o.err;
+  EXPECT_NE(o.err.find("0 < wall_depth <= system.width"), std::string::npos) << o.err;
+  one_line(o);
+  o = gpf("render run/run.h5 --camera wall --x-range 0,5 --wall-depth -1");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("wall_depth"), std::string::npos) << o.err;
+  one_line(o);
+}
