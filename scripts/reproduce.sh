@@ -14,8 +14,10 @@ gpf=build/gpf
 [[ -x $gpf ]] || { echo "reproduce.sh: $gpf is missing; build first (README.md)" >&2; exit 1; }
 
 sweeps=(fig1-smooth fig2-3-dissipation fig4-rough fig4-roughness)
-for variant in tc ew bins 4n; do
-  for kind in dense dilute; do sweeps+=("sensitivity-$variant-$kind"); done
+for variant in tc ew bins 4n seed; do
+  for kind in dense dilute; do
+    if [[ -f scenes/sensitivity-$variant-$kind.toml ]]; then sweeps+=("sensitivity-$variant-$kind"); fi
+  done
 done
 
 for sweep in "${sweeps[@]}"; do

@@ -19,8 +19,8 @@ import h5py
 import numpy as np
 
 FIGURE_SWEEPS = ["fig1-smooth", "fig2-3-dissipation", "fig4-rough", "fig4-roughness"]
-SENSITIVITY = ["tc", "ew", "bins", "4n"]
-SENSITIVITY_LABEL = {"tc": "t_c", "ew": "e_w = 1", "bins": "31 bins", "4n": "N = 3600"}
+SENSITIVITY = ["tc", "ew", "bins", "4n", "seed"]
+SENSITIVITY_LABEL = {"tc": "t_c", "ew": "e_w = 1", "bins": "31 bins", "4n": "N = 3600", "seed": "seed"}
 
 # Criteria, stated once and quoted in the report.
 GAUSS_KURT = 0.10  # |excess kurtosis| at or below: Gaussian within what a log plot shows
@@ -458,6 +458,8 @@ def sensitivity_section(runs, base):
                     label = SENSITIVITY_LABEL[v]
                     if v == "tc":
                         label = f"t_c = {param(p, 'collisions.tc'):g}"
+                    if v == "seed":
+                        label = f"seed {param(p, 'system.seed')}"
                     columns.append((label, p))
             if not columns:
                 continue
