@@ -84,6 +84,7 @@ add_library(gpf_render STATIC
   src/render/gl_egl.cpp
   src/render/shader.cpp
   src/render/disk_pass.cpp
+  src/render/disk_raster.cpp
   src/render/colormap.cpp
   src/render/png_writer.cpp
   src/render/text.cpp

@@ -116,6 +116,8 @@ DiskPass::~DiskPass() {
   try {
     context_.make_current();
     const GlFunctions& gl = context_.gl();
+    if (raster_fbo_) gl.DeleteFramebuffers(1, &raster_fbo_);
+    if (raster_texture_) gl.DeleteTextures(1, &raster_texture_);
     const unsigned buffers[] = {quad_vbo_, instance_vbo_, point_vbo_, solid_vbo_};
     gl.DeleteBuffers(4, buffers);
     const unsigned arrays[] = {disk_vao_, point_vao_, solid_vao_};
@@ -151,7 +153,15 @@ void DiskPass::draw(const Channel& channel, const Disks& disks, const Camera& ca
 
   points_.clear();
   quads_.clear();
-  points_.reserve(n + n / 8);
+  cpu_.clear();
+  double max_r = disks.radius;
+  if (!disks.radii.empty()) max_r = *std::max_element(disks.radii.begin(), disks.radii.end());
+  const bool on_cpu = style.path == DiskPath::cpu ||
+                      (style.path == DiskPath::automatic && use_cpu_path(n, max_r * m.scale));
+  if (on_cpu)
+    cpu_.reserve(n + n / 8);
+  else
+    points_.reserve(n + n / 8);
   const double L = channel.length, W = channel.width;
   const int H = context_.height();
   const double fb_w = context_.width(), fb_h = H;
@@ -177,8 +187,14 @@ void DiskPass::draw(const Channel& channel, const Disks& disks, const Camera& ca
         // part of its square would show: such disks go as quads. Half a pixel of margin keeps
         // float round-off in the shader from putting a centre just outside.
         const double cx = ox + x * m.scale, cy = oy + y * m.scale;
-        if (!all_quads && point_size_ok && cx >= 0.5 && cx <= fb_w - 0.5 && cy >= 0.5 &&
-            cy <= fb_h - 0.5)
+        if (on_cpu) {
+          // Centre and radius in pixels computed in float exactly as the vertex shaders do.
+          const float s = static_cast<float>(m.scale);
+          cpu_.push_back(RasterDisk{static_cast<float>(ox) + inst.x * s,
+                                    static_cast<float>(oy) + inst.y * s, inst.radius * s,
+                                    inst.colour});
+        } else if (!all_quads && point_size_ok && cx >= 0.5 && cx <= fb_w - 0.5 && cy >= 0.5 &&
+                   cy <= fb_h - 0.5)
           points_.push_back(inst);
         else
           quads_.push_back(inst);
@@ -220,10 +236,51 @@ void DiskPass::draw(const Channel& channel, const Disks& disks, const Camera& ca
     upload(instance_vbo_, quads_);
     gl.DrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, static_cast<GLsizei>(quads_.size()));
   }
+  if (!cpu_.empty()) draw_on_cpu(vp, style.cpu_threads);
   if (channel.walls) draw_walls(channel, m, vp, style);
   gl.BindVertexArray(0);
   gl.Disable(GL_SCISSOR_TEST);
   context_.check("drawing disks");
+}
+
+void DiskPass::draw_on_cpu(const Viewport& vp, int threads) {
+  const GlFunctions& gl = context_.gl();
+  const int W = context_.width(), H = context_.height();
+  // The viewport in GL's framebuffer coordinates, clipped to the framebuffer.
+  const int x0 = std::max(0, vp.x), x1 = std::min(W, vp.x + vp.width);
+  const int y0 = std::max(0, H - (vp.y + vp.height)), y1 = std::min(H, H - vp.y);
+  const int w = x1 - x0, h = y1 - y0;
+  if (w <= 0 || h <= 0) return;
+  GLint target = 0;
+  gl.GetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
+  // Read what is there (the disks blend over it), draw, and put it back: a blit of the same
+  // size and format is a plain copy in llvmpipe, far cheaper than shading a textured quad.
+  pixels_.resize(static_cast<std::size_t>(w) * h * 4);
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(target));
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.ReadPixels(x0, y0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, pixels_.data());
+  raster_disks(cpu_, PixelBlock{pixels_.data(), x0, y0, w, h}, threads, scratch_);
+
+  if (!raster_fbo_) gl.GenFramebuffers(1, &raster_fbo_);
+  if (!raster_texture_) gl.GenTextures(1, &raster_texture_);
+  gl.BindTexture(GL_TEXTURE_2D, raster_texture_);
+  gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  if (w != raster_w_ || h != raster_h_) {
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    raster_w_ = w;
+    raster_h_ = h;
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, raster_fbo_);
+    gl.FramebufferTexture2D(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D,
+                            raster_texture_, 0);
+  }
+  gl.TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, pixels_.data());
+  gl.BindTexture(GL_TEXTURE_2D, 0);
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, raster_fbo_);
+  gl.Disable(GL_SCISSOR_TEST);  // a scissored blit would go through llvmpipe's draw path
+  gl.BlitFramebuffer(0, 0, w, h, x0, y0, x1, y1, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  gl.Enable(GL_SCISSOR_TEST);
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(target));
+  context_.check("drawing disks on the CPU");
 }
 
 void DiskPass::draw_walls(const Channel& channel, const Mapping& m, const Viewport& vp,

@@ -1,12 +1,14 @@
 #pragma once
 // Draws the disks of a channel (periodic in x, walls or periodic in y) into a rectangle of the
 // framebuffer, one anti-aliased point sprite (or, for large disks, an instanced quad) per disk
-// and per periodic image in view. Takes plain arrays, like the engine's Snapshot, so it knows
-// nothing of the engine itself.
+// and per periodic image in view; many small disks are instead drawn on the CPU (disk_raster)
+// into a copy of the rectangle that is put back in one blit. Takes plain arrays, like the engine's
+// Snapshot, so it knows nothing of the engine itself.
 #include <memory>
 #include <span>
 #include <vector>
 
+#include "render/disk_raster.hpp"
 #include "render/gl_context.hpp"
 #include "render/image.hpp"
 #include "render/shader.hpp"
@@ -52,19 +54,31 @@ struct Mapping {
 };
 Mapping make_mapping(const Camera& camera, const Viewport& viewport);
 
-// How disks reach the rasteriser. Both give the same pixels (one fragment shader, distances
-// from gl_FragCoord): points cost one vertex per disk, instanced quads four, and on llvmpipe the
-// vertex and per-instance work dominates for small disks (README.md, "Render speed", has the
-// numbers).
+// How disks reach the pixels. All give the same pixels to within rounding (one coverage
+// function, distances from pixel centres): points cost one vertex per disk, instanced quads
+// four, and on llvmpipe the per-primitive work (~0.5 us) dominates for small disks, which the
+// CPU path avoids at the fixed price of reading the viewport back and blitting it in again
+// (README.md, "Render speed", has the numbers).
 enum class DiskPath {
-  automatic,  // points, except disks too large for a point or centred outside the framebuffer
-  quads,      // instanced quads for every disk (the reference the point path is tested against)
+  automatic,  // cpu for many small disks (use_cpu_path), else gl
+  gl,         // points, except disks too large for a point or centred outside the framebuffer
+  quads,      // instanced quads for every disk (the reference the other paths are tested against)
+  cpu,        // every disk rasterised on the CPU (disk_raster.hpp)
 };
+
+// The automatic choice: the CPU path for at least kCpuMinDisks disks, none of them larger than
+// kCpuMaxRadiusPx pixels in radius (measured on llvmpipe, 2 cores: README.md, "Render speed").
+constexpr std::size_t kCpuMinDisks = 2000;
+constexpr double kCpuMaxRadiusPx = 8;
+inline bool use_cpu_path(std::size_t disks, double max_radius_px) {
+  return disks >= kCpuMinDisks && max_radius_px <= kCpuMaxRadiusPx;
+}
 
 struct DiskStyle {
   Rgba8 wall{60, 60, 60, 255};
   double wall_px = 3;  // band drawn just outside y = 0 and y = width; 0 draws none
   DiskPath path = DiskPath::automatic;
+  int cpu_threads = 2;  // threads of the CPU path; the pixels do not depend on it
 };
 
 class DiskPass {
@@ -84,8 +98,9 @@ class DiskPass {
 
   // Instances drawn by the last draw (disks plus periodic images in view), and how many of
   // them went as points.
-  std::size_t last_instance_count() const { return points_.size() + quads_.size(); }
+  std::size_t last_instance_count() const { return points_.size() + quads_.size() + cpu_.size(); }
   std::size_t last_point_count() const { return points_.size(); }
+  std::size_t last_cpu_count() const { return cpu_.size(); }
   // The largest point the driver draws, pixels (llvmpipe: 255); larger disks are quads.
   double max_point_px() const { return max_point_px_; }
 
@@ -96,6 +111,7 @@ class DiskPass {
     float x, y, radius;
     Rgba8 colour;
   };
+  void draw_on_cpu(const Viewport& vp, int threads);
   void draw_walls(const Channel& channel, const Mapping& m, const Viewport& vp,
                   const DiskStyle& style);
 
@@ -109,8 +125,13 @@ class DiskPass {
   unsigned disk_vao_ = 0, quad_vbo_ = 0, instance_vbo_ = 0;
   unsigned point_vao_ = 0, point_vbo_ = 0;
   unsigned solid_vao_ = 0, solid_vbo_ = 0;
+  unsigned raster_fbo_ = 0, raster_texture_ = 0;
+  int raster_w_ = 0, raster_h_ = 0;  // size of raster_texture_
   double max_point_px_ = 1;
   std::vector<Instance> points_, quads_;
+  std::vector<RasterDisk> cpu_;
+  std::vector<std::uint8_t> pixels_;  // the viewport's pixels for the CPU path
+  RasterScratch scratch_;
 };
 
 }  // namespace gpf::render

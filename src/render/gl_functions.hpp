@@ -61,7 +61,17 @@ namespace gpf::render {
   X(void, VertexAttribPointer, (GLuint, GLint, GLenum, GLboolean, GLsizei, const void*)) \
   X(void, VertexAttribDivisor, (GLuint, GLuint))                                         \
   X(void, DrawArrays, (GLenum, GLint, GLsizei))                                          \
-  X(void, DrawArraysInstanced, (GLenum, GLint, GLsizei, GLsizei))
+  X(void, DrawArraysInstanced, (GLenum, GLint, GLsizei, GLsizei))                        \
+  X(void, GenTextures, (GLsizei, GLuint*))                                               \
+  X(void, DeleteTextures, (GLsizei, const GLuint*))                                      \
+  X(void, BindTexture, (GLenum, GLuint))                                                 \
+  X(void, TexImage2D,                                                                    \
+    (GLenum, GLint, GLint, GLsizei, GLsizei, GLint, GLenum, GLenum, const void*))        \
+  X(void, TexSubImage2D,                                                                 \
+    (GLenum, GLint, GLint, GLint, GLsizei, GLsizei, GLenum, GLenum, const void*))        \
+  X(void, FramebufferTexture2D, (GLenum, GLenum, GLenum, GLuint, GLint))                 \
+  X(void, BlitFramebuffer,                                                               \
+    (GLint, GLint, GLint, GLint, GLint, GLint, GLint, GLint, GLbitfield, GLenum))
 
 struct GlFunctions {
 #define GPF_GL_MEMBER(ret, name, params) ret(APIENTRY* name) params = nullptr;

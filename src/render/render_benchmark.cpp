@@ -111,7 +111,7 @@ void disk_pass_figures(std::FILE* out, const RenderBenchOptions& o) {
       const Camera camera{0, c.length, -0.5, c.width + 0.5};
       Image image;
       std::fprintf(out, "  %-6s %-6s", std::string(backend_name(backend)).c_str(), c.name);
-      for (DiskPath path : {DiskPath::automatic, DiskPath::quads}) {
+      for (DiskPath path : {DiskPath::gl, DiskPath::quads, DiskPath::cpu}) {
         DiskStyle style;
         style.path = path;
         std::vector<Timing> t;
@@ -123,10 +123,14 @@ void disk_pass_figures(std::FILE* out, const RenderBenchOptions& o) {
           if (f > 0) t.push_back(w.elapsed());  // frame 0 compiles llvmpipe's shader variants
         }
         const Timing m = median(t);
-        std::fprintf(out, "  %s %6.1f ms [cpu %6.1f]",
-                     path == DiskPath::automatic ? "points" : "quads ", m.wall_ms, m.cpu_ms);
+        const char* name = path == DiskPath::gl      ? "points"
+                           : path == DiskPath::quads ? "quads"
+                                                     : "cpu";
+        std::fprintf(out, "  %-6s %6.1f ms [cpu %6.1f]", name, m.wall_ms, m.cpu_ms);
       }
-      std::fprintf(out, "\n");
+      // The path DiskPath::automatic takes here (the disks' radius in pixels decides).
+      const double r_px = 0.5 * std::min(o.width / c.length, o.height / (c.width + 1));
+      std::fprintf(out, "  (automatic: %s)\n", use_cpu_path(c.n, r_px) ? "cpu" : "points");
     }
   }
 }

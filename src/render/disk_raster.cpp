@@ -1,0 +1,142 @@
+#include "render/disk_raster.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <thread>
+#include <vector>
+
+namespace gpf::render {
+
+namespace {
+
+// x * y / 255 rounded to nearest, for x, y in [0, 255] (exact: the usual 8-bit trick).
+inline unsigned mul255(unsigned x, unsigned y) {
+  const unsigned t = x * y + 128;
+  return (t + (t >> 8)) >> 8;
+}
+
+// Rows of a strip: short enough that the strip's pixels stay in cache while its disks are drawn.
+// Drawn in plain disk order over the whole image, every disk's rows would be a cache (and TLB)
+// miss: 1e5 disks of 1.7 px took 63 ms that way, memory-bound.
+constexpr int kStripRows = 16;
+
+// Which rows a disk touches: pixels whose centre lies within r + 0.5 of its centre (coverage >
+// 0), and a bit more; the coverage test decides.
+inline int first_row(const RasterDisk& d, const PixelBlock& b) {
+  return static_cast<int>(std::floor(d.cy - (d.r + 0.5f))) - b.y;
+}
+inline int last_row(const RasterDisk& d, const PixelBlock& b) {
+  return static_cast<int>(std::floor(d.cy + (d.r + 0.5f))) - b.y;
+}
+
+// Reads rows [row0, row1) of block in sequence, which the hardware prefetcher streams in; the
+// disks then touch them at random, and every first touch of a cache line from memory would
+// stall (a fifth of the time in a 1e5-disk frame).
+inline void warm(const PixelBlock& b, int row0, int row1) {
+  const std::size_t stride = static_cast<std::size_t>(b.width) * 4;
+  const std::uint8_t* p = b.rgba + row0 * stride;
+  const std::uint8_t* end = b.rgba + row1 * stride;
+  unsigned sum = 0;
+  for (; p < end; p += 64) sum += *p;
+  asm volatile("" : : "r"(sum));  // keeps the loads
+}
+
+// Disk d on rows [row0, row1) of block.
+inline void raster_disk(const RasterDisk& d, const PixelBlock& b, int row0, int row1) {
+  const std::size_t stride = static_cast<std::size_t>(b.width) * 4;
+  const float reach = d.r + 0.5f;
+  const int j0 = std::max(row0, first_row(d, b));
+  const int j1 = std::min(row1 - 1, last_row(d, b));
+  if (j0 > j1) return;
+  const int i0 = std::max(0, static_cast<int>(std::floor(d.cx - reach)) - b.x);
+  const int i1 = std::min(b.width - 1, static_cast<int>(std::floor(d.cx + reach)) - b.x);
+  if (i0 > i1) return;
+  const float alpha = d.colour.a / 255.0f;  // the vertex attribute, normalised
+  const unsigned cr = d.colour.r, cg = d.colour.g, cb = d.colour.b;
+  for (int j = j0; j <= j1; ++j) {
+    // gl_FragCoord of a pixel is its centre; the difference is rounded once, as in the shader.
+    const float dy = (static_cast<float>(b.y + j) + 0.5f) - d.cy;
+    const float dy2 = dy * dy;
+    std::uint8_t* p = b.rgba + j * stride + static_cast<std::size_t>(i0) * 4;
+    for (int i = i0; i <= i1; ++i, p += 4) {
+      const float dx = (static_cast<float>(b.x + i) + 0.5f) - d.cx;
+      const float dist = std::sqrt(dx * dx + dy2);
+      const float coverage = std::min(reach - dist, 1.0f);
+      if (!(coverage > 0.0f)) continue;  // the shader discards these
+      // The fragment's alpha as the blender sees it: float to unorm8, rounded.
+      const unsigned a = static_cast<unsigned>(alpha * coverage * 255.0f + 0.5f);
+      if (a == 255) {
+        p[0] = static_cast<std::uint8_t>(cr);
+        p[1] = static_cast<std::uint8_t>(cg);
+        p[2] = static_cast<std::uint8_t>(cb);
+        p[3] = 255;
+        continue;
+      }
+      const unsigned na = 255 - a;
+      p[0] = static_cast<std::uint8_t>(mul255(cr, a) + mul255(p[0], na));
+      p[1] = static_cast<std::uint8_t>(mul255(cg, a) + mul255(p[1], na));
+      p[2] = static_cast<std::uint8_t>(mul255(cb, a) + mul255(p[2], na));
+      p[3] = static_cast<std::uint8_t>(a + mul255(p[3], na));
+    }
+  }
+}
+
+}  // namespace
+
+void raster_disks(std::span<const RasterDisk> disks, const PixelBlock& block, int threads,
+                  RasterScratch& scratch) {
+  if (block.width <= 0 || block.height <= 0) return;
+  // Bin (copies of) the disks by strip, keeping their order within each strip (a counting
+  // sort), so that each pixel still sees its disks in draw order; copies, not indices, so that a
+  // strip reads its disks in sequence (fetching them at random was a third of the time).
+  const int strips = (block.height + kStripRows - 1) / kStripRows;
+  std::vector<std::uint32_t>& start = scratch.start;
+  start.assign(static_cast<std::size_t>(strips) + 1, 0);
+  const auto strip_range = [&](const RasterDisk& d, int& s0, int& s1) {
+    s0 = std::max(0, first_row(d, block)) / kStripRows;
+    s1 = std::min(block.height - 1, last_row(d, block)) / kStripRows;
+  };
+  for (const RasterDisk& d : disks) {
+    int s0, s1;
+    if (last_row(d, block) < 0 || first_row(d, block) >= block.height) continue;
+    strip_range(d, s0, s1);
+    for (int s = s0; s <= s1; ++s) ++start[s + 1];
+  }
+  for (int s = 0; s < strips; ++s) start[s + 1] += start[s];
+  std::vector<std::uint32_t>& fill = scratch.fill;
+  fill.assign(start.begin(), start.end() - 1);
+  std::vector<RasterDisk>& binned = scratch.binned;
+  binned.resize(start.back());
+  for (std::size_t k = 0; k < disks.size(); ++k) {
+    int s0, s1;
+    if (last_row(disks[k], block) < 0 || first_row(disks[k], block) >= block.height) continue;
+    strip_range(disks[k], s0, s1);
+    for (int s = s0; s <= s1; ++s) binned[fill[s]++] = disks[k];
+  }
+  // Strips are disjoint, so threads can take them in any order: the pixels do not depend on
+  // the number of threads or on scheduling.
+  std::atomic<int> next{0};
+  const auto work = [&] {
+    for (int s; (s = next.fetch_add(1)) < strips;) {
+      const int row0 = s * kStripRows, row1 = std::min(block.height, row0 + kStripRows);
+      warm(block, row0, row1);
+      for (std::uint32_t k = start[s]; k < start[s + 1]; ++k)
+        raster_disk(binned[k], block, row0, row1);
+    }
+  };
+  if (threads < 2) {
+    work();
+    return;
+  }
+  std::thread other(work);
+  work();
+  other.join();
+}
+
+void raster_disks(std::span<const RasterDisk> disks, const PixelBlock& block, int threads) {
+  RasterScratch scratch;
+  raster_disks(disks, block, threads, scratch);
+}
+
+}  // namespace gpf::render
