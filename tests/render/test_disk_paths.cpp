@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "render/disk_pass.hpp"
+#include "render/disk_raster.hpp"
 #include "render/gl_context.hpp"
 
 using namespace gpf::render;
@@ -150,4 +151,125 @@ TEST(DiskPaths, DiskLargerThanTheLargestPointIsAQuad) {
     EXPECT_EQ(img.at(0, 0), colour);
   }
   EXPECT_EQ(img.at(100, 59), colour);
+}
+
+namespace {
+
+// Random small disks (radius 0.1 ... 6 px) that overlap, some translucent, some straddling x = 0
+// / L (periodic images), some reaching over the image border at the top and bottom (the camera
+// shows y in [-1, 11], the disks' centres go to -0.3 and 10.3).
+DiskSet overlapping_small_disks(unsigned seed, int n) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(0, 20), uy(-0.3, 10.3), ur(0.01, 0.6), u8(0, 255);
+  DiskSet s;
+  for (int i = 0; i < n; ++i) {
+    s.x.push_back(ux(rng));
+    s.y.push_back(uy(rng));
+    s.r.push_back(ur(rng));
+    s.colour.push_back(Rgba8{std::uint8_t(u8(rng)), std::uint8_t(u8(rng)), std::uint8_t(u8(rng)),
+                             std::uint8_t(i % 4 == 0 ? 100 : 255)});
+  }
+  return s;
+}
+
+// How many pixels differ by more than one level, and by any amount.
+void compare(const Image& a, const Image& b, int& over_one, int& differing) {
+  over_one = differing = 0;
+  for (std::size_t p = 0; p < a.rgba.size(); p += 4) {
+    int d = 0;
+    for (std::size_t c = 0; c < 4; ++c) d = std::max(d, std::abs(a.rgba[p + c] - b.rgba[p + c]));
+    over_one += d > 1;
+    differing += d > 0;
+  }
+}
+
+}  // namespace
+
+TEST(DiskPaths, CpuAndGlGiveTheSamePixels) {
+  std::string why;
+  auto ctx = context_or_skip(why);
+  if (!ctx) GTEST_SKIP() << why;
+  DiskPass pass(*ctx);
+  const DiskSet s = overlapping_small_disks(11, 400);
+  for (bool walls : {true, false}) {
+    const Channel channel{20.0, 10.0, walls};
+    const Camera camera{0, 20, -1, 11};
+    // The quad path as reference: it draws every disk in order, as the CPU path does (the
+    // point path draws its quads after its points, which changes overlaps).
+    const Image gl = draw(*ctx, pass, s, channel, camera, DiskPath::quads);
+    const std::size_t instances = pass.last_instance_count();
+    const Image cpu = draw(*ctx, pass, s, channel, camera, DiskPath::cpu);
+    EXPECT_EQ(pass.last_cpu_count(), instances);
+    EXPECT_EQ(pass.last_point_count(), 0u);
+    int over_one = 0, differing = 0;
+    compare(gl, cpu, over_one, differing);
+    // Same float formula for the coverage and the same 8-bit blend; what may differ is the
+    // last bit of a float (llvmpipe evaluates sqrt and the float -> unorm8 conversion in its
+    // own way), which moves an edge pixel's alpha by one level: at most one level, on a few
+    // pixels. A wrong radius, centre, half-pixel offset, blend or draw order would differ by
+    // tens of levels on many pixels.
+    EXPECT_EQ(over_one, 0) << "walls " << walls;
+    EXPECT_LT(differing, kW * kH / 100) << "walls " << walls;
+    std::printf("cpu vs quads (walls %d): %d of %d pixels differ by one level\n", walls, differing,
+                kW * kH);
+  }
+}
+
+TEST(DiskPaths, CpuPathDrawsPeriodicImagesAndOverTheBackground) {
+  std::string why;
+  auto ctx = context_or_skip(why);
+  if (!ctx) GTEST_SKIP() << why;
+  DiskPass pass(*ctx);
+  const Rgba8 colour{250, 200, 20, 255};
+  DiskSet s;
+  s.x = {19.95};  // straddles x = L: its image at -0.05 shows at the left edge
+  s.y = {5.05};
+  s.r = {0.5};
+  s.colour = {colour};
+  const Image img =
+      draw(*ctx, pass, s, Channel{20.0, 10.0, true}, Camera{0, 20, -1, 11}, DiskPath::cpu);
+  EXPECT_EQ(pass.last_cpu_count(), 2u);
+  EXPECT_EQ(img.at(1, 59), colour);         // image at -0.05: 0.2 from its centre
+  EXPECT_EQ(img.at(198, 59), colour);       // the disk itself
+  EXPECT_EQ(img.at(100, 59), kBackground);  // the background read back and kept
+}
+
+TEST(DiskPaths, CpuPathDoesNotDependOnThreads) {
+  // The raster alone, on a large block, so that both bands hold many disks and many cross the
+  // band boundary.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> ux(-5, 405), uy(-5, 305), ur(0.1f, 6), u8(0, 255);
+  std::vector<RasterDisk> disks;
+  for (int i = 0; i < 20000; ++i)
+    disks.push_back(RasterDisk{ux(rng), uy(rng), ur(rng),
+                               Rgba8{std::uint8_t(u8(rng)), std::uint8_t(u8(rng)),
+                                     std::uint8_t(u8(rng)), std::uint8_t(i % 3 ? 255 : 90)}});
+  std::vector<std::uint8_t> one(400 * 300 * 4, 7), two = one;
+  raster_disks(disks, PixelBlock{one.data(), 3, 5, 400, 300}, 1);
+  raster_disks(disks, PixelBlock{two.data(), 3, 5, 400, 300}, 2);
+  EXPECT_TRUE(one == two);
+  // And it drew something: most pixels are covered by some disk.
+  int untouched = 0;
+  for (std::size_t p = 0; p < one.size(); p += 4) untouched += one[p + 3] == 7;
+  EXPECT_LT(untouched, 400 * 300 / 10);
+}
+
+TEST(DiskPaths, AutomaticChoiceTakesTheCpuForManySmallDisks) {
+  // N = 1e5 in a 1080p frame: r = 1.7 px (render_benchmark's case); N = 900: r = 17 px.
+  EXPECT_TRUE(use_cpu_path(100000, 1.7));
+  EXPECT_FALSE(use_cpu_path(900, 17));
+  EXPECT_FALSE(use_cpu_path(100000, 40));  // large disks: each pixel is cheaper shaded by GL
+  EXPECT_FALSE(use_cpu_path(100, 1.7));    // few disks: the readback and blit do not pay
+  std::string why;
+  auto ctx = context_or_skip(why);
+  if (!ctx) GTEST_SKIP() << why;
+  DiskPass pass(*ctx);
+  DiskSet many = overlapping_small_disks(5, 3000);
+  for (double& r : many.r) r = 0.15;  // 1.5 px
+  draw(*ctx, pass, many, Channel{20.0, 10.0, true}, Camera{0, 20, -1, 11}, DiskPath::automatic);
+  EXPECT_EQ(pass.last_cpu_count(), pass.last_instance_count());
+  many.r[0] = 1.5;  // one disk of 15 px: GL
+  draw(*ctx, pass, many, Channel{20.0, 10.0, true}, Camera{0, 20, -1, 11}, DiskPath::automatic);
+  EXPECT_EQ(pass.last_cpu_count(), 0u);
+  EXPECT_GT(pass.last_point_count(), 0u);
 }
