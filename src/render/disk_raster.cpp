@@ -49,15 +49,20 @@ inline void raster_disk(const RasterDisk& d, const PixelBlock& b, int row0, int 
   const int j0 = std::max(row0, first_row(d, b));
   const int j1 = std::min(row1 - 1, last_row(d, b));
   if (j0 > j1) return;
-  const int i0 = std::max(0, static_cast<int>(std::floor(d.cx - reach)) - b.x);
-  const int i1 = std::min(b.width - 1, static_cast<int>(std::floor(d.cx + reach)) - b.x);
-  if (i0 > i1) return;
   const float alpha = d.colour.a / 255.0f;  // the vertex attribute, normalised
   const unsigned cr = d.colour.r, cg = d.colour.g, cb = d.colour.b;
   for (int j = j0; j <= j1; ++j) {
     // gl_FragCoord of a pixel is its centre; the difference is rounded once, as in the shader.
     const float dy = (static_cast<float>(b.y + j) + 0.5f) - d.cy;
     const float dy2 = dy * dy;
+    // Only the pixels of this row whose centre is within reach: half the pixels of the disk's
+    // bounding square for small disks. A pixel missed through round-off would have coverage
+    // below 1/510, alpha 0, and blending it would change nothing.
+    const float h2 = reach * reach - dy2;
+    if (!(h2 > 0.0f)) continue;
+    const float half = std::sqrt(h2);
+    const int i0 = std::max(0, static_cast<int>(std::floor(d.cx - half - 0.5f)) - b.x);
+    const int i1 = std::min(b.width - 1, static_cast<int>(std::floor(d.cx + half - 0.5f)) - b.x);
     std::uint8_t* p = b.rgba + j * stride + static_cast<std::size_t>(i0) * 4;
     for (int i = i0; i <= i1; ++i, p += 4) {
       const float dx = (static_cast<float>(b.x + i) + 0.5f) - d.cx;
