@@ -1,5 +1,9 @@
 #include "render/disk_raster.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -43,7 +47,7 @@ inline void warm(const PixelBlock& b, int row0, int row1) {
 }
 
 // Disk d on rows [row0, row1) of block.
-inline void raster_disk(const RasterDisk& d, const PixelBlock& b, int row0, int row1) {
+inline void raster_disk(const RasterDisk& d, const PixelBlock& b, int row0, int row1, bool simd) {
   const std::size_t stride = static_cast<std::size_t>(b.width) * 4;
   const float reach = d.r + 0.5f;
   const int j0 = std::max(row0, first_row(d, b));
@@ -64,7 +68,51 @@ inline void raster_disk(const RasterDisk& d, const PixelBlock& b, int row0, int 
     const int i0 = std::max(0, static_cast<int>(std::floor(d.cx - half - 0.5f)) - b.x);
     const int i1 = std::min(b.width - 1, static_cast<int>(std::floor(d.cx + half - 0.5f)) - b.x);
     std::uint8_t* p = b.rgba + j * stride + static_cast<std::size_t>(i0) * 4;
-    for (int i = i0; i <= i1; ++i, p += 4) {
+    int i = i0;
+#if defined(__SSE2__)
+    // Four pixels at a time with the same float operations lane by lane (sqrtps rounds as
+    // sqrtss does), so the pixels are those of the scalar loop below. Lanes past the span get
+    // alpha 0, which leaves a pixel as it is; a group never reaches past the row, whose next
+    // pixel could belong to another thread's strip.
+    for (; simd && i <= i1 && i + 3 < b.width; i += 4, p += 16) {
+      const __m128 fx = _mm_add_ps(
+          _mm_cvtepi32_ps(_mm_add_epi32(_mm_set1_epi32(b.x + i), _mm_setr_epi32(0, 1, 2, 3))),
+          _mm_set1_ps(0.5f));
+      const __m128 dx = _mm_sub_ps(fx, _mm_set1_ps(d.cx));
+      const __m128 dist = _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_set1_ps(dy2)));
+      const __m128 coverage = _mm_min_ps(_mm_sub_ps(_mm_set1_ps(reach), dist), _mm_set1_ps(1));
+      const __m128 af =
+          _mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_set1_ps(alpha), coverage), _mm_set1_ps(255)),
+                     _mm_set1_ps(0.5f));
+      const __m128i inside =
+          _mm_and_si128(_mm_castps_si128(_mm_cmpgt_ps(coverage, _mm_setzero_ps())),
+                        _mm_cmplt_epi32(_mm_setr_epi32(0, 1, 2, 3), _mm_set1_epi32(i1 - i + 1)));
+      const __m128i a32 = _mm_and_si128(_mm_cvttps_epi32(af), inside);
+      if (_mm_movemask_epi8(_mm_cmpeq_epi32(a32, _mm_setzero_si128())) == 0xffff) continue;
+      // Each pixel's alpha on its four channels, as 16-bit lanes: pixels 0-1 and 2-3.
+      const __m128i a16 = _mm_packs_epi32(a32, a32);
+      const __m128i a_pairs = _mm_unpacklo_epi16(a16, a16);
+      const __m128i a01 = _mm_unpacklo_epi32(a_pairs, a_pairs);
+      const __m128i a23 = _mm_unpackhi_epi32(a_pairs, a_pairs);
+      const __m128i px = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+      const __m128i zero = _mm_setzero_si128();
+      // The alpha channel blends like a colour channel of 255: mul255(255, a) = a.
+      const __m128i c = _mm_setr_epi16(cr, cg, cb, 255, cr, cg, cb, 255);
+      const __m128i k255 = _mm_set1_epi16(255), k128 = _mm_set1_epi16(128);
+      const auto mul = [&](__m128i x, __m128i y) {
+        const __m128i t = _mm_add_epi16(_mm_mullo_epi16(x, y), k128);
+        return _mm_srli_epi16(_mm_add_epi16(t, _mm_srli_epi16(t, 8)), 8);
+      };
+      const __m128i lo =
+          _mm_add_epi16(mul(c, a01), mul(_mm_unpacklo_epi8(px, zero), _mm_sub_epi16(k255, a01)));
+      const __m128i hi =
+          _mm_add_epi16(mul(c, a23), mul(_mm_unpackhi_epi8(px, zero), _mm_sub_epi16(k255, a23)));
+      // The sums never exceed 255 (each rounding is below half a level and never exactly
+      // half), so saturating packs as the scalar casts do.
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(p), _mm_packus_epi16(lo, hi));
+    }
+#endif
+    for (; i <= i1; ++i, p += 4) {
       const float dx = (static_cast<float>(b.x + i) + 0.5f) - d.cx;
       const float dist = std::sqrt(dx * dx + dy2);
       const float coverage = std::min(reach - dist, 1.0f);
@@ -90,7 +138,7 @@ inline void raster_disk(const RasterDisk& d, const PixelBlock& b, int row0, int 
 }  // namespace
 
 void raster_disks(std::span<const RasterDisk> disks, const PixelBlock& block, int threads,
-                  RasterScratch& scratch) {
+                  RasterScratch& scratch, bool simd) {
   if (block.width <= 0 || block.height <= 0) return;
   // Bin (copies of) the disks by strip, keeping their order within each strip (a counting
   // sort), so that each pixel still sees its disks in draw order; copies, not indices, so that a
@@ -127,7 +175,7 @@ void raster_disks(std::span<const RasterDisk> disks, const PixelBlock& block, in
       const int row0 = s * kStripRows, row1 = std::min(block.height, row0 + kStripRows);
       warm(block, row0, row1);
       for (std::uint32_t k = start[s]; k < start[s + 1]; ++k)
-        raster_disk(binned[k], block, row0, row1);
+        raster_disk(binned[k], block, row0, row1, simd);
     }
   };
   if (threads < 2) {

@@ -35,7 +35,9 @@ struct RasterScratch {
   std::vector<std::uint32_t> start, fill;
   std::vector<RasterDisk> binned;
 };
+// simd = false draws every pixel with the scalar loop (the reference the tests hold the
+// vectorised loop to; it gives the same bytes).
 void raster_disks(std::span<const RasterDisk> disks, const PixelBlock& block, int threads,
-                  RasterScratch& scratch);
+                  RasterScratch& scratch, bool simd = true);
 
 }  // namespace gpf::render

@@ -234,7 +234,7 @@ TEST(DiskPaths, CpuPathDrawsPeriodicImagesAndOverTheBackground) {
   EXPECT_EQ(img.at(100, 59), kBackground);  // the background read back and kept
 }
 
-TEST(DiskPaths, CpuPathDoesNotDependOnThreads) {
+TEST(DiskPaths, CpuPathDoesNotDependOnThreadsOrVectorisation) {
   // The raster alone, on a large block, so that both bands hold many disks and many cross the
   // band boundary.
   std::mt19937 rng(3);
@@ -248,6 +248,13 @@ TEST(DiskPaths, CpuPathDoesNotDependOnThreads) {
   raster_disks(disks, PixelBlock{one.data(), 3, 5, 400, 300}, 1);
   raster_disks(disks, PixelBlock{two.data(), 3, 5, 400, 300}, 2);
   EXPECT_TRUE(one == two);
+  // The vectorised loop (four pixels at a time) gives the scalar loop's bytes; the odd width
+  // puts groups at the right border through the scalar tail.
+  std::vector<std::uint8_t> vec(401 * 300 * 4, 7), scalar = vec;
+  RasterScratch scratch;
+  raster_disks(disks, PixelBlock{vec.data(), 3, 5, 401, 300}, 2, scratch, true);
+  raster_disks(disks, PixelBlock{scalar.data(), 3, 5, 401, 300}, 2, scratch, false);
+  EXPECT_TRUE(vec == scalar);
   // And it drew something: most pixels are covered by some disk.
   int untouched = 0;
   for (std::size_t p = 0; p < one.size(); p += 4) untouched += one[p + 3] == 7;
