@@ -1,7 +1,7 @@
-// The disk pass's two paths: point sprites (one vertex per disk, the fast path) and instanced
-// quads (large disks, disks centred outside the framebuffer, and the reference). Both use the
-// same fragment shader with distances from gl_FragCoord, so on disks that do not overlap they
-// must give the same pixels.
+// The disk pass's paths: point sprites (one vertex per disk), instanced quads (large disks,
+// disks centred outside the framebuffer, and the reference), both with the same fragment shader
+// and distances from gl_FragCoord, and the CPU raster (many small disks) with the same coverage
+// and blend; on the same disks all must give the same pixels (to one level for the CPU).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -39,11 +39,11 @@ std::unique_ptr<GlContext> context_or_skip(std::string& why) {
 }
 
 Image draw(GlContext& ctx, DiskPass& pass, const DiskSet& s, const Channel& channel,
-           const Camera& camera, DiskPath path) {
+           const Camera& camera, DiskPath path, Viewport viewport = {0, 0, kW, kH}) {
   ctx.clear(kBackground);
   DiskStyle style;
   style.path = path;
-  pass.draw(channel, s.disks(), camera, {0, 0, kW, kH}, style);
+  pass.draw(channel, s.disks(), camera, viewport, style);
   return ctx.read_pixels();
 }
 
@@ -94,7 +94,7 @@ TEST(DiskPaths, PointsAndQuadsGiveTheSamePixels) {
   const Image quads = draw(*ctx, pass, s, channel, camera, DiskPath::quads);
   EXPECT_EQ(pass.last_point_count(), 0u);
   const std::size_t instances = pass.last_instance_count();
-  const Image mixed = draw(*ctx, pass, s, channel, camera, DiskPath::automatic);
+  const Image mixed = draw(*ctx, pass, s, channel, camera, DiskPath::gl);
   EXPECT_EQ(pass.last_instance_count(), instances);
   // Most go as points, the periodic images centred beyond x = 0 or x = L as quads.
   EXPECT_GT(pass.last_point_count(), instances / 2);
@@ -121,7 +121,7 @@ TEST(DiskPaths, DiskCentredOutsideTheFramebufferStillShowsItsPart) {
   s.r = {0.5};
   s.colour = {colour};
   const Image img =
-      draw(*ctx, pass, s, Channel{20.0, 10.0, true}, Camera{2, 22, -1, 11}, DiskPath::automatic);
+      draw(*ctx, pass, s, Channel{20.0, 10.0, true}, Camera{2, 22, -1, 11}, DiskPath::gl);
   EXPECT_EQ(pass.last_instance_count(), 2u);
   EXPECT_EQ(pass.last_point_count(), 1u);
   EXPECT_EQ(img.at(1, 59), colour);       // 0.35 from the centre: inside
@@ -143,7 +143,7 @@ TEST(DiskPaths, DiskLargerThanTheLargestPointIsAQuad) {
   s.r = {r_px / 10};
   s.colour = {colour};
   const Image img =
-      draw(*ctx, pass, s, Channel{20.0, 10.0, false}, Camera{0, 20, -1, 11}, DiskPath::automatic);
+      draw(*ctx, pass, s, Channel{20.0, 10.0, false}, Camera{0, 20, -1, 11}, DiskPath::gl);
   EXPECT_EQ(pass.last_point_count(), 0u);
   EXPECT_GE(pass.last_instance_count(), 1u);
   // llvmpipe's points go to 255 px, so this disk covers the whole 200x120 frame.
@@ -213,6 +213,24 @@ TEST(DiskPaths, CpuAndGlGiveTheSamePixels) {
     std::printf("cpu vs quads (walls %d): %d of %d pixels differ by one level\n", walls, differing,
                 kW * kH);
   }
+  // In a viewport off the image's corner (as FrameRenderer's strips and panels are), the CPU
+  // path reads and writes back only the viewport: the same pixels as GL's scissored quads,
+  // the background outside.
+  const Viewport vp{37, 21, 101, 63};
+  const Channel channel{20.0, 10.0, true};
+  const Image gl = draw(*ctx, pass, s, channel, Camera{0, 20, -1, 11}, DiskPath::quads, vp);
+  const Image cpu = draw(*ctx, pass, s, channel, Camera{0, 20, -1, 11}, DiskPath::cpu, vp);
+  int over_one = 0, differing = 0;
+  compare(gl, cpu, over_one, differing);
+  EXPECT_EQ(over_one, 0);
+  EXPECT_LT(differing, kW * kH / 100);
+  EXPECT_EQ(cpu.at(36, 40), kBackground);
+  EXPECT_EQ(cpu.at(60, 20), kBackground);
+  EXPECT_EQ(cpu.at(138, 40), kBackground);
+  int drawn = 0;
+  for (int y = vp.y; y < vp.y + vp.height; ++y)
+    for (int x = vp.x; x < vp.x + vp.width; ++x) drawn += !(cpu.at(x, y) == kBackground);
+  EXPECT_GT(drawn, vp.width * vp.height / 4);
 }
 
 TEST(DiskPaths, CpuPathDrawsPeriodicImagesAndOverTheBackground) {
