@@ -67,7 +67,10 @@ enum class DiskPath {
 };
 
 // The automatic choice: the CPU path for at least kCpuMinDisks disks, none of them larger than
-// kCpuMaxRadiusPx pixels in radius (measured on llvmpipe, 2 cores: README.md, "Render speed").
+// kCpuMaxRadiusPx pixels in radius. Set from the benchmark's two cases on llvmpipe (README.md,
+// "Render speed": at N = 900, 17 px, both paths cost about the same; at N = 1e5, 1.7 px, the
+// CPU is 3x faster) and llvmpipe's ~0.5 us per point, which 2000 points make ~1 ms, about the
+// CPU path's extra readback and blit; the boundary itself was not swept.
 constexpr std::size_t kCpuMinDisks = 2000;
 constexpr double kCpuMaxRadiusPx = 8;
 inline bool use_cpu_path(std::size_t disks, double max_radius_px) {
