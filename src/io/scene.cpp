@@ -569,6 +569,13 @@ class SceneReader {
       if (s->get() == "auto") return RangeOrAuto{true, 0, 0};
       bad("is neither [lo, hi] nor \"auto\"");
     }
+    const auto [lo, hi] = increasing_pair(f, bad, "lo must be below hi");
+    return RangeOrAuto{false, lo, hi};
+  }
+
+  // The two finite, increasing numbers of an array value; `bad` reports a problem and throws.
+  template <class F, class Bad>  // F: Found, declared further down
+  std::pair<double, double> increasing_pair(const F& f, const Bad& bad, const char* order) const {
     const auto* list = f.node->as_array();
     if (!list) wrong_type(f);
     if (list->size() != 2) bad(fmt::format("has {} elements, not 2", list->size()));
@@ -583,8 +590,8 @@ class SceneReader {
         bad(fmt::format("holds {}, not a number", type_name(n)));
       if (!std::isfinite(v[i])) bad("holds a value that is not finite");
     }
-    if (!(v[0] < v[1])) bad("is not increasing (lo must be below hi)");
-    return RangeOrAuto{false, v[0], v[1]};
+    if (!(v[0] < v[1])) bad(fmt::format("is not increasing ({})", order));
+    return {v[0], v[1]};
   }
 
   // [lo, hi] of two finite numbers, lo < hi.
@@ -596,22 +603,7 @@ class SceneReader {
       fail(fmt::format("{} = {} {}; allowed: {}", f.key(), f.shown(), problem,
                        allowed_text(*f.spec)));
     };
-    const auto* list = f.node->as_array();
-    if (!list) wrong_type(f);
-    if (list->size() != 2) bad(fmt::format("has {} elements, not 2", list->size()));
-    double v[2] = {0, 0};
-    for (std::size_t i = 0; i < 2; ++i) {
-      const toml::node& n = *list->get(i);
-      if (const auto* in = n.as_integer())
-        v[i] = double(in->get());
-      else if (const auto* fp = n.as_floating_point())
-        v[i] = fp->get();
-      else
-        bad(fmt::format("holds {}, not a number", type_name(n)));
-      if (!std::isfinite(v[i])) bad("holds a value that is not finite");
-    }
-    if (!(v[0] < v[1])) bad("is not increasing (x0 must be below x1)");
-    return std::pair(v[0], v[1]);
+    return increasing_pair(f, bad, "x0 must be below x1");
   }
 
   // [lo, hi] of integers 1 <= lo <= hi <= bins.

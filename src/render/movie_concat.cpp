@@ -1,5 +1,7 @@
 #include "render/movie_concat.hpp"
 
+#include "render/av_error.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,12 +16,6 @@ extern "C" {
 namespace gpf::render {
 
 namespace {
-
-std::string av_error(int code) {
-  char text[AV_ERROR_MAX_STRING_SIZE] = {};
-  av_strerror(code, text, sizeof text);
-  return text;
-}
 
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& what, int code) {
   throw MovieError(fmt::format("{}: {}: {}", path.string(), what, av_error(code)));

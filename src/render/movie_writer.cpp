@@ -1,5 +1,7 @@
 #include "render/movie_writer.hpp"
 
+#include "render/av_error.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -17,12 +19,6 @@ extern "C" {
 namespace gpf::render {
 
 namespace {
-
-std::string av_error(int code) {
-  char text[AV_ERROR_MAX_STRING_SIZE] = {};
-  av_strerror(code, text, sizeof text);
-  return text;
-}
 
 // Encoders tried after the requested one: H.264 first (plays everywhere), then MPEG-4 part 2,
 // which FFmpeg always builds in, so a movie is written even without the GPL x264.
