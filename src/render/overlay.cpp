@@ -39,7 +39,8 @@ PlotSpec pdf_spec(const Panel& p, const WindowStats& w, int height) {
   s.x.lo = -5, s.x.hi = 5;
   s.y.label = std::string(1, 'P');
   s.y.scale = AxisScale::log10;
-  s.y.lo = 1e-3, s.y.hi = 2;
+  // Up to 10 P(0): a rough wall's bin 1 peaks at about 4 P(0) off centre (docs/reproduction.md).
+  s.y.lo = 1e-3, s.y.hi = 10;
   s.style = PlotStyle::overlay(height);
   s.legend = LegendPosition::automatic;
   for (std::size_t k = 0; k < p.bins.size(); ++k) {
