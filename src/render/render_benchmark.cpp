@@ -15,7 +15,9 @@
 #include "render/frame_renderer.hpp"
 #include "render/gl_context.hpp"
 #include "render/movie_writer.hpp"
+#include "render/overlay.hpp"
 #include "render/png_writer.hpp"
+#include "render/window_stats.hpp"
 
 namespace gpf::render {
 
@@ -135,6 +137,53 @@ void disk_pass_figures(std::FILE* out, const RenderBenchOptions& o) {
   }
 }
 
+// The same frames with scenes/plug-movie.toml's four panels (P(u_x/sigma) and P(u_y/sigma) of
+// bins 1 and 9, U_x, T) over a window of 50 frames: what the live overlays cost.
+void overlay_figures(std::FILE* out, const RenderBenchOptions& o, const Case& c) {
+  std::vector<Panel> panels(4);
+  panels[0].kind = PanelKind::pdf_ux, panels[0].bins = {1, 9};
+  panels[1].kind = PanelKind::pdf_uy, panels[1].bins = {1, 9};
+  panels[2].kind = PanelKind::Ux;
+  panels[3].kind = PanelKind::T;
+  FrameOptions fo;
+  fo.width = o.width;
+  fo.height = o.height;
+  fo.side_fraction = side_fraction(panels);
+  std::unique_ptr<FrameRenderer> renderer;
+  std::unique_ptr<OverlayPainter> overlay;
+  try {
+    renderer = std::make_unique<FrameRenderer>(fo);
+    OverlayOptions oo;
+    oo.panels = panels;
+    oo.length = c.length;
+    oo.width = c.width;
+    overlay = std::make_unique<OverlayPainter>(renderer->context(), std::move(oo));
+  } catch (const std::exception& e) {
+    std::fprintf(out, "         with panels: unavailable: %s\n", e.what());
+    return;
+  }
+  WindowOptions wo;
+  wo.frames = 50;
+  wo.pdf_bins = {1, 9};
+  WindowStats window(wo);
+  Disks2 d(c, 2);
+  std::vector<Timing> t;
+  for (int f = 0; f <= o.frames; ++f) {
+    d.advance(0.05, c);
+    const FrameState state{f * 0.05, c.length, c.width, true, d.x, d.y, d.vx, d.vy};
+    Stopwatch w;
+    window.add(state);
+    overlay->set_window(&window);
+    renderer->render(state, frame_caption(f * 0.05, "\u221a(d/g)", 12.3 * f, 0.8, 0.56, 0.9), 0,
+                     overlay.get());
+    if (f > 0) t.push_back(w.elapsed());
+  }
+  const Timing m = median(t);
+  std::fprintf(out, "         with 4 panels %6.1f ms [cpu %6.1f] = %5.1f frames/s\n", m.wall_ms,
+               m.cpu_ms, 1e3 / m.wall_ms);
+  overlay.reset();  // its GL objects go before the renderer's context
+}
+
 void frame_figures(std::FILE* out, const RenderBenchOptions& o) {
   std::fprintf(out,
                "whole frame (disks, colour bar, caption; FrameRenderer), PNG (zlib 1) and "
@@ -144,8 +193,6 @@ void frame_figures(std::FILE* out, const RenderBenchOptions& o) {
     FrameOptions fo;
     fo.width = o.width;
     fo.height = o.height;
-    // HOOK(overlays): when FrameOptions gains overlay panels (branch overlays), time a second
-    // FrameRenderer with them switched on here, so the figures show what the panels cost.
     std::unique_ptr<FrameRenderer> renderer;
     try {
       renderer = std::make_unique<FrameRenderer>(fo);
@@ -176,6 +223,7 @@ void frame_figures(std::FILE* out, const RenderBenchOptions& o) {
                  "(%.0f kB)\n",
                  c.name, r.wall_ms, r.cpu_ms, 1e3 / r.wall_ms, p.wall_ms, p.cpu_ms,
                  std::filesystem::file_size(png_path) / 1024.0);
+    overlay_figures(out, o, c);
     for (const char* preset : {"ultrafast", "superfast", "veryfast"}) {
       MovieOptions mo;
       mo.preset = preset;
