@@ -329,6 +329,13 @@ std::string unknown_section_message(std::string_view name) {
   return fmt::format("unknown section [{}]{}; {}", name, hint, allowed_sections_text());
 }
 
+// A TOML integer or float as a double; nullopt for any other value.
+std::optional<double> number_of(const toml::node& node) {
+  if (const auto* i = node.as_integer()) return double(i->get());
+  if (const auto* fp = node.as_floating_point()) return fp->get();
+  return std::nullopt;
+}
+
 // ---- describing values -----------------------------------------------------------------------
 
 std::string type_name(const toml::node& node) {
@@ -518,13 +525,9 @@ class SceneReader {
   std::optional<double> real(std::string_view section, std::string_view key) const {
     const Found f = lookup(section, key, Kind::real);
     if (!f.node) return std::nullopt;
-    double x = 0;
-    if (const auto* i = f.node->as_integer())
-      x = double(i->get());
-    else if (const auto* fp = f.node->as_floating_point())
-      x = fp->get();
-    else
-      wrong_type(f);
+    const std::optional<double> number = number_of(*f.node);
+    if (!number) wrong_type(f);
+    const double x = *number;
     if (!std::isfinite(x) || !f.spec->bounds.contains(x)) out_of_range(f);
     return x;
   }
@@ -542,13 +545,9 @@ class SceneReader {
       fail(fmt::format("{} = {} is neither a number nor \"auto\"; allowed: {}", f.key(), f.shown(),
                        allowed_text(*f.spec)));
     }
-    double x = 0;
-    if (const auto* i = f.node->as_integer())
-      x = double(i->get());
-    else if (const auto* fp = f.node->as_floating_point())
-      x = fp->get();
-    else
-      wrong_type(f);
+    const std::optional<double> number = number_of(*f.node);
+    if (!number) wrong_type(f);
+    const double x = *number;
     if (!std::isfinite(x) || !f.spec->bounds.contains(x)) out_of_range(f);
     return RealOrAuto{false, x};
   }
@@ -582,12 +581,9 @@ class SceneReader {
     double v[2] = {0, 0};
     for (std::size_t i = 0; i < 2; ++i) {
       const toml::node& n = *list->get(i);
-      if (const auto* in = n.as_integer())
-        v[i] = double(in->get());
-      else if (const auto* fp = n.as_floating_point())
-        v[i] = fp->get();
-      else
-        bad(fmt::format("holds {}, not a number", type_name(n)));
+      const std::optional<double> number = number_of(n);
+      if (!number) bad(fmt::format("holds {}, not a number", type_name(n)));
+      v[i] = *number;
       if (!std::isfinite(v[i])) bad("holds a value that is not finite");
     }
     if (!(v[0] < v[1])) bad(fmt::format("is not increasing ({})", order));
@@ -680,13 +676,9 @@ class SceneReader {
         const auto* arr = a->as_array();
         if (!arr || arr->size() != 4) bad("has an at that is not [x, y, w, h]", at_allowed);
         for (std::size_t j = 0; j < 4; ++j) {
-          const toml::node& e = *arr->get(j);
-          if (const auto* in = e.as_integer())
-            p.at[j] = double(in->get());
-          else if (const auto* fp = e.as_floating_point())
-            p.at[j] = fp->get();
-          else
-            bad(fmt::format("has at = {}", value_text(*a, f.doc)), at_allowed);
+          const std::optional<double> number = number_of(*arr->get(j));
+          if (!number) bad(fmt::format("has at = {}", value_text(*a, f.doc)), at_allowed);
+          p.at[j] = *number;
         }
         if (!(p.at[0] >= 0 && p.at[1] >= 0 && p.at[2] >= 0.05 && p.at[3] >= 0.05 &&
               p.at[0] + p.at[2] <= 1 + 1e-9 && p.at[1] + p.at[3] <= 1 + 1e-9))
