@@ -1,6 +1,8 @@
 #pragma once
 // Small helpers shared by the end-to-end tests of the gpf binary.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <cstring>
@@ -21,6 +23,17 @@ struct Outcome {
   int status = -1;
   std::string out, err;
 };
+
+// A fresh, empty folder for the running test: named by prefix, the process id and the test, so
+// that concurrent test runs (ctest -j, other build trees) never share one.
+inline std::filesystem::path fresh_test_dir(const std::string& prefix) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   (prefix + "-" + std::to_string(::getpid()) + "-" +
+                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
 
 inline std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p);

@@ -121,13 +121,7 @@ namespace {
 
 class Figures : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("gpf-test-figures-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = gpf_test::fresh_test_dir("gpf-test-figures"); }
   void TearDown() override {
     std::error_code ec;
     fs::remove_all(dir_, ec);

@@ -46,11 +46,7 @@ checkpoint_every = 0.02
 class Resume : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("gpf-test-resume-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = gpf_test::fresh_test_dir("gpf-test-resume");
     std::ofstream(dir_ / "scene.toml") << kScene;
   }
   void TearDown() override {

@@ -1,7 +1,6 @@
 // gpf run end to end: the built binary on tiny scenes in a temporary directory.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -30,10 +29,7 @@ using nlohmann::json;
 class RunCommand : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("gpf-test-cli-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
+    dir_ = gpf_test::fresh_test_dir("gpf-test-cli");
     fs::create_directories(dir_ / "work");
   }
   void TearDown() override {

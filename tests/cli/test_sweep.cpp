@@ -54,13 +54,7 @@ const std::vector<std::string> kFolders2x2 = {
 
 class Sweep : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("gpf-test-sweep-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  void SetUp() override { dir_ = gpf_test::fresh_test_dir("gpf-test-sweep"); }
   void TearDown() override {
     std::error_code ec;
     fs::remove_all(dir_, ec);

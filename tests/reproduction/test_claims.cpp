@@ -6,7 +6,6 @@
 // Each run takes a few seconds. The thresholds sit between what the claim predicts and what its
 // negation would give, with the margins taken from the measured values noted at each check.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -23,14 +22,7 @@ namespace fs = std::filesystem;
 
 class Claims : public ::testing::Test {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    // The process id keeps concurrent test runs (other build trees) out of each other's way.
-    scratch_ = fs::temp_directory_path() /
-               (std::string("gpf_claims_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(scratch_);
-    fs::create_directories(scratch_);
-  }
+  void SetUp() override { scratch_ = gpf_test::fresh_test_dir("gpf-claims"); }
   void TearDown() override { fs::remove_all(scratch_); }
 
   // Runs a bundled scene with overrides into scratch/run and opens its run.h5.
