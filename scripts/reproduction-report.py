@@ -41,7 +41,6 @@ class Point:
                     self.obs[name] = item[()]
             f["observables"].visititems(visit)
             attrs = f["observables"].attrs  # the paper's units (docs/file-format.md)
-            self.W = float(attrs["W"])
             self.vscale = float(attrs["velocity_scale"])
             self.tscale = float(attrs["temperature_scale"])
         with open(os.path.join(folder, "summary.json")) as f:
@@ -143,14 +142,6 @@ def negative_beyond(dx, C, window=10):
         return float("nan")
     nonneg = np.nonzero(smooth >= 0)[0]
     return float(centres[nonneg[-1] + 1]) if len(nonneg) else float(centres[0])
-
-
-def first_zero(dx, C, window=5):
-    smooth = np.convolve(C, np.ones(window) / window, mode="same")
-    for k in range(window, len(C) - window):
-        if smooth[k] < 0 <= smooth[k - 1]:
-            return float(dx[k])
-    return float("nan")
 
 
 def centring_baseline(point, b):
