@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include "render/overlay.hpp"
 #include "render/png_writer.hpp"
@@ -140,6 +141,10 @@ void FrameSession::write_spacetime(const std::filesystem::path& path) const {
   st.height = scene_.render.height;
   st.time_unit = frame_time_unit(scene_);
   st.comoving = scene_.render.comoving;
+  if (scene_.render.spacetime_range_auto)
+    std::tie(st.lo, st.hi) = spacetime_->auto_range();
+  else
+    st.lo = scene_.render.spacetime_range_lo, st.hi = scene_.render.spacetime_range_hi;
   const render::Image image = spacetime_->draw(renderer_->font(), render::Colormap::viridis(), st);
   render::write_png(path, image);
 }

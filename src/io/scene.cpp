@@ -106,6 +106,8 @@ constexpr std::string_view kPresetNames =
     "\"slower\", \"veryslow\"";
 constexpr std::string_view kRenderRangeText =
     "\"auto\" or [lo, hi] with finite numbers lo < hi, e.g. range = [-0.5, 0.5]";
+constexpr std::string_view kSpacetimeRangeText =
+    "\"auto\" or [lo, hi] with finite numbers lo < hi, e.g. spacetime_range = [0.3, 0.9]";
 constexpr std::string_view kCameraNames = "\"channel\", \"window\" or \"wall\"";
 constexpr std::string_view kWallNames = "\"bottom\" or \"top\"";
 constexpr std::string_view kBinPairText =
@@ -182,6 +184,7 @@ const std::vector<SectionSpec>& known_sections() {
         {"bin_numbers", Kind::boolean, {}, "true or false"},
         {"spacetime", Kind::boolean, {}, "true or false; true needs render.every > 0"},
         {"spacetime_bins", Kind::bin_pair, {}, kBinPairText},
+        {"spacetime_range", Kind::range_or_auto, {}, kSpacetimeRangeText},
         {"spacetime_columns", Kind::integer, closed(0, 10000),
          "an integer, 0 (one column per d, at most 4096) or 2 <= spacetime_columns <= 10000"},
         {"window", Kind::integer, closed(1, 100000)},
@@ -1007,6 +1010,10 @@ Scene build_scene(const toml::table& file, const std::string& text,
     rs.spacetime_lo = b->first, rs.spacetime_hi = b->second;
   rs.spacetime_columns =
       int(reader.integer("render", "spacetime_columns").value_or(rs.spacetime_columns));
+  if (const auto range = reader.range_or_auto("render", "spacetime_range")) {
+    rs.spacetime_range_auto = range->is_auto;
+    if (!range->is_auto) rs.spacetime_range_lo = range->lo, rs.spacetime_range_hi = range->hi;
+  }
   if (rs.spacetime_columns == 1)
     reader.reject("render", "spacetime_columns", "is out of range",
                   "0 (one column per d, at most 4096) or 2 <= spacetime_columns <= 10000");

@@ -77,7 +77,10 @@ struct RenderSettings {
   bool spacetime = false;
   int spacetime_lo = 1, spacetime_hi = 0;  // 0: stats.bins (filled in by the reader)
   int spacetime_columns = 0;               // 0: one per d of channel length, at most 4096
-  int window = 50;                         // frames the overlay panels average over
+  // Colour range of the diagram; "auto": from the diagram's own values when it is drawn.
+  bool spacetime_range_auto = false;
+  double spacetime_range_lo = 0, spacetime_range_hi = 0.9069;
+  int window = 50;  // frames the overlay panels average over
   std::vector<PanelSettings> panels;
 };
 

@@ -6,6 +6,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "render/colormap.hpp"
@@ -46,6 +47,10 @@ class SpacetimeDiagram {
   // Restores rows saved earlier (a resumed run continues its diagram); throws
   // std::invalid_argument if the sizes do not match.
   void restore(std::vector<double> times, std::vector<double> values);
+
+  // A colour range for the values so far: their 1st and 99th percentiles (a few hot or empty
+  // cells do not wash out the waves), widened to at least 0.02 around their middle.
+  std::pair<double, double> auto_range() const;
 
   struct Style {
     int width = 1200, height = 900;  // of the image

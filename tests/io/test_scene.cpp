@@ -642,6 +642,9 @@ TEST(SceneRender, CamerasSpaceTimeAndPanelsWithTheirDefaults) {
   EXPECT_EQ(d.render.comoving_lo, 1);
   EXPECT_EQ(d.render.comoving_hi, 18);  // all of stats.bins
   EXPECT_EQ(d.render.spacetime_hi, 18);
+  EXPECT_FALSE(d.render.spacetime_range_auto);  // the whole range of area fractions
+  EXPECT_EQ(d.render.spacetime_range_lo, 0.0);
+  EXPECT_EQ(d.render.spacetime_range_hi, 0.9069);
   EXPECT_EQ(d.render.window, 50);
   EXPECT_TRUE(d.render.panels.empty());
   const Scene s = parse(R"(name = "x"
@@ -659,6 +662,7 @@ bin_lines = true
 spacetime = true
 spacetime_bins = [4, 7]
 spacetime_columns = 80
+spacetime_range = "auto"
 window = 20
 [[render.panels]]
 kind = "pdf_ux"
@@ -680,6 +684,7 @@ kind = "T"
   EXPECT_FALSE(s.render.bin_numbers);
   EXPECT_EQ(s.render.spacetime_lo, 4);
   EXPECT_EQ(s.render.spacetime_columns, 80);
+  EXPECT_TRUE(s.render.spacetime_range_auto);
   EXPECT_EQ(s.render.window, 20);
   ASSERT_EQ(s.render.panels.size(), 3u);
   EXPECT_EQ(s.render.panels[0].kind, "pdf_ux");
@@ -721,6 +726,9 @@ TEST(SceneRender, BadCamerasBandsAndPanelsNameKeyAndAllowed) {
                   {"render.spacetime_bins = [5, 19]", "1 <= lo <= hi <= stats.bins"});
   expect_contains(error_of(n + "spacetime_bins = [2.5, 3]\n"), {"not an integer"});
   expect_contains(error_of(n + "spacetime_columns = 1\n"), {"render.spacetime_columns = 1"});
+  expect_contains(error_of(n + "spacetime_range = [0.5, 0.2]\n"),
+                  {"render.spacetime_range = [0.5, 0.2]", "\"auto\" or [lo, hi]"});
+  expect_contains(error_of(n + "spacetime_range = \"wide\"\n"), {"render.spacetime_range"});
   expect_contains(error_of("name = \"x\"\n[render]\nspacetime = true\n"),
                   {"render.spacetime = true", "needs frames", "render.every > 0"});
   expect_contains(error_of("name = \"x\"\n[render]\npanels = [{kind = \"Ux\"}]\n"),

@@ -105,6 +105,31 @@ TEST(Spacetime, RowsRestoreAndBadBandsAreRefused) {
   EXPECT_THROW(SpacetimeDiagram(o, 10, 4), std::invalid_argument);
 }
 
+TEST(Spacetime, AutoRangeIgnoresAFewOutliersAndNeverCollapses) {
+  SpacetimeOptions o;
+  o.bins = 4, o.bin_lo = 1, o.bin_hi = 4, o.columns = 100;
+  SpacetimeDiagram d(o, 100, 4);
+  // 10 rows: values spread evenly over [0.4, 0.5], plus 5 empty and 5 close-packed cells (1 %).
+  std::vector<double> values(1000), times(10);
+  for (int k = 0; k < 1000; ++k) values[k] = 0.4 + 0.1 * (k % 990) / 989.0;
+  for (int k = 990; k < 995; ++k) values[k] = 0;
+  for (int k = 995; k < 1000; ++k) values[k] = 0.9;
+  for (int r = 0; r < 10; ++r) times[r] = r;
+  d.restore(times, values);
+  const auto [lo, hi] = d.auto_range();
+  // The 1st and 99th percentiles sit just inside the even spread (0.5 % of it from each end,
+  // with the outliers counted), far from 0 and 0.9.
+  EXPECT_GT(lo, 0.4);
+  EXPECT_LT(lo, 0.402);
+  EXPECT_GT(hi, 0.498);
+  EXPECT_LE(hi, 0.5);
+  // A uniform diagram still gets a usable range around its value.
+  d.restore(times, std::vector<double>(1000, 0.6));
+  const auto [flat_lo, flat_hi] = d.auto_range();
+  EXPECT_NEAR(flat_lo, 0.59, 1e-12);
+  EXPECT_NEAR(flat_hi, 0.61, 1e-12);
+}
+
 TEST(Window, ProfilesAreExactForAKnownFlowAndOldFramesDropOut) {
   WindowOptions o;
   o.bins = 4;
