@@ -3,213 +3,360 @@
 #include "engine/archive.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace gpf {
 
 // Wanted events per bucket: few enough that the heap stays in L1, enough that bucket
 // advances are rare compared with events.
 static constexpr double kEventsPerBucket = 32;
+// Dead entries allowed before a rebuild drops them all: per id, plus a constant for tiny
+// queues. A periodic box at nu = 0.7 settles near 0.6 dead entries per id (one per pair
+// collision, each waiting about one event time to surface), so a rebuild is a rare safety net
+// that only a pathological history (updates far into the future, time not advancing) meets.
+static constexpr std::int64_t kDeadPerId = 2, kDeadSlack = 4096;
+// A dead entry is younger than the last rebuild; rebuilding at least every 2^31 updates keeps
+// every dead entry's 32-bit stamp less than a full turn behind its id's stamp.
+static constexpr std::int64_t kStampPeriod = std::int64_t(1) << 31;
+// How far ahead a loop over entries prefetches their ids' records.
+static constexpr std::size_t kPrefetchAhead = 16;
 
 void EventQueue::reset(int n) {
-  node_.assign(n, Node{kInf, kOverflow, -1, -1, -1});
+  rec_.assign(n, Record{kInf, 0, 0});
   slots_ = std::max(16, n / 8);
-  head_.assign(slots_ + 1, -1);
   heap_.clear();
   heap_.reserve(64);
+  overflow_.clear();
+  pool_.assign(1, Chunk{});  // chunk 0 is the "no chunk" link
+  free_.clear();
+  tail_.assign(slots_, 0);
+  scratch_.clear();
   current_ = 0;
   in_ring_ = 0;
   inv_width_ = 1;
   popped_in_cycle_ = events_in_cycle_ = 0;
-  for (int i = 0; i < n; ++i) list_push(slots_, i);
+  updates_since_retune_ = 0;
+  stored_ = finite_ = 0;
+  until_rebuild_ = kStampPeriod;
 }
 
-void EventQueue::list_push(int slot, int id) {
-  const int h = head_[slot];
-  node_[id].next = h;
-  node_[id].prev = -1;
-  if (h >= 0) node_[h].prev = id;
-  head_[slot] = id;
-  node_[id].where = slot == slots_ ? kOverflow : slot;
-  if (slot != slots_) ++in_ring_;
+std::size_t EventQueue::memory_bytes() const {
+  return rec_.capacity() * sizeof(Record) +
+         (heap_.capacity() + overflow_.capacity() + scratch_.capacity()) * sizeof(Entry) +
+         pool_.capacity() * sizeof(Chunk) +
+         (free_.capacity() + tail_.capacity()) * sizeof(std::uint32_t);
 }
 
-void EventQueue::link(int id) {
-  const std::int64_t k = bucket_of(node_[id].time);
+void EventQueue::update(int id, double time) {
+  Record& r = rec_[id];
+  const std::uint32_t old_stamp = r.stamp;
+  finite_ -= r.time < kInf;
+  r.time = time;
+  r.stamp = old_stamp + 1;  // the old entry, wherever it is, is dead from now on
+  const bool keep = time < kInf;  // an id with no event has no entry at all
+  finite_ += keep;
+  const Entry e{time, id, r.stamp};
+  // The root is usually the event just handled: take it out now rather than let it surface
+  // dead, and when the new time is in the current bucket, reuse its place.
+  if (!heap_.empty() && heap_[0].id == id && heap_[0].stamp == old_stamp) {
+    if (keep && bucket_of(time) <= current_) {
+      heap_[0] = e;
+      sift_down(0);
+    } else {
+      pop_root();
+      if (keep) ++stored_, place(e);
+    }
+  } else if (keep) {
+    ++stored_;
+    place(e);
+  }
+  // A bucket far too wide piles events into the heap: re-measure, at most once per N updates.
+  if (heap_.size() > kMaxHeap && ++updates_since_retune_ > size()) retune(heap_[0].time);
+  if (stored_ - finite_ > kDeadPerId * size() + kDeadSlack || --until_rebuild_ <= 0) rebuild();
+}
+
+void EventQueue::place(const Entry& e) {
+  const std::int64_t k = bucket_of(e.time);
   if (k <= current_) {
-    heap_push(id);
+    heap_push(e);
   } else if (k - current_ < slots_) {
-    list_push(static_cast<int>(k % slots_), id);
+    append(slot_of(k), e);
+    ++in_ring_;
   } else {
-    list_push(slots_, id);
+    overflow_.push_back(e);
   }
 }
 
-void EventQueue::unlink(int id) {
-  const int w = node_[id].where;
-  if (w == kInHeap) {
-    heap_remove(node_[id].hpos);
-    return;
+void EventQueue::append(std::uint32_t slot, const Entry& e) {
+  std::uint32_t p = tail_[slot];
+  if (p % kChunkSlots == 0) {  // an empty bucket, or its last chunk is full: chain a new one
+    std::uint32_t c;
+    if (!free_.empty()) {
+      c = free_.back();  // the most recently freed chunk, likely still in cache
+      free_.pop_back();
+    } else {
+      c = static_cast<std::uint32_t>(pool_.size());
+      pool_.emplace_back();
+    }
+    pool_[c].slot[0].id = p == 0 ? 0 : static_cast<std::int32_t>(p / kChunkSlots - 1);
+    p = c * kChunkSlots + 1;
   }
-  const int slot = w == kOverflow ? slots_ : w;
-  const int n = node_[id].next, p = node_[id].prev;
-  if (p >= 0)
-    node_[p].next = n;
-  else
-    head_[slot] = n;
-  if (n >= 0) node_[n].prev = p;
-  if (w != kOverflow) --in_ring_;
+  pool_[p / kChunkSlots].slot[p % kChunkSlots] = e;
+  tail_[slot] = p + 1;
 }
 
-void EventQueue::redistribute_overflow() {
-  int id = head_[slots_];
-  head_[slots_] = -1;
-  while (id >= 0) {
-    const int next = node_[id].next;
-    link(id);
-    id = next;
+void EventQueue::take_bucket(std::uint32_t slot, std::vector<Entry>& out) {
+  std::uint32_t p = tail_[slot];
+  tail_[slot] = 0;
+  while (p != 0) {
+    const std::uint32_t c = (p - 1) / kChunkSlots, last = (p - 1) % kChunkSlots;
+    const Chunk& chunk = pool_[c];
+    for (std::uint32_t s = 1; s <= last; ++s) out.push_back(chunk.slot[s]);
+    in_ring_ -= last;
+    free_.push_back(c);
+    const std::uint32_t prev = static_cast<std::uint32_t>(chunk.slot[0].id);
+    p = prev == 0 ? 0 : (prev + 1) * kChunkSlots;
+  }
+}
+
+void EventQueue::settle_slow() {
+  for (;;) {
+    while (!heap_.empty() && !live(heap_[0])) pop_root();
+    if (!heap_.empty()) return;
+    refill();
+    if (heap_.empty()) return;
   }
 }
 
 void EventQueue::refill() {
   while (heap_.empty()) {
     if (in_ring_ == 0) {
-      // Nothing in the ring: jump straight to the earliest overflow event, if any.
+      // Nothing in the ring: jump straight to the earliest live overflow event, if any.
       double earliest = kInf;
-      for (int id = head_[slots_]; id >= 0; id = node_[id].next)
-        earliest = std::min(earliest, node_[id].time);
-      if (earliest == kInf) return;
+      for (const Entry& e : overflow_)
+        if (live(e)) earliest = std::min(earliest, e.time);
+      if (earliest == kInf) {
+        stored_ -= static_cast<std::int64_t>(overflow_.size());  // all dead
+        overflow_.clear();
+        return;
+      }
       retune(earliest);
       continue;
     }
     ++current_;
     ++popped_in_cycle_;
-    if (current_ % slots_ == 0) redistribute_overflow();
-    const int slot = static_cast<int>(current_ % slots_);
-    int id = head_[slot];
-    head_[slot] = -1;
-    while (id >= 0) {
-      const int next = node_[id].next;
-      --in_ring_;
-      heap_push(id);
-      id = next;
+    if (slot_of(current_) == 0) redistribute_overflow();
+    scratch_.clear();
+    take_bucket(slot_of(current_), scratch_);
+    // All the stamps at once, so that their cache misses overlap rather than queue up.
+    for (const Entry& e : scratch_) __builtin_prefetch(&rec_[e.id]);
+    for (const Entry& e : scratch_) {
+      if (live(e))
+        heap_.push_back(e);
+      else
+        --stored_;
     }
+    heapify();
     events_in_cycle_ += static_cast<std::int64_t>(heap_.size());
     // Once per ring revolution, check that buckets hold about the wanted number of events.
     if (popped_in_cycle_ >= slots_ && !heap_.empty()) {
       const double per_bucket = static_cast<double>(events_in_cycle_) / popped_in_cycle_;
       if (per_bucket > 4 * kEventsPerBucket || per_bucket < 0.25 * kEventsPerBucket)
-        retune(node_[heap_[0]].time);
+        retune(heap_[0].time);
       popped_in_cycle_ = events_in_cycle_ = 0;
     }
   }
+}
+
+void EventQueue::redistribute_overflow() {
+  std::vector<Entry> old;
+  old.swap(overflow_);
+  const std::size_t n = old.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i + kPrefetchAhead < n) __builtin_prefetch(&rec_[old[i + kPrefetchAhead].id]);
+    if (live(old[i]))
+      place(old[i]);
+    else
+      --stored_;
+  }
+}
+
+double EventQueue::earliest_pending() const {
+  double t = kInf;
+  for (const Record& r : rec_) t = r.time < t ? r.time : t;
+  return t;
+}
+
+void EventQueue::collect_live(std::vector<Entry>& out) {
+  // In the order the structure holds them, never by id, so that renumber() keeps behaviour.
+  out.clear();
+  out.reserve(static_cast<std::size_t>(stored_));
+  out.insert(out.end(), heap_.begin(), heap_.end());
+  for (std::int64_t k = 1; k <= slots_; ++k) take_bucket(slot_of(current_ + k), out);
+  out.insert(out.end(), overflow_.begin(), overflow_.end());
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (i + kPrefetchAhead < out.size()) __builtin_prefetch(&rec_[out[i + kPrefetchAhead].id]);
+    if (live(out[i])) out[kept++] = out[i];
+  }
+  out.resize(kept);
+  heap_.clear();
+  overflow_.clear();
+  pool_.resize(1);
+  free_.clear();
+  std::fill(tail_.begin(), tail_.end(), 0u);
+  in_ring_ = 0;
+  stored_ = static_cast<std::int64_t>(kept);
+  until_rebuild_ = kStampPeriod;
+}
+
+void EventQueue::rebuild() {
+  std::vector<Entry> all;
+  collect_live(all);
+  for (const Entry& e : all) place(e);
 }
 
 void EventQueue::retune(double now) {
   // Global event rate from the pending times: each id's wait is roughly exponential with mean
   // tau, so R = N / tau = N ln 2 / median(wait). The median shrugs off imminent outliers.
   std::vector<double> waits;
-  waits.reserve(node_.size());
-  for (const Node& n : node_)
-    if (n.time < kInf) waits.push_back(std::max(n.time - now, 0.0));
+  waits.reserve(rec_.size());
+  for (const Record& r : rec_)
+    if (r.time < kInf) waits.push_back(std::max(r.time - now, 0.0));
   double rate = 1;
   if (!waits.empty()) {
     auto mid = waits.begin() + waits.size() / 2;
     std::nth_element(waits.begin(), mid, waits.end());
     rate = *mid > 0 ? waits.size() * 0.6931471805599453 / *mid : 1e300;
   }
-  std::vector<int> all;
-  all.reserve(node_.size());
-  for (int id : heap_) all.push_back(id);
-  for (int s = 0; s <= slots_; ++s)
-    for (int id = head_[s]; id >= 0; id = node_[id].next) all.push_back(id);
-  std::sort(all.begin(), all.end());  // re-insertion order must not depend on the old layout
-  heap_.clear();
-  std::fill(head_.begin(), head_.end(), -1);
-  in_ring_ = 0;
+  std::vector<Entry> all;
+  collect_live(all);
   inv_width_ = std::max(rate / kEventsPerBucket, 1e-300);
   if (!(inv_width_ < 1e300)) inv_width_ = 1e300;
-  current_ = bucket_of(now);
+  // With nothing pending, later events start in the overflow and refill() jumps to them.
+  current_ = now < kInf ? bucket_of(now) : -kMaxBucket;
   popped_in_cycle_ = events_in_cycle_ = 0;
   updates_since_retune_ = 0;
-  for (int id : all) link(id);
+  for (const Entry& e : all) place(e);
 }
 
-void EventQueue::heap_push(int id) {
-  node_[id].where = kInHeap;
-  heap_.push_back(id);
-  node_[id].hpos = static_cast<int>(heap_.size()) - 1;
-  sift_up(node_[id].hpos);
+void EventQueue::heap_push(const Entry& e) {
+  heap_.push_back(e);
+  sift_up(heap_.size() - 1);
 }
 
-void EventQueue::heap_remove(int pos) {
-  const int last = heap_.back();
+void EventQueue::pop_root() {
+  --stored_;
+  heap_[0] = heap_.back();
   heap_.pop_back();
-  if (pos == static_cast<int>(heap_.size())) return;
-  heap_[pos] = last;
-  node_[last].hpos = pos;
-  sift_up(pos);
-  sift_down(node_[last].hpos);
+  if (!heap_.empty()) sift_down(0);
 }
 
-void EventQueue::sift_up(int pos) {
-  const int id = heap_[pos];
-  const double t = node_[id].time;
+void EventQueue::heapify() {
+  for (std::size_t i = heap_.size() / 2; i-- > 0;) sift_down(i);
+}
+
+void EventQueue::sift_up(std::size_t pos) {
+  const Entry e = heap_[pos];
   while (pos > 0) {
-    const int parent = (pos - 1) >> 1;
-    if (!(t < node_[heap_[parent]].time)) break;
+    const std::size_t parent = (pos - 1) >> 1;
+    if (!(e.time < heap_[parent].time)) break;
     heap_[pos] = heap_[parent];
-    node_[heap_[pos]].hpos = pos;
     pos = parent;
   }
-  heap_[pos] = id;
-  node_[id].hpos = pos;
+  heap_[pos] = e;
 }
 
-void EventQueue::sift_down(int pos) {
-  const int id = heap_[pos];
-  const double t = node_[id].time;
-  const int n = static_cast<int>(heap_.size());
+void EventQueue::sift_down(std::size_t pos) {
+  const Entry e = heap_[pos];
+  const std::size_t n = heap_.size();
   for (;;) {
-    int child = 2 * pos + 1;
+    std::size_t child = 2 * pos + 1;
     if (child >= n) break;
     // The smaller child by a select: which one it is is a coin toss for the branch predictor.
-    const int right = child + 1 < n ? child + 1 : child;
-    child += node_[heap_[right]].time < node_[heap_[child]].time;
-    if (!(node_[heap_[child]].time < t)) break;
+    const std::size_t right = child + 1 < n ? child + 1 : child;
+    child += heap_[right].time < heap_[child].time;
+    if (!(heap_[child].time < e.time)) break;
     heap_[pos] = heap_[child];
-    node_[heap_[pos]].hpos = pos;
     pos = child;
   }
-  heap_[pos] = id;
-  node_[id].hpos = pos;
+  heap_[pos] = e;
+}
+
+void EventQueue::chain_of(std::uint32_t slot,
+                          std::vector<std::pair<std::uint32_t, std::uint32_t>>& chunks) const {
+  // The chain runs from the last chunk back to the first.
+  chunks.clear();
+  std::uint32_t p = tail_[slot];
+  while (p != 0) {
+    const std::uint32_t c = (p - 1) / kChunkSlots;
+    chunks.emplace_back(c, (p - 1) % kChunkSlots);
+    const std::uint32_t prev = static_cast<std::uint32_t>(pool_[c].slot[0].id);
+    p = prev == 0 ? 0 : (prev + 1) * kChunkSlots;
+  }
+  std::reverse(chunks.begin(), chunks.end());
 }
 
 void EventQueue::renumber(const std::vector<int>& new_of) {
-  auto map = [&](int id) { return id >= 0 ? new_of[id] : id; };
-  std::vector<Node> node(node_.size());
-  for (std::size_t id = 0; id < node_.size(); ++id) {
-    Node n = node_[id];
-    n.next = map(n.next);
-    n.prev = map(n.prev);
-    node[new_of[id]] = n;
+  std::vector<Record> rec(rec_.size());
+  for (std::size_t id = 0; id < rec_.size(); ++id) rec[new_of[id]] = rec_[id];
+  rec_.swap(rec);
+  for (Entry& e : heap_) e.id = new_of[e.id];
+  for (Entry& e : overflow_) e.id = new_of[e.id];
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> chunks;
+  for (int s = 0; s < slots_; ++s) {
+    chain_of(s, chunks);
+    for (auto [c, last] : chunks)
+      for (std::uint32_t k = 1; k <= last; ++k) pool_[c].slot[k].id = new_of[pool_[c].slot[k].id];
   }
-  node_.swap(node);
-  for (int& id : heap_) id = new_of[id];
-  for (int& id : head_) id = map(id);
 }
 
+// Buckets are saved as their entries in the order they were appended; appending them again
+// on load rebuilds the same chunk boundaries, hence the same order into the heap.
 void EventQueue::save(ArchiveWriter& out) const {
-  out.tag("EVQUEUE ");
-  out.put(node_), out.put(head_), out.put(heap_);
+  std::vector<std::uint32_t> count(slots_, 0);
+  std::vector<Entry> ring;
+  ring.reserve(static_cast<std::size_t>(in_ring_));
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> chunks;
+  for (int s = 0; s < slots_; ++s) {
+    chain_of(s, chunks);
+    for (auto [c, last] : chunks)
+      for (std::uint32_t k = 1; k <= last; ++k) ring.push_back(pool_[c].slot[k]), ++count[s];
+  }
+  out.tag("EVQLAZY1");
+  out.put(rec_), out.put(heap_), out.put(overflow_), out.put(count), out.put(ring);
   out.put(slots_), out.put(current_), out.put(in_ring_), out.put(inv_width_);
   out.put(popped_in_cycle_), out.put(events_in_cycle_), out.put(updates_since_retune_);
+  out.put(stored_), out.put(finite_), out.put(until_rebuild_);
 }
 
 void EventQueue::load(ArchiveReader& in) {
-  in.expect("EVQUEUE ");
-  in.get(node_), in.get(head_), in.get(heap_);
+  in.expect("EVQLAZY1");
+  std::vector<std::uint32_t> count;
+  std::vector<Entry> ring;
+  in.get(rec_), in.get(heap_), in.get(overflow_), in.get(count), in.get(ring);
   in.get(slots_), in.get(current_), in.get(in_ring_), in.get(inv_width_);
   in.get(popped_in_cycle_), in.get(events_in_cycle_), in.get(updates_since_retune_);
+  in.get(stored_), in.get(finite_), in.get(until_rebuild_);
+  const auto bad = [&](const std::vector<Entry>& v) {
+    return std::any_of(v.begin(), v.end(), [&](const Entry& e) {
+      return e.id < 0 || static_cast<std::size_t>(e.id) >= rec_.size();
+    });
+  };
+  std::uint64_t counted = 0;
+  for (std::uint32_t c : count) counted += c;
+  if (slots_ < 1 || count.size() != static_cast<std::size_t>(slots_) || counted != ring.size() ||
+      static_cast<std::int64_t>(ring.size()) != in_ring_ ||
+      stored_ != static_cast<std::int64_t>(heap_.size() + overflow_.size() + ring.size()) ||
+      bad(heap_) || bad(overflow_) || bad(ring))
+    throw std::runtime_error("checkpoint: inconsistent event queue");
+  pool_.assign(1, Chunk{});
+  free_.clear();
+  tail_.assign(slots_, 0);
+  scratch_.clear();
+  std::size_t next = 0;
+  for (int s = 0; s < slots_; ++s)
+    for (std::uint32_t k = 0; k < count[s]; ++k) append(s, ring[next++]);
 }
 
 }  // namespace gpf

@@ -1,10 +1,15 @@
 #pragma once
-// One pending event per particle in a calendar queue (Paul, J. Comput. Phys. 221, 615, 2007):
-// events of the current time bucket sit in a small binary heap, later ones in unsorted bucket
-// lists, the far future in an overflow list. Updates cost O(1) on average and touch little
-// memory, which is what keeps a million-disk run from stalling on cache misses in a big heap.
+// One pending event per particle in a lazy-deletion calendar queue (after Paul, J. Comput. Phys.
+// 221, 615, 2007): events of the current time bucket sit in a small binary heap, later ones in
+// unsorted per-bucket chunk lists, the far future in an overflow list. An update never unlinks:
+// it bumps the id's stamp and appends a new {time, id, stamp} entry; entries whose stamp is no
+// longer the id's are dead and dropped when they surface. An append writes one cache line (the
+// bucket's tail chunk) instead of the three or four list neighbours a linked queue touches,
+// and the heap holds the times themselves, so sifts never leave it. That is what keeps a
+// million-disk run from stalling on cache misses.
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace gpf {
@@ -15,36 +20,29 @@ class EventQueue {
 
   // All n ids pending at time +inf.
   void reset(int n);
-  int size() const { return static_cast<int>(node_.size()); }
+  int size() const { return static_cast<int>(rec_.size()); }
 
   // The id with the earliest time (ties: any, but always the same for the same history).
   int top() {
-    if (heap_.empty()) refill();
-    return heap_.empty() ? 0 : heap_[0];
+    settle();
+    return heap_.empty() ? 0 : heap_[0].id;
   }
   double top_time() {
-    if (heap_.empty()) refill();
-    return heap_.empty() ? kInf : node_[heap_[0]].time;
+    settle();
+    return heap_.empty() ? kInf : heap_[0].time;
   }
-  double time_of(int id) const { return node_[id].time; }
-  // The ids most likely to come next after top(): the children of the heap root (-1 if none).
+  double time_of(int id) const { return rec_[id].time; }
+  // The ids most likely to come next after top(): the children of the heap root (-1 if none;
+  // only a prefetch hint, it may name an id whose entry there is already dead).
   int runner_up(int k) const {
-    return static_cast<std::size_t>(k + 1) < heap_.size() ? heap_[k + 1] : -1;
+    return static_cast<std::size_t>(k + 1) < heap_.size() ? heap_[k + 1].id : -1;
   }
-  std::size_t memory_bytes() const {
-    return node_.capacity() * sizeof(Node) + (head_.capacity() + heap_.capacity()) * sizeof(int);
-  }
+  std::size_t memory_bytes() const;
 
-  void update(int id, double time) {
-    unlink(id);
-    node_[id].time = time;
-    link(id);
-    // A bucket far too wide piles events into the heap: re-measure, at most once per N updates.
-    if (heap_.size() > kMaxHeap && ++updates_since_retune_ > size()) retune(node_[heap_[0]].time);
-  }
+  void update(int id, double time);
   // Re-measures the bucket width from the pending times (after a bulk of updates).
   void retune_now() {
-    if (!heap_.empty() || in_ring_ > 0 || size() > 0) retune(top_time_unchecked());
+    if (size() > 0) retune(earliest_pending());
   }
 
   // Id p becomes new_of[p], with every list and the heap kept as they are.
@@ -55,47 +53,83 @@ class EventQueue {
 
  private:
   static constexpr double kInf = __builtin_inf();
-  static constexpr int kInHeap = -1, kOverflow = -2;
   static constexpr std::size_t kMaxHeap = 256;
-  double top_time_unchecked() const {
-    double t = kInf;
-    for (const Node& n : node_) t = n.time < t ? n.time : t;
-    return t;
+  // Bucket numbers are clamped to +-kMaxBucket so that differences of two never overflow.
+  static constexpr std::int64_t kMaxBucket = std::int64_t(1) << 61;
+
+  struct Entry {
+    double time;
+    std::int32_t id;
+    std::uint32_t stamp;
+  };
+  // What the queue keeps per id, in one 16-byte record: the stamp of its live entry and the
+  // time for time_of and retune.
+  struct Record {
+    double time;
+    std::uint32_t stamp;
+    std::uint32_t unused;
+  };
+  // A bucket is a chain of 64-byte chunks, one cache line each: slot 0 links to the previous
+  // chunk (its id field; 0 = none, chunk 0 is never used), slots 1-3 hold entries.
+  static constexpr std::uint32_t kChunkSlots = 4;
+  struct alignas(64) Chunk {
+    Entry slot[kChunkSlots];
+  };
+
+  bool live(const Entry& e) const { return rec_[e.id].stamp == e.stamp; }
+  void settle() {
+    if (heap_.empty() || !live(heap_[0])) settle_slow();
   }
+  void settle_slow();  // drops dead roots and refills until the root is live or all is empty
+  double earliest_pending() const;
 
   std::int64_t bucket_of(double t) const {
     const double k = std::floor(t * inv_width_);
-    return k < 9.0e18 ? static_cast<std::int64_t>(k) : INT64_MAX;
+    return k < double(kMaxBucket) ? (k > -double(kMaxBucket) ? std::int64_t(k) : -kMaxBucket)
+                                  : kMaxBucket;
   }
-  void link(int id);
-  void unlink(int id);
+  std::uint32_t slot_of(std::int64_t k) const {
+    const std::int64_t s = k % slots_;
+    return static_cast<std::uint32_t>(s < 0 ? s + slots_ : s);
+  }
+  void place(const Entry& e);  // into the heap, a bucket or the overflow, by its time
+  void append(std::uint32_t slot, const Entry& e);
+  void take_bucket(std::uint32_t slot, std::vector<Entry>& out);  // empties it, in chain order
   void refill();  // advance to the next non-empty bucket
   void redistribute_overflow();
   void retune(double now);  // new bucket width from the observed event rate
-  void heap_push(int id);
-  void heap_remove(int pos);
-  void sift_up(int pos);
-  void sift_down(int pos);
-  void list_push(int slot, int id);
+  void rebuild();  // drops every dead entry and re-places the live ones
+  void collect_live(std::vector<Entry>& out);  // takes every live entry out, empties the rest
+  // The chunks of a bucket in the order they were filled, with their entry counts.
+  void chain_of(std::uint32_t slot,
+                std::vector<std::pair<std::uint32_t, std::uint32_t>>& chunks) const;
+  void heap_push(const Entry& e);
+  void pop_root();
+  void sift_up(std::size_t pos);
+  void sift_down(std::size_t pos);
+  void heapify();
 
-  // Everything the queue keeps per id in one 24-byte record: an update then misses the cache
-  // once for the id (and once per list neighbour) instead of once per array.
-  struct Node {
-    double time;
-    int where;  // kInHeap, kOverflow, or a ring slot
-    int hpos;   // position in heap_ when there
-    int next, prev;
-  };
-  std::vector<Node> node_;
-  std::vector<int> head_;  // ring slots, then the overflow list at index slots_
-  std::vector<int> heap_;
+  std::vector<Record> rec_;
+  std::vector<Entry> heap_;
+  std::vector<Entry> overflow_;
+  std::vector<Chunk> pool_;
+  std::vector<std::uint32_t> free_;  // chunks not in any bucket
+  // Per ring slot: the pool position (chunk * kChunkSlots + slot) after its last entry, 0 if
+  // the bucket is empty. A position that is a multiple of kChunkSlots means a full chunk.
+  std::vector<std::uint32_t> tail_;
+  std::vector<Entry> scratch_;  // a bucket on its way into the heap
   int slots_ = 1;
   std::int64_t current_ = 0;  // absolute bucket whose events are in the heap
-  std::int64_t in_ring_ = 0;
+  std::int64_t in_ring_ = 0;  // entries in the ring, live or dead
   double inv_width_ = 1;
   std::int64_t popped_in_cycle_ = 0;  // buckets advanced since the last retune
   std::int64_t events_in_cycle_ = 0;
   int updates_since_retune_ = 0;
+  std::int64_t stored_ = 0;  // entries in heap, ring and overflow, live or dead
+  std::int64_t finite_ = 0;  // ids with a finite time, i.e. live entries
+  // Updates left before a rebuild that guarantees no dead entry's 32-bit stamp can come round
+  // to its id's stamp again.
+  std::int64_t until_rebuild_ = 0;
 };
 
 }  // namespace gpf
