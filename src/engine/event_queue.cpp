@@ -3,17 +3,22 @@
 #include "engine/archive.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <stdexcept>
 
 namespace gpf {
 
-// Wanted events per bucket: few enough that the heap stays in L1, enough that bucket
-// advances are rare compared with events.
-static constexpr double kEventsPerBucket = 32;
+// Wanted events per bucket: few enough that the heap stays in L1, enough that the buckets
+// receiving appends are few (their tails then stay in cache: at 32 per bucket, the tails of a
+// million-disk run spread over four times as many lines and appends missed twice as often).
+static constexpr double kEventsPerBucket = 128;
+// A heap this much larger than a bucket means the width is far off: re-measure it.
+static constexpr std::size_t kMaxHeap = 8 * kEventsPerBucket;
 // Dead entries allowed before a rebuild drops them all: per id, plus a constant for tiny
-// queues. A periodic box at nu = 0.7 settles near 0.6 dead entries per id (one per pair
-// collision, each waiting about one event time to surface), so a rebuild is a rare safety net
-// that only a pathological history (updates far into the future, time not advancing) meets.
+// queues. Measured: a periodic box at nu = 0.7 holds 0.3-0.7 dead entries per id (about one
+// per pair collision, each waiting some event times to surface), the paper's channel at
+// nu = 0.56 0.1-1.2, so a rebuild is a safety net that only a pathological history (updates
+// far into the future while time stands still) meets.
 static constexpr std::int64_t kDeadPerId = 2, kDeadSlack = 4096;
 // A dead entry is younger than the last rebuild; rebuilding at least every 2^31 updates keeps
 // every dead entry's 32-bit stamp less than a full turn behind its id's stamp.
@@ -23,11 +28,13 @@ static constexpr std::size_t kPrefetchAhead = 16;
 
 void EventQueue::reset(int n) {
   rec_.assign(n, Record{kInf, 0, 0});
-  slots_ = std::max(16, n / 8);
+  hint_.assign(n, 0);
+  slots_ = static_cast<int>(std::bit_ceil(static_cast<unsigned>(std::max(16, n / 32))));
   heap_.clear();
   heap_.reserve(64);
   overflow_.clear();
   pool_.assign(1, Chunk{});  // chunk 0 is the "no chunk" link
+  walk_ = 0;
   free_.clear();
   tail_.assign(slots_, 0);
   scratch_.clear();
@@ -41,7 +48,7 @@ void EventQueue::reset(int n) {
 }
 
 std::size_t EventQueue::memory_bytes() const {
-  return rec_.capacity() * sizeof(Record) +
+  return rec_.capacity() * sizeof(Record) + hint_.capacity() +
          (heap_.capacity() + overflow_.capacity() + scratch_.capacity()) * sizeof(Entry) +
          pool_.capacity() * sizeof(Chunk) +
          (free_.capacity() + tail_.capacity()) * sizeof(std::uint32_t);
@@ -53,12 +60,14 @@ void EventQueue::update(int id, double time) {
   finite_ -= r.time < kInf;
   r.time = time;
   r.stamp = old_stamp + 1;  // the old entry, wherever it is, is dead from now on
+  hint_[id] = static_cast<std::uint8_t>(r.stamp);
   const bool keep = time < kInf;  // an id with no event has no entry at all
   finite_ += keep;
   const Entry e{time, id, r.stamp};
   // The root is usually the event just handled: take it out now rather than let it surface
   // dead, and when the new time is in the current bucket, reuse its place.
   if (!heap_.empty() && heap_[0].id == id && heap_[0].stamp == old_stamp) {
+    walk_step();  // once per event handled: far enough apart for each chunk to arrive
     if (keep && bucket_of(time) <= current_) {
       heap_[0] = e;
       sift_down(0);
@@ -96,6 +105,8 @@ void EventQueue::append(std::uint32_t slot, const Entry& e) {
       free_.pop_back();
     } else {
       c = static_cast<std::uint32_t>(pool_.size());
+      // Grown by a quarter, not doubled: the pool is the queue's biggest array.
+      if (pool_.size() == pool_.capacity()) pool_.reserve(pool_.size() + pool_.size() / 4 + 64);
       pool_.emplace_back();
     }
     pool_[c].slot[0].id = p == 0 ? 0 : static_cast<std::int32_t>(p / kChunkSlots - 1);
@@ -148,15 +159,21 @@ void EventQueue::refill() {
     if (slot_of(current_) == 0) redistribute_overflow();
     scratch_.clear();
     take_bucket(slot_of(current_), scratch_);
-    // All the stamps at once, so that their cache misses overlap rather than queue up.
-    for (const Entry& e : scratch_) __builtin_prefetch(&rec_[e.id]);
     for (const Entry& e : scratch_) {
-      if (live(e))
+      if (maybe_live(e)) {
         heap_.push_back(e);
-      else
+        // The stamp is checked again when the entry reaches the root: start loading it now,
+        // for all entries at once, so that the misses overlap.
+        __builtin_prefetch(&rec_[e.id]);
+      } else {
         --stored_;
+      }
     }
     heapify();
+    // The next bucket will be read in about kEventsPerBucket events: walk its chain meanwhile.
+    const std::uint32_t next = tail_[slot_of(current_ + 1)];
+    walk_ = next == 0 ? 0 : (next - 1) / kChunkSlots;
+    __builtin_prefetch(&pool_[walk_]);
     events_in_cycle_ += static_cast<std::int64_t>(heap_.size());
     // Once per ring revolution, check that buckets hold about the wanted number of events.
     if (popped_in_cycle_ >= slots_ && !heap_.empty()) {
@@ -171,11 +188,9 @@ void EventQueue::refill() {
 void EventQueue::redistribute_overflow() {
   std::vector<Entry> old;
   old.swap(overflow_);
-  const std::size_t n = old.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    if (i + kPrefetchAhead < n) __builtin_prefetch(&rec_[old[i + kPrefetchAhead].id]);
-    if (live(old[i]))
-      place(old[i]);
+  for (const Entry& e : old) {
+    if (maybe_live(e))
+      place(e);
     else
       --stored_;
   }
@@ -203,6 +218,7 @@ void EventQueue::collect_live(std::vector<Entry>& out) {
   heap_.clear();
   overflow_.clear();
   pool_.resize(1);
+  walk_ = 0;
   free_.clear();
   std::fill(tail_.begin(), tail_.end(), 0u);
   in_ring_ = 0;
@@ -214,6 +230,13 @@ void EventQueue::rebuild() {
   std::vector<Entry> all;
   collect_live(all);
   for (const Entry& e : all) place(e);
+  release_slack();
+}
+
+void EventQueue::release_slack() {
+  // A heap that once held a whole queue (all times in one bucket, before the first retune)
+  // need not keep that memory.
+  if (heap_.capacity() > 4 * heap_.size() + 1024) heap_.shrink_to_fit();
 }
 
 void EventQueue::retune(double now) {
@@ -238,6 +261,7 @@ void EventQueue::retune(double now) {
   popped_in_cycle_ = events_in_cycle_ = 0;
   updates_since_retune_ = 0;
   for (const Entry& e : all) place(e);
+  release_slack();
 }
 
 void EventQueue::heap_push(const Entry& e) {
@@ -299,8 +323,11 @@ void EventQueue::chain_of(std::uint32_t slot,
 
 void EventQueue::renumber(const std::vector<int>& new_of) {
   std::vector<Record> rec(rec_.size());
+  std::vector<std::uint8_t> hint(rec_.size());
   for (std::size_t id = 0; id < rec_.size(); ++id) rec[new_of[id]] = rec_[id];
+  for (std::size_t id = 0; id < rec_.size(); ++id) hint[new_of[id]] = hint_[id];
   rec_.swap(rec);
+  hint_.swap(hint);
   for (Entry& e : heap_) e.id = new_of[e.id];
   for (Entry& e : overflow_) e.id = new_of[e.id];
   std::vector<std::pair<std::uint32_t, std::uint32_t>> chunks;
@@ -345,12 +372,17 @@ void EventQueue::load(ArchiveReader& in) {
   };
   std::uint64_t counted = 0;
   for (std::uint32_t c : count) counted += c;
-  if (slots_ < 1 || count.size() != static_cast<std::size_t>(slots_) || counted != ring.size() ||
+  if (slots_ < 1 || !std::has_single_bit(static_cast<unsigned>(slots_)) ||
+      count.size() != static_cast<std::size_t>(slots_) || counted != ring.size() ||
       static_cast<std::int64_t>(ring.size()) != in_ring_ ||
       stored_ != static_cast<std::int64_t>(heap_.size() + overflow_.size() + ring.size()) ||
       bad(heap_) || bad(overflow_) || bad(ring))
     throw std::runtime_error("checkpoint: inconsistent event queue");
+  hint_.resize(rec_.size());
+  for (std::size_t id = 0; id < rec_.size(); ++id)
+    hint_[id] = static_cast<std::uint8_t>(rec_[id].stamp);
   pool_.assign(1, Chunk{});
+  walk_ = 0;
   free_.clear();
   tail_.assign(slots_, 0);
   scratch_.clear();

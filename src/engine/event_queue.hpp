@@ -53,7 +53,6 @@ class EventQueue {
 
  private:
   static constexpr double kInf = __builtin_inf();
-  static constexpr std::size_t kMaxHeap = 256;
   // Bucket numbers are clamped to +-kMaxBucket so that differences of two never overflow.
   static constexpr std::int64_t kMaxBucket = std::int64_t(1) << 61;
 
@@ -77,6 +76,11 @@ class EventQueue {
   };
 
   bool live(const Entry& e) const { return rec_[e.id].stamp == e.stamp; }
+  // False only for dead entries, from a 1-byte array that stays in cache where the records
+  // do not: it drops most dead entries without a cache miss each.
+  bool maybe_live(const Entry& e) const {
+    return hint_[e.id] == static_cast<std::uint8_t>(e.stamp);
+  }
   void settle() {
     if (heap_.empty() || !live(heap_[0])) settle_slow();
   }
@@ -88,28 +92,36 @@ class EventQueue {
     return k < double(kMaxBucket) ? (k > -double(kMaxBucket) ? std::int64_t(k) : -kMaxBucket)
                                   : kMaxBucket;
   }
-  std::uint32_t slot_of(std::int64_t k) const {
-    const std::int64_t s = k % slots_;
-    return static_cast<std::uint32_t>(s < 0 ? s + slots_ : s);
+  std::uint32_t slot_of(std::int64_t k) const {  // slots_ is a power of two
+    return static_cast<std::uint32_t>(k & (slots_ - 1));
   }
   void place(const Entry& e);  // into the heap, a bucket or the overflow, by its time
   void append(std::uint32_t slot, const Entry& e);
   void take_bucket(std::uint32_t slot, std::vector<Entry>& out);  // empties it, in chain order
   void refill();  // advance to the next non-empty bucket
   void redistribute_overflow();
-  void retune(double now);  // new bucket width from the observed event rate
-  void rebuild();  // drops every dead entry and re-places the live ones
+  void retune(double now);                     // new bucket width from the observed event rate
+  void rebuild();                              // drops every dead entry and re-places the live ones
   void collect_live(std::vector<Entry>& out);  // takes every live entry out, empties the rest
+  void release_slack();                        // frees the heap's memory from a past peak
   // The chunks of a bucket in the order they were filled, with their entry counts.
   void chain_of(std::uint32_t slot,
                 std::vector<std::pair<std::uint32_t, std::uint32_t>>& chunks) const;
   void heap_push(const Entry& e);
   void pop_root();
+  // One step of walking the next bucket's chain ahead of time: chunks are linked, so reading
+  // a bucket cold would wait for one miss after another.
+  void walk_step() {
+    if (walk_ == 0 || walk_ >= pool_.size()) return;
+    walk_ = static_cast<std::uint32_t>(pool_[walk_].slot[0].id);
+    __builtin_prefetch(&pool_[walk_]);
+  }
   void sift_up(std::size_t pos);
   void sift_down(std::size_t pos);
   void heapify();
 
   std::vector<Record> rec_;
+  std::vector<std::uint8_t> hint_;  // the low byte of each id's stamp
   std::vector<Entry> heap_;
   std::vector<Entry> overflow_;
   std::vector<Chunk> pool_;
@@ -118,9 +130,10 @@ class EventQueue {
   // the bucket is empty. A position that is a multiple of kChunkSlots means a full chunk.
   std::vector<std::uint32_t> tail_;
   std::vector<Entry> scratch_;  // a bucket on its way into the heap
-  int slots_ = 1;
-  std::int64_t current_ = 0;  // absolute bucket whose events are in the heap
-  std::int64_t in_ring_ = 0;  // entries in the ring, live or dead
+  std::uint32_t walk_ = 0;      // the chunk walk_step() reads next (0: none); only a hint
+  int slots_ = 1;               // a power of two
+  std::int64_t current_ = 0;    // absolute bucket whose events are in the heap
+  std::int64_t in_ring_ = 0;    // entries in the ring, live or dead
   double inv_width_ = 1;
   std::int64_t popped_in_cycle_ = 0;  // buckets advanced since the last retune
   std::int64_t events_in_cycle_ = 0;

@@ -34,7 +34,7 @@ class TimeSource {
     if (phase == 3 && u < 0.3) return now + 1e12 * uni_(rng_);
     if (u < 0.70) return now + exp_(rng_);
     if (u < 0.80) return now + 0.25 * std::floor(8 * uni_(rng_));  // ties between ids
-    if (u < 0.84) return now;  // a tie with the top itself
+    if (u < 0.84) return now;                                      // a tie with the top itself
     if (u < 0.90) return now + 1e4 * uni_(rng_);
     if (u < 0.92) return uni_(rng_) < 0.5 ? 1e300 : std::numeric_limits<double>::max();
     if (u < 0.97) return kInf;
@@ -55,7 +55,9 @@ int pick(gpf::EventQueue& q, std::mt19937_64& rng, int n) {
   return static_cast<int>(rng() % n);
 }
 
-int phase_of(int step) { return (step / 20000) % 4; }
+int phase_of(int step) {
+  return (step / 20000) % 4;
+}
 
 }  // namespace
 
@@ -203,12 +205,13 @@ TEST(EventQueue, RenumberKeepsTheOrderOfTops) {
 // The queue's memory for n ids, from its design: at most 3n + 4097 entries stored (n live, the
 // rest dead: a rebuild drops them past 2n + 4096); each of heap, overflow and the bucket
 // scratch holds at most that many 16-byte entries and the chunk pool (64-byte chunks of 3) a
-// third of them plus one chunk per bucket (n/8 buckets); vectors may have twice the capacity
-// they use; plus 16 bytes per id and 4 per bucket.
+// third of them plus one chunk per bucket (n/32 buckets rounded up to a power of two: at
+// most n/16); vectors
+// may have twice the capacity they use; plus 17 bytes per id and 4 per bucket.
 static double memory_bound(int n) {
-  const double stored = 3.0 * n + 4097, buckets = std::max(16, n / 8);
+  const double stored = 3.0 * n + 4097, buckets = std::max(16, n / 16);
   const double chunks = stored / 3 + buckets + 1;
-  return 16.0 * n + 2 * (3 * 16 * stored + 68 * chunks) + 4 * buckets;
+  return 17.0 * n + 2 * (3 * 16 * stored + 68 * chunks) + 4 * buckets;
 }
 
 TEST(EventQueue, MemoryStaysBoundedWhateverTheHistory) {
