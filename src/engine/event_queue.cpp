@@ -376,7 +376,8 @@ void EventQueue::load(ArchiveReader& in) {
       count.size() != static_cast<std::size_t>(slots_) || counted != ring.size() ||
       static_cast<std::int64_t>(ring.size()) != in_ring_ ||
       stored_ != static_cast<std::int64_t>(heap_.size() + overflow_.size() + ring.size()) ||
-      bad(heap_) || bad(overflow_) || bad(ring))
+      bad(heap_) || bad(overflow_) || bad(ring) || current_ < -kMaxBucket ||
+      current_ > kMaxBucket || !(inv_width_ > 0 && inv_width_ <= 1e300))
     throw std::runtime_error("checkpoint: inconsistent event queue");
   hint_.resize(rec_.size());
   for (std::size_t id = 0; id < rec_.size(); ++id)
