@@ -35,6 +35,9 @@ class CellGrid {
   }
 
   const int* members(int cell) const { return block(cell) + 1; }
+  // A cell's block (count, then slots); blocks follow each other at block_stride() ints.
+  const int* block_of(int cell) const { return block(cell); }
+  int block_stride() const { return capacity_ + 1; }
   int count(int cell) const { return *block(cell); }
   int capacity() const { return capacity_; }
   std::size_t memory_bytes() const { return (blocks_.capacity() + slot_.capacity()) * sizeof(int); }

@@ -8,12 +8,14 @@
 
 namespace gpf {
 
-// Wanted events per bucket: few enough that the heap stays in L1, enough that the buckets
+// Wanted events per bucket: few enough that the heap stays small, enough that the buckets
 // receiving appends are few (their tails then stay in cache: at 32 per bucket, the tails of a
 // million-disk run spread over four times as many lines and appends missed twice as often).
-static constexpr double kEventsPerBucket = 128;
-// A heap this much larger than a bucket means the width is far off: re-measure it.
-static constexpr std::size_t kMaxHeap = 8 * kEventsPerBucket;
+// A queue that fits in cache anyway runs faster with the smaller heap of 32 (the paper's
+// channel, N = 900: 4 % faster).
+static double events_per_bucket(int n) {
+  return n >= 16384 ? 128 : 32;
+}
 // Dead entries allowed before a rebuild drops them all: per id, plus a constant for tiny
 // queues. Measured: a periodic box at nu = 0.7 holds 0.3-0.7 dead entries per id (about one
 // per pair collision, each waiting some event times to surface), the paper's channel at
@@ -29,7 +31,9 @@ static constexpr std::size_t kPrefetchAhead = 16;
 void EventQueue::reset(int n) {
   rec_.assign(n, Record{kInf, 0, 0});
   hint_.assign(n, 0);
-  slots_ = static_cast<int>(std::bit_ceil(static_cast<unsigned>(std::max(16, n / 32))));
+  // A ring that spans about 4 mean event times of one id.
+  slots_ = static_cast<int>(std::bit_ceil(
+      static_cast<unsigned>(std::max(16, static_cast<int>(4 * n / events_per_bucket(n))))));
   heap_.clear();
   heap_.reserve(64);
   overflow_.clear();
@@ -80,7 +84,9 @@ void EventQueue::update(int id, double time) {
     place(e);
   }
   // A bucket far too wide piles events into the heap: re-measure, at most once per N updates.
-  if (heap_.size() > kMaxHeap && ++updates_since_retune_ > size()) retune(heap_[0].time);
+  // (A heap eight buckets' worth large.)
+  if (heap_.size() > 8 * events_per_bucket(size()) && ++updates_since_retune_ > size())
+    retune(heap_[0].time);
   if (stored_ - finite_ > kDeadPerId * size() + kDeadSlack || --until_rebuild_ <= 0) rebuild();
 }
 
@@ -170,7 +176,8 @@ void EventQueue::refill() {
       }
     }
     heapify();
-    // The next bucket will be read in about kEventsPerBucket events: walk its chain meanwhile.
+    ++refills_;
+    // The next bucket will be read in about a bucket's worth of events: walk its chain meanwhile.
     const std::uint32_t next = tail_[slot_of(current_ + 1)];
     walk_ = next == 0 ? 0 : (next - 1) / kChunkSlots;
     __builtin_prefetch(&pool_[walk_]);
@@ -178,7 +185,8 @@ void EventQueue::refill() {
     // Once per ring revolution, check that buckets hold about the wanted number of events.
     if (popped_in_cycle_ >= slots_ && !heap_.empty()) {
       const double per_bucket = static_cast<double>(events_in_cycle_) / popped_in_cycle_;
-      if (per_bucket > 4 * kEventsPerBucket || per_bucket < 0.25 * kEventsPerBucket)
+      if (per_bucket > 4 * events_per_bucket(size()) ||
+          per_bucket < 0.25 * events_per_bucket(size()))
         retune(heap_[0].time);
       popped_in_cycle_ = events_in_cycle_ = 0;
     }
@@ -254,7 +262,7 @@ void EventQueue::retune(double now) {
   }
   std::vector<Entry> all;
   collect_live(all);
-  inv_width_ = std::max(rate / kEventsPerBucket, 1e-300);
+  inv_width_ = std::max(rate / events_per_bucket(size()), 1e-300);
   if (!(inv_width_ < 1e300)) inv_width_ = 1e300;
   // With nothing pending, later events start in the overflow and refill() jumps to them.
   current_ = now < kInf ? bucket_of(now) : -kMaxBucket;

@@ -37,6 +37,16 @@ class EventQueue {
   int runner_up(int k) const {
     return static_cast<std::size_t>(k + 1) < heap_.size() ? heap_[k + 1].id : -1;
   }
+  // Buckets moved into the heap so far. When it changes, the heap holds a new bucket: the next
+  // 32 or 128 events, whose ids for_each_in_heap() visits (dead ones too; a hint for
+  // prefetching, not part of the saved state).
+  std::uint64_t refills() const { return refills_; }
+  template <class F>
+  void for_each_in_heap(F f) const {
+    for (const Entry& e : heap_) f(e.id);
+  }
+  // Starts loading what update(id, ...) and the stamp check of id's entry will read.
+  void prefetch(int id) const { __builtin_prefetch(&rec_[id]); }
   std::size_t memory_bytes() const;
 
   void update(int id, double time);
@@ -143,6 +153,7 @@ class EventQueue {
   // Updates left before a rebuild that guarantees no dead entry's 32-bit stamp can come round
   // to its id's stamp again.
   std::int64_t until_rebuild_ = 0;
+  std::uint64_t refills_ = 0;
 };
 
 }  // namespace gpf

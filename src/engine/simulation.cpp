@@ -232,7 +232,48 @@ void Simulation::advance_collisions(std::uint64_t collisions) {
   sync_all(last);
 }
 
+void Simulation::prefetch_bucket() {
+  // With a million disks an event waits on main memory for its disk's records, the cells around
+  // it and the disks in them, one miss after the other. When the queue moves a bucket into its
+  // heap it knows the next ~128 events: asking for all their data then, in passes (records; the
+  // cells they name; the disks those name), overlaps the misses of all of them, and the data
+  // (~100 kB) stays in the 1 MB L2 until the events come. (The partners' records too gained
+  // nothing measurable.) Measured at N = 1e6: 1670 -> 1250 ns per collision.
+  std::vector<int>& ids = bucket_ids_;
+  ids.clear();
+  queue_.for_each_in_heap([&](int id) { ids.push_back(id); });
+  for (const int id : ids) {
+    __builtin_prefetch(&disks_[id]);
+    __builtin_prefetch(&pending_[id]);
+    queue_.prefetch(id);
+  }
+  // The rows below, at and above a disk's cell, three cells each (contiguous blocks); clamped
+  // into the grid rather than wrapped: a hint need not be exact.
+  const int nx = cells_.nx(), cells = nx * cells_.ny();
+  const int stride = cells_.block_stride();
+  const auto row = [&](int cell, int oy) {
+    return cells_.block_of(std::clamp(cell + oy * nx - 1, 0, cells - 3));
+  };
+  for (const int id : ids)
+    for (int oy = -1; oy <= 1; ++oy) {
+      const char* b = reinterpret_cast<const char*>(row(disks_[id].cell, oy));
+      __builtin_prefetch(b);
+      __builtin_prefetch(b + 3 * stride * sizeof(int) - 1);
+    }
+  for (const int id : ids)
+    for (int oy = -1; oy <= 1; ++oy) {
+      const int* b = row(disks_[id].cell, oy);
+      for (int c = 0; c < 3; ++c, b += stride)
+        for (int s = 0; s < std::min(b[0], 4); ++s) __builtin_prefetch(&disks_[b[1 + s]]);
+    }
+}
+
 void Simulation::process(int i, double t) {
+  // Small systems live in cache: the prefetch would only cost.
+  if (queue_.refills() != prefetched_refill_) {
+    prefetched_refill_ = queue_.refills();
+    if (size() >= kSortMinParticles) prefetch_bucket();
+  }
   // Start loading the records of the likely next events: with a million disks each event's disk
   // is a cache miss, which this overlaps with the work on the current one.
   for (int k = 0; k < 2; ++k) {
@@ -523,7 +564,8 @@ double Simulation::kinetic_energy() const {
 }
 
 // 2: cell counts stored with their slots; storage order and its map to ids.
-static constexpr std::uint32_t kStateVersion = 2;
+// 3: the lazy-deletion event queue.
+static constexpr std::uint32_t kStateVersion = 3;
 
 void Simulation::save(std::ostream& out) const {
   ArchiveWriter w(out);

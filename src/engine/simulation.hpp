@@ -134,6 +134,10 @@ class Simulation {
   void schedule_next_sort();
   void sync(int i, double t);
   void process(int i, double t);
+  // Starts loading what the events of a bucket just moved into the queue's heap will need.
+  void prefetch_bucket();
+  std::uint64_t prefetched_refill_ = 0;  // queue_.refills() when prefetch_bucket last ran
+  std::vector<int> bucket_ids_;          // its scratch
   void collide_pair(int i, int j, double t);
   void collide_wall(int i, bool high, double t);
   void cross_cell(int i, double t);
