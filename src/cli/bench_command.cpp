@@ -4,6 +4,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -70,6 +71,25 @@ Measurement measure(const EngineConfig& config, double warmup_per_particle, doub
   return m;
 }
 
+// The fastest of `repeat` measurements (other jobs on the machine only ever slow a run down),
+// and how much slower the slowest was: the spread says how far to trust the figure.
+struct Repeated {
+  Measurement best;
+  double spread = 1;  // slowest time per collision / fastest
+};
+
+Repeated measure_repeated(const EngineConfig& config, double warmup, double seconds, int repeat) {
+  Repeated r;
+  double slowest = 0;
+  for (int k = 0; k < repeat; ++k) {
+    const Measurement m = measure(config, warmup, seconds);
+    if (k == 0 || m.rate > r.best.rate) r.best = m;
+    slowest = std::max(slowest, m.ns_per_collision);
+  }
+  r.spread = slowest / r.best.ns_per_collision;
+  return r;
+}
+
 }  // namespace
 
 int run_bench(const BenchOptions& options) {
@@ -80,27 +100,37 @@ int run_bench(const BenchOptions& options) {
       {"d", "dilute channel nu=0.015 e_n=0.99 beta_w=0.1", paper_channel(0.015, 0.99, 0.1), 2000,
        1e6},
   };
-  fmt::print("gpf bench: one thread, {:.1f} s per case after warmup\n", options.seconds);
-  fmt::print("{:<4}{:<44}{:>9}{:>12}{:>10}{:>9}{:>10}{:>8}{:>8}\n", "", "case", "N", "coll/s",
-             "target", "ns/coll", "B/disk", "cross", "stale");
+  const int repeat = std::max(1, options.repeat);
+  fmt::print("gpf bench: one thread, {:.1f} s per case after warmup", options.seconds);
+  if (repeat > 1) fmt::print(", best of {} (spread: slowest / fastest time per collision)", repeat);
+  fmt::print("\n{:<4}{:<44}{:>9}{:>12}{:>10}{:>9}{:>10}{:>8}{:>8}{}\n", "", "case", "N", "coll/s",
+             "target", "ns/coll", "B/disk", "cross", "stale", repeat > 1 ? "  spread" : "");
   bool any = false;
   for (const auto& c : cases) {
     if (!options.only.empty() && options.only != c.name) continue;
     any = true;
-    const Measurement m = measure(c.config, c.warmup_per_particle, options.seconds);
-    fmt::print("{:<4}{:<44}{:>9}{:>12.3g}{:>10.2g}{:>9.0f}{:>10.0f}{:>8.2f}{:>8.2f}\n", c.name,
+    const Repeated r = measure_repeated(c.config, c.warmup_per_particle, options.seconds, repeat);
+    const Measurement& m = r.best;
+    fmt::print("{:<4}{:<44}{:>9}{:>12.3g}{:>10.2g}{:>9.0f}{:>10.0f}{:>8.2f}{:>8.2f}", c.name,
                c.what, c.config.particles, m.rate, c.target, m.ns_per_collision, m.bytes,
                m.crossings, m.stale);
+    if (repeat > 1) fmt::print("{:>8.2f}", r.spread);
+    fmt::print("\n");
     std::fflush(stdout);
   }
   if (options.only.empty() || options.only == "scaling") {
     any = true;
     fmt::print("\ncost per collision against N (periodic elastic, nu = 0.70):\n");
-    fmt::print("{:>9}{:>12}{:>10}{:>16}\n", "N", "coll/s", "ns/coll", "ns/coll/log2N");
+    fmt::print("{:>9}{:>12}{:>10}{:>16}{}\n", "N", "coll/s", "ns/coll", "ns/coll/log2N",
+               repeat > 1 ? "  spread" : "");
     for (int n : {1000, 10000, 100000, 1000000}) {
-      const Measurement m = measure(periodic_elastic(n, 0.70), 2, options.seconds / 2);
-      fmt::print("{:>9}{:>12.3g}{:>10.0f}{:>16.1f}\n", n, m.rate, m.ns_per_collision,
+      const Repeated r =
+          measure_repeated(periodic_elastic(n, 0.70), 2, options.seconds / 2, repeat);
+      const Measurement& m = r.best;
+      fmt::print("{:>9}{:>12.3g}{:>10.0f}{:>16.1f}", n, m.rate, m.ns_per_collision,
                  m.ns_per_collision / std::log2(n));
+      if (repeat > 1) fmt::print("{:>8.2f}", r.spread);
+      fmt::print("\n");
       std::fflush(stdout);
     }
   }

@@ -7,6 +7,7 @@ namespace gpf {
 struct BenchOptions {
   std::string only;
   double seconds = 2.0;
+  int repeat = 1;  // measurements per case; the fastest is printed, with the slowest's ratio
   bool quiet = false;
 };
 

@@ -87,6 +87,10 @@ int main(int argc, char** argv) {
   CLI::App* bench_cmd = app.add_subcommand("bench", "Measure engine speed on standard cases");
   bench_cmd->add_option("--only", bench.only, "Run only the case with this name");
   bench_cmd->add_option("--seconds", bench.seconds, "Seconds per case")->check(CLI::PositiveNumber);
+  bench_cmd
+      ->add_option("--repeat", bench.repeat,
+                   "Measure each case this many times and print the fastest, with the spread")
+      ->check(CLI::Range(1, 100));
   bench_cmd->add_flag("--quiet,-q", bench.quiet, "Print only the results");
   bool bench_render = false;
   bench_cmd->add_flag("--render", bench_render,

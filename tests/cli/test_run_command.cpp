@@ -297,6 +297,21 @@ TEST_F(RunCommand, HelpListsRunAndBench) {
     EXPECT_NE(run_help.out.find(option), std::string::npos) << option << "\n" << run_help.out;
 }
 
+TEST_F(RunCommand, BenchRepeatPrintsTheFastestWithItsSpread) {
+  // The dilute case is the quickest to set up; 0.05 s per measurement. Nothing about speed is
+  // asserted, only that the row is there and the spread (slowest / fastest) is >= 1.
+  const Outcome o = gpf("bench --only d --seconds 0.05 --repeat 2");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_NE(o.out.find("best of 2"), std::string::npos) << o.out;
+  const auto row = o.out.find("\nd ");
+  ASSERT_NE(row, std::string::npos) << o.out;
+  const std::string line = o.out.substr(row + 1, o.out.find('\n', row + 1) - row - 1);
+  const double spread = std::stod(line.substr(line.find_last_of(' ') + 1));
+  EXPECT_GE(spread, 1.0) << line;
+  EXPECT_LT(spread, 100.0) << line;
+  EXPECT_EQ(gpf("bench --only d --repeat 0").status, 2);
+}
+
 TEST_F(RunCommand, VersionAndUsageErrors) {
   const Outcome v = gpf("--version");
   EXPECT_EQ(v.status, 0);
