@@ -237,8 +237,9 @@ void Simulation::prefetch_bucket() {
   // it and the disks in them, one miss after the other. When the queue moves a bucket into its
   // heap it knows the next ~128 events: asking for all their data then, in passes (records; the
   // cells they name; the disks those name), overlaps the misses of all of them, and the data
-  // (~100 kB) stays in the 1 MB L2 until the events come. (The partners' records too gained
-  // nothing measurable.) Measured at N = 1e6: 1670 -> 1250 ns per collision.
+  // (~100 kB) stays in the 1 MB L2 until the events come. The partners of the predicted pair
+  // collisions are included: both disks of a collision are re-predicted. Measured at N = 1e6
+  // (fastest of interleaved runs): 1670 -> 1250 ns per collision, 1320 -> 1140 with partners.
   std::vector<int>& ids = bucket_ids_;
   ids.clear();
   queue_.for_each_in_heap([&](int id) { ids.push_back(id); });
@@ -246,6 +247,15 @@ void Simulation::prefetch_bucket() {
     __builtin_prefetch(&disks_[id]);
     __builtin_prefetch(&pending_[id]);
     queue_.prefetch(id);
+  }
+  const std::size_t events = ids.size();  // the partners are appended after them
+  for (std::size_t k = 0; k < events; ++k) {
+    const int j = pending_[ids[k]].partner;
+    if (j < 0) continue;
+    ids.push_back(j);
+    __builtin_prefetch(&disks_[j]);
+    __builtin_prefetch(&pending_[j]);
+    queue_.prefetch(j);
   }
   // The rows below, at and above a disk's cell, three cells each (contiguous blocks); clamped
   // into the grid rather than wrapped: a hint need not be exact.
