@@ -279,10 +279,9 @@ void Simulation::prefetch_bucket() {
 }
 
 void Simulation::process(int i, double t) {
-  // Small systems live in cache: the prefetch would only cost.
   if (queue_.refills() != prefetched_refill_) {
     prefetched_refill_ = queue_.refills();
-    if (size() >= kSortMinParticles) prefetch_bucket();
+    if (size() >= kPrefetchMinParticles) prefetch_bucket();
   }
   // Start loading the records of the likely next events: with a million disks each event's disk
   // is a cache miss, which this overlaps with the work on the current one.

@@ -7,6 +7,7 @@
 // queue hands out two events with exactly the same time; the runs below would show it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <sstream>
@@ -121,9 +122,11 @@ TEST(StorageSort, InvisibleInAPeriodicBox) {
 }
 
 // A large dilute box crosses cells quickly, so the engine sorts on its own; the twin with
-// sorting switched off must agree to the bit.
+// sorting switched off must agree to the bit. Large enough that both also prefetch each bucket
+// of events (prefetch_bucket), which reads the storage being renumbered.
 TEST(StorageSort, AutomaticSortInALargeSystemIsInvisible) {
-  EngineConfig c = box(Simulation::kSortMinParticles, 0.1);
+  EngineConfig c =
+      box(std::max(Simulation::kSortMinParticles, Simulation::kPrefetchMinParticles), 0.1);
   EngineConfig off = c;
   off.sort_storage = false;
   Simulation automatic(c), plain(off);
@@ -131,8 +134,8 @@ TEST(StorageSort, AutomaticSortInALargeSystemIsInvisible) {
   automatic.set_observer(&ra);
   plain.set_observer(&rp);
   for (int k = 0; k < 6 && automatic.counters().storage_sorts < 2; ++k) {
-    automatic.advance_collisions(40000);
-    plain.advance_collisions(40000);
+    automatic.advance_collisions(2 * std::uint64_t(c.particles));
+    plain.advance_collisions(2 * std::uint64_t(c.particles));
   }
   EXPECT_GE(automatic.counters().storage_sorts, 2u);
   EXPECT_EQ(plain.counters().storage_sorts, 0u);
