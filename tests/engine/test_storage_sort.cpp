@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "engine/simulation.hpp"
+#include "physics_support.hpp"
 
 using namespace gpf;
 
@@ -75,14 +76,9 @@ EngineConfig channel() {  // walls, gravity, inelastic with TC, moving frame
   return c;
 }
 
-EngineConfig box(int n, double nu) {  // periodic both ways: image shifts in every scan
-  EngineConfig c;
-  c.particles = n;
-  c.boundary_y = BoundaryY::periodic;
-  c.gravity = 0;
-  c.e_n = c.e_w = c.beta_w = 1;
-  c.width = c.length = std::sqrt(M_PI * n / (4 * nu));
-  return c;
+// Periodic both ways (image shifts in every scan), elastic.
+EngineConfig box(int n, double nu) {
+  return physics_test::periodic_box(n, nu, 1.0, 1);
 }
 
 void check_explicit_sorts_are_invisible(const EngineConfig& config) {
