@@ -4,6 +4,9 @@
 
 namespace gpf {
 
+// Hexagonal close packing of disks, pi / (2 sqrt 3) = 0.90690 rounded: the largest area fraction.
+inline constexpr double kClosePacking = 0.9069;
+
 enum class BoundaryY { walls, periodic };
 
 struct EngineConfig {

@@ -79,7 +79,7 @@ struct RenderSettings {
   int spacetime_columns = 0;               // 0: one per d of channel length, at most 4096
   // Colour range of the diagram; "auto": from the diagram's own values when it is drawn.
   bool spacetime_range_auto = false;
-  double spacetime_range_lo = 0, spacetime_range_hi = 0.9069;
+  double spacetime_range_lo = 0, spacetime_range_hi = kClosePacking;
   int window = 50;  // frames the overlay panels average over
   std::vector<PanelSettings> panels;
 };

@@ -8,6 +8,10 @@
 
 namespace gpf::render {
 
+// Hexagonal close packing of disks, pi / (2 sqrt 3) = 0.90690 rounded: the top of the area
+// fraction's scale. (The renderer does not include the engine, which has its own.)
+inline constexpr double kClosePacking = 0.9069;
+
 enum class Field { ux, uy, speed, cx, density };
 
 // "ux", "uy", "speed", "cx", "density"; throws std::invalid_argument listing them.

@@ -14,7 +14,6 @@ constexpr Rgba8 kWall{150, 150, 155, 255};
 constexpr Rgba8 kChannelBackground{84, 84, 92, 255};
 // Room kept around the channel for the wall bands, in d: walls are drawn outside y in [0, W].
 constexpr double kWallMargin = 0.3;
-constexpr double kClosePacking = 0.9069;  // pi / (2 sqrt 3), hexagonal close packing of disks
 }  // namespace
 
 void robust_range(const std::vector<double>& values, bool symmetric, double& lo, double& hi) {

@@ -79,14 +79,8 @@ void SpacetimeDiagram::restore(std::vector<double> times, std::vector<double> va
 }
 
 std::pair<double, double> SpacetimeDiagram::auto_range() const {
-  if (values_.empty()) return {0, 0.9069};
-  std::vector<double> v = values_;
-  const auto at = [&](double q) {
-    auto it = v.begin() + static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
-    std::nth_element(v.begin(), it, v.end());
-    return *it;
-  };
-  double lo = at(0.01), hi = at(0.99);
+  if (values_.empty()) return {0, kClosePacking};
+  double lo = percentile(values_, 0.01), hi = percentile(values_, 0.99);
   if (hi - lo < 0.02) {
     const double mid = 0.5 * (lo + hi);
     lo = mid - 0.01, hi = mid + 0.01;

@@ -55,8 +55,8 @@ class SpacetimeDiagram {
   struct Style {
     int width = 1200, height = 900;  // of the image
     std::string time_unit = "\u221a(d/g)";
-    bool comoving = false;       // x axis labelled x - X(t)
-    double lo = 0, hi = 0.9069;  // colour range
+    bool comoving = false;              // x axis labelled x - X(t)
+    double lo = 0, hi = kClosePacking;  // colour range
   };
   // The diagram as an image: title, axes with ticks, the rows (averaged where several fall on
   // one pixel), a colour bar. Needs at least one row (else an image with the title only).
