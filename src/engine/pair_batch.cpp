@@ -3,6 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#include <immintrin.h>
+#define GPF_RECORDS_AVX2 1
+#endif
+
 #include "engine/prediction.hpp"
 
 namespace gpf {
@@ -68,7 +73,89 @@ int first_collision(int n, const double* __restrict x, const double* __restrict 
   return first_collision_body(n, x, y, vx, vy, bt, sx, sy, ax, ay, avx, avy, t, g, out, best);
 }
 
+#ifdef GPF_RECORDS_AVX2
+// first_collision_body over records, four lanes per step. Every operation is the scalar one in
+// the same order (no FMA: the target is avx2 alone), so each lane's time is the same double.
+__attribute__((target("avx2"))) int first_collision_in_records(int n, const int* ids,
+                                                               const double* records, double ax,
+                                                               double ay, double avx, double avy,
+                                                               double t, double g, double& best) {
+  const __m256d AX = _mm256_set1_pd(ax + 0.0), AY = _mm256_set1_pd(ay + 0.0);  // as ax + sx, sx = 0
+  const __m256d AVX = _mm256_set1_pd(avx), AVY = _mm256_set1_pd(avy);
+  const __m256d T = _mm256_set1_pd(t), G = _mm256_set1_pd(g), HALF = _mm256_set1_pd(0.5);
+  const __m256d ONE = _mm256_set1_pd(1.0), ZERO = _mm256_setzero_pd(), INF = _mm256_set1_pd(kNever);
+  const __m256d SIGN = _mm256_set1_pd(-0.0), FOUR = _mm256_set1_pd(4.0);
+  __m256d earliest = _mm256_set1_pd(best), where = _mm256_set1_pd(-1.0);
+  __m256d lane = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
+  constexpr int R = PairBatch::kRecordDoubles;
+  for (int s = 0; s < n; s += 4) {
+    const double* p0 = records + static_cast<std::ptrdiff_t>(ids[s]) * R;
+    const double* p1 = records + static_cast<std::ptrdiff_t>(ids[s + 1]) * R;
+    const double* p2 = records + static_cast<std::ptrdiff_t>(ids[s + 2]) * R;
+    const double* p3 = records + static_cast<std::ptrdiff_t>(ids[s + 3]) * R;
+    const __m256d r0 = _mm256_load_pd(p0), r1 = _mm256_load_pd(p1);
+    const __m256d r2 = _mm256_load_pd(p2), r3 = _mm256_load_pd(p3);
+    const __m256d lo01 = _mm256_unpacklo_pd(r0, r1), hi01 = _mm256_unpackhi_pd(r0, r1);
+    const __m256d lo23 = _mm256_unpacklo_pd(r2, r3), hi23 = _mm256_unpackhi_pd(r2, r3);
+    const __m256d x = _mm256_permute2f128_pd(lo01, lo23, 0x20);
+    const __m256d vx = _mm256_permute2f128_pd(lo01, lo23, 0x31);
+    const __m256d y = _mm256_permute2f128_pd(hi01, hi23, 0x20);
+    const __m256d vy = _mm256_permute2f128_pd(hi01, hi23, 0x31);
+    const __m256d bt = _mm256_set_pd(p3[4], p2[4], p1[4], p0[4]);
+    const __m256d dt = _mm256_sub_pd(T, bt);
+    const __m256d gdt = _mm256_mul_pd(G, dt);
+    const __m256d dx = _mm256_sub_pd(
+        AX, _mm256_add_pd(x, _mm256_mul_pd(_mm256_add_pd(vx, _mm256_mul_pd(HALF, gdt)), dt)));
+    const __m256d dy = _mm256_sub_pd(AY, _mm256_add_pd(y, _mm256_mul_pd(vy, dt)));
+    const __m256d dvx = _mm256_sub_pd(AVX, _mm256_add_pd(vx, gdt));
+    const __m256d dvy = _mm256_sub_pd(AVY, vy);
+    const __m256d b = _mm256_add_pd(_mm256_mul_pd(dx, dvx), _mm256_mul_pd(dy, dvy));
+    const __m256d c =
+        _mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)), ONE);
+    const __m256d a = _mm256_add_pd(_mm256_mul_pd(dvx, dvx), _mm256_mul_pd(dvy, dvy));
+    const __m256d disc = _mm256_sub_pd(_mm256_mul_pd(b, b), _mm256_mul_pd(a, c));
+    const __m256d root =
+        _mm256_div_pd(c, _mm256_add_pd(_mm256_xor_pd(b, SIGN), _mm256_sqrt_pd(disc)));
+    const __m256d overlapping = _mm256_cmp_pd(c, ZERO, _CMP_LE_OQ);
+    const __m256d hit =
+        _mm256_and_pd(_mm256_cmp_pd(b, ZERO, _CMP_LT_OQ),
+                      _mm256_or_pd(overlapping, _mm256_cmp_pd(disc, ZERO, _CMP_GT_OQ)));
+    const __m256d when = _mm256_blendv_pd(_mm256_add_pd(T, root), T, overlapping);
+    const __m256d time = _mm256_blendv_pd(INF, when, hit);
+    // Strictly earlier only: each lane keeps the first of equal times, as a one-by-one scan.
+    const __m256d sooner = _mm256_cmp_pd(time, earliest, _CMP_LT_OQ);
+    earliest = _mm256_blendv_pd(earliest, time, sooner);
+    where = _mm256_blendv_pd(where, lane, sooner);
+    lane = _mm256_add_pd(lane, FOUR);
+  }
+  // The earliest of the four lanes, then the first position holding it.
+  __m256d m = _mm256_min_pd(earliest, _mm256_permute2f128_pd(earliest, earliest, 0x01));
+  m = _mm256_min_pd(m, _mm256_permute_pd(m, 0x5));
+  const double first_time = _mm256_cvtsd_f64(m);
+  if (!(first_time < best)) return -1;
+  best = first_time;
+  __m256d w = _mm256_blendv_pd(INF, where, _mm256_cmp_pd(earliest, m, _CMP_EQ_OQ));
+  w = _mm256_min_pd(w, _mm256_permute2f128_pd(w, w, 0x01));
+  w = _mm256_min_pd(w, _mm256_permute_pd(w, 0x5));
+  return static_cast<int>(_mm256_cvtsd_f64(w));
+}
+#endif
+
 }  // namespace
+
+int PairBatch::earliest_in_records(int n, const int* ids, const double* records, double ax,
+                                   double ay, double avx, double avy, double t, double g,
+                                   double& best) {
+#ifdef GPF_RECORDS_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  if (avx2) return first_collision_in_records(n, ids, records, ax, ay, avx, avy, t, g, best);
+#endif
+  for (int s = 0; s < n; ++s) {
+    const double* r = records + static_cast<std::ptrdiff_t>(ids[s]) * kRecordDoubles;
+    x_[s] = r[0], y_[s] = r[1], vx_[s] = r[2], vy_[s] = r[3], t_[s] = r[4];
+  }
+  return earliest(n, false, ax, ay, avx, avy, t, g, best);
+}
 
 void PairBatch::reserve(int capacity) {
   id_.resize(capacity);

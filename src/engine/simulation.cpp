@@ -47,7 +47,7 @@ Simulation::Simulation(const EngineConfig& config) : config_(config) {
   draw_maxwellian(disks, config_.temperature, config_.seed);
   disks_.resize(disks.size());
   for (size_t i = 0; i < disks.size(); ++i)
-    disks_[i] = {disks[i].x, disks[i].y, disks[i].vx, disks[i].vy, 0, 0, 0, 0};
+    disks_[i] = {disks[i].x, disks[i].y, disks[i].vx, disks[i].vy, 0, 0, 0, 0, 0, 0};
   init_common();
 }
 
@@ -69,12 +69,12 @@ Simulation::Simulation(const EngineConfig& config, const std::vector<DiskState>&
     } else if (y < 0.5 || y > config_.width - 0.5) {
       throw std::invalid_argument("disk " + std::to_string(i) + " is outside the walls");
     }
-    disks_[i] = {x, y, d.vx, d.vy, 0, 0, 0, 0};
+    disks_[i] = {x, y, d.vx, d.vy, 0, 0, 0, 0, 0, 0};
   }
   init_common();
   // Overlap check with the engine's own cells: every pair within d sits in neighbouring cells.
   for (int i = 0; i < size(); ++i) {
-    const int ix = cells_.ix(disks_[i].cell), iy = cells_.iy(disks_[i].cell);
+    const int ix = disks_[i].ix, iy = disks_[i].iy;
     for (int oy = -1; oy <= 1; ++oy) {
       const int r = cells_.row(iy + oy);
       if (r < 0) continue;
@@ -107,6 +107,8 @@ void Simulation::init_common() {
     d.last_collision = -kNever;
     d.count = 0;
     d.cell = cells_.cell_of(d.x, d.y);
+    d.ix = cells_.ix(d.cell);
+    d.iy = cells_.iy(d.cell);
     cells_.insert(i, d.cell);
   }
   pending_.assign(size(), Pending{kNever, kNever, kNone, 0, 0});
@@ -382,7 +384,7 @@ void Simulation::cross_cell(int i, double t) {
   ++counters_.cell_crossings;
   Disk& d = disks_[i];
   Pending& p = pending_[i];
-  int ix = cells_.ix(d.cell), iy = cells_.iy(d.cell);
+  int ix = d.ix, iy = d.iy;
   cells_.remove(i, d.cell);
   const int nx = cells_.nx(), ny = cells_.ny();
   switch (p.crossing) {
@@ -402,6 +404,8 @@ void Simulation::cross_cell(int i, double t) {
       break;
   }
   d.cell = cells_.index(ix, iy);
+  d.ix = ix;
+  d.iy = iy;
   cells_.insert(i, d.cell);
   // Only the column (x move) or row (y move) beyond the new cell holds new neighbours.
   switch (p.crossing) {
@@ -434,6 +438,32 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
   const double L = config_.length, W = config_.width;
   const int nx = cells_.nx(), ny = cells_.ny();
   int* id = batch_.id();
+  constexpr bool full = from_x == -1 && to_x == 1 && from_y == -1 && to_y == 1;
+  if (full && ix >= 1 && ix < nx - 1 && iy >= 1 && iy < ny - 1) {
+    // Away from every edge (nearly all scans): the three rows are three runs of three blocks, no
+    // image shifts, and the candidates are tested straight from their records.
+    const int stride = cells_.block_stride();
+    const int* row = cells_.block_of(cells_.index(ix - 1, iy - 1));
+    int n = 0;
+    for (int oy = 0; oy < 3; ++oy, row += nx * stride) {
+      n = CellGrid::append_block(row, id, n);
+      n = CellGrid::append_block(row + stride, id, n);
+      n = CellGrid::append_block(row + 2 * stride, id, n);
+    }
+    const int lanes = n <= PairBatch::kFullScanLanes ? PairBatch::kFullScanLanes : (n + 3) & ~3;
+    for (int s = 0; s < kPadSlots; ++s) id[n + s] = i;
+    for (int s = n + kPadSlots; s < lanes; ++s) id[s] = i;
+    const Disk& a = disks_[i];
+    double best = p.collision_time;
+    const int first = batch_.earliest_in_records(lanes, id, &disks_[0].x, a.x, a.y, a.vx, a.vy, a.t,
+                                                 config_.gravity, best);
+    if (first >= 0) {
+      p.collision_time = best;
+      p.partner = id[first];
+      p.partner_count = disks_[p.partner].count;
+    }
+    return;
+  }
   int n = 0, visited = 0;
   constexpr int kCells = (to_x - from_x + 1) * (to_y - from_y + 1);
   int ends[kCells];
@@ -501,7 +531,7 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
 
 void Simulation::predict_crossing(int i, Pending& p) {
   const Disk& d = disks_[i];
-  const int ix = cells_.ix(d.cell), iy = cells_.iy(d.cell);
+  const int ix = d.ix, iy = d.iy;
   const double ex = cells_.edge_x(), ey = cells_.edge_y();
   const Crossing cx = gravity_crossing(d.x, d.vx, config_.gravity, ix * ex, (ix + 1) * ex);
   // With walls the outer rows have no outer edge: the wall comes first.
@@ -527,7 +557,7 @@ void Simulation::predict(int i) {
       p.partner = d.vy < 0 ? kWallLow : kWallHigh;
     }
   }
-  scan_neighbourhood<-1, 1, -1, 1>(i, cells_.ix(d.cell), cells_.iy(d.cell), p);
+  scan_neighbourhood<-1, 1, -1, 1>(i, d.ix, d.iy, p);
   predict_crossing(i, p);
   schedule(i);
 }
@@ -574,7 +604,8 @@ double Simulation::kinetic_energy() const {
 
 // 2: cell counts stored with their slots; storage order and its map to ids.
 // 3: the lazy-deletion event queue.
-static constexpr std::uint32_t kStateVersion = 3;
+// 4: disk records of 64 bytes, with their cell's column and row.
+static constexpr std::uint32_t kStateVersion = 4;
 
 void Simulation::save(std::ostream& out) const {
   ArchiveWriter w(out);

@@ -4,6 +4,7 @@
 // events detected by collision counters; all particles are brought to a common time only when
 // the caller asks for it (advance_to, snapshot).
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <istream>
 #include <ostream>
@@ -114,12 +115,16 @@ class Simulation {
 
  private:
   Simulation() = default;
-  struct Disk {
+  // One cache line per disk: a record that straddles two lines costs a second miss on every
+  // random access (with 56 bytes, three records in four did). The cell's column and row are kept
+  // beside its index: computing them from it took two integer divisions per prediction.
+  struct alignas(64) Disk {
     double x, y, vx, vy;  // at local time t
     double t;
     double last_collision;  // for the TC rule
     std::uint32_t count;    // collisions so far: invalidates partners' predictions
     std::int32_t cell;
+    std::int32_t ix, iy;  // cell = iy * nx + ix
   };
   // The earliest collision known for a disk and its next cell crossing.
   struct Pending {
@@ -175,6 +180,8 @@ class Simulation {
   PairBatch batch_;  // scratch arrays of scan_neighbourhood
   // Room for every candidate of a full 3 x 3 scan, padding and the slot-copy overrun.
   static constexpr int kPadSlots = 12;
+  static_assert(sizeof(Disk) == PairBatch::kRecordDoubles * sizeof(double) &&
+                offsetof(Disk, x) == 0 && offsetof(Disk, t) == 4 * sizeof(double));
   void reserve_scratch() {
     batch_.reserve(9 * cells_.capacity() + kPadSlots + 16 + CellGrid::kCopySlots);
   }

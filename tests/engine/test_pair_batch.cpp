@@ -81,3 +81,49 @@ TEST(PairBatch, NeverPicksTheScanningDiskOrItsImage) {
   EXPECT_EQ(batched(batch, c, true, 3, 4, 1, -2, 2, 1.0, best), -1);
   EXPECT_EQ(best, kNever);
 }
+
+// Candidates read straight from 64-byte records (x, y, vx, vy, t first), in a scrambled order
+// and with repeats, as a neighbour scan hands them over: the same partner and time, to the bit,
+// as the one-by-one scan without shifts.
+TEST(PairBatch, RecordsAgreeBitForBitWithOneByOneScan) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> pos(-2.5, 2.5), vel(-3, 3), age(0, 0.5);
+  constexpr int kRecords = 64, R = PairBatch::kRecordDoubles;
+  struct alignas(64) Record {
+    double v[R];
+  };
+  std::vector<Record> records(kRecords);
+  PairBatch batch;
+  batch.reserve(64);
+  int found = 0, ties = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const double g = trial % 2 ? 1.0 : 0.0, t = 1.0;
+    for (auto& r : records) {
+      r = {{pos(rng), pos(rng), vel(rng), vel(rng), t - age(rng), 0, 0, 0}};
+      // Values after t that the kernel must not read as part of the state.
+      for (int k = 5; k < R; ++k) r.v[k] = std::nan("");
+    }
+    if (trial % 11 == 0)
+      records[3].v[0] = 0.5, records[3].v[1] = 0, records[3].v[2] = 1, records[3].v[3] = 0,
+      records[3].v[4] = t;  // overlapping, approaching
+    const int n = 4 * (1 + trial % 5);
+    std::vector<int> ids(n);
+    for (auto& id : ids) id = static_cast<int>(rng() % kRecords);
+    if (trial % 7 == 0) ids[n - 1] = ids[n / 2];  // the same disk twice: an exact tie
+    std::vector<Candidate> c(n);
+    for (int s = 0; s < n; ++s) {
+      const double* r = records[ids[s]].v;
+      c[s] = {r[0], r[1], r[2], r[3], r[4], 0, 0};
+    }
+    double best_ref = trial % 4 ? kNever : 0.3 + t, best = best_ref;
+    const int ref = one_by_one(c, 0.1, -0.2, 0.5, -0.25, t, g, best_ref);
+    const int got =
+        batch.earliest_in_records(n, ids.data(), records[0].v, 0.1, -0.2, 0.5, -0.25, t, g, best);
+    ASSERT_EQ(got, ref) << "trial " << trial;
+    ASSERT_EQ(best, best_ref) << "trial " << trial;
+    found += got >= 0;
+    ties += trial % 7 == 0 && got == n / 2;
+  }
+  EXPECT_GT(found, 5000);  // hits, not only misses
+  EXPECT_GT(ties, 10);     // the tie rule was exercised: the first of two equal times won
+}
