@@ -74,13 +74,16 @@ int first_collision(int n, const double* __restrict x, const double* __restrict 
 }
 
 #ifdef GPF_RECORDS_AVX2
-// first_collision_body over records, four lanes per step. Every operation is the scalar one in
+// first_collision_body over records, four lanes per step, with the image shifts sx, sy when
+// kShifted. Every operation is the scalar one in
 // the same order (no FMA: the target is avx2 alone), so each lane's time is the same double.
-__attribute__((target("avx2"))) int first_collision_in_records(int n, const int* ids,
-                                                               const double* records, double ax,
-                                                               double ay, double avx, double avy,
-                                                               double t, double g, double& best) {
-  const __m256d AX = _mm256_set1_pd(ax + 0.0), AY = _mm256_set1_pd(ay + 0.0);  // as ax + sx, sx = 0
+template <bool kShifted>
+__attribute__((target("avx2"))) int first_collision_in_records(
+    int n, const int* ids, const double* records, const double* sx, const double* sy, double ax,
+    double ay, double avx, double avy, double t, double g, double& best) {
+  // Unshifted, ax + 0.0 stands for ax + sx[s] with sx = 0: the same bits as earliest().
+  const __m256d AX0 = _mm256_set1_pd(kShifted ? ax : ax + 0.0);
+  const __m256d AY0 = _mm256_set1_pd(kShifted ? ay : ay + 0.0);
   const __m256d AVX = _mm256_set1_pd(avx), AVY = _mm256_set1_pd(avy);
   const __m256d T = _mm256_set1_pd(t), G = _mm256_set1_pd(g), HALF = _mm256_set1_pd(0.5);
   const __m256d ONE = _mm256_set1_pd(1.0), ZERO = _mm256_setzero_pd(), INF = _mm256_set1_pd(kNever);
@@ -102,6 +105,8 @@ __attribute__((target("avx2"))) int first_collision_in_records(int n, const int*
     const __m256d y = _mm256_permute2f128_pd(hi01, hi23, 0x20);
     const __m256d vy = _mm256_permute2f128_pd(hi01, hi23, 0x31);
     const __m256d bt = _mm256_set_pd(p3[4], p2[4], p1[4], p0[4]);
+    const __m256d AX = kShifted ? _mm256_add_pd(AX0, _mm256_loadu_pd(sx + s)) : AX0;
+    const __m256d AY = kShifted ? _mm256_add_pd(AY0, _mm256_loadu_pd(sy + s)) : AY0;
     const __m256d dt = _mm256_sub_pd(T, bt);
     const __m256d gdt = _mm256_mul_pd(G, dt);
     const __m256d dx = _mm256_sub_pd(
@@ -143,18 +148,22 @@ __attribute__((target("avx2"))) int first_collision_in_records(int n, const int*
 
 }  // namespace
 
-int PairBatch::earliest_in_records(int n, const int* ids, const double* records, double ax,
-                                   double ay, double avx, double avy, double t, double g,
+int PairBatch::earliest_in_records(int n, bool shifted, const int* ids, const double* records,
+                                   double ax, double ay, double avx, double avy, double t, double g,
                                    double& best) {
 #ifdef GPF_RECORDS_AVX2
   static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2) return first_collision_in_records(n, ids, records, ax, ay, avx, avy, t, g, best);
+  if (avx2)
+    return shifted ? first_collision_in_records<true>(n, ids, records, sx_.data(), sy_.data(), ax,
+                                                      ay, avx, avy, t, g, best)
+                   : first_collision_in_records<false>(n, ids, records, nullptr, nullptr, ax, ay,
+                                                       avx, avy, t, g, best);
 #endif
   for (int s = 0; s < n; ++s) {
     const double* r = records + static_cast<std::ptrdiff_t>(ids[s]) * kRecordDoubles;
     x_[s] = r[0], y_[s] = r[1], vx_[s] = r[2], vy_[s] = r[3], t_[s] = r[4];
   }
-  return earliest(n, false, ax, ay, avx, avy, t, g, best);
+  return earliest(n, shifted, ax, ay, avx, avy, t, g, best);
 }
 
 void PairBatch::reserve(int capacity) {

@@ -39,14 +39,15 @@ class PairBatch {
   int earliest(int n, bool shifted, double ax, double ay, double avx, double avy, double t,
                double g, double& best);
 
-  // The same search over candidates read straight from the disks' records, with no periodic
-  // shifts: candidate s is the record at records + ids[s] * kRecordDoubles, which starts with
-  // x, y, vx, vy, t and is 32-byte aligned. With AVX2 the records are loaded and transposed four
-  // at a time in registers (the copy into the arrays above cost about as many instructions as
-  // the test itself); the times are those of earliest() to the bit.
+  // The same search over candidates read straight from the disks' records: candidate s is the
+  // record at records + ids[s] * kRecordDoubles, which starts with x, y, vx, vy, t and is
+  // 32-byte aligned; the shifts, when `shifted`, from shift_x() and shift_y(). With AVX2 the
+  // records are loaded and transposed four at a time in registers (copying them into the arrays
+  // above cost about as many instructions as the test itself); the times are those of
+  // earliest() to the bit.
   static constexpr int kRecordDoubles = 8;
-  int earliest_in_records(int n, const int* ids, const double* records, double ax, double ay,
-                          double avx, double avy, double t, double g, double& best);
+  int earliest_in_records(int n, bool shifted, const int* ids, const double* records, double ax,
+                          double ay, double avx, double avy, double t, double g, double& best);
 
  private:
   std::vector<int> id_;

@@ -427,7 +427,7 @@ void Simulation::cross_cell(int i, double t) {
 }
 
 // Collisions of i with the members of the cells at offsets [from, to] around (ix, iy): their
-// indices and states are gathered into the batch, cell by cell in a fixed order, then tested all
+// indices are gathered into the batch, cell by cell in a fixed order, then their states tested all
 // at once. A disk is always inside its listed cell (up to round-off) at the current time, because
 // its crossing event would otherwise have come first; cells reached across a periodic edge carry
 // the image shift.
@@ -445,6 +445,7 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
     const int stride = cells_.block_stride();
     const int* row = cells_.block_of(cells_.index(ix - 1, iy - 1));
     int n = 0;
+#pragma GCC unroll 3
     for (int oy = 0; oy < 3; ++oy, row += nx * stride) {
       n = CellGrid::append_block(row, id, n);
       n = CellGrid::append_block(row + stride, id, n);
@@ -455,8 +456,8 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
     for (int s = n + kPadSlots; s < lanes; ++s) id[s] = i;
     const Disk& a = disks_[i];
     double best = p.collision_time;
-    const int first = batch_.earliest_in_records(lanes, id, &disks_[0].x, a.x, a.y, a.vx, a.vy, a.t,
-                                                 config_.gravity, best);
+    const int first = batch_.earliest_in_records(lanes, false, id, &disks_[0].x, a.x, a.y, a.vx,
+                                                 a.vy, a.t, config_.gravity, best);
     if (first >= 0) {
       p.collision_time = best;
       p.partner = id[first];
@@ -504,15 +505,6 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
   static_assert(kPadSlots >= PairBatch::kFullScanLanes);
   for (int s = 0; s < kPadSlots; ++s) id[n + s] = i;
   for (int s = n + kPadSlots; s < lanes; ++s) id[s] = i;  // a crowded neighbourhood only
-  double *x = batch_.x(), *y = batch_.y(), *vx = batch_.vx(), *vy = batch_.vy(), *t = batch_.t();
-  for (int s = 0; s < lanes; ++s) {
-    const Disk& b = disks_[id[s]];
-    x[s] = b.x;
-    y[s] = b.y;
-    vx[s] = b.vx;
-    vy[s] = b.vy;
-    t[s] = b.t;
-  }
   if (shifted) {
     double *sx = batch_.shift_x(), *sy = batch_.shift_y();
     for (int q = 0, s = 0; q < visited; ++q)
@@ -520,8 +512,8 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
   }
   const Disk& a = disks_[i];
   double best = p.collision_time;
-  const int first =
-      batch_.earliest(lanes, shifted, a.x, a.y, a.vx, a.vy, a.t, config_.gravity, best);
+  const int first = batch_.earliest_in_records(lanes, shifted, id, &disks_[0].x, a.x, a.y, a.vx,
+                                               a.vy, a.t, config_.gravity, best);
   if (first >= 0) {
     p.collision_time = best;
     p.partner = id[first];

@@ -83,8 +83,8 @@ TEST(PairBatch, NeverPicksTheScanningDiskOrItsImage) {
 }
 
 // Candidates read straight from 64-byte records (x, y, vx, vy, t first), in a scrambled order
-// and with repeats, as a neighbour scan hands them over: the same partner and time, to the bit,
-// as the one-by-one scan without shifts.
+// and with repeats, as a neighbour scan hands them over, with and without image shifts: the same
+// partner and time, to the bit, as the one-by-one scan.
 TEST(PairBatch, RecordsAgreeBitForBitWithOneByOneScan) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> pos(-2.5, 2.5), vel(-3, 3), age(0, 0.5);
@@ -110,15 +110,18 @@ TEST(PairBatch, RecordsAgreeBitForBitWithOneByOneScan) {
     std::vector<int> ids(n);
     for (auto& id : ids) id = static_cast<int>(rng() % kRecords);
     if (trial % 7 == 0) ids[n - 1] = ids[n / 2];  // the same disk twice: an exact tie
+    const bool shifted = trial % 3 == 0;  // periodic images: the scanning disk is moved instead
     std::vector<Candidate> c(n);
     for (int s = 0; s < n; ++s) {
       const double* r = records[ids[s]].v;
       c[s] = {r[0], r[1], r[2], r[3], r[4], 0, 0};
+      if (shifted) c[s].sx = (rng() % 3 - 1.0) * 40, c[s].sy = (rng() % 3 - 1.0) * 30;
+      batch.shift_x()[s] = c[s].sx, batch.shift_y()[s] = c[s].sy;
     }
     double best_ref = trial % 4 ? kNever : 0.3 + t, best = best_ref;
     const int ref = one_by_one(c, 0.1, -0.2, 0.5, -0.25, t, g, best_ref);
-    const int got =
-        batch.earliest_in_records(n, ids.data(), records[0].v, 0.1, -0.2, 0.5, -0.25, t, g, best);
+    const int got = batch.earliest_in_records(n, shifted, ids.data(), records[0].v, 0.1, -0.2, 0.5,
+                                              -0.25, t, g, best);
     ASSERT_EQ(got, ref) << "trial " << trial;
     ASSERT_EQ(best, best_ref) << "trial " << trial;
     found += got >= 0;
