@@ -54,6 +54,27 @@ class CellGrid {
     for (int s = kCopySlots; s < n; ++s) out[k + s] = m[s];
     return k + n;
   }
+  // The members of the 3 x 3 cells around a cell away from every edge (1 <= ix < nx - 1,
+  // 1 <= iy < ny - 1), row by row, into out (room for 9 capacities plus kCopySlots); returns
+  // their number. The blocks are three runs of three, and out never aliases them: the copies
+  // need no reloads between them.
+  int members_around(int ix, int iy, int* __restrict out) const {
+    const int stride = capacity_ + 1;
+    const int* __restrict b = block(index(ix - 1, iy - 1));
+    const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(nx_) * stride;
+    int n = 0;
+#pragma GCC unroll 3
+    for (int r = 0; r < 3; ++r, b += row)
+#pragma GCC unroll 3
+      for (int c = 0; c < 3; ++c) {
+        const int* q = b + c * stride;
+        const int count = q[0];
+        std::memcpy(out + n, q + 1, kCopySlots * sizeof(int));
+        for (int s = kCopySlots; s < count; ++s) out[n + s] = q[1 + s];
+        n += count;
+      }
+    return n;
+  }
   void insert(int particle, int cell);
   void remove(int particle, int cell);
   // Particle p becomes new_of[p]; every cell keeps its members in the same slots.
@@ -71,7 +92,9 @@ class CellGrid {
   const int* block(int cell) const {
     return &blocks_[static_cast<std::size_t>(cell) * (capacity_ + 1)];
   }
-  int* block(int cell) { return &blocks_[static_cast<std::size_t>(cell) * (capacity_ + 1)]; }
+  int* block(int cell) {
+    return &blocks_[static_cast<std::size_t>(cell) * (capacity_ + 1)];
+  }
   std::vector<int> blocks_, slot_;
 };
 

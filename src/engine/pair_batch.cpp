@@ -148,17 +148,40 @@ __attribute__((target("avx2"))) int first_collision_in_records(
 
 }  // namespace
 
+#ifdef GPF_RECORDS_AVX2
+// Decided once at start-up (cpu_init first: static initialisers may run before libgcc's).
+static bool use_avx2 = [] {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") != 0;
+}();
+#endif
+
+void PairBatch::use_portable_path(bool portable) {
+#ifdef GPF_RECORDS_AVX2
+  use_avx2 = !portable && __builtin_cpu_supports("avx2");
+#else
+  (void)portable;
+#endif
+}
+
 int PairBatch::earliest_in_records(int n, bool shifted, const int* ids, const double* records,
                                    double ax, double ay, double avx, double avy, double t, double g,
                                    double& best) {
 #ifdef GPF_RECORDS_AVX2
-  static const bool avx2 = __builtin_cpu_supports("avx2");
-  if (avx2)
+  // Tail calls only: the portable path lives in its own function, so that this one saves no
+  // registers (that cost a tenth of the kernel's instructions per call).
+  if (use_avx2)
     return shifted ? first_collision_in_records<true>(n, ids, records, sx_.data(), sy_.data(), ax,
                                                       ay, avx, avy, t, g, best)
                    : first_collision_in_records<false>(n, ids, records, nullptr, nullptr, ax, ay,
                                                        avx, avy, t, g, best);
 #endif
+  return earliest_in_records_portable(n, shifted, ids, records, ax, ay, avx, avy, t, g, best);
+}
+
+int PairBatch::earliest_in_records_portable(int n, bool shifted, const int* ids,
+                                            const double* records, double ax, double ay, double avx,
+                                            double avy, double t, double g, double& best) {
   for (int s = 0; s < n; ++s) {
     const double* r = records + static_cast<std::ptrdiff_t>(ids[s]) * kRecordDoubles;
     x_[s] = r[0], y_[s] = r[1], vx_[s] = r[2], vy_[s] = r[3], t_[s] = r[4];

@@ -46,10 +46,17 @@ class PairBatch {
   // above cost about as many instructions as the test itself); the times are those of
   // earliest() to the bit.
   static constexpr int kRecordDoubles = 8;
+  // For tests: take the portable path of earliest_in_records even where AVX2 is available (both
+  // must give the same bits). Not thread-safe; the default is the fastest path.
+  static void use_portable_path(bool portable);
   int earliest_in_records(int n, bool shifted, const int* ids, const double* records, double ax,
                           double ay, double avx, double avy, double t, double g, double& best);
 
  private:
+  [[gnu::noinline]] int earliest_in_records_portable(int n, bool shifted, const int* ids,
+                                                     const double* records, double ax, double ay,
+                                                     double avx, double avy, double t, double g,
+                                                     double& best);
   std::vector<int> id_;
   std::vector<double> x_, y_, vx_, vy_, t_, sx_, sy_, zero_, time_;
 };

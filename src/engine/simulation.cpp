@@ -440,17 +440,8 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
   int* id = batch_.id();
   constexpr bool full = from_x == -1 && to_x == 1 && from_y == -1 && to_y == 1;
   if (full && ix >= 1 && ix < nx - 1 && iy >= 1 && iy < ny - 1) {
-    // Away from every edge (nearly all scans): the three rows are three runs of three blocks, no
-    // image shifts, and the candidates are tested straight from their records.
-    const int stride = cells_.block_stride();
-    const int* row = cells_.block_of(cells_.index(ix - 1, iy - 1));
-    int n = 0;
-#pragma GCC unroll 3
-    for (int oy = 0; oy < 3; ++oy, row += nx * stride) {
-      n = CellGrid::append_block(row, id, n);
-      n = CellGrid::append_block(row + stride, id, n);
-      n = CellGrid::append_block(row + 2 * stride, id, n);
-    }
+    // Away from every edge (nearly all scans): no image shifts.
+    const int n = cells_.members_around(ix, iy, id);
     const int lanes = n <= PairBatch::kFullScanLanes ? PairBatch::kFullScanLanes : (n + 3) & ~3;
     for (int s = 0; s < kPadSlots; ++s) id[n + s] = i;
     for (int s = n + kPadSlots; s < lanes; ++s) id[s] = i;

@@ -120,6 +120,7 @@ TEST(PairBatch, RecordsAgreeBitForBitWithOneByOneScan) {
     }
     double best_ref = trial % 4 ? kNever : 0.3 + t, best = best_ref;
     const int ref = one_by_one(c, 0.1, -0.2, 0.5, -0.25, t, g, best_ref);
+    PairBatch::use_portable_path(trial / 2 % 2 == 0);  // both paths, each with and without g
     const int got = batch.earliest_in_records(n, shifted, ids.data(), records[0].v, 0.1, -0.2, 0.5,
                                               -0.25, t, g, best);
     ASSERT_EQ(got, ref) << "trial " << trial;
@@ -127,6 +128,7 @@ TEST(PairBatch, RecordsAgreeBitForBitWithOneByOneScan) {
     found += got >= 0;
     ties += trial % 7 == 0 && got == n / 2;
   }
+  PairBatch::use_portable_path(false);
   EXPECT_GT(found, 5000);  // hits, not only misses
   EXPECT_GT(ties, 10);     // the tie rule was exercised: the first of two equal times won
 }
