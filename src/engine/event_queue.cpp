@@ -72,12 +72,13 @@ void EventQueue::update(int id, double time) {
   // dead, and when the new time is in the current bucket, reuse its place.
   if (!heap_.empty() && heap_[0].id == id && heap_[0].stamp == old_stamp) {
     walk_step();  // once per event handled: far enough apart for each chunk to arrive
-    if (keep && bucket_of(time) <= current_) {
+    const std::int64_t k = bucket_of(time);
+    if (keep && k <= current_) {
       heap_[0] = e;
       sift_down(0);
     } else {
       pop_root();
-      if (keep) ++stored_, place(e);
+      if (keep) ++stored_, place(e, k);
     }
   } else if (keep) {
     ++stored_;
@@ -90,8 +91,7 @@ void EventQueue::update(int id, double time) {
   if (stored_ - finite_ > kDeadPerId * size() + kDeadSlack || --until_rebuild_ <= 0) rebuild();
 }
 
-void EventQueue::place(const Entry& e) {
-  const std::int64_t k = bucket_of(e.time);
+void EventQueue::place(const Entry& e, std::int64_t k) {
   if (k <= current_) {
     heap_push(e);
   } else if (k - current_ < slots_) {

@@ -98,14 +98,20 @@ class EventQueue {
   double earliest_pending() const;
 
   std::int64_t bucket_of(double t) const {
-    const double k = std::floor(t * inv_width_);
+    const double scaled = t * inv_width_;
+    // Event times are not negative: truncation is the floor there, without its dozen
+    // instructions (no SSE4.1 round in the baseline build).
+    if (scaled >= 0 && scaled < double(kMaxBucket)) return static_cast<std::int64_t>(scaled);
+    const double k = std::floor(scaled);
     return k < double(kMaxBucket) ? (k > -double(kMaxBucket) ? std::int64_t(k) : -kMaxBucket)
                                   : kMaxBucket;
   }
   std::uint32_t slot_of(std::int64_t k) const {  // slots_ is a power of two
     return static_cast<std::uint32_t>(k & (slots_ - 1));
   }
-  void place(const Entry& e);  // into the heap, a bucket or the overflow, by its time
+  // Into the heap, a bucket or the overflow, by its time (whose bucket is k).
+  void place(const Entry& e) { place(e, bucket_of(e.time)); }
+  void place(const Entry& e, std::int64_t k);
   void append(std::uint32_t slot, const Entry& e);
   void take_bucket(std::uint32_t slot, std::vector<Entry>& out);  // empties it, in chain order
   void refill();  // advance to the next non-empty bucket
