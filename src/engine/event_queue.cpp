@@ -49,6 +49,7 @@ void EventQueue::reset(int n) {
   updates_since_retune_ = 0;
   stored_ = finite_ = 0;
   until_rebuild_ = kStampPeriod;
+  set_limits();
 }
 
 std::size_t EventQueue::memory_bytes() const {
@@ -86,9 +87,13 @@ void EventQueue::update(int id, double time) {
   }
   // A bucket far too wide piles events into the heap: re-measure, at most once per N updates.
   // (A heap eight buckets' worth large.)
-  if (heap_.size() > 8 * events_per_bucket(size()) && ++updates_since_retune_ > size())
-    retune(heap_[0].time);
-  if (stored_ - finite_ > kDeadPerId * size() + kDeadSlack || --until_rebuild_ <= 0) rebuild();
+  if (heap_.size() > heap_limit_ && ++updates_since_retune_ > size()) retune(heap_[0].time);
+  if (stored_ - finite_ > dead_limit_ || --until_rebuild_ <= 0) rebuild();
+}
+
+void EventQueue::set_limits() {
+  heap_limit_ = static_cast<std::size_t>(8 * events_per_bucket(size()));
+  dead_limit_ = kDeadPerId * size() + kDeadSlack;
 }
 
 void EventQueue::place(const Entry& e, std::int64_t k) {
@@ -104,22 +109,24 @@ void EventQueue::place(const Entry& e, std::int64_t k) {
 
 void EventQueue::append(std::uint32_t slot, const Entry& e) {
   std::uint32_t p = tail_[slot];
-  if (p % kChunkSlots == 0) {  // an empty bucket, or its last chunk is full: chain a new one
-    std::uint32_t c;
-    if (!free_.empty()) {
-      c = free_.back();  // the most recently freed chunk, likely still in cache
-      free_.pop_back();
-    } else {
-      c = static_cast<std::uint32_t>(pool_.size());
-      // Grown by a quarter, not doubled: the pool is the queue's biggest array.
-      if (pool_.size() == pool_.capacity()) pool_.reserve(pool_.size() + pool_.size() / 4 + 64);
-      pool_.emplace_back();
-    }
-    pool_[c].slot[0].id = p == 0 ? 0 : static_cast<std::int32_t>(p / kChunkSlots - 1);
-    p = c * kChunkSlots + 1;
-  }
+  if (p % kChunkSlots == 0) p = chain_chunk(p);
   pool_[p / kChunkSlots].slot[p % kChunkSlots] = e;
   tail_[slot] = p + 1;
+}
+
+std::uint32_t EventQueue::chain_chunk(std::uint32_t tail) {
+  std::uint32_t c;
+  if (!free_.empty()) {
+    c = free_.back();  // the most recently freed chunk, likely still in cache
+    free_.pop_back();
+  } else {
+    c = static_cast<std::uint32_t>(pool_.size());
+    // Grown by a quarter, not doubled: the pool is the queue's biggest array.
+    if (pool_.size() == pool_.capacity()) pool_.reserve(pool_.size() + pool_.size() / 4 + 64);
+    pool_.emplace_back();
+  }
+  pool_[c].slot[0].id = tail == 0 ? 0 : static_cast<std::int32_t>(tail / kChunkSlots - 1);
+  return c * kChunkSlots + 1;
 }
 
 void EventQueue::take_bucket(std::uint32_t slot, std::vector<Entry>& out) {
@@ -398,6 +405,7 @@ void EventQueue::load(ArchiveReader& in) {
   std::size_t next = 0;
   for (int s = 0; s < slots_; ++s)
     for (std::uint32_t k = 0; k < count[s]; ++k) append(s, ring[next++]);
+  set_limits();
 }
 
 }  // namespace gpf

@@ -113,6 +113,10 @@ class EventQueue {
   void place(const Entry& e) { place(e, bucket_of(e.time)); }
   void place(const Entry& e, std::int64_t k);
   void append(std::uint32_t slot, const Entry& e);
+  // An empty bucket, or one whose last chunk is full, after the entry at tail: chains a new
+  // chunk and returns the position of its first entry. Apart, so that append stays small.
+  [[gnu::noinline]] std::uint32_t chain_chunk(std::uint32_t tail);
+  void set_limits();  // heap_limit_ and dead_limit_ from size()
   void take_bucket(std::uint32_t slot, std::vector<Entry>& out);  // empties it, in chain order
   void refill();  // advance to the next non-empty bucket
   void redistribute_overflow();
@@ -160,6 +164,10 @@ class EventQueue {
   // to its id's stamp again.
   std::int64_t until_rebuild_ = 0;
   std::uint64_t refills_ = 0;
+  // A heap this large means buckets far too wide (eight buckets' worth): retune. More dead
+  // entries than dead_limit_: rebuild. Both follow from size().
+  std::size_t heap_limit_ = 0;
+  std::int64_t dead_limit_ = 0;
 };
 
 }  // namespace gpf
