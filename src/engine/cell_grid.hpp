@@ -59,6 +59,22 @@ class CellGrid {
   // their number. The blocks are three runs of three, and out never aliases them: the copies
   // need no reloads between them.
   int members_around(int ix, int iy, int* __restrict out) const {
+    // Cells that hold at most kCopySlots (all dense systems) need no loop for the rest: without
+    // it (GCC makes it a memmove call) nothing is spilled around the copies.
+    return capacity_ <= kCopySlots ? members_around<false>(ix, iy, out)
+                                   : members_around<true>(ix, iy, out);
+  }
+  void insert(int particle, int cell);
+  void remove(int particle, int cell);
+  // Particle p becomes new_of[p]; every cell keeps its members in the same slots.
+  void renumber(const std::vector<int>& new_of);
+
+  void save(class ArchiveWriter& out) const;
+  void load(class ArchiveReader& in);
+
+ private:
+  template <bool kCrowded>
+  int members_around(int ix, int iy, int* __restrict out) const {
     const int stride = capacity_ + 1;
     const int* __restrict b = block(index(ix - 1, iy - 1));
     const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(nx_) * stride;
@@ -70,20 +86,12 @@ class CellGrid {
         const int* q = b + c * stride;
         const int count = q[0];
         std::memcpy(out + n, q + 1, kCopySlots * sizeof(int));
-        for (int s = kCopySlots; s < count; ++s) out[n + s] = q[1 + s];
+        if constexpr (kCrowded)
+          for (int s = kCopySlots; s < count; ++s) out[n + s] = q[1 + s];
         n += count;
       }
     return n;
   }
-  void insert(int particle, int cell);
-  void remove(int particle, int cell);
-  // Particle p becomes new_of[p]; every cell keeps its members in the same slots.
-  void renumber(const std::vector<int>& new_of);
-
-  void save(class ArchiveWriter& out) const;
-  void load(class ArchiveReader& in);
-
- private:
   int nx_ = 0, ny_ = 0;
   double ex_ = 0, ey_ = 0;
   bool periodic_y_ = false;
