@@ -58,11 +58,13 @@ class CellGrid {
   // 1 <= iy < ny - 1), row by row, into out (room for 9 capacities plus kCopySlots); returns
   // their number. The blocks are three runs of three, and out never aliases them: the copies
   // need no reloads between them.
-  int members_around(int ix, int iy, int* __restrict out) const {
+  // The particle `self`, a member of cell (ix, iy), is left out (the last member of its cell
+  // takes its place in out): its own lane in a scan would be wasted.
+  int members_around(int ix, int iy, int self, int* __restrict out) const {
     // Cells that hold at most kCopySlots (all dense systems) need no loop for the rest: without
     // it (GCC makes it a memmove call) nothing is spilled around the copies.
-    return capacity_ <= kCopySlots ? members_around<false>(ix, iy, out)
-                                   : members_around<true>(ix, iy, out);
+    return capacity_ <= kCopySlots ? members_around<false>(ix, iy, self, out)
+                                   : members_around<true>(ix, iy, self, out);
   }
   void insert(int particle, int cell);
   void remove(int particle, int cell);
@@ -74,7 +76,7 @@ class CellGrid {
 
  private:
   template <bool kCrowded>
-  int members_around(int ix, int iy, int* __restrict out) const {
+  int members_around(int ix, int iy, int self, int* __restrict out) const {
     const int stride = capacity_ + 1;
     const int* __restrict b = block(index(ix - 1, iy - 1));
     const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(nx_) * stride;
@@ -84,10 +86,11 @@ class CellGrid {
 #pragma GCC unroll 3
       for (int c = 0; c < 3; ++c) {
         const int* q = b + c * stride;
-        const int count = q[0];
+        int count = q[0];
         std::memcpy(out + n, q + 1, kCopySlots * sizeof(int));
         if constexpr (kCrowded)
           for (int s = kCopySlots; s < count; ++s) out[n + s] = q[1 + s];
+        if (r == 1 && c == 1) out[n + slot_[self]] = out[n + count - 1], --count;
         n += count;
       }
     return n;

@@ -441,8 +441,9 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
   constexpr bool full = from_x == -1 && to_x == 1 && from_y == -1 && to_y == 1;
   if (full && ix >= 1 && ix < nx - 1 && iy >= 1 && iy < ny - 1) {
     // Away from every edge (nearly all scans): no image shifts.
-    const int n = cells_.members_around(ix, iy, id);
-    const int lanes = n <= PairBatch::kFullScanLanes ? PairBatch::kFullScanLanes : (n + 3) & ~3;
+    const int n = cells_.members_around(ix, iy, i, id);
+    // Eight lanes hold the others in most scans of a dense fluid (88 % at nu = 0.7).
+    const int lanes = n <= 8 ? 8 : (n + 3) & ~3;
     for (int s = 0; s < kPadSlots; ++s) id[n + s] = i;
     for (int s = n + kPadSlots; s < lanes; ++s) id[s] = i;
     const Disk& a = disks_[i];
