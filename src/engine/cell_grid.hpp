@@ -66,6 +66,8 @@ class CellGrid {
     return capacity_ <= kCopySlots ? members_around<false>(ix, iy, self, out)
                                    : members_around<true>(ix, iy, self, out);
   }
+  // Starts loading what members_around will read to leave `particle` out.
+  void prefetch_slot(int particle) const { __builtin_prefetch(&slot_[particle]); }
   void insert(int particle, int cell);
   void remove(int particle, int cell);
   // Particle p becomes new_of[p]; every cell keeps its members in the same slots.

@@ -249,6 +249,7 @@ void Simulation::prefetch_bucket() {
     __builtin_prefetch(&disks_[id]);
     __builtin_prefetch(&pending_[id]);
     queue_.prefetch(id);
+    cells_.prefetch_slot(id);
   }
   const std::size_t events = ids.size();  // the partners are appended after them
   for (std::size_t k = 0; k < events; ++k) {
@@ -258,6 +259,7 @@ void Simulation::prefetch_bucket() {
     __builtin_prefetch(&disks_[j]);
     __builtin_prefetch(&pending_[j]);
     queue_.prefetch(j);
+    cells_.prefetch_slot(j);
   }
   // The rows below, at and above a disk's cell, three cells each (contiguous blocks); clamped
   // into the grid rather than wrapped: a hint need not be exact.
