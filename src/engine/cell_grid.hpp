@@ -45,9 +45,8 @@ class CellGrid {
   // are copied at once whatever the count (out needs kCopySlots of room beyond k): no loop whose
   // length the branch predictor has to guess, except in the rare fuller cell.
   static constexpr int kCopySlots = 8;
-  int append_members(int cell, int* out, int k) const { return append_block(block(cell), out, k); }
-  // The same for a block found by address (block_of plus multiples of block_stride).
-  static int append_block(const int* b, int* out, int k) {
+  int append_members(int cell, int* out, int k) const {
+    const int* b = block(cell);
     const int n = b[0];
     const int* m = b + 1;
     std::memcpy(out + k, m, kCopySlots * sizeof(int));

@@ -428,6 +428,28 @@ void Simulation::cross_cell(int i, double t) {
   schedule(i);
 }
 
+inline void Simulation::test_candidates(int i, int n, int min_lanes, bool shifted, Pending& p) {
+  // Padded with i itself (never found approaching itself) to a whole number of vectors, and to at
+  // least min_lanes: the loops over candidates then nearly always run the same number of times,
+  // and their exits are predicted.
+  int* id = batch_.id();
+  const int lanes = n <= min_lanes ? min_lanes : (n + 3) & ~3;
+  // A fixed number of padding stores (the batch has room): a loop to `lanes` would exit at a
+  // different count nearly every time, a mispredict per scan.
+  static_assert(kPadSlots >= PairBatch::kFullScanLanes);
+  for (int s = 0; s < kPadSlots; ++s) id[n + s] = i;
+  for (int s = n + kPadSlots; s < lanes; ++s) id[s] = i;  // a crowded neighbourhood only
+  const Disk& a = disks_[i];
+  double best = p.collision_time;
+  const int first = batch_.earliest_in_records(lanes, shifted, id, &disks_[0].x, a.x, a.y, a.vx,
+                                               a.vy, a.t, config_.gravity, best);
+  if (first >= 0) {
+    p.collision_time = best;
+    p.partner = id[first];
+    p.partner_count = disks_[p.partner].count;
+  }
+}
+
 // Collisions of i with the members of the cells at offsets [from, to] around (ix, iy): their
 // indices are gathered into the batch, cell by cell in a fixed order, then their states tested all
 // at once. A disk is always inside its listed cell (up to round-off) at the current time, because
@@ -442,21 +464,9 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
   int* id = batch_.id();
   constexpr bool full = from_x == -1 && to_x == 1 && from_y == -1 && to_y == 1;
   if (full && ix >= 1 && ix < nx - 1 && iy >= 1 && iy < ny - 1) {
-    // Away from every edge (nearly all scans): no image shifts.
-    const int n = cells_.members_around(ix, iy, i, id);
-    // Eight lanes hold the others in most scans of a dense fluid (88 % at nu = 0.7).
-    const int lanes = n <= 8 ? 8 : (n + 3) & ~3;
-    for (int s = 0; s < kPadSlots; ++s) id[n + s] = i;
-    for (int s = n + kPadSlots; s < lanes; ++s) id[s] = i;
-    const Disk& a = disks_[i];
-    double best = p.collision_time;
-    const int first = batch_.earliest_in_records(lanes, false, id, &disks_[0].x, a.x, a.y, a.vx,
-                                                 a.vy, a.t, config_.gravity, best);
-    if (first >= 0) {
-      p.collision_time = best;
-      p.partner = id[first];
-      p.partner_count = disks_[p.partner].count;
-    }
+    // Away from every edge (nearly all scans): no image shifts, and the disk itself left out, so
+    // that eight lanes hold the others in most scans of a dense fluid (88 % at nu = 0.7).
+    test_candidates(i, cells_.members_around(ix, iy, i, id), 8, false, p);
     return;
   }
   int n = 0, visited = 0;
@@ -489,30 +499,13 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
       shifted |= shift_x != 0 || shift_y != 0;
     }
   }
-  // Padded with i itself (never found approaching itself) to a whole number of vectors, and to at
-  // least kLanes, a little above the usual count: the loops over candidates then nearly always
-  // run the same number of times, and their exits are predicted.
-  constexpr int kLanes = kCells == 9 ? PairBatch::kFullScanLanes : 4;
-  const int lanes = n <= kLanes ? kLanes : (n + 3) & ~3;
-  // A fixed number of padding stores (the batch has room): a loop to `lanes` would exit at a
-  // different count nearly every time, a mispredict per scan.
-  static_assert(kPadSlots >= PairBatch::kFullScanLanes);
-  for (int s = 0; s < kPadSlots; ++s) id[n + s] = i;
-  for (int s = n + kPadSlots; s < lanes; ++s) id[s] = i;  // a crowded neighbourhood only
   if (shifted) {
     double *sx = batch_.shift_x(), *sy = batch_.shift_y();
     for (int q = 0, s = 0; q < visited; ++q)
       for (; s < ends[q]; ++s) sx[s] = cell_sx[q], sy[s] = cell_sy[q];
   }
-  const Disk& a = disks_[i];
-  double best = p.collision_time;
-  const int first = batch_.earliest_in_records(lanes, shifted, id, &disks_[0].x, a.x, a.y, a.vx,
-                                               a.vy, a.t, config_.gravity, best);
-  if (first >= 0) {
-    p.collision_time = best;
-    p.partner = id[first];
-    p.partner_count = disks_[p.partner].count;
-  }
+  // A little above the usual count, the disk itself included.
+  test_candidates(i, n, kCells == 9 ? PairBatch::kFullScanLanes : 4, shifted, p);
 }
 
 void Simulation::predict_crossing(int i, Pending& p) {

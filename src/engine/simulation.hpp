@@ -154,6 +154,10 @@ class Simulation {
   // Collisions of i with the disks of the cells at offsets [from, to] around (ix, iy).
   template <int from_x, int to_x, int from_y, int to_y>
   void scan_neighbourhood(int i, int ix, int iy, Pending& p);
+  // Tests the first n candidates in the batch (shifts in it when `shifted`), padded to at least
+  // min_lanes, and keeps in p the earliest collision before p.collision_time.
+  [[gnu::always_inline]] void test_candidates(int i, int n, int min_lanes, bool shifted,
+                                              Pending& p);
   void predict_crossing(int i, Pending& p);
   void schedule(int i);
   void sync_all(double t);
