@@ -75,8 +75,8 @@ int first_collision(int n, const double* __restrict x, const double* __restrict 
 
 #ifdef GPF_RECORDS_AVX2
 // first_collision_body over records, four lanes per step, with the image shifts sx, sy when
-// kShifted. Every operation is the scalar one in
-// the same order (no FMA: the target is avx2 alone), so each lane's time is the same double.
+// kShifted. Every operation is the scalar one in the same order (no FMA: the target is avx2
+// alone), so each lane's time is the same double.
 template <bool kShifted>
 __attribute__((target("avx2"))) int first_collision_in_records(
     int n, const int* ids, const double* records, const double* sx, const double* sy, double ax,

@@ -1,10 +1,10 @@
 #pragma once
-// Batched pair predictions. The candidate partners of one disk (the members of its neighbouring
-// cells) are first copied into arrays, one per coordinate; then all their collision times come
-// out of one loop without data-dependent branches, which the compiler vectorises. Tested one
-// pair at a time, the "approaching?" and "do they meet?" branches were each taken about half the
-// time at random and cost ~10 mispredicts per prediction, a third of the run time in dense
-// systems.
+// Batched pair predictions. All collision times of one disk with its candidate partners (the
+// members of its neighbouring cells) come out of one loop without data-dependent branches:
+// either from arrays, one per coordinate (earliest), or straight from the disks' records
+// (earliest_in_records, which the engine uses). Tested one pair at a time, the "approaching?"
+// and "do they meet?" branches were each taken about half the time at random and cost ~10
+// mispredicts per prediction, a third of the run time in dense systems.
 #include <vector>
 
 namespace gpf {
