@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -42,7 +44,20 @@ constexpr char kCheckpointName[] = "checkpoint.gpf";
 constexpr char kTrajectoryName[] = "trajectory.partial";
 // 2: RunClock gained the [render] frame counter and colour range.
 // 3: the frames' session state (co-moving offset, overlay window, space-time rows).
-constexpr std::uint32_t kCheckpointVersion = 3;
+// 4: engine state version 4 (64-byte disk records); the file ends in a checksum.
+constexpr std::uint32_t kCheckpointVersion = 4;
+// The file's last 16 bytes: this tag and the FNV-1a hash of everything before it, so that a
+// damaged file is refused as a whole instead of restoring a state that is subtly wrong (or
+// that makes the engine read out of bounds).
+constexpr char kChecksumTag[] = "GPFSUM01";
+constexpr std::size_t kTrailerBytes = 8 + sizeof(std::uint64_t);
+
+std::uint64_t fnv1a(const char* data, std::size_t n) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (std::size_t k = 0; k < n; ++k)
+    h = (h ^ static_cast<unsigned char>(data[k])) * 0x100000001b3ULL;
+  return h;
+}
 // Collisions per particle between warm-up time-series points, and samples per time-series
 // point while sampling: the series resolves the approach to steady state without growing
 // beyond ~1e5 points even for long runs.
@@ -396,7 +411,11 @@ struct RunJob::State {
     summary.save(bytes);
     if (renderer) renderer->save(w);
     w.tag("GPFCKEND");
-    write_file_atomically(checkpoint_path(), bytes.str());
+    std::string file = bytes.str();
+    const std::uint64_t sum = fnv1a(file.data(), file.size());
+    file.append(kChecksumTag, 8);
+    file.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+    write_file_atomically(checkpoint_path(), file);
     last_checkpoint = Clock::now();
     // The diagram so far, so that a long run shows its waves before it ends.
     if (renderer) renderer->write_spacetime(spacetime_path());
@@ -583,9 +602,20 @@ namespace {
 template <class Body>
 auto with_checkpoint(const std::filesystem::path& out_dir, const char* doing, Body body) {
   const auto path = out_dir / kCheckpointName;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(fmt::format("{}: no checkpoint to resume from", path.string()));
+  std::ifstream file(path, std::ios::binary);
+  if (!file)
+    throw std::runtime_error(fmt::format("{}: no checkpoint to resume from", path.string()));
+  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   try {
+    if (bytes.size() < kTrailerBytes ||
+        bytes.compare(bytes.size() - kTrailerBytes, 8, kChecksumTag, 8) != 0)
+      throw std::runtime_error("truncated, or written by another version of gpf");
+    std::uint64_t sum = 0;
+    std::memcpy(&sum, bytes.data() + bytes.size() - sizeof sum, sizeof sum);
+    bytes.resize(bytes.size() - kTrailerBytes);
+    if (fnv1a(bytes.data(), bytes.size()) != sum)
+      throw std::runtime_error("the file is damaged (checksum mismatch)");
+    std::istringstream in(std::move(bytes));
     ArchiveReader r(in);
     const CheckpointHeader h = read_checkpoint_header(r);
     // The scene as it was when the run started, not as the file may read now.

@@ -240,6 +240,26 @@ TEST_F(Resume, CoMovingFramesPanelsAndSpaceTimeContinueAsIfUninterrupted) {
   EXPECT_TRUE(file_bytes(dir_ / "whole" / "spacetime.png") == file_bytes(killed / "spacetime.png"));
 }
 
+// One flipped bit anywhere in a checkpoint (here in the middle, in the engine's state) must be
+// refused with an error, not resumed from: without the checksum such a file restored a wrong
+// state silently, or let the engine index out of bounds.
+TEST_F(Resume, ACheckpointWithAFlippedBitIsRefused) {
+  const fs::path out = dir_ / "flipped";
+  const fs::path checkpoint = out / "checkpoint.gpf";
+  ASSERT_EQ(gpf({"run", (dir_ / "scene.toml").string(), "--out", out.string(), "--quiet"}, -1,
+                checkpoint),
+            -SIGKILL);
+  std::string bytes = file_bytes(checkpoint);
+  ASSERT_GT(bytes.size(), 10000u);
+  const std::string intact = bytes;
+  bytes[bytes.size() / 2] ^= 0x04;
+  std::ofstream(checkpoint, std::ios::binary) << bytes;
+  EXPECT_EQ(gpf({"run", "--resume", out.string(), "--quiet"}), 1);
+  // The intact file still resumes, so it was the flipped bit that was refused.
+  std::ofstream(checkpoint, std::ios::binary) << intact;
+  EXPECT_EQ(gpf({"run", "--resume", out.string(), "--quiet"}), 0);
+}
+
 TEST_F(Resume, NothingToResumeOrCorruptCheckpointIsAClearError) {
   EXPECT_EQ(gpf({"run", "--resume", (dir_ / "nowhere").string(), "--quiet"}), 1);
   fs::create_directories(dir_ / "bad");
