@@ -411,7 +411,7 @@ struct RunJob::State {
     summary.save(bytes);
     if (renderer) renderer->save(w);
     w.tag("GPFCKEND");
-    std::string file = bytes.str();
+    std::string file = std::move(bytes).str();  // no copy of a state that may be 100s of MB
     const std::uint64_t sum = fnv1a(file.data(), file.size());
     file.append(kChecksumTag, 8);
     file.append(reinterpret_cast<const char*>(&sum), sizeof sum);
