@@ -22,7 +22,6 @@ namespace gpf {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Close packing of disks, pi / (2 sqrt 3): no area fraction at or above it can exist.
 // Smallest channel length and periodic width: below three diameters the minimum-image pair
 // search of the engine is not meaningful.
 constexpr double kMinLength = 3;
