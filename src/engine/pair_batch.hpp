@@ -14,6 +14,9 @@ class PairBatch {
   // Lanes of a full 3 x 3 scan when the cells hold no more than usual: a little above the mean
   // count of a dense fluid (~9 with the disk itself), so that nearly every scan has this length.
   static constexpr int kFullScanLanes = 12;
+  // The same for a scan that leaves the disk itself out (away from the grid's edges): 88 % of
+  // them fit at nu = 0.7.
+  static constexpr int kInteriorScanLanes = 8;
 
   // Room for `capacity` candidates.
   void reserve(int capacity);

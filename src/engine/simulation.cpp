@@ -465,8 +465,9 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
   constexpr bool full = from_x == -1 && to_x == 1 && from_y == -1 && to_y == 1;
   if (full && ix >= 1 && ix < nx - 1 && iy >= 1 && iy < ny - 1) {
     // Away from every edge (nearly all scans): no image shifts, and the disk itself left out, so
-    // that eight lanes hold the others in most scans of a dense fluid (88 % at nu = 0.7).
-    test_candidates(i, cells_.members_around(ix, iy, i, id), 8, false, p);
+    // that fewer lanes hold the others.
+    test_candidates(i, cells_.members_around(ix, iy, i, id), PairBatch::kInteriorScanLanes, false,
+                    p);
     return;
   }
   int n = 0, visited = 0;
