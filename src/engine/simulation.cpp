@@ -228,7 +228,7 @@ void Simulation::advance_collisions(std::uint64_t collisions) {
     process(queue_.top(), last);
     maybe_sort_storage();
     const std::uint64_t now = counters_.collisions();
-    idle = now == seen ? idle + 1 : 0;
+    idle = (idle + 1) & -std::uint64_t(now == seen);  // no branch on the kind of event
     seen = now;
   }
   sync_all(last);
@@ -306,7 +306,8 @@ void Simulation::process(int i, double t) {
     // id then, so that the record's i and j do not.
     const int j = p.partner;
     const Pending& q = pending_[j];
-    if (q.partner == i && q.collision_time == t && id_of_[i] > id_of_[j])
+    // Bitwise: the partner predicted the same collision about half the time, at random.
+    if ((q.partner == i) & (q.collision_time == t) & (id_of_[i] > id_of_[j]))
       collide_pair(j, i, t);
     else
       collide_pair(i, j, t);
@@ -519,10 +520,13 @@ void Simulation::predict_crossing(int i, Pending& p) {
   const double ylo = (walls && iy == 0) ? -kNever : iy * ey;
   const double yhi = (walls && iy == cells_.ny() - 1) ? kNever : (iy + 1) * ey;
   const Crossing cy = linear_crossing(d.y, d.vy, ylo, yhi);
-  // Selects, not a branch: which edge comes first is a coin toss.
+  // Selects, not a branch: which edge comes first is a coin toss. Indexed, because GCC makes
+  // `along_x ? cx.time : cy.time` a branch.
   const bool along_x = cx.time <= cy.time;
-  p.crossing_time = d.t + (along_x ? cx.time : cy.time);
-  p.crossing = along_x ? (cx.dir > 0 ? 1 : 0) : (cy.dir > 0 ? 3 : 2);
+  const double times[2] = {cy.time, cx.time};
+  const int sides[2] = {2 + (cy.dir > 0), cx.dir > 0};
+  p.crossing_time = d.t + times[along_x];
+  p.crossing = sides[along_x];
 }
 
 void Simulation::predict(int i) {
