@@ -86,9 +86,13 @@ TEST(EventQueue, MatchesAReferenceUnderLongRandomHistories) {
 }
 
 // The pattern of a run, steady enough that the bucket width is rarely re-measured: events
-// beyond the ring (the tail of the exponential waits) must come back from the overflow in time.
+// beyond the ring (the tail of the exponential waits) must come back from the overflow in time,
+// also when they land in the bucket just being taken into the heap.
 TEST(EventQueue, MatchesAReferenceInARunLikeHistory) {
-  const int n = 4000;
+  // With a partner half the time (a mix of collisions and crossings), overflow entries land in
+  // the bucket being taken into the heap every ~3e4 steps at this size (seeds 1-9 measured with
+  // a queue that lost them).
+  const int n = 1000;
   gpf::EventQueue q(n);
   std::set<std::pair<double, int>> ref;
   std::vector<double> time(n, kInf);
@@ -106,7 +110,7 @@ TEST(EventQueue, MatchesAReferenceInARunLikeHistory) {
     ASSERT_EQ(now, ref.begin()->first) << "step " << step;
     ASSERT_EQ(time[q.top()], now) << "step " << step;
     set(q.top(), now + wait(rng));
-    set(static_cast<int>(rng() % n), now + wait(rng));  // the partner's old entry dies
+    if (rng() % 2) set(static_cast<int>(rng() % n), now + wait(rng));  // the partner's old entry dies
   }
 }
 
