@@ -62,8 +62,13 @@ class CellGrid {
   int members_around(int ix, int iy, int self, int* __restrict out) const {
     // Cells that hold at most kCopySlots (all dense systems) need no loop for the rest: without
     // it (GCC makes it a memmove call) nothing is spilled around the copies.
-    return capacity_ <= kCopySlots ? members_around<false>(ix, iy, self, out)
-                                   : members_around<true>(ix, iy, self, out);
+    // The usual capacity of cells of edge d (5, edges up to ~1.18 d) gets its block stride as
+    // a constant: the nine block addresses are then offsets from one register, not nine values
+    // spilled to the stack.
+    if (capacity_ == kDenseCapacity)
+      return members_around<false, kDenseCapacity + 1>(ix, iy, self, out);
+    return capacity_ <= kCopySlots ? members_around<false, 0>(ix, iy, self, out)
+                                   : members_around<true, 0>(ix, iy, self, out);
   }
   // Starts loading what members_around will read to leave `particle` out.
   void prefetch_slot(int particle) const { __builtin_prefetch(&slot_[particle]); }
@@ -76,9 +81,11 @@ class CellGrid {
   void load(class ArchiveReader& in);
 
  private:
-  template <bool kCrowded>
+  static constexpr int kDenseCapacity = 5;
+  // kStride: the block stride if known at compile time, else 0.
+  template <bool kCrowded, int kStride>
   int members_around(int ix, int iy, int self, int* __restrict out) const {
-    const int stride = capacity_ + 1;
+    const int stride = kStride > 0 ? kStride : capacity_ + 1;
     const int* __restrict b = block(index(ix - 1, iy - 1));
     const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(nx_) * stride;
     int n = 0;
