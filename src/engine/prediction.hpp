@@ -55,6 +55,25 @@ inline Crossing linear_crossing(double u, double v, double lo, double hi) {
   return {v != 0 ? t : kNever, (v > 0) - (v < 0)};
 }
 
+// Both linear crossings of a cell, along x and along y, computed side by side in one vector
+// (one division instead of two): without gravity this is the whole crossing prediction, made
+// after every collision. Lane by lane the operations of linear_crossing, so the same bits.
+inline void linear_crossings(double x, double y, double vx, double vy, double xlo, double xhi,
+                             double ylo, double yhi, Crossing& cx, Crossing& cy) {
+  typedef double Pair __attribute__((vector_size(16)));
+  typedef long long Mask __attribute__((vector_size(16)));
+  const Pair u = {x, y}, v = {vx, vy}, lo = {xlo, ylo}, hi = {xhi, yhi};
+  const Pair zero = {0.0, 0.0}, never = {kNever, kNever};
+  const Mask up = v > zero, down = v < zero;
+  const Pair edge = up ? hi : lo;
+  const Pair t = (edge - u) / v;
+  const Pair clamped = t > zero ? t : zero;
+  const Pair time = v != zero ? clamped : never;
+  const Mask dir = down - up;  // masks are -1 where true: (v > 0) - (v < 0)
+  cx = {time[0], static_cast<int>(dir[0])};
+  cy = {time[1], static_cast<int>(dir[1])};
+}
+
 // Crossing of [lo, hi] by u(t) = u + v t + g t^2 / 2 with g > 0 (gravity towards hi).
 // The upper edge is always reached eventually (the later root, so that a particle that has just
 // entered through hi and turns back is not sent back at once by round-off). The lower edge is

@@ -514,12 +514,17 @@ void Simulation::predict_crossing(int i, Pending& p) {
   const Disk& d = disks_[i];
   const int ix = d.ix, iy = d.iy;
   const double ex = cells_.edge_x(), ey = cells_.edge_y();
-  const Crossing cx = gravity_crossing(d.x, d.vx, config_.gravity, ix * ex, (ix + 1) * ex);
   // With walls the outer rows have no outer edge: the wall comes first.
   const bool walls = !cells_.periodic_y();
   const double ylo = (walls && iy == 0) ? -kNever : iy * ey;
   const double yhi = (walls && iy == cells_.ny() - 1) ? kNever : (iy + 1) * ey;
-  const Crossing cy = linear_crossing(d.y, d.vy, ylo, yhi);
+  Crossing cx, cy;
+  if (config_.gravity > 0) {
+    cx = gravity_crossing(d.x, d.vx, config_.gravity, ix * ex, (ix + 1) * ex);
+    cy = linear_crossing(d.y, d.vy, ylo, yhi);
+  } else {
+    linear_crossings(d.x, d.y, d.vx, d.vy, ix * ex, (ix + 1) * ex, ylo, yhi, cx, cy);
+  }
   // Selects, not a branch: which edge comes first is a coin toss. Indexed, because GCC makes
   // `along_x ? cx.time : cy.time` a branch.
   const bool along_x = cx.time <= cy.time;

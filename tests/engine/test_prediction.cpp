@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include "engine/prediction.hpp"
@@ -82,6 +83,30 @@ TEST(GravityCrossing, LinearWithoutGravity) {
   EXPECT_EQ(c.dir, +1);
   EXPECT_DOUBLE_EQ(c.time, 1.5);
   EXPECT_EQ(gravity_crossing(0.25, 0.0, 0.0, 0.0, 1.0).time, kNever);
+}
+
+// The two crossings side by side are those of linear_crossing, to the bit, for any signs of
+// the velocities (0 included), for centres inside, on and a round-off outside the cell.
+TEST(LinearCrossings, AgreeBitForBitWithOneAtATime) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> uni(-1, 1);
+  const double specials[] = {0.0, -0.0, 1e-300, -1e-300, 1e300, kNever, -kNever};
+  for (int trial = 0; trial < 100000; ++trial) {
+    double v[2] = {3 * uni(rng), 3 * uni(rng)};
+    double u[2] = {0.4 + 0.6 * uni(rng), 2.1 + 0.6 * uni(rng)};
+    if (trial % 5 == 0) v[trial % 2] = specials[trial / 5 % 7];
+    if (trial % 7 == 0) u[trial % 2] = trial % 2 ? 3.0 + 1e-15 : -1e-15;  // round-off outside
+    if (trial % 11 == 0) u[0] = 1.0;                                      // on an edge
+    const double ylo = trial % 3 ? 1.5 : -kNever, yhi = trial % 4 ? 3.0 : kNever;
+    Crossing cx, cy;
+    linear_crossings(u[0], u[1], v[0], v[1], 0.0, 1.0, ylo, yhi, cx, cy);
+    const Crossing rx = linear_crossing(u[0], v[0], 0.0, 1.0);
+    const Crossing ry = linear_crossing(u[1], v[1], ylo, yhi);
+    ASSERT_EQ(std::memcmp(&cx.time, &rx.time, sizeof(double)), 0) << "trial " << trial;
+    ASSERT_EQ(std::memcmp(&cy.time, &ry.time, sizeof(double)), 0) << "trial " << trial;
+    ASSERT_EQ(cx.dir, rx.dir) << "trial " << trial;
+    ASSERT_EQ(cy.dir, ry.dir) << "trial " << trial;
+  }
 }
 
 TEST(GravityCrossing, TurnsBackBeforeTheUpstreamEdge) {
