@@ -27,10 +27,14 @@ inline double pair_collision_time(double dx, double dy, double dvx, double dvy,
 
 // Time until a centre at y moving with vy reaches lo (vy < 0) or hi (vy > 0).
 // A centre already past its wall while moving outward collides at once.
+// Selects, not branches: which wall a disk moves towards is a coin toss.
 inline double wall_time(double y, double vy, double lo, double hi) {
-  if (vy < 0) return y <= lo ? 0 : (lo - y) / vy;
-  if (vy > 0) return y >= hi ? 0 : (hi - y) / vy;
-  return kNever;
+  const bool up = vy > 0;
+  const double edges[2] = {lo, hi};  // indexed: GCC turns `up ? hi : lo` into a branch
+  const double t = (edges[up] - y) / vy;
+  const bool past = (up & (y >= hi)) | (!up & (y <= lo));
+  const double times[2] = {t, 0.0};
+  return vy != 0 ? times[past] : kNever;
 }
 
 // max(0, t) that also maps NaN to 0, like std::fmax, but inlined: fmax is a libm call under

@@ -306,11 +306,10 @@ void Simulation::process(int i, double t) {
     // id then, so that the record's i and j do not.
     const int j = p.partner;
     const Pending& q = pending_[j];
-    // Bitwise: the partner predicted the same collision about half the time, at random.
-    if ((q.partner == i) & (q.collision_time == t) & (id_of_[i] > id_of_[j]))
-      collide_pair(j, i, t);
-    else
-      collide_pair(i, j, t);
+    // Selects: the partner predicted the same collision about half the time, at random.
+    const bool swap = (q.partner == i) & (q.collision_time == t) & (id_of_[i] > id_of_[j]);
+    const int first = i ^ ((i ^ j) & -static_cast<int>(swap));  // swap ? j : i, which GCC
+    collide_pair(first, i ^ j ^ first, t);                      // compiles to a branch
   } else {
     // The partner collided since this was predicted: predict afresh from here.
     ++counters_.stale_events;
