@@ -78,9 +78,11 @@ class EventQueue {
     std::uint32_t stamp;
     std::uint32_t unused;
   };
-  // A bucket is a chain of 64-byte chunks, one cache line each: slot 0 links to the previous
-  // chunk (its id field; 0 = none, chunk 0 is never used), slots 1-3 hold entries.
-  static constexpr std::uint32_t kChunkSlots = 4;
+  // A bucket is a chain of 128-byte chunks (two cache lines): slot 0 links to the previous
+  // chunk (its id field; 0 = none, chunk 0 is never used), slots 1-7 hold entries. With 64-byte
+  // chunks of 3 entries, chaining a new chunk on every third append to a bucket cost a
+  // mispredict about once per collision; appends still write one line.
+  static constexpr std::uint32_t kChunkSlots = 8;
   struct alignas(64) Chunk {
     Entry slot[kChunkSlots];
   };
