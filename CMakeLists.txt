@@ -144,6 +144,7 @@ if(BUILD_TESTING)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endfunction()
   gpf_test(test_engine
+    tests/engine/test_big_vector.cpp
     tests/engine/test_prediction.cpp
     tests/engine/test_pair_batch.cpp
     tests/engine/test_collision_rules.cpp

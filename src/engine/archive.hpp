@@ -20,8 +20,8 @@ class ArchiveWriter {
     static_assert(std::is_trivially_copyable_v<T>);
     out_.write(reinterpret_cast<const char*>(&value), sizeof(T));
   }
-  template <class T>
-  void put(const std::vector<T>& values) {
+  template <class T, class A>
+  void put(const std::vector<T, A>& values) {
     static_assert(std::is_trivially_copyable_v<T>);
     put(static_cast<std::uint64_t>(values.size()));
     out_.write(reinterpret_cast<const char*>(values.data()),
@@ -42,8 +42,8 @@ class ArchiveReader {
     static_assert(std::is_trivially_copyable_v<T>);
     read(reinterpret_cast<char*>(&value), sizeof(T));
   }
-  template <class T>
-  void get(std::vector<T>& values, std::uint64_t max_size = 1ULL << 34) {
+  template <class T, class A>
+  void get(std::vector<T, A>& values, std::uint64_t max_size = 1ULL << 34) {
     std::uint64_t n = 0;
     get(n);
     if (n > max_size / sizeof(T)) throw std::runtime_error("checkpoint: implausible array size");

@@ -59,7 +59,7 @@ void CellGrid::renumber(const std::vector<int>& new_of) {
     int* b = block(static_cast<int>(c));
     for (int s = 0; s < b[0]; ++s) b[1 + s] = new_of[b[1 + s]];
   }
-  std::vector<int> slot(slot_.size());
+  BigVector<int> slot(slot_.size());
   for (std::size_t p = 0; p < slot_.size(); ++p) slot[new_of[p]] = slot_[p];
   slot_.swap(slot);
 }

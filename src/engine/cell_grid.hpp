@@ -8,6 +8,8 @@
 #include <cstring>
 #include <vector>
 
+#include "engine/big_vector.hpp"
+
 namespace gpf {
 
 class CellGrid {
@@ -114,7 +116,7 @@ class CellGrid {
   int* block(int cell) {
     return &blocks_[static_cast<std::size_t>(cell) * (capacity_ + 1)];
   }
-  std::vector<int> blocks_, slot_;
+  BigVector<int> blocks_, slot_;
 };
 
 }  // namespace gpf

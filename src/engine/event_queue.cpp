@@ -337,8 +337,8 @@ void EventQueue::chain_of(std::uint32_t slot,
 }
 
 void EventQueue::renumber(const std::vector<int>& new_of) {
-  std::vector<Record> rec(rec_.size());
-  std::vector<std::uint8_t> hint(rec_.size());
+  BigVector<Record> rec(rec_.size());
+  BigVector<std::uint8_t> hint(rec_.size());
   for (std::size_t id = 0; id < rec_.size(); ++id) rec[new_of[id]] = rec_[id];
   for (std::size_t id = 0; id < rec_.size(); ++id) hint[new_of[id]] = hint_[id];
   rec_.swap(rec);

@@ -12,6 +12,8 @@
 #include <utility>
 #include <vector>
 
+#include "engine/big_vector.hpp"
+
 namespace gpf {
 
 class EventQueue {
@@ -142,11 +144,11 @@ class EventQueue {
   void sift_down(std::size_t pos);
   void heapify();
 
-  std::vector<Record> rec_;
-  std::vector<std::uint8_t> hint_;  // the low byte of each id's stamp
+  BigVector<Record> rec_;
+  BigVector<std::uint8_t> hint_;  // the low byte of each id's stamp
   std::vector<Entry> heap_;
   std::vector<Entry> overflow_;
-  std::vector<Chunk> pool_;
+  BigVector<Chunk> pool_;
   std::vector<std::uint32_t> free_;  // chunks not in any bucket
   // Per ring slot: the pool position (chunk * kChunkSlots + slot) after its last entry, 0 if
   // the bucket is empty. A position that is a multiple of kChunkSlots means a full chunk.

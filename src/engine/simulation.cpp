@@ -147,8 +147,8 @@ void Simulation::sort_storage() {
   if (static_cast<int>(old_of.size()) != n) throw std::logic_error("sort_storage: lost a disk");
   std::vector<std::int32_t> new_of(n);
   for (int k = 0; k < n; ++k) new_of[old_of[k]] = k;
-  std::vector<Disk> disks(n);
-  std::vector<Pending> pending(n);
+  BigVector<Disk> disks(n);
+  BigVector<Pending> pending(n);
   for (int k = 0; k < n; ++k) {
     const int old = old_of[k];
     disks[k] = disks_[old];

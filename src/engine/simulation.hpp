@@ -10,6 +10,7 @@
 #include <ostream>
 #include <vector>
 
+#include "engine/big_vector.hpp"
 #include "engine/cell_grid.hpp"
 #include "engine/config.hpp"
 #include "engine/event_queue.hpp"
@@ -174,11 +175,11 @@ class Simulation {
   EngineConfig config_;
   double lo_ = 0.5, hi_ = 0.5;  // range of centres between the walls
   double time_ = 0;
-  std::vector<Disk> disks_;
+  BigVector<Disk> disks_;
   // Storage index k holds the disk users know as id_of_[k]; index_of_ is the inverse.
   std::vector<std::int32_t> id_of_, index_of_;
   std::uint64_t next_sort_crossings_ = 0;  // cell_crossings count of the next automatic sort
-  std::vector<Pending> pending_;
+  BigVector<Pending> pending_;
   CellGrid cells_;
   EventQueue queue_;
   PairBatch batch_;  // scratch arrays of scan_neighbourhood
