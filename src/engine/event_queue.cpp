@@ -35,7 +35,6 @@ void EventQueue::reset(int n) {
   slots_ = static_cast<int>(std::bit_ceil(
       static_cast<unsigned>(std::max(16, static_cast<int>(4 * n / events_per_bucket(n))))));
   heap_.clear();
-  heap_.reserve(64);
   overflow_.clear();
   pool_.assign(1, Chunk{});  // chunk 0 is the "no chunk" link
   walk_ = 0;
@@ -251,7 +250,7 @@ void EventQueue::rebuild() {
 void EventQueue::release_slack() {
   // A heap that once held a whole queue (all times in one bucket, before the first retune)
   // need not keep that memory.
-  if (heap_.capacity() > 4 * heap_.size() + 1024) heap_.shrink_to_fit();
+  heap_.release_slack();
 }
 
 void EventQueue::retune(double now) {
@@ -308,13 +307,10 @@ void EventQueue::sift_up(std::size_t pos) {
 
 void EventQueue::sift_down(std::size_t pos) {
   const Entry e = heap_[pos];
-  const std::size_t n = heap_.size();
   for (;;) {
-    std::size_t child = 2 * pos + 1;
-    if (child >= n) break;
+    std::size_t child = 2 * pos + 1;  // children past the end are +inf padding
     // The smaller child by a select: which one it is is a coin toss for the branch predictor.
-    const std::size_t right = child + 1 < n ? child + 1 : child;
-    child += heap_[right].time < heap_[child].time;
+    child += heap_[child + 1].time < heap_[child].time;
     if (!(heap_[child].time < e.time)) break;
     heap_[pos] = heap_[child];
     pos = child;
@@ -366,7 +362,8 @@ void EventQueue::save(ArchiveWriter& out) const {
       for (std::uint32_t k = 1; k <= last; ++k) ring.push_back(pool_[c].slot[k]), ++count[s];
   }
   out.tag("EVQLAZY1");
-  out.put(rec_), out.put(heap_), out.put(overflow_), out.put(count), out.put(ring);
+  const std::vector<Entry> heap(heap_.begin(), heap_.end());
+  out.put(rec_), out.put(heap), out.put(overflow_), out.put(count), out.put(ring);
   out.put(slots_), out.put(current_), out.put(in_ring_), out.put(inv_width_);
   out.put(popped_in_cycle_), out.put(events_in_cycle_), out.put(updates_since_retune_);
   out.put(stored_), out.put(finite_), out.put(until_rebuild_);
@@ -376,7 +373,10 @@ void EventQueue::load(ArchiveReader& in) {
   in.expect("EVQLAZY1");
   std::vector<std::uint32_t> count;
   std::vector<Entry> ring;
-  in.get(rec_), in.get(heap_), in.get(overflow_), in.get(count), in.get(ring);
+  std::vector<Entry> heap;
+  in.get(rec_), in.get(heap), in.get(overflow_), in.get(count), in.get(ring);
+  heap_.clear();
+  for (const Entry& e : heap) heap_.push_back(e);
   in.get(slots_), in.get(current_), in.get(in_ring_), in.get(inv_width_);
   in.get(popped_in_cycle_), in.get(events_in_cycle_), in.get(updates_since_retune_);
   in.get(stored_), in.get(finite_), in.get(until_rebuild_);
@@ -391,8 +391,8 @@ void EventQueue::load(ArchiveReader& in) {
       count.size() != static_cast<std::size_t>(slots_) || counted != ring.size() ||
       static_cast<std::int64_t>(ring.size()) != in_ring_ ||
       stored_ != static_cast<std::int64_t>(heap_.size() + overflow_.size() + ring.size()) ||
-      bad(heap_) || bad(overflow_) || bad(ring) || current_ < -kMaxBucket ||
-      current_ > kMaxBucket || !(inv_width_ > 0 && inv_width_ <= 1e300))
+      bad(heap) || bad(overflow_) || bad(ring) || current_ < -kMaxBucket || current_ > kMaxBucket ||
+      !(inv_width_ > 0 && inv_width_ <= 1e300))
     throw std::runtime_error("checkpoint: inconsistent event queue");
   hint_.resize(rec_.size());
   for (std::size_t id = 0; id < rec_.size(); ++id)

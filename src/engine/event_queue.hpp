@@ -146,7 +146,43 @@ class EventQueue {
 
   BigVector<Record> rec_;
   BigVector<std::uint8_t> hint_;  // the low byte of each id's stamp
-  std::vector<Entry> heap_;
+  // The heap's array, followed by entries at +inf up to twice its size and more: every node
+  // then has two children to compare, and sift_down ends only where its entry fits, not also
+  // where the array ends (two exits to guess were a mispredict more per event).
+  class PaddedHeap {
+   public:
+    std::size_t size() const { return n_; }
+    bool empty() const { return n_ == 0; }
+    Entry& operator[](std::size_t k) { return slots_[k]; }
+    const Entry& operator[](std::size_t k) const { return slots_[k]; }
+    const Entry* begin() const { return slots_.data(); }
+    const Entry* end() const { return slots_.data() + n_; }
+    Entry* begin() { return slots_.data(); }
+    Entry* end() { return slots_.data() + n_; }
+    const Entry& back() const { return slots_[n_ - 1]; }
+    void push_back(const Entry& e) {
+      if (slots_.size() < 2 * n_ + 5) slots_.resize(4 * n_ + 8, kPad);
+      slots_[n_++] = e;
+    }
+    void pop_back() { slots_[--n_] = kPad; }
+    void clear() {
+      std::fill(slots_.begin(), slots_.begin() + static_cast<std::ptrdiff_t>(n_), kPad);
+      n_ = 0;
+    }
+    std::size_t capacity() const { return slots_.capacity(); }
+    void release_slack() {
+      if (slots_.size() > 8 * n_ + 1024) {
+        slots_.resize(4 * n_ + 8);
+        slots_.shrink_to_fit();
+      }
+    }
+
+   private:
+    static constexpr Entry kPad{kInf, 0, 0};
+    std::vector<Entry> slots_;
+    std::size_t n_ = 0;
+  };
+  PaddedHeap heap_;
   std::vector<Entry> overflow_;
   BigVector<Chunk> pool_;
   std::vector<std::uint32_t> free_;  // chunks not in any bucket
