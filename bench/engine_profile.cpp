@@ -4,10 +4,10 @@
 // Usage: engine_profile box|channel N NU WARMUP_PER_PARTICLE COLLISIONS
 // Not a CMake target (built by hand against the engine sources, with -g for cg_annotate, and
 // the flags CMake gives the engine):
-//   g++ -O3 -g -std=c++20 -DNDEBUG -Isrc -fno-math-errno -fno-trapping-math -c \
-//       src/engine/pair_batch.cpp -o /tmp/pair_batch.o
-//   g++ -O3 -g -std=c++20 -DNDEBUG -Isrc -fno-math-errno bench/engine_profile.cpp \
-//       $(ls src/engine/*.cpp | grep -v pair_batch) /tmp/pair_batch.o -o ep
+//   g++ -O3 -g -std=c++20 -DNDEBUG -Isrc -fno-math-errno -ffp-contract=off -fno-trapping-math \
+//       -c src/engine/pair_batch.cpp -o /tmp/pair_batch.o
+//   g++ -O3 -g -std=c++20 -DNDEBUG -Isrc -fno-math-errno -ffp-contract=off \
+//       bench/engine_profile.cpp $(ls src/engine/*.cpp | grep -v pair_batch) /tmp/pair_batch.o -o ep
 // Cachegrind takes its LL size from the host, which here reports 512 MB: give a real one,
 // e.g. --D1=49152,12,64 --LL=33554432,16,64 (48 kB L1, 32 MB L3), or LL misses read zero.
 #include <chrono>
