@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/progress.hpp"
 #include "engine/simulation.hpp"
 
 namespace gpf {
@@ -71,24 +72,28 @@ Measurement measure(const EngineConfig& config, double warmup_per_particle, doub
   return m;
 }
 
-// The fastest of `repeat` measurements (other jobs on the machine only ever slow a run down),
-// and how much slower the slowest was: the spread says how far to trust the figure.
+// The fastest of the repeated measurements of one configuration (other jobs on the machine only
+// ever slow a run down), and how much slower the slowest was: the spread says how far to trust
+// the figure.
 struct Repeated {
   Measurement best;
-  double spread = 1;  // slowest time per collision / fastest
-};
-
-Repeated measure_repeated(const EngineConfig& config, double warmup, double seconds, int repeat) {
-  Repeated r;
-  double slowest = 0;
-  for (int k = 0; k < repeat; ++k) {
-    const Measurement m = measure(config, warmup, seconds);
-    if (k == 0 || m.rate > r.best.rate) r.best = m;
+  double slowest = 0;  // time per collision
+  int count = 0;
+  void add(const Measurement& m) {
+    if (count++ == 0 || m.rate > best.rate) best = m;
     slowest = std::max(slowest, m.ns_per_collision);
   }
-  r.spread = slowest / r.best.ns_per_collision;
-  return r;
-}
+  double spread() const { return slowest / best.ns_per_collision; }
+};
+
+// One configuration to measure: a case of the table or a row of the scaling list.
+struct Job {
+  const BenchCase* bench_case;  // null for a scaling row
+  int particles;
+  EngineConfig config;
+  double warmup, seconds;
+  Repeated result;
+};
 
 }  // namespace
 
@@ -100,45 +105,68 @@ int run_bench(const BenchOptions& options) {
       {"d", "dilute channel nu=0.015 e_n=0.99 beta_w=0.1", paper_channel(0.015, 0.99, 0.1), 2000,
        1e6},
   };
-  const int repeat = std::max(1, options.repeat);
-  fmt::print("gpf bench: one thread, {:.1f} s per case after warmup", options.seconds);
-  if (repeat > 1) fmt::print(", best of {} (spread: slowest / fastest time per collision)", repeat);
-  fmt::print("\n{:<4}{:<44}{:>9}{:>12}{:>10}{:>9}{:>10}{:>8}{:>8}{}\n", "", "case", "N", "coll/s",
-             "target", "ns/coll", "B/disk", "cross", "stale", repeat > 1 ? "  spread" : "");
-  bool any = false;
-  for (const auto& c : cases) {
-    if (!options.only.empty() && options.only != c.name) continue;
-    any = true;
-    const Repeated r = measure_repeated(c.config, c.warmup_per_particle, options.seconds, repeat);
-    const Measurement& m = r.best;
-    fmt::print("{:<4}{:<44}{:>9}{:>12.3g}{:>10.2g}{:>9.0f}{:>10.0f}{:>8.2f}{:>8.2f}", c.name,
-               c.what, c.config.particles, m.rate, c.target, m.ns_per_collision, m.bytes,
-               m.crossings, m.stale);
-    if (repeat > 1) fmt::print("{:>8.2f}", r.spread);
-    fmt::print("\n");
-    std::fflush(stdout);
-  }
-  if (options.only.empty() || options.only == "scaling") {
-    any = true;
-    fmt::print("\ncost per collision against N (periodic elastic, nu = 0.70):\n");
-    fmt::print("{:>9}{:>12}{:>10}{:>16}{}\n", "N", "coll/s", "ns/coll", "ns/coll/log2N",
-               repeat > 1 ? "  spread" : "");
-    for (int n : {1000, 10000, 100000, 1000000}) {
-      const Repeated r =
-          measure_repeated(periodic_elastic(n, 0.70), 2, options.seconds / 2, repeat);
-      const Measurement& m = r.best;
-      fmt::print("{:>9}{:>12.3g}{:>10.0f}{:>16.1f}", n, m.rate, m.ns_per_collision,
-                 m.ns_per_collision / std::log2(n));
-      if (repeat > 1) fmt::print("{:>8.2f}", r.spread);
-      fmt::print("\n");
-      std::fflush(stdout);
-    }
-  }
-  if (!any) {
+  std::vector<Job> jobs;
+  for (const auto& c : cases)
+    if (options.only.empty() || options.only == c.name)
+      jobs.push_back(
+          {&c, c.config.particles, c.config, c.warmup_per_particle, options.seconds, {}});
+  const bool scaling = options.only.empty() || options.only == "scaling";
+  if (scaling)
+    for (int n : {1000, 10000, 100000, 1000000})
+      jobs.push_back({nullptr, n, periodic_elastic(n, 0.70), 2, options.seconds / 2, {}});
+  if (jobs.empty()) {
     fmt::print(stderr, "gpf bench: error: --only {} is not a case; allowed: a, b, c, d, scaling\n",
                options.only);
     return 2;
   }
+  const int repeat = std::max(1, options.repeat);
+  fmt::print("gpf bench: one thread, {:.1f} s per case after warmup", options.seconds);
+  if (repeat > 1)
+    fmt::print(", best of {} rounds over all cases (spread: slowest / fastest time per collision)",
+               repeat);
+  fmt::print("\n");
+  std::fflush(stdout);
+  // Round by round over all cases rather than each case K times in a row: a minute in which the
+  // host is busy then slows one measurement of every case, not every measurement of one case.
+  const bool show_rounds = repeat > 1 && Progress::wanted(options.quiet);
+  for (int round = 0; round < repeat; ++round) {
+    if (show_rounds) {
+      fmt::print(stderr, "\rround {} of {}", round + 1, repeat);
+      std::fflush(stderr);
+    }
+    for (Job& job : jobs) job.result.add(measure(job.config, job.warmup, job.seconds));
+  }
+  if (show_rounds) fmt::print(stderr, "\r{:24}\r", "");
+  const char* spread_head = repeat > 1 ? "  spread" : "";
+  bool header = false;
+  for (const Job& job : jobs) {
+    if (!job.bench_case) continue;
+    if (!header)
+      fmt::print("{:<4}{:<44}{:>9}{:>12}{:>10}{:>9}{:>10}{:>8}{:>8}{}\n", "", "case", "N", "coll/s",
+                 "target", "ns/coll", "B/disk", "cross", "stale", spread_head);
+    header = true;
+    const BenchCase& c = *job.bench_case;
+    const Measurement& m = job.result.best;
+    fmt::print("{:<4}{:<44}{:>9}{:>12.3g}{:>10.2g}{:>9.0f}{:>10.0f}{:>8.2f}{:>8.2f}", c.name,
+               c.what, c.config.particles, m.rate, c.target, m.ns_per_collision, m.bytes,
+               m.crossings, m.stale);
+    if (repeat > 1) fmt::print("{:>8.2f}", job.result.spread());
+    fmt::print("\n");
+  }
+  if (scaling) {
+    fmt::print("\ncost per collision against N (periodic elastic, nu = 0.70):\n");
+    fmt::print("{:>9}{:>12}{:>10}{:>16}{}\n", "N", "coll/s", "ns/coll", "ns/coll/log2N",
+               spread_head);
+    for (const Job& job : jobs) {
+      if (job.bench_case) continue;
+      const Measurement& m = job.result.best;
+      fmt::print("{:>9}{:>12.3g}{:>10.0f}{:>16.1f}", job.particles, m.rate, m.ns_per_collision,
+                 m.ns_per_collision / std::log2(job.particles));
+      if (repeat > 1) fmt::print("{:>8.2f}", job.result.spread());
+      fmt::print("\n");
+    }
+  }
+  std::fflush(stdout);
   return 0;
 }
 

@@ -89,7 +89,8 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--seconds", bench.seconds, "Seconds per case")->check(CLI::PositiveNumber);
   bench_cmd
       ->add_option("--repeat", bench.repeat,
-                   "Measure each case this many times and print the fastest, with the spread")
+                   "Measure all cases this many times, round by round, and print the fastest of "
+                   "each, with the spread")
       ->check(CLI::Range(1, 100));
   bench_cmd->add_flag("--quiet,-q", bench.quiet, "Print only the results");
   bool bench_render = false;
