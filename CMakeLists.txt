@@ -30,7 +30,7 @@ target_include_directories(gpf_engine PUBLIC src)
 # sqrt need not set errno, and no FP exception is ever trapped: both leave every IEEE value as
 # it is, and they let the pair kernel compute all lanes and select, i.e. vectorise.
 # No contraction of a * b + c into FMA anywhere (GCC contracts by default even in ISO mode):
-# a build for a newer processor (-march=native) then gives the same trajectories as the portable one.
+# a build for a newer processor (-march=native) then follows the portable build's trajectories.
 target_compile_options(gpf_engine PRIVATE -fno-math-errno -ffp-contract=off)
 set_source_files_properties(src/engine/pair_batch.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 

@@ -7,7 +7,9 @@
 // bucket's tail chunk) instead of the three or four list neighbours a linked queue touches,
 // and the heap holds the times themselves, so sifts never leave it. That is what keeps a
 // million-disk run from stalling on cache misses.
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <utility>
 #include <vector>
