@@ -89,7 +89,6 @@ struct Repeated {
 // One configuration to measure: a case of the table or a row of the scaling list.
 struct Job {
   const BenchCase* bench_case;  // null for a scaling row
-  int particles;
   EngineConfig config;
   double warmup, seconds;
   Repeated result;
@@ -108,12 +107,11 @@ int run_bench(const BenchOptions& options) {
   std::vector<Job> jobs;
   for (const auto& c : cases)
     if (options.only.empty() || options.only == c.name)
-      jobs.push_back(
-          {&c, c.config.particles, c.config, c.warmup_per_particle, options.seconds, {}});
+      jobs.push_back({&c, c.config, c.warmup_per_particle, options.seconds, {}});
   const bool scaling = options.only.empty() || options.only == "scaling";
   if (scaling)
     for (int n : {1000, 10000, 100000, 1000000})
-      jobs.push_back({nullptr, n, periodic_elastic(n, 0.70), 2, options.seconds / 2, {}});
+      jobs.push_back({nullptr, periodic_elastic(n, 0.70), 2, options.seconds / 2, {}});
   if (jobs.empty()) {
     fmt::print(stderr, "gpf bench: error: --only {} is not a case; allowed: a, b, c, d, scaling\n",
                options.only);
@@ -160,8 +158,9 @@ int run_bench(const BenchOptions& options) {
     for (const Job& job : jobs) {
       if (job.bench_case) continue;
       const Measurement& m = job.result.best;
-      fmt::print("{:>9}{:>12.3g}{:>10.0f}{:>16.1f}", job.particles, m.rate, m.ns_per_collision,
-                 m.ns_per_collision / std::log2(job.particles));
+      const int n = job.config.particles;
+      fmt::print("{:>9}{:>12.3g}{:>10.0f}{:>16.1f}", n, m.rate, m.ns_per_collision,
+                 m.ns_per_collision / std::log2(n));
       if (repeat > 1) fmt::print("{:>8.2f}", job.result.spread());
       fmt::print("\n");
     }
