@@ -244,12 +244,6 @@ void EventQueue::rebuild() {
   std::vector<Entry> all;
   collect_live(all);
   for (const Entry& e : all) place(e);
-  release_slack();
-}
-
-void EventQueue::release_slack() {
-  // A heap that once held a whole queue (all times in one bucket, before the first retune)
-  // need not keep that memory.
   heap_.release_slack();
 }
 
@@ -275,7 +269,7 @@ void EventQueue::retune(double now) {
   popped_in_cycle_ = events_in_cycle_ = 0;
   updates_since_retune_ = 0;
   for (const Entry& e : all) place(e);
-  release_slack();
+  heap_.release_slack();
 }
 
 void EventQueue::heap_push(const Entry& e) {

@@ -129,7 +129,6 @@ class EventQueue {
   void retune(double now);                     // new bucket width from the observed event rate
   void rebuild();                              // drops every dead entry and re-places the live ones
   void collect_live(std::vector<Entry>& out);  // takes every live entry out, empties the rest
-  void release_slack();                        // frees the heap's memory from a past peak
   // The chunks of a bucket in the order they were filled, with their entry counts.
   void chain_of(std::uint32_t slot,
                 std::vector<std::pair<std::uint32_t, std::uint32_t>>& chunks) const;
@@ -172,6 +171,8 @@ class EventQueue {
       n_ = 0;
     }
     std::size_t capacity() const { return slots_.capacity(); }
+    // A heap that once held a whole queue (all times in one bucket, before the first retune)
+    // need not keep that memory.
     void release_slack() {
       if (slots_.size() > 8 * n_ + 1024) {
         slots_.resize(4 * n_ + 8);
