@@ -89,6 +89,12 @@ class Resume : public ::testing::Test {
   fs::path dir_;
 };
 
+// A kill can land after a run has written its files but before the process exits. The run
+// removes its checkpoint last, once summary.json is in place: a killed run without one finished.
+bool finished(const fs::path& out) {
+  return !fs::exists(out / "checkpoint.gpf") && fs::exists(out / "summary.json");
+}
+
 void expect_identical_runs(const fs::path& a, const fs::path& b) {
   const gpf::H5mdReader ra(a), rb(b);
   ASSERT_EQ(ra.observables(), rb.observables());
@@ -127,6 +133,7 @@ TEST_F(Resume, KilledAndResumedRunMatchesTheUnkilledOneBitForBit) {
   for (double after : {0.12, 0.2, 0.33}) {
     status = gpf({"run", "--resume", killed.string(), "--quiet"}, after);
     ++sessions;
+    if (status == -SIGKILL && finished(killed)) status = 0;
     if (status != -SIGKILL) break;
   }
   if (status == -SIGKILL) status = gpf({"run", "--resume", killed.string(), "--quiet"}), ++sessions;
@@ -199,6 +206,7 @@ TEST_F(Resume, MovieWithoutPngFramesHoldsEveryFrameAfterResumes) {
   ASSERT_EQ(gpf(with({"run", scene, "--out", killed.string()}), -1, killed / "checkpoint.gpf"),
             -SIGKILL);
   int status = gpf({"run", "--resume", killed.string(), "--quiet"}, 0.15);
+  if (status == -SIGKILL && finished(killed)) status = 0;
   if (status == -SIGKILL) status = gpf({"run", "--resume", killed.string(), "--quiet"});
   ASSERT_EQ(status, 0);
   EXPECT_EQ(probe_movie(killed / "movie.mp4").frames, frames);
