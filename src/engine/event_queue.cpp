@@ -58,32 +58,36 @@ std::size_t EventQueue::memory_bytes() const {
          (free_.capacity() + tail_.capacity()) * sizeof(std::uint32_t);
 }
 
-void EventQueue::update(int id, double time) {
+EventQueue::Entry EventQueue::restamp(int id, double time) {
   Record& r = rec_[id];
-  const std::uint32_t old_stamp = r.stamp;
-  finite_ -= r.time < kInf;
+  finite_ += (time < kInf) - (r.time < kInf);
   r.time = time;
-  r.stamp = old_stamp + 1;  // the old entry, wherever it is, is dead from now on
+  ++r.stamp;  // the old entry, wherever it is, is dead from now on
   hint_[id] = static_cast<std::uint8_t>(r.stamp);
-  const bool keep = time < kInf;  // an id with no event has no entry at all
-  finite_ += keep;
-  const Entry e{time, id, r.stamp};
-  // The root is usually the event just handled: take it out now rather than let it surface
-  // dead, and when the new time is in the current bucket, reuse its place.
-  if (!heap_.empty() && heap_[0].id == id && heap_[0].stamp == old_stamp) {
-    walk_step();  // once per event handled: far enough apart for each chunk to arrive
-    const std::int64_t k = bucket_of(time);
-    if (keep && k <= current_) {
-      heap_[0] = e;
-      sift_down(0);
-    } else {
-      pop_root();
-      if (keep) ++stored_, place(e, k);
-    }
-  } else if (keep) {
-    ++stored_;
-    place(e);
+  return {time, id, r.stamp};
+}
+
+void EventQueue::update(int id, double time) {
+  const Entry e = restamp(id, time);
+  if (time < kInf) ++stored_, place(e);  // an id with no event has no entry at all
+  check_limits();
+}
+
+void EventQueue::update_top(int id, double time) {
+  const Entry e = restamp(id, time);
+  walk_step();  // once per event handled: far enough apart for each chunk to arrive
+  const std::int64_t k = bucket_of(time);
+  if (time < kInf && k <= current_) {
+    heap_[0] = e;  // still the earliest bucket: reuse the root's place
+    sift_down(0);
+  } else {
+    pop_root();
+    if (time < kInf) ++stored_, place(e, k);
   }
+  check_limits();
+}
+
+void EventQueue::check_limits() {
   // A bucket far too wide piles events into the heap: re-measure, at most once per N updates.
   // (A heap eight buckets' worth large.)
   if (heap_.size() > heap_limit_ && ++updates_since_retune_ > size()) retune(heap_[0].time);

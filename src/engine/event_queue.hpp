@@ -53,7 +53,13 @@ class EventQueue {
   void prefetch(int id) const { __builtin_prefetch(&rec_[id]); }
   std::size_t memory_bytes() const;
 
+  // Gives id a new time (+inf: no event); its old entry, wherever it is, is dead from then on.
   void update(int id, double time);
+  // The same for the id at the top, whose event the caller has just handled: its entry leaves
+  // the heap at once (or takes the new time in place) instead of surfacing dead later. Only for
+  // top(): a caller knows which id that is, where testing for it here was a coin toss for the
+  // branch predictor (the top and a collision partner alternate).
+  void update_top(int id, double time);
   // Re-measures the bucket width from the pending times (after a bulk of updates).
   void retune_now() {
     if (size() > 0) retune(earliest_pending());
@@ -123,6 +129,9 @@ class EventQueue {
   // chunk and returns the position of its first entry. Apart, so that append stays small.
   [[gnu::noinline]] std::uint32_t chain_chunk(std::uint32_t tail);
   void set_limits();  // heap_limit_ and dead_limit_ from size()
+  // Stamps id's record with the new time; returns its new entry.
+  Entry restamp(int id, double time);
+  void check_limits();  // retune or rebuild when the heap or the dead entries grew too large
   void take_bucket(std::uint32_t slot, std::vector<Entry>& out);  // empties it, in chain order
   void refill();  // advance to the next non-empty bucket
   void redistribute_overflow();

@@ -118,7 +118,7 @@ void Simulation::init_common() {
   schedule_next_sort();
   reserve_scratch();
   queue_.reset(size());
-  for (int i = 0; i < size(); ++i) predict(i);
+  for (int i = 0; i < size(); ++i) predict(i), schedule(i);
   queue_.retune_now();
 }
 
@@ -203,7 +203,7 @@ void Simulation::follow_mean_flow() {
   frame_t_ = time_;
   frame_v_ += mean;
   for (Disk& d : disks_) d.vx -= mean;
-  for (int i = 0; i < size(); ++i) predict(i);
+  for (int i = 0; i < size(); ++i) predict(i), schedule(i);
 }
 
 void Simulation::advance_to(double t) {
@@ -310,11 +310,14 @@ void Simulation::process(int i, double t) {
     const bool swap = (q.partner == i) & (q.collision_time == t) & (id_of_[i] > id_of_[j]);
     const int first = i ^ ((i ^ j) & -static_cast<int>(swap));  // swap ? j : i, which GCC
     collide_pair(first, i ^ j ^ first, t);                      // compiles to a branch
+    reschedule_top(i);
+    schedule(j);
   } else {
     // The partner collided since this was predicted: predict afresh from here.
     ++counters_.stale_events;
     sync(i, t);
     predict(i);
+    reschedule_top(i);
   }
 }
 
@@ -379,6 +382,7 @@ void Simulation::collide_wall(int i, bool high, double t) {
     observer_->on_collision({high ? CollisionKind::wall_high : CollisionKind::wall_low, id_of_[i],
                              -1, t, lab_x(a.x, t), a.y, 0.0, 0.0, dpx, dpy, loss, elastic});
   predict(i);
+  reschedule_top(i);
 }
 
 void Simulation::cross_cell(int i, double t) {
@@ -425,7 +429,7 @@ void Simulation::cross_cell(int i, double t) {
       break;
   }
   predict_crossing(i, p);
-  schedule(i);
+  reschedule_top(i);
 }
 
 inline void Simulation::test_candidates(int i, int n, int min_lanes, bool shifted, Pending& p) {
@@ -547,12 +551,16 @@ void Simulation::predict(int i) {
   }
   scan_neighbourhood<-1, 1, -1, 1>(i, d.ix, d.iy, p);
   predict_crossing(i, p);
-  schedule(i);
 }
 
 void Simulation::schedule(int i) {
   const Pending& p = pending_[i];
   queue_.update(i, std::min(p.collision_time, p.crossing_time));
+}
+
+void Simulation::reschedule_top(int i) {
+  const Pending& p = pending_[i];
+  queue_.update_top(i, std::min(p.collision_time, p.crossing_time));
 }
 
 void Simulation::snapshot(Snapshot& out) const {

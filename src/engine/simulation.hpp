@@ -146,12 +146,12 @@ class Simulation {
   void process(int i, double t);
   // Starts loading what the events of a bucket just moved into the queue's heap will need.
   void prefetch_bucket();
-  std::uint64_t prefetched_refill_ = 0;  // queue_.refills() when prefetch_bucket last ran
-  std::vector<int> bucket_ids_;          // its scratch
-  void collide_pair(int i, int j, double t);
+  std::uint64_t prefetched_refill_ = 0;       // queue_.refills() when prefetch_bucket last ran
+  std::vector<int> bucket_ids_;               // its scratch
+  void collide_pair(int i, int j, double t);  // predicts both; the caller schedules them
   void collide_wall(int i, bool high, double t);
   void cross_cell(int i, double t);
-  void predict(int i);  // full re-prediction, disk i at its own clock
+  void predict(int i);  // full re-prediction of pending_[i], disk i at its own clock
   // Collisions of i with the disks of the cells at offsets [from, to] around (ix, iy).
   template <int from_x, int to_x, int from_y, int to_y>
   void scan_neighbourhood(int i, int ix, int iy, Pending& p);
@@ -160,7 +160,10 @@ class Simulation {
   [[gnu::always_inline]] void test_candidates(int i, int n, int min_lanes, bool shifted,
                                               Pending& p);
   void predict_crossing(int i, Pending& p);
+  // pending_[i]'s earliest event into the queue; reschedule_top for the disk whose event is
+  // being handled (the queue's top), schedule for any other.
   void schedule(int i);
+  void reschedule_top(int i);
   void sync_all(double t);
   void follow_mean_flow();  // re-centre the frame on the mean velocity if it drifted
   double frame_offset(double t) const { return frame_x_ + frame_v_ * (t - frame_t_); }

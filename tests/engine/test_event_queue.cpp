@@ -98,10 +98,10 @@ TEST(EventQueue, MatchesAReferenceInARunLikeHistory) {
   std::vector<double> time(n, kInf);
   std::mt19937_64 rng(9);
   std::exponential_distribution<double> wait(1.0);
-  auto set = [&](int i, double v) {
+  auto set = [&](int i, double v, bool top = false) {
     if (time[i] < kInf) ref.erase({time[i], i});
     ref.insert({time[i] = v, i});
-    q.update(i, v);
+    top ? q.update_top(i, v) : q.update(i, v);
   };
   for (int i = 0; i < n; ++i) set(i, wait(rng));
   q.retune_now();
@@ -109,8 +109,9 @@ TEST(EventQueue, MatchesAReferenceInARunLikeHistory) {
     const double now = q.top_time();
     ASSERT_EQ(now, ref.begin()->first) << "step " << step;
     ASSERT_EQ(time[q.top()], now) << "step " << step;
-    set(q.top(), now + wait(rng));
-    if (rng() % 2) set(static_cast<int>(rng() % n), now + wait(rng));  // the partner's old entry dies
+    set(q.top(), now + wait(rng), true);
+    if (rng() % 2)
+      set(static_cast<int>(rng() % n), now + wait(rng));  // the partner's old entry dies
   }
 }
 
@@ -125,7 +126,7 @@ TEST(EventQueue, HandsOutEveryIdOfOneEqualTimeOnce) {
     const int i = q.top();
     ASSERT_FALSE(seen[i]);
     seen[i] = true;
-    q.update(i, kInf);
+    q.update_top(i, kInf);  // handled, and no event after it
   }
   EXPECT_EQ(q.top_time(), kInf);
 }
@@ -142,7 +143,8 @@ static void feed(gpf::EventQueue& q, std::uint64_t seed, int steps, int n,
     const int r = static_cast<int>(ids() % n);
     const int i = handle_top ? q.top() : (map ? (*map)[r] : r);
     if (tops) tops->push_back(handle_top ? i : -1), tops->push_back(q.runner_up(0));
-    q.update(i, source.next(now, step % 7 == 0 ? 1 : 0));
+    const double next = source.next(now, step % 7 == 0 ? 1 : 0);
+    handle_top ? q.update_top(i, next) : q.update(i, next);
   }
 }
 
@@ -208,14 +210,14 @@ TEST(EventQueue, RenumberKeepsTheOrderOfTops) {
 
 // The queue's memory for n ids, from its design: at most 3n + 4097 entries stored (n live, the
 // rest dead: a rebuild drops them past 2n + 4096); each of heap, overflow and the bucket
-// scratch holds at most that many 16-byte entries and the chunk pool (64-byte chunks of 3) a
-// third of them plus one chunk per bucket (n/32 buckets rounded up to a power of two: at
-// most n/16); vectors
-// may have twice the capacity they use; plus 17 bytes per id and 4 per bucket.
+// scratch holds at most that many 16-byte entries and the chunk pool (128-byte chunks of 7, and
+// a 4-byte free-list slot each) a seventh of them plus one chunk per bucket (from 16384 ids on,
+// n/32 buckets rounded up to a power of two: at most n/16); vectors may have twice the capacity
+// they use; plus 17 bytes per id and 4 per bucket.
 static double memory_bound(int n) {
   const double stored = 3.0 * n + 4097, buckets = std::max(16, n / 16);
-  const double chunks = stored / 3 + buckets + 1;
-  return 17.0 * n + 2 * (3 * 16 * stored + 68 * chunks) + 4 * buckets;
+  const double chunks = stored / 7 + buckets + 1;
+  return 17.0 * n + 2 * (3 * 16 * stored + 132 * chunks) + 4 * buckets;
 }
 
 TEST(EventQueue, MemoryStaysBoundedWhateverTheHistory) {
@@ -238,7 +240,7 @@ TEST(EventQueue, MemoryStaysBoundedWhateverTheHistory) {
   std::exponential_distribution<double> wait(1.0);
   for (int k = 0; k < 1000000; ++k) {
     const double now = run.top_time();
-    run.update(run.top(), now + wait(rng));
+    run.update_top(run.top(), now + wait(rng));
     run.update(static_cast<int>(rng() % n), now + wait(rng));
   }
   EXPECT_LT(run.memory_bytes(), memory_bound(n));
