@@ -28,7 +28,6 @@ CellGrid::CellGrid(double length, double width, bool periodic_y, double requeste
   const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
   blocks_.assign(cells * (capacity_ + 1) + kCopySlots, -1);
   for (std::size_t c = 0; c < cells; ++c) blocks_[c * (capacity_ + 1)] = 0;
-  slot_.assign(particles, -1);
 }
 
 int CellGrid::cell_of(double x, double y) const {
@@ -37,20 +36,20 @@ int CellGrid::cell_of(double x, double y) const {
   return index(cx, cy);
 }
 
-void CellGrid::insert(int p, int cell) {
+int CellGrid::insert(int p, int cell) {
   int* b = block(cell);
   int& n = b[0];
   if (n == capacity_) throw std::logic_error("cell over its packing bound: disks overlap");
   b[1 + n] = p;
-  slot_[p] = n++;
+  return n++;
 }
 
-void CellGrid::remove(int p, int cell) {
+int CellGrid::remove(int cell, int slot) {
   int* b = block(cell);
   int* m = b + 1;
-  const int last = m[--b[0]];
-  m[slot_[p]] = last;
-  slot_[last] = slot_[p];
+  const int last = --b[0];
+  m[slot] = m[last];
+  return m[slot];
 }
 
 void CellGrid::renumber(const std::vector<int>& new_of) {
@@ -59,21 +58,18 @@ void CellGrid::renumber(const std::vector<int>& new_of) {
     int* b = block(static_cast<int>(c));
     for (int s = 0; s < b[0]; ++s) b[1 + s] = new_of[b[1 + s]];
   }
-  BigVector<int> slot(slot_.size());
-  for (std::size_t p = 0; p < slot_.size(); ++p) slot[new_of[p]] = slot_[p];
-  slot_.swap(slot);
 }
 
 void CellGrid::save(ArchiveWriter& out) const {
-  out.tag("CELLGRID");
+  out.tag("CELLGRD2");
   out.put(nx_), out.put(ny_), out.put(ex_), out.put(ey_), out.put(periodic_y_), out.put(capacity_);
-  out.put(blocks_), out.put(slot_);
+  out.put(blocks_);
 }
 
 void CellGrid::load(ArchiveReader& in) {
-  in.expect("CELLGRID");
+  in.expect("CELLGRD2");
   in.get(nx_), in.get(ny_), in.get(ex_), in.get(ey_), in.get(periodic_y_), in.get(capacity_);
-  in.get(blocks_), in.get(slot_);
+  in.get(blocks_);
   const std::size_t cells = static_cast<std::size_t>(nx_) * ny_;
   if (nx_ < 1 || ny_ < 1 || capacity_ < 1 || blocks_.size() != cells * (capacity_ + 1) + kCopySlots)
     throw std::runtime_error("checkpoint: inconsistent cell grid");

@@ -42,7 +42,7 @@ class CellGrid {
   int block_stride() const { return capacity_ + 1; }
   int count(int cell) const { return *block(cell); }
   int capacity() const { return capacity_; }
-  std::size_t memory_bytes() const { return (blocks_.capacity() + slot_.capacity()) * sizeof(int); }
+  std::size_t memory_bytes() const { return blocks_.capacity() * sizeof(int); }
   // Appends the members of a cell to out[k...] and returns the new k. The first kCopySlots slots
   // are copied at once whatever the count (out needs kCopySlots of room beyond k): no loop whose
   // length the branch predictor has to guess, except in the rare fuller cell.
@@ -59,23 +59,26 @@ class CellGrid {
   // 1 <= iy < ny - 1), row by row, into out (room for 9 capacities plus kCopySlots); returns
   // their number. The blocks are three runs of three, and out never aliases them: the copies
   // need no reloads between them.
-  // The particle `self`, a member of cell (ix, iy), is left out (the last member of its cell
-  // takes its place in out): its own lane in a scan would be wasted.
-  int members_around(int ix, int iy, int self, int* __restrict out) const {
+  // The member at `self_slot` of cell (ix, iy), the scanning particle, is left out (the last
+  // member of its cell takes its place in out): its own lane in a scan would be wasted.
+  int members_around(int ix, int iy, int self_slot, int* __restrict out) const {
     // Cells that hold at most kCopySlots (all dense systems) need no loop for the rest: without
     // it (GCC makes it a memmove call) nothing is spilled around the copies.
     // The usual capacity of cells of edge d (5, edges up to ~1.18 d) gets its block stride as
     // a constant: the nine block addresses are then offsets from one register, not nine values
     // spilled to the stack.
     if (capacity_ == kDenseCapacity)
-      return members_around<false, kDenseCapacity + 1>(ix, iy, self, out);
-    return capacity_ <= kCopySlots ? members_around<false, 0>(ix, iy, self, out)
-                                   : members_around<true, 0>(ix, iy, self, out);
+      return members_around<false, kDenseCapacity + 1>(ix, iy, self_slot, out);
+    return capacity_ <= kCopySlots ? members_around<false, 0>(ix, iy, self_slot, out)
+                                   : members_around<true, 0>(ix, iy, self_slot, out);
   }
-  // Starts loading what members_around will read to leave `particle` out.
-  void prefetch_slot(int particle) const { __builtin_prefetch(&slot_[particle]); }
-  void insert(int particle, int cell);
-  void remove(int particle, int cell);
+  // Where a particle sits in its cell's list is the caller's to keep (in the particle's own
+  // record, which a scan has at hand: a separate array cost a cache miss per scan with a
+  // million disks). insert returns the slot; remove fills the slot with the cell's last member
+  // and returns that member, whose slot is now `slot` (the removed particle itself if it was
+  // the last: no branch for the caller, whether it was is a coin toss).
+  int insert(int particle, int cell);
+  int remove(int cell, int slot);
   // Particle p becomes new_of[p]; every cell keeps its members in the same slots.
   void renumber(const std::vector<int>& new_of);
 
@@ -86,7 +89,7 @@ class CellGrid {
   static constexpr int kDenseCapacity = 5;
   // kStride: the block stride if known at compile time, else 0.
   template <bool kCrowded, int kStride>
-  int members_around(int ix, int iy, int self, int* __restrict out) const {
+  int members_around(int ix, int iy, int self_slot, int* __restrict out) const {
     const int stride = kStride > 0 ? kStride : capacity_ + 1;
     const int* __restrict b = block(index(ix - 1, iy - 1));
     const std::ptrdiff_t row = static_cast<std::ptrdiff_t>(nx_) * stride;
@@ -100,7 +103,7 @@ class CellGrid {
         std::memcpy(out + n, q + 1, kCopySlots * sizeof(int));
         if constexpr (kCrowded)
           for (int s = kCopySlots; s < count; ++s) out[n + s] = q[1 + s];
-        if (r == 1 && c == 1) out[n + slot_[self]] = out[n + count - 1], --count;
+        if (r == 1 && c == 1) out[n + self_slot] = out[n + count - 1], --count;
         n += count;
       }
     return n;
@@ -116,7 +119,7 @@ class CellGrid {
   int* block(int cell) {
     return &blocks_[static_cast<std::size_t>(cell) * (capacity_ + 1)];
   }
-  BigVector<int> blocks_, slot_;
+  BigVector<int> blocks_;
 };
 
 }  // namespace gpf

@@ -106,10 +106,10 @@ void Simulation::init_common() {
     d.t = 0;
     d.last_collision = -kNever;
     d.count = 0;
-    d.cell = cells_.cell_of(d.x, d.y);
-    d.ix = cells_.ix(d.cell);
-    d.iy = cells_.iy(d.cell);
-    cells_.insert(i, d.cell);
+    const int cell = cells_.cell_of(d.x, d.y);
+    d.ix = cells_.ix(cell);
+    d.iy = cells_.iy(cell);
+    d.slot = cells_.insert(i, cell);
   }
   pending_.assign(size(), Pending{kNever, kNever, kNone, 0, 0});
   id_of_.resize(size());
@@ -249,7 +249,6 @@ void Simulation::prefetch_bucket() {
     __builtin_prefetch(&disks_[id]);
     __builtin_prefetch(&pending_[id]);
     queue_.prefetch(id);
-    cells_.prefetch_slot(id);
   }
   const std::size_t events = ids.size();  // the partners are appended after them
   for (std::size_t k = 0; k < events; ++k) {
@@ -259,24 +258,23 @@ void Simulation::prefetch_bucket() {
     __builtin_prefetch(&disks_[j]);
     __builtin_prefetch(&pending_[j]);
     queue_.prefetch(j);
-    cells_.prefetch_slot(j);
   }
   // The rows below, at and above a disk's cell, three cells each (contiguous blocks); clamped
   // into the grid rather than wrapped: a hint need not be exact.
   const int nx = cells_.nx(), cells = nx * cells_.ny();
   const int stride = cells_.block_stride();
-  const auto row = [&](int cell, int oy) {
-    return cells_.block_of(std::clamp(cell + oy * nx - 1, 0, cells - 3));
+  const auto row = [&](const Disk& d, int oy) {
+    return cells_.block_of(std::clamp(cells_.index(d.ix, d.iy) + oy * nx - 1, 0, cells - 3));
   };
   for (const int id : ids)
     for (int oy = -1; oy <= 1; ++oy) {
-      const char* b = reinterpret_cast<const char*>(row(disks_[id].cell, oy));
+      const char* b = reinterpret_cast<const char*>(row(disks_[id], oy));
       __builtin_prefetch(b);
       __builtin_prefetch(b + 3 * stride * sizeof(int) - 1);
     }
   for (const int id : ids)
     for (int oy = -1; oy <= 1; ++oy) {
-      const int* b = row(disks_[id].cell, oy);
+      const int* b = row(disks_[id], oy);
       for (int c = 0; c < 3; ++c, b += stride)
         for (int s = 0; s < std::min(b[0], 4); ++s) __builtin_prefetch(&disks_[b[1 + s]]);
     }
@@ -391,7 +389,7 @@ void Simulation::cross_cell(int i, double t) {
   Disk& d = disks_[i];
   Pending& p = pending_[i];
   int ix = d.ix, iy = d.iy;
-  cells_.remove(i, d.cell);
+  disks_[cells_.remove(cells_.index(ix, iy), d.slot)].slot = d.slot;
   const int nx = cells_.nx(), ny = cells_.ny();
   switch (p.crossing) {
     case 0:
@@ -409,10 +407,9 @@ void Simulation::cross_cell(int i, double t) {
       if (++iy == ny) iy = 0, d.y -= config_.width;
       break;
   }
-  d.cell = cells_.index(ix, iy);
   d.ix = ix;
   d.iy = iy;
-  cells_.insert(i, d.cell);
+  d.slot = cells_.insert(i, cells_.index(ix, iy));
   // Only the column (x move) or row (y move) beyond the new cell holds new neighbours.
   switch (p.crossing) {
     case 0:
@@ -470,8 +467,8 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
   if (full && ix >= 1 && ix < nx - 1 && iy >= 1 && iy < ny - 1) {
     // Away from every edge (nearly all scans): no image shifts, and the disk itself left out, so
     // that fewer lanes hold the others.
-    test_candidates(i, cells_.members_around(ix, iy, i, id), PairBatch::kInteriorScanLanes, false,
-                    p);
+    test_candidates(i, cells_.members_around(ix, iy, disks_[i].slot, id),
+                    PairBatch::kInteriorScanLanes, false, p);
     return;
   }
   int n = 0, visited = 0;
@@ -601,7 +598,8 @@ double Simulation::kinetic_energy() const {
 // 2: cell counts stored with their slots; storage order and its map to ids.
 // 3: the lazy-deletion event queue.
 // 4: disk records of 64 bytes, with their cell's column and row.
-static constexpr std::uint32_t kStateVersion = 4;
+// 5: each disk's slot in its cell in its record, instead of the cell's index.
+static constexpr std::uint32_t kStateVersion = 5;
 
 void Simulation::save(std::ostream& out) const {
   ArchiveWriter w(out);

@@ -117,15 +117,15 @@ class Simulation {
  private:
   Simulation() = default;
   // One cache line per disk: a record that straddles two lines costs a second miss on every
-  // random access (with 56 bytes, three records in four did). The cell's column and row are kept
-  // beside its index: computing them from it took two integer divisions per prediction.
+  // random access (with 56 bytes, three records in four did). The cell's column and row rather
+  // than its index: computing them from it took two integer divisions per prediction.
   struct alignas(64) Disk {
     double x, y, vx, vy;  // at local time t
     double t;
     double last_collision;  // for the TC rule
     std::uint32_t count;    // collisions so far: invalidates partners' predictions
-    std::int32_t cell;
-    std::int32_t ix, iy;  // cell = iy * nx + ix
+    std::int32_t slot;      // place in its cell's member list
+    std::int32_t ix, iy;    // its cell, cells_.index(ix, iy)
   };
   // The earliest collision known for a disk and its next cell crossing.
   struct Pending {
