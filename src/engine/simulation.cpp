@@ -248,6 +248,7 @@ void Simulation::prefetch_bucket() {
   for (const int id : ids) {
     __builtin_prefetch(&disks_[id]);
     __builtin_prefetch(&pending_[id]);
+    __builtin_prefetch(&id_of_[id]);  // a pair's order by id
     queue_.prefetch(id);
   }
   const std::size_t events = ids.size();  // the partners are appended after them
@@ -257,6 +258,7 @@ void Simulation::prefetch_bucket() {
     ids.push_back(j);
     __builtin_prefetch(&disks_[j]);
     __builtin_prefetch(&pending_[j]);
+    __builtin_prefetch(&id_of_[j]);
     queue_.prefetch(j);
   }
   // The rows below, at and above a disk's cell, three cells each (contiguous blocks); clamped

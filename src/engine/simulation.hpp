@@ -180,7 +180,7 @@ class Simulation {
   double time_ = 0;
   BigVector<Disk> disks_;
   // Storage index k holds the disk users know as id_of_[k]; index_of_ is the inverse.
-  std::vector<std::int32_t> id_of_, index_of_;
+  BigVector<std::int32_t> id_of_, index_of_;
   std::uint64_t next_sort_crossings_ = 0;  // cell_crossings count of the next automatic sort
   BigVector<Pending> pending_;
   CellGrid cells_;
