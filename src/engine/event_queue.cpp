@@ -175,16 +175,15 @@ void EventQueue::refill() {
     if (slot_of(current_) == 0) redistribute_overflow();
     scratch_.clear();
     take_bucket(slot_of(current_), scratch_);
-    for (const Entry& e : scratch_) {
-      if (maybe_live(e)) {
-        heap_.push_back(e);
-        // The stamp is checked again when the entry reaches the root: start loading it now,
-        // for all entries at once, so that the misses overlap.
-        __builtin_prefetch(&rec_[e.id]);
-      } else {
-        --stored_;
-      }
-    }
+    // The hints of a million ids are beyond the caches: load them all at once first.
+    for (const Entry& e : scratch_) __builtin_prefetch(&hint_[e.id]);
+    const std::size_t kept = heap_.append_if(scratch_.data(), scratch_.data() + scratch_.size(),
+                                             [&](const Entry& e) { return maybe_live(e); });
+    stored_ -= static_cast<std::int64_t>(scratch_.size() - kept);
+    // The stamp is checked again when an entry reaches the root: start loading them now, all
+    // at once, so that the misses overlap.
+    for (const Entry* e = heap_.end() - kept; e != heap_.end(); ++e)
+      __builtin_prefetch(&rec_[e->id]);
     heapify();
     ++refills_;
     // The next bucket will be read in about a bucket's worth of events: walk its chain meanwhile.

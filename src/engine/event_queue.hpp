@@ -175,6 +175,19 @@ class EventQueue {
       slots_[n_++] = e;
     }
     void pop_back() { slots_[--n_] = kPad; }
+    // Appends the entries of [first, last) for which keep(entry) holds, without a branch on it
+    // (in a bucket, live and dead entries come at random).
+    template <class Keep>
+    std::size_t append_if(const Entry* first, const Entry* last, Keep keep) {
+      const std::size_t before = n_, room = 2 * (n_ + static_cast<std::size_t>(last - first)) + 5;
+      if (slots_.size() < room) slots_.resize(2 * room, kPad);
+      for (; first != last; ++first) {
+        slots_[n_] = *first;
+        n_ += keep(*first);
+      }
+      slots_[n_] = kPad;  // the last one written may have been dropped
+      return n_ - before;
+    }
     void clear() {
       std::fill(slots_.begin(), slots_.begin() + static_cast<std::ptrdiff_t>(n_), kPad);
       n_ = 0;
