@@ -99,22 +99,11 @@ void EventQueue::set_limits() {
   dead_limit_ = kDeadPerId * size() + kDeadSlack;
 }
 
-void EventQueue::place(const Entry& e, std::int64_t k) {
-  if (k <= current_) {
+void EventQueue::place_outside_ring(const Entry& e, std::int64_t k) {
+  if (k <= current_)
     heap_push(e);
-  } else if (k - current_ < slots_) {
-    append(slot_of(k), e);
-    ++in_ring_;
-  } else {
+  else
     overflow_.push_back(e);
-  }
-}
-
-void EventQueue::append(std::uint32_t slot, const Entry& e) {
-  std::uint32_t p = tail_[slot];
-  if (p % kChunkSlots == 0) p = chain_chunk(p);
-  pool_[p / kChunkSlots].slot[p % kChunkSlots] = e;
-  tail_[slot] = p + 1;
 }
 
 std::uint32_t EventQueue::chain_chunk(std::uint32_t tail) {

@@ -123,8 +123,24 @@ class EventQueue {
   }
   // Into the heap, a bucket or the overflow, by its time (whose bucket is k).
   void place(const Entry& e) { place(e, bucket_of(e.time)); }
-  void place(const Entry& e, std::int64_t k);
-  void append(std::uint32_t slot, const Entry& e);
+  // Inline for the usual case, a bucket of the ring: called out of line, the prologue and
+  // epilogue of a function that may also push to the heap or the overflow were half its cost.
+  [[gnu::always_inline]] void place(const Entry& e, std::int64_t k) {
+    // current_ < k < current_ + slots_, in one comparison.
+    if (static_cast<std::uint64_t>(k - current_ - 1) < static_cast<std::uint64_t>(slots_ - 1)) {
+      append(slot_of(k), e);
+      ++in_ring_;
+    } else {
+      place_outside_ring(e, k);
+    }
+  }
+  [[gnu::noinline]] void place_outside_ring(const Entry& e, std::int64_t k);  // heap, overflow
+  [[gnu::always_inline]] void append(std::uint32_t slot, const Entry& e) {
+    std::uint32_t p = tail_[slot];
+    if (p % kChunkSlots == 0) p = chain_chunk(p);
+    pool_[p / kChunkSlots].slot[p % kChunkSlots] = e;
+    tail_[slot] = p + 1;
+  }
   // An empty bucket, or one whose last chunk is full, after the entry at tail: chains a new
   // chunk and returns the position of its first entry. Apart, so that append stays small.
   [[gnu::noinline]] std::uint32_t chain_chunk(std::uint32_t tail);
