@@ -465,14 +465,6 @@ void Simulation::scan_neighbourhood(int i, int ix, int iy, Pending& p) {
   const double L = config_.length, W = config_.width;
   const int nx = cells_.nx(), ny = cells_.ny();
   int* id = batch_.id();
-  constexpr bool full = from_x == -1 && to_x == 1 && from_y == -1 && to_y == 1;
-  if (full && ix >= 1 && ix < nx - 1 && iy >= 1 && iy < ny - 1) {
-    // Away from every edge (nearly all scans): no image shifts, and the disk itself left out, so
-    // that fewer lanes hold the others.
-    test_candidates(i, cells_.members_around(ix, iy, disks_[i].slot, id),
-                    PairBatch::kInteriorScanLanes, false, p);
-    return;
-  }
   int n = 0, visited = 0;
   constexpr int kCells = (to_x - from_x + 1) * (to_y - from_y + 1);
   int ends[kCells];
@@ -548,7 +540,16 @@ void Simulation::predict(int i) {
       p.partner = d.vy < 0 ? kWallLow : kWallHigh;
     }
   }
-  scan_neighbourhood<-1, 1, -1, 1>(i, d.ix, d.iy, p);
+  const int ix = d.ix, iy = d.iy;
+  if (ix >= 1 && ix < cells_.nx() - 1 && iy >= 1 && iy < cells_.ny() - 1) {
+    // Away from every edge (nearly all scans): no image shifts, and the disk itself left out, so
+    // that fewer lanes hold the others. Here rather than in scan_neighbourhood, whose edge
+    // cases made it save and restore a dozen registers around every scan.
+    test_candidates(i, cells_.members_around(ix, iy, d.slot, batch_.id()),
+                    PairBatch::kInteriorScanLanes, false, p);
+  } else {
+    scan_neighbourhood<-1, 1, -1, 1>(i, ix, iy, p);
+  }
   predict_crossing(i, p);
 }
 

@@ -154,7 +154,7 @@ class Simulation {
   void predict(int i);  // full re-prediction of pending_[i], disk i at its own clock
   // Collisions of i with the disks of the cells at offsets [from, to] around (ix, iy).
   template <int from_x, int to_x, int from_y, int to_y>
-  void scan_neighbourhood(int i, int ix, int iy, Pending& p);
+  [[gnu::noinline]] void scan_neighbourhood(int i, int ix, int iy, Pending& p);
   // Tests the first n candidates in the batch (shifts in it when `shifted`), padded to at least
   // min_lanes, and keeps in p the earliest collision before p.collision_time.
   [[gnu::always_inline]] void test_candidates(int i, int n, int min_lanes, bool shifted,
