@@ -274,11 +274,14 @@ void Simulation::prefetch_bucket() {
       __builtin_prefetch(b);
       __builtin_prefetch(b + 3 * stride * sizeof(int) - 1);
     }
+  // Four slots per cell whatever its count, those past it replaced by the disk itself (already
+  // asked for): a loop to the count would be a coin toss per cell.
   for (const int id : ids)
     for (int oy = -1; oy <= 1; ++oy) {
       const int* b = row(disks_[id], oy);
       for (int c = 0; c < 3; ++c, b += stride)
-        for (int s = 0; s < std::min(b[0], 4); ++s) __builtin_prefetch(&disks_[b[1 + s]]);
+#pragma GCC unroll 4
+        for (int s = 0; s < 4; ++s) __builtin_prefetch(&disks_[s < b[0] ? b[1 + s] : id]);
     }
 }
 
