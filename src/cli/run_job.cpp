@@ -45,7 +45,8 @@ constexpr char kTrajectoryName[] = "trajectory.partial";
 // 2: RunClock gained the [render] frame counter and colour range.
 // 3: the frames' session state (co-moving offset, overlay window, space-time rows).
 // 4: engine state version 4 (64-byte disk records); the file ends in a checksum.
-constexpr std::uint32_t kCheckpointVersion = 4;
+// 5: engine state version 5 (each disk's slot in its cell kept in its record).
+constexpr std::uint32_t kCheckpointVersion = 5;
 // The file's last 16 bytes: this tag and the FNV-1a hash of everything before it, so that a
 // damaged file is refused as a whole instead of restoring a state that is subtly wrong (or
 // that makes the engine read out of bounds).
