@@ -152,7 +152,9 @@ class Simulation {
   void collide_wall(int i, bool high, double t);
   void cross_cell(int i, double t);
   void predict(int i);  // full re-prediction of pending_[i], disk i at its own clock
-  // Collisions of i with the disks of the cells at offsets [from, to] around (ix, iy).
+  // Collisions of i with the disks of the cells at offsets [from, to] around (ix, iy), periodic
+  // images included: the scans after a crossing, and full scans at the grid's edges (predict
+  // scans an interior neighbourhood itself).
   template <int from_x, int to_x, int from_y, int to_y>
   [[gnu::noinline]] void scan_neighbourhood(int i, int ix, int iy, Pending& p);
   // Tests the first n candidates in the batch (shifts in it when `shifted`), padded to at least
