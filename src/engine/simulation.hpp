@@ -108,10 +108,11 @@ class Simulation {
   // Where the disk with this id is stored now (diagnostics and tests).
   int storage_index(int id) const { return index_of_[id]; }
   static constexpr int kSortMinParticles = 16384;
-  // From here on the engine's arrays (~190 bytes per disk) outgrow the caches and prefetch_bucket
-  // pays for itself. Measured in a periodic box at nu = 0.7 (ns per collision, without / with):
-  // N = 2e4 432 / 572, 5e4 550 / 627, 1e5 785 / 634, 1e6 1790 / 1140.
-  static constexpr int kPrefetchMinParticles = 65536;
+  // From here on the engine's arrays (~190 bytes per disk, ~7.6 MB) outgrow the caches and
+  // prefetch_bucket pays for itself. Measured in a periodic box at nu = 0.7 (ns per collision,
+  // without / with, fastest of four interleaved): N = 3e4 369 / 455, 4e4 405 / 422, 5e4
+  // 550 / 472, 6e4 723 / 561, 1e5 935 / 481.
+  static constexpr int kPrefetchMinParticles = 40000;
   static constexpr int kSortCrossingsPerDisk = 8;
 
  private:
