@@ -111,10 +111,9 @@ void Simulation::init_common() {
     d.iy = cells_.iy(cell);
     d.slot = cells_.insert(i, cell);
   }
-  pending_.assign(size(), Pending{kNever, kNever, kNone, 0, 0});
-  id_of_.resize(size());
+  pending_.assign(size(), Pending{kNever, kNever, kNone, 0, 0, 0});
   index_of_.resize(size());
-  for (int i = 0; i < size(); ++i) id_of_[i] = index_of_[i] = i;
+  for (int i = 0; i < size(); ++i) pending_[i].id = index_of_[i] = i;
   schedule_next_sort();
   reserve_scratch();
   queue_.reset(size());
@@ -124,7 +123,7 @@ void Simulation::init_common() {
 
 std::size_t Simulation::memory_bytes() const {
   return disks_.capacity() * sizeof(Disk) + pending_.capacity() * sizeof(Pending) +
-         (id_of_.capacity() + index_of_.capacity()) * sizeof(std::int32_t) + cells_.memory_bytes() +
+         index_of_.capacity() * sizeof(std::int32_t) + cells_.memory_bytes() +
          queue_.memory_bytes();
 }
 
@@ -154,9 +153,8 @@ void Simulation::sort_storage() {
     disks[k] = disks_[old];
     pending[k] = pending_[old];
     if (pending[k].partner >= 0) pending[k].partner = new_of[pending[k].partner];
-    index_of_[id_of_[old]] = k;
+    index_of_[pending[k].id] = k;
   }
-  for (int id = 0; id < n; ++id) id_of_[index_of_[id]] = id;
   disks_.swap(disks);
   pending_.swap(pending);
   cells_.renumber(new_of);
@@ -248,7 +246,6 @@ void Simulation::prefetch_bucket() {
   for (const int id : ids) {
     __builtin_prefetch(&disks_[id]);
     __builtin_prefetch(&pending_[id]);
-    __builtin_prefetch(&id_of_[id]);  // a pair's order by id
     queue_.prefetch(id);
   }
   const std::size_t events = ids.size();  // the partners are appended after them
@@ -258,7 +255,6 @@ void Simulation::prefetch_bucket() {
     ids.push_back(j);
     __builtin_prefetch(&disks_[j]);
     __builtin_prefetch(&pending_[j]);
-    __builtin_prefetch(&id_of_[j]);
     queue_.prefetch(j);
   }
   // The rows below, at and above a disk's cell, three cells each (contiguous blocks); clamped
@@ -310,7 +306,7 @@ void Simulation::process(int i, double t) {
     const int j = p.partner;
     const Pending& q = pending_[j];
     // Selects: the partner predicted the same collision about half the time, at random.
-    const bool swap = (q.partner == i) & (q.collision_time == t) & (id_of_[i] > id_of_[j]);
+    const bool swap = (q.partner == i) & (q.collision_time == t) & (p.id > q.id);
     const int first = i ^ ((i ^ j) & -static_cast<int>(swap));  // swap ? j : i, which GCC
     collide_pair(first, i ^ j ^ first, t);                      // compiles to a branch
     reschedule_top(i);
@@ -356,8 +352,8 @@ void Simulation::collide_pair(int i, int j, double t) {
   ++counters_.pair_collisions;
   if (elastic) ++counters_.tc_elastic;
   if (observer_)
-    observer_->on_collision({CollisionKind::pair, id_of_[i], id_of_[j], t, lab_x(a.x, t), a.y, dx,
-                             dy, imp.dvx, imp.dvy, imp.energy_loss, elastic});
+    observer_->on_collision({CollisionKind::pair, pending_[i].id, pending_[j].id, t, lab_x(a.x, t),
+                             a.y, dx, dy, imp.dvx, imp.dvy, imp.energy_loss, elastic});
   predict(i);
   predict(j);
 }
@@ -382,8 +378,9 @@ void Simulation::collide_wall(int i, bool high, double t) {
   ++counters_.wall_collisions;
   if (elastic) ++counters_.tc_elastic;
   if (observer_)
-    observer_->on_collision({high ? CollisionKind::wall_high : CollisionKind::wall_low, id_of_[i],
-                             -1, t, lab_x(a.x, t), a.y, 0.0, 0.0, dpx, dpy, loss, elastic});
+    observer_->on_collision({high ? CollisionKind::wall_high : CollisionKind::wall_low,
+                             pending_[i].id, -1, t, lab_x(a.x, t), a.y, 0.0, 0.0, dpx, dpy, loss,
+                             elastic});
   predict(i);
   reschedule_top(i);
 }
@@ -578,7 +575,7 @@ void Simulation::snapshot(Snapshot& out) const {
   const double W = config_.width;
   for (int i = 0; i < n; ++i) {
     const Disk& d = disks_[i];
-    const int id = id_of_[i];
+    const int id = pending_[i].id;
     const double x = lab_x(d.x, time_);
     double y = d.y;
     if (cells_.periodic_y()) {
@@ -604,7 +601,8 @@ double Simulation::kinetic_energy() const {
 // 2: cell counts stored with their slots; storage order and its map to ids.
 // 3: the lazy-deletion event queue.
 // 4: disk records of 64 bytes, with their cell's column and row.
-// 5: each disk's slot in its cell in its record, instead of the cell's index.
+// 5: each disk's slot in its cell in its record, instead of the cell's index; each disk's id in
+//    its pending event, instead of an array of its own.
 static constexpr std::uint32_t kStateVersion = 5;
 
 void Simulation::save(std::ostream& out) const {
@@ -614,7 +612,7 @@ void Simulation::save(std::ostream& out) const {
   w.put(static_cast<std::uint32_t>(sizeof(Disk))),
       w.put(static_cast<std::uint32_t>(sizeof(Pending)));
   w.put(config_), w.put(lo_), w.put(hi_), w.put(time_);
-  w.put(disks_), w.put(pending_), w.put(id_of_), w.put(next_sort_crossings_);
+  w.put(disks_), w.put(pending_), w.put(next_sort_crossings_);
   cells_.save(w);
   queue_.save(w);
   w.put(counters_);
@@ -632,7 +630,7 @@ Simulation Simulation::load(std::istream& in) {
     throw std::runtime_error("checkpoint: written by another version of gpf");
   Simulation s;
   r.get(s.config_), r.get(s.lo_), r.get(s.hi_), r.get(s.time_);
-  r.get(s.disks_), r.get(s.pending_), r.get(s.id_of_), r.get(s.next_sort_crossings_);
+  r.get(s.disks_), r.get(s.pending_), r.get(s.next_sort_crossings_);
   s.cells_.load(r);
   s.queue_.load(r);
   r.get(s.counters_);
@@ -640,12 +638,11 @@ Simulation Simulation::load(std::istream& in) {
   r.expect("GPFSTEND");
   s.reserve_scratch();  // scratch, not state
   if (s.disks_.size() != static_cast<std::size_t>(s.config_.particles) ||
-      s.pending_.size() != s.disks_.size() || s.id_of_.size() != s.disks_.size() ||
-      s.queue_.size() != s.size())
+      s.pending_.size() != s.disks_.size() || s.queue_.size() != s.size())
     throw std::runtime_error("checkpoint: inconsistent sizes");
   s.index_of_.assign(s.size(), -1);
   for (int k = 0; k < s.size(); ++k) {
-    const int id = s.id_of_[k];
+    const int id = s.pending_[k].id;
     if (id < 0 || id >= s.size() || s.index_of_[id] >= 0)
       throw std::runtime_error("checkpoint: storage order is not a permutation");
     s.index_of_[id] = k;

@@ -128,14 +128,18 @@ class Simulation {
     std::int32_t slot;      // place in its cell's member list
     std::int32_t ix, iy;    // its cell, cells_.index(ix, iy)
   };
-  // The earliest collision known for a disk and its next cell crossing.
+  // The earliest collision known for a disk and its next cell crossing, and the disk's id (in
+  // what would be padding: the pair order of a collision needs it beside the rest, where an
+  // array of its own cost a cache miss per collision with a million disks).
   struct Pending {
     double collision_time;
     double crossing_time;
     std::int32_t partner;  // disk index, or kWallLow / kWallHigh / kNone
     std::uint32_t partner_count;
     std::int32_t crossing;  // 0: -x, 1: +x, 2: -y, 3: +y
+    std::int32_t id;        // the id users know the disk by
   };
+  static_assert(sizeof(Pending) == 32);
   static constexpr std::int32_t kNone = -1, kWallLow = -2, kWallHigh = -3;
 
   void init_common();
@@ -182,8 +186,8 @@ class Simulation {
   double lo_ = 0.5, hi_ = 0.5;  // range of centres between the walls
   double time_ = 0;
   BigVector<Disk> disks_;
-  // Storage index k holds the disk users know as id_of_[k]; index_of_ is the inverse.
-  BigVector<std::int32_t> id_of_, index_of_;
+  // Storage index k holds the disk users know as pending_[k].id; index_of_ is the inverse.
+  BigVector<std::int32_t> index_of_;
   std::uint64_t next_sort_crossings_ = 0;  // cell_crossings count of the next automatic sort
   BigVector<Pending> pending_;
   CellGrid cells_;
