@@ -164,6 +164,21 @@ int run_bench(const BenchOptions& options) {
       if (repeat > 1) fmt::print("{:>8.2f}", job.result.spread());
       fmt::print("\n");
     }
+    // The criterion in one line: the cost may grow no faster than log N.
+    const Job* first = nullptr;
+    const Job* last = nullptr;
+    for (const Job& job : jobs)
+      if (!job.bench_case) {
+        if (!first) first = &job;
+        last = &job;
+      }
+    if (first != last) {
+      const int n0 = first->config.particles, n1 = last->config.particles;
+      const double cost = last->result.best.ns_per_collision / first->result.best.ns_per_collision;
+      const double log_n = std::log(double(n1)) / std::log(double(n0));
+      fmt::print("from N = {} to {}: cost per collision x{:.2f}, log N x{:.2f}: {}\n", n0, n1, cost,
+                 log_n, cost <= log_n ? "within log N" : "grows faster than log N");
+    }
   }
   std::fflush(stdout);
   return 0;

@@ -11,6 +11,7 @@
 #include <numbers>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "render/png_writer.hpp"
 
@@ -310,6 +311,36 @@ TEST_F(RunCommand, BenchRepeatPrintsTheFastestWithItsSpread) {
   EXPECT_GE(spread, 1.0) << line;
   EXPECT_LT(spread, 100.0) << line;
   EXPECT_EQ(gpf("bench --only d --repeat 0").status, 2);
+}
+
+TEST_F(RunCommand, BenchScalingVerdictFollowsItsRows) {
+  // About 3 s (a million disks set up). Nothing about speed is asserted: the last line's ratio
+  // and verdict must be those of the rows above it.
+  const Outcome o = gpf("bench --only scaling --seconds 0.02");
+  ASSERT_EQ(o.status, 0) << o.err;
+  std::istringstream in(o.out.substr(o.out.find("ns/coll/log2N")));
+  std::string line;
+  std::getline(in, line);
+  std::vector<double> ns;
+  for (int k = 0; k < 4 && std::getline(in, line); ++k) {
+    std::istringstream row(line);
+    double n = 0, rate = 0, cost = 0;
+    row >> n >> rate >> cost;
+    ns.push_back(cost);
+  }
+  ASSERT_EQ(ns.size(), 4u) << o.out;
+  std::getline(in, line);
+  ASSERT_EQ(line.rfind("from N = 1000 to 1000000: cost per collision x", 0), 0u) << o.out;
+  const double ratio = std::stod(line.substr(line.find('x') + 1));
+  // The rows print whole nanoseconds (>= ~100 here): the ratio of the printed values is within
+  // 0.02 of the unrounded one at the ratios seen (2-4).
+  EXPECT_NEAR(ratio, ns[3] / ns[0], 0.02) << o.out;
+  EXPECT_NE(line.find("log N x2.00"), std::string::npos) << line;  // log 1e6 / log 1e3
+  // The verdict compares the unrounded ratio: checked where rounding cannot decide it.
+  const bool within = line.find("within log N") != std::string::npos;
+  if (std::abs(ratio - 2.0) > 0.01) {
+    EXPECT_EQ(within, ratio < 2.0) << line;
+  }
 }
 
 TEST_F(RunCommand, VersionAndUsageErrors) {
