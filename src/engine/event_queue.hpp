@@ -187,7 +187,7 @@ class EventQueue {
     Entry* end() { return slots_.data() + n_; }
     const Entry& back() const { return slots_[n_ - 1]; }
     void push_back(const Entry& e) {
-      if (slots_.size() < 2 * n_ + 5) slots_.resize(4 * n_ + 8, kPad);
+      make_room(n_ + 1);
       slots_[n_++] = e;
     }
     void pop_back() { slots_[--n_] = kPad; }
@@ -195,8 +195,8 @@ class EventQueue {
     // (in a bucket, live and dead entries come at random).
     template <class Keep>
     std::size_t append_if(const Entry* first, const Entry* last, Keep keep) {
-      const std::size_t before = n_, room = 2 * (n_ + static_cast<std::size_t>(last - first)) + 5;
-      if (slots_.size() < room) slots_.resize(2 * room, kPad);
+      const std::size_t before = n_;
+      make_room(n_ + static_cast<std::size_t>(last - first));
       for (; first != last; ++first) {
         slots_[n_] = *first;
         n_ += keep(*first);
@@ -219,6 +219,10 @@ class EventQueue {
     }
 
    private:
+    // Padding for a heap of up to `count` entries: the children of its last node, and one more.
+    void make_room(std::size_t count) {
+      if (slots_.size() < 2 * count + 3) slots_.resize(4 * count + 4, kPad);
+    }
     static constexpr Entry kPad{kInf, 0, 0};
     std::vector<Entry> slots_;
     std::size_t n_ = 0;
