@@ -155,8 +155,12 @@ int run_bench(const BenchOptions& options) {
     fmt::print("\ncost per collision against N (periodic elastic, nu = 0.70):\n");
     fmt::print("{:>9}{:>12}{:>10}{:>16}{}\n", "N", "coll/s", "ns/coll", "ns/coll/log2N",
                spread_head);
+    const Job* first = nullptr;
+    const Job* last = nullptr;
     for (const Job& job : jobs) {
       if (job.bench_case) continue;
+      if (!first) first = &job;
+      last = &job;
       const Measurement& m = job.result.best;
       const int n = job.config.particles;
       fmt::print("{:>9}{:>12.3g}{:>10.0f}{:>16.1f}", n, m.rate, m.ns_per_collision,
@@ -165,13 +169,6 @@ int run_bench(const BenchOptions& options) {
       fmt::print("\n");
     }
     // The criterion in one line: the cost may grow no faster than log N.
-    const Job* first = nullptr;
-    const Job* last = nullptr;
-    for (const Job& job : jobs)
-      if (!job.bench_case) {
-        if (!first) first = &job;
-        last = &job;
-      }
     if (first != last) {
       const int n0 = first->config.particles, n1 = last->config.particles;
       const double cost = last->result.best.ns_per_collision / first->result.best.ns_per_collision;
