@@ -647,6 +647,18 @@ Simulation Simulation::load(std::istream& in) {
       throw std::runtime_error("checkpoint: storage order is not a permutation");
     s.index_of_[id] = k;
   }
+  // Each disk where its cell lists it, and each partner a disk or a wall: the event loop trusts
+  // both without a check (a slot out of range would be written through).
+  const CellGrid& g = s.cells_;
+  for (int k = 0; k < s.size(); ++k) {
+    const Disk& d = s.disks_[k];
+    const int partner = s.pending_[k].partner;
+    const bool in_grid = d.ix >= 0 && d.ix < g.nx() && d.iy >= 0 && d.iy < g.ny();
+    const int cell = in_grid ? g.index(d.ix, d.iy) : 0;
+    if (!in_grid || d.slot < 0 || d.slot >= g.count(cell) || g.members(cell)[d.slot] != k ||
+        partner < kWallHigh || partner >= s.size())
+      throw std::runtime_error("checkpoint: disks and cells disagree");
+  }
   return s;
 }
 
