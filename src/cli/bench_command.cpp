@@ -7,10 +7,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "cli/progress.hpp"
+#include "engine/big_vector.hpp"
 #include "engine/simulation.hpp"
 
 namespace gpf {
@@ -94,6 +98,46 @@ struct Job {
   Repeated result;
 };
 
+// What a million-disk run waits for: random cache lines from main memory. One chase through a
+// random cycle of lines gives the latency of a load that depends on the last; kChains chases at
+// once give how fast lines come when many are asked for together (as the engine's bucket
+// prefetch asks), the bound on any event loop that needs a given number of random lines per
+// collision.
+struct MemoryProbe {
+  double latency_ns = 0;  // per line, one chase
+  double line_ns = 0;     // per line, kChains chases at once
+  static constexpr int kChains = 32;
+};
+
+MemoryProbe probe_memory(std::size_t bytes) {
+  struct alignas(64) Line {
+    std::uint32_t next;
+  };
+  const std::size_t n = bytes / sizeof(Line);
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::shuffle(order.begin(), order.end(), std::mt19937_64(1));
+  BigVector<Line> lines(n);  // huge pages, as the engine's arrays: no TLB miss on top
+  for (std::size_t k = 0; k < n; ++k) lines[order[k]].next = order[(k + 1) % n];
+  const auto ns_per_line = [&](int chains, std::size_t steps) {
+    std::uint32_t at[MemoryProbe::kChains];
+    for (int c = 0; c < chains; ++c) at[c] = order[c * (n / MemoryProbe::kChains)];
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::size_t s = 0; s < steps; ++s)
+      for (int c = 0; c < chains; ++c) at[c] = lines[at[c]].next;
+    const double ns =
+        std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+    std::uint32_t sink = 0;
+    for (int c = 0; c < chains; ++c) sink ^= at[c];
+    asm volatile("" : : "r"(sink));  // the chases are the result: keep them
+    return ns / (static_cast<double>(steps) * chains);
+  };
+  MemoryProbe m;
+  m.latency_ns = ns_per_line(1, 1000000);
+  m.line_ns = ns_per_line(MemoryProbe::kChains, 200000);
+  return m;
+}
+
 }  // namespace
 
 int run_bench(const BenchOptions& options) {
@@ -109,20 +153,25 @@ int run_bench(const BenchOptions& options) {
     if (options.only.empty() || options.only == c.name)
       jobs.push_back({&c, c.config, c.warmup_per_particle, options.seconds, {}});
   const bool scaling = options.only.empty() || options.only == "scaling";
+  const bool memory = options.only.empty() || options.only == "memory";
   if (scaling)
     for (int n : {1000, 10000, 100000, 1000000})
       jobs.push_back({nullptr, periodic_elastic(n, 0.70), 2, options.seconds / 2, {}});
-  if (jobs.empty()) {
-    fmt::print(stderr, "gpf bench: error: --only {} is not a case; allowed: a, b, c, d, scaling\n",
+  if (jobs.empty() && !memory) {
+    fmt::print(stderr,
+               "gpf bench: error: --only {} is not a case; allowed: a, b, c, d, scaling, memory\n",
                options.only);
     return 2;
   }
   const int repeat = std::max(1, options.repeat);
-  fmt::print("gpf bench: one thread, {:.1f} s per case after warmup", options.seconds);
-  if (repeat > 1)
-    fmt::print(", best of {} rounds over all cases (spread: slowest / fastest time per collision)",
-               repeat);
-  fmt::print("\n");
+  if (!jobs.empty()) {
+    fmt::print("gpf bench: one thread, {:.1f} s per case after warmup", options.seconds);
+    if (repeat > 1)
+      fmt::print(
+          ", best of {} rounds over all cases (spread: slowest / fastest time per collision)",
+          repeat);
+    fmt::print("\n");
+  }
   std::fflush(stdout);
   // Round by round over all cases rather than each case K times in a row: a minute in which the
   // host is busy then slows one measurement of every case, not every measurement of one case.
@@ -176,6 +225,14 @@ int run_bench(const BenchOptions& options) {
       fmt::print("from N = {} to {}: cost per collision x{:.2f}, log N x{:.2f}: {}\n", n0, n1, cost,
                  log_n, cost <= log_n ? "within log N" : "grows faster than log N");
     }
+  }
+  if (memory) {
+    // 256 MB: far beyond the caches, about the size of case (b)'s arrays.
+    const MemoryProbe m = probe_memory(std::size_t(256) << 20);
+    fmt::print(
+        "{}main memory (random 64-byte lines in 256 MB): {:.0f} ns per dependent load, "
+        "{:.1f} ns per line with {} loads in flight\n",
+        jobs.empty() ? "" : "\n", m.latency_ns, m.line_ns, MemoryProbe::kChains);
   }
   std::fflush(stdout);
   return 0;

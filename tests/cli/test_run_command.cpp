@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -311,6 +312,25 @@ TEST_F(RunCommand, BenchRepeatPrintsTheFastestWithItsSpread) {
   EXPECT_GE(spread, 1.0) << line;
   EXPECT_LT(spread, 100.0) << line;
   EXPECT_EQ(gpf("bench --only d --repeat 0").status, 2);
+}
+
+TEST_F(RunCommand, BenchMemoryProbeFindsLoadsInFlightFasterThanOneAtATime) {
+  // About 1.5 s (256 MB set up). Nothing about speed is asserted beyond what every out-of-order
+  // core of the last fifteen years does: it keeps ten or more cache misses in flight, so 32
+  // independent chases through memory deliver lines more than 4 times faster than one chase,
+  // whose every load waits for the last (here 14 against 300 ns). A probe whose chases depended
+  // on each other would give about the same figure twice.
+  const Outcome o = gpf("bench --only memory");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const auto at = o.out.find("main memory (random 64-byte lines in 256 MB): ");
+  ASSERT_EQ(at, 0u) << o.out;  // the probe alone: no case table before it
+  double latency = 0, line = 0;
+  ASSERT_EQ(std::sscanf(o.out.c_str() + o.out.find(':') + 1,
+                        " %lf ns per dependent load, %lf ns per line", &latency, &line),
+            2)
+      << o.out;
+  EXPECT_GT(line, 0.0) << o.out;
+  EXPECT_LT(line, latency / 4) << o.out;
 }
 
 TEST_F(RunCommand, BenchScalingVerdictFollowsItsRows) {
