@@ -132,9 +132,12 @@ MemoryProbe probe_memory(std::size_t bytes) {
     asm volatile("" : : "r"(sink));  // the chases are the result: keep them
     return ns / (static_cast<double>(steps) * chains);
   };
+  // Each chase starts n / kChains lines after the last along the cycle and stays short of the
+  // next one's start: no line is read twice.
   MemoryProbe m;
-  m.latency_ns = ns_per_line(1, 1000000);
-  m.line_ns = ns_per_line(MemoryProbe::kChains, 200000);
+  m.latency_ns = ns_per_line(1, std::min<std::size_t>(1000000, n / MemoryProbe::kChains));
+  m.line_ns =
+      ns_per_line(MemoryProbe::kChains, std::min<std::size_t>(100000, n / MemoryProbe::kChains));
   return m;
 }
 

@@ -318,7 +318,7 @@ TEST_F(RunCommand, BenchMemoryProbeFindsLoadsInFlightFasterThanOneAtATime) {
   // About 1.5 s (256 MB set up). Nothing about speed is asserted beyond what every out-of-order
   // core of the last fifteen years does: it keeps ten or more cache misses in flight, so 32
   // independent chases through memory deliver lines more than 4 times faster than one chase,
-  // whose every load waits for the last (here 14 against 300 ns). A probe whose chases depended
+  // whose every load waits for the last (here 10 against 220-320 ns). A probe whose chases depended
   // on each other would give about the same figure twice.
   const Outcome o = gpf("bench --only memory");
   ASSERT_EQ(o.status, 0) << o.err;
