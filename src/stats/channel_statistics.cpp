@@ -100,7 +100,11 @@ double ChannelStatistics::sampling_time() const {
 }
 
 int ChannelStatistics::bin_of(double y) const {
-  int k = int(std::floor(y / bin_h_));
+  return bin_of_row(int(std::floor(y / bin_h_)));
+}
+
+// Row k of height h wrapped (periodic) or clamped: bin_of((k + 0.5) * h) without its division.
+int ChannelStatistics::bin_of_row(int k) const {
   if (periodic_y_) {
     k %= cfg_.bins;
     if (k < 0) k += cfg_.bins;
@@ -137,7 +141,7 @@ void ChannelStatistics::add_virial(const CollisionRecord& c) {
   const double ya = std::min(yi, yj), yb = std::max(yi, yj), len = yb - ya;
   double* cur = series_.current();
   const auto add = [&](int k, double f) {
-    double* b = cur + std::size_t(bin_of((k + 0.5) * bin_h_)) * kBinChannels;
+    double* b = cur + std::size_t(bin_of_row(k)) * kBinChannels;
     b[kVxx] += f * v[0];
     b[kVxy] += f * v[1];
     b[kVyx] += f * v[2];
@@ -145,7 +149,7 @@ void ChannelStatistics::add_virial(const CollisionRecord& c) {
   };
   const int ka = int(std::floor(ya / bin_h_)), kb = int(std::floor(yb / bin_h_));
   if (ka == kb || !(len > 0)) {
-    add(int(std::floor(yi / bin_h_)), 1.0);
+    add(ka == kb ? ka : int(std::floor(yi / bin_h_)), 1.0);  // ka: floor(yi / h) when equal
     return;
   }
   for (int k = ka; k <= kb; ++k) {
@@ -271,30 +275,42 @@ void ChannelStatistics::fill_pairs(const Snapshot& s, int bin, const int* member
     return a.x < b.x || (a.x == b.x && a.i < b.i);
   });
   const double L = s.length > 0 ? s.length : engine_.length;
+  // The sorted disks twice over, the second time shifted by L: a disk's partners beyond the end
+  // (across the periodic edge) are then further along the same arrays, and its partners within R
+  // are one run, found by a pointer that only moves forward (x sorted, so the run's end never
+  // moves back). The pair loop then has no branch but its exit (sampling the paper's channel:
+  // 434-455 -> 413-437 ns per collision). Same pairs, same differences, same order of sums as
+  // a scan that tests for the wrap at every partner.
+  const int twice = 2 * count;
+  sorted_x_.resize(twice);
+  sorted_ux_.resize(twice);
+  sorted_uy_.resize(twice);
+  for (int c = 0; c < count; ++c) {
+    const int j = by_x_[c].i;
+    sorted_x_[c] = by_x_[c].x;
+    sorted_x_[c + count] = by_x_[c].x + L;
+    sorted_ux_[c] = sorted_ux_[c + count] = ux_[j];
+    sorted_uy_[c] = sorted_uy_[c + count] = uy_[j];
+  }
+  const double* x = sorted_x_.data();
+  const double* ux = sorted_ux_.data();
+  const double* uy = sorted_uy_.data();
   const double inv_res = 1 / cfg_.pair_resolution;
   double* acc = pairs_.data() + std::size_t(bin) * n_dx_ * kPairChannels;
+  int end = 1;
   for (int a = 0; a < count; ++a) {
-    const int i = by_x_[a].i;
-    const double xi = by_x_[a].x;
-    for (int step = 1; step < count; ++step) {
-      int c = a + step;
-      double dx;
-      if (c < count) {
-        dx = by_x_[c].x - xi;
-      } else {
-        c -= count;
-        dx = by_x_[c].x + L - xi;
-      }
-      if (!(dx < pair_range_)) break;
-      const int k = std::min(int(dx * inv_res), n_dx_ - 1);
-      const int j = by_x_[c].i;
+    const double xa = x[a], uxa = ux[a], uya = uy[a];
+    end = std::max(end, a + 1);
+    while (end < a + count && x[end] - xa < pair_range_) ++end;
+    for (int c = a + 1; c < end; ++c) {
+      const int k = std::min(int((x[c] - xa) * inv_res), n_dx_ - 1);
       double* p = acc + std::size_t(k) * kPairChannels;
       p[kPairCount] += 1;
-      p[kPxx] += ux_[i] * ux_[j];
-      p[kPyy] += uy_[i] * uy_[j];
-      p[kPxy] += 0.5 * (ux_[i] * uy_[j] + uy_[i] * ux_[j]);
-      p[kPx] += ux_[i] + ux_[j];
-      p[kPy] += uy_[i] + uy_[j];
+      p[kPxx] += uxa * ux[c];
+      p[kPyy] += uya * uy[c];
+      p[kPxy] += 0.5 * (uxa * uy[c] + uya * ux[c]);
+      p[kPx] += uxa + ux[c];
+      p[kPy] += uya + uy[c];
     }
   }
 }

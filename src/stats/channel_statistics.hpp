@@ -158,6 +158,7 @@ class ChannelStatistics : public CollisionObserver {
   enum PairChannel { kPairCount, kPxx, kPyy, kPxy, kPx, kPy, kPairChannels };
 
   int bin_of(double y) const;
+  int bin_of_row(int k) const;  // the bin of the row of height h numbered k
   std::size_t global(int ch) const { return std::size_t(cfg_.bins) * kBinChannels + ch; }
   void add_virial(const CollisionRecord& c);
   void fill_pairs(const Snapshot& s, int bin, const int* members, int count);
@@ -188,6 +189,7 @@ class ChannelStatistics : public CollisionObserver {
   std::vector<double> ux_, uy_;
   std::vector<int> cursor_;
   std::vector<XIndex> by_x_;
+  std::vector<double> sorted_x_, sorted_ux_, sorted_uy_;  // fill_pairs: by_x_ twice over
 };
 
 // Units of a run: "sqrt(g d)", "g d", ... with gravity, "sqrt(T0/m)", "T0", ... without.
