@@ -467,8 +467,9 @@ struct RunJob::State {
       clock.rate_estimate = enskog_rate(scene, sum2 / (2.0 * double(snap.vx.size())));
     }
     // One sample per 2.5 collisions per particle: consecutive samples are then nearly
-    // independent, and the statistics (~150 us per sample at N = 900) cost under 20 % of the
-    // engine's time.
+    // independent. The statistics then add ~60 % to the engine's time in the paper's dense
+    // channel (~180 us per sample at N = 900, most of it the pair correlations), ~10 % in the
+    // dilute one.
     clock.sample_every = run.sample_every > 0 ? run.sample_every : 2.5 / clock.rate_estimate;
     clock.warmup_end_cpp = clock.sampling_origin_cpp = s.collisions_per_particle();
     clock.warmup_end_time = clock.sampling_begin = s.time();
