@@ -42,21 +42,25 @@ add_library(gpf_stats STATIC
   src/stats/tail_fit.cpp)
 target_link_libraries(gpf_stats PUBLIC gpf_engine)
 
-# --- io: scene files, summaries -----------------------------------------------------------
+# --- io: files written whole or not at all ------------------------------------------------
 add_library(gpf_io STATIC
-  src/io/scene.cpp
   src/io/atomic_file.cpp)
-target_link_libraries(gpf_io PUBLIC gpf_engine PRIVATE PkgConfig::TOMLPP fmt::fmt nlohmann_json::nlohmann_json)
+target_include_directories(gpf_io PUBLIC src)
 
-# --- h5: H5MD 1.1 result files (HDF5 C API; docs/file-format.md) ---------------------------
+# --- scene: the scene schema, TOML scenes and sweeps ---------------------------------------
+add_library(gpf_scene STATIC
+  src/scene/scene.cpp)
+target_link_libraries(gpf_scene PUBLIC gpf_engine PRIVATE PkgConfig::TOMLPP fmt::fmt nlohmann_json::nlohmann_json)
+
+# --- h5md: H5MD 1.1 result files (HDF5 C API; docs/file-format.md) ---------------------------
 # FindHDF5 probes the C library with a C test program, so C must be enabled.
 enable_language(C)
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(gpf_h5 STATIC
-  src/io/h5_support.cpp
-  src/io/h5md_file.cpp
-  src/io/h5md_reader.cpp)
-target_link_libraries(gpf_h5 PUBLIC gpf_engine HDF5::HDF5 PRIVATE fmt::fmt)
+add_library(gpf_h5md STATIC
+  src/h5md/h5_support.cpp
+  src/h5md/h5md_file.cpp
+  src/h5md/h5md_reader.cpp)
+target_link_libraries(gpf_h5md PUBLIC gpf_engine HDF5::HDF5 PRIVATE fmt::fmt)
 
 # --- render: off-screen OpenGL (OSMesa or EGL), disks, colour maps, PNG ---------------------
 # libOSMesa is opened at run time (gl_osmesa.cpp), so only its header is needed here; libEGL is
@@ -81,28 +85,28 @@ endforeach()
 file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/generated/render/embedded_shaders.inc
   CONTENT "${GPF_EMBEDDED_SHADERS}" @ONLY)
 add_library(gpf_render STATIC
-  src/render/gl_context.cpp
-  src/render/gl_osmesa.cpp
-  src/render/gl_egl.cpp
-  src/render/shader.cpp
-  src/render/disk_pass.cpp
-  src/render/disk_raster.cpp
-  src/render/colormap.cpp
-  src/render/png_writer.cpp
-  src/render/text.cpp
-  src/render/colorbar.cpp
-  src/render/fields.cpp
-  src/render/frame_renderer.cpp
-  src/render/plot.cpp
-  src/render/camera.cpp
-  src/render/spacetime.cpp
-  src/render/window_stats.cpp
-  src/render/panel_layout.cpp
-  src/render/overlay.cpp
-  src/render/movie_writer.cpp
-  src/render/movie_concat.cpp
-  src/render/frame_queue.cpp
-  src/render/frame_sink.cpp
+  src/render/gl/gl_context.cpp
+  src/render/gl/gl_osmesa.cpp
+  src/render/gl/gl_egl.cpp
+  src/render/gl/shader.cpp
+  src/render/gl/disk_pass.cpp
+  src/render/gl/disk_raster.cpp
+  src/render/frame/colormap.cpp
+  src/render/output/png_writer.cpp
+  src/render/frame/text.cpp
+  src/render/frame/colorbar.cpp
+  src/render/frame/fields.cpp
+  src/render/frame/frame_renderer.cpp
+  src/render/plot/plot.cpp
+  src/render/frame/camera.cpp
+  src/render/frame/spacetime.cpp
+  src/render/frame/window_stats.cpp
+  src/render/plot/panel_layout.cpp
+  src/render/plot/overlay.cpp
+  src/render/output/movie_writer.cpp
+  src/render/output/movie_concat.cpp
+  src/render/output/frame_queue.cpp
+  src/render/output/frame_sink.cpp
   src/render/render_benchmark.cpp)
 target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
   ${CMAKE_BINARY_DIR}/generated)
@@ -127,7 +131,7 @@ add_executable(gpf
   src/cli/plot_command.cpp
   src/cli/figures_command.cpp
   src/cli/progress.cpp)
-target_link_libraries(gpf PRIVATE gpf_engine gpf_stats gpf_io gpf_h5 gpf_render fmt::fmt
+target_link_libraries(gpf PRIVATE gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render fmt::fmt
   nlohmann_json::nlohmann_json)
 target_compile_definitions(gpf PRIVATE GPF_VERSION="${PROJECT_VERSION}")
 
@@ -156,23 +160,23 @@ if(BUILD_TESTING)
     tests/engine/test_invariants.cpp
     tests/engine/test_hard_disk_theory.cpp
     tests/engine/test_channel.cpp)
-  gpf_test(test_io tests/io/test_scene.cpp)
-  target_link_libraries(test_io PRIVATE gpf_io)
+  gpf_test(test_scene tests/scene/test_scene.cpp)
+  target_link_libraries(test_scene PRIVATE gpf_scene gpf_io)
   gpf_test(test_stats
     tests/stats/test_channel_statistics.cpp
     tests/stats/test_stats_engine.cpp)
   target_link_libraries(test_stats PRIVATE gpf_stats)
-  gpf_test(test_h5 tests/io/test_h5md.cpp)
-  target_link_libraries(test_h5 PRIVATE gpf_h5)
+  gpf_test(test_h5md tests/h5md/test_h5md.cpp)
+  target_link_libraries(test_h5md PRIVATE gpf_h5md)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
     tests/cli/test_sweep.cpp tests/cli/test_render_command.cpp tests/cli/test_plot_command.cpp)
-  target_link_libraries(test_cli PRIVATE gpf_h5 gpf_io gpf_render nlohmann_json::nlohmann_json
+  target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
   # The reduced reproduction of the paper's qualitative claims (full one: scripts/reproduce.sh).
   gpf_test(test_reproduction tests/reproduction/test_claims.cpp)
   target_include_directories(test_reproduction PRIVATE tests/cli)
-  target_link_libraries(test_reproduction PRIVATE gpf_h5 nlohmann_json::nlohmann_json
+  target_link_libraries(test_reproduction PRIVATE gpf_h5md nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_reproduction gpf)
   gpf_test(test_render tests/render/test_render.cpp tests/render/test_frame.cpp

@@ -15,7 +15,7 @@
 #include "cli/plot_panels.hpp"
 #include "cli/run_command.hpp"
 #include "io/atomic_file.hpp"
-#include "render/png_writer.hpp"
+#include "render/output/png_writer.hpp"
 
 namespace gpf {
 

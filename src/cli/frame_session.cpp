@@ -7,10 +7,10 @@
 #include <limits>
 #include <tuple>
 
-#include "render/overlay.hpp"
-#include "render/png_writer.hpp"
-#include "render/spacetime.hpp"
-#include "render/window_stats.hpp"
+#include "render/plot/overlay.hpp"
+#include "render/output/png_writer.hpp"
+#include "render/frame/spacetime.hpp"
+#include "render/frame/window_stats.hpp"
 
 namespace gpf {
 

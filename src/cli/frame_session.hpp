@@ -8,10 +8,10 @@
 #include <string>
 
 #include "engine/archive.hpp"
-#include "engine/simulation.hpp"
-#include "io/scene.hpp"
-#include "render/camera.hpp"
-#include "render/frame_renderer.hpp"
+#include "engine/snapshot.hpp"
+#include "scene/scene.hpp"
+#include "render/frame/camera.hpp"
+#include "render/frame/frame_renderer.hpp"
 
 namespace gpf {
 

@@ -9,7 +9,7 @@
 
 #include "cli/plot_panels.hpp"
 #include "cli/run_command.hpp"
-#include "render/png_writer.hpp"
+#include "render/output/png_writer.hpp"
 
 namespace gpf {
 

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "io/h5md_reader.hpp"
+#include "h5md/h5md_reader.hpp"
 
 namespace gpf {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "render/plot.hpp"
+#include "render/plot/plot.hpp"
 #include "stats/observable.hpp"
 
 namespace gpf {

@@ -11,11 +11,11 @@
 
 #include "cli/frame_session.hpp"
 #include "cli/run_command.hpp"
-#include "io/h5md_reader.hpp"
-#include "io/scene.hpp"
-#include "render/fields.hpp"
-#include "render/movie_writer.hpp"
-#include "render/png_writer.hpp"
+#include "h5md/h5md_reader.hpp"
+#include "scene/scene.hpp"
+#include "render/frame/fields.hpp"
+#include "render/output/movie_writer.hpp"
+#include "render/output/png_writer.hpp"
 
 namespace gpf {
 

@@ -9,7 +9,7 @@
 
 #include "cli/progress.hpp"
 #include "cli/run_job.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 
 namespace gpf {
 namespace {

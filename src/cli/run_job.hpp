@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 
 namespace gpf {
 

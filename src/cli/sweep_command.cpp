@@ -21,7 +21,7 @@
 #include "cli/run_command.hpp"
 #include "cli/run_job.hpp"
 #include "io/atomic_file.hpp"
-#include "io/scene.hpp"
+#include "scene/scene.hpp"
 
 extern char** environ;
 

@@ -10,14 +10,14 @@
 #include <string>
 #include <vector>
 
-#include "render/colormap.hpp"
-#include "render/disk_pass.hpp"
-#include "render/frame_renderer.hpp"
-#include "render/gl_context.hpp"
-#include "render/movie_writer.hpp"
-#include "render/overlay.hpp"
-#include "render/png_writer.hpp"
-#include "render/window_stats.hpp"
+#include "render/frame/colormap.hpp"
+#include "render/gl/disk_pass.hpp"
+#include "render/frame/frame_renderer.hpp"
+#include "render/gl/gl_context.hpp"
+#include "render/output/movie_writer.hpp"
+#include "render/plot/overlay.hpp"
+#include "render/output/png_writer.hpp"
+#include "render/frame/window_stats.hpp"
 
 namespace gpf::render {
 

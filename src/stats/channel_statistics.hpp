@@ -69,7 +69,7 @@
 #include <vector>
 
 #include "engine/config.hpp"
-#include "engine/simulation.hpp"
+#include "engine/snapshot.hpp"
 #include "stats/block_average.hpp"
 #include "stats/observable.hpp"
 

@@ -21,7 +21,7 @@
 #include <ostream>
 
 #include "engine/config.hpp"
-#include "engine/simulation.hpp"
+#include "engine/snapshot.hpp"
 
 namespace gpf {
 

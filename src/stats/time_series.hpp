@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "engine/config.hpp"
-#include "engine/simulation.hpp"
+#include "engine/snapshot.hpp"
 #include "stats/observable.hpp"
 
 namespace gpf {

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "render/png_writer.hpp"
+#include "render/output/png_writer.hpp"
 
 #include "cli_test_support.hpp"
 

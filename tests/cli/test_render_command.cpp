@@ -7,8 +7,8 @@
 #include <fstream>
 #include <string>
 
-#include "io/h5md_reader.hpp"
-#include "render/png_writer.hpp"
+#include "h5md/h5md_reader.hpp"
+#include "render/output/png_writer.hpp"
 
 #include "cli_test_support.hpp"
 

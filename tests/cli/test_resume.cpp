@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "engine/simulation.hpp"
-#include "io/h5md_reader.hpp"
+#include "h5md/h5md_reader.hpp"
 
 #include "cli_test_support.hpp"
 

@@ -15,8 +15,8 @@
 #include <thread>
 #include <vector>
 
-#include "io/h5md_reader.hpp"
-#include "io/scene.hpp"
+#include "h5md/h5md_reader.hpp"
+#include "scene/scene.hpp"
 
 #include "cli_test_support.hpp"
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "render/camera.hpp"
-#include "render/frame_renderer.hpp"
+#include "render/frame/camera.hpp"
+#include "render/frame/frame_renderer.hpp"
 
 using namespace gpf::render;
 

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "render/disk_pass.hpp"
-#include "render/disk_raster.hpp"
-#include "render/gl_context.hpp"
+#include "render/gl/disk_pass.hpp"
+#include "render/gl/disk_raster.hpp"
+#include "render/gl/gl_context.hpp"
 
 using namespace gpf::render;
 

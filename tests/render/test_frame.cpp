@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "render/colorbar.hpp"
-#include "render/fields.hpp"
-#include "render/frame_renderer.hpp"
-#include "render/text.hpp"
+#include "render/frame/colorbar.hpp"
+#include "render/frame/fields.hpp"
+#include "render/frame/frame_renderer.hpp"
+#include "render/frame/text.hpp"
 
 using namespace gpf::render;
 

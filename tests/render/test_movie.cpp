@@ -15,11 +15,11 @@
 #include <string>
 #include <vector>
 
-#include "render/frame_queue.hpp"
-#include "render/frame_sink.hpp"
-#include "render/movie_concat.hpp"
-#include "render/movie_writer.hpp"
-#include "render/png_writer.hpp"
+#include "render/output/frame_queue.hpp"
+#include "render/output/frame_sink.hpp"
+#include "render/output/movie_concat.hpp"
+#include "render/output/movie_writer.hpp"
+#include "render/output/png_writer.hpp"
 
 extern "C" {
 #include <libavcodec/avcodec.h>

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "render/plot.hpp"
-#include "render/png_writer.hpp"
+#include "render/plot/plot.hpp"
+#include "render/output/png_writer.hpp"
 
 using namespace gpf::render;
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "render/frame_renderer.hpp"
-#include "render/png_writer.hpp"
+#include "render/frame/frame_renderer.hpp"
+#include "render/output/png_writer.hpp"
 
 using namespace gpf::render;
 namespace fs = std::filesystem;

@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "render/colormap.hpp"
-#include "render/disk_pass.hpp"
-#include "render/gl_context.hpp"
-#include "render/png_writer.hpp"
-#include "render/shader.hpp"
+#include "render/frame/colormap.hpp"
+#include "render/gl/disk_pass.hpp"
+#include "render/gl/gl_context.hpp"
+#include "render/output/png_writer.hpp"
+#include "render/gl/shader.hpp"
 
 using namespace gpf::render;
 

@@ -8,12 +8,12 @@
 #include <random>
 #include <vector>
 
-#include "render/colormap.hpp"
-#include "render/frame_renderer.hpp"
-#include "render/overlay.hpp"
-#include "render/spacetime.hpp"
-#include "render/text.hpp"
-#include "render/window_stats.hpp"
+#include "render/frame/colormap.hpp"
+#include "render/frame/frame_renderer.hpp"
+#include "render/plot/overlay.hpp"
+#include "render/frame/spacetime.hpp"
+#include "render/frame/text.hpp"
+#include "render/frame/window_stats.hpp"
 
 using namespace gpf::render;
 

@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "cli_test_support.hpp"
-#include "io/h5md_reader.hpp"
+#include "h5md/h5md_reader.hpp"
 
 namespace {
 

@@ -1,0 +1,64 @@
+#pragma once
+// Reads back what H5mdWriter wrote. Opening validates the file, so that a later step (gpf render
+// re-rendering a stored run, plots) fails with one clear message instead of on a missing
+// dataset deep inside: a missing file, a non-HDF5 or truncated file, a file without /h5md or
+// from another program, or one whose writer never finished are all refused, naming the file.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/snapshot.hpp"
+#include "h5md/h5md_file.hpp"
+#include "stats/observable.hpp"
+
+namespace gpf {
+
+struct TimeSeries {
+  std::vector<std::int64_t> step;
+  std::vector<double> time;
+  std::vector<double> value;
+  std::string unit, description;  // empty if the writer gave none
+};
+
+struct H5mdParameters {
+  std::string scene, command_line, version;
+  std::uint64_t seed = 0;
+};
+
+class H5mdReader {
+ public:
+  // Opens and validates; throws std::runtime_error "<file>: <what is wrong>".
+  explicit H5mdReader(const std::filesystem::path& path);
+  H5mdReader(H5mdReader&&) noexcept;
+  H5mdReader& operator=(H5mdReader&&) noexcept;
+  ~H5mdReader();
+
+  const H5mdHeader& header() const;
+
+  // Time-independent observables (results), as paths relative to /observables, sorted.
+  std::vector<std::string> observables() const;
+  Observable read(const std::string& path) const;
+
+  // Time series (groups with step, time and value under /observables), sorted.
+  std::vector<std::string> series() const;
+  TimeSeries read_series(const std::string& name) const;
+
+  // Trajectory: number of stored frames (0 without one) and disks per frame.
+  std::size_t frames() const;
+  std::size_t particles() const;
+  // Fills out (time, box, positions, velocities) from frame k < frames(); returns its step.
+  std::int64_t read_frame(std::size_t k, Snapshot& out) const;
+
+  std::optional<H5mdParameters> parameters() const;
+
+  const std::filesystem::path& path() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gpf

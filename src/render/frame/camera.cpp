@@ -1,0 +1,67 @@
+#include "render/frame/camera.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace gpf::render {
+
+CameraKind parse_camera(std::string_view name) {
+  if (name == "channel") return CameraKind::channel;
+  if (name == "window") return CameraKind::window;
+  if (name == "wall") return CameraKind::wall;
+  throw std::invalid_argument("unknown camera \"" + std::string(name) +
+                              "\"; allowed: \"channel\", \"window\", \"wall\"");
+}
+
+WallSide parse_wall_side(std::string_view name) {
+  if (name == "bottom") return WallSide::bottom;
+  if (name == "top") return WallSide::top;
+  throw std::invalid_argument("unknown wall \"" + std::string(name) +
+                              "\"; allowed: \"bottom\", \"top\"");
+}
+
+WorldRect camera_rect(const CameraSpec& c, double L, double W, bool walls, double margin,
+                      double offset) {
+  const double m = walls ? margin : 0;
+  WorldRect r{0, L, -m, W + m};
+  if (c.kind != CameraKind::channel) r.x0 = c.x0, r.x1 = c.x1;
+  if (c.kind == CameraKind::wall) {
+    const double depth = std::clamp(c.wall_depth, 1e-6, W);
+    if (c.wall == WallSide::bottom)
+      r.y0 = -m, r.y1 = depth;
+    else
+      r.y0 = W - depth, r.y1 = W + m;
+  }
+  r.x0 += offset;
+  r.x1 += offset;
+  return r;
+}
+
+double ComovingOffset::advance(double t, double mean, double length) {
+  if (started) {
+    offset += 0.5 * (last_mean + mean) * (t - last_time);
+    offset -= length * std::floor(offset / length);
+    if (!(offset < length)) offset = 0;  // floor's round-off can leave exactly length
+  }
+  started = true;
+  last_time = t;
+  last_mean = mean;
+  return offset;
+}
+
+double band_mean_velocity(std::span<const double> y, std::span<const double> vx, double width,
+                          int bins, int bin_lo, int bin_hi) {
+  double sum = 0;
+  long count = 0;
+  for (std::size_t i = 0; i < y.size(); ++i) {
+    const int b = std::clamp(static_cast<int>(std::floor(y[i] / width * bins)), 0, bins - 1) + 1;
+    if (b < bin_lo || b > bin_hi) continue;
+    sum += vx[i];
+    ++count;
+  }
+  return count > 0 ? sum / double(count) : 0.0;
+}
+
+}  // namespace gpf::render

@@ -1,0 +1,87 @@
+#include "render/frame/colorbar.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace gpf::render {
+
+std::vector<double> nice_ticks(double lo, double hi, int target, double* step_out) {
+  std::vector<double> ticks;
+  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi)) return ticks;
+  const double raw = (hi - lo) / std::max(target, 1);
+  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = magnitude;
+  for (double f : {1.0, 2.0, 5.0, 10.0})
+    if (f * magnitude >= raw) {
+      step = f * magnitude;
+      break;
+    }
+  // A hair of tolerance so that an end that is itself a round value gets its tick.
+  const double eps = 1e-9 * step;
+  for (double k = std::ceil((lo - eps) / step); k * step <= hi + eps; k += 1)
+    ticks.push_back(k * step);
+  if (step_out) *step_out = step;
+  return ticks;
+}
+
+std::string tick_label(double value, double step) {
+  const int decimals = std::max(0, -static_cast<int>(std::floor(std::log10(step) + 1e-9)));
+  if (std::fabs(value) < 0.5 * step) value = 0;  // no "-0.0" from round-off
+  std::string s = fmt::format("{:.{}f}", std::fabs(value), decimals);
+  return value < 0 ? "\u2212" + s : s;
+}
+
+void fill_rect(Image& image, const Viewport& r, Rgba8 c) {
+  const int x0 = std::max(r.x, 0), x1 = std::min(r.x + r.width, image.width);
+  const int y0 = std::max(r.y, 0), y1 = std::min(r.y + r.height, image.height);
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      std::uint8_t* p = &image.rgba[(static_cast<std::size_t>(y) * image.width + x) * 4];
+      p[0] = c.r, p[1] = c.g, p[2] = c.b, p[3] = 255;
+    }
+}
+
+namespace {
+int tick_length(int bar_height) {
+  return std::max(3, bar_height / 3);
+}
+}  // namespace
+
+int colorbar_extra_height(const ColorbarStyle& style, int bar_height) {
+  // Tick marks, a line of tick labels, a gap, a line of title: line heights of DejaVu Sans are
+  // about 1.17 em, rounded up generously so descenders never touch what follows.
+  return tick_length(bar_height) + style.tick_px * 13 / 10 + style.title_px / 3 +
+         style.title_px * 13 / 10;
+}
+
+Viewport draw_colorbar(Image& image, Font& font, const Colormap& map, double lo, double hi,
+                       const Viewport& bar, std::string_view title, const ColorbarStyle& style) {
+  for (int i = 0; i < bar.width; ++i) {
+    const Rgba8 c = to_rgba8(map.at((i + 0.5) / bar.width));
+    fill_rect(image, {bar.x + i, bar.y, 1, bar.height}, c);
+  }
+  // Ticks hang below the bar, so they never hide a colour.
+  double step = 1;
+  const std::vector<double> ticks = nice_ticks(lo, hi, 5, &step);
+  const int tl = tick_length(bar.height);
+  const int label_baseline = bar.y + bar.height + tl + font.measure("0", style.tick_px).ascent;
+  for (double v : ticks) {
+    const int x = bar.x + static_cast<int>(std::lround((v - lo) / (hi - lo) * (bar.width - 1)));
+    fill_rect(
+        image,
+        {x - std::max(1, bar.height / 24), bar.y + bar.height, std::max(2, bar.height / 12), tl},
+        style.text);
+    const std::string label = tick_label(v, step);
+    const TextExtent e = font.measure(label, style.tick_px);
+    font.draw(image, x - e.width / 2, label_baseline, label, style.tick_px, style.text);
+  }
+  const TextExtent te = font.measure(title, style.title_px);
+  const int title_top = bar.y + bar.height + tl + style.tick_px * 13 / 10 + style.title_px / 3;
+  const int title_x = bar.x + (bar.width - te.width) / 2;
+  font.draw(image, title_x, title_top + te.ascent, title, style.title_px, style.text);
+  return {title_x, title_top, te.width, te.ascent + te.descent};
+}
+
+}  // namespace gpf::render

@@ -1,0 +1,154 @@
+#include "render/plot/overlay.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "render/plot/plot.hpp"
+
+namespace gpf::render {
+
+struct OverlayPainter::Impl {
+  explicit Impl(GlContext& c) : pass(c) {}
+  PlotPass pass;
+  std::vector<PlotSpec> specs;
+  std::vector<PlotLayout> layouts;
+};
+
+OverlayPainter::OverlayPainter(GlContext& context, OverlayOptions options)
+    : impl_(std::make_unique<Impl>(context)), options_(std::move(options)) {}
+
+OverlayPainter::~OverlayPainter() = default;
+
+namespace {
+
+// "bin 1 (wall)", "bin 9 (centre)", "bin 4".
+std::string bin_name(int bin, int bins) {
+  if (bin == 1 || bin == bins) return fmt::format("bin {} (wall)", bin);
+  if (bin == (bins + 1) / 2 || bin == bins / 2 + 1) return fmt::format("bin {} (centre)", bin);
+  return fmt::format("bin {}", bin);
+}
+
+PlotSpec pdf_spec(const Panel& p, const WindowStats& w, int height) {
+  PlotSpec s;
+  const int c = p.kind == PanelKind::pdf_ux ? 0 : 1;
+  s.title = fmt::format("P(u_{}/\u03c3), last {} frames", c == 0 ? "x" : "y", w.frames());
+  s.x.label = fmt::format("u_{}/\u03c3", c == 0 ? "x" : "y");
+  s.x.lo = -5, s.x.hi = 5;
+  s.y.label = std::string(1, 'P');
+  s.y.scale = AxisScale::log10;
+  // Up to 10 P(0): a rough wall's bin 1 peaks at about 4 P(0) off centre (docs/reproduction.md).
+  s.y.lo = 1e-3, s.y.hi = 10;
+  s.style = PlotStyle::overlay(height);
+  s.legend = LegendPosition::automatic;
+  for (std::size_t k = 0; k < p.bins.size(); ++k) {
+    const Pdf pdf = w.pdf(p.bins[k], c);
+    Series curve;
+    curve.label = bin_name(p.bins[k], w.options().bins);
+    curve.x = pdf.edges;
+    curve.y = pdf.p;
+    for (double& v : curve.y)
+      if (!(v > 0)) v = std::nan("");  // an empty bin breaks the line on the log axis
+    curve.steps = true;
+    curve.colour = series_colour(static_cast<int>(k));
+    curve.line_px = std::max(1.5, height / 160.0);
+    s.series.push_back(std::move(curve));
+  }
+  // The Gaussian with P(0) = 1, for reference.
+  Series g;
+  g.label = "Gaussian";
+  for (int i = 0; i <= 200; ++i) {
+    const double x = -5 + 10.0 * i / 200;
+    g.x.push_back(x);
+    g.y.push_back(std::exp(-0.5 * x * x));
+  }
+  g.colour = {235, 235, 235, 255};
+  g.line = LineStyle::dashed;
+  g.line_px = std::max(1.0, height / 240.0);
+  g.dash_px = std::max(4.0, height / 40.0);
+  s.series.push_back(std::move(g));
+  return s;
+}
+
+PlotSpec profile_spec(const Panel& p, const WindowStats& w, const OverlayOptions& o, int height) {
+  PlotSpec s;
+  s.style = PlotStyle::overlay(height);
+  s.legend = LegendPosition::none;
+  s.x.label = "y/W";
+  s.x.lo = 0, s.x.hi = 1;
+  Series line;
+  std::vector<double> v;
+  if (p.kind == PanelKind::Ux) {
+    v = w.Ux();
+    s.y.label = "U_x  [" + o.velocity_unit + "]";
+    s.title = "streamwise velocity U_x";
+  } else if (p.kind == PanelKind::T) {
+    v = w.T();
+    s.y.label = "T  [" + o.temperature_unit + "]";
+    s.title = "granular temperature T";
+    s.y.lo = 0;
+  } else {
+    v = w.nu(o.length, o.width);
+    s.y.label = "\u03bd";
+    s.title = "area fraction \u03bd";
+    s.y.lo = 0;
+  }
+  s.title += fmt::format(", last {} frames", w.frames());
+  for (double y : w.y_centres(o.width)) line.x.push_back(y / o.width);
+  line.y = v;
+  line.colour = series_colour(0);
+  line.line_px = std::max(1.5, height / 160.0);
+  line.marker = Marker::circle;
+  line.marker_px = std::max(4.0, height / 45.0);
+  s.series.push_back(std::move(line));
+  return s;
+}
+
+// Whether the title, centred over the axes box as the plot module draws it, stays inside the
+// panel.
+bool title_fits(const PlotSpec& s, const PlotLayout& l, Font& font) {
+  const int w = font.measure(s.title, s.style.title_px).width;
+  const int left = l.frame.x + (l.frame.width - w) / 2;
+  return left >= l.panel.x && left + w <= l.panel.x + l.panel.width;
+}
+
+// Lays out a panel with its title as long as the panel allows: the full one, then without its
+// ", last N frames", then none (a narrow panel still shows its axes' labels).
+PlotLayout layout_fitting(PlotSpec& s, const Viewport& panel, Font& font) {
+  PlotLayout l = layout_plot(s, panel, font);
+  if (s.title.empty() || title_fits(s, l, font)) return l;
+  s.title = s.title.substr(0, s.title.find(", last"));
+  l = layout_plot(s, panel, font);
+  if (title_fits(s, l, font)) return l;
+  s.title.clear();
+  return layout_plot(s, panel, font);
+}
+
+}  // namespace
+
+void OverlayPainter::draw_gl(const FrameLayout& layout, Font& font) {
+  viewports_ = place_panels(options_.panels, layout.width, layout.height, layout.side);
+  impl_->specs.clear();
+  impl_->layouts.clear();
+  if (!stats_ || stats_->frames() == 0) return;
+  for (std::size_t i = 0; i < options_.panels.size(); ++i) {
+    const Panel& p = options_.panels[i];
+    // Type sized from the frame, not the panel: four stacked panels would otherwise get
+    // captions too small to read in a talk.
+    const int h = std::max(viewports_[i].height, layout.height * 35 / 100);
+    impl_->specs.push_back(p.kind == PanelKind::pdf_ux || p.kind == PanelKind::pdf_uy
+                               ? pdf_spec(p, *stats_, h)
+                               : profile_spec(p, *stats_, options_, h));
+    impl_->layouts.push_back(layout_fitting(impl_->specs.back(), viewports_[i], font));
+    impl_->pass.draw(impl_->specs.back(), impl_->layouts.back());
+  }
+}
+
+void OverlayPainter::draw_text(Image& image, Font& font, const FrameLayout&) {
+  for (std::size_t i = 0; i < impl_->specs.size(); ++i)
+    draw_plot_text(image, font, impl_->specs[i], impl_->layouts[i]);
+}
+
+}  // namespace gpf::render

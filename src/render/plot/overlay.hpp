@@ -1,0 +1,69 @@
+#pragma once
+// Live overlay panels burned into frames: P(u_x / sigma) and P(u_y / sigma) of chosen bins on a
+// log axis with the Gaussian for reference, and the U_x, T and nu profiles across the channel,
+// all over the sliding window of recent frames (window_stats.hpp). Panels without a position
+// are stacked in the frame's side column; others sit where the scene puts them, over the
+// channel, on a translucent background. Drawn with the plot module (plot.hpp).
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "render/gl/disk_pass.hpp"
+#include "render/frame/frame_renderer.hpp"
+#include "render/gl/gl_context.hpp"
+#include "render/frame/window_stats.hpp"
+
+namespace gpf::render {
+
+enum class PanelKind { pdf_ux, pdf_uy, Ux, T, nu };
+// "pdf_ux", "pdf_uy", "Ux", "T", "nu"; throws std::invalid_argument listing them.
+PanelKind parse_panel_kind(std::string_view name);
+
+struct Panel {
+  PanelKind kind = PanelKind::pdf_ux;
+  std::vector<int> bins;        // pdf panels: one curve per bin (1-based)
+  bool at_auto = true;          // stacked in the side column
+  double at[4] = {0, 0, 0, 0};  // else x, y, w, h as fractions of the frame, top-left origin
+};
+
+// The width of the side column, as a fraction of the frame width: 0 when every panel has its
+// own position, else kSideFraction.
+inline constexpr double kSideFraction = 0.3;
+double side_fraction(const std::vector<Panel>& panels);
+
+// Where each panel goes in a frame of width x height whose side column is `side`: positioned
+// panels at their fractions, the others stacked top to bottom in the column, equally tall, at
+// most as tall as 3/4 of the column's width.
+std::vector<Viewport> place_panels(const std::vector<Panel>& panels, int width, int height,
+                                   const Viewport& side);
+
+struct OverlayOptions {
+  std::vector<Panel> panels;
+  double length = 1, width = 1;  // the channel, for nu and the profiles' axis
+  std::string velocity_unit = "\u221a(g d)";
+  std::string temperature_unit = "g d";
+};
+
+class OverlayPainter : public FrameOverlay {
+ public:
+  // Builds the plot pass in context (which must outlive the painter); throws GlError.
+  OverlayPainter(GlContext& context, OverlayOptions options);
+  ~OverlayPainter() override;
+
+  // The window the next frame's panels show (not owned; must outlive the draw).
+  void set_window(const WindowStats* stats) { stats_ = stats; }
+  // The panels' viewports in the last frame.
+  const std::vector<Viewport>& viewports() const { return viewports_; }
+
+  void draw_gl(const FrameLayout& layout, Font& font) override;
+  void draw_text(Image& image, Font& font, const FrameLayout& layout) override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  OverlayOptions options_;
+  const WindowStats* stats_ = nullptr;
+  std::vector<Viewport> viewports_;
+};
+
+}  // namespace gpf::render
