@@ -49,8 +49,9 @@ target_include_directories(gpf_io PUBLIC src)
 
 # --- scene: the scene schema, TOML scenes and sweeps ---------------------------------------
 add_library(gpf_scene STATIC
+  src/scene/schema.cpp
   src/scene/scene.cpp)
-target_link_libraries(gpf_scene PUBLIC gpf_engine PRIVATE PkgConfig::TOMLPP fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(gpf_scene PUBLIC gpf_engine nlohmann_json::nlohmann_json PRIVATE PkgConfig::TOMLPP fmt::fmt)
 
 # --- h5md: H5MD 1.1 result files (HDF5 C API; docs/file-format.md) ---------------------------
 # FindHDF5 probes the C library with a C test program, so C must be enabled.

@@ -81,8 +81,7 @@ int paper_bin(int k, int n) {
 
 class Drawer {
  public:
-  Drawer(const std::filesystem::path& out, int width, int height, render::Backend backend,
-         bool quiet)
+  Drawer(const std::filesystem::path& out, int width, int height, GlBackend backend, bool quiet)
       : out_(out), width_(width), height_(height), canvas_(width, height, backend), quiet_(quiet) {}
 
   void draw(const std::string& file, const std::string& panel, const std::string& what,
@@ -119,7 +118,7 @@ std::string detect_figure(const std::vector<std::string>& keys, double beta_w) {
 
 int figures_command(const FiguresOptions& o) {
   int width = 0, height = 0;
-  render::Backend backend = render::Backend::automatic;
+  GlBackend backend = GlBackend::automatic;
   try {
     parse_size(o.size, width, height);
   } catch (const std::invalid_argument& e) {
@@ -127,7 +126,7 @@ int figures_command(const FiguresOptions& o) {
     return kExitUsage;
   }
   try {
-    backend = render::parse_backend(o.gl);
+    backend = parse_choice<GlBackend>(o.gl);
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "gpf figures: error: --gl: {}\n", e.what());
     return kExitUsage;

@@ -7,10 +7,10 @@
 #include <limits>
 #include <tuple>
 
-#include "render/plot/overlay.hpp"
-#include "render/output/png_writer.hpp"
 #include "render/frame/spacetime.hpp"
 #include "render/frame/window_stats.hpp"
+#include "render/output/png_writer.hpp"
+#include "render/plot/overlay.hpp"
 
 namespace gpf {
 
@@ -22,25 +22,12 @@ namespace {
 
 render::CameraSpec camera_spec(const RenderSettings& r) {
   render::CameraSpec c;
-  c.kind = render::parse_camera(r.camera);
+  c.kind = r.camera;
   c.x0 = r.x_lo;
   c.x1 = r.x_hi;
-  c.wall = render::parse_wall_side(r.wall);
+  c.wall = r.wall;
   c.wall_depth = r.wall_depth;
   return c;
-}
-
-std::vector<render::Panel> panels_of(const RenderSettings& r) {
-  std::vector<render::Panel> out;
-  for (const PanelSettings& s : r.panels) {
-    render::Panel p;
-    p.kind = render::parse_panel_kind(s.kind);
-    p.bins = s.bins;
-    p.at_auto = s.at_auto;
-    std::copy(std::begin(s.at), std::end(s.at), std::begin(p.at));
-    out.push_back(std::move(p));
-  }
-  return out;
 }
 
 }  // namespace
@@ -52,18 +39,18 @@ FrameSession::FrameSession(const Scene& scene)
   render::FrameOptions o;
   o.width = r.width;
   o.height = r.height;
-  o.field = render::parse_field(r.color_by);
+  o.field = r.color_by;
   o.colormap = r.colormap;
   o.range_auto = r.range_auto;
   o.range_lo = r.range_lo;
   o.range_hi = r.range_hi;
-  o.backend = render::parse_backend(r.gl);
+  o.backend = r.gl;
   o.bins = scene.stats.bins;
   o.velocity_unit = gravity ? "\u221a(g d)" : "\u221a(T\u2080/m)";
   o.camera = camera_spec(r);
   o.bin_lines = r.bin_lines;
   o.bin_numbers = r.bin_numbers;
-  const std::vector<render::Panel> panels = panels_of(r);
+  const std::vector<Panel>& panels = r.panels;
   o.side_fraction = render::side_fraction(panels);
   try {
     renderer_ = std::make_unique<render::FrameRenderer>(o);
@@ -78,9 +65,8 @@ FrameSession::FrameSession(const Scene& scene)
     }
   } catch (const render::GlError& e) {
     throw std::runtime_error(fmt::format(
-        "[render] needs an OpenGL context for its frames (render.gl = \"{}\"; allowed: \"auto\", "
-        "\"osmesa\", \"egl\"): {}",
-        r.gl, e.what()));
+        "[render] needs an OpenGL context for its frames (render.gl = \"{}\"; allowed: {}): {}",
+        name_of(r.gl), allowed_names<GlBackend>(), e.what()));
   } catch (const render::FontError& e) {
     throw std::runtime_error(fmt::format("[render] needs a font for its frames: {}", e.what()));
   }
@@ -88,7 +74,7 @@ FrameSession::FrameSession(const Scene& scene)
     render::WindowOptions wo;
     wo.bins = scene.stats.bins;
     wo.frames = r.window;
-    for (const render::Panel& p : panels)
+    for (const Panel& p : panels)
       for (int b : p.bins)
         if (std::find(wo.pdf_bins.begin(), wo.pdf_bins.end(), b) == wo.pdf_bins.end())
           wo.pdf_bins.push_back(b);
@@ -97,8 +83,8 @@ FrameSession::FrameSession(const Scene& scene)
   if (r.spacetime) {
     render::SpacetimeOptions so;
     so.bins = scene.stats.bins;
-    so.bin_lo = r.spacetime_lo;
-    so.bin_hi = r.spacetime_hi;
+    so.bin_lo = r.spacetime_bins.lo;
+    so.bin_hi = r.spacetime_bins.hi;
     // About one column per d: finer than a disk resolves nothing a density wave shows.
     so.columns = r.spacetime_columns > 0
                      ? r.spacetime_columns
@@ -122,7 +108,7 @@ const render::Image& FrameSession::draw(const Snapshot& snap, double cpp) {
   double offset = 0;
   if (r.comoving) {
     const double mean = render::band_mean_velocity(snap.y, snap.vx, snap.width, scene_.stats.bins,
-                                                   r.comoving_lo, r.comoving_hi);
+                                                   r.comoving_bins.lo, r.comoving_bins.hi);
     offset = comoving_.advance(snap.time, mean, snap.length);
   }
   if (window_) window_->add(state);

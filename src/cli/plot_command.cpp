@@ -50,7 +50,7 @@ int plot_command(const PlotOptions& o) {
     return kExitUsage;
   }
   int width = 0, height = 0;
-  render::Backend backend = render::Backend::automatic;
+  GlBackend backend = GlBackend::automatic;
   try {
     parse_size(o.size, width, height);
   } catch (const std::invalid_argument& e) {
@@ -58,7 +58,7 @@ int plot_command(const PlotOptions& o) {
     return kExitUsage;
   }
   try {
-    backend = render::parse_backend(o.gl);
+    backend = parse_choice<GlBackend>(o.gl);
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "gpf plot: error: --gl: {}\n", e.what());
     return kExitUsage;

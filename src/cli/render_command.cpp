@@ -12,10 +12,10 @@
 #include "cli/frame_session.hpp"
 #include "cli/run_command.hpp"
 #include "h5md/h5md_reader.hpp"
-#include "scene/scene.hpp"
 #include "render/frame/fields.hpp"
 #include "render/output/movie_writer.hpp"
 #include "render/output/png_writer.hpp"
+#include "scene/scene.hpp"
 
 namespace gpf {
 
@@ -116,17 +116,14 @@ void split_stored_scene(const std::string& stored, std::string& text,
 
 int render_command(const RenderOptions& o) {
   // Flags first: a wrong field or backend is a usage error, whatever the file holds.
-  if (!o.color.empty()) {
-    try {
-      render::parse_field(o.color);
-    } catch (const std::invalid_argument&) {
-      print_error(
-          fmt::format("--color {} is not a field; allowed: ux, uy, speed, cx, density", o.color));
-      return kExitUsage;
-    }
+  if (!o.color.empty() && !from_name<ColorBy>(o.color)) {
+    print_error(
+        fmt::format("--color {} is not a field; allowed: {}", o.color, allowed_names<ColorBy>()));
+    return kExitUsage;
   }
-  if (!o.gl.empty() && o.gl != "auto" && o.gl != "osmesa" && o.gl != "egl") {
-    print_error(fmt::format("--gl {} is not a GL backend; allowed: auto, osmesa, egl", o.gl));
+  if (!o.gl.empty() && !from_name<GlBackend>(o.gl)) {
+    print_error(
+        fmt::format("--gl {} is not a GL backend; allowed: {}", o.gl, allowed_names<GlBackend>()));
     return kExitUsage;
   }
   std::vector<std::string> flag_sets;

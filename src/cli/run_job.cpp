@@ -22,10 +22,11 @@
 #include "cli/progress.hpp"
 #include "engine/archive.hpp"
 #include "engine/simulation.hpp"
-#include "io/atomic_file.hpp"
 #include "h5md/h5md_file.hpp"
+#include "io/atomic_file.hpp"
 #include "render/frame/frame_renderer.hpp"
 #include "render/output/frame_sink.hpp"
+#include "scene/schema.hpp"
 #include "stats/channel_statistics.hpp"
 #include "stats/run_summary.hpp"
 #include "stats/time_series.hpp"
@@ -71,17 +72,11 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-FluctuationMean fluctuation_mean(const std::string& name) {
-  if (name == "bin_time_averaged") return FluctuationMean::bin_time_averaged;
-  if (name == "channel_instantaneous") return FluctuationMean::channel_instantaneous;
-  return FluctuationMean::bin_instantaneous;
-}
-
 StatsConfig stats_config(const Scene& scene) {
   const StatsSettings& s = scene.stats;
   StatsConfig c;
   c.bins = s.bins;
-  c.mean = fluctuation_mean(s.mean);
+  c.mean = s.mean;
   c.u_hist_bins = s.u_hist_bins;
   c.u_hist_max = s.u_hist_max;
   c.cx_hist_bins = s.cx_hist_bins;
@@ -104,8 +99,7 @@ RunScales run_scales(const EngineConfig& e) {
 double enskog_rate(const Scene& scene, double temperature) {
   const double nu = scene.area_fraction;
   const double n = scene.engine.particles / (scene.engine.length * scene.engine.width);
-  const double g0 = (1 - 7 * nu / 16) / ((1 - nu) * (1 - nu));
-  return 2 * std::sqrt(std::numbers::pi) * n * g0 * std::sqrt(temperature);
+  return 2 * std::sqrt(std::numbers::pi) * n * henderson_g0(nu) * std::sqrt(temperature);
 }
 
 class FanOut : public CollisionObserver {
@@ -128,98 +122,6 @@ std::string get_string(ArchiveReader& r) {
   std::vector<char> v;
   r.get(v);
   return std::string(v.begin(), v.end());
-}
-
-Json panels_json(const std::vector<PanelSettings>& panels) {
-  Json out = Json::array();
-  for (const PanelSettings& p : panels) {
-    Json j = {{"kind", p.kind}};
-    if (!p.bins.empty()) j["bins"] = p.bins;
-    if (!p.at_auto) j["at"] = Json::array({p.at[0], p.at[1], p.at[2], p.at[3]});
-    out.push_back(j);
-  }
-  return out;
-}
-
-// The scene with every default filled in, as the run used it.
-Json scene_json(const Scene& scene) {
-  const EngineConfig& e = scene.engine;
-  const StatsSettings& st = scene.stats;
-  return {
-      {"file", scene.path.string()},
-      {"overrides", scene.overrides},
-      {"name", scene.name},
-      {"system",
-       {{"particles", e.particles},
-        {"width", e.width},
-        {"area_fraction", scene.area_fraction},
-        {"boundary_y", e.boundary_y == BoundaryY::walls ? "walls" : "periodic"},
-        {"gravity", e.gravity},
-        {"seed", e.seed},
-        {"temperature", e.temperature},
-        {"cell_size", e.cell_size}}},
-      {"collisions", {{"e_n", e.e_n}, {"e_w", e.e_w}, {"beta_w", e.beta_w}, {"tc", e.tc}}},
-      {"run",
-       {{"warmup", scene.run.warmup_auto ? Json("auto") : Json(scene.run.warmup)},
-        {"warmup_max", scene.run.warmup_max},
-        {"steady_window", scene.run.steady_window},
-        {"sample", scene.run.sample},
-        {"sample_every", scene.run.sample_every}}},
-      {"stats",
-       {{"bins", st.bins},
-        {"mean", st.mean},
-        {"u_hist_bins", st.u_hist_bins},
-        {"u_hist_max", st.u_hist_max},
-        {"cx_hist_bins", st.cx_hist_bins},
-        {"cx_min", st.cx_min},
-        {"cx_max", st.cx_max},
-        {"pair_range", st.pair_range},
-        {"pair_resolution", st.pair_resolution},
-        {"blocks", st.blocks}}},
-      {"output",
-       {{"trajectory_every", scene.output.trajectory_every},
-        {"checkpoint_every", scene.output.checkpoint_every}}},
-      {"render",
-       {{"every", scene.render.every},
-        {"frames", scene.render.frames},
-        {"width", scene.render.width},
-        {"height", scene.render.height},
-        {"color_by", scene.render.color_by},
-        {"colormap", scene.render.colormap},
-        {"range", scene.render.range_auto
-                      ? Json("auto")
-                      : Json::array({scene.render.range_lo, scene.render.range_hi})},
-        {"gl", scene.render.gl},
-        {"camera", scene.render.camera},
-        {"x_range", scene.render.x_range_set ? Json::array({scene.render.x_lo, scene.render.x_hi})
-                                             : Json(nullptr)},
-        {"wall", scene.render.wall},
-        {"wall_depth", scene.render.wall_depth},
-        {"comoving", scene.render.comoving},
-        {"comoving_bins", Json::array({scene.render.comoving_lo, scene.render.comoving_hi})},
-        {"bin_lines", scene.render.bin_lines},
-        {"bin_numbers", scene.render.bin_numbers},
-        {"spacetime", scene.render.spacetime},
-        {"spacetime_bins", Json::array({scene.render.spacetime_lo, scene.render.spacetime_hi})},
-        {"spacetime_columns", scene.render.spacetime_columns},
-        {"window", scene.render.window},
-        {"panels", panels_json(scene.render.panels)}}},
-      {"movie",
-       {{"enabled", scene.movie.enabled},
-        {"fps", scene.movie.fps},
-        {"crf", scene.movie.crf},
-        {"preset", scene.movie.preset}}},
-  };
-}
-
-std::string identity_of(Json scene) {
-  scene.erase("file");
-  scene.erase("overrides");
-  scene.erase("render");  // pictures of a run do not change its results
-  scene.erase("movie");
-  if (scene.contains("output") && scene["output"].is_object())
-    scene["output"].erase("checkpoint_every");
-  return scene.dump();
 }
 
 // The part of a checkpoint that says what was run: the scene and the command line.
@@ -245,22 +147,6 @@ CheckpointHeader read_checkpoint_header(ArchiveReader& r) {
 }
 
 }  // namespace
-
-std::string scene_identity(const Scene& scene) {
-  return identity_of(scene_json(scene));
-}
-
-std::optional<std::string> stored_scene_identity(const std::filesystem::path& summary_json) {
-  std::ifstream in(summary_json);
-  if (!in) return std::nullopt;
-  try {
-    const Json j = Json::parse(in);
-    if (!j.contains("scene") || !j["scene"].is_object()) return std::nullopt;
-    return identity_of(j["scene"]);
-  } catch (const Json::exception&) {
-    return std::nullopt;
-  }
-}
 
 struct RunJob::State {
   Scene scene;
@@ -644,7 +530,7 @@ std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir,
         state->stats.load(in);
         state->series.load(in);
         state->summary.load(in);
-        if (!gl.empty()) state->scene.render.gl = gl;
+        if (!gl.empty()) state->scene.render.gl = parse_choice<GlBackend>(gl);
         state->open_renderer(true);
         if (state->renderer) state->renderer->load(r);
         r.expect("GPFCKEND");
@@ -741,7 +627,7 @@ void RunJob::run(Progress& progress, bool quiet) {
                                   ? Json("spacetime.png")
                                   : Json(nullptr)},
                 {"movie", movie ? Json("movie.mp4") : Json(nullptr)}};
-  j["scene"] = scene_json(s.scene);
+  j["scene"] = schema::scene_json(s.scene);
   const auto summary_path = s.out / "summary.json";
   write_file_atomically(summary_path, j.dump(2) + "\n");
 

@@ -63,13 +63,4 @@ class RunJob {
   std::unique_ptr<State> s_;
 };
 
-// What identifies a scene's results: the scene with every default filled in, as summary.json
-// stores it under "scene", minus what cannot change a result: the file it was read from, the
-// overrides that produced it and output.checkpoint_every. Two scenes with the same identity give
-// the same run, whatever their files' comments or [sweep] lists say.
-std::string scene_identity(const Scene& scene);
-// The identity of the scene a finished run's summary.json was written for; nullopt if the file
-// is missing or cannot be read as a summary.
-std::optional<std::string> stored_scene_identity(const std::filesystem::path& summary_json);
-
 }  // namespace gpf

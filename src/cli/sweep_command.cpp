@@ -1,5 +1,7 @@
 #include "cli/sweep_command.hpp"
 
+#include "scene/schema.hpp"
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -22,6 +24,7 @@
 #include "cli/run_job.hpp"
 #include "io/atomic_file.hpp"
 #include "scene/scene.hpp"
+#include "scene/schema.hpp"
 
 extern char** environ;
 
@@ -195,11 +198,11 @@ class SweepRunner {
   std::vector<std::string> survey() {
     std::vector<std::string> conflicts;
     for (PointRun& r : runs_) {
-      const std::string want = scene_identity(r.point->scene);
+      const std::string want = schema::scene_identity(r.point->scene);
       const fs::path summary = r.dir / "summary.json", checkpoint = r.dir / "checkpoint.gpf";
       std::error_code ec;
       if (fs::exists(summary, ec)) {
-        const auto have = stored_scene_identity(summary);
+        const auto have = schema::stored_scene_identity(summary);
         if (!have) {
           conflicts.push_back(fmt::format("{} cannot be read as a gpf summary", summary.string()));
           continue;
@@ -219,7 +222,7 @@ class SweepRunner {
       }
       if (fs::exists(checkpoint, ec)) {
         try {
-          const std::string have = scene_identity(RunJob::checkpoint_scene(r.dir));
+          const std::string have = schema::scene_identity(RunJob::checkpoint_scene(r.dir));
           if (have != want) {
             conflicts.push_back(
                 fmt::format("{} holds a checkpoint of a different scene ({})", r.dir.string(),

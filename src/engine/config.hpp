@@ -2,12 +2,10 @@
 // Parameters of one engine run, in engine units (d = m = 1, g as given).
 #include <cstdint>
 
+#include "common/hard_disks.hpp"
+#include "common/vocabulary.hpp"
+
 namespace gpf {
-
-// Hexagonal close packing of disks, pi / (2 sqrt 3) = 0.90690 rounded: the largest area fraction.
-inline constexpr double kClosePacking = 0.9069;
-
-enum class BoundaryY { walls, periodic };
 
 struct EngineConfig {
   int particles = 900;

@@ -11,13 +11,13 @@
 #include <vector>
 
 #include "render/frame/colormap.hpp"
-#include "render/gl/disk_pass.hpp"
 #include "render/frame/frame_renderer.hpp"
+#include "render/frame/window_stats.hpp"
+#include "render/gl/disk_pass.hpp"
 #include "render/gl/gl_context.hpp"
 #include "render/output/movie_writer.hpp"
-#include "render/plot/overlay.hpp"
 #include "render/output/png_writer.hpp"
-#include "render/frame/window_stats.hpp"
+#include "render/plot/overlay.hpp"
 
 namespace gpf::render {
 
@@ -96,13 +96,12 @@ struct Disks2 {
 void disk_pass_figures(std::FILE* out, const RenderBenchOptions& o) {
   std::fprintf(out, "disk pass (draw + readback, %dx%d, channel filling the frame):\n", o.width,
                o.height);
-  for (Backend backend : {Backend::egl, Backend::osmesa}) {
+  for (GlBackend backend : {GlBackend::egl, GlBackend::osmesa}) {
     std::unique_ptr<GlContext> ctx;
     try {
       ctx = GlContext::create(backend, o.width, o.height);
     } catch (const GlError& e) {
-      std::fprintf(out, "  %s: unavailable: %s\n", std::string(backend_name(backend)).c_str(),
-                   e.what());
+      std::fprintf(out, "  %s: unavailable: %s\n", std::string(name_of(backend)).c_str(), e.what());
       continue;
     }
     DiskPass pass(*ctx);
@@ -112,7 +111,7 @@ void disk_pass_figures(std::FILE* out, const RenderBenchOptions& o) {
       const Channel channel{c.length, c.width, true};
       const Camera camera{0, c.length, -0.5, c.width + 0.5};
       Image image;
-      std::fprintf(out, "  %-6s %-6s", std::string(backend_name(backend)).c_str(), c.name);
+      std::fprintf(out, "  %-6s %-6s", std::string(name_of(backend)).c_str(), c.name);
       for (DiskPath path : {DiskPath::gl, DiskPath::quads, DiskPath::cpu}) {
         DiskStyle style;
         style.path = path;
@@ -254,7 +253,7 @@ int run_render_benchmark(const RenderBenchOptions& o, std::FILE* out) {
                "threads (the wall time grows when other work shares the cores)\n",
                o.width, o.height, o.frames);
   try {
-    auto ctx = GlContext::create(Backend::automatic, 64, 64);
+    auto ctx = GlContext::create(GlBackend::automatic, 64, 64);
     std::fprintf(out, "GL: %s\n", ctx->description().c_str());
   } catch (const GlError& e) {
     std::fprintf(out, "no GL context: %s\n", e.what());

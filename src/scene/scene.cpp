@@ -17,11 +17,12 @@
 #include <string_view>
 
 #include "engine/initial_state.hpp"
+#include "scene/schema.hpp"
 
 namespace gpf {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
+using schema::kInf;
 // Smallest channel length and periodic width: below three diameters the minimum-image pair
 // search of the engine is not meaningful.
 constexpr double kMinLength = 3;
@@ -32,212 +33,25 @@ constexpr std::string_view kSweepSection = "sweep";
 constexpr std::string_view kSweepAllowed =
     "a section [sweep] of \"section.key\" = [value, ...], e.g. \"collisions.e_n\" = [0.9, 0.8]";
 
-// ---- the table of known keys -------------------------------------------------------------
-// Every key a scene may hold. The unknown-key check, the suggestions and the messages all come
-// from here, so a new section ([stats], [output], ...) is one more entry plus the code that
-// reads its values.
-
-// real_or_auto: a number within the bounds, or the string "auto" ([run] warmup).
-// range_or_auto: [lo, hi] of two finite numbers with lo < hi, or the string "auto" ([render]).
-// pair: [lo, hi] of two finite numbers with lo < hi; bin_pair: [lo, hi] of integers
-// 1 <= lo <= hi <= stats.bins; panels: an array of tables ([[render.panels]]).
-enum class Kind {
-  integer,
-  real,
-  string,
-  boolean,
-  real_or_auto,
-  range_or_auto,
-  pair,
-  bin_pair,
-  panels
-};
-
-struct Bounds {
-  double lo = -kInf, hi = kInf;
-  bool lo_open = false, hi_open = false;
-  bool contains(double v) const {
-    if (std::isnan(v)) return false;
-    const bool above = lo_open ? v > lo : v >= lo;
-    const bool below = hi_open ? v < hi : v <= hi;
-    return above && below;
-  }
-};
-
-struct KeySpec {
-  std::string_view key;
-  Kind kind;
-  Bounds bounds{};
-  // Replaces the text generated from the bounds where the rule is not an interval.
-  std::string_view allowed_text{};
-};
-
-struct SectionSpec {
-  std::string_view name;  // "" for the top level
-  std::vector<KeySpec> keys;
-};
-
-// [lo, inf), (lo, inf), (lo, hi], (lo, hi), [lo, hi]
-constexpr Bounds at_least(double lo) {
-  return {lo, kInf, false, false};
-}
-constexpr Bounds above(double lo) {
-  return {lo, kInf, true, false};
-}
-constexpr Bounds half_open(double lo, double hi) {
-  return {lo, hi, true, false};
-}
-constexpr Bounds open(double lo, double hi) {
-  return {lo, hi, true, true};
-}
-constexpr Bounds closed(double lo, double hi) {
-  return {lo, hi, false, false};
-}
-
-constexpr std::string_view kMeanNames =
-    "\"bin_instantaneous\", \"bin_time_averaged\" or \"channel_instantaneous\"";
-constexpr std::string_view kColorByNames = "\"ux\", \"uy\", \"speed\", \"cx\" or \"density\"";
-constexpr std::string_view kColormapNames = "\"auto\", \"viridis\" or \"coolwarm\"";
-constexpr std::string_view kGlNames = "\"auto\", \"osmesa\" or \"egl\"";
-constexpr std::string_view kPresetNames =
-    "\"ultrafast\", \"superfast\", \"veryfast\", \"faster\", \"fast\", \"medium\", \"slow\", "
-    "\"slower\", \"veryslow\"";
-constexpr std::string_view kRenderRangeText =
-    "\"auto\" or [lo, hi] with finite numbers lo < hi, e.g. range = [-0.5, 0.5]";
-constexpr std::string_view kSpacetimeRangeText =
-    "\"auto\" or [lo, hi] with finite numbers lo < hi, e.g. spacetime_range = [0.3, 0.9]";
-constexpr std::string_view kCameraNames = "\"channel\", \"window\" or \"wall\"";
-constexpr std::string_view kWallNames = "\"bottom\" or \"top\"";
-constexpr std::string_view kBinPairText =
-    "[lo, hi], integers 1 <= lo <= hi <= stats.bins, e.g. [9, 10]";
-constexpr std::string_view kXRangeText =
-    "[x0, x1] in d with finite x0 < x1 and x1 - x0 <= the channel length, e.g. [0, 40]";
-constexpr std::string_view kPanelKinds = "\"pdf_ux\", \"pdf_uy\", \"Ux\", \"T\" or \"nu\"";
-constexpr std::string_view kPanelsText =
-    "an array of tables {kind = \"pdf_ux\" | \"pdf_uy\" | \"Ux\" | \"T\" | \"nu\", bins = [...] "
-    "(pdf panels only), at = [x, y, w, h] (optional, fractions of the frame)}, e.g. "
-    "panels = [{kind = \"pdf_ux\", bins = [1, 9]}, {kind = \"Ux\"}]";
-constexpr std::string_view kCxRangeText =
-    "cx_min = cx_max = 0 (automatic range) or cx_min < cx_max";
+using schema::allowed_text;
+using schema::Bounds;
+using schema::find_key;
+using schema::find_section;
+using schema::format_number;
+using schema::full_key;
+using schema::KeySpec;
+using schema::Kind;
+using schema::SectionSpec;
+using schema::Value;
 
 const std::vector<SectionSpec>& known_sections() {
-  static const std::vector<SectionSpec> sections = {
-      {"",
-       {{"name",
-         Kind::string,
-         {},
-         "a non-empty string of letters, digits, '.', '_' and '-' (not only dots), "
-         "e.g. name = \"plug-formation\""}}},
-      {"system",
-       {{"particles", Kind::integer, closed(1, std::numeric_limits<int>::max())},
-        {"width", Kind::real, above(1)},
-        {"area_fraction", Kind::real, open(0, kClosePacking)},
-        {"boundary_y", Kind::string, {}, "\"walls\" or \"periodic\""},
-        {"gravity", Kind::real, at_least(0)},
-        {"seed", Kind::integer, at_least(0)},
-        {"temperature", Kind::real, above(0)},
-        {"cell_size", Kind::real, at_least(0), "cell_size = 0 (automatic) or cell_size >= 1"}}},
-      {"collisions",
-       {{"e_n", Kind::real, half_open(0, 1)},
-        {"e_w", Kind::real, half_open(0, 1)},
-        {"beta_w", Kind::real, closed(0, 1)},
-        {"tc", Kind::real, at_least(0)}}},
-      {"run",
-       {{"warmup", Kind::real_or_auto, at_least(0)},
-        {"warmup_max", Kind::real, above(0)},
-        {"steady_window", Kind::real, above(0)},
-        {"sample", Kind::real, above(0)},
-        {"sample_every", Kind::real, at_least(0), "sample_every = 0 (automatic) or > 0"}}},
-      {"stats",
-       {{"bins", Kind::integer, closed(1, 1000)},
-        {"mean", Kind::string, {}, kMeanNames},
-        {"u_hist_bins", Kind::integer, closed(3, 10001)},
-        {"u_hist_max", Kind::real, above(0)},
-        {"cx_hist_bins", Kind::integer, closed(3, 100001)},
-        {"cx_min", Kind::real, {}, kCxRangeText},
-        {"cx_max", Kind::real, {}, kCxRangeText},
-        {"pair_range", Kind::real, above(0)},
-        {"pair_resolution", Kind::real, above(0), "0 < pair_resolution < pair_range"},
-        {"blocks", Kind::integer, closed(2, 10000)}}},
-      {"output",
-       {{"trajectory_every", Kind::real, at_least(0), "trajectory_every >= 0 (0 = no trajectory)"},
-        {"checkpoint_every", Kind::real, at_least(0),
-         "checkpoint_every >= 0 (0 = no checkpoints)"}}},
-      {"render",
-       {{"every", Kind::real, at_least(0), "every >= 0 (0 = no frames)"},
-        {"frames", Kind::boolean, {}, "true or false"},
-        {"width", Kind::integer, closed(16, 8192)},
-        {"height", Kind::integer, closed(16, 8192)},
-        {"color_by", Kind::string, {}, kColorByNames},
-        {"colormap", Kind::string, {}, kColormapNames},
-        {"range", Kind::range_or_auto, {}, kRenderRangeText},
-        {"gl", Kind::string, {}, kGlNames},
-        {"camera", Kind::string, {}, kCameraNames},
-        {"x_range", Kind::pair, {}, kXRangeText},
-        {"wall", Kind::string, {}, kWallNames},
-        {"wall_depth", Kind::real, above(0), "0 < wall_depth <= system.width"},
-        {"comoving", Kind::boolean, {}, "true or false"},
-        {"comoving_bins", Kind::bin_pair, {}, kBinPairText},
-        {"bin_lines", Kind::boolean, {}, "true or false"},
-        {"bin_numbers", Kind::boolean, {}, "true or false"},
-        {"spacetime", Kind::boolean, {}, "true or false; true needs render.every > 0"},
-        {"spacetime_bins", Kind::bin_pair, {}, kBinPairText},
-        {"spacetime_range", Kind::range_or_auto, {}, kSpacetimeRangeText},
-        {"spacetime_columns", Kind::integer, closed(0, 10000),
-         "an integer, 0 (one column per d, at most 4096) or 2 <= spacetime_columns <= 10000"},
-        {"window", Kind::integer, closed(1, 100000)},
-        {"panels", Kind::panels, {}, kPanelsText}}},
-      {"movie",
-       {{"enabled", Kind::boolean, {}, "true or false"},
-        {"fps", Kind::integer, closed(1, 240)},
-        {"crf", Kind::integer, closed(0, 51)},
-        {"preset", Kind::string, {}, kPresetNames}}},
-  };
-  return sections;
+  return schema::sections();
 }
 
-const SectionSpec* find_section(std::string_view name) {
-  for (const auto& s : known_sections())
-    if (s.name == name) return &s;
-  return nullptr;
-}
-
-const KeySpec* find_key(const SectionSpec& section, std::string_view key) {
-  for (const auto& k : section.keys)
-    if (k.key == key) return &k;
-  return nullptr;
-}
-
-std::string full_key(std::string_view section, std::string_view key) {
-  return section.empty() ? std::string(key) : fmt::format("{}.{}", section, key);
-}
-
-std::string format_number(double v) {
-  if (v == std::floor(v) && std::fabs(v) < 1e15) return fmt::format("{}", std::int64_t(v));
-  return fmt::format("{}", v);
-}
-
-std::string allowed_text(const KeySpec& spec) {
-  if (!spec.allowed_text.empty()) return std::string(spec.allowed_text);
-  const Bounds& b = spec.bounds;
-  const std::string_view k = spec.key;
-  std::string range;
-  if (spec.kind == Kind::real_or_auto) {
-    // The bound on the number, without the key: "a number >= 0 or \"auto\"".
-    if (b.hi == kInf)
-      range = fmt::format("{} {}", b.lo_open ? ">" : ">=", format_number(b.lo));
-    else
-      range = fmt::format("in {}{}, {}{}", b.lo_open ? "(" : "[", format_number(b.lo),
-                          format_number(b.hi), b.hi_open ? ")" : "]");
-    return fmt::format("a number {} or \"auto\"", range);
-  }
-  if (b.hi == kInf)
-    range = fmt::format("{} {} {}", k, b.lo_open ? ">" : ">=", format_number(b.lo));
-  else
-    range = fmt::format("{} {} {} {} {}", format_number(b.lo), b.lo_open ? "<" : "<=", k,
-                        b.hi_open ? "<" : "<=", format_number(b.hi));
-  return spec.kind == Kind::integer ? "an integer, " + range : range;
-}
+constexpr std::string_view kXRangeText =
+    "[x0, x1] in d with finite x0 < x1 and x1 - x0 <= the channel length, e.g. [0, 40]";
+constexpr std::string_view kCxRangeText =
+    "cx_min = cx_max = 0 (automatic range) or cx_min < cx_max";
 
 // ---- suggestions -----------------------------------------------------------------------------
 
@@ -470,7 +284,9 @@ class SceneReader {
                label,
                section,
                key,
-               bare && key->kind == Kind::string ? as_string : "v = " + text,
+               bare && (key->field.kind == Kind::string || key->field.kind == Kind::choice)
+                   ? as_string
+                   : "v = " + text,
                {}};
     try {
       o.holder = toml::parse(std::string_view(o.doc), std::string_view("--set"));
@@ -606,7 +422,7 @@ class SceneReader {
   // [lo, hi] of integers 1 <= lo <= hi <= bins.
   std::optional<std::pair<int, int>> bin_pair(std::string_view section, std::string_view key,
                                               int bins) const {
-    const Found f = lookup(section, key, Kind::bin_pair);
+    const Found f = lookup(section, key, Kind::bin_band);
     if (!f.node) return std::nullopt;
     const auto bad = [&](const std::string& problem) {
       fail(fmt::format("{} = {} {}; allowed: {} (stats.bins = {})", f.key(), f.shown(), problem,
@@ -626,35 +442,38 @@ class SceneReader {
   }
 
   // The overlay panels: an array of tables, each checked key by key.
-  std::optional<std::vector<PanelSettings>> panels(std::string_view section, std::string_view key,
-                                                   int bins) const {
+  std::optional<std::vector<Panel>> panels(std::string_view section, std::string_view key,
+                                           int bins) const {
     const Found f = lookup(section, key, Kind::panels);
     if (!f.node) return std::nullopt;
     const auto* list = f.node->as_array();
     if (!list) wrong_type(f);
-    std::vector<PanelSettings> out;
+    std::vector<Panel> out;
     for (std::size_t i = 0; i < list->size(); ++i) {
       const std::string name = fmt::format("{}[{}]", f.key(), i);
       const auto bad = [&](const std::string& what, std::string_view allowed) {
         fail(fmt::format("{}{} {}; allowed: {}", name, f.origin, what, allowed));
       };
       const toml::table* t = list->get(i)->as_table();
-      if (!t) bad(fmt::format("is {}, not a table", type_name(*list->get(i))), kPanelsText);
+      if (!t)
+        bad(fmt::format("is {}, not a table", type_name(*list->get(i))), allowed_text(*f.spec));
       for (auto&& [k, node] : *t)
         if (k.str() != "kind" && k.str() != "bins" && k.str() != "at")
           bad(fmt::format("has the unknown key {}", k.str()), "keys kind, bins, at");
-      PanelSettings p;
+      Panel p;
       const auto* kind = t->get_as<std::string>("kind");
-      if (!kind) bad("has no kind (a string)", kPanelKinds);
-      p.kind = kind->get();
-      const bool pdf = p.kind == "pdf_ux" || p.kind == "pdf_uy";
-      if (!pdf && p.kind != "Ux" && p.kind != "T" && p.kind != "nu")
-        bad(fmt::format("has kind = \"{}\", not a panel kind", p.kind), kPanelKinds);
+      if (!kind) bad("has no kind (a string)", allowed_names<PanelKind>());
+      const auto parsed = from_name<PanelKind>(kind->get());
+      if (!parsed)
+        bad(fmt::format("has kind = \"{}\", not a panel kind", kind->get()),
+            allowed_names<PanelKind>());
+      p.kind = *parsed;
+      const bool pdf = p.kind == PanelKind::pdf_ux || p.kind == PanelKind::pdf_uy;
       const std::string bins_allowed =
           fmt::format("bins = [b, ...], 1 to 6 distinct integers 1 <= b <= stats.bins = {}", bins);
       if (const toml::node* b = t->get("bins")) {
         if (!pdf)
-          bad(fmt::format("has bins, but a {} profile spans all bins", p.kind),
+          bad(fmt::format("has bins, but a {} profile spans all bins", name_of(p.kind)),
               "bins only with kind = \"pdf_ux\" or \"pdf_uy\"");
         const auto* arr = b->as_array();
         if (!arr || arr->empty() || arr->size() > 6)
@@ -707,10 +526,97 @@ class SceneReader {
     return v->get();
   }
 
+  // One of the key's names, as a string.
+  std::optional<std::string> choice(std::string_view section, std::string_view key) const {
+    const Found f = lookup(section, key, Kind::choice);
+    if (!f.node) return std::nullopt;
+    const auto* v = f.node->as_string();
+    if (!v) wrong_type(f);
+    const auto& names = f.spec->field.names;
+    if (std::find(names.begin(), names.end(), v->get()) == names.end())
+      fail(fmt::format("{} = {} is not {}; allowed: {}", f.key(), f.shown(), f.spec->field.what,
+                       allowed_text(*f.spec)));
+    return v->get();
+  }
+
+  // A list of bands [lo, hi] of integers 1 <= lo <= hi <= bins.
+  std::optional<std::vector<BinBand>> bin_bands(std::string_view section, std::string_view key,
+                                                int bins) const {
+    const Found f = lookup(section, key, Kind::bin_bands);
+    if (!f.node) return std::nullopt;
+    const auto bad = [&](const std::string& problem) {
+      fail(fmt::format("{} = {} {}; allowed: {} (stats.bins = {})", f.key(), f.shown(), problem,
+                       allowed_text(*f.spec), bins));
+    };
+    const auto* list = f.node->as_array();
+    if (!list) wrong_type(f);
+    if (list->size() > 16) bad(fmt::format("has {} bands", list->size()));
+    std::vector<BinBand> out;
+    for (const toml::node& element : *list) {
+      const auto* pair = element.as_array();
+      if (!pair || pair->size() != 2) bad("holds an element that is not [lo, hi]");
+      std::int64_t v[2] = {0, 0};
+      for (std::size_t i = 0; i < 2; ++i) {
+        const auto* in = pair->get(i)->as_integer();
+        if (!in) bad(fmt::format("holds {}, not an integer", type_name(*pair->get(i))));
+        v[i] = in->get();
+      }
+      if (v[0] < 1 || v[1] > bins || v[0] > v[1]) bad("holds a range that is not a band of bins");
+      out.push_back({int(v[0]), int(v[1])});
+    }
+    return out;
+  }
+
+  // The key's value if the scene (or an override) gives one, checked against its kind, bounds
+  // and names; bins is stats.bins, for the keys that name bins.
+  std::optional<Value> read(const KeySpec& k, int bins) const {
+    const std::string_view s = k.section, n = k.key;
+    const auto wrap = [](auto v) -> std::optional<Value> {
+      if (!v) return std::nullopt;
+      return Value(*v);
+    };
+    switch (k.field.kind) {
+      case Kind::integer:
+        return wrap(integer(s, n));
+      case Kind::real:
+        return wrap(real(s, n));
+      case Kind::string:
+        return wrap(string(s, n));
+      case Kind::boolean:
+        return wrap(boolean(s, n));
+      case Kind::choice:
+        return wrap(choice(s, n));
+      case Kind::real_or_auto:
+        if (const auto r = real_or_auto(s, n))
+          return Value(schema::RealOrAuto{r->is_auto, r->value});
+        return std::nullopt;
+      case Kind::range_or_auto:
+        if (const auto r = range_or_auto(s, n))
+          return Value(schema::RangeOrAuto{r->is_auto, r->lo, r->hi});
+        return std::nullopt;
+      case Kind::pair:
+        if (const auto p = pair(s, n))
+          return Value(schema::OptionalPair{true, p->first, p->second});
+        return std::nullopt;
+      case Kind::bin_band:
+        if (const auto b = bin_pair(s, n, bins)) return Value(BinBand{b->first, b->second});
+        return std::nullopt;
+      case Kind::bin_bands:
+        return wrap(bin_bands(s, n, bins));
+      case Kind::panels:
+        return wrap(panels(s, n, bins));
+    }
+    return std::nullopt;
+  }
+
+  bool given(std::string_view section, std::string_view key) const {
+    return lookup(section, key, spec_of(section, key)->field.kind).node != nullptr;
+  }
+
   // For rules beyond a single range: the named key, its value and what would be allowed.
   [[noreturn]] void reject(std::string_view section, std::string_view key,
                            const std::string& problem, const std::string& allowed) const {
-    const Found f = lookup(section, key, spec_of(section, key)->kind);
+    const Found f = lookup(section, key, spec_of(section, key)->field.kind);
     const std::string shown = f.node ? " = " + f.shown() : "";
     fail(fmt::format("{}{} {}; allowed: {}", f.key(), shown, problem, allowed));
   }
@@ -749,7 +655,7 @@ class SceneReader {
 
   Found lookup(std::string_view section, std::string_view key, Kind kind) const {
     const KeySpec* spec = spec_of(section, key);
-    if (spec->kind != kind) throw std::logic_error("scene key read as the wrong kind");
+    if (spec->field.kind != kind) throw std::logic_error("scene key read as the wrong kind");
     // The last --set of a key wins, as the command line is read left to right.
     for (auto it = overrides_.rbegin(); it != overrides_.rend(); ++it)
       if (it->key == spec)
@@ -765,8 +671,9 @@ class SceneReader {
   }
 
   [[noreturn]] void wrong_type(const Found& f) const {
-    const std::string allowed =
-        f.spec->kind == Kind::real ? "a number, " + allowed_text(*f.spec) : allowed_text(*f.spec);
+    const std::string allowed = f.spec->field.kind == Kind::real
+                                    ? "a number, " + allowed_text(*f.spec)
+                                    : allowed_text(*f.spec);
     fail(fmt::format("{} = {} has the wrong type ({}); allowed: {}", f.key(), f.shown(),
                      type_name(*f.node), allowed));
   }
@@ -886,157 +793,56 @@ Scene build_scene(const toml::table& file, const std::string& text,
                   allowed_text(*find_key(*find_section(""), "name")));
   scene.name = *name;
 
+  // Every key the scene gives, in schema order ([stats] before the keys that name its bins).
+  for (const SectionSpec& section : known_sections())
+    for (const KeySpec& key : section.keys) {
+      if (section.name.empty() && key.key == "name") continue;
+      if (const auto value = reader.read(key, scene.stats.bins)) key.field.set(scene, *value);
+    }
+
+  // Defaults that follow from other keys.
   EngineConfig& e = scene.engine;
-  e.particles = int(reader.integer("system", "particles").value_or(900));
-  e.width = reader.real("system", "width").value_or(31.0);
-  scene.area_fraction = reader.real("system", "area_fraction").value_or(0.56);
-  const std::string boundary = reader.string("system", "boundary_y").value_or("walls");
-  if (boundary == "walls")
-    e.boundary_y = BoundaryY::walls;
-  else if (boundary == "periodic")
-    e.boundary_y = BoundaryY::periodic;
-  else
-    reader.reject("system", "boundary_y", "is not a boundary", "\"walls\" or \"periodic\"");
-  e.gravity = reader.real("system", "gravity").value_or(1.0);
-  e.seed = std::uint64_t(reader.integer("system", "seed").value_or(1));
-  e.temperature = reader.real("system", "temperature").value_or(1.0);
-  e.cell_size = reader.real("system", "cell_size").value_or(0.0);
+  if (!reader.given("collisions", "e_w")) e.e_w = e.e_n;  // the wall as a disk of infinite mass
+  RenderSettings& rs = scene.render;
+  if (!reader.given("render", "wall_depth")) rs.wall_depth = std::min(rs.wall_depth, e.width);
+  const StatsSettings& st = scene.stats;
+  if (!reader.given("render", "comoving_bins")) rs.comoving_bins = {1, st.bins};
+  if (!reader.given("render", "spacetime_bins")) rs.spacetime_bins = {1, st.bins};
+
+  // Rules beyond a single key's range.
   if (e.cell_size > 0 && e.cell_size < 1)
     reader.reject("system", "cell_size", "is out of range",
                   "cell_size = 0 (automatic) or cell_size >= 1");
-
-  e.e_n = reader.real("collisions", "e_n").value_or(0.8);
-  e.e_w = reader.real("collisions", "e_w").value_or(e.e_n);  // the wall as a disk of infinite mass
-  e.beta_w = reader.real("collisions", "beta_w").value_or(0.9);
-  e.tc = reader.real("collisions", "tc").value_or(1e-5);
-
-  RunSettings& run = scene.run;
-  if (const auto warmup = reader.real_or_auto("run", "warmup")) {
-    run.warmup_auto = warmup->is_auto;
-    if (!warmup->is_auto) run.warmup = warmup->value;
-  }
-  // Only used with warmup = "auto"; accepted (and range-checked) with a numeric warmup too.
-  run.warmup_max = reader.real("run", "warmup_max").value_or(run.warmup_max);
-  run.steady_window = reader.real("run", "steady_window").value_or(run.steady_window);
-  run.sample = reader.real("run", "sample").value_or(3e5);
-  run.sample_every = reader.real("run", "sample_every").value_or(0.0);
-
-  StatsSettings& st = scene.stats;
-  st.bins = int(reader.integer("stats", "bins").value_or(st.bins));
-  st.mean = reader.string("stats", "mean").value_or(st.mean);
-  if (st.mean != "bin_instantaneous" && st.mean != "bin_time_averaged" &&
-      st.mean != "channel_instantaneous")
-    reader.reject("stats", "mean", "is not a fluctuation mean", std::string(kMeanNames));
-  st.u_hist_bins = int(reader.integer("stats", "u_hist_bins").value_or(st.u_hist_bins));
-  st.u_hist_max = reader.real("stats", "u_hist_max").value_or(st.u_hist_max);
-  st.cx_hist_bins = int(reader.integer("stats", "cx_hist_bins").value_or(st.cx_hist_bins));
-  const auto cx_min = reader.real("stats", "cx_min");
-  const auto cx_max = reader.real("stats", "cx_max");
-  st.cx_min = cx_min.value_or(st.cx_min);
-  st.cx_max = cx_max.value_or(st.cx_max);
   // Both given: an explicit range, unless both are 0 (automatic). With only one given, the
   // other keeps its default 0 and cx_max <= cx_min means automatic, as documented.
-  if (cx_min && cx_max && st.cx_max <= st.cx_min && !(st.cx_min == 0 && st.cx_max == 0))
+  if (reader.given("stats", "cx_min") && reader.given("stats", "cx_max") &&
+      st.cx_max <= st.cx_min && !(st.cx_min == 0 && st.cx_max == 0))
     reader.reject("stats", "cx_max",
                   fmt::format("is not above stats.cx_min = {}", format_number(st.cx_min)),
                   std::string(kCxRangeText));
-  st.pair_range = reader.real("stats", "pair_range").value_or(st.pair_range);
-  const auto pair_resolution = reader.real("stats", "pair_resolution");
-  st.pair_resolution = pair_resolution.value_or(st.pair_resolution);
   if (!(st.pair_resolution < st.pair_range))
-    reader.reject(
-        "stats", "pair_resolution",
-        fmt::format("{}is not below stats.pair_range = {}",
-                    pair_resolution ? "" : fmt::format("(default {}) ", st.pair_resolution),
-                    format_number(st.pair_range)),
-        "0 < pair_resolution < pair_range");
-  st.blocks = int(reader.integer("stats", "blocks").value_or(st.blocks));
+    reader.reject("stats", "pair_resolution",
+                  fmt::format("{}is not below stats.pair_range = {}",
+                              reader.given("stats", "pair_resolution")
+                                  ? ""
+                                  : fmt::format("(default {}) ", st.pair_resolution),
+                              format_number(st.pair_range)),
+                  "0 < pair_resolution < pair_range");
 
-  scene.output.trajectory_every =
-      reader.real("output", "trajectory_every").value_or(scene.output.trajectory_every);
-  scene.output.checkpoint_every =
-      reader.real("output", "checkpoint_every").value_or(scene.output.checkpoint_every);
-
-  RenderSettings& rs = scene.render;
-  rs.every = reader.real("render", "every").value_or(rs.every);
-  rs.frames = reader.boolean("render", "frames").value_or(rs.frames);
-  rs.width = int(reader.integer("render", "width").value_or(rs.width));
-  rs.height = int(reader.integer("render", "height").value_or(rs.height));
-  rs.color_by = reader.string("render", "color_by").value_or(rs.color_by);
-  if (rs.color_by != "ux" && rs.color_by != "uy" && rs.color_by != "speed" && rs.color_by != "cx" &&
-      rs.color_by != "density")
-    reader.reject("render", "color_by", "is not a field", std::string(kColorByNames));
-  rs.colormap = reader.string("render", "colormap").value_or(rs.colormap);
-  if (rs.colormap != "auto" && rs.colormap != "viridis" && rs.colormap != "coolwarm")
-    reader.reject("render", "colormap", "is not a colour map", std::string(kColormapNames));
-  if (const auto range = reader.range_or_auto("render", "range")) {
-    rs.range_auto = range->is_auto;
-    rs.range_lo = range->lo;
-    rs.range_hi = range->hi;
-  }
-  rs.gl = reader.string("render", "gl").value_or(rs.gl);
-  if (rs.gl != "auto" && rs.gl != "osmesa" && rs.gl != "egl")
-    reader.reject("render", "gl", "is not a GL backend", std::string(kGlNames));
-
-  rs.camera = reader.string("render", "camera").value_or(rs.camera);
-  if (rs.camera != "channel" && rs.camera != "window" && rs.camera != "wall")
-    reader.reject("render", "camera", "is not a camera", std::string(kCameraNames));
-  if (const auto xr = reader.pair("render", "x_range")) {
-    rs.x_range_set = true;
-    rs.x_lo = xr->first;
-    rs.x_hi = xr->second;
-  }
-  if (rs.camera != "channel" && !rs.x_range_set)
+  if (rs.camera != CameraKind::channel && !rs.x_range_set)
     reader.fail(
         fmt::format("render.x_range is missing; render.camera = \"{}\" needs it; allowed: {}",
-                    rs.camera, kXRangeText));
-  rs.wall = reader.string("render", "wall").value_or(rs.wall);
-  if (rs.wall != "bottom" && rs.wall != "top")
-    reader.reject("render", "wall", "is not a wall", std::string(kWallNames));
-  const auto wall_depth = reader.real("render", "wall_depth");
-  // The default is 6 d, or the whole width of a narrower channel.
-  rs.wall_depth = wall_depth.value_or(std::min(rs.wall_depth, e.width));
-  rs.comoving = reader.boolean("render", "comoving").value_or(rs.comoving);
-  rs.comoving_lo = 1, rs.comoving_hi = st.bins;
-  if (const auto b = reader.bin_pair("render", "comoving_bins", st.bins))
-    rs.comoving_lo = b->first, rs.comoving_hi = b->second;
-  rs.bin_lines = reader.boolean("render", "bin_lines").value_or(rs.bin_lines);
-  rs.bin_numbers = reader.boolean("render", "bin_numbers").value_or(rs.bin_numbers);
-  rs.spacetime = reader.boolean("render", "spacetime").value_or(rs.spacetime);
-  rs.spacetime_lo = 1, rs.spacetime_hi = st.bins;
-  if (const auto b = reader.bin_pair("render", "spacetime_bins", st.bins))
-    rs.spacetime_lo = b->first, rs.spacetime_hi = b->second;
-  rs.spacetime_columns =
-      int(reader.integer("render", "spacetime_columns").value_or(rs.spacetime_columns));
-  if (const auto range = reader.range_or_auto("render", "spacetime_range")) {
-    rs.spacetime_range_auto = range->is_auto;
-    if (!range->is_auto) rs.spacetime_range_lo = range->lo, rs.spacetime_range_hi = range->hi;
-  }
+                    name_of(rs.camera), kXRangeText));
   if (rs.spacetime_columns == 1)
     reader.reject("render", "spacetime_columns", "is out of range",
                   "0 (one column per d, at most 4096) or 2 <= spacetime_columns <= 10000");
-  rs.window = int(reader.integer("render", "window").value_or(rs.window));
-  if (auto p = reader.panels("render", "panels", st.bins)) rs.panels = std::move(*p);
   if (rs.spacetime && rs.every <= 0)
     reader.reject("render", "spacetime", "needs frames: its rows are taken at the frames",
                   "spacetime = false, or render.every > 0");
   if (!rs.panels.empty() && rs.every <= 0)
     reader.reject("render", "panels", "needs frames to be drawn into",
                   "no panels, or render.every > 0");
-
-  MovieSettings& ms = scene.movie;
-  ms.enabled = reader.boolean("movie", "enabled").value_or(ms.enabled);
-  ms.fps = int(reader.integer("movie", "fps").value_or(ms.fps));
-  ms.crf = int(reader.integer("movie", "crf").value_or(ms.crf));
-  ms.preset = reader.string("movie", "preset").value_or(ms.preset);
-  {
-    // x264's own list (x264.h, x264_preset_names): checked here so a typo fails before the run.
-    static constexpr std::string_view kPresets[] = {"ultrafast", "superfast", "veryfast",
-                                                    "faster",    "fast",      "medium",
-                                                    "slow",      "slower",    "veryslow"};
-    if (std::find(std::begin(kPresets), std::end(kPresets), ms.preset) == std::end(kPresets))
-      reader.reject("movie", "preset", "is not an x264 preset", std::string(kPresetNames));
-  }
+  const MovieSettings& ms = scene.movie;
   if (ms.enabled && scene.render.every <= 0)
     reader.reject("movie", "enabled", "needs frames to make a movie from",
                   "enabled = false, or render.every > 0");
@@ -1064,7 +870,7 @@ Scene build_scene(const toml::table& file, const std::string& text,
                     format_number(kMinLength), std::floor(max_nu * 1e4) / 1e4));
   }
   // [render] rules that need the channel's geometry.
-  if (rs.camera == "wall" && e.boundary_y != BoundaryY::walls)
+  if (rs.camera == CameraKind::wall && e.boundary_y != BoundaryY::walls)
     reader.reject("render", "camera", "shows a wall, but this channel has none",
                   "\"channel\" or \"window\" when system.boundary_y = \"periodic\"");
   if (rs.x_range_set && rs.x_hi - rs.x_lo > e.length * (1 + 1e-12))
@@ -1076,6 +882,10 @@ Scene build_scene(const toml::table& file, const std::string& text,
                   fmt::format("is deeper than the channel is wide (system.width = {})",
                               format_number(e.width)),
                   "0 < wall_depth <= system.width");
+  if (scene.waves.enabled && e.length / scene.waves.column_width < 8)
+    reader.reject("waves", "column_width",
+                  fmt::format("gives fewer than 8 columns in the channel (L = {:.4g})", e.length),
+                  fmt::format("column_width <= L / 8 = {:.4g}", e.length / 8));
   check_packing(reader, e, scene.area_fraction);
   return scene;
 }

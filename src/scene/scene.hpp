@@ -1,13 +1,15 @@
 #pragma once
-// A scene: one TOML file that says what to simulate and how long. Every key is checked: an
-// unknown key, a wrong type or a value out of range is a SceneError naming file, key and the
-// allowed values.
+// A scene: one TOML file that says what to simulate and how long. Every key is declared once, in
+// the schema (src/scene/schema.cpp), with its type, unit, default, allowed values and meaning;
+// the structs below hold the values read. An unknown key, a wrong type or a value out of range is
+// a SceneError naming file, key and the allowed values.
 #include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <variant>
 #include <vector>
 
+#include "common/vocabulary.hpp"
 #include "engine/config.hpp"
 
 namespace gpf {
@@ -29,7 +31,7 @@ struct RunSettings {
 // [stats]: how the bin-wise statistics are taken (src/stats/channel_statistics.hpp).
 struct StatsSettings {
   int bins = 18;
-  std::string mean = "bin_instantaneous";  // or "bin_time_averaged", "channel_instantaneous"
+  FluctuationMean mean = FluctuationMean::bin_instantaneous;
   int u_hist_bins = 81;
   double u_hist_max = 8;
   int cx_hist_bins = 100;
@@ -45,51 +47,50 @@ struct OutputSettings {
   double checkpoint_every = 300;  // wall-clock seconds between checkpoints; 0 = none
 };
 
-// One overlay panel of [render] panels (src/render/plot/overlay.hpp, docs/scenes.md).
-struct PanelSettings {
-  std::string kind;             // "pdf_ux", "pdf_uy", "Ux", "T" or "nu"
-  std::vector<int> bins;        // pdf panels: the bins (1-based) drawn, one curve each
-  bool at_auto = true;          // no `at`: stacked in the column at the right of the frame
-  double at[4] = {0, 0, 0, 0};  // x, y, width, height as fractions of the frame (top-left origin)
-};
-
-// [render]: PNG frames drawn during the run (src/render/frame/frame_renderer.hpp, docs/scenes.md).
+// [render]: frames drawn during the run (src/render/frame/frame_renderer.hpp).
 struct RenderSettings {
   double every = 0;    // time between frames; 0 = no frames
   bool frames = true;  // PNG files of the frames (false: only the movie, needs [movie])
   int width = 1920, height = 1080;
-  std::string color_by = "ux";    // "ux", "uy", "speed", "cx" or "density"
-  std::string colormap = "auto";  // "auto", "viridis" or "coolwarm"
-  bool range_auto = true;         // range = "auto": fixed from the first rendered frame
+  ColorBy color_by = ColorBy::ux;
+  ColormapChoice colormap = ColormapChoice::automatic;
+  bool range_auto = true;  // range = "auto": fixed from the first rendered frame
   double range_lo = 0, range_hi = 0;
-  std::string gl = "auto";  // "auto", "osmesa" or "egl"
-  // Camera (src/render/frame/camera.hpp): "channel", "window" (x_range) or "wall" (x_range, wall,
-  // wall_depth); comoving moves it with the mean c_x of bins comoving_bins.
-  std::string camera = "channel";
+  GlBackend gl = GlBackend::automatic;
+  CameraKind camera = CameraKind::channel;
   bool x_range_set = false;
   double x_lo = 0, x_hi = 0;
-  std::string wall = "bottom";  // or "top"
-  double wall_depth = 6;
+  WallSide wall = WallSide::bottom;
+  double wall_depth = 6;  // or the whole width of a narrower channel
   bool comoving = false;
-  int comoving_lo = 1, comoving_hi = 0;  // 0: stats.bins (filled in by the reader)
+  BinBand comoving_bins;  // hi = 0: stats.bins (filled in by the reader)
   bool bin_lines = false, bin_numbers = false;
-  // DIR/spacetime.png (src/render/frame/spacetime.hpp): area fraction of bins spacetime_lo ... hi.
-  bool spacetime = false;
-  int spacetime_lo = 1, spacetime_hi = 0;  // 0: stats.bins (filled in by the reader)
-  int spacetime_columns = 0;               // 0: one per d of channel length, at most 4096
-  // Colour range of the diagram; "auto": from the diagram's own values when it is drawn.
+  bool spacetime = false;  // DIR/spacetime.png
+  BinBand spacetime_bins;
   bool spacetime_range_auto = false;
   double spacetime_range_lo = 0, spacetime_range_hi = kClosePacking;
-  int window = 50;  // frames the overlay panels average over
-  std::vector<PanelSettings> panels;
+  int spacetime_columns = 0;  // 0: one per d of channel length, at most 4096
+  int window = 50;            // frames the overlay panels average over
+  std::vector<Panel> panels;
 };
 
-// [movie]: DIR/movie.mp4 made from [render]'s frames at the end of a run (docs/scenes.md).
+// [movie]: DIR/movie.mp4 made from [render]'s frames.
 struct MovieSettings {
   bool enabled = false;
   int fps = 30;
   int crf = 23;                     // x264 constant rate factor, 0 (lossless) .. 51
   std::string preset = "veryfast";  // an x264 preset name
+};
+
+// [waves]: the area fraction and flux along the channel, sampled on their own clock.
+struct WaveSettings {
+  bool enabled = false;
+  double column_width = 1;
+  std::vector<BinBand> bands;  // besides the whole width
+  bool every_auto = true;      // every = "auto": from the flow at the start of sampling
+  double every = 0;
+  WaveFrame frame = WaveFrame::mean_flow;
+  double max_megabytes = 256;
 };
 
 struct Scene {
@@ -100,13 +101,14 @@ struct Scene {
   // The keys listed in the file's [sweep] section, as written ("system.area_fraction"); empty
   // for a plain scene. parse_scene only records them: parse_sweep validates the section.
   std::vector<std::string> swept_keys;
-  double area_fraction = 0;  // mean nu; engine.length follows from it
+  double area_fraction = 0.56;  // mean nu; engine.length follows from it
   EngineConfig engine;
   RunSettings run;
   StatsSettings stats;
   OutputSettings output;
   RenderSettings render;
   MovieSettings movie;
+  WaveSettings waves;
 };
 
 // Reads and validates a scene; each override is "section.key=value" with a TOML value.

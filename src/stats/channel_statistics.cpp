@@ -45,18 +45,6 @@ Observable scalar(std::string path, double v, std::string unit, std::string desc
 
 }  // namespace
 
-const char* to_string(FluctuationMean m) {
-  switch (m) {
-    case FluctuationMean::bin_instantaneous:
-      return "bin_instantaneous";
-    case FluctuationMean::bin_time_averaged:
-      return "bin_time_averaged";
-    case FluctuationMean::channel_instantaneous:
-      return "channel_instantaneous";
-  }
-  return "unknown";
-}
-
 UnitNames unit_names(const EngineConfig& e) {
   if (e.gravity > 0) return {"sqrt(g d)", "g d", "m g / d", "m g d", "sqrt(d / g)", "sqrt(g / d)"};
   return {"sqrt(T0/m)", "T0", "T0 / d^2", "T0", "d sqrt(m / T0)", "sqrt(T0 / m) / d"};
@@ -331,7 +319,7 @@ std::vector<Observable> ChannelStatistics::results() const {
   const double L = engine_.length, W = engine_.width, h = bin_h_;
   const double N = engine_.particles, g_acc = engine_.gravity;
   const UnitNames u = unit_names(engine_);
-  const std::string mode = to_string(cfg_.mean);
+  const std::string mode(name_of(cfg_.mean));
   const std::size_t nbins = bins;
 
   const auto bin_estimate = [&](const double* sums, int b) {

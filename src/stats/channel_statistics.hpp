@@ -75,9 +75,6 @@
 
 namespace gpf {
 
-enum class FluctuationMean { bin_instantaneous, bin_time_averaged, channel_instantaneous };
-const char* to_string(FluctuationMean m);
-
 struct StatsConfig {
   int bins = 18;
   FluctuationMean mean = FluctuationMean::bin_instantaneous;

@@ -114,8 +114,10 @@ TEST_F(RenderCommand, ErrorsAreOneLineNamingWhatIsWrong) {
   EXPECT_NE(o.err.find("output.trajectory_every > 0"), std::string::npos) << o.err;
   o = gpf("render run/run.h5 --color vx");
   EXPECT_EQ(o.status, 2);
-  EXPECT_NE(o.err.find("--color vx is not a field; allowed: ux, uy, speed, cx, density"),
-            std::string::npos)
+  EXPECT_NE(
+      o.err.find(
+          "--color vx is not a field; allowed: \"ux\", \"uy\", \"speed\", \"cx\" or \"density\""),
+      std::string::npos)
       << o.err;
   o = gpf("render run/run.h5 --set run.sample=5");
   EXPECT_EQ(o.status, 2);

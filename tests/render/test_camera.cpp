@@ -11,6 +11,14 @@
 #include "render/frame/frame_renderer.hpp"
 
 using namespace gpf::render;
+using gpf::CameraKind;
+using gpf::ColorBy;
+using gpf::ColormapChoice;
+using gpf::GlBackend;
+using gpf::name_of;
+using gpf::Panel;
+using gpf::PanelKind;
+using gpf::WallSide;
 
 namespace {
 
@@ -26,7 +34,7 @@ std::unique_ptr<FrameRenderer> make(const CameraSpec& camera, std::string& why) 
   FrameOptions o;
   o.width = 640;
   o.height = 360;
-  o.field = Field::cx;
+  o.field = ColorBy::cx;
   o.range_auto = false;
   o.range_lo = 0;
   o.range_hi = 1;
@@ -150,15 +158,4 @@ TEST(Camera, BandMeanVelocityUsesOnlyTheChosenBins) {
   EXPECT_DOUBLE_EQ(band_mean_velocity(y, vx, 4, 4, 1, 4), 4.0);
   EXPECT_DOUBLE_EQ(band_mean_velocity(y, vx, 4, 4, 2, 3), 2.5);
   EXPECT_DOUBLE_EQ(band_mean_velocity(y, vx, 4, 4, 4, 4), 10.0);
-}
-
-TEST(Camera, NamesAreParsedAndWrongOnesListTheAllowed) {
-  EXPECT_EQ(parse_camera("wall"), CameraKind::wall);
-  EXPECT_EQ(parse_wall_side("top"), WallSide::top);
-  try {
-    parse_camera("zoom");
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("\"window\""), std::string::npos);
-  }
 }

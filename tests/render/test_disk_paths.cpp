@@ -17,6 +17,14 @@
 #include "render/gl/gl_context.hpp"
 
 using namespace gpf::render;
+using gpf::CameraKind;
+using gpf::ColorBy;
+using gpf::ColormapChoice;
+using gpf::GlBackend;
+using gpf::name_of;
+using gpf::Panel;
+using gpf::PanelKind;
+using gpf::WallSide;
 
 namespace {
 
@@ -31,7 +39,7 @@ struct DiskSet {
 
 std::unique_ptr<GlContext> context_or_skip(std::string& why) {
   try {
-    return GlContext::create(Backend::automatic, kW, kH);
+    return GlContext::create(GlBackend::automatic, kW, kH);
   } catch (const GlError& e) {
     why = e.what();
     return nullptr;

@@ -13,6 +13,14 @@
 #include "render/frame/text.hpp"
 
 using namespace gpf::render;
+using gpf::CameraKind;
+using gpf::ColorBy;
+using gpf::ColormapChoice;
+using gpf::GlBackend;
+using gpf::name_of;
+using gpf::Panel;
+using gpf::PanelKind;
+using gpf::WallSide;
 
 namespace {
 
@@ -53,7 +61,7 @@ std::unique_ptr<FrameRenderer> make(FrameOptions o, std::string& why) {
   }
 }
 
-FrameOptions small(Field f) {
+FrameOptions small(ColorBy f) {
   FrameOptions o;
   o.width = 480;
   o.height = 270;
@@ -65,7 +73,7 @@ FrameOptions small(Field f) {
 
 TEST(Frame, ColourBarEndsHaveTheMapsEndColours) {
   std::string why;
-  auto r = make(small(Field::cx), why);
+  auto r = make(small(ColorBy::cx), why);
   if (!r) GTEST_SKIP() << why;
   const Synthetic s(1.0);
   const Image& img = r->render(s.state(), "caption");
@@ -90,7 +98,7 @@ TEST(Frame, ColourBarEndsHaveTheMapsEndColours) {
 
 TEST(Frame, CaptionAndColourBarTitleAreDrawn) {
   std::string why;
-  auto r = make(small(Field::ux), why);
+  auto r = make(small(ColorBy::ux), why);
   if (!r) GTEST_SKIP() << why;
   const Synthetic s(1.0);
   const Image& img = r->render(s.state(), frame_caption(12.5, "\u221a(d/g)", 340, 0.9, 0.56, 0.9));
@@ -128,7 +136,7 @@ TEST(Frame, CaptionAndColourBarTitleAreDrawn) {
 
 TEST(Frame, AutomaticRangeIsFixedByTheFirstFrame) {
   std::string why;
-  auto r = make(small(Field::cx), why);
+  auto r = make(small(ColorBy::cx), why);
   if (!r) GTEST_SKIP() << why;
   const Synthetic first(1.0), second(3.0);
   const Image a = r->render(first.state(), "");
@@ -157,7 +165,7 @@ TEST(Frame, LongChannelIsDrawnInStripsThatContinueEachOther) {
     vx.push_back(i < 75 ? 0.0 : 1.0);  // the disks at x >= 151 are at the top of the range
     vy.push_back(0);
   }
-  FrameOptions o = small(Field::cx);
+  FrameOptions o = small(ColorBy::cx);
   o.range_auto = false;
   o.range_lo = 0;
   o.range_hi = 1;
@@ -182,11 +190,11 @@ TEST(Frame, LongChannelIsDrawnInStripsThatContinueEachOther) {
 
 TEST(Frame, FixedRangeFromTheOptions) {
   std::string why;
-  FrameOptions o = small(Field::cx);
+  FrameOptions o = small(ColorBy::cx);
   o.range_auto = false;
   o.range_lo = -1;
   o.range_hi = 4;
-  o.colormap = "coolwarm";
+  o.colormap = ColormapChoice::coolwarm;
   auto r = make(o, why);
   if (!r) GTEST_SKIP() << why;
   r->render(Synthetic(1.0).state(), "");
@@ -197,7 +205,7 @@ TEST(Frame, FixedRangeFromTheOptions) {
 
 TEST(Frame, ExtremeFrameSizesStillDrawTheChannel) {
   for (auto [w, h] : {std::pair{16, 16}, std::pair{16, 2048}, std::pair{2048, 16}}) {
-    FrameOptions o = small(Field::speed);
+    FrameOptions o = small(ColorBy::speed);
     o.width = w;
     o.height = h;
     std::string why;
@@ -211,7 +219,7 @@ TEST(Frame, ExtremeFrameSizesStillDrawTheChannel) {
 }
 
 TEST(Frame, MissingFontIsOneErrorNamingThePath) {
-  FrameOptions o = small(Field::ux);
+  FrameOptions o = small(ColorBy::ux);
   o.font = "/nonexistent/fonts/DejaVuSans.ttf";
   try {
     FrameRenderer r(o);
@@ -263,13 +271,13 @@ TEST(Fields, FluctuationsAreAboutTheStripMean) {
   const std::vector<double> x{1, 2, 3, 4}, y{1, 1.5, 8, 9}, vx{1, 3, 10, 14}, vy{0, 2, 0, 0};
   const FrameState s{0, 10, 10, true, x, y, vx, vy};
   std::vector<double> v;
-  compute_field(Field::ux, s, 2, v);
+  compute_field(ColorBy::ux, s, 2, v);
   EXPECT_EQ(v, (std::vector<double>{-1, 1, -2, 2}));
-  compute_field(Field::uy, s, 2, v);
+  compute_field(ColorBy::uy, s, 2, v);
   EXPECT_EQ(v, (std::vector<double>{-1, 1, 0, 0}));
-  compute_field(Field::speed, s, 2, v);
+  compute_field(ColorBy::speed, s, 2, v);
   EXPECT_DOUBLE_EQ(v[0], std::sqrt(2.0));
-  compute_field(Field::cx, s, 2, v);
+  compute_field(ColorBy::cx, s, 2, v);
   EXPECT_EQ(v, vx);
 }
 
@@ -283,7 +291,7 @@ TEST(Fields, DensityOfALatticeIsItsAreaFractionAlsoAtTheWalls) {
   vy.assign(x.size(), 0);
   const FrameState s{0, 30, 12, true, x, y, vx, vy};
   std::vector<double> v;
-  compute_field(Field::density, s, 18, v);
+  compute_field(ColorBy::density, s, 18, v);
   for (std::size_t i = 0; i < v.size(); ++i)
     ASSERT_NEAR(v[i], std::numbers::pi / 4, 0.08) << "disk " << i << " at y = " << y[i];
   // Every other column removed beyond x = 15: that side reads about half as dense (7 instead of
@@ -293,12 +301,12 @@ TEST(Fields, DensityOfALatticeIsItsAreaFractionAlsoAtTheWalls) {
     if (x[i] < 15 || static_cast<int>(x[i]) % 2 == 0) x2.push_back(x[i]), y2.push_back(y[i]);
   vx.assign(x2.size(), 0);
   vy.assign(x2.size(), 0);
-  compute_field(Field::density, FrameState{0, 30, 12, true, x2, y2, vx, vy}, 18, v);
+  compute_field(ColorBy::density, FrameState{0, 30, 12, true, x2, y2, vx, vy}, 18, v);
   for (std::size_t i = 0; i < v.size(); ++i)
     if (x2[i] > 18 && x2[i] < 27) {
       ASSERT_NEAR(v[i], std::numbers::pi / 8, 0.075) << "disk at x = " << x2[i];
     }
   std::vector<double> again;
-  compute_field(Field::density, FrameState{0, 30, 12, true, x2, y2, vx, vy}, 18, again);
+  compute_field(ColorBy::density, FrameState{0, 30, 12, true, x2, y2, vx, vy}, 18, again);
   EXPECT_EQ(v, again);
 }

@@ -7,10 +7,18 @@
 #include <string>
 #include <vector>
 
-#include "render/plot/plot.hpp"
 #include "render/output/png_writer.hpp"
+#include "render/plot/plot.hpp"
 
 using namespace gpf::render;
+using gpf::CameraKind;
+using gpf::ColorBy;
+using gpf::ColormapChoice;
+using gpf::GlBackend;
+using gpf::name_of;
+using gpf::Panel;
+using gpf::PanelKind;
+using gpf::WallSide;
 
 namespace {
 
@@ -285,7 +293,7 @@ TEST(PlotDraw, OverlayPanelIsTranslucentOverTheFrame) {
   spec.series = {s};
   std::unique_ptr<GlContext> ctx;
   try {
-    ctx = GlContext::create(Backend::automatic, 400, 300);
+    ctx = GlContext::create(GlBackend::automatic, 400, 300);
   } catch (const GlError& e) {
     GTEST_SKIP() << e.what();
   }

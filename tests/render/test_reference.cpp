@@ -16,6 +16,14 @@
 #include "render/output/png_writer.hpp"
 
 using namespace gpf::render;
+using gpf::CameraKind;
+using gpf::ColorBy;
+using gpf::ColormapChoice;
+using gpf::GlBackend;
+using gpf::name_of;
+using gpf::Panel;
+using gpf::PanelKind;
+using gpf::WallSide;
 namespace fs = std::filesystem;
 
 namespace {
@@ -47,7 +55,7 @@ struct Case {
   double offset = 0;
 };
 
-std::vector<Case> cases(Backend b) {
+std::vector<Case> cases(GlBackend b) {
   FrameOptions base;
   base.width = 160;
   base.height = 90;
@@ -56,7 +64,7 @@ std::vector<Case> cases(Backend b) {
   std::vector<Case> out;
   out.push_back({"channel_ux", base, 0});
   FrameOptions wall = base;
-  wall.field = Field::density;
+  wall.field = ColorBy::density;
   wall.camera.kind = CameraKind::wall;
   wall.camera.x0 = 4, wall.camera.x1 = 16;
   wall.camera.wall_depth = 4;
@@ -64,7 +72,7 @@ std::vector<Case> cases(Backend b) {
   wall.bin_numbers = true;
   out.push_back({"wall_density_bins", wall, 0});
   FrameOptions window = base;
-  window.field = Field::cx;
+  window.field = ColorBy::cx;
   window.camera.kind = CameraKind::window;
   window.camera.x0 = 20, window.camera.x1 = 35;  // across x = L: periodic images
   out.push_back({"window_cx_moved", window, 7.5});
@@ -93,12 +101,12 @@ Difference compare(const Image& a, const Image& b) {
   return d;
 }
 
-class Reference : public ::testing::TestWithParam<Backend> {};
+class Reference : public ::testing::TestWithParam<GlBackend> {};
 
 }  // namespace
 
 TEST_P(Reference, FramesMatchTheirReferenceImages) {
-  const Backend backend = GetParam();
+  const GlBackend backend = GetParam();
   const bool update = std::getenv("GPF_UPDATE_REFERENCE") != nullptr;
   const Scene scene;
   for (const Case& c : cases(backend)) {
@@ -106,14 +114,14 @@ TEST_P(Reference, FramesMatchTheirReferenceImages) {
     try {
       r = std::make_unique<FrameRenderer>(c.options);
     } catch (const GlError& e) {
-      GTEST_SKIP() << "no " << (backend == Backend::egl ? "EGL" : "OSMesa")
+      GTEST_SKIP() << "no " << (backend == GlBackend::egl ? "EGL" : "OSMesa")
                    << " context here: " << e.what();
     }
     const Image& img = r->render(scene.state(), "t = 3", c.offset);
     const fs::path ref = kReference / (c.name + ".png");
     if (update) {
       // One backend writes; llvmpipe gives both the same pixels (test_render checks that).
-      if (backend == Backend::egl || !fs::exists(ref)) write_png(ref, img);
+      if (backend == GlBackend::egl || !fs::exists(ref)) write_png(ref, img);
       continue;
     }
     ASSERT_TRUE(fs::exists(ref)) << ref << " is missing; see the comment at the top of this file";
@@ -135,9 +143,9 @@ TEST_P(Reference, FramesMatchTheirReferenceImages) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, Reference, ::testing::Values(Backend::egl, Backend::osmesa),
+INSTANTIATE_TEST_SUITE_P(Backends, Reference, ::testing::Values(GlBackend::egl, GlBackend::osmesa),
                          [](const auto& info) {
-                           return std::string(info.param == Backend::egl ? "egl" : "osmesa");
+                           return std::string(info.param == GlBackend::egl ? "egl" : "osmesa");
                          });
 
 TEST(ReferenceSelfCheck, TheComparisonCatchesAMovedDisk) {

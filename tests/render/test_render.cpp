@@ -14,10 +14,18 @@
 #include "render/frame/colormap.hpp"
 #include "render/gl/disk_pass.hpp"
 #include "render/gl/gl_context.hpp"
-#include "render/output/png_writer.hpp"
 #include "render/gl/shader.hpp"
+#include "render/output/png_writer.hpp"
 
 using namespace gpf::render;
+using gpf::CameraKind;
+using gpf::ColorBy;
+using gpf::ColormapChoice;
+using gpf::GlBackend;
+using gpf::name_of;
+using gpf::Panel;
+using gpf::PanelKind;
+using gpf::WallSide;
 
 namespace {
 
@@ -29,7 +37,7 @@ const Camera kCamera{0, 20, -1, 11};
 const Viewport kViewport{0, 0, kWidth, kHeight};
 
 // A context of the given backend, or nullptr with the reason in why.
-std::unique_ptr<GlContext> try_context(Backend backend, std::string& why) {
+std::unique_ptr<GlContext> try_context(GlBackend backend, std::string& why) {
   try {
     return GlContext::create(backend, kWidth, kHeight);
   } catch (const GlError& e) {
@@ -67,12 +75,12 @@ Image render(GlContext& ctx, const Scene& scene, const Channel& channel = kChann
   return ctx.read_pixels();
 }
 
-class RenderBackend : public ::testing::TestWithParam<Backend> {
+class RenderBackend : public ::testing::TestWithParam<GlBackend> {
  protected:
   void SetUp() override {
     std::string why;
     ctx_ = try_context(GetParam(), why);
-    if (!ctx_) GTEST_SKIP() << "no " << backend_name(GetParam()) << " context: " << why;
+    if (!ctx_) GTEST_SKIP() << "no " << name_of(GetParam()) << " context: " << why;
   }
   std::unique_ptr<GlContext> ctx_;
 };
@@ -87,8 +95,7 @@ TEST_P(RenderBackend, ContextIsCoreProfileOfRequestedSize) {
   ctx_->make_current();
   ctx_->gl().GetIntegerv(GL_MAJOR_VERSION, &major);
   EXPECT_GE(major, 3) << ctx_->description();
-  std::printf("[%s] %s\n", std::string(backend_name(GetParam())).c_str(),
-              ctx_->description().c_str());
+  std::printf("[%s] %s\n", std::string(name_of(GetParam())).c_str(), ctx_->description().c_str());
   ctx_->clear(kBackground);
   const Image img = ctx_->read_pixels();
   ASSERT_EQ(img.width, kWidth);
@@ -199,13 +206,14 @@ TEST_P(RenderBackend, ShadersComeFromTheSourceTree) {
   EXPECT_EQ(embedded_shader("no-such.vert"), nullptr);
 }
 
-INSTANTIATE_TEST_SUITE_P(Backends, RenderBackend, ::testing::Values(Backend::osmesa, Backend::egl),
-                         [](const auto& info) { return std::string(backend_name(info.param)); });
+INSTANTIATE_TEST_SUITE_P(Backends, RenderBackend,
+                         ::testing::Values(GlBackend::osmesa, GlBackend::egl),
+                         [](const auto& info) { return std::string(name_of(info.param)); });
 
 TEST(RenderBackends, BothRenderIdenticalImages) {
   std::string why_osmesa, why_egl;
-  auto osmesa = try_context(Backend::osmesa, why_osmesa);
-  auto egl = try_context(Backend::egl, why_egl);
+  auto osmesa = try_context(GlBackend::osmesa, why_osmesa);
+  auto egl = try_context(GlBackend::egl, why_egl);
   if (!osmesa || !egl) GTEST_SKIP() << "need both backends: " << why_osmesa << " " << why_egl;
   Scene scene;
   std::mt19937 rng(7);
@@ -236,29 +244,20 @@ TEST(RenderBackends, BothRenderIdenticalImages) {
 
 TEST(RenderBackends, AutomaticPrefersEgl) {
   std::string why;
-  auto egl = try_context(Backend::egl, why);
+  auto egl = try_context(GlBackend::egl, why);
   if (!egl) GTEST_SKIP() << why;
   egl.reset();
-  auto ctx = GlContext::create(Backend::automatic, 16, 16);
-  EXPECT_EQ(ctx->backend(), Backend::egl);
+  auto ctx = GlContext::create(GlBackend::automatic, 16, 16);
+  EXPECT_EQ(ctx->backend(), GlBackend::egl);
 }
 
-TEST(RenderBackends, NamesAndBadRequests) {
-  EXPECT_EQ(parse_backend("osmesa"), Backend::osmesa);
-  EXPECT_EQ(parse_backend("egl"), Backend::egl);
-  EXPECT_EQ(parse_backend("auto"), Backend::automatic);
-  try {
-    parse_backend("vulkan");
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("osmesa, egl, auto"), std::string::npos);
-  }
-  for (Backend b : {Backend::osmesa, Backend::egl}) {
+TEST(RenderBackends, BadRequestsNameTheBackend) {
+  for (GlBackend b : {GlBackend::osmesa, GlBackend::egl}) {
     try {
       GlContext::create(b, 0, 10);
       FAIL();
     } catch (const GlError& e) {
-      EXPECT_NE(std::string(e.what()).find(backend_name(b)), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(name_of(b)), std::string::npos) << e.what();
     }
   }
 }
@@ -304,8 +303,6 @@ TEST(Colormap, CoolwarmIsBlueGreyRed) {
   EXPECT_GT(lo.b, lo.r);
   EXPECT_GT(hi.r, hi.b);
   EXPECT_NEAR(c.map(-7, -1, 1).b, lo.b, 1e-12);
-  EXPECT_EQ(&Colormap::by_name("coolwarm"), &c);
-  EXPECT_THROW(Colormap::by_name("jet"), std::invalid_argument);
 }
 
 namespace {
@@ -350,7 +347,7 @@ TEST(Png, RenderedFrameRoundTripsAndWritesFast) {
   std::string why;
   std::unique_ptr<GlContext> ctx;
   try {
-    ctx = GlContext::create(Backend::automatic, 1920, 1080);
+    ctx = GlContext::create(GlBackend::automatic, 1920, 1080);
   } catch (const GlError& e) {
     GTEST_SKIP() << e.what();
   }

@@ -10,12 +10,20 @@
 
 #include "render/frame/colormap.hpp"
 #include "render/frame/frame_renderer.hpp"
-#include "render/plot/overlay.hpp"
 #include "render/frame/spacetime.hpp"
 #include "render/frame/text.hpp"
 #include "render/frame/window_stats.hpp"
+#include "render/plot/overlay.hpp"
 
 using namespace gpf::render;
+using gpf::CameraKind;
+using gpf::ColorBy;
+using gpf::ColormapChoice;
+using gpf::GlBackend;
+using gpf::name_of;
+using gpf::Panel;
+using gpf::PanelKind;
+using gpf::WallSide;
 
 namespace {
 
@@ -231,7 +239,7 @@ TEST(Panels, ARenderedPanelCoversItsViewportAndNothingElse) {
   // rectangle (its translucent background and curves) and nowhere outside it.
   FrameOptions o;
   o.width = 320, o.height = 180;
-  o.field = Field::cx;
+  o.field = ColorBy::cx;
   std::unique_ptr<FrameRenderer> r;
   try {
     r = std::make_unique<FrameRenderer>(o);

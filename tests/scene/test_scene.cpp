@@ -77,7 +77,7 @@ TEST(SceneParse, OnlyNameGivesAllDefaults) {
   EXPECT_DOUBLE_EQ(s.run.warmup_max, 1e6);
   EXPECT_DOUBLE_EQ(s.run.steady_window, 2e4);
   EXPECT_EQ(s.stats.bins, 18);
-  EXPECT_EQ(s.stats.mean, "bin_instantaneous");
+  EXPECT_EQ(name_of(s.stats.mean), "bin_instantaneous");
   EXPECT_EQ(s.stats.u_hist_bins, 81);
   EXPECT_DOUBLE_EQ(s.stats.u_hist_max, 8.0);
   EXPECT_EQ(s.stats.cx_hist_bins, 100);
@@ -152,7 +152,7 @@ checkpoint_every = 60
   EXPECT_DOUBLE_EQ(s.run.warmup_max, 5e5);
   EXPECT_DOUBLE_EQ(s.run.steady_window, 1e3);
   EXPECT_EQ(s.stats.bins, 36);
-  EXPECT_EQ(s.stats.mean, "bin_time_averaged");
+  EXPECT_EQ(name_of(s.stats.mean), "bin_time_averaged");
   EXPECT_EQ(s.stats.u_hist_bins, 41);
   EXPECT_DOUBLE_EQ(s.stats.u_hist_max, 6.5);
   EXPECT_EQ(s.stats.cx_hist_bins, 200);
@@ -387,8 +387,9 @@ TEST(SceneWarmup, AutoOnlyKeysAreNumbers) {
 TEST(SceneStats, EachMeanIsAccepted) {
   for (const char* m : {"bin_instantaneous", "bin_time_averaged", "channel_instantaneous"}) {
     SCOPED_TRACE(m);
-    EXPECT_EQ(parse(std::string("name = \"x\"\n[stats]\nmean = \"") + m + "\"\n").stats.mean, m);
-    EXPECT_EQ(parse("name = \"x\"\n", {std::string("stats.mean=") + m}).stats.mean, m);
+    const Scene from_file = parse(std::string("name = \"x\"\n[stats]\nmean = \"") + m + "\"\n");
+    EXPECT_EQ(name_of(from_file.stats.mean), m);
+    EXPECT_EQ(name_of(parse("name = \"x\"\n", {std::string("stats.mean=") + m}).stats.mean), m);
   }
 }
 
@@ -555,10 +556,10 @@ TEST(SceneRender, DefaultsAreNoFramesAt1080p) {
   EXPECT_DOUBLE_EQ(s.render.every, 0.0);
   EXPECT_EQ(s.render.width, 1920);
   EXPECT_EQ(s.render.height, 1080);
-  EXPECT_EQ(s.render.color_by, "ux");
-  EXPECT_EQ(s.render.colormap, "auto");
+  EXPECT_EQ(name_of(s.render.color_by), "ux");
+  EXPECT_EQ(name_of(s.render.colormap), "auto");
   EXPECT_TRUE(s.render.range_auto);
-  EXPECT_EQ(s.render.gl, "auto");
+  EXPECT_EQ(name_of(s.render.gl), "auto");
 }
 
 TEST(SceneRender, EveryKeyIsRead) {
@@ -575,19 +576,19 @@ gl = "osmesa"
   EXPECT_DOUBLE_EQ(s.render.every, 2.5);
   EXPECT_EQ(s.render.width, 640);
   EXPECT_EQ(s.render.height, 360);
-  EXPECT_EQ(s.render.color_by, "density");
-  EXPECT_EQ(s.render.colormap, "coolwarm");
+  EXPECT_EQ(name_of(s.render.color_by), "density");
+  EXPECT_EQ(name_of(s.render.colormap), "coolwarm");
   EXPECT_FALSE(s.render.range_auto);
   EXPECT_DOUBLE_EQ(s.render.range_lo, 0.1);
   EXPECT_DOUBLE_EQ(s.render.range_hi, 0.8);
-  EXPECT_EQ(s.render.gl, "osmesa");
+  EXPECT_EQ(name_of(s.render.gl), "osmesa");
 }
 
 TEST(SceneRender, OverridesIncludingRangeAsListOrAuto) {
   const Scene s = parse("name = \"x\"\n[render]\nrange = [0, 1]\n",
                         {"render.every=5", "render.color_by=speed", "render.range=auto"});
   EXPECT_DOUBLE_EQ(s.render.every, 5.0);
-  EXPECT_EQ(s.render.color_by, "speed");
+  EXPECT_EQ(name_of(s.render.color_by), "speed");
   EXPECT_TRUE(s.render.range_auto);
   const Scene t = parse("name = \"x\"\n", {"render.range=[-2, 3]"});
   EXPECT_FALSE(t.render.range_auto);
@@ -636,12 +637,12 @@ TEST(SceneRender, FramesFalseNeedsAMovie) {
 
 TEST(SceneRender, CamerasSpaceTimeAndPanelsWithTheirDefaults) {
   const Scene d = parse("name = \"x\"\n");
-  EXPECT_EQ(d.render.camera, "channel");
+  EXPECT_EQ(name_of(d.render.camera), "channel");
   EXPECT_FALSE(d.render.x_range_set);
   EXPECT_FALSE(d.render.comoving);
-  EXPECT_EQ(d.render.comoving_lo, 1);
-  EXPECT_EQ(d.render.comoving_hi, 18);  // all of stats.bins
-  EXPECT_EQ(d.render.spacetime_hi, 18);
+  EXPECT_EQ(d.render.comoving_bins.lo, 1);
+  EXPECT_EQ(d.render.comoving_bins.hi, 18);  // all of stats.bins
+  EXPECT_EQ(d.render.spacetime_bins.hi, 18);
   EXPECT_FALSE(d.render.spacetime_range_auto);  // the whole range of area fractions
   EXPECT_EQ(d.render.spacetime_range_lo, 0.0);
   EXPECT_EQ(d.render.spacetime_range_hi, 0.9069);
@@ -673,31 +674,31 @@ at = [0.1, 0.2, 0.3, 0.4]
 [[render.panels]]
 kind = "T"
 )");
-  EXPECT_EQ(s.render.camera, "wall");
+  EXPECT_EQ(name_of(s.render.camera), "wall");
   EXPECT_DOUBLE_EQ(s.render.x_lo, 5);
   EXPECT_DOUBLE_EQ(s.render.x_hi, 25);
-  EXPECT_EQ(s.render.wall, "top");
+  EXPECT_EQ(name_of(s.render.wall), "top");
   EXPECT_DOUBLE_EQ(s.render.wall_depth, 4.5);
-  EXPECT_EQ(s.render.comoving_lo, 5);
-  EXPECT_EQ(s.render.comoving_hi, 6);
+  EXPECT_EQ(s.render.comoving_bins.lo, 5);
+  EXPECT_EQ(s.render.comoving_bins.hi, 6);
   EXPECT_TRUE(s.render.bin_lines);
   EXPECT_FALSE(s.render.bin_numbers);
-  EXPECT_EQ(s.render.spacetime_lo, 4);
+  EXPECT_EQ(s.render.spacetime_bins.lo, 4);
   EXPECT_EQ(s.render.spacetime_columns, 80);
   EXPECT_TRUE(s.render.spacetime_range_auto);
   EXPECT_EQ(s.render.window, 20);
   ASSERT_EQ(s.render.panels.size(), 3u);
-  EXPECT_EQ(s.render.panels[0].kind, "pdf_ux");
+  EXPECT_EQ(name_of(s.render.panels[0].kind), "pdf_ux");
   EXPECT_EQ(s.render.panels[0].bins, (std::vector<int>{1, 5}));
   EXPECT_TRUE(s.render.panels[0].at_auto);
   EXPECT_FALSE(s.render.panels[1].at_auto);
   EXPECT_DOUBLE_EQ(s.render.panels[1].at[3], 0.4);
-  EXPECT_EQ(s.render.panels[2].kind, "T");
+  EXPECT_EQ(name_of(s.render.panels[2].kind), "T");
   // --set takes the same values, panels too.
   const Scene o =
       parse("name = \"x\"\n", {"render.every=1", "render.camera=window", "render.x_range=[0, 10]",
                                "render.panels=[{kind=\"pdf_uy\", bins=[9]}]"});
-  EXPECT_EQ(o.render.camera, "window");
+  EXPECT_EQ(name_of(o.render.camera), "window");
   ASSERT_EQ(o.render.panels.size(), 1u);
   EXPECT_EQ(o.render.panels[0].bins, std::vector<int>{9});
 }

@@ -7,21 +7,6 @@
 
 namespace gpf::render {
 
-CameraKind parse_camera(std::string_view name) {
-  if (name == "channel") return CameraKind::channel;
-  if (name == "window") return CameraKind::window;
-  if (name == "wall") return CameraKind::wall;
-  throw std::invalid_argument("unknown camera \"" + std::string(name) +
-                              "\"; allowed: \"channel\", \"window\", \"wall\"");
-}
-
-WallSide parse_wall_side(std::string_view name) {
-  if (name == "bottom") return WallSide::bottom;
-  if (name == "top") return WallSide::top;
-  throw std::invalid_argument("unknown wall \"" + std::string(name) +
-                              "\"; allowed: \"bottom\", \"top\"");
-}
-
 WorldRect camera_rect(const CameraSpec& c, double L, double W, bool walls, double margin,
                       double offset) {
   const double m = walls ? margin : 0;

@@ -6,15 +6,9 @@
 #include <span>
 #include <string_view>
 
+#include "common/vocabulary.hpp"
+
 namespace gpf::render {
-
-enum class CameraKind { channel, window, wall };
-enum class WallSide { bottom, top };  // bottom: y = 0 (bin 1); top: y = W (the last bin)
-
-// "channel", "window", "wall"; throws std::invalid_argument listing them.
-CameraKind parse_camera(std::string_view name);
-// "bottom", "top"; throws std::invalid_argument listing them.
-WallSide parse_wall_side(std::string_view name);
 
 struct CameraSpec {
   CameraKind kind = CameraKind::channel;

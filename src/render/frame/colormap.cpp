@@ -69,13 +69,6 @@ const Colormap& Colormap::coolwarm() {
   return map;
 }
 
-const Colormap& Colormap::by_name(std::string_view name) {
-  if (name == "viridis") return viridis();
-  if (name == "coolwarm") return coolwarm();
-  throw std::invalid_argument("unknown colour map '" + std::string(name) +
-                              "' (allowed: viridis, coolwarm)");
-}
-
 Rgb Colormap::at(double t) const {
   if (std::isnan(t)) return {0.5, 0.5, 0.5};
   if (t <= points_.front().t) return points_.front().colour;

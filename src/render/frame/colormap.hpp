@@ -22,8 +22,6 @@ class Colormap {
  public:
   static const Colormap& viridis();
   static const Colormap& coolwarm();
-  // "viridis" or "coolwarm"; throws std::invalid_argument listing the names.
-  static const Colormap& by_name(std::string_view name);
 
   std::string_view name() const { return name_; }
   std::span<const ControlPoint> control_points() const { return points_; }

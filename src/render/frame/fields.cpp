@@ -9,35 +9,25 @@
 
 namespace gpf::render {
 
-Field parse_field(std::string_view name) {
-  if (name == "ux") return Field::ux;
-  if (name == "uy") return Field::uy;
-  if (name == "speed") return Field::speed;
-  if (name == "cx") return Field::cx;
-  if (name == "density") return Field::density;
-  throw std::invalid_argument("unknown field \"" + std::string(name) +
-                              "\"; allowed: \"ux\", \"uy\", \"speed\", \"cx\", \"density\"");
+bool field_is_signed(ColorBy f) {
+  return f == ColorBy::ux || f == ColorBy::uy;
 }
 
-bool field_is_signed(Field f) {
-  return f == Field::ux || f == Field::uy;
+bool field_is_velocity(ColorBy f) {
+  return f != ColorBy::density;
 }
 
-bool field_is_velocity(Field f) {
-  return f != Field::density;
-}
-
-std::string_view field_label(Field f) {
+std::string_view field_label(ColorBy f) {
   switch (f) {
-    case Field::ux:
+    case ColorBy::ux:
       return "fluctuating velocity u_x = c_x \u2212 \u27e8c_x\u27e9_bin";
-    case Field::uy:
+    case ColorBy::uy:
       return "fluctuating velocity u_y = c_y \u2212 \u27e8c_y\u27e9_bin";
-    case Field::speed:
+    case ColorBy::speed:
       return "fluctuating speed |u|";
-    case Field::cx:
+    case ColorBy::cx:
       return "velocity c_x (lab frame)";
-    case Field::density:
+    case ColorBy::density:
       return "local area fraction \u03bd";
   }
   return "";
@@ -99,17 +89,17 @@ std::vector<std::vector<int>> neighbours(const FrameState& s, double radius) {
 
 }  // namespace
 
-void compute_field(Field f, const FrameState& s, int bins, std::vector<double>& out) {
+void compute_field(ColorBy f, const FrameState& s, int bins, std::vector<double>& out) {
   const std::size_t n = s.x.size();
   if (s.y.size() != n || s.vx.size() != n || s.vy.size() != n)
     throw std::invalid_argument("x, y, vx and vy must have the same size");
   out.assign(n, 0.0);
   if (n == 0) return;
-  if (f == Field::cx) {
+  if (f == ColorBy::cx) {
     std::copy(s.vx.begin(), s.vx.end(), out.begin());
     return;
   }
-  if (f == Field::density) {
+  if (f == ColorBy::density) {
     const double R = kDensityRadius;
     const auto nb = neighbours(s, R);
     std::vector<double> raw(n);
@@ -143,7 +133,7 @@ void compute_field(Field f, const FrameState& s, int bins, std::vector<double>& 
     if (count[b] > 0) mx[b] /= count[b], my[b] /= count[b];
   for (std::size_t i = 0; i < n; ++i) {
     const double ux = s.vx[i] - mx[bin_of[i]], uy = s.vy[i] - my[bin_of[i]];
-    out[i] = f == Field::ux ? ux : f == Field::uy ? uy : std::hypot(ux, uy);
+    out[i] = f == ColorBy::ux ? ux : f == ColorBy::uy ? uy : std::hypot(ux, uy);
   }
 }
 

@@ -6,22 +6,17 @@
 #include <string_view>
 #include <vector>
 
+#include "common/hard_disks.hpp"
+#include "common/vocabulary.hpp"
+
 namespace gpf::render {
 
-// Hexagonal close packing of disks, pi / (2 sqrt 3) = 0.90690 rounded: the top of the area
-// fraction's scale. (The renderer does not include the engine, which has its own.)
-inline constexpr double kClosePacking = 0.9069;
-
-enum class Field { ux, uy, speed, cx, density };
-
-// "ux", "uy", "speed", "cx", "density"; throws std::invalid_argument listing them.
-Field parse_field(std::string_view name);
 // Fluctuating velocity components are centred on zero: they get a diverging colour map and a
 // range symmetric about 0.
-bool field_is_signed(Field f);
+bool field_is_signed(ColorBy f);
 // What the colour bar says, e.g. "fluctuating velocity u_x"; unit appended by the caller.
-std::string_view field_label(Field f);
-bool field_is_velocity(Field f);
+std::string_view field_label(ColorBy f);
+bool field_is_velocity(ColorBy f);
 
 // The state to draw: the channel x in [0, length) periodic, y in [0, width] between walls (or
 // periodic in y without them).
@@ -38,7 +33,7 @@ inline constexpr double kDensityRadius = 2.0;
 // Values of field f for every disk, into out (resized). ux/uy/speed use the fluctuation about
 // the instantaneous mean velocity of the disk's strip (bins strips across the width). density
 // is the local area fraction, see docs/scenes.md ([render]).
-void compute_field(Field f, const FrameState& state, int bins, std::vector<double>& out);
+void compute_field(ColorBy f, const FrameState& state, int bins, std::vector<double>& out);
 
 // The value below which a fraction q (in [0, 1]) of values lie, linearly interpolated between
 // order statistics; NaN for no values.

@@ -45,10 +45,17 @@ std::string frame_caption(double time, std::string_view time_unit, double cpp, d
 }
 
 FrameRenderer::FrameRenderer(const FrameOptions& options) : options_(options), font_(options.font) {
-  if (options_.colormap == "auto")
-    map_ = field_is_signed(options_.field) ? &Colormap::coolwarm() : &Colormap::viridis();
-  else
-    map_ = &Colormap::by_name(options_.colormap);
+  switch (options_.colormap) {
+    case ColormapChoice::automatic:
+      map_ = field_is_signed(options_.field) ? &Colormap::coolwarm() : &Colormap::viridis();
+      break;
+    case ColormapChoice::viridis:
+      map_ = &Colormap::viridis();
+      break;
+    case ColormapChoice::coolwarm:
+      map_ = &Colormap::coolwarm();
+      break;
+  }
   context_ = GlContext::create(options_.backend, options_.width, options_.height);
   pass_ = std::make_unique<DiskPass>(*context_);
   if (!options_.range_auto) fix_range(options_.range_lo, options_.range_hi);
@@ -76,7 +83,7 @@ Image& FrameRenderer::render(const FrameState& s, std::string_view caption, doub
     double lo = 0, hi = kClosePacking;
     // The area fraction has a natural scale, from empty to close packing; percentiles of the
     // first frame (often the uniform starting lattice) would saturate a plug that forms later.
-    if (options_.field != Field::density)
+    if (options_.field != ColorBy::density)
       robust_range(values_, field_is_signed(options_.field), lo, hi);
     fix_range(lo, hi);
   }

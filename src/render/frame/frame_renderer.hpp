@@ -13,21 +13,21 @@
 #include "render/frame/camera.hpp"
 #include "render/frame/colorbar.hpp"
 #include "render/frame/colormap.hpp"
-#include "render/gl/disk_pass.hpp"
 #include "render/frame/fields.hpp"
-#include "render/gl/gl_context.hpp"
 #include "render/frame/image.hpp"
 #include "render/frame/text.hpp"
+#include "render/gl/disk_pass.hpp"
+#include "render/gl/gl_context.hpp"
 
 namespace gpf::render {
 
 struct FrameOptions {
   int width = 1920, height = 1080;
-  Field field = Field::ux;
-  std::string colormap = "auto";  // "auto": coolwarm for signed fields, viridis otherwise
-  bool range_auto = true;         // else [range_lo, range_hi]
+  ColorBy field = ColorBy::ux;
+  ColormapChoice colormap = ColormapChoice::automatic;
+  bool range_auto = true;  // else [range_lo, range_hi]
   double range_lo = 0, range_hi = 0;
-  Backend backend = Backend::automatic;
+  GlBackend backend = GlBackend::automatic;
   std::filesystem::path font = kDefaultFontPath;
   int bins = 18;                              // strips for the bin-local mean velocity
   std::string velocity_unit = "\u221a(g d)";  // shown on the colour bar of velocity fields

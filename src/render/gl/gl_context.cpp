@@ -11,26 +11,6 @@ namespace {
 thread_local GlContext* current_context = nullptr;
 }  // namespace
 
-std::string_view backend_name(Backend backend) {
-  switch (backend) {
-    case Backend::osmesa:
-      return "osmesa";
-    case Backend::egl:
-      return "egl";
-    case Backend::automatic:
-      return "auto";
-  }
-  return "?";
-}
-
-Backend parse_backend(std::string_view name) {
-  for (Backend b : {Backend::osmesa, Backend::egl, Backend::automatic}) {
-    if (name == backend_name(b)) return b;
-  }
-  throw std::invalid_argument("unknown GL backend '" + std::string(name) +
-                              "' (allowed: osmesa, egl, auto)");
-}
-
 void load_gl_functions(GlFunctions& gl, GlProcLoader load, const char* backend) {
 #define GPF_GL_LOAD(ret, name, params)                                                  \
   gl.name = reinterpret_cast<ret(APIENTRY*) params>(load("gl" #name));                  \
@@ -41,17 +21,17 @@ void load_gl_functions(GlFunctions& gl, GlProcLoader load, const char* backend) 
 #undef GPF_GL_LOAD
 }
 
-std::unique_ptr<GlContext> GlContext::create(Backend backend, int width, int height) {
+std::unique_ptr<GlContext> GlContext::create(GlBackend backend, int width, int height) {
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384) {
-    throw GlError(std::string(backend_name(backend)) + ": framebuffer size " +
-                  std::to_string(width) + "x" + std::to_string(height) + " is outside 1..16384");
+    throw GlError(std::string(name_of(backend)) + ": framebuffer size " + std::to_string(width) +
+                  "x" + std::to_string(height) + " is outside 1..16384");
   }
   switch (backend) {
-    case Backend::osmesa:
+    case GlBackend::osmesa:
       return create_osmesa_context(width, height);
-    case Backend::egl:
+    case GlBackend::egl:
       return create_egl_context(width, height);
-    case Backend::automatic:
+    case GlBackend::automatic:
       break;
   }
   std::string egl_error;
@@ -67,7 +47,7 @@ std::unique_ptr<GlContext> GlContext::create(Backend backend, int width, int hei
   }
 }
 
-GlContext::GlContext(Backend backend, int width, int height)
+GlContext::GlContext(GlBackend backend, int width, int height)
     : backend_(backend), width_(width), height_(height) {}
 
 GlContext::~GlContext() = default;
@@ -91,7 +71,7 @@ void GlContext::make_current() {
 void GlContext::init(GlProcLoader load) {
   try {
     make_current();
-    load_gl_functions(gl_, load, std::string(backend_name(backend_)).c_str());
+    load_gl_functions(gl_, load, std::string(name_of(backend_)).c_str());
     gl_.GenFramebuffers(1, &fbo_);
     gl_.GenRenderbuffers(1, &colour_rb_);
     gl_.BindRenderbuffer(GL_RENDERBUFFER, colour_rb_);
@@ -100,9 +80,9 @@ void GlContext::init(GlProcLoader load) {
     gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour_rb_);
     const GLenum status = gl_.CheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE) {
-      throw GlError(std::string(backend_name(backend_)) + ": framebuffer of " +
-                    std::to_string(width_) + "x" + std::to_string(height_) +
-                    " is incomplete (status " + std::to_string(status) + ")");
+      throw GlError(std::string(name_of(backend_)) + ": framebuffer of " + std::to_string(width_) +
+                    "x" + std::to_string(height_) + " is incomplete (status " +
+                    std::to_string(status) + ")");
     }
     gl_.Viewport(0, 0, width_, height_);
     check("creating the framebuffer");
@@ -170,8 +150,8 @@ Image GlContext::read_pixels() {
 void GlContext::check(const char* what) {
   const GLenum err = gl_.GetError();
   if (err != GL_NO_ERROR) {
-    throw GlError(std::string(backend_name(backend_)) + ": GL error " + std::to_string(err) +
-                  " while " + what);
+    throw GlError(std::string(name_of(backend_)) + ": GL error " + std::to_string(err) + " while " +
+                  what);
   }
 }
 

@@ -8,17 +8,11 @@
 #include <string>
 #include <string_view>
 
-#include "render/gl/gl_functions.hpp"
+#include "common/vocabulary.hpp"
 #include "render/frame/image.hpp"
+#include "render/gl/gl_functions.hpp"
 
 namespace gpf::render {
-
-enum class Backend { osmesa, egl, automatic };
-
-// "osmesa", "egl", "auto"
-std::string_view backend_name(Backend backend);
-// Inverse of backend_name; throws std::invalid_argument listing the allowed names.
-Backend parse_backend(std::string_view name);
 
 // Thrown when a context cannot be created or a GL call fails; the message names the backend.
 class GlError : public std::runtime_error {
@@ -31,13 +25,13 @@ class GlContext {
   // A context with an RGBA8 framebuffer of width x height pixels, made current. automatic tries
   // EGL first (it works on GPU machines and on Mesa without OSMesa), then OSMesa. Throws
   // GlError naming the backend (both, for automatic) if no context can be made.
-  static std::unique_ptr<GlContext> create(Backend backend, int width, int height);
+  static std::unique_ptr<GlContext> create(GlBackend backend, int width, int height);
 
   virtual ~GlContext();
   GlContext(const GlContext&) = delete;
   GlContext& operator=(const GlContext&) = delete;
 
-  Backend backend() const { return backend_; }
+  GlBackend backend() const { return backend_; }
   int width() const { return width_; }
   int height() const { return height_; }
   const GlFunctions& gl() const { return gl_; }
@@ -57,8 +51,8 @@ class GlContext {
   void check(const char* what);
 
  protected:
-  GlContext(Backend backend, int width, int height);
-  // Backend hooks: make the native context current; called by make_current.
+  GlContext(GlBackend backend, int width, int height);
+  // GlBackend hooks: make the native context current; called by make_current.
   virtual void make_native_current() = 0;
   // Releases the native context from the thread. Called on the previous context when another
   // one is made current: OSMesa and EGL (through glvnd) keep separate notions of "current", and
@@ -72,14 +66,14 @@ class GlContext {
   void release();
 
  private:
-  Backend backend_;
+  GlBackend backend_;
   int width_, height_;
   GlFunctions gl_;
   unsigned fbo_ = 0, colour_rb_ = 0;
   bool initialised_ = false;
 };
 
-// Backend factories (gl_osmesa.cpp, gl_egl.cpp); throw GlError naming the backend.
+// GlBackend factories (gl_osmesa.cpp, gl_egl.cpp); throw GlError naming the backend.
 std::unique_ptr<GlContext> create_osmesa_context(int width, int height);
 std::unique_ptr<GlContext> create_egl_context(int width, int height);
 

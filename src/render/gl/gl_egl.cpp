@@ -46,7 +46,7 @@ void (*egl_loader(const char* name))() {
 
 class EglContext final : public GlContext {
  public:
-  EglContext(int width, int height) : GlContext(Backend::egl, width, height) {
+  EglContext(int width, int height) : GlContext(GlBackend::egl, width, height) {
     const char* client_ext = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
     if (!client_ext || !std::strstr(client_ext, "EGL_MESA_platform_surfaceless")) {
       throw GlError("egl: EGL_MESA_platform_surfaceless is not supported");

@@ -48,7 +48,7 @@ void (*osmesa_loader(const char* name))() {
 
 class OsMesaContext final : public GlContext {
  public:
-  OsMesaContext(int width, int height) : GlContext(Backend::osmesa, width, height) {
+  OsMesaContext(int width, int height) : GlContext(GlBackend::osmesa, width, height) {
     const OsMesaApi& api = osmesa_api();
     if (!api.handle) {
       throw GlError(std::string("osmesa: cannot load libOSMesa.so.8: ") + dlerror());

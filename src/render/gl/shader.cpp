@@ -104,7 +104,7 @@ ShaderProgram::ShaderProgram(GlContext& context, const ShaderSource& vertex,
     : context_(context), name_(vertex.name + " + " + fragment.name) {
   context_.make_current();
   const GlFunctions& gl = context_.gl();
-  const std::string backend(backend_name(context_.backend()));
+  const std::string backend(name_of(context_.backend()));
   const unsigned vs = compile(gl, GL_VERTEX_SHADER, vertex, backend);
   unsigned fs = 0;
   try {
@@ -143,7 +143,7 @@ ShaderProgram::~ShaderProgram() {
 int ShaderProgram::uniform(const char* name) const {
   const int location = context_.gl().GetUniformLocation(program_, name);
   if (location < 0) {
-    throw GlError(std::string(backend_name(context_.backend())) + ": program " + name_ +
+    throw GlError(std::string(name_of(context_.backend())) + ": program " + name_ +
                   " has no active uniform " + name);
   }
   return location;

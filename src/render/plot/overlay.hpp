@@ -8,23 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "render/gl/disk_pass.hpp"
+#include "common/vocabulary.hpp"
 #include "render/frame/frame_renderer.hpp"
-#include "render/gl/gl_context.hpp"
 #include "render/frame/window_stats.hpp"
+#include "render/gl/disk_pass.hpp"
+#include "render/gl/gl_context.hpp"
 
 namespace gpf::render {
-
-enum class PanelKind { pdf_ux, pdf_uy, Ux, T, nu };
-// "pdf_ux", "pdf_uy", "Ux", "T", "nu"; throws std::invalid_argument listing them.
-PanelKind parse_panel_kind(std::string_view name);
-
-struct Panel {
-  PanelKind kind = PanelKind::pdf_ux;
-  std::vector<int> bins;        // pdf panels: one curve per bin (1-based)
-  bool at_auto = true;          // stacked in the side column
-  double at[4] = {0, 0, 0, 0};  // else x, y, w, h as fractions of the frame, top-left origin
-};
 
 // The width of the side column, as a fraction of the frame width: 0 when every panel has its
 // own position, else kSideFraction.

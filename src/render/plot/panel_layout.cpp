@@ -7,16 +7,6 @@
 
 namespace gpf::render {
 
-PanelKind parse_panel_kind(std::string_view name) {
-  if (name == "pdf_ux") return PanelKind::pdf_ux;
-  if (name == "pdf_uy") return PanelKind::pdf_uy;
-  if (name == "Ux") return PanelKind::Ux;
-  if (name == "T") return PanelKind::T;
-  if (name == "nu") return PanelKind::nu;
-  throw std::invalid_argument("unknown panel kind \"" + std::string(name) +
-                              "\"; allowed: \"pdf_ux\", \"pdf_uy\", \"Ux\", \"T\", \"nu\"");
-}
-
 double side_fraction(const std::vector<Panel>& panels) {
   for (const Panel& p : panels)
     if (p.at_auto) return kSideFraction;

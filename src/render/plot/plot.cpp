@@ -691,7 +691,7 @@ void draw_plot_text(Image& image, Font& font, const PlotSpec& spec, const PlotLa
 
 // --- whole images ------------------------------------------------------------------------------
 
-PlotCanvas::PlotCanvas(int width, int height, Backend backend, const std::filesystem::path& font)
+PlotCanvas::PlotCanvas(int width, int height, GlBackend backend, const std::filesystem::path& font)
     : font_(font),
       context_(GlContext::create(backend, width, height)),
       pass_(std::make_unique<PlotPass>(*context_)) {}
@@ -718,14 +718,14 @@ const Image& PlotCanvas::render(const std::vector<PlotSpec>& specs,
 }
 
 Image render_plots(const std::vector<PlotSpec>& specs, const std::vector<Viewport>& panels,
-                   int width, int height, Backend backend, const std::filesystem::path& font) {
+                   int width, int height, GlBackend backend, const std::filesystem::path& font) {
   if (specs.size() != panels.size())
     throw std::invalid_argument("render_plots: one viewport per plot is needed");
   PlotCanvas canvas(width, height, backend, font);
   return canvas.render(specs, panels);
 }
 
-Image render_plot(const PlotSpec& spec, int width, int height, Backend backend,
+Image render_plot(const PlotSpec& spec, int width, int height, GlBackend backend,
                   const std::filesystem::path& font) {
   return render_plots({spec}, {{0, 0, width, height}}, width, height, backend, font);
 }

@@ -16,11 +16,11 @@
 #include <string>
 #include <vector>
 
+#include "render/frame/image.hpp"
+#include "render/frame/text.hpp"
 #include "render/gl/disk_pass.hpp"  // Viewport
 #include "render/gl/gl_context.hpp"
-#include "render/frame/image.hpp"
 #include "render/gl/shader.hpp"
-#include "render/frame/text.hpp"
 
 namespace gpf::render {
 
@@ -163,7 +163,7 @@ void draw_plot_text(Image& image, Font& font, const PlotSpec& spec, const PlotLa
 // row without a context each (gpf figures). Throws GlError, FontError.
 class PlotCanvas {
  public:
-  PlotCanvas(int width, int height, Backend backend = Backend::automatic,
+  PlotCanvas(int width, int height, GlBackend backend = GlBackend::automatic,
              const std::filesystem::path& font = kDefaultFontPath);
   ~PlotCanvas();
   PlotCanvas(const PlotCanvas&) = delete;
@@ -184,10 +184,11 @@ class PlotCanvas {
 // Several panels in one image of width x height: each spec in its viewport. Opens its own GL
 // context (backend) and font. Throws GlError, FontError.
 Image render_plots(const std::vector<PlotSpec>& specs, const std::vector<Viewport>& panels,
-                   int width, int height, Backend backend = Backend::automatic,
+                   int width, int height, GlBackend backend = GlBackend::automatic,
                    const std::filesystem::path& font = kDefaultFontPath);
 // One panel filling the image.
-Image render_plot(const PlotSpec& spec, int width, int height, Backend backend = Backend::automatic,
+Image render_plot(const PlotSpec& spec, int width, int height,
+                  GlBackend backend = GlBackend::automatic,
                   const std::filesystem::path& font = kDefaultFontPath);
 
 // A grid of rows x cols equal panels covering width x height, row by row.
