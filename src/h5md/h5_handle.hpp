@@ -1,7 +1,7 @@
 #pragma once
 // Owning wrappers for HDF5 identifiers: every hid_t the H5MD writer and reader open is closed on
 // every path, including when an error is thrown halfway through building a file. Internal to
-// src/io; users of gpf_h5 never see hid_t.
+// src/h5md; users of gpf_h5md never see hid_t.
 #include <hdf5.h>
 
 #include <utility>

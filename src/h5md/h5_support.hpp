@@ -1,6 +1,6 @@
 #pragma once
 // Error reporting and attribute/string helpers shared by the H5MD writer and reader. Internal to
-// src/io. Every failure becomes one std::runtime_error "<file>: <what>: <HDF5's reason>", so a
+// src/h5md. Every failure becomes one std::runtime_error "<file>: <what>: <HDF5's reason>", so a
 // user learns which file and which object went wrong without HDF5's multi-line stack dump.
 #include <hdf5.h>
 
