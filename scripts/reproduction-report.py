@@ -384,7 +384,7 @@ def balance_row(sweeps):
                 worst = max(worst, abs(v - 1) / e if e > 0 else float("inf"))
                 n += 1
     return ("(Exact) steady state: walls take N m g of x-momentum per unit time; N m g <c_x> "
-            "equals the dissipation rate (PHYSICS.md)",
+            "equals the dissipation rate (docs/model.md#momentum-balance, #energy-balance)",
             f"{n} balances over all points: the worst is {worst:.1f} standard errors from 1",
             verdict(worst <= 4))
 

@@ -1,6 +1,7 @@
 #pragma once
-// Collision rules of PHYSICS.md: smooth disks with normal restitution, walls with normal and
-// tangential restitution, and the TC model against inelastic collapse.
+// Collision rules (docs/model.md#disk-disk-collisions, #wall-collisions, #tc-model): smooth
+// disks with normal restitution, walls with normal and tangential restitution, and the TC model
+// against inelastic collapse.
 
 namespace gpf {
 

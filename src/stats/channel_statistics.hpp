@@ -1,5 +1,5 @@
 #pragma once
-// Bin-wise statistics of the channel (PHYSICS.md, "Observables"): profiles, velocity
+// Bin-wise statistics of the channel (docs/model.md#observables): profiles, velocity
 // distributions and their tails, pair and velocity correlations, stresses, and the whole-system
 // balances, each with a block-average error. Fed by snapshots at fixed time intervals and by
 // every collision in between.

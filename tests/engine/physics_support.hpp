@@ -40,7 +40,7 @@ inline EngineConfig periodic_box(int particles, double nu, double e_n, std::uint
 }
 
 // Channel between walls at y = 0 and y = W, periodic along x, gravity g = 1 along +x, with L set
-// from the area fraction as in PHYSICS.md: nu = N pi / (4 L W).
+// from the area fraction as in docs/model.md#channel-geometry: nu = N pi / (4 L W).
 inline EngineConfig channel(int particles, double width, double nu, double e_n, double beta_w,
                             std::uint64_t seed) {
   EngineConfig c;

@@ -1,5 +1,6 @@
-// The gravity-driven channel: steady-state momentum and energy balances (PHYSICS.md), the
-// frictionless elastic limit in which nothing balances gravity, and the TC model's switches.
+// The gravity-driven channel: steady-state momentum and energy balances
+// (docs/model.md#momentum-balance, #energy-balance), the frictionless elastic limit in which
+// nothing balances gravity, and the TC model's switches (docs/model.md#tc-model).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -218,9 +219,9 @@ class TcWatch : public CollisionObserver {
 
 TEST(Channel, HugeTcMakesEveryRepeatCollisionElastic) {
   // tc = 1e3 exceeds the run: every collision after a participant's first is elastic. A disk
-  // that never collided has no recent collision (PHYSICS.md: elastic "if either partner took
-  // part in a collision less than t_c ago"), so a collision in which no participant had collided
-  // before keeps e_n: those are counted separately (at most N).
+  // that never collided has no previous collision (docs/model.md#tc-model: elastic if either
+  // partner's previous collision happened less than t_c before), so a collision in which no
+  // participant had collided before keeps e_n: those are counted separately (at most N).
   EngineConfig c = rough_channel(5);
   c.tc = 1e3;
   Simulation sim(c);

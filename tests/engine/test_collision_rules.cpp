@@ -1,4 +1,5 @@
-// Collision rules against their defining properties (PHYSICS.md).
+// Collision rules against their defining properties (docs/model.md#disk-disk-collisions,
+// #wall-collisions, #tc-model).
 #include <gtest/gtest.h>
 
 #include <random>

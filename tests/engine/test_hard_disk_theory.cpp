@@ -118,7 +118,8 @@ TEST_P(EquilibriumFluid, CollisionRateMatchesEnskog) {
   const FluidCase p = GetParam();
   const EquilibriumMeasurement m = measure_equilibrium(p.nu, 22);
   const double n = m.number_density, t = m.temperature;
-  // With Henderson's g0, as PHYSICS.md states it; the tolerance includes Henderson's own error.
+  // With Henderson's g0 (docs/model.md#knudsen-number); the tolerance includes Henderson's own
+  // error.
   const double henderson = enskog_collision_rate(n, g0_henderson(p.nu), t);
   EXPECT_NEAR(m.omega.mean / henderson, 1.0, 4 * m.omega.error / henderson + p.henderson_accuracy)
       << "nu = " << p.nu;

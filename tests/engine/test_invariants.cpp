@@ -49,8 +49,9 @@ double min_pair_distance(const Snapshot& s, bool periodic_y) {
   return std::sqrt(best2);
 }
 
-// Checks every collision record against the rules of PHYSICS.md and keeps the worst deviation
-// of each kind (so that a failure reports a number instead of a million lines).
+// Checks every collision record against the rules of docs/model.md (#disk-disk-collisions,
+// #wall-collisions, #tc-model) and keeps the worst deviation of each kind (so that a failure
+// reports a number instead of a million lines).
 class RecordChecker : public CollisionObserver {
  public:
   explicit RecordChecker(const EngineConfig& c) : config_(c), last_collision_(c.particles, -kInf) {}

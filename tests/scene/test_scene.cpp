@@ -88,7 +88,7 @@ TEST(SceneParse, OnlyNameGivesAllDefaults) {
   EXPECT_EQ(s.stats.blocks, 20);
   EXPECT_DOUBLE_EQ(s.output.trajectory_every, 0.0);
   EXPECT_DOUBLE_EQ(s.output.checkpoint_every, 300.0);
-  // The paper's dense case: L = 40.7 d (PHYSICS.md).
+  // The paper's dense case: L = 40.7 d (docs/model.md#channel-geometry).
   EXPECT_NEAR(s.engine.length, 40.7, 0.05);
   EXPECT_DOUBLE_EQ(s.engine.length, expected_length(900, 0.56, 31));
 }
@@ -174,7 +174,7 @@ TEST(SceneParse, WallRestitutionDefaultsToDiskRestitution) {
 }
 
 TEST(SceneParse, LengthFollowsFromAreaFraction) {
-  // The paper's dilute case: nu = 0.015 gives L = 1520 d (PHYSICS.md).
+  // The paper's dilute case: nu = 0.015 gives L = 1520 d (docs/model.md#channel-geometry).
   const Scene dilute = parse("name = \"x\"\n[system]\narea_fraction = 0.015\n");
   EXPECT_NEAR(dilute.engine.length, 1520, 1);
   const Scene s =
