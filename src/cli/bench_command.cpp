@@ -220,7 +220,7 @@ int run_bench(const BenchOptions& options) {
       if (repeat > 1) fmt::print("{:>8.2f}", job.result.spread());
       fmt::print("\n");
     }
-    // The criterion in one line: the cost may grow no faster than log N.
+    // The scaling criterion in one line: the cost may grow no faster than log N.
     if (first != last) {
       const int n0 = first->config.particles, n1 = last->config.particles;
       const double cost = last->result.best.ns_per_collision / first->result.best.ns_per_collision;

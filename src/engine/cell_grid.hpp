@@ -73,7 +73,7 @@ class CellGrid {
                                    : members_around<true, 0>(ix, iy, self_slot, out);
   }
   // Where a particle sits in its cell's list is the caller's to keep (in the particle's own
-  // record, which a scan has at hand: a separate array cost a cache miss per scan with a
+  // record, which a scan has at hand: a separate array costs a cache miss per scan with a
   // million disks). insert returns the slot; remove fills the slot with the cell's last member
   // and returns that member, whose slot is now `slot` (the removed particle itself if it was
   // the last: no branch for the caller, whether it was is a coin toss).

@@ -57,8 +57,8 @@ class EventQueue {
   void update(int id, double time);
   // The same for the id at the top, whose event the caller has just handled: its entry leaves
   // the heap at once (or takes the new time in place) instead of surfacing dead later. Only for
-  // top(): a caller knows which id that is, where testing for it here was a coin toss for the
-  // branch predictor (the top and a collision partner alternate).
+  // top(): a caller knows which id that is, where testing for it here would be a coin toss for
+  // the branch predictor (the top and a collision partner alternate).
   void update_top(int id, double time);
   // Re-measures the bucket width from the pending times (after a bulk of updates).
   void retune_now() {
@@ -124,7 +124,7 @@ class EventQueue {
   // Into the heap, a bucket or the overflow, by its time (whose bucket is k).
   void place(const Entry& e) { place(e, bucket_of(e.time)); }
   // Inline for the usual case, a bucket of the ring: called out of line, the prologue and
-  // epilogue of a function that may also push to the heap or the overflow were half its cost.
+  // epilogue of a function that may also push to the heap or the overflow are half its cost.
   [[gnu::always_inline]] void place(const Entry& e, std::int64_t k) {
     // current_ < k < current_ + slots_, in one comparison.
     if (static_cast<std::uint64_t>(k - current_ - 1) < static_cast<std::uint64_t>(slots_ - 1)) {
@@ -174,7 +174,7 @@ class EventQueue {
   BigVector<std::uint8_t> hint_;  // the low byte of each id's stamp
   // The heap's array, followed by entries at +inf up to twice its size and more: every node
   // then has two children to compare, and sift_down ends only where its entry fits, not also
-  // where the array ends (two exits to guess were a mispredict more per event).
+  // where the array ends (two exits to guess would cost a mispredict more per event).
   class PaddedHeap {
    public:
     std::size_t size() const { return n_; }

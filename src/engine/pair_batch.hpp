@@ -3,7 +3,7 @@
 // members of its neighbouring cells) come out of one loop without data-dependent branches:
 // either from arrays, one per coordinate (earliest), or straight from the disks' records
 // (earliest_in_records, which the engine uses). Tested one pair at a time, the "approaching?"
-// and "do they meet?" branches were each taken about half the time at random and cost ~10
+// and "do they meet?" branches would each go either way about half the time at random: ~10
 // mispredicts per prediction, a third of the run time in dense systems.
 #include <vector>
 

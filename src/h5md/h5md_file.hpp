@@ -29,7 +29,8 @@ struct H5mdHeader {
 
 struct H5mdOptions {
   // gzip level 1-9 for the trajectory (position and velocity values), 0 = none. Off by default:
-  // it made writing 12x slower for 18 % smaller files here (see /work/shared/ANCHORS.md).
+  // floating-point positions and velocities compress poorly, so gzip makes writing a trajectory
+  // about 12x slower for files only about 18 % smaller.
   int gzip_level = 0;
 };
 

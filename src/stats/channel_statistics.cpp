@@ -278,9 +278,9 @@ void ChannelStatistics::fill_pairs(const Snapshot& s, int bin, const int* member
   // The sorted disks twice over, the second time shifted by L: a disk's partners beyond the end
   // (across the periodic edge) are then further along the same arrays, and its partners within R
   // are one run, found by a pointer that only moves forward (x sorted, so the run's end never
-  // moves back). The pair loop then has no branch but its exit (sampling the paper's channel:
-  // 434-455 -> 413-437 ns per collision). Same pairs, same differences, same order of sums as
-  // a scan that tests for the wrap at every partner.
+  // moves back). The pair loop then has no branch but its exit, which matters because pair
+  // counting is most of the cost of sampling a dense channel. Same pairs, same differences, same
+  // order of sums as a scan that tests for the wrap at every partner.
   const int twice = 2 * count;
   sorted_x_.resize(twice);
   sorted_ux_.resize(twice);

@@ -46,7 +46,7 @@ void instance_attributes(const GlFunctions& gl, GLsizei stride, GLuint divisor,
 
 // llvmpipe bins every frame's primitives into memory it allocates for the frame (tens of MB for
 // 1e5 disks) and frees after it; glibc then hands the pages back to the kernel, and in this VM
-// each fresh page costs a fault of tens of microseconds: the same 1e5-disk frame took 240 ms
+// each fresh page costs a fault of tens of microseconds: a 1e5-disk frame then costs 240 ms
 // instead of 80 ms of CPU (perf stat: ~7000 page faults per frame). Keeping freed memory in the
 // process for reuse removes that. Process-wide, set once; gpf is the only user of its heap.
 void keep_freed_memory() {

@@ -58,7 +58,7 @@ Mapping make_mapping(const Camera& camera, const Viewport& viewport);
 // function, distances from pixel centres): points cost one vertex per disk, instanced quads
 // four, and on llvmpipe the per-primitive work (~0.5 us) dominates for small disks, which the
 // CPU path avoids at the fixed price of reading the viewport back and blitting it in again
-// (README.md, "Render speed", has the numbers).
+// (docs/performance.md#renderer has the numbers).
 enum class DiskPath {
   automatic,  // cpu for many small disks (use_cpu_path), else gl
   gl,         // points, except disks too large for a point or centred outside the framebuffer
@@ -67,10 +67,10 @@ enum class DiskPath {
 };
 
 // The automatic choice: the CPU path for at least kCpuMinDisks disks, none of them larger than
-// kCpuMaxRadiusPx pixels in radius. Set from the benchmark's two cases on llvmpipe (README.md,
-// "Render speed": at N = 900, 17 px, both paths cost about the same; at N = 1e5, 1.7 px, the
-// CPU is 3x faster) and llvmpipe's ~0.5 us per point, which 2000 points make ~1 ms, about the
-// CPU path's extra readback and blit; the boundary itself was not swept.
+// kCpuMaxRadiusPx pixels in radius. Set from the benchmark's two cases on llvmpipe
+// (docs/performance.md#renderer: at N = 900, 17 px, both paths cost about the same; at N = 1e5,
+// 1.7 px, the CPU is 3x faster) and llvmpipe's ~0.5 us per point, which 2000 points make ~1 ms,
+// about the CPU path's extra readback and blit; the boundary itself is not tuned further.
 constexpr std::size_t kCpuMinDisks = 2000;
 constexpr double kCpuMaxRadiusPx = 8;
 inline bool use_cpu_path(std::size_t disks, double max_radius_px) {

@@ -22,7 +22,7 @@ inline unsigned mul255(unsigned x, unsigned y) {
 
 // Rows of a strip: short enough that the strip's pixels stay in cache while its disks are drawn.
 // Drawn in plain disk order over the whole image, every disk's rows would be a cache (and TLB)
-// miss: 1e5 disks of 1.7 px took 63 ms that way, memory-bound.
+// miss: 1e5 disks of 1.7 px are then bound by memory and twice as slow as in strips.
 constexpr int kStripRows = 16;
 
 // Which rows a disk touches: pixels whose centre lies within r + 0.5 of its centre (coverage >
@@ -142,7 +142,7 @@ void raster_disks(std::span<const RasterDisk> disks, const PixelBlock& block, in
   if (block.width <= 0 || block.height <= 0) return;
   // Bin (copies of) the disks by strip, keeping their order within each strip (a counting
   // sort), so that each pixel still sees its disks in draw order; copies, not indices, so that a
-  // strip reads its disks in sequence (fetching them at random was a third of the time).
+  // strip reads its disks in sequence (fetching them at random costs a third of the time).
   const int strips = (block.height + kStripRows - 1) / kStripRows;
   std::vector<std::uint32_t>& start = scratch.start;
   start.assign(static_cast<std::size_t>(strips) + 1, 0);

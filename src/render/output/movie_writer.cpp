@@ -70,7 +70,7 @@ struct MovieWriter::Impl {
 
   // Moves every packet the encoder has ready into the file. Durations are set here because
   // libx264 leaves them 0, and the mp4 muxer then guesses the last frame's length (the frame
-  // rate and duration come out wrong, ANCHORS.md).
+  // rate and duration come out wrong).
   void drain() {
     for (;;) {
       const int rc = avcodec_receive_packet(encoder, packet);
