@@ -106,9 +106,8 @@ FrameSink::~FrameSink() {
 }
 
 void FrameSink::encode_from_png(std::uint64_t first, std::uint64_t end) {
-  // Parts are missing (removed by hand, or the run was started by a gpf that made its movie
-  // from the PNG files at the end): frames first .. end-1 are encoded again from their PNG
-  // files, into one part that replaces whatever parts start at or after first.
+  // Parts are missing (removed by hand, say): frames first .. end-1 are encoded again from
+  // their PNG files, into one part that replaces whatever parts start at or after first.
   const auto png = [&](std::uint64_t k) {
     return frames_dir() / fmt::format("frame_{:06d}.png", k);
   };
