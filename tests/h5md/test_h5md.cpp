@@ -348,7 +348,8 @@ TEST_F(H5md, H5pyReadsTheFile) {
   if (py.empty()) GTEST_SKIP() << "h5py not installed (apt-get install python3-h5py)";
   const fs::path path = write_full("py.h5");
   const fs::path script = dir_ / "read.py", out = dir_ / "py.txt";
-  // The same five lines as in docs/file-format.md.
+  // Reads as docs/file-format.md's example does, on this test's own file (written with a
+  // trajectory and the observables named here).
   std::ofstream(script) << "import h5py, sys\n"
                            "with h5py.File(sys.argv[1], 'r') as f:\n"
                            "    print(list(f['h5md'].attrs['version']), "
