@@ -39,8 +39,13 @@ add_library(gpf_stats STATIC
   src/stats/run_summary.cpp
   src/stats/channel_statistics.cpp
   src/stats/time_series.cpp
-  src/stats/tail_fit.cpp)
-target_link_libraries(gpf_stats PUBLIC gpf_engine)
+  src/stats/tail_fit.cpp
+  src/stats/wave_analysis.cpp)
+# FFTW3 for the wave spectra, Eigen for their least-squares fits.
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+target_link_libraries(gpf_stats PUBLIC gpf_engine nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::FFTW3 Eigen3::Eigen)
 
 # --- io: files written whole or not at all ------------------------------------------------
 add_library(gpf_io STATIC
@@ -164,7 +169,8 @@ if(BUILD_TESTING)
   target_link_libraries(test_scene PRIVATE gpf_scene gpf_io)
   gpf_test(test_stats
     tests/stats/test_channel_statistics.cpp
-    tests/stats/test_stats_engine.cpp)
+    tests/stats/test_stats_engine.cpp
+    tests/stats/test_wave_analysis.cpp)
   target_link_libraries(test_stats PRIVATE gpf_stats)
   gpf_test(test_h5md tests/h5md/test_h5md.cpp)
   target_link_libraries(test_h5md PRIVATE gpf_h5md)

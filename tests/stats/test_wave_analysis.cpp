@@ -1,0 +1,312 @@
+// The density-wave analysis on synthetic fields whose answers are known: pure travelling waves,
+// uncorrelated disks, and an exact flux-density relation.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "stats/wave_analysis.hpp"
+
+namespace gpf {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool verbose() {
+  return std::getenv("GPF_TEST_VERBOSE") != nullptr;
+}
+
+struct Field {
+  int rows = 0, columns = 0;
+  double dt = 1, dx = 1, band_height = 1, frame_velocity = 0;
+  std::vector<double> nu, j;
+  Field(int r, int c) : rows(r), columns(c), nu(std::size_t(r) * c), j(std::size_t(r) * c) {}
+  WaveFieldView view() const {
+    return {rows, columns, dt, dx, band_height, frame_velocity, nu.data(), j.data()};
+  }
+};
+
+// Fraction of a unit-diameter disk centred at 0 lying at x < s.
+double below(double s) {
+  const double t = std::clamp(2 * s, -1.0, 1.0);
+  return 0.5 + (t * std::sqrt(1 - t * t) + std::asin(t)) / kPi;
+}
+
+// Adds a disk centred at x to one row of counts, split exactly over periodic columns.
+void add_disk(double* count, int columns, double dx, double x) {
+  const int first = int(std::floor((x - 0.5) / dx)), last = int(std::floor((x + 0.5) / dx));
+  for (int c = first; c <= last; ++c)
+    count[((c % columns) + columns) % columns] += below((c + 1) * dx - x) - below(c * dx - x);
+}
+
+// nu = 0.4 + 0.1 cos(k X - omega t) in the lab, X = x + V t for columns moving at V; k has 4
+// wavelengths in L = 64, omega = 2 pi 3 / 16 (3 bins of the 16-time-unit blocks): c = 3.
+Field travelling_wave(double frame_velocity) {
+  Field f(512, 64);
+  f.dt = 0.25;
+  f.frame_velocity = frame_velocity;
+  const double k = 2 * kPi * 4 / 64, omega = 2 * kPi * 3 / 16;
+  for (int r = 0; r < f.rows; ++r)
+    for (int m = 0; m < f.columns; ++m) {
+      const double t = r * f.dt, x = (m + 0.5) * f.dx + frame_velocity * t;
+      const std::size_t i = std::size_t(r) * f.columns + m;
+      f.nu[i] = 0.4 + 0.1 * std::cos(k * x - omega * t);
+      f.j[i] = 2.5 * f.nu[i];
+    }
+  return f;
+}
+
+TEST(WaveAnalysis, TravellingWaveGivesItsWavenumberAndPhaseSpeed) {
+  // V = 1 keeps omega - k V = 2 pi 2 / 16 on a frequency bin, V = 0.5 puts it half-way between.
+  for (const double v : {0.0, 1.0, 0.5, -2.0}) {
+    SCOPED_TRACE("frame_velocity " + std::to_string(v));
+    const Field f = travelling_wave(v);
+    const WaveAnalysis a = analyse_waves(f.view());
+    ASSERT_EQ(a.blocks, 8);
+    ASSERT_EQ(a.block_rows, 64);
+    ASSERT_EQ(a.mode, 3);
+    EXPECT_DOUBLE_EQ(a.k[a.mode], 2 * kPi * 4 / 64);
+    EXPECT_DOUBLE_EQ(a.wavelength, 16);
+    EXPECT_DOUBLE_EQ(a.S_max_wavelength, 16);
+    // The unwrapped phase of a pure wave is exactly linear in t: only rounding remains.
+    EXPECT_NEAR(a.phase_speed, 3, 3e-9);
+    EXPECT_LT(a.phase_speed_err, 3e-9);
+    // j = 2.5 nu exactly: both the mean flow and the slope of j(nu) are 2.5 up to rounding.
+    EXPECT_NEAR(a.mean_flow, 2.5, 1e-12);
+    EXPECT_NEAR(a.kinematic_speed, 2.5, 1e-9);
+    EXPECT_EQ(a.kinematic_window, 5);
+    if (verbose())
+      std::printf("V %g: fraction %.6f omega_peak %.6f S/noise %.3g\n", v, a.power_fraction,
+                  a.omega_peak, a.S_max_over_noise);
+    if (v == 0.5) {
+      // Half a bin off: the periodic Hann window's 3 central bins hold 98.0 % of the power.
+      EXPECT_GT(a.power_fraction, 0.975);
+      EXPECT_LT(a.power_fraction, 0.985);
+    } else {
+      // On a bin the periodic Hann window's transform is exactly 3 bins wide.
+      EXPECT_NEAR(a.power_fraction, 1, 1e-12);
+      EXPECT_NEAR(a.omega_peak, 2 * kPi * 3 / 16, 1e-12);
+    }
+    // The spectrum peaks at k_4 and the frame frequency of the wave (sign: omega > 0 travels
+    // to +x); an index error along either axis moves it.
+    const auto peak = std::max_element(a.power.begin(), a.power.end()) - a.power.begin();
+    const int nw = int(a.omega.size());
+    EXPECT_EQ(peak / nw, 3);
+    const double omega_frame = 2 * kPi * 3 / 16 - a.k[3] * v;
+    EXPECT_NEAR(a.omega[peak % nw], omega_frame, 0.5 * (a.omega[1] - a.omega[0]) + 1e-12);
+    // By Parseval the power summed over omega is the Hann-weighted S(k); for a pure wave
+    // |a_k|^2 is constant, so the two agree to rounding.
+    double total = 0;
+    for (int i = 0; i < nw; ++i) total += a.power[std::size_t(3) * nw + i];
+    EXPECT_NEAR(total / a.S[3], 1, 1e-12);
+  }
+}
+
+// S_noise against an independent route: by Poisson summation over the column lattice,
+// S_noise(k) = sum_p F(q_p)^2 B(q_p)^2, q_p = k + 2 pi p / dx, with the disk's form factor
+// F = 2 J1(q / 2) / (q / 2) and the column's B = sin(q dx / 2) / (q dx / 2). Terms fall as
+// p^-5, so 4000 of them each way leave < 1e-15.
+double poisson_noise(double k, double dx) {
+  double s = 0;
+  for (int p = -4000; p <= 4000; ++p) {
+    const double q = std::abs(k + 2 * kPi * p / dx);  // both factors are even in q
+    const double form = q < 1e-12 ? 1 : 2 * std::cyl_bessel_j(1.0, q / 2) / (q / 2);
+    const double box = q < 1e-12 ? 1 : std::sin(q * dx / 2) / (q * dx / 2);
+    s += form * form * box * box;
+  }
+  return s;
+}
+
+TEST(WaveAnalysis, NoiseLevelMatchesPoissonSum) {
+  // 0.5 and 1 make the quadrature's break points coincide, 0.4999 and 0.25001 nearly so.
+  for (const double dx : {0.1, 0.25, 0.25001, 0.37, 0.4999, 0.5, 1.0, 2.3}) {
+    const int columns = 2 * int(std::ceil(20 / dx));
+    const double length = columns * dx;
+    std::vector<double> k;
+    for (const int n : {1, 3, columns / 7, columns / 4, columns / 2 - 1, columns / 2})
+      k.push_back(2 * kPi * n / length);
+    const std::vector<double> s0 = structure_factor_noise(k, dx);
+    for (std::size_t i = 0; i < k.size(); ++i)
+      EXPECT_NEAR(s0[i], poisson_noise(k[i], dx), 1e-10) << "dx " << dx << " k " << k[i];
+  }
+}
+
+TEST(WaveAnalysis, UncorrelatedDisksSitAtTheNoiseLevel) {
+  // 300 disks uniform in x, independent rows; dx = 0.5 makes S_noise fall to ~0.01 at the
+  // largest k, so any error in it shows.
+  constexpr int kDisks = 300, kRows = 400, kColumns = 200;
+  Field f(kRows, kColumns);
+  f.dx = 0.5;
+  f.band_height = 10;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> uniform(0, kColumns * f.dx);
+  std::vector<double> count(kColumns);
+  for (int r = 0; r < kRows; ++r) {
+    std::fill(count.begin(), count.end(), 0.0);
+    for (int i = 0; i < kDisks; ++i) add_disk(count.data(), kColumns, f.dx, uniform(rng));
+    for (int m = 0; m < kColumns; ++m)
+      f.nu[std::size_t(r) * kColumns + m] = count[m] * (kPi / 4) / (f.dx * f.band_height);
+  }
+  const WaveAnalysis a = analyse_waves(f.view());
+  EXPECT_NEAR(a.mean_count, kDisks, 1e-9);
+  // |a_k|^2 / (N S_noise) of a sum of many independent disks is exponential (relative variance
+  // 1), independently for each k < pi / dx; at k = pi / dx a_k is real up to a phase (variance
+  // 2). The mean over K modes and R rows has sigma = sqrt((K + 1) / (K^2 R)): 0.0050 for all
+  // 100 k, 0.0071 for the upper 50. 4 sigma each.
+  const int nk = int(a.k.size());
+  double all = 0, upper = 0;
+  for (int n = 0; n < nk; ++n)
+    all += a.S_over_noise[n], upper += n >= nk / 2 ? a.S_over_noise[n] : 0;
+  all /= nk;
+  upper /= nk - nk / 2;
+  if (verbose())
+    std::printf("S/noise mean %.4f upper half %.4f S_noise(pi/dx) %.4f max %.3f\n", all, upper,
+                a.S_noise.back(), a.S_max_over_noise);
+  EXPECT_NEAR(all, 1, 4 * std::sqrt(101.0 / (100.0 * 100 * kRows)));
+  EXPECT_NEAR(upper, 1, 4 * std::sqrt(51.0 / (50.0 * 50 * kRows)));
+  EXPECT_LT(a.S_noise.back(), 0.05);
+}
+
+TEST(WaveAnalysis, KinematicSpeedOfAQuadraticFlux) {
+  // j = a + b nu + c nu^2 has dj/dnu = b + 2 c nubar at the mean.
+  constexpr double ka = 0.1, kb = 1.5, kc = -2;
+  const auto flux = [&](double nu) { return ka + kb * nu + kc * nu * nu; };
+  Field f(160, 100);
+  f.dx = 0.5;  // the automatic window is then 10 columns, 10 windows per row
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> level(0.2, 0.6);
+  std::normal_distribution<double> noise(0, 0.02);
+  // Constant nu across each window: the windowed j is then exactly the quadratic of the windowed
+  // nu, and the fit is exact to rounding (a misplaced window mixes levels and biases it).
+  std::vector<double> base(f.nu.size());
+  for (int r = 0; r < f.rows; ++r)
+    for (int w = 0; w < 10; ++w) {
+      const double nu = level(rng);
+      for (int m = 10 * w; m < 10 * w + 10; ++m) base[std::size_t(r) * f.columns + m] = nu;
+    }
+  for (std::size_t i = 0; i < f.nu.size(); ++i) f.nu[i] = base[i], f.j[i] = flux(base[i]);
+  WaveAnalysis a = analyse_waves(f.view());
+  EXPECT_EQ(a.kinematic_window, 10);
+  EXPECT_NEAR(a.kinematic_speed, kb + 2 * kc * a.mean_nu, 1e-9);
+  EXPECT_NEAR(a.flux_fit[2], kc, 1e-9);
+  EXPECT_LT(a.kinematic_speed_err, 1e-9);
+
+  // Gaussian noise on every column: the window mean of j gains c times the window's sample
+  // variance, which for Gaussian noise is independent of the window mean, so the slope stays
+  // unbiased and only scatters. The error over 8 blocks is itself a t-statistic with 7 degrees
+  // of freedom: 5 error bars (p ~ 0.002).
+  for (std::size_t i = 0; i < f.nu.size(); ++i) {
+    f.nu[i] = base[i] + noise(rng);
+    f.j[i] = flux(f.nu[i]);
+  }
+  a = analyse_waves(f.view());
+  const double expected = kb + 2 * kc * a.mean_nu;
+  if (verbose())
+    std::printf("kinematic %.6f expected %.6f err %.2e\n", a.kinematic_speed, expected,
+                a.kinematic_speed_err);
+  EXPECT_GT(a.kinematic_speed_err, 0);
+  EXPECT_NEAR(a.kinematic_speed, expected, 5 * a.kinematic_speed_err);
+}
+
+TEST(WaveAnalysis, RepeatsBitForBit) {
+  Field f = travelling_wave(0.5);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0, 0.01);
+  for (double& v : f.nu) v += noise(rng);
+  const WaveAnalysis a = analyse_waves(f.view()), b = analyse_waves(f.view());
+  EXPECT_EQ(a.power, b.power);
+  EXPECT_EQ(a.S, b.S);
+  EXPECT_EQ(a.phase_speed, b.phase_speed);
+  EXPECT_EQ(a.kinematic_speed, b.kinematic_speed);
+}
+
+void expect_invalid(const Field& f, const WaveAnalysisOptions& o, const std::string& name) {
+  try {
+    analyse_waves(f.view(), o);
+    ADD_FAILURE() << "no exception for " << name;
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(name), std::string::npos) << what;
+    // It says what is allowed, not only what is wrong.
+    EXPECT_NE(what.find("must"), std::string::npos) << what;
+  }
+}
+
+TEST(WaveAnalysis, BadInputIsRefusedByName) {
+  const Field good = travelling_wave(0);
+  const WaveAnalysisOptions o;
+  EXPECT_NO_THROW(analyse_waves(good.view(), o));
+  const auto with = [&](auto change) {
+    Field f = good;
+    change(f);
+    return f;
+  };
+  expect_invalid(with([](Field& f) { f.columns = 4; }), o, "columns");
+  expect_invalid(with([](Field& f) { f.rows = 63; }), o, "rows");
+  expect_invalid(with([](Field& f) { f.dt = std::nan(""); }), o, "dt");
+  expect_invalid(with([](Field& f) { f.dx = 0; }), o, "dx");
+  expect_invalid(with([](Field& f) { f.band_height = -1; }), o, "band_height");
+  expect_invalid(with([](Field& f) { f.frame_velocity = INFINITY; }), o, "frame_velocity");
+  expect_invalid(with([](Field& f) { f.j[70] = std::nan(""); }), o, "j[1][6]");
+  Field no_nu = good;
+  WaveFieldView v = no_nu.view();
+  v.nu = nullptr;
+  EXPECT_THROW(analyse_waves(v, o), std::invalid_argument);
+  WaveAnalysisOptions bad = o;
+  bad.blocks = 1;
+  expect_invalid(good, bad, "blocks");
+  bad = o;
+  bad.kinematic_window = 65;
+  expect_invalid(good, bad, "kinematic_window");
+  bad = o;
+  bad.lambda_min = -1;
+  expect_invalid(good, bad, "lambda_min");
+}
+
+TEST(WaveAnalysis, JsonAndObservables) {
+  const Field f = travelling_wave(0);
+  const WaveAnalysis a = analyse_waves(f.view());
+  const nlohmann::ordered_json j = wave_json(a, 2, 5);
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : j.items()) keys.push_back(key);
+  const std::vector<std::string> expected = {
+      "bins",      "S_max_over_noise", "wavelength",      "phase_speed",        "phase_speed_err",
+      "mean_flow", "power_fraction",   "kinematic_speed", "kinematic_speed_err"};
+  EXPECT_EQ(keys, expected);
+  EXPECT_EQ(j["bins"], nlohmann::ordered_json({2, 5}));
+  EXPECT_NEAR(j["phase_speed"].get<double>(), 3, 3e-9);
+  // No wavelength reaches lambda_min: no mode, and its NaNs become null.
+  WaveAnalysisOptions o;
+  o.lambda_min = 1000;
+  const nlohmann::ordered_json none = wave_json(analyse_waves(f.view(), o), 0, 1);
+  EXPECT_TRUE(none["wavelength"].is_null());
+  EXPECT_TRUE(none["phase_speed"].is_null());
+  EXPECT_TRUE(none["S_max_over_noise"].is_null());
+  EXPECT_FALSE(none["mean_flow"].is_null());
+
+  const std::vector<Observable> obs = wave_observables(a, "waves/band_0");
+  const auto find = [&](const std::string& path) -> const Observable& {
+    for (const Observable& o : obs)
+      if (o.path == path) return o;
+    throw std::runtime_error("missing " + path);
+  };
+  const Observable& power = find("waves/band_0/power");
+  EXPECT_EQ(power.shape, (std::vector<std::size_t>{32, 64}));
+  EXPECT_EQ(power.values.size(), std::size_t(32 * 64));
+  EXPECT_EQ(find("waves/band_0/k").unit, "d^-1");
+  EXPECT_EQ(find("waves/band_0/omega").unit, "sqrt(g / d)");
+  EXPECT_EQ(find("waves/band_0/phase_speed").unit, "sqrt(g d)");
+  EXPECT_TRUE(find("waves/band_0/phase_speed").shape.empty());
+  for (const Observable& o : obs) EXPECT_FALSE(o.description.empty()) << o.path;
+}
+
+}  // namespace
+}  // namespace gpf
