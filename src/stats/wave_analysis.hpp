@@ -46,6 +46,7 @@
 // Results are bit-identical from run to run (FFTW_ESTIMATE plans, no threads); the FFTW planner
 // is serialised, so analyses may run in parallel threads.
 #include <array>
+#include <cstddef>
 #include <string>
 #include <vector>
 
