@@ -49,7 +49,9 @@ target_link_libraries(gpf_stats PUBLIC gpf_engine nlohmann_json::nlohmann_json
 
 # --- io: files written whole or not at all ------------------------------------------------
 add_library(gpf_io STATIC
-  src/io/atomic_file.cpp)
+  src/io/atomic_file.cpp
+  src/io/checkpoint_file.cpp
+  src/io/trajectory_spool.cpp)
 target_include_directories(gpf_io PUBLIC src)
 
 # --- scene: the scene schema, TOML scenes and sweeps ---------------------------------------
@@ -124,20 +126,28 @@ target_link_libraries(gpf_render PUBLIC Threads::Threads PRIVATE PkgConfig::EGL 
 add_executable(render_bench bench/render_bench.cpp)
 target_link_libraries(render_bench PRIVATE gpf_render)
 
+# --- run: the run protocol (warm-up, sampling, checkpoints, frames) and its outputs --------
+add_library(gpf_run STATIC
+  src/run/run_job.cpp
+  src/run/run_file.cpp
+  src/run/run_report.cpp
+  src/run/frame_session.cpp
+  src/run/progress.cpp)
+target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render
+  nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
+target_compile_definitions(gpf_run PRIVATE GPF_VERSION="${PROJECT_VERSION}")
+
 # --- command line -------------------------------------------------------------------------
 add_executable(gpf
   src/cli/main.cpp
   src/cli/run_command.cpp
-  src/cli/run_job.cpp
-  src/cli/frame_session.cpp
   src/cli/render_command.cpp
   src/cli/sweep_command.cpp
   src/cli/bench_command.cpp
   src/cli/plot_panels.cpp
   src/cli/plot_command.cpp
-  src/cli/figures_command.cpp
-  src/cli/progress.cpp)
-target_link_libraries(gpf PRIVATE gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render fmt::fmt
+  src/cli/figures_command.cpp)
+target_link_libraries(gpf PRIVATE gpf_run fmt::fmt
   nlohmann_json::nlohmann_json)
 target_compile_definitions(gpf PRIVATE GPF_VERSION="${PROJECT_VERSION}")
 
@@ -180,6 +190,8 @@ if(BUILD_TESTING)
   target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
+  gpf_test(test_run tests/run/test_run_job.cpp)
+  target_link_libraries(test_run PRIVATE gpf_run)
   # The reduced reproduction of the paper's qualitative claims (full one: scripts/reproduce.sh).
   gpf_test(test_reproduction tests/reproduction/test_claims.cpp)
   target_include_directories(test_reproduction PRIVATE tests/cli)

@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "cli/progress.hpp"
 #include "engine/big_vector.hpp"
 #include "engine/simulation.hpp"
+#include "run/progress.hpp"
 
 namespace gpf {
 namespace {

@@ -9,12 +9,12 @@
 #include <optional>
 #include <stdexcept>
 
-#include "cli/frame_session.hpp"
 #include "cli/run_command.hpp"
 #include "h5md/h5md_reader.hpp"
 #include "render/frame/fields.hpp"
 #include "render/output/movie_writer.hpp"
 #include "render/output/png_writer.hpp"
+#include "run/frame_session.hpp"
 #include "scene/scene.hpp"
 
 namespace gpf {

@@ -7,8 +7,8 @@
 #include <memory>
 #include <stdexcept>
 
-#include "cli/progress.hpp"
-#include "cli/run_job.hpp"
+#include "run/progress.hpp"
+#include "run/run_job.hpp"
 #include "scene/scene.hpp"
 
 namespace gpf {

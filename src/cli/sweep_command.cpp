@@ -19,10 +19,10 @@
 #include <stdexcept>
 #include <thread>
 
-#include "cli/progress.hpp"
 #include "cli/run_command.hpp"
-#include "cli/run_job.hpp"
 #include "io/atomic_file.hpp"
+#include "run/progress.hpp"
+#include "run/run_job.hpp"
 #include "scene/scene.hpp"
 #include "scene/schema.hpp"
 

@@ -10,6 +10,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "common/units.hpp"
 #include "h5md/h5_handle.hpp"
 #include "h5md/h5_support.hpp"
 
@@ -17,20 +18,6 @@ namespace gpf {
 namespace {
 
 using h5::Site;
-
-// Units of the engine (docs/scenes.md): d = m = 1, g as given; without gravity the velocity
-// unit is set by the initial temperature T0.
-struct Units {
-  const char* length = "d";
-  const char* time;
-  const char* velocity;
-  const char* temperature;
-};
-
-Units units_of(const RunScales& s) {
-  if (s.gravity) return {"d", "sqrt(d/g)", "sqrt(g d)", "g d"};
-  return {"d", "d/sqrt(T0)", "sqrt(T0)", "T0"};
-}
 
 // Samples of a time series kept in memory until a block is full: one HDF5 extend+write per
 // block instead of per sample.
@@ -126,7 +113,7 @@ struct H5mdWriter::Impl {
   std::filesystem::path final_path, partial_path;
   Site site;
   H5mdOptions options;
-  Units units;
+  UnitNames units;
   bool closed = false;
 
   h5::File file;
@@ -146,7 +133,7 @@ struct H5mdWriter::Impl {
         options(opts) {}
 
   void create(const H5mdHeader& header) {
-    units = units_of(header.scales);
+    units = unit_names(header.scales.gravity);
     if (options.gzip_level < 0 || options.gzip_level > 9)
       throw std::invalid_argument("H5mdWriter: gzip_level must be 0-9");
     // Stay within the HDF5 1.8 file format so that every h5py and h5dump in use can read it.
@@ -185,7 +172,7 @@ struct H5mdWriter::Impl {
       const double lw[2] = {header.length, header.width};
       site(H5Dwrite(edges.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, lw),
            "write /particles/all/box/edges");
-      h5::write_attribute(site, edges.get(), "unit", units.length);
+      h5::write_attribute(site, edges.get(), "unit", units.length.c_str());
     }
 
     // The paper's scales, so that users can convert without knowing the scene.
@@ -194,12 +181,12 @@ struct H5mdWriter::Impl {
     const RunScales& s = header.scales;
     h5::write_attribute(site, o, "gravity", s.gravity ? 1 : 0);
     h5::write_attribute(site, o, "W", s.width);
-    h5::write_attribute(site, o, "W_unit", units.length);
+    h5::write_attribute(site, o, "W_unit", units.length.c_str());
     h5::write_attribute(site, o, "velocity_scale", s.velocity);
-    h5::write_attribute(site, o, "velocity_scale_unit", units.velocity);
+    h5::write_attribute(site, o, "velocity_scale_unit", units.velocity.c_str());
     h5::write_attribute(site, o, "velocity_scale_definition", s.gravity ? "sqrt(g W)" : "sqrt(T0)");
     h5::write_attribute(site, o, "temperature_scale", s.temperature);
-    h5::write_attribute(site, o, "temperature_scale_unit", units.temperature);
+    h5::write_attribute(site, o, "temperature_scale_unit", units.temperature.c_str());
     h5::write_attribute(site, o, "temperature_scale_definition", s.gravity ? "g W" : "T0");
   }
 
@@ -214,13 +201,13 @@ struct H5mdWriter::Impl {
                                  row, chunk, options.gzip_level);
     velocity = create_extendible(site, file.get(), "/particles/all/velocity/value", H5T_IEEE_F64LE,
                                  row, chunk, options.gzip_level);
-    h5::write_attribute(site, position.get(), "unit", units.length);
-    h5::write_attribute(site, velocity.get(), "unit", units.velocity);
+    h5::write_attribute(site, position.get(), "unit", units.length.c_str());
+    h5::write_attribute(site, velocity.get(), "unit", units.velocity.c_str());
     step = create_extendible(site, file.get(), "/particles/all/position/step", H5T_STD_I64LE, {},
                              {kSeriesChunk});
     time = create_extendible(site, file.get(), "/particles/all/position/time", H5T_IEEE_F64LE, {},
                              {kSeriesChunk});
-    h5::write_attribute(site, time.get(), "unit", units.time);
+    h5::write_attribute(site, time.get(), "unit", units.time.c_str());
     // H5MD lets elements sampled together share step and time through hard links.
     site(H5Lcreate_hard(file.get(), "/particles/all/position/step", file.get(),
                         "/particles/all/velocity/step", H5P_DEFAULT, H5P_DEFAULT),
@@ -245,7 +232,7 @@ struct H5mdWriter::Impl {
           create_extendible(site, file.get(), base + "/time", H5T_IEEE_F64LE, {}, {kSeriesChunk});
       s.value_set =
           create_extendible(site, file.get(), base + "/value", H5T_IEEE_F64LE, {}, {kSeriesChunk});
-      h5::write_attribute(site, s.time_set.get(), "unit", units.time);
+      h5::write_attribute(site, s.time_set.get(), "unit", units.time.c_str());
       if (s.described) describe(s);
     }
     const hsize_t n = s.value.size();

@@ -45,11 +45,6 @@ Observable scalar(std::string path, double v, std::string unit, std::string desc
 
 }  // namespace
 
-UnitNames unit_names(const EngineConfig& e) {
-  if (e.gravity > 0) return {"sqrt(g d)", "g d", "m g / d", "m g d", "sqrt(d / g)", "sqrt(g / d)"};
-  return {"sqrt(T0/m)", "T0", "T0 / d^2", "T0", "d sqrt(m / T0)", "sqrt(T0 / m) / d"};
-}
-
 ChannelStatistics::ChannelStatistics(const StatsConfig& stats, const EngineConfig& engine)
     : cfg_(stats), engine_(engine) {
   if (cfg_.bins < 1 || cfg_.u_hist_bins < 3 || cfg_.cx_hist_bins < 1 || cfg_.blocks < 2 ||
@@ -318,7 +313,7 @@ std::vector<Observable> ChannelStatistics::results() const {
   const int bins = cfg_.bins;
   const double L = engine_.length, W = engine_.width, h = bin_h_;
   const double N = engine_.particles, g_acc = engine_.gravity;
-  const UnitNames u = unit_names(engine_);
+  const UnitNames u = unit_names(engine_.gravity > 0);
   const std::string mode(name_of(cfg_.mean));
   const std::size_t nbins = bins;
 

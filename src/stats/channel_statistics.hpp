@@ -68,6 +68,7 @@
 #include <string>
 #include <vector>
 
+#include "common/units.hpp"
 #include "engine/config.hpp"
 #include "engine/snapshot.hpp"
 #include "stats/block_average.hpp"
@@ -188,11 +189,5 @@ class ChannelStatistics : public CollisionObserver {
   std::vector<XIndex> by_x_;
   std::vector<double> sorted_x_, sorted_ux_, sorted_uy_;  // fill_pairs: by_x_ twice over
 };
-
-// Units of a run: "sqrt(g d)", "g d", ... with gravity, "sqrt(T0/m)", "T0", ... without.
-struct UnitNames {
-  std::string velocity, temperature, stress, energy, time, rate;
-};
-UnitNames unit_names(const EngineConfig& engine);
 
 }  // namespace gpf

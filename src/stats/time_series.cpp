@@ -63,7 +63,7 @@ void TimeSeries::sample(const Snapshot& s, const Counters& counters) {
 }
 
 std::vector<Observable> TimeSeries::results() const {
-  const UnitNames u = unit_names(engine_);
+  const UnitNames u = unit_names(engine_.gravity > 0);
   const std::vector<std::size_t> shape{time_.size()};
   return {
       {"time_series/time", shape, time_, u.time, "time of each sample"},

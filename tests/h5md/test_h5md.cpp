@@ -274,7 +274,7 @@ TEST_F(H5md, LayoutFollowsH5md11) {
   const hid_t time = H5Dopen2(f, "/particles/all/velocity/time", H5P_DEFAULT);
   const hid_t time_type = H5Dget_type(time);
   EXPECT_GT(H5Tequal(time_type, H5T_IEEE_F64LE), 0);
-  EXPECT_EQ(fixed_string_attribute(time, ".", "unit"), (std::vector<std::string>{"sqrt(d/g)"}));
+  EXPECT_EQ(fixed_string_attribute(time, ".", "unit"), (std::vector<std::string>{"sqrt(d / g)"}));
   H5Tclose(time_type);
   H5Dclose(time);
 

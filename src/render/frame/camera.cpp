@@ -1,4 +1,5 @@
 #include "render/frame/camera.hpp"
+#include "common/channel_bins.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -41,7 +42,7 @@ double band_mean_velocity(std::span<const double> y, std::span<const double> vx,
   double sum = 0;
   long count = 0;
   for (std::size_t i = 0; i < y.size(); ++i) {
-    const int b = std::clamp(static_cast<int>(std::floor(y[i] / width * bins)), 0, bins - 1) + 1;
+    const int b = bin_index(y[i], width, bins) + 1;
     if (b < bin_lo || b > bin_hi) continue;
     sum += vx[i];
     ++count;

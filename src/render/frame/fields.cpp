@@ -1,4 +1,5 @@
 #include "render/frame/fields.hpp"
+#include "common/channel_bins.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -123,7 +124,7 @@ void compute_field(ColorBy f, const FrameState& s, int bins, std::vector<double>
   std::vector<double> mx(bins, 0.0), my(bins, 0.0);
   std::vector<int> count(bins, 0), bin_of(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const int b = std::clamp(static_cast<int>(std::floor(s.y[i] / s.width * bins)), 0, bins - 1);
+    const int b = bin_index(s.y[i], s.width, bins);
     bin_of[i] = b;
     mx[b] += s.vx[i];
     my[b] += s.vy[i];

@@ -1,4 +1,5 @@
 #include "render/frame/window_stats.hpp"
+#include "common/channel_bins.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -28,7 +29,7 @@ void WindowStats::add(const FrameState& s) {
   std::vector<double> my(B, 0.0);
   std::vector<int> bin(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const int b = std::clamp(static_cast<int>(std::floor(s.y[i] / s.width * B)), 0, B - 1);
+    const int b = bin_index(s.y[i], s.width, B);
     bin[i] = b;
     f.n[b] += 1;
     f.cx[b] += s.vx[i];

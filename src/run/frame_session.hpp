@@ -9,9 +9,9 @@
 
 #include "engine/archive.hpp"
 #include "engine/snapshot.hpp"
-#include "scene/scene.hpp"
 #include "render/frame/camera.hpp"
 #include "render/frame/frame_renderer.hpp"
+#include "scene/scene.hpp"
 
 namespace gpf {
 

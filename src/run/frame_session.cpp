@@ -1,4 +1,4 @@
-#include "cli/frame_session.hpp"
+#include "run/frame_session.hpp"
 
 #include <fmt/format.h>
 

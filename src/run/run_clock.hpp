@@ -1,0 +1,31 @@
+#pragma once
+// Everything about a run's progress that is not inside the engine or the accumulators: plain
+// values, stored verbatim in checkpoints.
+#include <cstdint>
+
+namespace gpf {
+
+struct RunClock {
+  int phase = 0;               // 0 warm-up, 1 sampling, 2 finished
+  double warmup_chunk_dt = 0;  // time per warm-up step (re-estimated each step)
+  double sample_every = 0;     // time between samples
+  double rate_estimate = 0;    // collisions per particle per unit time (for sample_every)
+  double warmup_end_cpp = 0;   // collisions per particle when sampling began
+  double warmup_end_time = 0;
+  bool steady = false;      // with warm-up "auto": steady state reached
+  double steady_since = 0;  // time from which the flow was steady
+  double sampling_origin_cpp = 0;
+  double sampling_begin = 0;  // time of sampling start
+  std::uint64_t samples = 0;  // samples taken
+  std::uint64_t frames = 0;   // trajectory frames written
+  std::uint64_t trajectory_bytes = 0;
+  std::uint64_t series_points = 0;
+  double wall_seconds = 0;  // accumulated over all sessions of this run
+  // [render]: frames drawn so far (frame k is at time k * render.every), and the colour range
+  // the first one fixed, so that a resumed run numbers and colours its frames the same.
+  std::uint64_t render_frames = 0;
+  bool render_range_fixed = false;
+  double render_lo = 0, render_hi = 0;
+};
+
+}  // namespace gpf

@@ -1,0 +1,55 @@
+#include "run/run_file.hpp"
+
+#include <cmath>
+#include <cstdlib>
+
+#include "h5md/h5md_file.hpp"
+
+#ifndef GPF_VERSION
+#define GPF_VERSION "unknown"
+#endif
+
+namespace gpf {
+namespace {
+
+RunScales run_scales(const EngineConfig& e) {
+  const bool g = e.gravity > 0;
+  return {e.width, g ? std::sqrt(e.gravity * e.width) : std::sqrt(e.temperature),
+          g ? e.gravity * e.width : e.temperature, g};
+}
+
+}  // namespace
+
+void write_run_file(const std::filesystem::path& path, const RunFileContents& c) {
+  const Scene& scene = c.scene;
+  H5mdHeader header;
+  const char* user = std::getenv("USER");
+  header.author = user && *user ? user : "unknown";
+  header.creator_version = GPF_VERSION;
+  header.scales = run_scales(scene.engine);
+  header.length = scene.engine.length;
+  header.width = scene.engine.width;
+  header.boundary_y = scene.engine.boundary_y;
+  H5mdWriter w(path, header);
+  if (c.trajectory)
+    c.trajectory->read(
+        c.trajectory_frames, scene.engine.length, scene.engine.width,
+        [&](std::int64_t step, const Snapshot& frame) { w.append_frame(step, frame.time, frame); });
+  // Time series as H5MD observables /observables/<name>/{step,time,value}.
+  const std::vector<double>& times = c.series.time();
+  for (const Observable& o : c.series.results()) {
+    const std::string name = o.path.substr(o.path.find('/') + 1);
+    if (name == "time") continue;
+    w.describe_observable(name, o.unit, o.description);
+    for (std::size_t i = 0; i < o.values.size(); ++i)
+      w.append_observable(name, std::int64_t(i), times[i], o.values[i]);
+  }
+  w.write(c.results);
+  if (c.extra) c.extra(w);
+  std::string scene_text = scene.text;
+  for (const auto& o : scene.overrides) scene_text += "\n# --set " + o;
+  w.write_parameters(scene_text, c.command_line, scene.engine.seed, GPF_VERSION);
+  w.close();
+}
+
+}  // namespace gpf

@@ -1,0 +1,462 @@
+#include "run/run_job.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <optional>
+#include <stdexcept>
+#include <vector>
+
+#include "common/hard_disks.hpp"
+#include "common/units.hpp"
+#include "engine/archive.hpp"
+#include "engine/simulation.hpp"
+#include "io/atomic_file.hpp"
+#include "io/checkpoint_file.hpp"
+#include "io/trajectory_spool.hpp"
+#include "render/frame/frame_renderer.hpp"
+#include "render/output/frame_sink.hpp"
+#include "run/frame_session.hpp"
+#include "run/progress.hpp"
+#include "run/run_file.hpp"
+#include "run/run_report.hpp"
+#include "stats/channel_statistics.hpp"
+#include "stats/run_summary.hpp"
+#include "stats/time_series.hpp"
+
+#ifndef GPF_VERSION
+#define GPF_VERSION "unknown"
+#endif
+
+namespace gpf {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr char kCheckpointName[] = "checkpoint.gpf";
+constexpr char kTrajectoryName[] = "trajectory.partial";
+// Collisions per particle between warm-up time-series points, and samples per time-series
+// point while sampling: the series resolves the approach to steady state without growing
+// beyond ~1e5 points even for long runs.
+constexpr double kWarmupStepMax = 10;
+constexpr std::uint64_t kSamplesPerSeriesPoint = 20;
+// The steady-state test reads the whole series: run it every few steps, not every one.
+constexpr std::uint64_t kSteadyCheckEvery = 20;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+StatsConfig stats_config(const Scene& scene) {
+  const StatsSettings& s = scene.stats;
+  StatsConfig c;
+  c.bins = s.bins;
+  c.mean = s.mean;
+  c.u_hist_bins = s.u_hist_bins;
+  c.u_hist_max = s.u_hist_max;
+  c.cx_hist_bins = s.cx_hist_bins;
+  c.cx_min = s.cx_min;
+  c.cx_max = s.cx_max;
+  c.pair_range = s.pair_range;
+  c.pair_resolution = s.pair_resolution;
+  c.blocks = s.blocks;
+  return c;
+}
+
+// Enskog collision frequency per particle, 2 sqrt(pi) n d g0 sqrt(T/m), Henderson's g0: the
+// first guess of the warm-up step before any rate is measured.
+double enskog_rate(const Scene& scene, double temperature) {
+  const double nu = scene.area_fraction;
+  const double n = scene.engine.particles / (scene.engine.length * scene.engine.width);
+  return 2 * std::sqrt(std::numbers::pi) * n * henderson_g0(nu) * std::sqrt(temperature);
+}
+
+class FanOut : public CollisionObserver {
+ public:
+  FanOut(CollisionObserver& a, CollisionObserver& b) : a_(a), b_(b) {}
+  void on_collision(const CollisionRecord& c) override {
+    a_.on_collision(c);
+    b_.on_collision(c);
+  }
+
+ private:
+  CollisionObserver& a_;
+  CollisionObserver& b_;
+};
+
+}  // namespace
+
+struct RunJob::State {
+  Scene scene;
+  std::filesystem::path out;
+  std::string command_line;
+  std::optional<Simulation> sim;
+  ChannelStatistics stats;
+  TimeSeries series;
+  RunSummary summary;
+  FanOut fanout{summary, stats};
+  RunClock clock;
+  std::unique_ptr<TrajectorySpool> trajectory;  // frames as they come, into run.h5 at the end
+  std::unique_ptr<FrameSession> renderer;       // with [render] every > 0
+  std::unique_ptr<render::FrameSink> sink;      // PNG files and movie of its frames
+  Snapshot snap;
+  Clock::time_point session_start = Clock::now(), last_checkpoint = Clock::now();
+
+  State(const Scene& sc, std::filesystem::path dir, std::string cmd)
+      : scene(sc),
+        out(std::move(dir)),
+        command_line(std::move(cmd)),
+        stats(stats_config(sc), sc.engine),
+        series(sc.engine),
+        summary(sc.engine) {}
+
+  std::filesystem::path checkpoint_path() const { return out / kCheckpointName; }
+  std::filesystem::path spacetime_path() const { return out / "spacetime.png"; }
+
+  void open_trajectory(bool resuming) {
+    if (!(scene.output.trajectory_every > 0)) return;
+    const auto path = out / kTrajectoryName;
+    const auto n = std::size_t(scene.engine.particles);
+    trajectory = resuming ? std::make_unique<TrajectorySpool>(path, n, clock.trajectory_bytes)
+                          : std::make_unique<TrajectorySpool>(path, n);
+  }
+
+  void write_frame() {
+    sim->snapshot(snap);
+    trajectory->append(std::int64_t(sim->counters().collisions()), snap);
+    clock.trajectory_bytes = trajectory->bytes();
+    ++clock.frames;
+  }
+
+  // Opens the font and the GL context before the first collision, so that a machine that
+  // cannot draw fails at once rather than after hours of simulation.
+  void open_renderer(bool resuming) {
+    const RenderSettings& r = scene.render;
+    if (!(r.every > 0)) return;
+    renderer = std::make_unique<FrameSession>(scene);
+    if (clock.render_range_fixed) renderer->renderer().fix_range(clock.render_lo, clock.render_hi);
+    if (!resuming) {
+      // A new run into a folder used before: its diagram must not be taken for this run's.
+      std::error_code ignored;
+      std::filesystem::remove(spacetime_path(), ignored);
+    }
+    open_frame_sink(resuming);
+  }
+
+  // Frames go to worker threads (PNG files, the movie's encoder) while the run goes on;
+  // docs/scenes.md [movie] describes the movie's parts and how a resumed run completes it.
+  void open_frame_sink(bool resuming) {
+    render::FrameSinkOptions o;
+    o.dir = out;
+    o.png = scene.render.frames;
+    o.movie = scene.movie.enabled;
+    o.fps = scene.movie.fps;
+    o.movie_options.crf = scene.movie.crf;
+    o.movie_options.preset = scene.movie.preset;
+    sink = std::make_unique<render::FrameSink>(o, clock.render_frames, resuming);
+  }
+
+  void render_frame() {
+    sim->snapshot(snap);
+    const render::Image& image = renderer->draw(snap, sim->collisions_per_particle());
+    sink->add(image, clock.render_frames);
+    ++clock.render_frames;
+    clock.render_range_fixed = true;
+    clock.render_lo = renderer->renderer().range_lo();
+    clock.render_hi = renderer->renderer().range_hi();
+  }
+
+  // Advances to time t, stopping on the way for every trajectory frame and every rendered frame
+  // (the next stop is the earlier of the two; a time shared by both is one stop).
+  void advance_to(double t) {
+    constexpr double never = std::numeric_limits<double>::infinity();
+    const double traj_every = scene.output.trajectory_every;
+    const double render_every = renderer ? scene.render.every : 0;
+    for (;;) {
+      const double next_traj = traj_every > 0 ? double(clock.frames) * traj_every : never;
+      const double next_render =
+          render_every > 0 ? double(clock.render_frames) * render_every : never;
+      const double next = std::min(next_traj, next_render);
+      if (!(next <= t)) break;
+      sim->advance_to(std::max(sim->time(), next));
+      if (next_traj == next) write_frame();
+      if (next_render == next) render_frame();
+    }
+    sim->advance_to(t);
+  }
+
+  void record_series() {
+    sim->snapshot(snap);
+    series.sample(snap, sim->counters());
+    ++clock.series_points;
+  }
+
+  void save_checkpoint() {
+    // The frames counted in the checkpoint must be on disk (and the movie's part closed) first.
+    if (sink) sink->checkpoint();
+    if (trajectory) trajectory->sync();
+    clock.wall_seconds += seconds_since(session_start);
+    session_start = Clock::now();
+    const CheckpointHeader header{scene.text, scene.path.string(), command_line, scene.overrides};
+    write_checkpoint(checkpoint_path(), header, [&](std::ostream& bytes, ArchiveWriter& w) {
+      w.put(clock);
+      sim->save(bytes);
+      stats.save(bytes);
+      series.save(bytes);
+      summary.save(bytes);
+      if (renderer) renderer->save(w);
+    });
+    last_checkpoint = Clock::now();
+    // The diagram so far, so that a long run shows its waves before it ends.
+    if (renderer) renderer->write_spacetime(spacetime_path());
+  }
+
+  void maybe_checkpoint() {
+    const double every = scene.output.checkpoint_every;
+    if (every > 0 && seconds_since(last_checkpoint) >= every) save_checkpoint();
+  }
+
+  void warm_up(Progress& progress) {
+    const RunSettings& run = scene.run;
+    Simulation& s = *sim;
+    const double target = run.warmup_auto ? run.warmup_max : run.warmup;
+    const double step_cpp =
+        std::clamp((run.warmup_auto ? run.steady_window : run.warmup) / 200, 0.5, kWarmupStepMax);
+    if (clock.warmup_chunk_dt == 0) {
+      clock.warmup_chunk_dt = step_cpp / enskog_rate(scene, scene.engine.temperature);
+      record_series();  // the state at t = 0
+    }
+    while (s.collisions_per_particle() < target) {
+      const double t0 = s.time(), c0 = s.collisions_per_particle();
+      advance_to(t0 + clock.warmup_chunk_dt);
+      record_series();
+      const double rate = (s.collisions_per_particle() - c0) / (s.time() - t0);
+      // Next step of about step_cpp collisions per particle; doubled while nothing happens.
+      clock.warmup_chunk_dt = rate > 0 ? step_cpp / rate : 2 * clock.warmup_chunk_dt;
+      if (rate > 0) clock.rate_estimate = rate;
+      progress.update(run.warmup_auto ? "warmup (auto)" : "warmup", s.collisions_per_particle(),
+                      target, s.counters().collisions());
+      if (run.warmup_auto && s.collisions_per_particle() >= run.steady_window &&
+          clock.series_points % kSteadyCheckEvery == 0) {
+        if (const auto since = series.steady_since(run.steady_window)) {
+          clock.steady = true;
+          clock.steady_since = *since;
+          break;
+        }
+      }
+      maybe_checkpoint();
+    }
+    if (!(clock.rate_estimate > 0)) {
+      s.snapshot(snap);
+      double sum2 = 0, mx = 0;
+      for (double v : snap.vx) mx += v;
+      mx /= double(snap.vx.size());
+      for (std::size_t i = 0; i < snap.vx.size(); ++i)
+        sum2 += (snap.vx[i] - mx) * (snap.vx[i] - mx) + snap.vy[i] * snap.vy[i];
+      clock.rate_estimate = enskog_rate(scene, sum2 / (2.0 * double(snap.vx.size())));
+    }
+    // One sample per 2.5 collisions per particle: consecutive samples are then nearly
+    // independent (docs/performance.md says what the statistics cost).
+    clock.sample_every = run.sample_every > 0 ? run.sample_every : 2.5 / clock.rate_estimate;
+    clock.warmup_end_cpp = clock.sampling_origin_cpp = s.collisions_per_particle();
+    clock.warmup_end_time = clock.sampling_begin = s.time();
+    stats.begin(s.time());
+    summary.begin_sampling(s.time());
+    clock.phase = 1;
+  }
+
+  void sample(Progress& progress) {
+    Simulation& s = *sim;
+    s.set_observer(&fanout);
+    const double target = clock.sampling_origin_cpp + scene.run.sample;
+    std::uint64_t idle = 0;
+    while (s.collisions_per_particle() < target) {
+      const std::uint64_t before = s.counters().collisions();
+      ++clock.samples;
+      advance_to(clock.sampling_begin + double(clock.samples) * clock.sample_every);
+      s.snapshot(snap);
+      stats.sample(snap);
+      summary.sample(snap);
+      if (clock.samples % kSamplesPerSeriesPoint == 0) record_series();
+      progress.update("sample", s.collisions_per_particle() - clock.sampling_origin_cpp,
+                      scene.run.sample, s.counters().collisions());
+      idle = s.counters().collisions() == before ? idle + 1 : 0;
+      if (idle >= 1000000)
+        throw std::runtime_error(fmt::format(
+            "no collision in the last {} sampling intervals (t = {:.6g}); the run cannot reach "
+            "its target",
+            idle, s.time()));
+      maybe_checkpoint();
+    }
+    s.set_observer(nullptr);
+    summary.end_sampling(s.time());
+    summary.end_run(s.kinetic_energy());
+    clock.phase = 2;
+  }
+
+  std::vector<Observable> run_observables() const {
+    const auto scalar = [](std::string path, double v, std::string unit, std::string what) {
+      return Observable{std::move(path), {}, {v}, std::move(unit), std::move(what)};
+    };
+    const std::string t_unit = unit_names(scene.engine.gravity > 0).time;
+    return {
+        scalar("run/steady_state_reached", clock.steady ? 1 : 0, "1",
+               scene.run.warmup_auto
+                   ? "1 if flow rate and kinetic energy were flat within their noise before "
+                     "sampling began (warmup = auto), 0 if warmup_max came first"
+                   : "warm-up of a fixed length: not tested (always 0)"),
+        scalar("run/steady_since", clock.steady ? clock.steady_since : NAN, t_unit,
+               "time from which the flow was steady (NaN if not detected)"),
+        scalar("run/warmup_collisions_per_particle", clock.warmup_end_cpp, "1",
+               "collisions per particle when sampling began"),
+        scalar("run/warmup_time", clock.warmup_end_time, t_unit, "time when sampling began"),
+        scalar("run/sample_every", clock.sample_every, t_unit, "time between samples"),
+        scalar("run/samples", double(clock.samples), "1", "samples taken"),
+    };
+  }
+
+  void finish(bool quiet) {
+    progress_wall();
+    std::vector<Observable> results = stats.results();
+    for (Observable& o : run_observables()) results.push_back(std::move(o));
+    write_run_file(out / "run.h5",
+                   {scene, command_line, trajectory.get(), clock.frames, series, results, {}});
+    if (renderer) renderer->write_spacetime(spacetime_path());
+    if (sink) sink->finish();
+    const render::FrameSinkReport frames = sink ? sink->report() : render::FrameSinkReport{};
+    const bool movie = scene.movie.enabled && renderer && clock.render_frames > 0;
+
+    RunOutcome outcome{scene, clock};
+    outcome.counters = sim->counters();
+    outcome.collisions_per_particle = sim->collisions_per_particle();
+    outcome.time = sim->time();
+    outcome.summary = summary.result();
+    for (const Observable& o : stats.results())
+      if (o.shape.empty() && o.path.find('/') == std::string::npos) outcome.headline.push_back(o);
+    outcome.spacetime = renderer && renderer->has_spacetime() && clock.render_frames > 0;
+    outcome.movie = movie;
+    if (movie)
+      outcome.movie_line = fmt::format(
+          "{}: {} frames at {} fps ({:.3g} s of movie); this session encoded {} frames in "
+          "{:.3g} s of its encoder thread{}, joined {} part(s) in {:.2g} s",
+          sink->movie_path().string(), frames.movie_frames, scene.movie.fps,
+          double(frames.movie_frames) / scene.movie.fps, frames.frames, frames.encode_seconds,
+          scene.render.frames ? fmt::format(" (PNG: {:.3g} s)", frames.png_seconds) : "",
+          frames.parts, frames.join_seconds);
+    const auto summary_file = summary_json(outcome, GPF_VERSION);
+    write_file_atomically(out / "summary.json", summary_file.dump(2) + "\n");
+
+    std::error_code ec;
+    std::filesystem::remove(checkpoint_path(), ec);
+    if (trajectory) trajectory->remove();
+    trajectory.reset();
+    if (!quiet) print_report(outcome, summary_file, out);
+  }
+
+  void progress_wall() {
+    clock.wall_seconds += seconds_since(session_start);
+    session_start = Clock::now();
+  }
+};
+
+RunJob::RunJob(const Scene& scene, std::filesystem::path out_dir, std::string command_line)
+    : s_(std::make_unique<State>(scene, std::move(out_dir), std::move(command_line))) {
+  s_->sim.emplace(scene.engine);
+  s_->summary.start_run(s_->sim->kinetic_energy());
+  s_->open_renderer(false);
+  s_->open_trajectory(false);
+  // A new run into a folder used before: an old movie would not show this run.
+  std::error_code ignored;
+  std::filesystem::remove(s_->out / "movie.mp4", ignored);
+}
+
+RunJob::RunJob(std::unique_ptr<State> state) : s_(std::move(state)) {}
+RunJob::~RunJob() = default;
+
+const Scene& RunJob::scene() const {
+  return s_->scene;
+}
+const RunClock& RunJob::clock() const {
+  return s_->clock;
+}
+const Simulation& RunJob::simulation() const {
+  return *s_->sim;
+}
+
+namespace {
+
+// Reads out_dir's checkpoint and the scene stored in it, and hands them to body; every failure
+// becomes one error naming the checkpoint file and `doing`.
+template <class Body>
+auto with_checkpoint(const std::filesystem::path& out_dir, const char* doing, Body body) {
+  const auto path = out_dir / kCheckpointName;
+  try {
+    CheckpointReader file(path);
+    const CheckpointHeader& h = file.header();
+    // The scene as it was when the run started, not as the file may read now.
+    const Scene scene = parse_scene(h.scene_text, h.scene_path, h.overrides);
+    return body(file, scene);
+  } catch (const SceneError& e) {
+    throw std::runtime_error(
+        fmt::format("{}: the stored scene no longer parses: {}", path.string(), e.what()));
+  } catch (const std::runtime_error& e) {
+    if (std::string_view(e.what()) == "no checkpoint to resume from")
+      throw std::runtime_error(fmt::format("{}: no checkpoint to resume from", path.string()));
+    throw std::runtime_error(fmt::format("{}: {}: {}", path.string(), doing, e.what()));
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir,
+                                       const std::string& gl) {
+  return with_checkpoint(out_dir, "cannot resume", [&](CheckpointReader& file, const Scene& scene) {
+    auto state = std::make_unique<State>(scene, out_dir, file.header().command_line);
+    ArchiveReader& r = file.archive();
+    r.get(state->clock);
+    state->sim.emplace(Simulation::load(file.in()));
+    state->stats.load(file.in());
+    state->series.load(file.in());
+    state->summary.load(file.in());
+    if (!gl.empty()) state->scene.render.gl = parse_choice<GlBackend>(gl);
+    state->open_renderer(true);
+    if (state->renderer) state->renderer->load(r);
+    file.finish();
+    state->open_trajectory(true);
+    return std::unique_ptr<RunJob>(new RunJob(std::move(state)));
+  });
+}
+
+Scene RunJob::checkpoint_scene(const std::filesystem::path& out_dir) {
+  return with_checkpoint(out_dir, "cannot read",
+                         [](CheckpointReader&, const Scene& scene) { return scene; });
+}
+
+void RunJob::warm_up(Progress& progress) {
+  if (s_->clock.phase == 0) s_->warm_up(progress);
+}
+
+void RunJob::sample(Progress& progress) {
+  if (s_->clock.phase == 1) s_->sample(progress);
+}
+
+void RunJob::finish(bool quiet) {
+  s_->finish(quiet);
+}
+
+void RunJob::run(Progress& progress, bool quiet) {
+  warm_up(progress);
+  sample(progress);
+  progress.finish();
+  finish(quiet);
+}
+
+void RunJob::save_checkpoint() {
+  s_->save_checkpoint();
+}
+
+}  // namespace gpf

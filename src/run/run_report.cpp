@@ -1,0 +1,125 @@
+#include "run/run_report.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "common/units.hpp"
+#include "scene/schema.hpp"
+
+namespace gpf {
+
+using Json = nlohmann::ordered_json;
+
+Json summary_json(const RunOutcome& run, const std::string& version) {
+  const Scene& scene = run.scene;
+  const RunClock& clock = run.clock;
+  const RunSummaryResult& r = run.summary;
+  const EngineConfig& e = scene.engine;
+  const auto opt = [](const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); };
+  const auto finite = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
+  const UnitNames units = unit_names(e.gravity > 0);
+  Json j;
+  j["name"] = scene.name;
+  j["version"] = version;
+  j["units"] = fmt::format(
+      "engine units: d = m = 1, g as given; time in {}, velocities in {} (docs/model.md#units)",
+      units.time, units.velocity);
+  j["seed"] = e.seed;
+  j["particles"] = e.particles;
+  j["length"] = e.length;
+  j["width"] = e.width;
+  j["area_fraction"] = scene.area_fraction;
+  j["collisions"] = run.counters.collisions();
+  j["pair_collisions"] = run.counters.pair_collisions;
+  j["wall_collisions"] = run.counters.wall_collisions;
+  j["collisions_per_particle"] = run.collisions_per_particle;
+  j["time"] = run.time;
+  j["wall_seconds"] = clock.wall_seconds;
+  j["collisions_per_second"] = clock.wall_seconds > 0
+                                   ? Json(double(run.counters.collisions()) / clock.wall_seconds)
+                                   : Json(nullptr);
+  j["temperature"] = opt(r.temperature);
+  j["temperature_definition"] =
+      "time average of sum |v - V(t)|^2 / (2 N), V(t) the instantaneous mean velocity of all "
+      "disks (bin-wise profiles are in run.h5)";
+  j["pressure"] = opt(r.pressure);
+  j["pressure_Z"] = opt(r.pressure_Z);
+  j["collision_rate"] = opt(r.collision_rate);
+  j["tc_fraction"] = opt(r.tc_fraction);
+  j["energy_drift"] = opt(r.energy_drift);
+  j["wall_momentum_rate"] = opt(r.wall_momentum_rate);
+  j["wall_momentum_ratio"] = opt(r.wall_momentum_ratio);
+  j["mean_velocity_x"] = opt(r.mean_velocity_x);
+  j["pair_loss_rate"] = opt(r.pair_loss_rate);
+  j["wall_loss_rate"] = opt(r.wall_loss_rate);
+  j["energy_balance_ratio"] = opt(r.energy_balance_ratio);
+  // Headline scalars of the bin-wise statistics (docs/model.md#observables).
+  for (const Observable& o : run.headline) j[o.path] = finite(o.values[0]);
+  j["steady_state"] = {
+      {"warmup", scene.run.warmup_auto ? Json("auto") : Json(scene.run.warmup)},
+      {"reached", scene.run.warmup_auto ? Json(clock.steady) : Json(nullptr)},
+      {"since_time", clock.steady ? Json(clock.steady_since) : Json(nullptr)},
+      {"warmup_collisions_per_particle", clock.warmup_end_cpp},
+      {"note", scene.run.warmup_auto && !clock.steady
+                   ? "NOT steady: warmup_max was reached before the flow rate and kinetic "
+                     "energy were flat; the statistics describe a flow still developing"
+                   : ""}};
+  j["sampling"] = {{"samples", clock.samples},
+                   {"time", r.sampling_time},
+                   {"sample_every", clock.sample_every},
+                   {"sample_every_automatic", scene.run.sample_every == 0},
+                   {"collision_rate_estimate", clock.rate_estimate},
+                   {"collision_rate_estimate_method",
+                    "measured over the last warm-up step (Enskog if the warm-up was empty)"},
+                   {"pair_collisions", r.pair_collisions},
+                   {"wall_collisions", r.wall_collisions},
+                   {"tc_elastic", r.tc_elastic}};
+  if (!run.waves.is_null()) j["waves"] = run.waves;
+  j["files"] = {{"run", "run.h5"},
+                {"trajectory_frames", clock.frames},
+                {"rendered_frames", clock.render_frames},
+                {"spacetime", run.spacetime ? Json("spacetime.png") : Json(nullptr)},
+                {"movie", run.movie ? Json("movie.mp4") : Json(nullptr)}};
+  j["scene"] = schema::scene_json(scene);
+  return j;
+}
+
+void print_report(const RunOutcome& run, const Json& summary,
+                  const std::filesystem::path& out_dir) {
+  const Scene& scene = run.scene;
+  const RunClock& clock = run.clock;
+  fmt::print("gpf: {}: {:.6g} collisions per particle in {:.3g} s ({:.3g} collisions/s)\n",
+             scene.name, run.collisions_per_particle, clock.wall_seconds,
+             clock.wall_seconds > 0 ? double(run.counters.collisions()) / clock.wall_seconds : 0.0);
+  if (!run.movie_line.empty()) fmt::print("gpf: {}\n", run.movie_line);
+  if (scene.run.warmup_auto)
+    fmt::print("gpf: {}\n", clock.steady
+                                ? fmt::format("steady state from t = {:.6g}", clock.steady_since)
+                                : std::string("NOT steady: warmup_max reached first"));
+  const auto value = [&](const char* key) {
+    return summary.contains(key) && summary[key].is_number() ? summary[key].get<double>() : NAN;
+  };
+  if (scene.engine.gravity > 0)
+    fmt::print(
+        "gpf: momentum balance {:.4f} +- {:.4f}, energy balance {:.4f} +- {:.4f} (1 in "
+        "steady state)\n",
+        value("momentum_balance"), value("momentum_balance_err"), value("energy_balance"),
+        value("energy_balance_err"));
+  if (run.waves.is_array())
+    for (const Json& band : run.waves) {
+      const auto number = [&](const char* key) {
+        return band[key].is_number() ? band[key].get<double>() : NAN;
+      };
+      fmt::print(
+          "gpf: waves in bins {}-{}: S/S_noise up to {:.3g}, dominant wavelength {:.4g} d, phase "
+          "speed {:.4g} +- {:.2g} against mean flow {:.4g}, kinematic {:.4g} +- {:.2g}\n",
+          band["bins"][0].get<int>(), band["bins"][1].get<int>(), number("S_max_over_noise"),
+          number("wavelength"), number("phase_speed"), number("phase_speed_err"),
+          number("mean_flow"), number("kinematic_speed"), number("kinematic_speed_err"));
+    }
+  fmt::print("gpf: wrote {}\ngpf: wrote {}\n", (out_dir / "run.h5").string(),
+             (out_dir / "summary.json").string());
+}
+
+}  // namespace gpf
