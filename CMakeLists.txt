@@ -159,7 +159,8 @@ if(BUILD_TESTING)
     tests/engine/test_storage_sort.cpp
     tests/engine/test_invariants.cpp
     tests/engine/test_hard_disk_theory.cpp
-    tests/engine/test_channel.cpp)
+    tests/engine/test_channel.cpp
+    tests/engine/test_states_at.cpp)
   gpf_test(test_scene tests/scene/test_scene.cpp)
   target_link_libraries(test_scene PRIVATE gpf_scene gpf_io)
   gpf_test(test_stats

@@ -213,6 +213,56 @@ void Simulation::advance_to(double t) {
   sync_all(t);
 }
 
+void Simulation::advance_events_to(double t) {
+  if (t < time_) throw std::invalid_argument("advance_events_to: time runs forward only");
+  // The same events, in the same order, as advance_to's loop: only the final sync is left out.
+  while (queue_.top_time() <= t) {
+    process(queue_.top(), queue_.top_time());
+    maybe_sort_storage();
+  }
+  time_ = t;
+}
+
+void Simulation::states_at(double t, std::vector<DiskState>& out) const {
+  if (t < time_) throw std::invalid_argument("states_at: t is before the simulation's time");
+  const int n = size();
+  // Between time() and t an event may still be pending: look (only then, so that the usual
+  // call, at time(), costs nothing extra).
+  if (t > time_)
+    for (int i = 0; i < n; ++i)
+      if (queue_.time_of(i) < t) throw std::logic_error("states_at: an event is due before t");
+  const double L = config_.length, W = config_.width, g = config_.gravity;
+  // The frame offset reduced once: each disk's frame x lies in its cell, i.e. in [0, L] up to
+  // round-off, so one subtraction or addition of L wraps the sum.
+  double offset = std::fmod(frame_offset(t), L);
+  if (offset < 0) offset += L;
+  if (!(offset < L)) offset = 0;
+  const double frame_v = frame_v_;
+  const bool periodic_y = cells_.periodic_y();
+  out.resize(n);
+  DiskState* o = out.data();
+  for (int i = 0; i < n; ++i) {
+    const Disk& d = disks_[i];
+    // As sync(): the same expressions, so that the states are those advance_to(t) would give.
+    const double dt = t - d.t;
+    const double gdt = g * dt;
+    double x = d.x + (d.vx + 0.5 * gdt) * dt + offset;
+    double y = d.y + d.vy * dt;
+    x = x >= L ? x - L : x;
+    x = x < 0 ? x + L : x;
+    if (!(x >= 0 && x < L)) [[unlikely]] {  // -tiny + L rounded to L, or far out
+      x = std::fmod(x, L);
+      if (x < 0) x += L;
+      if (!(x < L)) x = 0;
+    }
+    if (periodic_y) {
+      y = y < 0 ? y + W : y;
+      y = y >= W ? y - W : y;
+    }
+    o[i] = {x, y, (d.vx + gdt) + frame_v, d.vy};
+  }
+}
+
 void Simulation::advance_collisions(std::uint64_t collisions) {
   const std::uint64_t target = counters_.collisions() + collisions;
   // Gives up after this many events without a collision: a system that can no longer collide

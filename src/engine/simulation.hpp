@@ -29,6 +29,18 @@ class Simulation {
 
   // Processes every event up to time t, then brings all disks to t.
   void advance_to(double t);
+  // Processes every event up to time t and sets time() to t, but leaves each disk at its own
+  // clock: syncing rounds positions differently from an uninterrupted free flight, so a run
+  // that calls this continues bit for bit as one that never did. The frame is re-centred only
+  // at syncs (advance_to, advance_collisions), never here. Until the next sync, read the disks
+  // with states_at(time()); snapshot() and kinetic_energy() need synced clocks. (An
+  // advance_collisions that handles no event syncs to time(), which is then this t.)
+  void advance_events_to(double t);
+  // Lab-frame states of all disks at t (x in [0, L), periodic y in [0, W)), extrapolated along
+  // their free flights; no event may be pending before t (as right after advance_events_to(t)
+  // or advance_to(t)). In storage order, not id order: for fields that need no identities.
+  // Throws std::invalid_argument if t < time(), std::logic_error if an event is due before t.
+  void states_at(double t, std::vector<DiskState>& out) const;
   // Processes events until the given number of further collisions (pair + wall) happened, then
   // brings all disks to the time of the last one. Returns early if no collision can come (no
   // event left, or 1000 N + 1e6 events in a row without one): check counters() after.
