@@ -1,5 +1,7 @@
 #include "engine/simulation.hpp"
 
+#include <emmintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -248,8 +250,10 @@ void Simulation::states_at(double t, std::vector<DiskState>& out) const {
     const double gdt = g * dt;
     double x = d.x + (d.vx + 0.5 * gdt) * dt + offset;
     double y = d.y + d.vy * dt;
-    x = x >= L ? x - L : x;
-    x = x < 0 ? x + L : x;
+    // With masks: whether a disk's x wraps depends on the offset, a coin toss for a branch.
+    const __m128d v = _mm_set_sd(x), l = _mm_set_sd(L);
+    const __m128d below = _mm_sub_sd(v, _mm_and_pd(_mm_cmpge_sd(v, l), l));
+    x = _mm_cvtsd_f64(_mm_add_sd(below, _mm_and_pd(_mm_cmplt_sd(below, _mm_setzero_pd()), l)));
     if (!(x >= 0 && x < L)) [[unlikely]] {  // -tiny + L rounded to L, or far out
       x = std::fmod(x, L);
       if (x < 0) x += L;
