@@ -39,8 +39,14 @@ add_library(gpf_stats STATIC
   src/stats/run_summary.cpp
   src/stats/channel_statistics.cpp
   src/stats/time_series.cpp
-  src/stats/tail_fit.cpp)
+  src/stats/tail_fit.cpp
+  src/stats/wave_field.cpp)
 target_link_libraries(gpf_stats PUBLIC gpf_engine)
+# No errno from sqrt: the field's inner loop then has no call path (and no test) per disk.
+set_source_files_properties(src/stats/wave_field.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+
+add_executable(wave_field_bench bench/wave_field_bench.cpp)
+target_link_libraries(wave_field_bench PRIVATE gpf_stats)
 
 # --- io: files written whole or not at all ------------------------------------------------
 add_library(gpf_io STATIC
@@ -165,7 +171,8 @@ if(BUILD_TESTING)
   target_link_libraries(test_scene PRIVATE gpf_scene gpf_io)
   gpf_test(test_stats
     tests/stats/test_channel_statistics.cpp
-    tests/stats/test_stats_engine.cpp)
+    tests/stats/test_stats_engine.cpp
+    tests/stats/test_wave_field.cpp)
   target_link_libraries(test_stats PRIVATE gpf_stats)
   gpf_test(test_h5md tests/h5md/test_h5md.cpp)
   target_link_libraries(test_h5md PRIVATE gpf_h5md)
