@@ -9,6 +9,7 @@
 #include <cstring>
 #include <map>
 #include <stdexcept>
+#include <type_traits>
 
 #include "h5md/h5_handle.hpp"
 #include "h5md/h5_support.hpp"
@@ -112,6 +113,21 @@ void append_rows(const Site& site, hid_t set, hid_t mem_type, hsize_t rows, cons
   h5::Dataspace mem_space(site(H5Screate_simple(rank, count.data(), nullptr), what));
   site(H5Dwrite(set, mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, data), what);
 }
+
+// A 64-bit integer attribute (h5_support writes 32-bit ones), replacing one of the same name.
+void write_int64_attribute(const Site& site, hid_t loc, const char* name, std::int64_t value) {
+  const std::string what = std::string("write attribute ") + name;
+  if (h5::has_attribute(site, loc, name)) site(H5Adelete(loc, name), what);
+  h5::Dataspace space(site(H5Screate(H5S_SCALAR), what));
+  h5::Attribute attr(
+      site(H5Acreate2(loc, name, H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), what));
+  site(H5Awrite(attr.get(), H5T_NATIVE_INT64, &value), what);
+}
+
+// Rows per chunk of a 2-D field: about 64, fewer for wide rows, so that a chunk stays within
+// 1 MiB; a row wider than that is split into chunks of columns.
+constexpr std::size_t kFieldChunkBytes = 1 << 20;
+constexpr hsize_t kFieldChunkRows = 64;
 
 void check_relative_path(const std::string& path, const char* what) {
   if (path.empty() || path.front() == '/' || path.back() == '/' ||
@@ -354,6 +370,69 @@ void H5mdWriter::describe_observable(const std::string& name, const std::string&
   s.description = description;
   s.described = true;
   if (s.value_set) m.describe(s);
+}
+
+void H5mdWriter::write_field(const std::string& name, std::span<const std::int64_t> step,
+                             std::span<const double> time, std::span<const double> value,
+                             std::size_t columns, const std::string& unit,
+                             const std::string& description) {
+  Impl& m = live();
+  check_relative_path(name, "field name");
+  const std::size_t rows = step.size();
+  if (columns == 0) throw std::invalid_argument("field " + name + ": no columns");
+  if (time.size() != rows || value.size() != rows * columns)
+    throw std::invalid_argument("field " + name + ": " + std::to_string(rows) + " steps, " +
+                                std::to_string(time.size()) + " times and " +
+                                std::to_string(value.size()) + " values for " +
+                                std::to_string(columns) + " columns");
+  const std::string base = "/observables/" + name;
+  const hsize_t row_bytes = columns * sizeof(double);
+  const hsize_t chunk_columns = std::min<hsize_t>(columns, kFieldChunkBytes / sizeof(double));
+  const hsize_t chunk_rows = std::clamp<hsize_t>(kFieldChunkBytes / row_bytes, 1, kFieldChunkRows);
+  h5::Dataset step_set =
+      create_extendible(m.site, m.file.get(), base + "/step", H5T_STD_I64LE, {}, {kSeriesChunk});
+  h5::Dataset time_set =
+      create_extendible(m.site, m.file.get(), base + "/time", H5T_IEEE_F64LE, {}, {kSeriesChunk});
+  h5::Dataset value_set = create_extendible(m.site, m.file.get(), base + "/value", H5T_IEEE_F64LE,
+                                            {columns}, {chunk_rows, chunk_columns});
+  h5::write_attribute(m.site, time_set.get(), "unit", m.units.time);
+  h5::write_attribute(m.site, value_set.get(), "unit", unit);
+  h5::write_attribute(m.site, value_set.get(), "description", description);
+  append_rows(m.site, step_set.get(), H5T_NATIVE_INT64, rows, step.data(),
+              "append to " + base + "/step");
+  append_rows(m.site, time_set.get(), H5T_NATIVE_DOUBLE, rows, time.data(),
+              "append to " + base + "/time");
+  append_rows(m.site, value_set.get(), H5T_NATIVE_DOUBLE, rows, value.data(),
+              "append to " + base + "/value");
+}
+
+void H5mdWriter::write_attributes(const std::string& path,
+                                  const std::vector<H5mdAttribute>& attributes) {
+  Impl& m = live();
+  check_relative_path(path, "attribute location");
+  const std::string full = "/observables/" + path;
+  if (!h5::link_exists(m.file.get(), full)) create_group(m.site, m.file.get(), full);
+  h5::Object object(m.site(H5Oopen(m.file.get(), full.c_str(), H5P_DEFAULT), "open " + full));
+  const hid_t o = object.get();
+  for (const H5mdAttribute& a : attributes) {
+    const char* name = a.name.c_str();
+    if (a.name.empty()) throw std::invalid_argument("attribute of " + full + " without a name");
+    std::visit(
+        [&](const auto& v) {
+          using T = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<T, std::int64_t>) {
+            write_int64_attribute(m.site, o, name, v);
+          } else if constexpr (std::is_same_v<T, std::pair<int, int>>) {
+            const std::array<int, 2> pair{v.first, v.second};
+            h5::write_attribute(m.site, o, name, std::span<const int>(pair));
+          } else if constexpr (std::is_same_v<T, std::string>) {
+            h5::write_attribute(m.site, o, name, std::string_view(v));
+          } else {
+            h5::write_attribute(m.site, o, name, v);
+          }
+        },
+        a.value);
+  }
 }
 
 void H5mdWriter::write(const std::vector<Observable>& observables) {

@@ -6,8 +6,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "engine/config.hpp"
@@ -31,6 +34,15 @@ struct H5mdOptions {
   // gzip level 1-9 for the trajectory (position and velocity values), 0 = none. Off by default:
   // it made writing 12x slower for 18 % smaller files here (see /work/shared/ANCHORS.md).
   int gzip_level = 0;
+};
+
+// An attribute of a group below /observables: an integer (int as 32, std::int64_t as 64 bits),
+// a double, an integer pair (a bin range, say) or a text.
+using H5mdAttributeValue =
+    std::variant<int, std::int64_t, double, std::pair<int, int>, std::string>;
+struct H5mdAttribute {
+  std::string name;
+  H5mdAttributeValue value;
 };
 
 // The name every gpf file carries in /h5md/creator; the reader refuses other creators.
@@ -57,6 +69,18 @@ class H5mdWriter {
   // Unit and description of a time series (attributes of its value dataset); optional, any time.
   void describe_observable(const std::string& name, const std::string& unit,
                            const std::string& description);
+
+  // Writes a whole time-dependent 2-D field as /observables/<name>/{step, time, value}, value
+  // [rows][columns] row-major (rows = step.size()), float64, chunked (about 64 rows, at most
+  // 1 MiB a chunk) and unlimited along time, with attributes unit and description on value as
+  // a time series has them. std::invalid_argument if the sizes disagree, columns is 0 or the
+  // name is empty or absolute.
+  void write_field(const std::string& name, std::span<const std::int64_t> step,
+                   std::span<const double> time, std::span<const double> value, std::size_t columns,
+                   const std::string& unit, const std::string& description);
+  // Puts attributes on /observables/<path> (a group, created if missing, or a dataset),
+  // replacing any of the same name.
+  void write_attributes(const std::string& path, const std::vector<H5mdAttribute>& attributes);
 
   // Writes each observable as /observables/<path> with attributes unit and description; a
   // scalar (empty shape) becomes a 0-D dataset. std::invalid_argument if values do not match

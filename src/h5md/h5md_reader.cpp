@@ -54,7 +54,7 @@ struct H5mdReader::Impl {
   Site site;
   h5::File file;
   H5mdHeader header;
-  std::vector<std::string> observables, series;
+  std::vector<std::string> observables, series, fields;
   // Trajectory datasets, open for repeated frame reads (invalid without a trajectory).
   h5::Dataset position, velocity, step, time;
   std::size_t frames = 0, particles = 0;
@@ -161,7 +161,12 @@ struct H5mdReader::Impl {
           series_set.count(parent) && (base == "value" || base == "step" || base == "time");
       if (!in_series) observables.push_back(d);
     }
-    series.assign(series_set.begin(), series_set.end());
+    // A 2-D value makes the series a field.
+    for (const auto& name : series_set) {
+      const std::string what = "open /observables/" + name + "/value";
+      h5::Dataset value(site(H5Dopen2(o, (name + "/value").c_str(), H5P_DEFAULT), what));
+      (dims_of(site, value.get(), what).size() == 2 ? fields : series).push_back(name);
+    }
   }
 
   void open_trajectory() {
@@ -229,6 +234,9 @@ std::vector<std::string> H5mdReader::observables() const {
 std::vector<std::string> H5mdReader::series() const {
   return impl_->series;
 }
+std::vector<std::string> H5mdReader::fields() const {
+  return impl_->fields;
+}
 std::size_t H5mdReader::frames() const {
   return impl_->frames;
 }
@@ -276,6 +284,77 @@ TimeSeries H5mdReader::read_series(const std::string& name) const {
   s.unit = optional_string_attribute(m.site, d.get(), "unit");
   s.description = optional_string_attribute(m.site, d.get(), "description");
   return s;
+}
+
+TimeField H5mdReader::read_field(const std::string& name) const {
+  const Impl& m = *impl_;
+  if (!std::binary_search(m.fields.begin(), m.fields.end(), name))
+    m.site.fail_plain("no field /observables/" + name);
+  const std::string base = "/observables/" + name;
+  const std::string what = "read " + base;
+  h5::Group g(m.site(H5Gopen2(m.file.get(), base.c_str(), H5P_DEFAULT), what));
+  TimeField f;
+  {
+    h5::Dataset d(m.site(H5Dopen2(g.get(), "step", H5P_DEFAULT), what));
+    f.step = read_all<std::int64_t>(m.site, d.get(), H5T_NATIVE_INT64, what);
+  }
+  if (h5::link_exists(g.get(), "time")) {
+    h5::Dataset d(m.site(H5Dopen2(g.get(), "time", H5P_DEFAULT), what));
+    f.time = read_all<double>(m.site, d.get(), H5T_NATIVE_DOUBLE, what);
+  }
+  h5::Dataset d(m.site(H5Dopen2(g.get(), "value", H5P_DEFAULT), what));
+  const auto dims = dims_of(m.site, d.get(), what);
+  f.rows = dims.at(0);
+  f.columns = dims.at(1);
+  if (f.step.size() != f.rows || (!f.time.empty() && f.time.size() != f.rows))
+    m.site.fail_plain(what + ": step, time and value disagree in length");
+  f.value = read_all<double>(m.site, d.get(), H5T_NATIVE_DOUBLE, what);
+  f.unit = optional_string_attribute(m.site, d.get(), "unit");
+  f.description = optional_string_attribute(m.site, d.get(), "description");
+  return f;
+}
+
+std::map<std::string, H5mdAttributeValue> H5mdReader::read_attributes(
+    const std::string& path) const {
+  const Impl& m = *impl_;
+  const std::string full = path.empty() ? "/observables" : "/observables/" + path;
+  if (!h5::link_exists(m.file.get(), full)) m.site.fail_plain("no " + full);
+  const std::string what = "read the attributes of " + full;
+  h5::Object object(m.site(H5Oopen(m.file.get(), full.c_str(), H5P_DEFAULT), what));
+  const hid_t o = object.get();
+  std::vector<std::string> names;
+  auto collect = [](hid_t, const char* name, const H5A_info_t*, void* data) -> herr_t {
+    static_cast<std::vector<std::string>*>(data)->emplace_back(name);
+    return 0;
+  };
+  m.site(H5Aiterate2(o, H5_INDEX_NAME, H5_ITER_INC, nullptr, collect, &names), what);
+  std::map<std::string, H5mdAttributeValue> out;
+  for (const std::string& name : names) {
+    const char* n = name.c_str();
+    h5::Attribute a(m.site(H5Aopen(o, n, H5P_DEFAULT), what));
+    h5::Datatype type(m.site(H5Aget_type(a.get()), what));
+    h5::Dataspace space(m.site(H5Aget_space(a.get()), what));
+    const hssize_t points = m.site(H5Sget_simple_extent_npoints(space.get()), what);
+    switch (H5Tget_class(type.get())) {
+      case H5T_INTEGER: {
+        const auto v = h5::read_int_attribute(m.site, o, n);
+        if (points == 1) out[name] = std::int64_t(v[0]);
+        if (points == 2) out[name] = std::pair<int, int>(int(v[0]), int(v[1]));
+        break;
+      }
+      case H5T_FLOAT:
+        if (points == 1) out[name] = h5::read_double_attribute(m.site, o, n);
+        break;
+      case H5T_STRING: {
+        auto v = h5::read_string_attribute(m.site, o, n);
+        if (v.size() == 1) out[name] = std::move(v[0]);
+        break;
+      }
+      default:
+        break;
+    }
+  }
+  return out;
 }
 
 std::int64_t H5mdReader::read_frame(std::size_t k, Snapshot& out) const {

@@ -5,6 +5,7 @@
 // from another program, or one whose writer never finished are all refused, naming the file.
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -21,6 +22,15 @@ struct TimeSeries {
   std::vector<double> time;
   std::vector<double> value;
   std::string unit, description;  // empty if the writer gave none
+};
+
+// A time-dependent 2-D observable: one row of columns per step.
+struct TimeField {
+  std::vector<std::int64_t> step;
+  std::vector<double> time;
+  std::size_t rows = 0, columns = 0;
+  std::vector<double> value;  // [rows][columns], row-major
+  std::string unit, description;
 };
 
 struct H5mdParameters {
@@ -42,9 +52,18 @@ class H5mdReader {
   std::vector<std::string> observables() const;
   Observable read(const std::string& path) const;
 
-  // Time series (groups with step, time and value under /observables), sorted.
+  // Time series (groups with step, time and a 1-D value under /observables), sorted.
   std::vector<std::string> series() const;
   TimeSeries read_series(const std::string& name) const;
+
+  // Time-dependent 2-D fields (groups with step, time and a 2-D value), sorted.
+  std::vector<std::string> fields() const;
+  TimeField read_field(const std::string& name) const;
+
+  // The attributes of /observables/<path> (a group or a dataset; "" for /observables itself):
+  // integers as std::int64_t (one value) or std::pair<int, int> (two), doubles, texts.
+  // Attributes of other shapes or types are left out.
+  std::map<std::string, H5mdAttributeValue> read_attributes(const std::string& path) const;
 
   // Trajectory: number of stored frames (0 without one) and disks per frame.
   std::size_t frames() const;

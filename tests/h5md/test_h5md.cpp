@@ -13,6 +13,8 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "h5md/h5md_file.hpp"
@@ -496,6 +498,109 @@ TEST_F(H5md, RejectsMisuse) {
       }(),
       {path.string(), "no frame 5"});
   EXPECT_THROW(r.read("nope"), std::runtime_error);
+}
+
+// A time-dependent 2-D field, as the density waves are stored, with attributes on its group.
+TEST_F(H5md, FieldRoundTripWithGroupAttributes) {
+  const fs::path path = dir_ / "field.h5";
+  constexpr std::size_t kRows = 150, kColumns = 7, kWide = 40000;  // > 2 chunks of 64 rows
+  std::vector<std::int64_t> step(kRows);
+  std::vector<double> time(kRows), value(kRows * kColumns);
+  for (std::size_t r = 0; r < kRows; ++r) {
+    step[r] = 3 + std::int64_t(r);
+    time[r] = 0.1 * r + 1.0 / 3.0;
+    for (std::size_t c = 0; c < kColumns; ++c)
+      value[r * kColumns + c] = std::nextafter(1.0 / (r + c + 1), 2.0) * (c == 2 ? -1 : 1);
+  }
+  std::vector<double> wide(2 * kWide);
+  for (std::size_t i = 0; i < wide.size(); ++i) wide[i] = std::sqrt(double(i));
+  const std::vector<std::int64_t> wide_step{0, 1};
+  const std::vector<double> wide_time{0, 0.5};
+  const std::vector<H5mdAttribute> attributes = {{"bins", std::pair<int, int>{1, 18}},
+                                                 {"column_width", 1.0},
+                                                 {"dx", 507.0 / 508},
+                                                 {"sample_every", 0.1},
+                                                 {"sample_every_automatic", 1},
+                                                 {"rows_dropped", std::int64_t(5000000000)},
+                                                 {"frame", std::string("comoving")}};
+  {
+    H5mdWriter w(path, header());
+    w.write_attributes("waves/band_0", attributes);  // before the field: the group is made here
+    w.write_field("waves/band_0/nu", step, time, value, kColumns, "1", "area fraction");
+    w.write_field("waves/band_0/wide", wide_step, wide_time, wide, kWide, "1", "wide rows");
+    w.write_field("waves/empty", {}, {}, {}, 3, "1", "no rows");
+    w.write_attributes("waves", {{"bands", 1}});  // after: the group exists already
+    w.append_observable("kinetic_energy", 0, 0, 1);
+    EXPECT_THROW(w.write_field("bad", step, time, value, kColumns + 1, "1", ""),
+                 std::invalid_argument);
+    EXPECT_THROW(w.write_field("/absolute", step, time, value, kColumns, "1", ""),
+                 std::invalid_argument);
+    EXPECT_THROW(w.write_field("bad", step, time, value, 0, "1", ""), std::invalid_argument);
+    w.close();
+  }
+
+  H5mdReader r(path);
+  EXPECT_EQ(r.fields(),
+            (std::vector<std::string>{"waves/band_0/nu", "waves/band_0/wide", "waves/empty"}));
+  EXPECT_EQ(r.series(), (std::vector<std::string>{"kinetic_energy"}));  // fields are not series
+  const TimeField f = r.read_field("waves/band_0/nu");
+  EXPECT_EQ(f.rows, kRows);
+  EXPECT_EQ(f.columns, kColumns);
+  EXPECT_EQ(f.step, step);
+  expect_bits(f.time, time, "time");
+  expect_bits(f.value, value, "value");
+  EXPECT_EQ(f.unit, "1");
+  EXPECT_EQ(f.description, "area fraction");
+  const TimeField w = r.read_field("waves/band_0/wide");
+  EXPECT_EQ(w.columns, kWide);
+  expect_bits(w.value, wide, "wide");
+  const TimeField e = r.read_field("waves/empty");
+  EXPECT_EQ(e.rows, 0u);
+  EXPECT_EQ(e.columns, 3u);
+  EXPECT_THROW(r.read_field("kinetic_energy"), std::runtime_error);
+
+  const auto a = r.read_attributes("waves/band_0");
+  ASSERT_EQ(a.size(), attributes.size());
+  using Range = std::pair<int, int>;
+  EXPECT_EQ(std::get<Range>(a.at("bins")), (Range{1, 18}));
+  EXPECT_EQ(std::get<double>(a.at("column_width")), 1.0);
+  EXPECT_EQ(std::get<double>(a.at("dx")), 507.0 / 508);
+  EXPECT_EQ(std::get<std::int64_t>(a.at("sample_every_automatic")), 1);  // ints read as int64
+  EXPECT_EQ(std::get<std::int64_t>(a.at("rows_dropped")), 5000000000);
+  EXPECT_EQ(std::get<std::string>(a.at("frame")), "comoving");
+  EXPECT_EQ(std::get<std::int64_t>(r.read_attributes("waves").at("bands")), 1);
+  EXPECT_EQ(std::get<double>(r.read_attributes("").at("W")), 31);  // /observables itself
+
+  // The layout: value [rows, columns] float64, unlimited along time, chunks of 64 rows of all
+  // columns, or of fewer rows (and columns) when that would pass 1 MiB.
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const auto layout = [&](const char* name, std::vector<hsize_t> want_chunk) {
+    const hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+    ASSERT_GE(d, 0) << name;
+    const hid_t type = H5Dget_type(d);
+    EXPECT_GT(H5Tequal(type, H5T_IEEE_F64LE), 0) << name;
+    const hid_t space = H5Dget_space(d);
+    ASSERT_EQ(H5Sget_simple_extent_ndims(space), 2) << name;
+    hsize_t dims[2], maxdims[2], chunk[2];
+    H5Sget_simple_extent_dims(space, dims, maxdims);
+    EXPECT_EQ(maxdims[0], H5S_UNLIMITED) << name;
+    EXPECT_EQ(maxdims[1], dims[1]) << name;
+    const hid_t dcpl = H5Dget_create_plist(d);
+    ASSERT_EQ(H5Pget_chunk(dcpl, 2, chunk), 2) << name;
+    EXPECT_EQ(std::vector<hsize_t>(chunk, chunk + 2), want_chunk) << name;
+    EXPECT_EQ(fixed_string_attribute(d, ".", "unit"), (std::vector<std::string>{"1"}));
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Dclose(d);
+  };
+  layout("/observables/waves/band_0/nu/value", {64, kColumns});
+  layout("/observables/waves/band_0/wide/value", {3, kWide});  // 3 x 320 kB
+  EXPECT_EQ(int_attribute(file, "/observables/waves/band_0", "bins"), (std::vector<int>{1, 18}));
+  EXPECT_EQ(fixed_string_attribute(file, "/observables/waves/band_0/nu/time", "unit"),
+            (std::vector<std::string>{"sqrt(d/g)"}));
+  H5Fclose(file);
 }
 
 }  // namespace
