@@ -40,12 +40,18 @@ add_library(gpf_stats STATIC
   src/stats/channel_statistics.cpp
   src/stats/time_series.cpp
   src/stats/tail_fit.cpp
-  src/stats/wave_analysis.cpp)
+  src/stats/wave_analysis.cpp
+  src/stats/wave_field.cpp)
 # FFTW3 for the wave spectra, Eigen for their least-squares fits.
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 target_link_libraries(gpf_stats PUBLIC gpf_engine nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::FFTW3 Eigen3::Eigen)
+# No errno from sqrt: the field's inner loop then has no call path (and no test) per disk.
+set_source_files_properties(src/stats/wave_field.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+
+add_executable(wave_field_bench bench/wave_field_bench.cpp)
+target_link_libraries(wave_field_bench PRIVATE gpf_stats)
 
 # --- io: files written whole or not at all ------------------------------------------------
 add_library(gpf_io STATIC
@@ -175,13 +181,15 @@ if(BUILD_TESTING)
     tests/engine/test_storage_sort.cpp
     tests/engine/test_invariants.cpp
     tests/engine/test_hard_disk_theory.cpp
-    tests/engine/test_channel.cpp)
+    tests/engine/test_channel.cpp
+    tests/engine/test_states_at.cpp)
   gpf_test(test_scene tests/scene/test_scene.cpp)
   target_link_libraries(test_scene PRIVATE gpf_scene gpf_io)
   gpf_test(test_stats
     tests/stats/test_channel_statistics.cpp
     tests/stats/test_stats_engine.cpp
-    tests/stats/test_wave_analysis.cpp)
+    tests/stats/test_wave_analysis.cpp
+    tests/stats/test_wave_field.cpp)
   target_link_libraries(test_stats PRIVATE gpf_stats)
   gpf_test(test_h5md tests/h5md/test_h5md.cpp)
   target_link_libraries(test_h5md PRIVATE gpf_h5md)
