@@ -330,7 +330,7 @@ struct RunJob::State {
     const render::FrameSinkReport frames = sink ? sink->report() : render::FrameSinkReport{};
     const bool movie = scene.movie.enabled && renderer && clock.render_frames > 0;
 
-    RunOutcome outcome{.scene = scene, .clock = clock};
+    RunOutcome outcome(scene, clock);
     outcome.counters = sim->counters();
     outcome.collisions_per_particle = sim->collisions_per_particle();
     outcome.time = sim->time();

@@ -17,6 +17,7 @@ namespace gpf {
 
 // A finished run, as the report needs it.
 struct RunOutcome {
+  RunOutcome(const Scene& s, const RunClock& c) : scene(s), clock(c) {}
   const Scene& scene;
   const RunClock& clock;
   Counters counters;

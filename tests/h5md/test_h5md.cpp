@@ -600,7 +600,7 @@ TEST_F(H5md, FieldRoundTripWithGroupAttributes) {
   layout("/observables/waves/band_0/wide/value", {3, kWide});  // 3 x 320 kB
   EXPECT_EQ(int_attribute(file, "/observables/waves/band_0", "bins"), (std::vector<int>{1, 18}));
   EXPECT_EQ(fixed_string_attribute(file, "/observables/waves/band_0/nu/time", "unit"),
-            (std::vector<std::string>{"sqrt(d/g)"}));
+            (std::vector<std::string>{"sqrt(d / g)"}));
   H5Fclose(file);
 }
 
