@@ -292,8 +292,8 @@ void Simulation::prefetch_bucket() {
   // heap it knows the next ~128 events: asking for all their data then, in passes (records; the
   // cells they name; the disks those name), overlaps the misses of all of them, and the data
   // (~100 kB) stays in the 1 MB L2 until the events come. The partners of the predicted pair
-  // collisions are included: both disks of a collision are re-predicted. Measured at N = 1e6
-  // (fastest of interleaved runs): 1670 -> 1250 ns per collision, 1320 -> 1140 with partners.
+  // collisions are included: both disks of a collision are re-predicted. At N = 1e6 this saves a
+  // sixth to a quarter of the time per collision (docs/performance.md).
   std::vector<int>& ids = bucket_ids_;
   ids.clear();
   queue_.for_each_in_heap([&](int id) { ids.push_back(id); });
@@ -652,11 +652,7 @@ double Simulation::kinetic_energy() const {
   return 0.5 * e;
 }
 
-// 2: cell counts stored with their slots; storage order and its map to ids.
-// 3: the lazy-deletion event queue.
-// 4: disk records of 64 bytes, with their cell's column and row.
-// 5: each disk's slot in its cell in its record, instead of the cell's index; each disk's id in
-//    its pending event, instead of an array of its own.
+// Versions and what each changed: docs/file-format.md#format-versions.
 static constexpr std::uint32_t kStateVersion = 5;
 
 void Simulation::save(std::ostream& out) const {

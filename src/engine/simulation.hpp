@@ -81,17 +81,16 @@ class Simulation {
   int storage_index(int id) const { return index_of_[id]; }
   static constexpr int kSortMinParticles = 16384;
   // From here on the engine's arrays (~190 bytes per disk, ~7.6 MB) outgrow the caches and
-  // prefetch_bucket pays for itself. Measured in a periodic box at nu = 0.7 (ns per collision,
-  // without / with, fastest of four interleaved): N = 3e4 369 / 455, 4e4 405 / 422, 5e4
-  // 550 / 472, 6e4 723 / 561, 1e5 935 / 481.
+  // prefetch_bucket pays for itself: below it the prefetch costs time, above it saves up to half
+  // (docs/performance.md).
   static constexpr int kPrefetchMinParticles = 40000;
   static constexpr int kSortCrossingsPerDisk = 8;
 
  private:
   Simulation() = default;
   // One cache line per disk: a record that straddles two lines costs a second miss on every
-  // random access (with 56 bytes, three records in four did). The cell's column and row rather
-  // than its index: computing them from it took two integer divisions per prediction.
+  // random access. The cell's column and row rather than its index: computing them from it
+  // would take two integer divisions per prediction.
   struct alignas(64) Disk {
     double x, y, vx, vy;  // at local time t
     double t;
