@@ -137,6 +137,7 @@ add_library(gpf_run STATIC
   src/run/run_job.cpp
   src/run/run_file.cpp
   src/run/run_report.cpp
+  src/run/wave_output.cpp
   src/run/frame_session.cpp
   src/run/progress.cpp)
 target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render

@@ -51,7 +51,7 @@ class CollisionsPerParticle {
   }
 
  private:
-  TimeSeries series_;
+  StoredSeries series_;
 };
 
 // A whole string as one number (strtod, nothing left over), or nothing. Range checks are the

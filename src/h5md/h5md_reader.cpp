@@ -263,14 +263,14 @@ Observable H5mdReader::read(const std::string& path) const {
   return o;
 }
 
-TimeSeries H5mdReader::read_series(const std::string& name) const {
+StoredSeries H5mdReader::read_series(const std::string& name) const {
   const Impl& m = *impl_;
   if (!std::binary_search(m.series.begin(), m.series.end(), name))
     m.site.fail_plain("no time series /observables/" + name);
   const std::string base = "/observables/" + name;
   const std::string what = "read " + base;
   h5::Group g(m.site(H5Gopen2(m.file.get(), base.c_str(), H5P_DEFAULT), what));
-  TimeSeries s;
+  StoredSeries s;
   {
     h5::Dataset d(m.site(H5Dopen2(g.get(), "step", H5P_DEFAULT), what));
     s.step = read_all<std::int64_t>(m.site, d.get(), H5T_NATIVE_INT64, what);

@@ -17,7 +17,7 @@
 
 namespace gpf {
 
-struct TimeSeries {
+struct StoredSeries {
   std::vector<std::int64_t> step;
   std::vector<double> time;
   std::vector<double> value;
@@ -54,7 +54,7 @@ class H5mdReader {
 
   // Time series (groups with step, time and a 1-D value under /observables), sorted.
   std::vector<std::string> series() const;
-  TimeSeries read_series(const std::string& name) const;
+  StoredSeries read_series(const std::string& name) const;
 
   // Time-dependent 2-D fields (groups with step, time and a 2-D value), sorted.
   std::vector<std::string> fields() const;

@@ -26,6 +26,12 @@ struct RunClock {
   std::uint64_t render_frames = 0;
   bool render_range_fixed = false;
   double render_lo = 0, render_hi = 0;
+  // [waves]: the field's clock (sample k at waves_origin + k waves_every) and frame, fixed when
+  // sampling begins.
+  double waves_every = 0;
+  bool waves_automatic = false;
+  double waves_frame_velocity = 0, waves_origin = 0;
+  std::uint64_t waves_samples = 0;
 };
 
 }  // namespace gpf

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/channel_bins.hpp"
 #include "common/hard_disks.hpp"
 #include "common/units.hpp"
 #include "engine/archive.hpp"
@@ -24,9 +25,11 @@
 #include "run/progress.hpp"
 #include "run/run_file.hpp"
 #include "run/run_report.hpp"
+#include "run/wave_output.hpp"
 #include "stats/channel_statistics.hpp"
 #include "stats/run_summary.hpp"
 #include "stats/time_series.hpp"
+#include "stats/wave_field.hpp"
 
 #ifndef GPF_VERSION
 #define GPF_VERSION "unknown"
@@ -103,6 +106,8 @@ struct RunJob::State {
   std::unique_ptr<TrajectorySpool> trajectory;  // frames as they come, into run.h5 at the end
   std::unique_ptr<FrameSession> renderer;       // with [render] every > 0
   std::unique_ptr<render::FrameSink> sink;      // PNG files and movie of its frames
+  std::unique_ptr<WaveField> waves;             // with [waves], from the start of sampling
+  std::vector<DiskState> wave_disks;            // scratch of sample_waves
   Snapshot snap;
   Clock::time_point session_start = Clock::now(), last_checkpoint = Clock::now();
 
@@ -170,8 +175,73 @@ struct RunJob::State {
     clock.render_hi = renderer->renderer().range_hi();
   }
 
-  // Advances to time t, stopping on the way for every trajectory frame and every rendered frame
-  // (the next stop is the earlier of the two; a time shared by both is one stop).
+  // The bands of [waves]: the whole width first, then the listed ones.
+  std::vector<std::pair<int, int>> wave_bands_of_scene() const {
+    std::vector<std::pair<int, int>> bands;
+    for (const BinBand& b : scene.waves.bands) bands.emplace_back(b.lo, b.hi);
+    return bands;
+  }
+
+  void open_waves() {
+    WaveFieldConfig c;
+    c.length = scene.engine.length;
+    c.width = scene.engine.width;
+    c.periodic_y = scene.engine.boundary_y == BoundaryY::periodic;
+    c.bins = scene.stats.bins;
+    c.column_width = scene.waves.column_width;
+    c.bands = wave_bands_of_scene();
+    c.every = clock.waves_every;
+    c.frame_velocity = clock.waves_frame_velocity;
+    c.origin_time = clock.waves_origin;
+    c.max_bytes = std::size_t(scene.waves.max_megabytes * 1e6);
+    waves = std::make_unique<WaveField>(c);
+  }
+
+  // At the start of sampling: the frame of the columns and the sampling interval, from the flow
+  // as it is then (docs/density-waves.md#sampling). In the frame moving at V, a band whose disks
+  // move at U_b +- sigma_b crosses a column in dx / (|U_b - V| + sigma_b): the interval is the
+  // shortest of these, so that no band moves more than one column between samples.
+  void begin_waves() {
+    const WaveSettings& ws = scene.waves;
+    sim->snapshot(snap);
+    std::vector<std::pair<int, int>> bands = wave_bands_of_scene();
+    bands.insert(bands.begin(), {1, scene.stats.bins});
+    double all = 0;
+    for (double v : snap.vx) all += v;
+    const double V = ws.frame == WaveFrame::mean_flow ? all / double(snap.vx.size()) : 0.0;
+    double fastest = 0;
+    for (const auto& [lo, hi] : bands) {
+      double n = 0, sum = 0, sum2 = 0;
+      for (std::size_t i = 0; i < snap.y.size(); ++i) {
+        const int b = bin_index(snap.y[i], snap.width, scene.stats.bins) + 1;
+        if (b < lo || b > hi) continue;
+        n += 1, sum += snap.vx[i], sum2 += snap.vx[i] * snap.vx[i];
+      }
+      if (n == 0) continue;
+      const double mean = sum / n, sigma = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
+      fastest = std::max(fastest, std::fabs(mean - V) + sigma);
+    }
+    const double columns = std::max(1.0, std::round(scene.engine.length / ws.column_width));
+    const double dx = scene.engine.length / columns;
+    clock.waves_automatic = ws.every_auto;
+    clock.waves_every = !ws.every_auto ? ws.every : fastest > 0 ? dx / fastest : clock.sample_every;
+    clock.waves_frame_velocity = V;
+    clock.waves_origin = sim->time();
+    clock.waves_samples = 0;
+    open_waves();
+  }
+
+  void sample_waves(double t) {
+    if (sim->time() < t) sim->advance_events_to(t);
+    sim->states_at(t, wave_disks);
+    waves->sample(t, wave_disks);
+    ++clock.waves_samples;
+  }
+
+  // Advances to time t, stopping on the way for every trajectory frame, rendered frame and
+  // wave-field sample (the next stop is the earliest; a time shared by several is one stop). The
+  // wave field reads the disks without bringing them to a common time, so it leaves the
+  // trajectory, and every other output, as it would be without it.
   void advance_to(double t) {
     constexpr double never = std::numeric_limits<double>::infinity();
     const double traj_every = scene.output.trajectory_every;
@@ -180,11 +250,16 @@ struct RunJob::State {
       const double next_traj = traj_every > 0 ? double(clock.frames) * traj_every : never;
       const double next_render =
           render_every > 0 ? double(clock.render_frames) * render_every : never;
-      const double next = std::min(next_traj, next_render);
+      const double next_wave =
+          waves ? clock.waves_origin + double(clock.waves_samples) * clock.waves_every : never;
+      const double next = std::min({next_traj, next_render, next_wave});
       if (!(next <= t)) break;
-      sim->advance_to(std::max(sim->time(), next));
-      if (next_traj == next) write_frame();
-      if (next_render == next) render_frame();
+      if (next_traj == next || next_render == next) {
+        sim->advance_to(std::max(sim->time(), next));
+        if (next_traj == next) write_frame();
+        if (next_render == next) render_frame();
+      }
+      if (next_wave == next) sample_waves(next);
     }
     sim->advance_to(t);
   }
@@ -208,6 +283,7 @@ struct RunJob::State {
       stats.save(bytes);
       series.save(bytes);
       summary.save(bytes);
+      if (waves) waves->save(bytes);
       if (renderer) renderer->save(w);
     });
     last_checkpoint = Clock::now();
@@ -266,6 +342,7 @@ struct RunJob::State {
     clock.warmup_end_time = clock.sampling_begin = s.time();
     stats.begin(s.time());
     summary.begin_sampling(s.time());
+    if (scene.waves.enabled) begin_waves();
     clock.phase = 1;
   }
 
@@ -323,8 +400,16 @@ struct RunJob::State {
     progress_wall();
     std::vector<Observable> results = stats.results();
     for (Observable& o : run_observables()) results.push_back(std::move(o));
-    write_run_file(out / "run.h5",
-                   {scene, command_line, trajectory.get(), clock.frames, series, results, {}});
+    std::vector<WaveBandRecord> wave_records;
+    nlohmann::ordered_json wave_summary;
+    if (waves) {
+      wave_records = wave_bands(*waves, {clock.waves_every, clock.waves_automatic});
+      wave_summary = analyse_waves_of_run(wave_records, results);
+    }
+    write_run_file(out / "run.h5", {scene, command_line, trajectory.get(), clock.frames, series,
+                                    results, [&](H5mdWriter& w) {
+                                      if (!wave_records.empty()) write_wave_field(w, wave_records);
+                                    }});
     if (renderer) renderer->write_spacetime(spacetime_path());
     if (sink) sink->finish();
     const render::FrameSinkReport frames = sink ? sink->report() : render::FrameSinkReport{};
@@ -339,6 +424,7 @@ struct RunJob::State {
       if (o.shape.empty() && o.path.find('/') == std::string::npos) outcome.headline.push_back(o);
     outcome.spacetime = renderer && renderer->has_spacetime() && clock.render_frames > 0;
     outcome.movie = movie;
+    outcome.waves = wave_summary;
     if (movie)
       outcome.movie_line = fmt::format(
           "{}: {} frames at {} fps ({:.3g} s of movie); this session encoded {} frames in "
@@ -355,6 +441,26 @@ struct RunJob::State {
     if (trajectory) trajectory->remove();
     trajectory.reset();
     if (!quiet) print_report(outcome, summary_file, out);
+  }
+
+  // Each band's analysis into results (under waves/band_<b>/analysis) and into the summary; a
+  // band that cannot be analysed (too few samples) says why instead.
+  nlohmann::ordered_json analyse_waves_of_run(const std::vector<WaveBandRecord>& bands,
+                                              std::vector<Observable>& results) const {
+    nlohmann::ordered_json out = nlohmann::ordered_json::array();
+    for (std::size_t b = 0; b < bands.size(); ++b) {
+      try {
+        const WaveAnalysis a = analyse_band(bands[b]);
+        for (Observable& o : wave_observables(a, fmt::format("waves/band_{}/analysis", b)))
+          results.push_back(std::move(o));
+        out.push_back(wave_json(a, bands[b].bin_lo, bands[b].bin_hi));
+      } catch (const std::invalid_argument& e) {
+        fmt::print(stderr, "gpf: note: the density waves of bins {}-{} were not analysed: {}\n",
+                   bands[b].bin_lo, bands[b].bin_hi, e.what());
+        out.push_back({{"bins", {bands[b].bin_lo, bands[b].bin_hi}}, {"error", e.what()}});
+      }
+    }
+    return out;
   }
 
   void progress_wall() {
@@ -422,6 +528,10 @@ std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir,
     state->stats.load(file.in());
     state->series.load(file.in());
     state->summary.load(file.in());
+    if (state->scene.waves.enabled && state->clock.phase >= 1) {
+      state->open_waves();
+      state->waves->load(file.in());
+    }
     if (!gl.empty()) state->scene.render.gl = parse_choice<GlBackend>(gl);
     state->open_renderer(true);
     if (state->renderer) state->renderer->load(r);

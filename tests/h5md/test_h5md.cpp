@@ -162,7 +162,7 @@ TEST_F(H5md, RoundTripIsBitIdentical) {
   }
 
   EXPECT_EQ(r.series(), (std::vector<std::string>{"collisions/per_particle", "kinetic_energy"}));
-  const TimeSeries e = r.read_series("kinetic_energy");
+  const StoredSeries e = r.read_series("kinetic_energy");
   ASSERT_EQ(e.value.size(), static_cast<std::size_t>(kLongSeries));
   ASSERT_EQ(e.step.size(), e.value.size());
   ASSERT_EQ(e.time.size(), e.value.size());
@@ -174,7 +174,7 @@ TEST_F(H5md, RoundTripIsBitIdentical) {
   }
   EXPECT_EQ(e.unit, "m g d");
   EXPECT_EQ(e.description, "total kinetic energy");
-  const TimeSeries c = r.read_series("collisions/per_particle");
+  const StoredSeries c = r.read_series("collisions/per_particle");
   EXPECT_EQ(c.step, (std::vector<std::int64_t>{0, 10, 20}));
   EXPECT_EQ(c.value, (std::vector<double>{0, 1.5, 3}));
   EXPECT_EQ(c.unit, "");
