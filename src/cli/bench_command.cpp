@@ -1,21 +1,29 @@
 // gpf bench: engine speed on the standard cases of the brief, one core, in collisions per
-// second, with the memory per particle and the cost per collision against N.
+// second, with the memory per particle and the cost per collision against N, and what sampling
+// (statistics, wave field) adds to the engine in two channels.
 #include "cli/bench_command.hpp"
 
 #include <fmt/core.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
 
+#include "common/channel_bins.hpp"
 #include "engine/big_vector.hpp"
 #include "engine/simulation.hpp"
 #include "run/progress.hpp"
+#include "scene/scene.hpp"
+#include "stats/channel_statistics.hpp"
+#include "stats/run_summary.hpp"
+#include "stats/wave_field.hpp"
 
 namespace gpf {
 namespace {
@@ -141,6 +149,174 @@ MemoryProbe probe_memory(std::size_t bytes) {
   return m;
 }
 
+// --- sampling: the engine with what gpf run adds while it samples ----------------------------
+
+// A channel of docs/performance.md#statistics, as a scene, so that the engine and the sampling
+// intervals are those `gpf run` would use for it.
+struct SampledCase {
+  std::string name;
+  std::string what;
+  std::string scene;           // TOML text
+  double warmup_per_particle;  // before timing
+};
+
+// CPU time of this thread: time the host gives other jobs does not count, which matters more
+// for a ratio of two rates than for either alone.
+double thread_seconds() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+class FanOut : public CollisionObserver {
+ public:
+  FanOut(CollisionObserver& a, CollisionObserver& b) : a_(a), b_(b) {}
+  void on_collision(const CollisionRecord& c) override {
+    a_.on_collision(c);
+    b_.on_collision(c);
+  }
+
+ private:
+  CollisionObserver& a_;
+  CollisionObserver& b_;
+};
+
+// The statistics as `gpf run` maps the scene's [stats].
+StatsConfig bench_stats_config(const StatsSettings& s) {
+  StatsConfig c;
+  c.bins = s.bins;
+  c.mean = s.mean;
+  c.u_hist_bins = s.u_hist_bins;
+  c.u_hist_max = s.u_hist_max;
+  c.cx_hist_bins = s.cx_hist_bins;
+  c.cx_min = s.cx_min;
+  c.cx_max = s.cx_max;
+  c.pair_range = s.pair_range;
+  c.pair_resolution = s.pair_resolution;
+  c.blocks = s.blocks;
+  return c;
+}
+
+// One simulation, warmed up once, then timed (CPU time of the thread) in alternating segments
+// of the same length in simulated time: bare (advance_to) and sampled, as gpf run's sampling
+// phase does it (snapshot, statistics and run summary every sample_every = 2.5 collisions per
+// particle, the collision observer on, the wave field on its own clock). Alternating makes a
+// busy minute of the host slow both alike, so their ratio is steadier than either rate. The
+// sampled values are not used.
+struct SampledJob {
+  const SampledCase* bench_case = nullptr;
+  Scene scene;
+  std::optional<Simulation> sim;
+  double sample_every = 0;
+  std::optional<ChannelStatistics> stats;
+  std::optional<RunSummary> summary;
+  std::optional<WaveField> waves;
+  double wave_every = 0, wave_origin = 0;
+  std::uint64_t wave_samples = 0;
+  Snapshot snap;
+  std::vector<DiskState> wave_disks;
+
+  struct Round {
+    double bare_rate = 0, sampled_rate = 0;
+    double overhead() const { return bare_rate / sampled_rate - 1; }
+  };
+  std::vector<Round> rounds;
+
+  void prepare() {
+    sim.emplace(scene.engine);
+    Simulation& s = *sim;
+    s.advance_collisions(
+        static_cast<std::uint64_t>(bench_case->warmup_per_particle * scene.engine.particles));
+    // The rate of collisions per particle sets the sampling interval, as in gpf run.
+    const double t0 = s.time(), c0 = s.collisions_per_particle();
+    s.advance_collisions(static_cast<std::uint64_t>(50.0 * scene.engine.particles));
+    sample_every = 2.5 * (s.time() - t0) / (s.collisions_per_particle() - c0);
+    stats.emplace(bench_stats_config(scene.stats), scene.engine);
+    stats->begin(s.time());
+    summary.emplace(scene.engine);
+    summary->begin_sampling(s.time());
+    if (scene.waves.enabled) open_waves();
+  }
+
+  // The whole width only (the cases have no further bands): the interval in which the fastest
+  // disks (|U - V| + sigma, V the mean flow) cross one column.
+  void open_waves() {
+    sim->snapshot(snap);
+    const std::size_t n = snap.vx.size();
+    double sum = 0, sum2 = 0;
+    for (double v : snap.vx) sum += v, sum2 += v * v;
+    const double mean = sum / double(n);
+    const double sigma = std::sqrt(std::max(0.0, sum2 / double(n) - mean * mean));
+    WaveFieldConfig c;
+    c.length = scene.engine.length;
+    c.width = scene.engine.width;
+    c.periodic_y = scene.engine.boundary_y == BoundaryY::periodic;
+    c.bins = scene.stats.bins;
+    c.column_width = scene.waves.column_width;
+    c.frame_velocity = mean;
+    c.origin_time = sim->time();
+    const double columns = std::max(1.0, std::round(c.length / c.column_width));
+    wave_every = sigma > 0 ? c.length / columns / sigma : sample_every;
+    c.every = wave_every;
+    wave_origin = c.origin_time;
+    waves.emplace(c);
+  }
+
+  // Advances by `samples` sampling intervals, sampling or not; returns the collisions.
+  std::uint64_t advance(int samples, bool sampled) {
+    Simulation& s = *sim;
+    const std::uint64_t before = s.counters().collisions();
+    const double t_end = s.time() + samples * sample_every;
+    if (!sampled) {
+      s.advance_to(t_end);
+      // The wave clock skips what was not sampled.
+      if (waves)
+        wave_samples = std::max<std::uint64_t>(
+            wave_samples, std::uint64_t(std::ceil((s.time() - wave_origin) / wave_every)));
+      return s.counters().collisions() - before;
+    }
+    FanOut fanout(*summary, *stats);
+    s.set_observer(&fanout);
+    const double t_start = s.time();
+    for (int k = 1; k <= samples; ++k) {
+      const double t = k < samples ? t_start + k * sample_every : t_end;
+      if (waves) {
+        for (;;) {
+          const double next = wave_origin + double(wave_samples) * wave_every;
+          if (!(next <= t)) break;
+          if (s.time() < next) s.advance_events_to(next);
+          s.states_at(next, wave_disks);
+          waves->sample(next, wave_disks);
+          ++wave_samples;
+        }
+      }
+      s.advance_to(t);
+      s.snapshot(snap);
+      stats->sample(snap);
+      summary->sample(snap);
+    }
+    s.set_observer(nullptr);
+    return s.counters().collisions() - before;
+  }
+
+  // Alternates bare and sampled segments of `segment` samples until each took `seconds`.
+  void measure(double seconds) {
+    const int segment = 20;
+    double bare_s = 0, sampled_s = 0;
+    std::uint64_t bare_n = 0, sampled_n = 0;
+    while (bare_s < seconds || sampled_s < seconds) {
+      for (const bool sampled : {false, true}) {
+        const double t0 = thread_seconds();
+        const std::uint64_t n = advance(segment, sampled);
+        const double dt = thread_seconds() - t0;
+        (sampled ? sampled_s : bare_s) += dt;
+        (sampled ? sampled_n : bare_n) += n;
+      }
+    }
+    rounds.push_back({double(bare_n) / bare_s, double(sampled_n) / sampled_s});
+  }
+};
+
 }  // namespace
 
 int run_bench(const BenchOptions& options) {
@@ -160,14 +336,32 @@ int run_bench(const BenchOptions& options) {
   if (scaling)
     for (int n : {1000, 10000, 100000, 1000000})
       jobs.push_back({nullptr, periodic_elastic(n, 0.70), 2, options.seconds / 2, {}});
-  if (jobs.empty() && !memory) {
+  const std::vector<SampledCase> sampled_cases = {
+      {"sc", "paper channel (c) + statistics",
+       "name = \"sc\"\n[system]\nparticles = 900\nwidth = 31\narea_fraction = 0.56\n"
+       "[collisions]\ne_n = 0.8\nbeta_w = 0.9\n",
+       2000},
+      {"sw", "wave channel nu=0.2 + statistics + waves",
+       "name = \"sw\"\n[system]\nparticles = 6000\nwidth = 31\narea_fraction = 0.2\n"
+       "[collisions]\ne_n = 0.8\nbeta_w = 0.9\n[waves]\nenabled = true\n",
+       3000},
+  };
+  std::vector<SampledJob> sampled_jobs;
+  for (const auto& c : sampled_cases)
+    if (options.only.empty() || options.only == c.name || options.only == "sampling") {
+      SampledJob& job = sampled_jobs.emplace_back();
+      job.bench_case = &c;
+      job.scene = parse_scene(c.scene, "bench " + c.name);
+    }
+  if (jobs.empty() && sampled_jobs.empty() && !memory) {
     fmt::print(stderr,
-               "gpf bench: error: --only {} is not a case; allowed: a, b, c, d, scaling, memory\n",
+               "gpf bench: error: --only {} is not a case; allowed: a, b, c, d, scaling, memory, "
+               "sc, sw, sampling\n",
                options.only);
     return 2;
   }
   const int repeat = std::max(1, options.repeat);
-  if (!jobs.empty()) {
+  if (!jobs.empty() || !sampled_jobs.empty()) {
     fmt::print("gpf bench: one thread, {:.1f} s per case after warmup", options.seconds);
     if (repeat > 1)
       fmt::print(
@@ -185,6 +379,10 @@ int run_bench(const BenchOptions& options) {
       std::fflush(stderr);
     }
     for (Job& job : jobs) job.result.add(measure(job.config, job.warmup, job.seconds));
+    for (SampledJob& job : sampled_jobs) {
+      if (!job.sim) job.prepare();
+      job.measure(options.seconds / 2);
+    }
   }
   if (show_rounds) fmt::print(stderr, "\r{:24}\r", "");
   const char* spread_head = repeat > 1 ? "  spread" : "";
@@ -227,6 +425,31 @@ int run_bench(const BenchOptions& options) {
       const double log_n = std::log(double(n1)) / std::log(double(n0));
       fmt::print("from N = {} to {}: cost per collision x{:.2f}, log N x{:.2f}: {}\n", n0, n1, cost,
                  log_n, cost <= log_n ? "within log N" : "grows faster than log N");
+    }
+  }
+  if (!sampled_jobs.empty()) {
+    fmt::print(
+        "\nsampling as gpf run does it (snapshot, statistics, run summary every 2.5 collisions per "
+        "particle, wave field on its clock) against the bare engine, alternating segments, CPU "
+        "time{}:\n",
+        repeat > 1 ? "; rates: fastest round, overhead: range over the rounds" : "");
+    fmt::print("{:<4}{:<44}{:>9}{:>12}{:>12}{:>9}{:>9}{:>16}\n", "", "case", "N", "bare c/s",
+               "sampled c/s", "ns bare", "ns samp", "overhead");
+    for (const SampledJob& job : sampled_jobs) {
+      double bare = 0, sampled = 0, lo = 0, hi = 0;
+      for (std::size_t r = 0; r < job.rounds.size(); ++r) {
+        const auto& x = job.rounds[r];
+        bare = std::max(bare, x.bare_rate);
+        sampled = std::max(sampled, x.sampled_rate);
+        lo = r == 0 ? x.overhead() : std::min(lo, x.overhead());
+        hi = r == 0 ? x.overhead() : std::max(hi, x.overhead());
+      }
+      const std::string overhead = job.rounds.size() > 1
+                                       ? fmt::format("{:.0f}-{:.0f} %", 100 * lo, 100 * hi)
+                                       : fmt::format("{:.0f} %", 100 * lo);
+      fmt::print("{:<4}{:<44}{:>9}{:>12.3g}{:>12.3g}{:>9.0f}{:>9.0f}{:>16}\n", job.bench_case->name,
+                 job.bench_case->what, job.scene.engine.particles, bare, sampled, 1e9 / bare,
+                 1e9 / sampled, overhead);
     }
   }
   if (memory) {

@@ -85,7 +85,9 @@ int main(int argc, char** argv) {
 
   gpf::BenchOptions bench;
   CLI::App* bench_cmd = app.add_subcommand("bench", "Measure engine speed on standard cases");
-  bench_cmd->add_option("--only", bench.only, "Run only this case: a, b, c, d, scaling or memory");
+  bench_cmd->add_option(
+      "--only", bench.only,
+      "Run only this case: a, b, c, d, scaling, memory, sc, sw or sampling (sc and sw)");
   bench_cmd->add_option("--seconds", bench.seconds, "Seconds per case")->check(CLI::PositiveNumber);
   bench_cmd
       ->add_option("--repeat", bench.repeat,
