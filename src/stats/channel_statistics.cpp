@@ -34,6 +34,20 @@ Central central(double n, double s1, double s2, double s3, double s4) {
   return c;
 }
 
+// floor(v) as an int for |v| < 2^31: std::floor is a call to libm without SSE4.1, and the
+// statistics take several per disk and per collision.
+inline int floor_int(double v) {
+  const int k = int(v);
+  return k - (v < double(k));
+}
+
+// Histogram slot of x: 0 underflow, 1..nb the bins of width h from lo, nb + 1 overflow (NaN
+// counts as underflow). Equal to floor((x - lo) / h) + 1 clamped, without the floor.
+inline int slot(double x, double lo, double h, int nb) {
+  const double r = (x - lo) / h;
+  return r >= 0 ? (r < nb ? int(r) + 1 : nb + 1) : 0;
+}
+
 Observable make(std::string path, std::vector<std::size_t> shape, std::vector<double> values,
                 std::string unit, std::string description) {
   return Observable{std::move(path), std::move(shape), std::move(values), std::move(unit),
@@ -83,7 +97,7 @@ double ChannelStatistics::sampling_time() const {
 }
 
 int ChannelStatistics::bin_of(double y) const {
-  return bin_of_row(int(std::floor(y / bin_h_)));
+  return bin_of_row(floor_int(y / bin_h_));
 }
 
 // Row k of height h wrapped (periodic) or clamped: bin_of((k + 0.5) * h) without its division.
@@ -130,9 +144,9 @@ void ChannelStatistics::add_virial(const CollisionRecord& c) {
     b[kVyx] += f * v[2];
     b[kVyy] += f * v[3];
   };
-  const int ka = int(std::floor(ya / bin_h_)), kb = int(std::floor(yb / bin_h_));
+  const int ka = floor_int(ya / bin_h_), kb = floor_int(yb / bin_h_);
   if (ka == kb || !(len > 0)) {
-    add(ka == kb ? ka : int(std::floor(yi / bin_h_)), 1.0);  // ka: floor(yi / h) when equal
+    add(ka == kb ? ka : floor_int(yi / bin_h_), 1.0);  // ka: floor(yi / h) when equal
     return;
   }
   for (int k = ka; k <= kb; ++k) {
@@ -180,11 +194,6 @@ void ChannelStatistics::sample(const Snapshot& s) {
   const int hb = cfg_.u_hist_bins, cb = cfg_.cx_hist_bins;
   const double hx = 2 * cfg_.u_hist_max / hb;
   const double hc = (cx_hi_ - cx_lo_) / cb;
-  // Histogram slot: 0 underflow, 1..nb the bins, nb + 1 overflow.
-  const auto slot = [](double x, double lo, double h, int nb) {
-    const double k = std::floor((x - lo) / h);
-    return k < 0 ? 0 : (k >= nb ? nb + 1 : int(k) + 1);
-  };
   for (int b = 0; b < bins; ++b) {
     const int* m = order_.data() + start_[b];
     const int nb = start_[b + 1] - start_[b];
@@ -199,27 +208,48 @@ void ChannelStatistics::sample(const Snapshot& s) {
                                                                             : q;
     double* c = cur + std::size_t(b) * kBinChannels;
     c[kN] += nb;
+    // The sums of this bin in locals (stores through c might alias s.vx, so the compiler would
+    // keep them in memory), added once: the channels are 0 before, so the bits are the same.
+    double scx = 0, scy = 0, scxx = 0, scyy = 0, sux = 0, suy = 0, suxx = 0, suyy = 0, suxy = 0,
+           suxxx = 0, suyyy = 0, suxxxx = 0, suyyyy = 0;
+    const double* vx = s.vx.data();
+    const double* vy = s.vy.data();
+    double* uxs = ux_.data();
+    double* uys = uy_.data();
     for (int k = 0; k < nb; ++k) {
       const int i = m[k];
-      const double cx = s.vx[i] - ref, cy = s.vy[i];
-      const double ux = s.vx[i] - origin, uy = cy;
-      ux_[i] = ux;
-      uy_[i] = uy;
-      c[kCx] += cx;
-      c[kCy] += cy;
-      c[kCxx] += cx * cx;
-      c[kCyy] += cy * cy;
+      const double cx = vx[i] - ref, cy = vy[i];
+      const double ux = vx[i] - origin, uy = cy;
+      uxs[i] = ux;
+      uys[i] = uy;
+      scx += cx;
+      scy += cy;
+      scxx += cx * cx;
+      scyy += cy * cy;
       const double ux2 = ux * ux, uy2 = uy * uy;
-      c[kUx] += ux;
-      c[kUy] += uy;
-      c[kUxx] += ux2;
-      c[kUyy] += uy2;
-      c[kUxy] += ux * uy;
-      c[kUxxx] += ux2 * ux;
-      c[kUyyy] += uy2 * uy;
-      c[kUxxxx] += ux2 * ux2;
-      c[kUyyyy] += uy2 * uy2;
+      sux += ux;
+      suy += uy;
+      suxx += ux2;
+      suyy += uy2;
+      suxy += ux * uy;
+      suxxx += ux2 * ux;
+      suyyy += uy2 * uy;
+      suxxxx += ux2 * ux2;
+      suyyyy += uy2 * uy2;
     }
+    c[kCx] += scx;
+    c[kCy] += scy;
+    c[kCxx] += scxx;
+    c[kCyy] += scyy;
+    c[kUx] += sux;
+    c[kUy] += suy;
+    c[kUxx] += suxx;
+    c[kUyy] += suyy;
+    c[kUxy] += suxy;
+    c[kUxxx] += suxxx;
+    c[kUyyy] += suyyy;
+    c[kUxxxx] += suxxxx;
+    c[kUyyyy] += suyyyy;
     // Running mean and sigma of u in this bin, this sample included.
     const double* t = tot + std::size_t(b) * kBinChannels;
     const double cnt = t[kN] + c[kN];
@@ -233,9 +263,9 @@ void ChannelStatistics::sample(const Snapshot& s) {
     for (int k = 0; k < nb; ++k) {
       const int i = m[k];
       // sigma = 0 (a lone disk about its own mean): no scale yet, nothing to histogram.
-      if (sx > 0) hux[slot((ux_[i] - mux) / sx, lo, hx, hb)] += 1;
-      if (sy > 0) huy[slot((uy_[i] - muy) / sy, lo, hx, hb)] += 1;
-      hcx[slot(s.vx[i], cx_lo_, hc, cb)] += 1;
+      if (sx > 0) hux[slot((uxs[i] - mux) / sx, lo, hx, hb)] += 1;
+      if (sy > 0) huy[slot((uys[i] - muy) / sy, lo, hx, hb)] += 1;
+      hcx[slot(vx[i], cx_lo_, hc, cb)] += 1;
     }
     fill_pairs(s, b, m, nb);
   }
