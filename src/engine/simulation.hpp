@@ -19,6 +19,17 @@
 
 namespace gpf {
 
+// std::fmod(v, m) for m > 0, bit for bit, without its loop over the quotient's bits when
+// 0 <= v < 2^52 m (the lab x of a long run adds a frame offset of thousands of L). fmod's result
+// v - n m is exact; n = floor(v / m), or one more where the quotient rounds up to the next
+// integer, and fma(-n, m, v) is exact once n is right.
+inline double fast_fmod(double v, double m) {
+  if (!(v >= 0 && v < 0x1p52 * m)) return std::fmod(v, m);
+  const double n = double(static_cast<std::int64_t>(v / m));
+  const double r = std::fma(-n, m, v);
+  return r < 0 ? std::fma(-(n - 1), m, v) : r;
+}
+
 class Simulation {
  public:
   // Places the disks on a lattice with random vacancies and draws Maxwellian velocities, all
@@ -148,7 +159,7 @@ class Simulation {
   // Lab-frame x in [0, L) of a frame position at time t.
   double lab_x(double x, double t) const {
     const double L = config_.length;
-    double lab = std::fmod(x + frame_offset(t), L);
+    double lab = fast_fmod(x + frame_offset(t), L);
     if (lab < 0) lab += L;
     return lab < L ? lab : 0.0;
   }

@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -152,6 +154,33 @@ TEST(StatesAtPreconditions, RefusesTimesItCannotAnswer) {
   EXPECT_THROW(sim.states_at(now + 100, states), std::logic_error);  // events are due before
   sim.states_at(now, states);
   EXPECT_EQ(states.size(), std::size_t(sim.size()));
+}
+
+// The lab x of snapshots and collision records reduces a sum that grows with the frame's offset;
+// fast_fmod must give std::fmod's bits wherever the sum may land, near multiples above all.
+TEST(FastFmod, SameBitsAsFmod) {
+  const auto same = [](double v, double m) {
+    const double a = fast_fmod(v, m), b = std::fmod(v, m);
+    return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b));
+  };
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0, 1);
+  int bad = 0, cases = 0;
+  for (double m : {1.0, 0.1, 40.707, 760.27, 1519.6, 3.0e-3, 1.0 / 3}) {
+    for (double v : {0.0, -0.0, 1e-300, m, -m, 0.5 * m, 0x1p52 * m, 0x1p53 * m, 1e300,
+                     std::numeric_limits<double>::infinity(), std::nan("")}) {
+      bad += !same(v, m), ++cases;
+    }
+    for (int k = 0; k < 20000; ++k) {
+      // Multiples of m as they round, one ulp either side, and values anywhere up to 1e7 m.
+      const double n = std::floor(std::ldexp(unit(rng), int(unit(rng) * 40)));
+      const double near = n * m;
+      for (double v : {near, std::nextafter(near, 0.0), std::nextafter(near, 1e308),
+                       unit(rng) * 1e7 * m, unit(rng) * m})
+        bad += !same(v, m), ++cases;
+    }
+  }
+  EXPECT_EQ(bad, 0) << "of " << cases;
 }
 
 }  // namespace
