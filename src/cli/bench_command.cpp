@@ -193,6 +193,7 @@ StatsConfig bench_stats_config(const StatsSettings& s) {
   c.cx_max = s.cx_max;
   c.pair_range = s.pair_range;
   c.pair_resolution = s.pair_resolution;
+  c.pair_every = s.pair_every;
   c.blocks = s.blocks;
   return c;
 }

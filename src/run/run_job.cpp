@@ -66,6 +66,7 @@ StatsConfig stats_config(const Scene& scene) {
   c.cx_max = s.cx_max;
   c.pair_range = s.pair_range;
   c.pair_resolution = s.pair_resolution;
+  c.pair_every = s.pair_every;
   c.blocks = s.blocks;
   return c;
 }

@@ -38,6 +38,7 @@ struct StatsSettings {
   double cx_min = 0, cx_max = 0;  // cx_max <= cx_min: range fixed at the first sample
   double pair_range = 20;
   double pair_resolution = 0.1;
+  int pair_every = 0;  // 0: automatic
   int blocks = 20;
 };
 

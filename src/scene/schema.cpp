@@ -248,6 +248,14 @@ const std::vector<SectionSpec>& sections() {
       {.section = "stats", .key = "pair_resolution", .field = GPF_REAL(stats.pair_resolution),
        .unit = "d", .bounds = above(0), .allowed = "0 < pair_resolution < pair_range",
        .meaning = "Width of the dx bins of g and C."},
+      {.section = "stats", .key = "pair_every", .field = GPF_INT(stats.pair_every),
+       .bounds = closed(0, 1000000), .allowed = "pair_every = 0 (automatic) or >= 1",
+       .meaning = "g and C are taken at every pair_every-th sample only: counting the pairs "
+                  "costs more than the rest of a sample in a dense channel. 0 = automatic: "
+                  "about two partners per disk and sample, K = max(1, round((N / bins) (R / L) "
+                  "/ 2)) with R = `pair_range` (12 in the paper's channel, 4 at N = 6000, "
+                  "nu = 0.2, 1 in a dilute one). Their averages and errors run over those "
+                  "samples (`sampling/pair_samples`)."},
       {.section = "stats", .key = "blocks", .field = GPF_INT(stats.blocks),
        .bounds = closed(2, 10000),
        .meaning = "Minimum number of blocks of consecutive samples used for block-average error "

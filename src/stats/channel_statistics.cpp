@@ -17,7 +17,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPi = std::numbers::pi;
 constexpr char kMagic[9] = "GPFCHST1";
-constexpr std::uint64_t kVersion = 1;
+constexpr std::uint64_t kVersion = 2;
 
 // Central moments of u from its power sums about any origin.
 struct Central {
@@ -62,7 +62,8 @@ Observable scalar(std::string path, double v, std::string unit, std::string desc
 ChannelStatistics::ChannelStatistics(const StatsConfig& stats, const EngineConfig& engine)
     : cfg_(stats), engine_(engine) {
   if (cfg_.bins < 1 || cfg_.u_hist_bins < 3 || cfg_.cx_hist_bins < 1 || cfg_.blocks < 2 ||
-      !(cfg_.u_hist_max > 0) || !(cfg_.pair_resolution > 0) || !(cfg_.pair_range > 0))
+      !(cfg_.u_hist_max > 0) || !(cfg_.pair_resolution > 0) || !(cfg_.pair_range > 0) ||
+      cfg_.pair_every < 0)
     throw std::invalid_argument("ChannelStatistics: bad StatsConfig");
   if (!(engine_.length > 0) || !(engine_.width > 0))
     throw std::invalid_argument("ChannelStatistics: channel length and width must be > 0");
@@ -72,6 +73,12 @@ ChannelStatistics::ChannelStatistics(const StatsConfig& stats, const EngineConfi
   pair_range_ = std::min(cfg_.pair_range, engine_.length / 2);
   n_dx_ = std::max(1, int(std::floor(pair_range_ / cfg_.pair_resolution + 1e-9)));
   pair_range_ = n_dx_ * cfg_.pair_resolution;
+  if (cfg_.pair_every > 0) {
+    pair_every_ = cfg_.pair_every;
+  } else {
+    const double partners = double(engine_.particles) / cfg_.bins * pair_range_ / engine_.length;
+    pair_every_ = int(std::clamp(std::round(partners / kPairPartners), 1.0, 1e6));
+  }
   const std::size_t bins = cfg_.bins;
   series_ = BlockSeries(bins * kBinChannels + kGlobalChannels, cfg_.blocks);
   ref_x_.assign(bins, 0.0);
@@ -80,6 +87,7 @@ ChannelStatistics::ChannelStatistics(const StatsConfig& stats, const EngineConfi
   hist_uy_.assign(bins * (cfg_.u_hist_bins + 2), 0.0);
   hist_cx_.assign(bins * (cfg_.cx_hist_bins + 2), 0.0);
   pairs_.assign(bins * n_dx_ * kPairChannels, 0.0);
+  pair_visits_.assign(bins, 0.0);
   if (cfg_.cx_max > cfg_.cx_min) {
     cx_lo_ = cfg_.cx_min;
     cx_hi_ = cfg_.cx_max;
@@ -172,6 +180,7 @@ void ChannelStatistics::sample(const Snapshot& s) {
     q += s.vx[i];
   }
   q = n > 0 ? q / n : 0.0;
+  const bool pair_sample = series_.samples() % std::uint64_t(pair_every_) == 0;
   for (int b = 0; b < bins; ++b) start_[b + 1] += start_[b];
   order_.resize(n);
   {
@@ -267,8 +276,12 @@ void ChannelStatistics::sample(const Snapshot& s) {
       if (sy > 0) huy[slot((uys[i] - muy) / sy, lo, hx, hb)] += 1;
       hcx[slot(vx[i], cx_lo_, hc, cb)] += 1;
     }
-    fill_pairs(s, b, m, nb);
+    if (pair_sample) {
+      pair_visits_[b] += nb;
+      fill_pairs(s, b, m, nb);
+    }
   }
+  if (pair_sample) ++pair_samples_;
   double* g = cur + global(0);
   g[kSamples] += 1;
   g[kDuration] += s.time - t_last_;
@@ -542,9 +555,10 @@ std::vector<Observable> ChannelStatistics::results() const {
         cyy(nbins * nd, kNaN), cxy(nbins * nd, kNaN);
     for (int b = 0; b < bins; ++b) {
       const BinEstimate e = bin_estimate(series_.totals(), b);
-      // Ideal-gas count per dx bin at the bin's mean density: samples <N_b>^2 ddx / L.
-      const double visits = series_.totals()[std::size_t(b) * kBinChannels + kN];
-      const double samples = series_.totals()[global(kSamples)];
+      // Ideal-gas count per dx bin at the bin's mean density: samples <N_b>^2 ddx / L, over the
+      // pair samples.
+      const double visits = pair_visits_[b];
+      const double samples = double(pair_samples_);
       const double norm = samples > 0 ? visits * visits / samples * cfg_.pair_resolution / L : 0;
       for (std::size_t k = 0; k < nd; ++k) {
         const double* p = pairs_.data() + (std::size_t(b) * nd + k) * kPairChannels;
@@ -564,8 +578,8 @@ std::vector<Observable> ChannelStatistics::results() const {
     out.push_back(
         make("pair_correlation/g", {nbins, nd}, std::move(g), "1",
              "g(dx) of pairs with both centres in the bin, |dx| along x (minimum "
-             "image); count L samples / (ddx (sum_samples N_b)^2): pair density over the mean "
-             "density squared, ideal gas = 1 - 1/N"));
+             "image); count L samples / (ddx (sum_samples N_b)^2) over the pair samples: pair "
+             "density over the mean density squared, ideal gas = 1 - 1/N"));
     out.push_back(make("pair_correlation/g_err", {nbins, nd}, std::move(gerr), "1",
                        "counting (Poisson) error of pair_correlation/g"));
     out.push_back(
@@ -663,6 +677,10 @@ std::vector<Observable> ChannelStatistics::results() const {
                        "complete blocks behind the errors"));
   out.push_back(scalar("sampling/samples_per_block", double(series_.samples_per_block()), "1",
                        "samples per block"));
+  out.push_back(scalar("sampling/pair_every", double(pair_every_), "1",
+                       "pair and velocity correlations at every pair_every-th sample"));
+  out.push_back(scalar("sampling/pair_samples", double(pair_samples_), "1",
+                       "samples behind pair_correlation and velocity_correlation"));
   out.push_back(scalar("sampling/fluctuation_mean", double(int(cfg_.mean)), "1",
                        "mean removed from c_x: 0 bin_instantaneous, 1 bin_time_averaged, 2 "
                        "channel_instantaneous; used: " +
@@ -685,6 +703,7 @@ void ChannelStatistics::save(std::ostream& out) const {
   w.put(double(pair_range_));
   w.put(double(engine_.length));
   w.put(double(engine_.width));
+  w.put(std::uint64_t(pair_every_));
   // State.
   w.put(std::uint64_t(started_));
   w.put(double(t_last_));
@@ -699,6 +718,8 @@ void ChannelStatistics::save(std::ostream& out) const {
   w.put(double(cx_lo_));
   w.put(double(cx_hi_));
   w.put(pairs_);
+  w.put(std::uint64_t(pair_samples_));
+  w.put(pair_visits_);
   if (!out) throw std::runtime_error("statistics checkpoint: write failed");
 }
 
@@ -714,7 +735,8 @@ void ChannelStatistics::load(std::istream& in) {
                     r.value<std::uint64_t>() == std::uint64_t(n_dx_) &&
                     r.value<std::uint64_t>() == std::uint64_t(cfg_.blocks) &&
                     r.value<double>() == cfg_.u_hist_max && r.value<double>() == pair_range_ &&
-                    r.value<double>() == engine_.length && r.value<double>() == engine_.width;
+                    r.value<double>() == engine_.length && r.value<double>() == engine_.width &&
+                    r.value<std::uint64_t>() == std::uint64_t(pair_every_);
   if (!same) throw std::runtime_error("statistics checkpoint: made with another configuration");
   started_ = r.value<std::uint64_t>() != 0;
   t_last_ = r.value<double>();
@@ -729,7 +751,9 @@ void ChannelStatistics::load(std::istream& in) {
   cx_lo_ = r.value<double>();
   cx_hi_ = r.value<double>();
   pairs_ = r.value<std::vector<double>>();
-  if (ref_x_.size() != std::size_t(cfg_.bins) ||
+  pair_samples_ = r.value<std::uint64_t>();
+  pair_visits_ = r.value<std::vector<double>>();
+  if (ref_x_.size() != std::size_t(cfg_.bins) || pair_visits_.size() != std::size_t(cfg_.bins) ||
       pairs_.size() != std::size_t(cfg_.bins) * n_dx_ * kPairChannels ||
       series_.width() != std::size_t(cfg_.bins) * kBinChannels + kGlobalChannels)
     throw std::runtime_error("statistics checkpoint: inconsistent array sizes");

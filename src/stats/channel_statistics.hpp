@@ -42,10 +42,17 @@
 //   later samples, so resumed and merged runs agree). Under/overflow fraction reported.
 // - Tails: stats/tail_fit.hpp on the u/sigma counts; Gaussianity: excess kurtosis, and the L1
 //   distance and KL divergence of the histogram from N(0, 1) with its noise level.
+// - Pair samples: g and C below are taken at every pair_every-th sample only (the first, the
+//   (K+1)-th, ...), because counting every pair within R costs more than everything else a
+//   sample does in a dense channel; their averages run over those samples, with their own counts
+//   of samples and disk visits. The automatic K (pair_every = 0) keeps the pairs counted per disk
+//   and sample near kPairPartners: K = max(1, round((N / bins) (R / L) / kPairPartners)), where
+//   (N / bins) (R / L) is a disk's expected partners within R ahead in its bin.
 // - g(dx) per bin, pairs with both centres in the bin, dx = |minimum image x_i - x_j| < R:
 //   the pair density over the square of the bin's mean density. With n = <N_b> / (L h), a
 //   dx-bin of width r holds on average n^2 (L h)^2 g r / L pairs per sample (|dx| of a pair is
-//   uniform on [0, L/2] without correlations), so g = count L / (r samples <N_b>^2). An ideal gas
+//   uniform on [0, L/2] without correlations), so g = count L / (r samples <N_b>^2), samples and
+//   <N_b> those of the pair samples. An ideal gas
 //   of N disks in the whole box gives 1 - 1/N (binomial N_b). Normalising by each sample's own
 //   N_b (N_b - 1) instead would impose the canonical sum rule on the few disks of a bin and lift
 //   g by ~(1 - S(0)) / N_b: 5 % for 0.25 d strips at nu = 0.4, 2 % for the paper's bins.
@@ -53,8 +60,8 @@
 //   weight in the y-offset), so it is non-zero down to dx = sqrt(1 - h^2) and its contact value
 //   is below g(1+) by ~g' h^2 / 12; compare with theory only for h << 1 (see the tests).
 // - C_ab(dx) = <u_a(i) u_b(j)> / <u_a u_a> over the same pairs (central: about the bin's time
-//   average of u). C_xy is symmetrised over the order of the pair, (u_x,i u_y,j + u_y,i u_x,j)/2,
-//   because only |dx| is binned.
+//   average of u; that average and <u_a u_a> are the bin's, over all samples). C_xy is symmetrised
+//   over the order of the pair, (u_x,i u_y,j + u_y,i u_x,j)/2, because only |dx| is binned.
 // - Kn = l_f / W, l_f = pi d / (8 sqrt2 nu g0), g0 Henderson or 1 (dilute); nu = N pi/(4 L W).
 // - collision_rate = (2 pairs + walls) / N / t_s; tc_fraction = TC-elastic / all collisions.
 // - pressure_Z = P A / (N T), P A = N T + sum_pairs r . dp / (2 t_s), T the bin-wise granular
@@ -85,6 +92,7 @@ struct StatsConfig {
   double cx_min = 0, cx_max = 0;  // c_x histogram range; cx_max <= cx_min: fixed at first sample
   double pair_range = 20;         // R of g and C (clamped to L / 2)
   double pair_resolution = 0.1;   // dx bin width
+  int pair_every = 0;             // g and C at every pair_every-th sample; 0: automatic
   int blocks = 20;                // minimum number of blocks for errors
   double tail_start = 2.5;        // |u| / sigma where the tail fits begin
   double tail_min_count = 10;     // the fit stops at the first bin with fewer counts
@@ -111,6 +119,10 @@ class ChannelStatistics : public CollisionObserver {
   std::uint64_t samples() const { return series_.samples(); }
   double sampling_time() const;
   int pair_bins() const { return n_dx_; }
+  int pair_every() const { return pair_every_; }  // as used: the automatic value resolved
+  std::uint64_t pair_samples() const { return pair_samples_; }
+  // A disk's partners per pair sample aimed at by the automatic pair_every.
+  static constexpr double kPairPartners = 2;
 
  private:
   // Per-bin sums of one sample unit, laid out [bin][channel] in the block series.
@@ -167,6 +179,7 @@ class ChannelStatistics : public CollisionObserver {
   double bin_h_ = 1;
   int n_dx_ = 0;
   double pair_range_ = 0;
+  int pair_every_ = 1;
 
   bool started_ = false;
   double t_last_ = 0, t_begin_ = 0;
@@ -177,6 +190,8 @@ class ChannelStatistics : public CollisionObserver {
   double cx_lo_ = 0, cx_hi_ = 0;
   bool cx_range_set_ = false;
   std::vector<double> pairs_;  // [bin][dx][kPairChannels]
+  std::uint64_t pair_samples_ = 0;
+  std::vector<double> pair_visits_;  // [bin]: disk visits in the pair samples
 
   // Scratch for sample(), not state.
   std::vector<int> bin_index_, order_, start_;

@@ -285,6 +285,7 @@ INSTANTIATE_TEST_SUITE_P(
                   "0 < pair_resolution < pair_range"},
         RangeCase{"stats", "blocks = 1", "blocks", "an integer, 2 <= blocks <= 10000"},
         RangeCase{"stats", "blocks = 10001", "blocks", "an integer, 2 <= blocks <= 10000"},
+        RangeCase{"stats", "pair_every = -1", "pair_every", "pair_every = 0 (automatic) or >= 1"},
         RangeCase{"output", "trajectory_every = -1", "trajectory_every",
                   "trajectory_every >= 0 (0 = no trajectory)"},
         RangeCase{"output", "checkpoint_every = -0.5", "checkpoint_every",
@@ -507,7 +508,7 @@ TEST(SceneStats, UnknownKeyWithSuggestion) {
   expect_contains(error_of("name = \"x\"\n[stats]\nbin = 18\n"),
                   {"scenes/test.toml: ", "unknown key stats.bin", "did you mean stats.bins?",
                    "allowed keys in [stats]: bins, mean, u_hist_bins, u_hist_max, cx_hist_bins, "
-                   "cx_min, cx_max, pair_range, pair_resolution, blocks"});
+                   "cx_min, cx_max, pair_range, pair_resolution, pair_every, blocks"});
   expect_contains(error_of("name = \"x\"\n[stats]\npair_resolutoin = 0.2\n"),
                   {"scenes/test.toml: ", "unknown key stats.pair_resolutoin",
                    "did you mean stats.pair_resolution?", "allowed keys in [stats]"});

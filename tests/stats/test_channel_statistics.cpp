@@ -236,7 +236,8 @@ INSTANTIATE_TEST_SUITE_P(AllModes, Profiles,
 
 TEST(ChannelStatistics, IdealGasHasUnitPairCorrelation) {
   const EngineConfig e = box(900, 40.7, 31);
-  StatsConfig sc;  // R = 20 d, 0.1 d: 200 dx bins in 18 bins
+  StatsConfig sc;     // R = 20 d, 0.1 d: 200 dx bins in 18 bins
+  sc.pair_every = 1;  // every sample, for the statistical bands below
   ChannelStatistics st(sc, e);
   std::mt19937_64 rng(8);
   feed(st, e, 300, rng, [&](Snapshot&) {});
@@ -299,6 +300,7 @@ TEST(ChannelStatistics, CosineVelocityFieldGivesCosineCorrelation) {
   StatsConfig sc;
   sc.bins = 2;
   sc.mean = FluctuationMean::bin_time_averaged;  // exact centring: no -1/(N_b-1) offset
+  sc.pair_every = 1;
   ChannelStatistics st(sc, e);
   std::mt19937_64 rng(21);
   constexpr double kLambda = 10, kA = 2, kB = 0.5, kU = 3;
@@ -432,6 +434,7 @@ TEST(ChannelStatistics, SaveLoadContinuesBitIdentically) {
   StatsConfig sc;
   sc.pair_range = 5;
   sc.mean = FluctuationMean::bin_time_averaged;
+  sc.pair_every = 4;  // the cut at 150 falls between two pair samples
   const auto run = [&](ChannelStatistics& st, TimeSeries& ts, int from, int to,
                        std::uint64_t seed) {
     std::mt19937_64 rng(seed);
@@ -484,6 +487,89 @@ TEST(ChannelStatistics, SaveLoadContinuesBitIdentically) {
   ChannelStatistics wrong(other, e);
   std::stringstream again(buf.str());
   EXPECT_THROW(wrong.load(again), std::runtime_error);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Pair correlations at every K-th sample only.
+
+bool is_pair_observable(const std::string& path) {
+  return path.starts_with("pair_correlation/") || path.starts_with("velocity_correlation/") ||
+         path.starts_with("sampling/pair_");
+}
+
+// With K > 1 every other result is that of K = 1, bit for bit, and g is that of the pair
+// samples alone: the same estimator over fewer samples, normalised by their own counts.
+TEST(ChannelStatistics, PairEverySamplesOnlyThePairsLessOften) {
+  const EngineConfig e = box(900, 40.7, 31);
+  StatsConfig every, third, alone;
+  every.pair_every = alone.pair_every = 1;
+  third.pair_every = 3;
+  ChannelStatistics st_every(every, e), st_third(third, e), st_alone(alone, e);
+  for (ChannelStatistics* st : {&st_every, &st_third, &st_alone}) st->begin(0);
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> gauss(0, 1);
+  constexpr int kSamples = 100;  // not a multiple of 3: pair samples 0, 3, ..., 99
+  for (int k = 0; k < kSamples; ++k) {
+    Snapshot s = uniform_snapshot(e, k + 1, rng);
+    for (int i = 0; i < e.particles; ++i) s.vx[i] = 2 + gauss(rng), s.vy[i] = gauss(rng);
+    st_every.sample(s);
+    st_third.sample(s);
+    if (k % 3 == 0) st_alone.sample(s);
+  }
+  EXPECT_EQ(st_third.pair_every(), 3);
+  EXPECT_EQ(st_third.pair_samples(), 34u);
+  EXPECT_EQ(st_every.pair_samples(), std::uint64_t(kSamples));
+  const std::vector<Observable> a = st_every.results(), b = st_third.results();
+  ASSERT_EQ(a.size(), b.size());
+  std::vector<Observable> a_rest, b_rest;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (!is_pair_observable(a[k].path)) a_rest.push_back(a[k]), b_rest.push_back(b[k]);
+  expect_identical(a_rest, b_rest);
+  const Results third_r(b), alone_r(st_alone.results());
+  EXPECT_EQ(third_r("sampling/pair_samples"), 34);
+  EXPECT_EQ(third_r("sampling/pair_every"), 3);
+  const auto& g = third_r.at("pair_correlation/g").values;
+  const auto& g_alone = alone_r.at("pair_correlation/g").values;
+  const auto& err = third_r.at("pair_correlation/g_err").values;
+  const auto& err_alone = alone_r.at("pair_correlation/g_err").values;
+  ASSERT_EQ(g.size(), g_alone.size());
+  EXPECT_EQ(0, std::memcmp(g.data(), g_alone.data(), g.size() * sizeof(double)));
+  EXPECT_EQ(0, std::memcmp(err.data(), err_alone.data(), err.size() * sizeof(double)));
+  // An ideal gas still: mean g over all dx bins = 1 - 1/N to its counting error (1e-3 here).
+  double sum = 0;
+  for (double v : g) sum += v;
+  EXPECT_NEAR(sum / double(g.size()), 1 - 1.0 / e.particles, 3e-3);
+  // C over the same pairs, normalised by the bin's variance over all samples: near the pair
+  // samples' own, and 0 for independent velocities.
+  const auto& cxx = third_r.at("velocity_correlation/Cxx").values;
+  const auto& cxx_alone = alone_r.at("velocity_correlation/Cxx").values;
+  double worst = 0, mean = 0;
+  for (std::size_t k = 0; k < cxx.size(); ++k) {
+    worst = std::max(worst, std::abs(cxx[k] - cxx_alone[k]));
+    mean += cxx[k];
+  }
+  EXPECT_LT(worst, 0.02);
+  // bin_instantaneous: pairs of a bin at one sample have sum u = 0, C ~ -1 / (N_b - 1) = -0.02.
+  EXPECT_NEAR(mean / double(cxx.size()), -1.0 / (e.particles / 18.0 - 1), 0.01);
+}
+
+// The automatic K keeps about kPairPartners partners per disk and sample.
+TEST(ChannelStatistics, AutomaticPairEveryFollowsThePartnersPerDisk) {
+  const auto every = [](int n, double nu, double width, StatsConfig sc = {}) {
+    const EngineConfig e = box(n, kPi * n / (4 * nu * width), width);
+    return ChannelStatistics(sc, e).pair_every();
+  };
+  EXPECT_EQ(every(900, 0.56, 31), 12);  // the paper's channel: 24.6 partners
+  EXPECT_EQ(every(6000, 0.2, 31), 4);   // 8.8
+  EXPECT_EQ(every(900, 0.015, 31), 1);  // dilute: 0.66
+  StatsConfig near;
+  near.pair_range = 2;
+  EXPECT_EQ(every(900, 0.56, 31, near), 1);  // 2.5
+  StatsConfig fixed;
+  fixed.pair_every = 7;
+  EXPECT_EQ(every(900, 0.56, 31, fixed), 7);
+  fixed.pair_every = -1;
+  EXPECT_THROW(every(900, 0.56, 31, fixed), std::invalid_argument);
 }
 
 // ---------------------------------------------------------------------------------------------
