@@ -153,7 +153,8 @@ add_executable(gpf
   src/cli/bench_command.cpp
   src/cli/plot_panels.cpp
   src/cli/plot_command.cpp
-  src/cli/figures_command.cpp)
+  src/cli/figures_command.cpp
+  src/cli/waves_command.cpp)
 target_link_libraries(gpf PRIVATE gpf_run fmt::fmt
   nlohmann_json::nlohmann_json)
 target_compile_definitions(gpf PRIVATE GPF_VERSION="${PROJECT_VERSION}")
@@ -199,7 +200,7 @@ if(BUILD_TESTING)
   target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
-  gpf_test(test_run tests/run/test_run_job.cpp)
+  gpf_test(test_run tests/run/test_run_job.cpp tests/run/test_waves.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)
   # The reduced reproduction of the paper's qualitative claims (full one: scripts/reproduce.sh).
   gpf_test(test_reproduction tests/reproduction/test_claims.cpp)

@@ -11,6 +11,7 @@
 #include "cli/render_command.hpp"
 #include "cli/run_command.hpp"
 #include "cli/sweep_command.hpp"
+#include "cli/waves_command.hpp"
 #include "render/render_benchmark.hpp"
 
 #ifndef GPF_VERSION
@@ -113,6 +114,19 @@ int main(int argc, char** argv) {
       "In the paper's scalings: P(u/sigma)/P(0), U_x/sqrt(gW), T/(gW), nu against y/W. "
       "See docs/plots.md.");
 
+  gpf::WavesOptions waves;
+  CLI::App* waves_cmd = app.add_subcommand(
+      "waves",
+      "Analyse a run's density-wave field: structure factor, phase speed, kinematic waves");
+  waves_cmd->add_option("file", waves.file, "The run: DIR/run.h5 or DIR (run with [waves])")
+      ->required();
+  waves_cmd->add_flag("--json", waves.json, "Print {\"bands\": [...]} as JSON");
+  waves_cmd->add_option("--band", waves.band, "Only the stored band with bins LO,HI");
+  waves_cmd->add_option("--blocks", waves.blocks, "Independent time blocks for errors (default 8)");
+  waves_cmd->add_option("--lambda-min", waves.lambda_min,
+                        "Shortest wavelength considered, in d (default 5)");
+  waves_cmd->footer("Wavelengths in d, speeds in sqrt(g d). See docs/density-waves.md.");
+
   gpf::FiguresOptions figures;
   CLI::App* figures_cmd = app.add_subcommand(
       "figures", "Draw the paper's figure panels from a gpf sweep directory (DIR/index.json)");
@@ -156,6 +170,7 @@ int main(int argc, char** argv) {
       return bench_render ? gpf::render::run_render_benchmark({}) : gpf::run_bench(bench);
     if (plot_cmd->parsed()) return gpf::plot_command(plot);
     if (figures_cmd->parsed()) return gpf::figures_command(figures);
+    if (waves_cmd->parsed()) return gpf::waves_command(waves);
   } catch (const std::exception& e) {  // the commands report their own errors; this is a backstop
     fmt::print(stderr, "gpf: error: {}\n", e.what());
     return gpf::kExitFailure;

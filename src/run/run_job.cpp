@@ -197,34 +197,20 @@ struct RunJob::State {
     waves = std::make_unique<WaveField>(c);
   }
 
-  // At the start of sampling: the frame of the columns and the sampling interval, from the flow
-  // as it is then (docs/density-waves.md#sampling). In the frame moving at V, a band whose disks
-  // move at U_b +- sigma_b crosses a column in dx / (|U_b - V| + sigma_b): the interval is the
-  // shortest of these, so that no band moves more than one column between samples.
+  // At the start of sampling: the frame of the columns (the mean flow then, or the lab) and the
+  // sampling interval, from the flow as it is then (wave_sampling_interval).
   void begin_waves() {
     const WaveSettings& ws = scene.waves;
     sim->snapshot(snap);
-    std::vector<std::pair<int, int>> bands = wave_bands_of_scene();
-    bands.insert(bands.begin(), {1, scene.stats.bins});
     double all = 0;
     for (double v : snap.vx) all += v;
     const double V = ws.frame == WaveFrame::mean_flow ? all / double(snap.vx.size()) : 0.0;
-    double fastest = 0;
-    for (const auto& [lo, hi] : bands) {
-      double n = 0, sum = 0, sum2 = 0;
-      for (std::size_t i = 0; i < snap.y.size(); ++i) {
-        const int b = bin_index(snap.y[i], snap.width, scene.stats.bins) + 1;
-        if (b < lo || b > hi) continue;
-        n += 1, sum += snap.vx[i], sum2 += snap.vx[i] * snap.vx[i];
-      }
-      if (n == 0) continue;
-      const double mean = sum / n, sigma = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
-      fastest = std::max(fastest, std::fabs(mean - V) + sigma);
-    }
-    const double columns = std::max(1.0, std::round(scene.engine.length / ws.column_width));
-    const double dx = scene.engine.length / columns;
+    const double dx =
+        scene.engine.length / WaveField::column_count(scene.engine.length, ws.column_width);
+    const double automatic = wave_sampling_interval(snap.y, snap.vx, snap.width, scene.stats.bins,
+                                                    wave_bands_of_scene(), dx, V);
     clock.waves_automatic = ws.every_auto;
-    clock.waves_every = !ws.every_auto ? ws.every : fastest > 0 ? dx / fastest : clock.sample_every;
+    clock.waves_every = !ws.every_auto ? ws.every : automatic > 0 ? automatic : clock.sample_every;
     clock.waves_frame_velocity = V;
     clock.waves_origin = sim->time();
     clock.waves_samples = 0;

@@ -1,5 +1,7 @@
 #include "stats/wave_field.hpp"
 
+#include "common/channel_bins.hpp"
+
 #include <immintrin.h>
 
 #include <algorithm>
@@ -115,7 +117,7 @@ WaveField::WaveField(const WaveFieldConfig& config) : cfg_(config) {
   if (c.bins < 1) bad("bins must be >= 1");
   if (!(c.column_width > 0) || !std::isfinite(c.column_width))
     bad("column_width must be finite and > 0");
-  const double columns = std::max(1.0, std::nearbyint(c.length / c.column_width));
+  const double columns = column_count(c.length, c.column_width);
   if (columns > 1e8) bad("column_width is too small for the length (more than 1e8 columns)");
   if (!(c.every >= 0) || !std::isfinite(c.every)) bad("every must be finite and >= 0");
   if (!std::isfinite(c.frame_velocity)) bad("frame_velocity must be finite");
@@ -508,6 +510,26 @@ void WaveField::load(std::istream& in) {
   time_ = std::move(times);
   index_ = std::move(indices);
   data_ = std::move(rows);
+}
+
+double wave_sampling_interval(std::span<const double> y, std::span<const double> vx, double width,
+                              int bins, const std::vector<std::pair<int, int>>& bands, double dx,
+                              double frame_velocity) {
+  std::vector<std::pair<int, int>> all = bands;
+  all.insert(all.begin(), {1, bins});
+  double fastest = 0;
+  for (const auto& [lo, hi] : all) {
+    double n = 0, sum = 0, sum2 = 0;
+    for (std::size_t i = 0; i < y.size(); ++i) {
+      const int b = bin_index(y[i], width, bins) + 1;
+      if (b < lo || b > hi) continue;
+      n += 1, sum += vx[i], sum2 += vx[i] * vx[i];
+    }
+    if (n == 0) continue;
+    const double mean = sum / n, sigma = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
+    fastest = std::max(fastest, std::fabs(mean - frame_velocity) + sigma);
+  }
+  return fastest > 0 ? dx / fastest : 0.0;
 }
 
 }  // namespace gpf

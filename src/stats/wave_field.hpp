@@ -15,6 +15,8 @@
 //
 // Storage: every sample appends one row (time, sample index, nu and j of every band). Rows are
 // kept up to max_bytes; beyond that the oldest are dropped (rows_dropped counts them).
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <iosfwd>
@@ -49,6 +51,10 @@ class WaveField {
   // must not decrease (std::invalid_argument).
   void sample(double t, std::span<const DiskState> disks);
 
+  // The columns a channel of this length holds for a requested width (dx = length / columns).
+  static double column_count(double length, double column_width) {
+    return std::max(1.0, std::nearbyint(length / column_width));
+  }
   const WaveFieldConfig& config() const { return cfg_; }
   int columns() const { return columns_; }
   double dx() const { return dx_; }
@@ -109,5 +115,16 @@ class WaveField {
   std::vector<std::int32_t> own_, step_;
   std::vector<double> beyond_, farther_;
 };
+
+// The sampling interval of [waves] every = "auto" (docs/density-waves.md#sampling): in the frame
+// moving at frame_velocity, band b's disks move at U_b +- sigma_b (mean and standard deviation
+// of their c_x, bands by centre bin as in WaveField), so a pattern carried by them crosses a
+// column of width dx in dx / (|U_b - V| + sigma_b). The interval is the shortest of these over
+// the bands (band 0, the whole width, included): no band moves more than one column between two
+// samples, so that no wavenumber up to the columns' Nyquist limit aliases. 0 if every disk is at
+// rest in that frame (no interval follows from the flow).
+double wave_sampling_interval(std::span<const double> y, std::span<const double> vx, double width,
+                              int bins, const std::vector<std::pair<int, int>>& bands, double dx,
+                              double frame_velocity);
 
 }  // namespace gpf
