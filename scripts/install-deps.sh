@@ -9,7 +9,7 @@ packages=(
   libhdf5-dev hdf5-tools python3-h5py
   libosmesa6-dev libegl-dev libpng-dev libfreetype-dev fonts-dejavu-core
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev ffmpeg
-  libgtest-dev libbenchmark-dev
+  libgtest-dev
 )
 
 missing=()
