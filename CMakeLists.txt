@@ -185,6 +185,7 @@ if(BUILD_TESTING)
     tests/engine/test_hard_disk_theory.cpp
     tests/engine/test_channel.cpp
     tests/engine/test_states_at.cpp)
+  gpf_test(test_common tests/common/test_vocabulary.cpp)
   gpf_test(test_scene tests/scene/test_scene.cpp tests/scene/test_schema.cpp)
   target_link_libraries(test_scene PRIVATE gpf_scene gpf_io)
   gpf_test(test_stats

@@ -48,74 +48,35 @@ struct BinBand {
 template <class E>
 struct NameTable;  // specialised below: `what` names the kind of thing, `entries` its names
 
-template <>
-struct NameTable<BoundaryY> {
-  static constexpr std::string_view what = "a boundary";
-  static constexpr std::array<std::pair<BoundaryY, std::string_view>, 2> entries{
-      {{BoundaryY::walls, "walls"}, {BoundaryY::periodic, "periodic"}}};
-};
-template <>
-struct NameTable<ColorBy> {
-  static constexpr std::string_view what = "a field";
-  static constexpr std::array<std::pair<ColorBy, std::string_view>, 5> entries{
-      {{ColorBy::ux, "ux"},
-       {ColorBy::uy, "uy"},
-       {ColorBy::speed, "speed"},
-       {ColorBy::cx, "cx"},
-       {ColorBy::density, "density"}}};
-};
-template <>
-struct NameTable<ColormapChoice> {
-  static constexpr std::string_view what = "a colour map";
-  static constexpr std::array<std::pair<ColormapChoice, std::string_view>, 3> entries{
-      {{ColormapChoice::automatic, "auto"},
-       {ColormapChoice::viridis, "viridis"},
-       {ColormapChoice::coolwarm, "coolwarm"}}};
-};
-template <>
-struct NameTable<CameraKind> {
-  static constexpr std::string_view what = "a camera";
-  static constexpr std::array<std::pair<CameraKind, std::string_view>, 3> entries{
-      {{CameraKind::channel, "channel"},
-       {CameraKind::window, "window"},
-       {CameraKind::wall, "wall"}}};
-};
-template <>
-struct NameTable<WallSide> {
-  static constexpr std::string_view what = "a wall";
-  static constexpr std::array<std::pair<WallSide, std::string_view>, 2> entries{
-      {{WallSide::bottom, "bottom"}, {WallSide::top, "top"}}};
-};
-template <>
-struct NameTable<PanelKind> {
-  static constexpr std::string_view what = "a panel kind";
-  static constexpr std::array<std::pair<PanelKind, std::string_view>, 5> entries{
-      {{PanelKind::pdf_ux, "pdf_ux"},
-       {PanelKind::pdf_uy, "pdf_uy"},
-       {PanelKind::Ux, "Ux"},
-       {PanelKind::T, "T"},
-       {PanelKind::nu, "nu"}}};
-};
-template <>
-struct NameTable<GlBackend> {
-  static constexpr std::string_view what = "a GL backend";
-  static constexpr std::array<std::pair<GlBackend, std::string_view>, 3> entries{
-      {{GlBackend::automatic, "auto"}, {GlBackend::osmesa, "osmesa"}, {GlBackend::egl, "egl"}}};
-};
-template <>
-struct NameTable<FluctuationMean> {
-  static constexpr std::string_view what = "a fluctuation mean";
-  static constexpr std::array<std::pair<FluctuationMean, std::string_view>, 3> entries{
-      {{FluctuationMean::bin_instantaneous, "bin_instantaneous"},
-       {FluctuationMean::bin_time_averaged, "bin_time_averaged"},
-       {FluctuationMean::channel_instantaneous, "channel_instantaneous"}}};
-};
-template <>
-struct NameTable<WaveFrame> {
-  static constexpr std::string_view what = "a frame";
-  static constexpr std::array<std::pair<WaveFrame, std::string_view>, 2> entries{
-      {{WaveFrame::mean_flow, "mean_flow"}, {WaveFrame::lab, "lab"}}};
-};
+// The names of E's values, and what an E is called in messages ("is not a camera").
+#define GPF_NAME_TABLE(E, what_text, ...)                                                         \
+  template <>                                                                                     \
+  struct NameTable<E> {                                                                           \
+    static constexpr std::string_view what = what_text;                                           \
+    static constexpr auto entries = std::to_array<std::pair<E, std::string_view>>({__VA_ARGS__}); \
+  };
+
+GPF_NAME_TABLE(BoundaryY, "a boundary", {BoundaryY::walls, "walls"},
+               {BoundaryY::periodic, "periodic"})
+GPF_NAME_TABLE(ColorBy, "a field", {ColorBy::ux, "ux"}, {ColorBy::uy, "uy"},
+               {ColorBy::speed, "speed"}, {ColorBy::cx, "cx"}, {ColorBy::density, "density"})
+GPF_NAME_TABLE(ColormapChoice, "a colour map", {ColormapChoice::automatic, "auto"},
+               {ColormapChoice::viridis, "viridis"}, {ColormapChoice::coolwarm, "coolwarm"})
+GPF_NAME_TABLE(CameraKind, "a camera", {CameraKind::channel, "channel"},
+               {CameraKind::window, "window"}, {CameraKind::wall, "wall"})
+GPF_NAME_TABLE(WallSide, "a wall", {WallSide::bottom, "bottom"}, {WallSide::top, "top"})
+GPF_NAME_TABLE(PanelKind, "a panel kind", {PanelKind::pdf_ux, "pdf_ux"},
+               {PanelKind::pdf_uy, "pdf_uy"}, {PanelKind::Ux, "Ux"}, {PanelKind::T, "T"},
+               {PanelKind::nu, "nu"})
+GPF_NAME_TABLE(GlBackend, "a GL backend", {GlBackend::automatic, "auto"},
+               {GlBackend::osmesa, "osmesa"}, {GlBackend::egl, "egl"})
+GPF_NAME_TABLE(FluctuationMean, "a fluctuation mean",
+               {FluctuationMean::bin_instantaneous, "bin_instantaneous"},
+               {FluctuationMean::bin_time_averaged, "bin_time_averaged"},
+               {FluctuationMean::channel_instantaneous, "channel_instantaneous"})
+GPF_NAME_TABLE(WaveFrame, "a frame", {WaveFrame::mean_flow, "mean_flow"}, {WaveFrame::lab, "lab"})
+
+#undef GPF_NAME_TABLE
 
 template <class E>
 std::optional<E> from_name(std::string_view name) {
@@ -156,8 +117,14 @@ std::string allowed_names() {
 template <class E>
 E parse_choice(std::string_view name) {
   if (const auto value = from_name<E>(name)) return *value;
-  throw std::invalid_argument("\"" + std::string(name) + "\" is not " +
-                              std::string(NameTable<E>::what) + "; allowed: " + allowed_names<E>());
+  // Appended piece by piece: GCC 12 warns (-Wrestrict, falsely) on chains of string operator+.
+  std::string message = "\"";
+  message += name;
+  message += "\" is not ";
+  message += NameTable<E>::what;
+  message += "; allowed: ";
+  message += allowed_names<E>();
+  throw std::invalid_argument(message);
 }
 
 }  // namespace gpf

@@ -47,21 +47,18 @@ constexpr std::string_view kPresets[] = {"ultrafast", "superfast", "veryfast", "
         [](Scene& s, const Value& v) { s.m = decltype(s.m)(std::get<std::int64_t>(v)); }, \
         [](const Scene& s) -> Value { return std::int64_t(s.m); }                         \
   }
-#define GPF_REAL(m)                                                          \
-  Binding {                                                                  \
-    Kind::real, [](Scene& s, const Value& v) { s.m = std::get<double>(v); }, \
-        [](const Scene& s) -> Value { return s.m; }                          \
+// A value stored as it is read: T is the Value alternative and the member's type.
+#define GPF_PLAIN(kind, T, m)                                     \
+  Binding {                                                       \
+    kind, [](Scene& s, const Value& v) { s.m = std::get<T>(v); }, \
+        [](const Scene& s) -> Value { return s.m; }               \
   }
-#define GPF_BOOL(m)                                                           \
-  Binding {                                                                   \
-    Kind::boolean, [](Scene& s, const Value& v) { s.m = std::get<bool>(v); }, \
-        [](const Scene& s) -> Value { return s.m; }                           \
-  }
-#define GPF_STRING(m)                                                               \
-  Binding {                                                                         \
-    Kind::string, [](Scene& s, const Value& v) { s.m = std::get<std::string>(v); }, \
-        [](const Scene& s) -> Value { return s.m; }                                 \
-  }
+#define GPF_REAL(m) GPF_PLAIN(Kind::real, double, m)
+#define GPF_BOOL(m) GPF_PLAIN(Kind::boolean, bool, m)
+#define GPF_STRING(m) GPF_PLAIN(Kind::string, std::string, m)
+#define GPF_BAND(m) GPF_PLAIN(Kind::bin_band, BinBand, m)
+#define GPF_BANDS(m) GPF_PLAIN(Kind::bin_bands, std::vector<BinBand>, m)
+#define GPF_PANELS(m) GPF_PLAIN(Kind::panels, std::vector<Panel>, m)
 #define GPF_NAMED_STRING(m, list, what_text)                                        \
   Binding {                                                                         \
     Kind::choice, [](Scene& s, const Value& v) { s.m = std::get<std::string>(v); }, \
@@ -110,21 +107,6 @@ constexpr std::string_view kPresets[] = {"ultrafast", "superfast", "veryfast", "
         [](const Scene& s) -> Value {                  \
           return OptionalPair{s.FLAG_, s.LO_, s.HI_};  \
         }                                              \
-  }
-#define GPF_BAND(m)                                                               \
-  Binding {                                                                       \
-    Kind::bin_band, [](Scene& s, const Value& v) { s.m = std::get<BinBand>(v); }, \
-        [](const Scene& s) -> Value { return s.m; }                               \
-  }
-#define GPF_BANDS(m)                                                                            \
-  Binding {                                                                                     \
-    Kind::bin_bands, [](Scene& s, const Value& v) { s.m = std::get<std::vector<BinBand>>(v); }, \
-        [](const Scene& s) -> Value { return s.m; }                                             \
-  }
-#define GPF_PANELS(m)                                                                      \
-  Binding {                                                                                \
-    Kind::panels, [](Scene& s, const Value& v) { s.m = std::get<std::vector<Panel>>(v); }, \
-        [](const Scene& s) -> Value { return s.m; }                                        \
   }
 
 const std::vector<SectionSpec>& sections() {
@@ -432,6 +414,7 @@ const std::vector<SectionSpec>& sections() {
 }
 
 #undef GPF_INT
+#undef GPF_PLAIN
 #undef GPF_REAL
 #undef GPF_BOOL
 #undef GPF_STRING
@@ -568,30 +551,20 @@ std::string default_text(const KeySpec& spec) {
 }
 
 std::string_view type_text(const KeySpec& spec) {
-  switch (spec.field.kind) {
-    case Kind::integer:
-      return "integer";
-    case Kind::real:
-      return "number";
-    case Kind::string:
-    case Kind::choice:
-      return "string";
-    case Kind::boolean:
-      return "boolean";
-    case Kind::real_or_auto:
-      return "number or `\"auto\"`";
-    case Kind::range_or_auto:
-      return "[lo, hi] or `\"auto\"`";
-    case Kind::pair:
-      return "[x0, x1]";
-    case Kind::bin_band:
-      return "[lo, hi]";
-    case Kind::bin_bands:
-      return "list of [lo, hi]";
-    case Kind::panels:
-      return "array of tables";
-  }
-  return "?";
+  // In the order of Kind.
+  static constexpr std::string_view kTypes[] = {"integer",
+                                                "number",
+                                                "string",
+                                                "boolean",
+                                                "string",
+                                                "number or `\"auto\"`",
+                                                "[lo, hi] or `\"auto\"`",
+                                                "[x0, x1]",
+                                                "[lo, hi]",
+                                                "list of [lo, hi]",
+                                                "array of tables"};
+  static_assert(std::size(kTypes) == std::size_t(Kind::panels) + 1);
+  return kTypes[std::size_t(spec.field.kind)];
 }
 
 std::string keys_markdown(std::string_view section) {
