@@ -156,8 +156,11 @@ std::string allowed_names() {
 template <class E>
 E parse_choice(std::string_view name) {
   if (const auto value = from_name<E>(name)) return *value;
-  throw std::invalid_argument("\"" + std::string(name) + "\" is not " +
-                              std::string(NameTable<E>::what) + "; allowed: " + allowed_names<E>());
+  // Appended piece by piece: GCC 12 warns (-Wrestrict, falsely) on "\"" + std::string here.
+  std::string message = "\"";
+  message.append(name).append("\" is not ").append(NameTable<E>::what);
+  message.append("; allowed: ").append(allowed_names<E>());
+  throw std::invalid_argument(message);
 }
 
 }  // namespace gpf
