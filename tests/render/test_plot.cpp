@@ -1,5 +1,5 @@
-// Plot panels: tick values, axis ranges and mappings (pure), and drawn panels whose curves must
-// land on the pixels the layout's mapping predicts.
+// Plot panels: tick values, axis ranges and mappings (pure), and drawn panels whose curves and
+// heatmap cells must land on the pixels the layout's mapping predicts.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -407,4 +407,38 @@ TEST(PlotDraw, DegenerateDataStillGivesAFramedPanel) {
   EXPECT_GT(L.frame.width, 200);
   EXPECT_GT(L.frame.height, 150);
   EXPECT_TRUE(near(im.at(L.frame.x, L.frame.y + L.frame.height / 2), {0, 0, 0, 255}, 60));
+}
+
+TEST(PlotDraw, HeatmapCellsFillTheirRectanglesAndMissingCellsLeaveTheFill) {
+  PlotSpec spec;
+  spec.style = PlotStyle::paper(400);
+  spec.title = "heatmap";
+  Heatmap h;
+  h.columns = 2, h.rows = 2;
+  h.values = {0.0, 1.0, std::nan(""), 0.5};  // row 0 (bottom): 0, 1; row 1: missing, 0.5
+  h.x0 = 0, h.x1 = 2, h.y0 = 0, h.y1 = 2;
+  h.lo = 0, h.hi = 1;
+  h.colorbar = "v";
+  spec.image = h;
+  Drawn d;
+  std::string why;
+  if (!draw(spec, d, why, 400, 400)) GTEST_SKIP() << why;
+  const PlotLayout& lay = d.layout;
+  const Colormap& map = Colormap::viridis();
+  const auto at = [&](double x, double y) {
+    return d.image.at(int(lay.x.to_pixel(x)), int(lay.y.to_pixel(y)));
+  };
+  const auto same = [](Rgba8 a, Rgba8 b) {
+    return std::abs(a.r - b.r) <= 1 && std::abs(a.g - b.g) <= 1 && std::abs(a.b - b.b) <= 1;
+  };
+  EXPECT_TRUE(same(at(0.5, 0.5), map.map8(0, 0, 1)));
+  EXPECT_TRUE(same(at(1.5, 0.5), map.map8(1, 0, 1)));
+  EXPECT_TRUE(same(at(1.5, 1.5), map.map8(0.5, 0, 1)));
+  EXPECT_TRUE(same(at(0.5, 1.5), {255, 255, 255, 255}));  // missing: the white fill
+  // The axes default to the grid's extent.
+  EXPECT_DOUBLE_EQ(lay.x.lo, 0);
+  EXPECT_DOUBLE_EQ(lay.x.hi, 2);
+  // The colour bar: viridis' ends at its ends.
+  const int by = lay.colorbar.y + lay.colorbar.height / 2;
+  EXPECT_TRUE(same(d.image.at(lay.colorbar.x, by), to_rgba8(map.at(0.5 / lay.colorbar.width))));
 }

@@ -33,6 +33,15 @@ std::string tick_label(double value, double step) {
   return value < 0 ? "\u2212" + s : s;
 }
 
+std::string decade_label(int exponent) {
+  static constexpr const char* kSuper[] = {"\u2070", "\u00b9", "\u00b2", "\u00b3", "\u2074",
+                                           "\u2075", "\u2076", "\u2077", "\u2078", "\u2079"};
+  std::string s = "10";
+  if (exponent < 0) s += "\u207b";
+  for (char c : std::to_string(std::abs(exponent))) s += kSuper[c - '0'];
+  return s;
+}
+
 void fill_rect(Image& image, const Viewport& r, Rgba8 c) {
   const int x0 = std::max(r.x, 0), x1 = std::min(r.x + r.width, image.width);
   const int y0 = std::max(r.y, 0), y1 = std::min(r.y + r.height, image.height);
@@ -64,16 +73,49 @@ Viewport draw_colorbar(Image& image, Font& font, const Colormap& map, double lo,
   }
   // Ticks hang below the bar, so they never hide a colour.
   double step = 1;
-  const std::vector<double> ticks = nice_ticks(lo, hi, 5, &step);
+  std::vector<double> ticks = nice_ticks(lo, hi, 5, &step);
+  std::vector<std::string> labels;
+  for (double v : ticks) labels.push_back(tick_label(v, step));
+  if (style.decades) {
+    // Whole decades, "10⁻³", where the bar spans several (every one if nice_ticks' step is
+    // under one decade); else 1, 2 and 5 times the decades as plain numbers; else round values.
+    if (step < 1) {
+      ticks.clear();
+      for (double e = std::ceil(lo - 1e-9); e <= hi + 1e-9; e += 1) ticks.push_back(e);
+    }
+    labels.clear();
+    for (double v : ticks) labels.push_back(decade_label(static_cast<int>(std::lround(v))));
+    if (ticks.size() < 2) {
+      ticks.clear();
+      labels.clear();
+      for (int e = static_cast<int>(std::floor(lo)); e <= static_cast<int>(std::ceil(hi)); ++e)
+        for (int m : {1, 2, 5}) {
+          const double v = m * std::pow(10.0, e);
+          if (std::log10(v) < lo - 1e-9 || std::log10(v) > hi + 1e-9) continue;
+          ticks.push_back(std::log10(v));
+          labels.push_back(tick_label(v, std::pow(10.0, e)));
+        }
+    }
+    if (ticks.size() < 2) {  // under a factor of 2.5: round values, placed on the log scale
+      ticks.clear();
+      labels.clear();
+      double linear_step = 1;
+      for (double v : nice_ticks(std::pow(10.0, lo), std::pow(10.0, hi), 4, &linear_step)) {
+        ticks.push_back(std::log10(v));
+        labels.push_back(tick_label(v, linear_step));
+      }
+    }
+  }
   const int tl = tick_length(bar.height);
   const int label_baseline = bar.y + bar.height + tl + font.measure("0", style.tick_px).ascent;
-  for (double v : ticks) {
+  for (std::size_t i = 0; i < ticks.size(); ++i) {
+    const double v = ticks[i];
     const int x = bar.x + static_cast<int>(std::lround((v - lo) / (hi - lo) * (bar.width - 1)));
     fill_rect(
         image,
         {x - std::max(1, bar.height / 24), bar.y + bar.height, std::max(2, bar.height / 12), tl},
         style.text);
-    const std::string label = tick_label(v, step);
+    const std::string& label = labels[i];
     const TextExtent e = font.measure(label, style.tick_px);
     font.draw(image, x - e.width / 2, label_baseline, label, style.tick_px, style.text);
   }

@@ -7,9 +7,9 @@
 #include <vector>
 
 #include "render/frame/colormap.hpp"
-#include "render/gl/disk_pass.hpp"
 #include "render/frame/image.hpp"
 #include "render/frame/text.hpp"
+#include "render/gl/disk_pass.hpp"
 
 namespace gpf::render {
 
@@ -18,11 +18,14 @@ namespace gpf::render {
 std::vector<double> nice_ticks(double lo, double hi, int target, double* step = nullptr);
 // A tick value with as many decimals as its step needs, a real minus sign, and no "-0".
 std::string tick_label(double value, double step);
+// "10⁻³", "10⁰", "10²": the decade's label with superscript digits.
+std::string decade_label(int exponent);
 
 struct ColorbarStyle {
   int tick_px = 20;   // font size of the tick labels
   int title_px = 24;  // font size of the title
   Rgba8 text{235, 235, 235, 255};
+  bool decades = false;  // lo and hi are log10 of the values: ticks at whole decades, "10⁻³"
 };
 
 // Draws the bar with its gradient filling bar exactly (column i has the colour of

@@ -68,15 +68,6 @@ Ticks linear_ticks(double lo, double hi, int target) {
   return t;
 }
 
-std::string decade_label(int exponent) {
-  static constexpr const char* kSuper[] = {"\u2070", "\u00b9", "\u00b2", "\u00b3", "\u2074",
-                                           "\u2075", "\u2076", "\u2077", "\u2078", "\u2079"};
-  std::string s = "10";
-  if (exponent < 0) s += "\u207b";
-  for (char c : std::to_string(std::abs(exponent))) s += kSuper[c - '0'];
-  return s;
-}
-
 Ticks log_ticks(double lo, double hi) {
   Ticks t;
   if (!(lo > 0) || !std::isfinite(lo) || !std::isfinite(hi)) return t;
@@ -192,6 +183,13 @@ double AxisMap::to_pixel(double v) const {
   return p0 + t * (p1 - p0);
 }
 
+double AxisMap::from_pixel(double p) const {
+  const double t = (p - p0) / (p1 - p0);
+  if (scale == AxisScale::log10)
+    return std::pow(10.0, std::log10(lo) + t * (std::log10(hi) - std::log10(lo)));
+  return lo + t * (hi - lo);
+}
+
 // --- layout ------------------------------------------------------------------------------------
 
 namespace {
@@ -215,8 +213,16 @@ PlotLayout layout_plot(const PlotSpec& spec, const Viewport& panel, Font& font) 
   const PlotStyle& s = spec.style;
   PlotLayout L;
   L.panel = panel;
-  const AxisRange xr = axis_range(spec.x, spec.series, false);
-  const AxisRange yr = axis_range(spec.y, spec.series, true);
+  // A heatmap fills the box unless the axes are fixed otherwise.
+  Axis x_axis = spec.x, y_axis = spec.y;
+  if (spec.image) {
+    if (!x_axis.lo) x_axis.lo = spec.image->x0;
+    if (!x_axis.hi) x_axis.hi = spec.image->x1;
+    if (!y_axis.lo) y_axis.lo = spec.image->y0;
+    if (!y_axis.hi) y_axis.hi = spec.image->y1;
+  }
+  const AxisRange xr = axis_range(x_axis, spec.series, false);
+  const AxisRange yr = axis_range(y_axis, spec.series, true);
   L.y_ticks = axis_ticks(spec.y, yr, spec.y.ticks);
   const int gap = label_gap(s);
   const int tick_h = s.tick_px * 12 / 10;
@@ -224,7 +230,13 @@ PlotLayout layout_plot(const PlotSpec& spec, const Viewport& panel, Font& font) 
   const int left = s.padding + (spec.y.label.empty() ? 0 : label_h + gap) +
                    max_width(font, L.y_ticks.labels, s.tick_px) + gap;
   const int top = s.padding + (spec.title.empty() ? tick_h / 2 : s.title_px * 13 / 10 + gap);
-  const int bottom = s.padding + gap + tick_h + (spec.x.label.empty() ? 0 : gap + label_h);
+  const int axis_bottom = gap + tick_h + (spec.x.label.empty() ? 0 : gap + label_h);
+  // The colour bar, its ticks and its title below the x axis's label.
+  const bool bar = spec.image && !spec.image->colorbar.empty();
+  L.colorbar_style = {s.tick_px * 9 / 10, s.label_px * 9 / 10, s.text, bar && spec.image->log10};
+  const int bar_h = std::max(6, s.tick_px * 7 / 10);
+  const int bar_room = bar ? 2 * gap + bar_h + colorbar_extra_height(L.colorbar_style, bar_h) : 0;
+  const int bottom = s.padding + axis_bottom + bar_room;
   // Room for half of the last x label, which is centred on the box's right edge.
   const int right = s.padding + s.tick_px;
   L.frame = {panel.x + left, panel.y + top, std::max(1, panel.width - left - right),
@@ -304,6 +316,11 @@ PlotLayout layout_plot(const PlotSpec& spec, const Viewport& panel, Font& font) 
         L.legend.y = L.frame.y;
       }
     }
+  }
+  if (bar) {
+    const int w = std::max(1, L.frame.width * 3 / 5);
+    L.colorbar = {L.frame.x + (L.frame.width - w) / 2,
+                  L.frame.y + L.frame.height + axis_bottom + 2 * gap, w, bar_h};
   }
   return L;
 }
@@ -455,6 +472,8 @@ PlotPass::~PlotPass() {
     context_.make_current();
     context_.gl().DeleteBuffers(1, &vbo_);
     context_.gl().DeleteVertexArrays(1, &vao_);
+    if (fbo_) context_.gl().DeleteFramebuffers(1, &fbo_);
+    if (texture_) context_.gl().DeleteTextures(1, &texture_);
   } catch (const GlError&) {
     // The context is going away anyway; its objects go with it.
   }
@@ -468,6 +487,90 @@ void PlotPass::flush(std::vector<Vertex>& v) {
                 GL_STREAM_DRAW);
   gl.DrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(v.size()));
   v.clear();
+}
+
+void PlotPass::draw_heatmap(const Heatmap& h, const PlotLayout& L) {
+  if (h.columns < 1 || h.rows < 1 ||
+      h.values.size() != static_cast<std::size_t>(h.columns) * static_cast<std::size_t>(h.rows))
+    return;
+  const GlFunctions& gl = context_.gl();
+  const int W = context_.width(), H = context_.height();
+  // The box in framebuffer coordinates (y upwards), clipped to the framebuffer.
+  const int x0 = std::max(0, L.frame.x), x1 = std::min(W, L.frame.x + L.frame.width);
+  const int y0 = std::max(0, H - (L.frame.y + L.frame.height)), y1 = std::min(H, H - L.frame.y);
+  const int w = x1 - x0, hh = y1 - y0;
+  if (w <= 0 || hh <= 0) return;
+  // The cells [first, last) each pixel averages along one axis, from the pixel's edges in data
+  // units: those whose centres it covers, or the one under its centre; none outside the grid.
+  struct Span {
+    int first = 0, last = 0;
+  };
+  const auto spans = [](int n, double lo, double hi, auto edge, int pixels) {
+    std::vector<Span> out(static_cast<std::size_t>(pixels));
+    for (int i = 0; i < pixels; ++i) {
+      double a = (edge(i) - lo) / (hi - lo) * n, b = (edge(i + 1) - lo) / (hi - lo) * n;
+      if (a > b) std::swap(a, b);
+      const double centre = 0.5 * (a + b);
+      if (!(centre >= 0 && centre < n)) continue;
+      int first = std::max(0, static_cast<int>(std::ceil(a - 0.5)));
+      int last = std::min(n, static_cast<int>(std::ceil(b - 0.5)));
+      if (last <= first) first = static_cast<int>(centre), last = first + 1;
+      out[static_cast<std::size_t>(i)] = {first, last};
+    }
+    return out;
+  };
+  const std::vector<Span> cols = spans(
+      h.columns, h.x0, h.x1, [&](int i) { return L.x.from_pixel(x0 + i); }, w);
+  // Framebuffer row y0 + j is image row H - 1 - (y0 + j): its lower edge is image y H - (y0 + j).
+  const std::vector<Span> rows = spans(
+      h.rows, h.y0, h.y1, [&](int j) { return L.y.from_pixel(H - (y0 + j)); }, hh);
+  GLint target = 0;
+  gl.GetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
+  pixels_.resize(static_cast<std::size_t>(w) * hh * 4);
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(target));
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  gl.ReadPixels(x0, y0, w, hh, GL_RGBA, GL_UNSIGNED_BYTE, pixels_.data());
+  const auto colour_value = [&](double v) {
+    if (!h.log10) return v;
+    return v > 0 ? std::log10(v) : kNaN;
+  };
+  for (int j = 0; j < hh; ++j) {
+    const Span r = rows[static_cast<std::size_t>(j)];
+    if (r.last <= r.first) continue;
+    for (int i = 0; i < w; ++i) {
+      const Span c = cols[static_cast<std::size_t>(i)];
+      if (c.last <= c.first) continue;
+      double sum = 0;
+      int n = 0;
+      for (int rr = r.first; rr < r.last; ++rr)
+        for (int cc = c.first; cc < c.last; ++cc) {
+          const double v = colour_value(h.values[static_cast<std::size_t>(rr) * h.columns + cc]);
+          if (std::isfinite(v)) sum += v, ++n;
+        }
+      if (n == 0) continue;
+      const Rgba8 col = h.map->map8(sum / n, h.lo, h.hi);
+      std::uint8_t* p = &pixels_[(static_cast<std::size_t>(j) * w + i) * 4];
+      p[0] = col.r, p[1] = col.g, p[2] = col.b, p[3] = 255;
+    }
+  }
+  if (!fbo_) gl.GenFramebuffers(1, &fbo_);
+  if (!texture_) gl.GenTextures(1, &texture_);
+  gl.BindTexture(GL_TEXTURE_2D, texture_);
+  gl.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  if (w != texture_w_ || hh != texture_h_) {
+    gl.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, hh, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    texture_w_ = w, texture_h_ = hh;
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_);
+    gl.FramebufferTexture2D(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, texture_, 0);
+  }
+  gl.TexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, hh, GL_RGBA, GL_UNSIGNED_BYTE, pixels_.data());
+  gl.BindTexture(GL_TEXTURE_2D, 0);
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_);
+  gl.Disable(GL_SCISSOR_TEST);
+  gl.BlitFramebuffer(0, 0, w, hh, x0, y0, x1, y1, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  gl.Enable(GL_SCISSOR_TEST);
+  gl.BindFramebuffer(GL_READ_FRAMEBUFFER, static_cast<GLuint>(target));
+  context_.check("drawing a heatmap");
 }
 
 void PlotPass::draw(const PlotSpec& spec, const PlotLayout& L) {
@@ -488,6 +591,7 @@ void PlotPass::draw(const PlotSpec& spec, const PlotLayout& L) {
   b.rect(L.panel, st.background);
   b.rect(L.frame, st.frame_fill);
   flush(v);
+  if (spec.image) draw_heatmap(*spec.image, L);
 
   // Data, clipped to the box.
   set_scissor(gl, H, L.frame);
@@ -678,6 +782,9 @@ void draw_plot_text(Image& image, Font& font, const PlotSpec& spec, const PlotLa
     font.draw(image, x, L.panel.y + s.padding + font.measure(title, s.title_px).ascent, title, px,
               s.text);
   }
+  if (spec.image && L.colorbar.width > 0)
+    draw_colorbar(image, font, *spec.image->map, spec.image->lo, spec.image->hi, L.colorbar,
+                  spec.image->colorbar, L.colorbar_style);
   if (L.legend.width > 0) {
     const int pad = std::max(2, L.legend_px / 2);
     const int mid = L.legend_px * 36 / 100;

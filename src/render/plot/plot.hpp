@@ -1,7 +1,8 @@
 #pragma once
 // 2D plot panels drawn by gpf itself: an axes box with linear or log10 axes, round tick values
 // and their labels, axis labels and a title (Font markup: "u_x/σ", "β_w"), a legend, and series
-// drawn as anti-aliased polylines (solid or dashed), markers with error bars, or step histograms.
+// drawn as anti-aliased polylines (solid or dashed), markers with error bars, or step histograms,
+// optionally over a colour image of gridded values with its colour bar (Heatmap).
 //
 // Two clients: standalone figures (gpf plot, gpf figures) and live panels burned into movie
 // frames over the disks. Both go through the same three steps, so that a panel can share a
@@ -16,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "render/frame/colorbar.hpp"  // decade_label, tick_label
+#include "render/frame/colormap.hpp"
 #include "render/frame/image.hpp"
 #include "render/frame/text.hpp"
 #include "render/gl/disk_pass.hpp"  // Viewport
@@ -74,10 +77,25 @@ struct PlotStyle {
   static PlotStyle overlay(int height);
 };
 
+// A colour image filling its part of the axes box, under the series: values on a regular grid of
+// columns x rows over [x0, x1] x [y0, y1] in data units (row 0 at y0). Each pixel shows the mean
+// of the cells whose centres it covers, or else the cell under its centre, so a grid finer than
+// the pixels is box-filtered rather than aliased. Unset axis ends default to the grid's extent.
+struct Heatmap {
+  int columns = 0, rows = 0;
+  std::vector<double> values;  // [rows][columns]; NaN cells leave the box's fill showing
+  double x0 = 0, x1 = 1, y0 = 0, y1 = 1;
+  const Colormap* map = &Colormap::viridis();
+  double lo = 0, hi = 1;  // colour range, of log10(value) when log10 is set
+  bool log10 = false;     // colours by log10 of the values (values <= 0 are missing)
+  std::string colorbar;   // title of a colour bar under the x axis; empty: no bar
+};
+
 struct PlotSpec {
   std::string title;  // Font markup; empty: none
   Axis x, y;
   std::vector<Series> series;
+  std::optional<Heatmap> image;
   LegendPosition legend = LegendPosition::automatic;
   PlotStyle style;
 };
@@ -97,8 +115,6 @@ Ticks linear_ticks(double lo, double hi, int target);
 // range of less than 2.5 decades gets 1, 2, 5 x 10^k as plain numbers (or linear ticks if even
 // those are fewer than three).
 Ticks log_ticks(double lo, double hi);
-// "10⁻³", "10⁰", "10²": the decade's label with superscript digits.
-std::string decade_label(int exponent);
 
 // The range an axis shows: its fixed ends, otherwise the data's (values of all series, with
 // their error bars for y). Always lo < hi: an empty or one-value range is widened around the
@@ -115,6 +131,8 @@ struct AxisMap {
   double p0 = 0, p1 = 1;  // image coordinates of lo and hi (p1 < p0 for a y axis)
   // NaN for a value a log axis cannot show (<= 0).
   double to_pixel(double v) const;
+  // The inverse of to_pixel.
+  double from_pixel(double p) const;
 };
 
 // Where everything of a panel goes, in image pixels (top-left origin).
@@ -127,6 +145,8 @@ struct PlotLayout {
   int legend_row = 0, legend_sample = 0;  // legend row height and line-sample width
   int legend_px = 0;                      // legend font size (style's, or smaller to fit)
   std::vector<int> legend_entries;        // indices of the series listed, in order
+  Viewport colorbar;                      // the heatmap's colour bar; zero size when none
+  ColorbarStyle colorbar_style;
 };
 
 // Lays out a panel into the viewport: margins for tick labels, axis labels and title, measured
@@ -149,14 +169,20 @@ class PlotPass {
 
  private:
   void flush(std::vector<Vertex>& vertices);
+  void draw_heatmap(const Heatmap& image, const PlotLayout& layout);
   GlContext& context_;
   std::unique_ptr<ShaderProgram> program_;
   int u_target_ = -1;
   unsigned vao_ = 0, vbo_ = 0;
+  // The heatmap is coloured on the CPU and copied in through a texture (as the CPU disk path).
+  unsigned texture_ = 0, fbo_ = 0;
+  int texture_w_ = 0, texture_h_ = 0;
+  std::vector<std::uint8_t> pixels_;
 };
 
-// Blends the panel's text (tick labels, axis labels, title, legend labels) into image, which
-// holds the framebuffer read back after PlotPass::draw. The y label is drawn rotated.
+// Blends the panel's text (tick labels, axis labels, title, legend labels) and the heatmap's
+// colour bar into image, which holds the framebuffer read back after PlotPass::draw. The y
+// label is drawn rotated.
 void draw_plot_text(Image& image, Font& font, const PlotSpec& spec, const PlotLayout& layout);
 
 // An image of fixed size with its own GL context, font and pass, for drawing many figures in a
