@@ -117,6 +117,7 @@ add_library(gpf_render STATIC
   src/render/frame/window_stats.cpp
   src/render/plot/panel_layout.cpp
   src/render/plot/overlay.cpp
+  src/render/plot/wave_plots.cpp
   src/render/output/movie_writer.cpp
   src/render/output/movie_concat.cpp
   src/render/output/frame_queue.cpp
@@ -138,6 +139,7 @@ add_library(gpf_run STATIC
   src/run/run_file.cpp
   src/run/run_report.cpp
   src/run/wave_output.cpp
+  src/run/wave_pictures.cpp
   src/run/frame_session.cpp
   src/run/progress.cpp)
 target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render
@@ -199,7 +201,7 @@ if(BUILD_TESTING)
   target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
-  gpf_test(test_run tests/run/test_run_job.cpp)
+  gpf_test(test_run tests/run/test_run_job.cpp tests/run/test_wave_pictures.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)
   # The reduced reproduction of the paper's qualitative claims (full one: scripts/reproduce.sh).
   gpf_test(test_reproduction tests/reproduction/test_claims.cpp)
@@ -209,7 +211,8 @@ if(BUILD_TESTING)
   add_dependencies(test_reproduction gpf)
   gpf_test(test_render tests/render/test_render.cpp tests/render/test_frame.cpp
     tests/render/test_plot.cpp tests/render/test_camera.cpp tests/render/test_spacetime.cpp
-    tests/render/test_reference.cpp tests/render/test_disk_paths.cpp)
+    tests/render/test_reference.cpp tests/render/test_disk_paths.cpp
+    tests/render/test_wave_plots.cpp)
   target_link_libraries(test_render PRIVATE gpf_render)
   # Reads movies back with libavformat/libavcodec, independently of the writer.
   gpf_test(test_movie tests/render/test_movie.cpp)

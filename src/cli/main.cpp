@@ -102,10 +102,17 @@ int main(int argc, char** argv) {
   CLI::App* plot_cmd = app.add_subcommand(
       "plot", "Draw one run's distributions, profiles, correlations or tails as a PNG");
   plot_cmd->add_option("file", plot.file, "The run: DIR/run.h5 or DIR")->required();
-  plot_cmd->add_option("--what", plot.what, "vdf, profiles, gx, cxx or tails")->required();
+  plot_cmd
+      ->add_option("--what", plot.what,
+                   "vdf, profiles, gx, cxx, tails; density waves: spacetime, structure, spectrum")
+      ->required();
   plot_cmd->add_option("--bins", plot.bins,
                        "Bins to draw, 1..N across the channel, 1 and N at the walls (default "
                        "1,5,9)");
+  plot_cmd->add_option("--band", plot.band,
+                       "Density waves: the band of [waves], 0 (the whole width, default) first");
+  plot_cmd->add_option("--frame", plot.frame,
+                       "spacetime: lab, mean_flow (default) or wave (the phase speed's)");
   plot_cmd->add_option("--out", plot.out, "PNG file (default: DIR/plot-<what>.png)");
   plot_cmd->add_option("--size", plot.size, "Image size WIDTHxHEIGHT (default 1600x1200)");
   plot_cmd->add_option("--gl", plot.gl, "GL backend: auto, osmesa or egl (default auto)");

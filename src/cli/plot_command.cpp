@@ -4,18 +4,79 @@
 
 #include <array>
 #include <exception>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
 #include "cli/plot_panels.hpp"
 #include "cli/run_command.hpp"
+#include "h5md/h5md_reader.hpp"
 #include "render/output/png_writer.hpp"
+#include "run/wave_output.hpp"
+#include "run/wave_pictures.hpp"
 
 namespace gpf {
 
 namespace {
-constexpr std::array<const char*, 5> kKinds = {"vdf", "profiles", "gx", "cxx", "tails"};
+constexpr std::array<const char*, 8> kKinds = {"vdf",   "profiles",  "gx",        "cxx",
+                                               "tails", "spacetime", "structure", "spectrum"};
+
+bool is_wave_kind(const std::string& what) {
+  return what == "spacetime" || what == "structure" || what == "spectrum";
 }
+
+// The density-wave pictures, from /observables/waves of the run: the band's field for the
+// space-time diagram, its stored analysis for all three.
+int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
+              const std::filesystem::path& out, int width, int height, GlBackend backend) {
+  SpacetimeFrame frame = SpacetimeFrame::mean_flow;
+  try {
+    frame = parse_spacetime_frame(o.frame);
+  } catch (const std::invalid_argument& e) {
+    fmt::print(stderr, "gpf plot: error: --frame: {}\n", e.what());
+    return kExitUsage;
+  }
+  std::vector<WaveBandRecord> bands;
+  std::optional<WaveAnalysis> analysis;
+  render::PlotSpec spec;
+  try {
+    const H5mdReader reader(file);
+    bands = read_wave_field(reader);
+    if (bands.empty())
+      throw std::runtime_error(fmt::format(
+          "{}: holds no density-wave field (/observables/waves); run the scene with [waves] "
+          "enabled = true",
+          file.string()));
+    if (o.band < 0 || static_cast<std::size_t>(o.band) >= bands.size()) {
+      fmt::print(stderr,
+                 "gpf plot: error: --band {}: the run has bands 0..{} (0: the whole width, then "
+                 "waves.bands) ({})\n",
+                 o.band, bands.size() - 1, file.string());
+      return kExitUsage;
+    }
+    const WaveBandRecord& band = bands[static_cast<std::size_t>(o.band)];
+    analysis = read_wave_analysis(reader, static_cast<std::size_t>(o.band));
+    if (!analysis && o.what != "spacetime")
+      throw std::runtime_error(fmt::format(
+          "{}: band {} ({}) was not analysed (too few samples of the field); no {} to draw",
+          file.string(), o.band, band_name(band), o.what == "structure" ? "S(k)" : "P(k, \u03c9)"));
+    std::string prefix = run_title(file);
+    prefix = prefix.substr(0, prefix.find(':'));  // the run's name: the band says the rest
+    if (o.what == "spacetime")
+      spec = wave_spacetime_spec(band, analysis ? &*analysis : nullptr, frame, prefix, height);
+    else if (o.what == "structure")
+      spec = wave_structure_spec(band, *analysis, prefix, height);
+    else
+      spec = wave_spectrum_spec(band, *analysis, prefix, height);
+    render::write_png(out, render::render_plot(spec, width, height, backend));
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "gpf plot: error: {}\n", e.what());
+    return kExitFailure;
+  }
+  fmt::print("{}\n", out.string());
+  return kExitOk;
+}
+}  // namespace
 
 std::string plot_kinds() {
   std::string s;
@@ -65,6 +126,10 @@ int plot_command(const PlotOptions& o) {
   }
   std::filesystem::path file = o.file;
   if (std::filesystem::is_directory(file)) file /= "run.h5";
+  if (is_wave_kind(o.what))
+    return wave_plot(
+        o, file, o.out.empty() ? file.parent_path() / fmt::format("plot-{}.png", o.what) : o.out,
+        width, height, backend);
   RunData run;
   try {
     run = load_run(file);

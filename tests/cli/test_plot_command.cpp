@@ -55,6 +55,10 @@ class PlotCommand : public ::testing::Test {
     fs::create_directories(dir_);
     std::ofstream(dir_ / "tiny.toml") << base_scene(0.9);
     run_ok_ = gpf("run tiny.toml --out run --quiet").status == 0;
+    // The same with its density-wave field and a second band, for the wave pictures.
+    std::ofstream(dir_ / "waves.toml") << base_scene(0.9) << "[waves]\nenabled = true\n"
+                                       << "bands = [[4, 6]]\n";
+    run_ok_ = run_ok_ && gpf("run waves.toml --out waves --quiet").status == 0;
   }
   static void TearDownTestSuite() {
     std::error_code ec;
@@ -101,6 +105,32 @@ TEST_F(PlotCommand, EveryKindMakesAPngOfTheRequestedSize) {
   ASSERT_EQ(o.status, 0) << o.err;
   EXPECT_EQ(gpf::render::read_png(dir_ / "run" / "plot-profiles.png").width, 320);
   fs::remove(dir_ / "run" / "plot-profiles.png");
+}
+
+TEST_F(PlotCommand, DensityWavePicturesInEveryFrameAndBand) {
+  const std::vector<std::string> args = {"--what spacetime", "--what spacetime --frame lab",
+                                         "--what spacetime --frame wave --band 1",
+                                         "--what structure", "--what spectrum --band 1"};
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const fs::path out = dir_ / ("wave" + std::to_string(i) + ".png");
+    const Outcome o = gpf("plot waves " + args[i] + " --size 640x480 --out " + out.string());
+    ASSERT_EQ(o.status, 0) << args[i] << ": " << o.err;
+    const gpf::render::Image im = gpf::render::read_png(out);
+    EXPECT_EQ(im.width, 640) << args[i];
+    EXPECT_EQ(im.height, 480) << args[i];
+    EXPECT_GT(distinct_colours(im), 10) << args[i];
+  }
+  const Outcome o = gpf("plot waves --what structure --size 320x240");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(gpf::render::read_png(dir_ / "waves" / "plot-structure.png").width, 320);
+}
+
+TEST_F(PlotCommand, DensityWavePicturesRefuseWhatTheRunCannotShow) {
+  expect_refused("waves --what spacetime --frame comoving", 2,
+                 "--frame: \"comoving\" is not a frame; allowed: \"lab\", \"mean_flow\"");
+  expect_refused("waves --what spectrum --band 2", 2, "--band 2: the run has bands 0..1");
+  expect_refused("waves --what structure --band -1", 2, "--band -1");
+  expect_refused("run --what spacetime", 1, "holds no density-wave field (/observables/waves)");
 }
 
 TEST_F(PlotCommand, BadInputIsOneErrorLineAndNoFile) {
