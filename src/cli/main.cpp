@@ -58,6 +58,11 @@ int main(int argc, char** argv) {
       ->add_option("--wall-depth", render.wall_depth,
                    "The band of y in d next to the wall a wall camera shows (render.wall_depth)")
       ->type_name("D");
+  render_cmd
+      ->add_option("--comoving-velocity", render.comoving_velocity,
+                   "Camera moving at V (render.comoving_velocity, with render.comoving), or "
+                   "'waves': at the phase speed run.h5 measured")
+      ->type_name("V|waves");
   render_cmd->add_option("--out", render.out, "Output directory (default: DIR/render/)");
   render_cmd->add_option("--gl", render.gl, "OpenGL backend: auto, osmesa or egl (render.gl)");
   render_cmd

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <cstdlib>
 #include <optional>
 #include <stdexcept>
@@ -15,6 +16,7 @@
 #include "render/output/movie_writer.hpp"
 #include "render/output/png_writer.hpp"
 #include "run/frame_session.hpp"
+#include "run/wave_pictures.hpp"
 #include "scene/scene.hpp"
 
 namespace gpf {
@@ -94,6 +96,41 @@ bool flag_overrides(const RenderOptions& o, std::vector<std::string>& out) {
     }
     out.push_back(fmt::format("render.wall_depth={}", *d));
   }
+  // "waves" is resolved once the file is open (comoving_velocity_override).
+  if (!o.comoving_velocity.empty() && o.comoving_velocity != "waves") {
+    const auto v = parse_number(o.comoving_velocity);
+    if (!v) {
+      print_error(fmt::format(
+          "--comoving-velocity {} is not a number or \"waves\"; allowed: V in sqrt(g d), finite "
+          "(render.comoving_velocity), or waves (the phase speed of band 0 in run.h5)",
+          o.comoving_velocity));
+      return false;
+    }
+    out.push_back("render.comoving=true");
+    out.push_back(fmt::format("render.comoving_velocity={}", *v));
+  }
+  return true;
+}
+
+// --comoving-velocity waves: the phase speed that run.h5's [waves] analysis measured for band 0
+// (the whole width), as render.* overrides; false after one error line if there is none.
+bool comoving_velocity_override(const H5mdReader& reader, std::vector<std::string>& out) {
+  std::optional<WaveAnalysis> a;
+  try {
+    a = read_wave_analysis(reader, 0);
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return false;
+  }
+  if (!a || !std::isfinite(a->phase_speed)) {
+    print_error(fmt::format(
+        "--comoving-velocity waves: {} holds no measured phase speed (run the scene with [waves] "
+        "enabled = true, long enough for its analysis); give a number instead",
+        reader.path().string()));
+    return false;
+  }
+  out.push_back("render.comoving=true");
+  out.push_back(fmt::format("render.comoving_velocity={}", a->phase_speed));
   return true;
 }
 
@@ -163,6 +200,8 @@ int render_command(const RenderOptions& o) {
                             o.run.string()));
     return kExitFailure;
   }
+  if (o.comoving_velocity == "waves" && !comoving_velocity_override(*reader, flag_sets))
+    return kExitFailure;
 
   std::string text;
   std::vector<std::string> overrides;

@@ -14,6 +14,7 @@ struct RenderOptions {
   std::string camera;                  // --camera NAME: render.camera
   std::string x_range;                 // --x-range X0,X1: render.x_range
   std::string wall_depth;              // --wall-depth D: render.wall_depth
+  std::string comoving_velocity;       // --comoving-velocity V|waves: render.comoving_velocity
   std::string gl;                      // --gl: render.gl
   std::vector<std::string> overrides;  // --set render.key=value / movie.key=value
   bool movie = false;                  // --movie: also OUT/movie.mp4

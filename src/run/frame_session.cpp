@@ -106,7 +106,10 @@ const render::Image& FrameSession::draw(const Snapshot& snap, double cpp) {
   const RenderSettings& r = scene_.render;
   const render::FrameState state = state_of(snap);
   double offset = 0;
-  if (r.comoving) {
+  if (r.comoving && r.comoving_velocity) {
+    offset = render::constant_velocity_offset(*r.comoving_velocity, snap.time, snap.length);
+    comoving_ = {offset, snap.time, *r.comoving_velocity, true};  // offset() reports it
+  } else if (r.comoving) {
     const double mean = render::band_mean_velocity(snap.y, snap.vx, snap.width, scene_.stats.bins,
                                                    r.comoving_bins.lo, r.comoving_bins.hi);
     offset = comoving_.advance(snap.time, mean, snap.length);

@@ -4,6 +4,7 @@
 // the structs below hold the values read. An unknown key, a wrong type or a value out of range is
 // a SceneError naming file, key and the allowed values.
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <variant>
@@ -63,7 +64,8 @@ struct RenderSettings {
   WallSide wall = WallSide::bottom;
   double wall_depth = 6;  // or the whole width of a narrower channel
   bool comoving = false;
-  BinBand comoving_bins;  // hi = 0: stats.bins (filled in by the reader)
+  BinBand comoving_bins;                    // hi = 0: stats.bins (filled in by the reader)
+  std::optional<double> comoving_velocity;  // set: the co-moving camera moves at this velocity
   bool bin_lines = false, bin_numbers = false;
   bool spacetime = false;  // DIR/spacetime.png
   BinBand spacetime_bins;

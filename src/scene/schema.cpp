@@ -52,6 +52,15 @@ constexpr std::string_view kPresets[] = {"ultrafast", "superfast", "veryfast", "
     Kind::real, [](Scene& s, const Value& v) { s.m = std::get<double>(v); }, \
         [](const Scene& s) -> Value { return s.m; }                          \
   }
+// A number that may be absent (std::optional<double>): absent reads back as NaN, which the JSON
+// echo writes as null and the bounds refuse as a value.
+#define GPF_OPTIONAL_REAL(m)                                                 \
+  Binding {                                                                  \
+    Kind::real, [](Scene& s, const Value& v) { s.m = std::get<double>(v); }, \
+        [](const Scene& s) -> Value {                                        \
+          return s.m.value_or(std::numeric_limits<double>::quiet_NaN());     \
+        }                                                                    \
+  }
 #define GPF_BOOL(m)                                                           \
   Binding {                                                                   \
     Kind::boolean, [](Scene& s, const Value& v) { s.m = std::get<bool>(v); }, \
@@ -333,15 +342,26 @@ const std::vector<SectionSpec>& sections() {
        .meaning = "Moves the camera along x with the flow, so that a plug travelling with it "
                   "stands still: the camera's x offset X is the integral of the mean c_x of the "
                   "disks in `comoving_bins` over time, by the trapezoidal rule between "
-                  "consecutive frames, X = 0 at the first frame, kept in [0, L). Deterministic (a "
-                  "resumed run stores X in its checkpoint). `window` and `wall` cameras move "
-                  "their `x_range` by X."},
+                  "consecutive frames, X = 0 at the first frame, kept in [0, L); or, with "
+                  "`comoving_velocity`, X = comoving_velocity t. Deterministic (a resumed run "
+                  "stores X in its checkpoint). `window` and `wall` cameras move their `x_range` "
+                  "by X."},
       {.section = "render", .key = "comoving_bins", .field = GPF_BAND(render.comoving_bins),
        .unit = "bins", .allowed = "[lo, hi], integers 1 <= lo <= hi <= stats.bins, e.g. [9, 10]",
        .default_text = "[1, stats.bins]",
        .meaning = "The bins (1 at y = 0) whose disks' mean c_x moves a co-moving camera: all of "
                   "them follow the mean flow; the centre bins (e.g. [8, 11] of 18) follow a "
                   "plug."},
+      {.section = "render", .key = "comoving_velocity",
+       .field = GPF_OPTIONAL_REAL(render.comoving_velocity), .unit = "sqrt(g d)",
+       .bounds = open(-kInf, kInf),
+       .allowed = "a finite number, e.g. comoving_velocity = 2.5 (negative: upstream)",
+       .default_text = "(none)",
+       .meaning = "With `comoving = true`: the camera moves at this constant velocity instead of "
+                  "the mean c_x of `comoving_bins`, X = comoving_velocity t (t from the start of "
+                  "the run) kept in [0, L), so that density waves moving at their phase speed "
+                  "stand still (`gpf render --comoving-velocity waves` takes the phase speed "
+                  "measured by `[waves]`). Ignored without `comoving = true`."},
       {.section = "render", .key = "bin_lines", .field = GPF_BOOL(render.bin_lines),
        .allowed = "true or false",
        .meaning = "Dashed lines between the `stats.bins` bins, over the disks."},
@@ -434,6 +454,7 @@ const std::vector<SectionSpec>& sections() {
 #undef GPF_INT
 #undef GPF_REAL
 #undef GPF_BOOL
+#undef GPF_OPTIONAL_REAL
 #undef GPF_STRING
 #undef GPF_NAMED_STRING
 #undef GPF_CHOICE

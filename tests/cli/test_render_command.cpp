@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -172,6 +174,55 @@ TEST_F(RenderCommand, XRangeAndWallDepthFlagsAreTheSceneKeys) {
   o = gpf(size + "--out window2 --camera window --x-range 6,18");
   ASSERT_EQ(o.status, 0) << o.err;
   EXPECT_NE(frame("window"), frame("window2"));
+}
+
+TEST_F(RenderCommand, ComovingVelocityIsTheSceneKeysOrThePhaseSpeedOfTheWaves) {
+  const std::string size =
+      "render run/run.h5 --quiet --set render.width=160 --set render.height=90 ";
+  Outcome o = gpf(size + "--out vflag --comoving-velocity 3.5");
+  ASSERT_EQ(o.status, 0) << o.err;
+  o = gpf(size + "--out vset --set render.comoving=true --set render.comoving_velocity=3.5");
+  ASSERT_EQ(o.status, 0) << o.err;
+  o = gpf(size + "--out vmean --set render.comoving=true");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const auto frame = [&](const std::string& out) {
+    return gpf_test::read_text(dir() / "work" / out / "frames/frame_000002.png");
+  };
+  EXPECT_EQ(frame("vflag"), frame("vset"));
+  EXPECT_NE(frame("vflag"), frame("vmean"));  // not the mean flow's camera
+  const auto one_line = [](const Outcome& out) {
+    EXPECT_EQ(std::count(out.err.begin(), out.err.end(), '\n'), 1) << out.err;
+  };
+  o = gpf("render run/run.h5 --comoving-velocity fast");
+  EXPECT_EQ(o.status, 2);
+  EXPECT_NE(o.err.find("--comoving-velocity fast is not a number or \"waves\""), std::string::npos)
+      << o.err;
+  one_line(o);
+  // This run has no [waves]: nothing measured to move with.
+  o = gpf("render run/run.h5 --comoving-velocity waves");
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("holds no measured phase speed"), std::string::npos) << o.err;
+  one_line(o);
+}
+
+TEST_F(RenderCommand, ComovingVelocityWavesTakesThePhaseSpeedOfBandZero) {
+  std::ofstream(dir() / "waves.toml") << kScene << "[waves]\nenabled = true\n";
+  // Long enough for the analysis (8 blocks of 8 rows), with few frames.
+  Outcome o = gpf("run '" + (dir() / "waves.toml").string() +
+                  "' --out waves --quiet --set run.sample=500 --set output.trajectory_every=4");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const double c = gpf::H5mdReader(dir() / "work" / "waves" / "run.h5")
+                       .read("waves/band_0/analysis/phase_speed")
+                       .values.at(0);
+  ASSERT_TRUE(std::isfinite(c));
+  o = gpf("render waves/run.h5 --quiet --out wv --comoving-velocity waves");
+  ASSERT_EQ(o.status, 0) << o.err;
+  char number[64];
+  std::snprintf(number, sizeof number, "%.17g", c);
+  o = gpf(std::string("render waves/run.h5 --quiet --out wn --comoving-velocity ") + number);
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(gpf_test::read_text(dir() / "work" / "wv" / "frames/frame_000002.png"),
+            gpf_test::read_text(dir() / "work" / "wn" / "frames/frame_000002.png"));
 }
 
 TEST_F(RenderCommand, XRangeAndWallDepthErrorsNameTheFlagOrTheKey) {

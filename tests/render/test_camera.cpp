@@ -153,6 +153,24 @@ TEST(Camera, CoMovingOffsetIsTheTrapezoidalIntegralOfTheMeanVelocity) {
   EXPECT_DOUBLE_EQ(off.advance(7.0, -5.0, 10), 9.0);  // - 6, wrapped into [0, 10)
 }
 
+TEST(Camera, AConstantVelocityCameraIsAtVTimesTModL) {
+  // V t mod L, in [0, L), for either sign and for times many channel lengths on; fmod is exact,
+  // so the only round-off is that of the product V t (relative 1e-16 of it).
+  for (double V : {2.5, -2.5, 106.98736143629395, 0.0})
+    for (double t : {0.0, 0.3, 3.9, 17.0, 1234.5678})
+      for (double L : {10.0, 760.02}) {
+        const double x = constant_velocity_offset(V, t, L);
+        EXPECT_GE(x, 0.0);
+        EXPECT_LT(x, L);
+        const double want = V * t - L * std::floor(V * t / L);
+        EXPECT_NEAR(x, want < L ? want : 0.0, 1e-12 * std::max(1.0, std::fabs(V * t)))
+            << V << " " << t << " " << L;
+      }
+  EXPECT_DOUBLE_EQ(constant_velocity_offset(2.5, 3.9, 10), 9.75);
+  EXPECT_DOUBLE_EQ(constant_velocity_offset(2.5, 4.0, 10), 0.0);
+  EXPECT_DOUBLE_EQ(constant_velocity_offset(-2.5, 1.0, 10), 7.5);
+}
+
 TEST(Camera, BandMeanVelocityUsesOnlyTheChosenBins) {
   const std::vector<double> y = {0.5, 1.5, 2.5, 3.5}, vx = {1, 2, 3, 10};
   EXPECT_DOUBLE_EQ(band_mean_velocity(y, vx, 4, 4, 1, 4), 4.0);

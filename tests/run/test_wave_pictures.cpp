@@ -1,5 +1,6 @@
-// The density-wave pictures of a run: DIR/spacetime.png from a band's field has the frame's
-// size; the waves' frame needs a phase speed.
+// The density-wave pictures of a run and the camera that moves with the waves: a frame session
+// with render.comoving_velocity puts its camera at V t mod L; DIR/spacetime.png from a band's
+// field has the frame's size; the waves' frame needs a phase speed.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -8,9 +9,68 @@
 #include <stdexcept>
 
 #include "render/output/png_writer.hpp"
+#include "run/frame_session.hpp"
 #include "run/wave_pictures.hpp"
+#include "scene/scene.hpp"
 
 namespace gpf {
+namespace {
+
+Scene camera_scene(const std::string& extra) {
+  return parse_scene(R"(name = "camera"
+[system]
+particles = 40
+width = 6
+area_fraction = 0.3
+[render]
+every = 1
+width = 160
+height = 90
+comoving = true
+)" + extra,
+                     "camera.toml");
+}
+
+Snapshot disks_at(double t, const Scene& s) {
+  Snapshot snap;
+  snap.time = t;
+  snap.length = s.engine.length;
+  snap.width = s.engine.width;
+  for (int i = 0; i < 40; ++i) {
+    snap.x.push_back(0.4 * i);
+    snap.y.push_back(1 + 0.1 * i);
+    snap.vx.push_back(7.0);  // the mean c_x, which the constant velocity must ignore
+    snap.vy.push_back(0);
+  }
+  return snap;
+}
+
+}  // namespace
+
+TEST(WaveCamera, ComovingVelocityMovesTheCameraAtVTimesTModL) {
+  const Scene s = camera_scene("comoving_velocity = -2.5\n");
+  ASSERT_TRUE(s.render.comoving_velocity.has_value());
+  std::unique_ptr<FrameSession> session;
+  try {
+    session = std::make_unique<FrameSession>(s);
+  } catch (const std::runtime_error& e) {
+    GTEST_SKIP() << e.what();
+  }
+  const double L = s.engine.length;
+  for (double t : {0.7, 5.3, 41.0, 1234.5}) {
+    session->draw(disks_at(t, s), 0);
+    double want = std::fmod(-2.5 * t, L);
+    if (want < 0) want += L;
+    // fmod is exact: the one rounding is that of the product -2.5 t.
+    EXPECT_NEAR(session->offset(), want, 1e-12 * std::max(1.0, 2.5 * t)) << t;
+  }
+  // Without comoving_velocity the mean c_x moves it: 7 (t1 - t0) from the first frame.
+  FrameSession mean_flow(camera_scene(""));
+  mean_flow.draw(disks_at(1.0, s), 0);
+  mean_flow.draw(disks_at(1.5, s), 0);
+  EXPECT_NEAR(mean_flow.offset(), 3.5, 1e-12);
+}
+
 namespace {
 
 // A band of 32 columns and 24 rows with a bump moving at 1.5 d per time in the lab.

@@ -694,6 +694,7 @@ kind = "T"
   EXPECT_FALSE(s.render.panels[1].at_auto);
   EXPECT_DOUBLE_EQ(s.render.panels[1].at[3], 0.4);
   EXPECT_EQ(name_of(s.render.panels[2].kind), "T");
+  EXPECT_FALSE(s.render.comoving_velocity.has_value());  // absent: the mean c_x moves it
   // --set takes the same values, panels too.
   const Scene o =
       parse("name = \"x\"\n", {"render.every=1", "render.camera=window", "render.x_range=[0, 10]",
@@ -701,6 +702,20 @@ kind = "T"
   EXPECT_EQ(name_of(o.render.camera), "window");
   ASSERT_EQ(o.render.panels.size(), 1u);
   EXPECT_EQ(o.render.panels[0].bins, std::vector<int>{9});
+}
+
+TEST(SceneRender, ComovingVelocityIsAFiniteNumberOrAbsent) {
+  const Scene s =
+      parse("name = \"x\"\n[render]\nevery = 1\ncomoving = true\ncomoving_velocity = -3\n");
+  ASSERT_TRUE(s.render.comoving_velocity.has_value());
+  EXPECT_EQ(*s.render.comoving_velocity, -3.0);  // an integer is a number too
+  const Scene o = parse("name = \"x\"\n", {"render.comoving_velocity=106.9"});
+  EXPECT_DOUBLE_EQ(*o.render.comoving_velocity, 106.9);
+  const std::string n = "name = \"x\"\n[render]\nevery = 1\n";
+  expect_contains(error_of(n + "comoving_velocity = inf\n"),
+                  {"render.comoving_velocity = inf", "is out of range", "a finite number"});
+  expect_contains(error_of(n + "comoving_velocity = \"waves\"\n"),
+                  {"render.comoving_velocity = \"waves\"", "wrong type", "a finite number"});
 }
 
 TEST(SceneRender, BadCamerasBandsAndPanelsNameKeyAndAllowed) {

@@ -81,6 +81,7 @@ camera = "wall"
 x_range = [3, 20]
 wall = "top"
 comoving_bins = [4, 6]
+comoving_velocity = 2.5
 range = [-1, 2]
 panels = [{kind = "pdf_uy", bins = [1, 6]}, {kind = "nu", at = [0.1, 0.1, 0.3, 0.3]}]
 [waves]

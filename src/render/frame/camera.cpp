@@ -37,6 +37,12 @@ double ComovingOffset::advance(double t, double mean, double length) {
   return offset;
 }
 
+double constant_velocity_offset(double velocity, double t, double length) {
+  double x = std::fmod(velocity * t, length);
+  if (x < 0) x += length;
+  return x < length ? x : 0.0;  // -tiny + length can round to length itself
+}
+
 double band_mean_velocity(std::span<const double> y, std::span<const double> vx, double width,
                           int bins, int bin_lo, int bin_hi) {
   double sum = 0;

@@ -40,6 +40,10 @@ struct ComovingOffset {
   double advance(double t, double mean, double length);
 };
 
+// The offset of a camera moving at a constant velocity: X(t) = velocity t, kept in [0, length).
+// A function of t alone, so that it needs no state across frames or checkpoints.
+double constant_velocity_offset(double velocity, double t, double length);
+
 // The mean of vx over the disks whose centre y lies in bins [bin_lo, bin_hi] (1-based, of
 // `bins` equal strips across width); 0 if there are none.
 double band_mean_velocity(std::span<const double> y, std::span<const double> vx, double width,
