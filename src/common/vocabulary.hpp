@@ -22,8 +22,9 @@ enum class ColormapChoice { automatic, viridis, coolwarm };
 enum class CameraKind { channel, window, wall };
 // bottom: y = 0 (bin 1); top: y = W (the last bin).
 enum class WallSide { bottom, top };
-// An overlay panel: velocity distributions of some bins, or a profile across the channel.
-enum class PanelKind { pdf_ux, pdf_uy, Ux, T, nu };
+// An overlay panel: velocity distributions of some bins, a profile across the channel, or the
+// area fraction along it (nu_x).
+enum class PanelKind { pdf_ux, pdf_uy, Ux, T, nu, nu_x };
 // The OpenGL context; automatic tries EGL, then OSMesa.
 enum class GlBackend { osmesa, egl, automatic };
 // The mean velocity that fluctuations are taken from (docs/model.md#fluctuations).
@@ -89,12 +90,13 @@ struct NameTable<WallSide> {
 template <>
 struct NameTable<PanelKind> {
   static constexpr std::string_view what = "a panel kind";
-  static constexpr std::array<std::pair<PanelKind, std::string_view>, 5> entries{
+  static constexpr std::array<std::pair<PanelKind, std::string_view>, 6> entries{
       {{PanelKind::pdf_ux, "pdf_ux"},
        {PanelKind::pdf_uy, "pdf_uy"},
        {PanelKind::Ux, "Ux"},
        {PanelKind::T, "T"},
-       {PanelKind::nu, "nu"}}};
+       {PanelKind::nu, "nu"},
+       {PanelKind::nu_x, "nu_x"}}};
 };
 template <>
 struct NameTable<GlBackend> {

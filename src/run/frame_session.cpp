@@ -116,7 +116,10 @@ const render::Image& FrameSession::draw(const Snapshot& snap, double cpp) {
   }
   if (window_) window_->add(state);
   if (spacetime_) spacetime_->add(state, offset);
-  if (overlay_) overlay_->set_window(window_.get());
+  if (overlay_) {
+    overlay_->set_window(window_.get());
+    overlay_->set_frame(&state, offset, r.comoving);
+  }
   const std::string caption = render::frame_caption(
       snap.time, frame_time_unit(scene_), cpp, scene_.engine.e_n, scene_.area_fraction,
       walls_ ? scene_.engine.beta_w : std::numeric_limits<double>::quiet_NaN());

@@ -395,7 +395,8 @@ const std::vector<SectionSpec>& sections() {
        .meaning = "The overlay panels show statistics over the last `window` frames (fewer at "
                   "the start)."},
       {.section = "render", .key = "panels", .field = GPF_PANELS(render.panels),
-       .allowed = "an array of tables {kind = \"pdf_ux\" | \"pdf_uy\" | \"Ux\" | \"T\" | \"nu\", "
+       .allowed = "an array of tables {kind = \"pdf_ux\" | \"pdf_uy\" | \"Ux\" | \"T\" | \"nu\" | "
+                  "\"nu_x\", "
                   "bins = [...] (pdf panels only), at = [x, y, w, h] (optional, fractions of the "
                   "frame)}, e.g. panels = [{kind = \"pdf_ux\", bins = [1, 9]}, {kind = \"Ux\"}]",
        .meaning = "Live overlay panels burned into every frame (see below); needs `every > 0`."},

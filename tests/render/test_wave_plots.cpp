@@ -1,16 +1,18 @@
 // Density-wave pictures: a travelling wave shifted into the lab, mean-flow and waves' frames, the
-// phase-speed line, and the structure factor and spectrum figures with their lines where the
-// layout's mapping puts them.
+// phase-speed line, the structure factor and spectrum figures with their lines where the
+// layout's mapping puts them, and the live nu(x) panel.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "render/output/png_writer.hpp"
+#include "render/plot/overlay.hpp"
 #include "render/plot/wave_plots.hpp"
 
 using namespace gpf::render;
@@ -295,4 +297,31 @@ TEST(WavePlots, SpectrumIsInTheLabFrameWithTheSpeedLinesWhereMapped) {
   // The colour bar under the axis label.
   EXPECT_GT(lay.colorbar.width, 0);
   EXPECT_GT(lay.colorbar.y, lay.frame.y + lay.frame.height);
+}
+
+TEST(WavePanels, NuAlongXIntegratesToTheChannelsAreaFraction) {
+  // 400 disks scattered in a 60 x 8 channel with walls; columns of about 1 d.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> ux(0, 60), uy(0.5, 7.5);
+  std::vector<double> x, y, v(400, 0.0);
+  for (int i = 0; i < 400; ++i) x.push_back(ux(rng)), y.push_back(uy(rng));
+  const FrameState s{2.0, 60, 8, true, x, y, v, v};
+  const double nu = 400 * kPi / 4 / (60 * 8);
+  for (double offset : {0.0, 17.3}) {
+    const PlotSpec p = nu_x_spec(s, offset, offset > 0, 300);
+    ASSERT_EQ(p.series.size(), 2u);
+    const Series& mean = p.series[0];
+    const Series& line = p.series[1];
+    EXPECT_EQ(mean.line, LineStyle::dashed);
+    EXPECT_NEAR(mean.y.front(), nu, 1e-12);
+    ASSERT_GE(line.x.size(), 60u);
+    EXPECT_DOUBLE_EQ(line.x.front(), 0);
+    EXPECT_DOUBLE_EQ(line.x.back(), 60);
+    // The trapezoidal integral of the drawn line over [0, L], over L: each disk's area is split
+    // exactly among columns, so this is N (pi/4) / (L W) to round-off.
+    double integral = 0;
+    for (std::size_t i = 1; i < line.x.size(); ++i)
+      integral += 0.5 * (line.y[i] + line.y[i - 1]) * (line.x[i] - line.x[i - 1]);
+    EXPECT_NEAR(integral / 60, nu, 1e-12) << offset;
+  }
 }

@@ -718,6 +718,18 @@ TEST(SceneRender, ComovingVelocityIsAFiniteNumberOrAbsent) {
                   {"render.comoving_velocity = \"waves\"", "wrong type", "a finite number"});
 }
 
+TEST(SceneRender, TheNuAlongXPanelTakesNoBins) {
+  const Scene s = parse(
+      "name = \"x\"\n[render]\nevery = 1\n"
+      "panels = [{kind = \"nu_x\", at = [0, 0.7, 1, 0.3]}, {kind = \"nu\"}]\n");
+  ASSERT_EQ(s.render.panels.size(), 2u);
+  EXPECT_EQ(s.render.panels[0].kind, PanelKind::nu_x);
+  EXPECT_EQ(name_of(s.render.panels[0].kind), "nu_x");
+  expect_contains(error_of("name = \"x\"\n[render]\nevery = 1\n"
+                           "panels = [{kind = \"nu_x\", bins = [1]}]\n"),
+                  {"render.panels[0] has bins, but a nu_x profile spans all bins"});
+}
+
 TEST(SceneRender, BadCamerasBandsAndPanelsNameKeyAndAllowed) {
   const std::string n = "name = \"x\"\n[render]\nevery = 1\n";
   expect_contains(error_of(n + "camera = \"zoom\"\n"),

@@ -83,7 +83,8 @@ wall = "top"
 comoving_bins = [4, 6]
 comoving_velocity = 2.5
 range = [-1, 2]
-panels = [{kind = "pdf_uy", bins = [1, 6]}, {kind = "nu", at = [0.1, 0.1, 0.3, 0.3]}]
+panels = [{kind = "pdf_uy", bins = [1, 6]}, {kind = "nu", at = [0.1, 0.1, 0.3, 0.3]},
+          {kind = "nu_x"}]
 [waves]
 enabled = true
 bands = [[1, 2], [5, 8]]

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "render/frame/spacetime.hpp"
 #include "render/plot/plot.hpp"
 
 namespace gpf::render {
@@ -106,6 +107,51 @@ PlotSpec profile_spec(const Panel& p, const WindowStats& w, const OverlayOptions
   return s;
 }
 
+}  // namespace
+
+PlotSpec nu_x_spec(const FrameState& st, double offset, bool comoving, int height) {
+  PlotSpec s;
+  s.style = PlotStyle::overlay(height);
+  s.legend = LegendPosition::none;
+  const double L = st.length;
+  const int columns = std::clamp(static_cast<int>(std::lround(L)), 2, 4096);
+  // The top bin includes y = W, as the statistics' bins do.
+  const std::vector<double> nu =
+      band_area_fraction(st, 0, std::nextafter(st.width, 2 * st.width + 1), columns, offset);
+  const double dx = L / columns;
+  Series line;
+  double sum = 0;
+  for (int m = 0; m < columns; ++m) {
+    line.x.push_back((m + 0.5) * dx);
+    line.y.push_back(nu[static_cast<std::size_t>(m)]);
+    sum += nu[static_cast<std::size_t>(m)];
+  }
+  // Column centres leave half a column at each end: the periodic wrap closes the line there.
+  line.x.insert(line.x.begin(), 0.0);
+  line.y.insert(line.y.begin(), 0.5 * (nu.front() + nu.back()));
+  line.x.push_back(L);
+  line.y.push_back(0.5 * (nu.front() + nu.back()));
+  line.colour = series_colour(5);
+  line.line_px = std::max(1.5, height / 200.0);
+  const double mean = sum / columns;
+  Series m;
+  m.x = {0, L};
+  m.y = {mean, mean};
+  m.colour = {235, 235, 235, 255};
+  m.line = LineStyle::dashed;
+  m.line_px = std::max(1.0, height / 300.0);
+  m.dash_px = std::max(4.0, height / 40.0);
+  s.series = {std::move(m), std::move(line)};
+  s.x.label = comoving ? "x \u2212 X(t)  [d]" : "x  [d]";
+  s.x.lo = 0, s.x.hi = L;
+  s.y.label = "\u03bd";
+  s.y.lo = 0, s.y.hi = kClosePacking;  // fixed, so that a movie's axis does not jump
+  s.title = fmt::format("area fraction \u03bd(x), mean {:.3f}", mean);
+  return s;
+}
+
+namespace {
+
 // Whether the title, centred over the axes box as the plot module draws it, stays inside the
 // panel.
 bool title_fits(const PlotSpec& s, const PlotLayout& l, Font& font) {
@@ -138,9 +184,14 @@ void OverlayPainter::draw_gl(const FrameLayout& layout, Font& font) {
     // Type sized from the frame, not the panel: four stacked panels would otherwise get
     // captions too small to read in a talk.
     const int h = std::max(viewports_[i].height, layout.height * 35 / 100);
-    impl_->specs.push_back(p.kind == PanelKind::pdf_ux || p.kind == PanelKind::pdf_uy
-                               ? pdf_spec(p, *stats_, h)
-                               : profile_spec(p, *stats_, options_, h));
+    if (p.kind == PanelKind::nu_x) {
+      if (!frame_) continue;
+      impl_->specs.push_back(nu_x_spec(*frame_, offset_, comoving_, h));
+    } else {
+      impl_->specs.push_back(p.kind == PanelKind::pdf_ux || p.kind == PanelKind::pdf_uy
+                                 ? pdf_spec(p, *stats_, h)
+                                 : profile_spec(p, *stats_, options_, h));
+    }
     impl_->layouts.push_back(layout_fitting(impl_->specs.back(), viewports_[i], font));
     impl_->pass.draw(impl_->specs.back(), impl_->layouts.back());
   }

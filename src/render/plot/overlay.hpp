@@ -1,7 +1,8 @@
 #pragma once
 // Live overlay panels burned into frames: P(u_x / sigma) and P(u_y / sigma) of chosen bins on a
 // log axis with the Gaussian for reference, and the U_x, T and nu profiles across the channel,
-// all over the sliding window of recent frames (window_stats.hpp). Panels without a position
+// all over the sliding window of recent frames (window_stats.hpp); and nu(x) along the channel
+// in the current frame, where density waves show as it is drawn. Panels without a position
 // are stacked in the frame's side column; others sit where the scene puts them, over the
 // channel, on a translucent background. Drawn with the plot module (plot.hpp).
 #include <memory>
@@ -13,6 +14,7 @@
 #include "render/frame/window_stats.hpp"
 #include "render/gl/disk_pass.hpp"
 #include "render/gl/gl_context.hpp"
+#include "render/plot/plot.hpp"
 
 namespace gpf::render {
 
@@ -26,6 +28,14 @@ double side_fraction(const std::vector<Panel>& panels);
 // most as tall as 3/4 of the column's width.
 std::vector<Viewport> place_panels(const std::vector<Panel>& panels, int width, int height,
                                    const Viewport& side);
+
+// The nu_x panel of frame s: the area fraction of all disks in round(L) columns (about 1 d wide,
+// 2 ... 4096 of them) along x measured from offset (the co-moving camera's, so that it lines up
+// with the disks drawn; axis "x − X(t)" when comoving), each disk split exactly among the
+// columns it overlaps (band_area_fraction of spacetime.hpp over the whole width): a line
+// through the column centres over [0, L] on a fixed axis [0, close packing], its mean (the
+// channel's nu) dashed and in the title.
+PlotSpec nu_x_spec(const FrameState& s, double offset, bool comoving, int height);
 
 struct OverlayOptions {
   std::vector<Panel> panels;
@@ -42,6 +52,11 @@ class OverlayPainter : public FrameOverlay {
 
   // The window the next frame's panels show (not owned; must outlive the draw).
   void set_window(const WindowStats* stats) { stats_ = stats; }
+  // The frame the next nu_x panels show, x measured from offset (not owned; must outlive the
+  // draw).
+  void set_frame(const FrameState* state, double offset, bool comoving) {
+    frame_ = state, offset_ = offset, comoving_ = comoving;
+  }
   // The panels' viewports in the last frame.
   const std::vector<Viewport>& viewports() const { return viewports_; }
 
@@ -53,6 +68,9 @@ class OverlayPainter : public FrameOverlay {
   std::unique_ptr<Impl> impl_;
   OverlayOptions options_;
   const WindowStats* stats_ = nullptr;
+  const FrameState* frame_ = nullptr;
+  double offset_ = 0;
+  bool comoving_ = false;
   std::vector<Viewport> viewports_;
 };
 
