@@ -22,8 +22,9 @@ enum class ColormapChoice { automatic, viridis, coolwarm };
 enum class CameraKind { channel, window, wall };
 // bottom: y = 0 (bin 1); top: y = W (the last bin).
 enum class WallSide { bottom, top };
-// An overlay panel: velocity distributions of some bins, or a profile across the channel.
-enum class PanelKind { pdf_ux, pdf_uy, Ux, T, nu };
+// An overlay panel: velocity distributions of some bins, a profile across the channel, or the
+// area fraction along it (nu_x).
+enum class PanelKind { pdf_ux, pdf_uy, Ux, T, nu, nu_x };
 // The OpenGL context; automatic tries EGL, then OSMesa.
 enum class GlBackend { osmesa, egl, automatic };
 // The mean velocity that fluctuations are taken from (docs/model.md#fluctuations).
@@ -67,7 +68,7 @@ GPF_NAME_TABLE(CameraKind, "a camera", {CameraKind::channel, "channel"},
 GPF_NAME_TABLE(WallSide, "a wall", {WallSide::bottom, "bottom"}, {WallSide::top, "top"})
 GPF_NAME_TABLE(PanelKind, "a panel kind", {PanelKind::pdf_ux, "pdf_ux"},
                {PanelKind::pdf_uy, "pdf_uy"}, {PanelKind::Ux, "Ux"}, {PanelKind::T, "T"},
-               {PanelKind::nu, "nu"})
+               {PanelKind::nu, "nu"}, {PanelKind::nu_x, "nu_x"})
 GPF_NAME_TABLE(GlBackend, "a GL backend", {GlBackend::automatic, "auto"},
                {GlBackend::osmesa, "osmesa"}, {GlBackend::egl, "egl"})
 GPF_NAME_TABLE(FluctuationMean, "a fluctuation mean",
