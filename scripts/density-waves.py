@@ -235,7 +235,7 @@ def collect_point(folder, gpf):
             g = wg[f"band_{b}"]
             an = g["analysis"]
             sval = lambda k: float(an[k][()]) if k in an else None
-            nu = g["nu"][()]
+            nu = g["nu/value"][()]
             e = {
                 "bins": [int(v) for v in g.attrs["bins"]],
                 "rows": int(nu.shape[0]), "columns": int(nu.shape[1]),
@@ -252,7 +252,7 @@ def collect_point(folder, gpf):
             if e["bins"] == CENTRE_BAND:
                 e["plug_segments"] = segment_stats(nu, e["dx"], PLUG_NU, PLUG_LEN, PLUG_SMOOTH)
             extra.append(e)
-        if "particles/all" in f:
+        if "particles/all/position" in f:
             t_start = float(summary["time"]) - float(summary["sampling"]["time"]) \
                 if "time" in summary.get("sampling", {}) else 0.0
             order = trajectory_order(f, L, W, bins, t_start)
@@ -290,8 +290,13 @@ def cmd_collect(args):
             rec = collect_point(os.path.join(args.runs, name, p["folder"]), args.gpf)
             rec["parameters"] = p["parameters"]
             points.append(rec)
+        cpu = None
+        tfile = os.path.join(args.runs, name + ".time")  # "user sys wall" of the whole sweep
+        if os.path.exists(tfile):
+            u, s_, _ = open(tfile).read().split()[:3]
+            cpu = round(float(u) + float(s_), 1)
         out = {"sweep": name, "scene_file": f"scenes/{name}.toml", "gpf_commit": commit,
-               "points": points}
+               "cpu_seconds": cpu, "points": points}
         with open(os.path.join(RESULTS, name + ".json"), "w") as fh:
             json.dump(out, fh, indent=1, sort_keys=False)
             fh.write("\n")
@@ -535,13 +540,15 @@ def section_runs(pts, meta):
         return lines + ["No results yet.", ""]
     commits = sorted({m["gpf_commit"] for m in meta.values()})
     total = sum(p.rec["summary"]["wall_seconds"] or 0 for p in pts)
+    cpu = sum(m.get("cpu_seconds") or 0 for m in meta.values())
     lines += [
         f"{len(pts)} runs in {len(meta)} sweeps (`scenes/waves-*.toml`, `gpf sweep -j 2`), each "
         f"a warm-up plus sampling in collisions per particle as in its scene; "
-        f"{total / 60:.1f} minutes of run time in all (summed `wall_seconds`, each run on one core "
-        f"while the other ran a second point). gpf commit(s): "
+        f"{cpu / 60:.1f} minutes of CPU in all (user + system time of the sweeps, their "
+        f"analysis included; summed `wall_seconds` of the runs: {total / 60:.1f} minutes, on a machine "
+        f"shared with other work). gpf commit(s): "
         + ", ".join(f"`{c[:12]}`" for c in commits) + ".", "",
-        "| sweep | points | N | nu | L (d) | e_n | beta_w | seeds | warm-up + sample | run time (s) |",
+        "| sweep | points | N | nu | L (d) | e_n | beta_w | seeds | warm-up + sample | CPU (s) |",
         "|---|---|---|---|---|---|---|---|---|---|"]
     for name in SWEEPS:
         ps = [p for p in pts if p.sweep == name]
@@ -552,7 +559,7 @@ def section_runs(pts, meta):
         lines.append(f"| {name} | {len(ps)} | {u(lambda p: p.N)} | {u(lambda p: p.nu)} | "
                      f"{u(lambda p: round(p.L))} | {u(lambda p: p.e_n)} | {u(lambda p: p.beta_w)} | "
                      f"{u(lambda p: p.seed)} | {g3(ws['warmup'])} + {g3(ws['sample'])} | "
-                     f"{sum(p.rec['summary']['wall_seconds'] or 0 for p in ps):.0f} |")
+                     f"{g3(meta[name].get('cpu_seconds'))} |")
     steady = [p.rec["summary"]["wall_momentum_ratio"] for p in pts
               if p.rec["summary"]["wall_momentum_ratio"] is not None]
     lines += ["", f"Steady state: the walls' x-momentum over N m g (1 when steady) lies between "
