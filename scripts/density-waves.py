@@ -53,6 +53,7 @@ CONTROL_FACTOR = 3.0  # a parameter is a control if changing it alone changes th
 LINEAR_R2 = 0.9      # "linear" growth of wave speed with mass flux: slope > 0 at AGREE_SIGMA
                      # standard errors and R^2 of the straight-line fit at least this
 CENTRE_BAND = [8, 11]
+SUMMARY = []  # one line per finding, filled by the sections of the report
 
 SWEEPS = {
     "waves-en-nu010": "phase", "waves-en-nu020": "phase", "waves-en-nu040": "phase",
@@ -92,6 +93,7 @@ def segment_stats(nu, dx, threshold, min_length, smooth=1):
         nu = np.array([np.convolve(r, k, mode="valid") for r in ext])
     min_cols = int(math.ceil(min_length / dx - 1e-9))
     lengths, gaps, counts, inner_sum, inner_n, spanning = [], [], [], 0.0, 0, 0
+    merged = []
     for r in range(rows):
         segs = [(s, l) for s, l in runs_of(nu[r] > threshold) if l >= min_cols]
         counts.append(len(segs))
@@ -104,8 +106,14 @@ def segment_stats(nu, dx, threshold, min_length, smooth=1):
                 spanning += 1
         if len(segs) >= 2:
             segs.sort()
+            row_gaps = []
             for a, b in zip(segs, segs[1:] + [(segs[0][0] + cols, 0)]):
-                gaps.append(((b[0] - (a[0] + a[1])) % cols) * dx)
+                row_gaps.append(((b[0] - (a[0] + a[1])) % cols) * dx)
+            gaps += row_gaps
+            # descriptive (not a criterion): segments joined across gaps shorter than min_length
+            merged.append(_merged(segs, row_gaps, dx, min_length, cols))
+        elif segs:
+            merged.append([segs[0][1] * dx])
     counts = np.array(counts)
     lengths = np.array(lengths)
     out = {
@@ -123,6 +131,24 @@ def segment_stats(nu, dx, threshold, min_length, smooth=1):
     if gaps:
         g = np.array(gaps)
         out.update({"gap_mean": float(g.mean()), "gap_median": float(np.median(g))})
+    if merged:
+        m = np.concatenate([np.array(v) for v in merged])
+        out.update({"merged_per_row": float(np.mean([len(v) for v in merged])),
+                    "merged_length_mean": float(m.mean()), "merged_length_max": float(m.max())})
+    return out
+
+
+def _merged(segs, gaps, dx, bridge, cols):
+    """Lengths (d) of the groups of consecutive segments (sorted, periodic) whose gaps are all
+    shorter than bridge: each group from its first segment's start to its last one's end."""
+    k = len(segs)
+    cut = [i for i in range(k) if gaps[i] >= bridge]  # gap after segment i ends a group
+    if not cut:
+        return [cols * dx]
+    out = []
+    for a, b in zip(cut, cut[1:] + [cut[0] + k]):
+        first, last = segs[(a + 1) % k], segs[b % k]
+        out.append(((last[0] + last[1] - first[0]) % cols or cols) * dx)
     return out
 
 
@@ -291,10 +317,19 @@ def cmd_collect(args):
             rec["parameters"] = p["parameters"]
             points.append(rec)
         cpu = None
-        tfile = os.path.join(args.runs, name + ".time")  # "user sys wall" of the whole sweep
+        # "user sys wall" of each invocation of the sweep: the lines that
+        # `/usr/bin/time -f "%U %S %e" gpf sweep ... >> RUNS/<name>.log 2>&1` appends (a sweep
+        # extended later runs only its new points)
+        tfile = os.path.join(args.runs, name + ".log")
         if os.path.exists(tfile):
-            u, s_, _ = open(tfile).read().split()[:3]
-            cpu = round(float(u) + float(s_), 1)
+            for line in open(tfile).read().splitlines():
+                f3 = line.split()
+                try:
+                    t = [float(v) for v in f3]
+                except ValueError:
+                    continue
+                if len(t) == 3:
+                    cpu = round((cpu or 0) + t[0] + t[1], 1)
         out = {"sweep": name, "scene_file": f"scenes/{name}.toml", "gpf_commit": commit,
                "cpu_seconds": cpu, "points": points}
         with open(os.path.join(RESULTS, name + ".json"), "w") as fh:
@@ -554,11 +589,12 @@ def section_runs(pts, meta):
         ps = [p for p in pts if p.sweep == name]
         if not ps:
             continue
-        u = lambda f: ", ".join(g3(v) for v in sorted({f(p) for p in ps}))
+        u = lambda f: ", ".join(f"{v:g}" if isinstance(v, float) else str(v)
+                                for v in sorted({f(p) for p in ps}))
         ws = ps[0].rec["scene"]
         lines.append(f"| {name} | {len(ps)} | {u(lambda p: p.N)} | {u(lambda p: p.nu)} | "
                      f"{u(lambda p: round(p.L))} | {u(lambda p: p.e_n)} | {u(lambda p: p.beta_w)} | "
-                     f"{u(lambda p: p.seed)} | {g3(ws['warmup'])} + {g3(ws['sample'])} | "
+                     f"{u(lambda p: p.seed)} | {ws['warmup']:g} + {ws['sample']:g} | "
                      f"{g3(meta[name].get('cpu_seconds'))} |")
     steady = [p.rec["summary"]["wall_momentum_ratio"] for p in pts
               if p.rec["summary"]["wall_momentum_ratio"] is not None]
@@ -611,6 +647,16 @@ def section_phase(pts):
               "L / wavelength; slug rows = share of rows with a slug):", "", POINT_HEAD]
     for p in sorted(ph, key=lambda p: (p.beta_w, p.nu, p.e_n)):
         lines.append(point_row(p))
+    for nu in nus:
+        row = sorted([p for p in ph if p.nu == nu and p.beta_w == 0.9 and p.seed == 1], key=lambda p: p.e_n)
+        SUMMARY.append(f"beta_w = 0.9, nu = {g3(nu)}: " + "; ".join(
+            f"e_n {g3(p.e_n)} {p.cls}{' + slugs' if p.slugs else ''} ({p.S:.3g})" for p in row)
+            + " (class, S_max/S_noise).")
+    for bw in sorted({p.beta_w for p in ph} - {0.9}):
+        row = sorted([p for p in ph if p.beta_w == bw and p.seed == 1], key=lambda p: (p.nu, p.e_n))
+        SUMMARY.append(f"beta_w = {g3(bw)}: " + "; ".join(
+            f"(nu {g3(p.nu)}, e_n {g3(p.e_n)}) {p.cls}{' + slugs' if p.slugs else ''} ({p.S:.3g})"
+            for p in row) + ".")
     waves = [p for p in ph if p.cls == "waves"]
     slugs = [p for p in ph if p.slugs]
     lines += ["", f"**Waves** at {len(waves)} of {len(ph)} points; **slugs** at {len(slugs)}"
@@ -658,6 +704,9 @@ def section_seeds(pts):
             lines.append(f"| {label} | {len(g)} | {q} | {fmt_pm(float(v.mean()), sd / math.sqrt(len(g)))} | "
                          f"{sd:.3g} | {g3(eb)} | {g3(ratio)} | {ok} |")
     bad = [f"{q} at {l}" for l, q, ok in verdicts if not ok]
+    SUMMARY.append(f"Seeds: block errors adequate for {sum(ok for _, _, ok in verdicts)} of "
+                   f"{len(verdicts)} (point, quantity) pairs" + (
+                       "; they underestimate the seed scatter of " + "; ".join(bad) if bad else "") + ".")
     lines += ["", "Verdict: the block errors are " + (
         "adequate at every key point." if not bad else
         "adequate except for " + "; ".join(bad) + " (there the seed scatter is larger than the "
@@ -691,6 +740,8 @@ def section_length(pts):
     if wv:
         ns = [p.mode_n for p in wv]
         longest = all(n == 1 for n in ns)
+        SUMMARY.append("Length (nu 0.2, e_n 0.8): dominant mode n = " + ", ".join(
+            f"{p.mode_n} (L {p.L:.0f} d, wavelength {p.get('wavelength'):.0f} d)" for p in wv) + ".")
         lines += ["", "**Wavelength selection:** " + (
             "the longest mode wins: n = 1 at every length with waves." if longest else
             "the longest mode does **not** always win: n = " + ", ".join(
@@ -698,6 +749,10 @@ def section_length(pts):
         if len(wv) >= 3:
             a, b, sb, r2 = linfit(np.log([p.L for p in wv]), np.log([p.S for p in wv]))
             grows = b > AGREE_SIGMA * sb
+            SUMMARY.append(f"S_max/S_noise ~ L^p, p = {fmt_pm(b, sb)} over {len(wv)} lengths with waves"
+                           f" (from {min(p.S for p in wv):.3g} at L {min(p.L for p in wv):.0f} d to "
+                           f"{max(p.S for p in wv):.3g}); the shortest channel (L {lp[0].L:.0f} d) is "
+                           f"{lp[0].cls} ({lp[0].S:.3g}).")
             lines += ["", f"**Growth of S_max/S_noise with L** over the {len(wv)} lengths with waves: "
                       f"S_max/S_noise ~ L^p with p = {fmt_pm(b, sb)} (R^2 = {r2:.2f}): "
                       + ("grows." if grows else "no significant growth.")]
@@ -716,6 +771,9 @@ def section_speeds(pts):
     above_flow = sum(p.get("phase_speed") > p.get("mean_flow") for p in wv)
     rk = np.array([p.get("phase_speed") / p.get("kinematic_speed") for p in wv])
     rf = np.array([p.get("phase_speed") / p.get("mean_flow") for p in wv])
+    SUMMARY.append(f"Speeds ({len(wv)} points with waves): c > U at {above_flow}, c/U {rf.min():.3f}-{rf.max():.3f} "
+                   f"(median {np.median(rf):.3f}), agrees with U at {nf}; c > c_kin at {above_kin}, c/c_kin "
+                   f"{rk.min():.3f}-{rk.max():.3f} (median {np.median(rk):.3f}), agrees with c_kin at {nk}.")
     lines += [f"Over the {len(wv)} seed-1 points with travelling waves (phase diagram and lengths):", "",
               f"- c agrees with c_kin (within {AGREE_SIGMA:g} combined errors) at **{nk} of {len(wv)}**; "
               f"c > c_kin at {above_kin}; c / c_kin from {rk.min():.3f} to {rk.max():.3f} "
@@ -745,14 +803,25 @@ def section_slugs(pts):
     if sp:
         lines += ["Seed-1 points with slugs (band 0, nu > 0.6 over >= 5 d; lengths pooled over all rows):", "",
                   "| nu | e_n | beta_w | L (d) | slug rows | slugs per row | inner nu | mean length (d) | "
-                  "median | 90 % | longest | mean gap (d) |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "median | 90 % | longest | median gap (d) | joined per row | joined mean length (d) |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+        inn = [p.x["slugs"]["inner_nu"] for p in sp]
+        jl = [p.x["slugs"].get("merged_length_mean") for p in sp if p.x["slugs"].get("merged_length_mean")]
+        SUMMARY.append(f"Slugs at {len(sp)} seed-1 points: inner area fraction {min(inn):.3f}-{max(inn):.3f} "
+                       f"(width-averaged), segments {min(p.x['slugs']['length_mean'] for p in sp):.3g}-"
+                       f"{max(p.x['slugs']['length_mean'] for p in sp):.3g} d long on average"
+                       + (f", joined across short gaps {min(jl):.3g}-{max(jl):.3g} d" if jl else "") + ".")
         for p in sorted(sp, key=lambda p: (p.L, p.beta_w, p.nu, p.e_n)):
             s = p.x["slugs"]
             lines.append(f"| {g3(p.nu)} | {g3(p.e_n)} | {g3(p.beta_w)} | {p.L:.0f} | {s['row_fraction']:.2f} | "
                          f"{s['segments_per_row_with']:.2f} | {g3(s['inner_nu'])} | {g3(s.get('length_mean'))} | "
                          f"{g3(s.get('length_median'))} | {g3(s.get('length_p90'))} | {g3(s.get('length_max'))} | "
-                         f"{g3(s.get('gap_mean'))} |")
-        lines.append("")
+                         f"{g3(s.get('gap_median'))} | {g3(s.get('merged_per_row'))} | "
+                         f"{g3(s.get('merged_length_mean'))} |")
+        lines += ["", "*Joined* (descriptive, added after the runs, not a criterion): segments of a row "
+                  f"separated by gaps shorter than {SLUG_LEN:g} d counted as one slug, from the first "
+                  "segment's start to the last one's end. Slugs per row and lengths count rows with a "
+                  "slug only.", ""]
     else:
         lines += ["No seed-1 point has slugs by the criterion.", ""]
     if op:
@@ -770,6 +839,8 @@ def section_slugs(pts):
             else:
                 v = "no slugs in the frames"
             f = lambda d: f"{d['mean']:.3f} ({d['disks']})" if d else "n/a"
+            SUMMARY.append(f"Hexatic order (nu {g3(p.nu)}, e_n {g3(p.e_n)}, seed {p.seed}): mean |psi_6| "
+                           f"{f(pin)} in slugs, {f(o['psi6_outside'])} outside (disks in parentheses): {v}.")
             lines.append(f"| {g3(p.nu)} | {g3(p.e_n)} | {p.seed} | {o['frames']} | "
                          f"{g3(o['slug_nu_from_frames'])} | {f(pin)} | {f(o['psi6_outside'])} | "
                          f"{f(o['psi6_centre_band'])} | {v} |")
@@ -789,6 +860,8 @@ def section_literature(pts):
         a, b, sb, r2 = linfit([p.Q for p in wv], [p.get("phase_speed") for p in wv])
         a2, b2, sb2, r22 = linfit([p.get("mean_flow") for p in wv], [p.get("phase_speed") for p in wv])
         ok = b > AGREE_SIGMA * sb and r2 >= LINEAR_R2
+        SUMMARY.append(f"Raafat et al.: c against mass flux Q, slope {fmt_pm(b, sb)}, R^2 {r2:.3f}: "
+                       + ("reproduced." if ok else "not reproduced by the criterion."))
         lines += ["", f"Over the {len(wv)} points with waves of the phase diagram (L = 760 d), c against "
                   f"Q = nu_bar U: slope {fmt_pm(b, sb)}, intercept {a:.3g}, R^2 = {r2:.3f}: "
                   + ("**reproduced**" if ok else "**not reproduced**") +
@@ -826,6 +899,8 @@ def section_literature(pts):
     for key, label, name in [("e_n", "e_n", "Dissipation (e_n)"), ("nu", "nu", "Mean density (nu)"),
                              ("beta_w", "beta_w", "Wall roughness (beta_w)")]:
         n, hits = control(key, label)
+        SUMMARY.append(f"Peng & Herrmann, {name}: " + (f"a control ({len(hits)} of {n} comparisons)."
+                                                       if hits else f"not a control ({n} comparisons)."))
         lines.append(f"- {name}: " + (f"**a control** at {len(hits)} of {n} comparisons; e.g. "
                                       + hits[0] if hits else f"**not a control** in {n} comparisons") + ".")
     lines.append("")
@@ -840,8 +915,8 @@ def section_dense(pts):
     lines += ["nu = 0.56, e_n = 0.8, beta_w = 0.9. Segments of the centre band (bins 8-11) as the "
               "criteria define them, pooled over the sampled rows:", "",
               "| seed | centre nu | rows with >= 2 segments | segments per row | inner nu | mean length (d) | "
-              "median | 90 % | longest | mean neck-to-neck gap (d) | spanning rows | S_max/S_noise (band 0) | "
-              "n | c | U | \\|psi_6\\| centre band |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "median | 90 % | longest | median neck (d) | mean neck (d) | spanning rows | S_max/S_noise (band 0) | "
+              "n | c | U | \\|psi_6\\| centre band |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     breaks = []
     for p in sorted(dp, key=lambda p: p.seed):
         s = p.xc["plug_segments"]
@@ -850,11 +925,16 @@ def section_dense(pts):
         lines.append(f"| {p.seed} | {g3(p.xc['mean_nu'])} | {g3(s.get('rows_two_or_more'))} | "
                      f"{s['segments_per_row']:.2f} | {g3(s['inner_nu'])} | {g3(s.get('length_mean'))} | "
                      f"{g3(s.get('length_median'))} | {g3(s.get('length_p90'))} | {g3(s.get('length_max'))} | "
-                     f"{g3(s.get('gap_mean'))} | {s['spanning_rows']} | {p.S:.3g} | {p.mode_n} | "
+                     f"{g3(s.get('gap_median'))} | {g3(s.get('gap_mean'))} | {s['spanning_rows']} | {p.S:.3g} | {p.mode_n} | "
                      f"{fmt_pm(p.get('phase_speed'), p.get('phase_speed_err'))} | "
                      f"{fmt_pm(p.get('mean_flow'), p.U_err)} | {g3(pc['mean']) if pc else 'n/a'} |")
         breaks.append(s.get("rows_two_or_more", 0) >= SLUG_ROWS)
     L = np.array([p.xc["plug_segments"].get("length_mean", np.nan) for p in dp])
+    SUMMARY.append(f"Dense long channel ({len(dp)} seeds): centre-band segments "
+                   f"{fmt_pm(float(np.nanmean(L)), float(np.nanstd(L, ddof=1)) / math.sqrt(len(L)) if len(L) > 1 else None)} d "
+                   f"long on average, {np.mean([p.xc['plug_segments']['segments_per_row'] for p in dp]):.2f} per row; "
+                   + ("breaks into segments in every seed." if all(breaks) else
+                      f"breaks into segments in {sum(breaks)} of {len(breaks)} seeds."))
     lines += ["", f"Mean segment length over the seeds: {fmt_pm(float(np.nanmean(L)), float(np.nanstd(L, ddof=1)) / math.sqrt(len(L)))} d "
               f"(seed mean ± standard error). The plug "
               + ("**breaks into segments** (two or more in most rows) in every seed." if all(breaks) else
@@ -872,11 +952,30 @@ def section_scenes():
             "- `scenes/waves-*.toml`: the sweeps of this study (headers give the command).", ""]
 
 
+LIMITS_MD = """## Limits of this study and of the tool
+
+- The runs are short (warm-up 5000 and sampling 2000 collisions per particle, about 300 time
+  units, of which ~25 are sampled): `wall/Nmg` (the walls' x-momentum over gravity's) shows
+  which points were still speeding up or slowing down. In the longest channels the dominant
+  wavelength may still be coarsening; these runs cannot tell a selected wavelength from slow
+  coarsening.
+- The field is only sampled during the sampling phase; formation is seen by starting sampling
+  at t = 0 (`scenes/slug-formation.toml`). Frames too start at t = 0: there is no key to start
+  drawing later, so a movie of the steady waves also shows their formation.
+- The co-moving camera follows the mean c_x of a band of bins; a camera moving at a set velocity
+  (the wave's phase speed, `render.comoving_velocity`) would hold a slug still.
+- `gpf waves --json` gives no error of the mean flow and no wavelength of S_max; this script
+  reads them from run.h5 (`analysis/mean_flow_err`, `analysis/S_max_wavelength`). Slug
+  segments and the hexatic order are computed here, not by gpf.
+"""
+
+
 REPRO_MD = """## Reproducing
 
 ```sh
 for s in scenes/waves-*.toml; do n=$(basename $s .toml)
-  nice -n 10 build/gpf sweep $s -j 2 --quiet --out /tmp/waves-study/$n; done
+  /usr/bin/time -f "%U %S %e" nice -n 10 build/gpf sweep $s -j 2 --quiet \
+    --out /tmp/waves-study/$n >> /tmp/waves-study/$n.log 2>&1; done
 /usr/bin/python3 scripts/density-waves.py collect --runs /tmp/waves-study --gpf build/gpf
 /usr/bin/python3 scripts/density-waves.py figures    # needs python3-matplotlib
 /usr/bin/python3 scripts/density-waves.py report     # this file; --check to compare
@@ -886,11 +985,17 @@ for s in scenes/waves-*.toml; do n=$(basename $s .toml)
 
 def build_report():
     pts, meta = load_results()
-    parts = [DEFINITIONS_MD, CRITERIA_MD]
-    for sec in [section_runs(pts, meta), section_phase(pts), section_seeds(pts), section_length(pts),
-                section_speeds(pts), section_slugs(pts), section_literature(pts), section_dense(pts),
-                section_scenes()]:
+    SUMMARY.clear()
+    secs = [section_phase(pts), section_seeds(pts), section_length(pts), section_speeds(pts),
+            section_slugs(pts), section_literature(pts), section_dense(pts), section_scenes()]
+    parts = [DEFINITIONS_MD, CRITERIA_MD, "\n".join(section_runs(pts, meta))]
+    if SUMMARY:
+        parts.append("\n".join(["## Findings", "",
+                                "Each from the sections below, which give the numbers per point.", ""]
+                               + [f"- {b}" for b in SUMMARY] + [""]))
+    for sec in secs:
         parts.append("\n".join(sec))
+    parts.append(LIMITS_MD)
     parts.append(REPRO_MD)
     text = "\n".join(parts)
     return text.rstrip() + "\n"
@@ -922,7 +1027,8 @@ def cmd_figures(args):
     ph = [p for p in phase_points(pts) if p.seed == 1]
     if ph:
         betas = sorted({p.beta_w for p in ph})
-        fig, axes = plt.subplots(1, len(betas), figsize=(4.2 * len(betas), 3.8), sharey=True)
+        fig, axes = plt.subplots(1, len(betas), figsize=(3.6 * len(betas) + 1.5, 4.0), sharey=True,
+                                 constrained_layout=True)
         axes = np.atleast_1d(axes)
         norm = matplotlib.colors.LogNorm(vmin=0.3, vmax=max(p.S for p in ph))
         for ax, bw in zip(axes, betas):
@@ -941,13 +1047,13 @@ def cmd_figures(args):
         axes[-1].scatter([], [], marker="o", facecolors="none", edgecolors="r", label="slugs")
         axes[-1].legend(loc="lower left", fontsize=8)
         fig.colorbar(sc, ax=axes.tolist(), label="S_max / S_noise")
-        fig.suptitle("Density waves, W = 31 d, L = 760 d (colour: S_max/S_noise)")
+        fig.suptitle("W = 31 d, L = 760 d, seed 1")
         fig.savefig(os.path.join(FIGURES, "phase-diagram.png"), dpi=110)
         plt.close(fig)
     lp = sorted([p for p in pts if (p.sweep == "waves-length" or (p.sweep == "waves-en-nu020" and p.e_n == 0.8))
                  and p.seed == 1], key=lambda p: p.L)
     if lp:
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.8))
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.8), constrained_layout=True)
         a1.loglog([p.L / 31 for p in lp], [p.S for p in lp], "o-")
         a1.set_xlabel("L / W")
         a1.set_ylabel("S_max / S_noise (band 0)")
@@ -957,13 +1063,12 @@ def cmd_figures(args):
         a2.set_ylabel("wavelength / L")
         a2.set_ylim(0, 1.1)
         a2.legend(fontsize=8)
-        fig.suptitle("nu = 0.2, e_n = 0.8, beta_w = 0.9")
-        fig.tight_layout()
+        fig.suptitle("nu = 0.2, e_n = 0.8, beta_w = 0.9, W = 31 d")
         fig.savefig(os.path.join(FIGURES, "length.png"), dpi=110)
         plt.close(fig)
     wv = [p for p in pts if p.cls == "waves" and p.seed == 1 and p.sweep != "waves-dense-long"]
     if wv:
-        fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 4))
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2), constrained_layout=True)
         for ax, key, lab in [(a1, "mean_flow", "mean flow U"), (a2, "kinematic_speed", "kinematic speed dj/dnu")]:
             x = np.array([p.get(key) for p in wv])
             y = np.array([p.get("phase_speed") for p in wv])
