@@ -53,6 +53,7 @@ CONTROL_FACTOR = 3.0  # a parameter is a control if changing it alone changes th
 LINEAR_R2 = 0.9      # "linear" growth of wave speed with mass flux: slope > 0 at AGREE_SIGMA
                      # standard errors and R^2 of the straight-line fit at least this
 CENTRE_BAND = [8, 11]
+UNSTEADY = 0.05  # descriptive: |wall/Nmg - 1| above this flags a run as not steady
 SUMMARY = []  # one line per finding, filled by the sections of the report
 
 SWEEPS = {
@@ -61,6 +62,7 @@ SWEEPS = {
     "waves-seeds-nu010": "seeds", "waves-seeds-nu020": "seeds", "waves-seeds-nu040": "seeds",
     "waves-length": "length", "waves-dense-long": "dense",
 }
+SCENES = ["density-waves", "slug-formation"]  # scenes/<name>.toml run into RUNS/scene-<name>
 KEY_POINTS = [(0.1, 0.7), (0.2, 0.8), (0.4, 0.8)]  # (nu, e_n) at beta_w = 0.9 with three seeds
 
 
@@ -211,11 +213,17 @@ def trajectory_order(f, L, W, bins, t_start, slug=True, max_frames=8):
         frames = [frames[int(round(k))] for k in np.linspace(0, len(frames) - 1, max_frames)]
     h = W / bins
     inside, outside, centre, nu_in = [], [], [], []
+    widths = []
     for i in frames:
         p = pos[i]
         x = np.mod(p[:, 0], L)
         y = p[:, 1]
         q = psi6(x, y, L)
+        # plug width (descriptive, added after the runs): crystalline disks (|psi_6| > 0.8) per
+        # column of PLUG_COLUMN d, over the number density of a crystal at PLUG_CRYSTAL_NU
+        wc = int(round(L / PLUG_COLUMN))
+        cnt = np.bincount((np.floor(x / (L / wc)).astype(int)) % wc, (q > 0.8).astype(float), wc)
+        widths.append(cnt / ((L / wc) * 4 * PLUG_CRYSTAL_NU / math.pi))
         cols = int(round(L))
         nu = column_nu(x, L, cols, W)
         mask = np.zeros(cols, bool)
@@ -234,10 +242,27 @@ def trajectory_order(f, L, W, bins, t_start, slug=True, max_frames=8):
     cat = lambda v: np.concatenate(v) if v else np.array([])
     inside, outside, centre = cat(inside), cat(outside), cat(centre)
     stat = lambda v: {"mean": float(v.mean()), "disks": int(len(v))} if len(v) else None
-    return {"frames": len(frames), "frame_times": [float(times[i]) for i in frames] if times is not None else None,
+    wid = plug_width_stats(np.array(widths), L / int(round(L / PLUG_COLUMN))) if widths else None
+    return {"plug_width": wid, "frames": len(frames), "frame_times": [float(times[i]) for i in frames] if times is not None else None,
             "psi6_in_slugs": stat(inside), "psi6_outside": stat(outside),
             "psi6_centre_band": stat(centre),
             "slug_nu_from_frames": float(np.mean(nu_in)) if nu_in else None}
+
+
+PLUG_COLUMN = 2.0       # d, columns of the plug width (descriptive, added after the runs)
+PLUG_CRYSTAL_NU = 0.875  # area fraction of the plug's crystal (the centre band's, measured)
+
+
+def plug_width_stats(w, dx):
+    """w [frames][columns]: the plug's width (d) per column. Necks: columns narrower than half the
+    median width; segments: runs between necks at least PLUG_LEN long."""
+    med = float(np.median(w))
+    if med <= 0:  # no crystalline plug (most columns hold no ordered disk)
+        return None
+    st = segment_stats(w / med, dx, 0.5, PLUG_LEN)
+    return {"column": dx, "median_width": med, "width_p10": float(np.percentile(w, 10)),
+            "width_p90": float(np.percentile(w, 90)), "neck_column_fraction": float(np.mean(w < 0.5 * med)),
+            "segments": st}
 
 
 def collect_point(folder, gpf):
@@ -275,6 +300,10 @@ def collect_point(folder, gpf):
             }
             if b == 0:
                 e["slugs"] = segment_stats(nu, e["dx"], SLUG_NU, SLUG_LEN)
+                k, so = an["k"][()], an["S_over_noise"][()]
+                ok = np.isfinite(so) & (2 * math.pi / k >= 5.0)
+                top = np.argsort(-np.where(ok, so, -np.inf))[:5]
+                e["top_modes"] = [[float(2 * math.pi / k[i]), float(so[i])] for i in top if ok[i]]
             if e["bins"] == CENTRE_BAND:
                 e["plug_segments"] = segment_stats(nu, e["dx"], PLUG_NU, PLUG_LEN, PLUG_SMOOTH)
             extra.append(e)
@@ -301,21 +330,32 @@ def collect_point(folder, gpf):
 def cmd_collect(args):
     commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "HEAD"], capture_output=True,
                             text=True).stdout.strip()
+    # the last commit that changed what gpf is built from (the runs' binary)
+    source = subprocess.run(["git", "-C", ROOT, "log", "-1", "--format=%H", "--", "src", "CMakeLists.txt",
+                             "shaders"], capture_output=True, text=True).stdout.strip()
     os.makedirs(RESULTS, exist_ok=True)
-    for name in SWEEPS:
-        idx = os.path.join(args.runs, name, "index.json")
-        if not os.path.exists(idx):
-            print(f"{name}: not run", file=sys.stderr)
-            continue
-        with open(idx) as fh:
-            index = json.load(fh)
+    for name in list(SWEEPS) + ["scene-" + n for n in SCENES]:
         points = []
-        for p in index["points"]:
-            if p.get("status") != "finished":
+        if name.startswith("scene-"):  # a plain `gpf run scenes/<name>.toml --out RUNS/scene-<name>`
+            if not os.path.exists(os.path.join(args.runs, name, "summary.json")):
+                print(f"{name}: not run", file=sys.stderr)
                 continue
-            rec = collect_point(os.path.join(args.runs, name, p["folder"]), args.gpf)
-            rec["parameters"] = p["parameters"]
+            rec = collect_point(os.path.join(args.runs, name), args.gpf)
+            rec["parameters"] = {}
             points.append(rec)
+        else:
+            idx = os.path.join(args.runs, name, "index.json")
+            if not os.path.exists(idx):
+                print(f"{name}: not run", file=sys.stderr)
+                continue
+            with open(idx) as fh:
+                index = json.load(fh)
+            for p in index["points"]:
+                if p.get("status") != "finished":
+                    continue
+                rec = collect_point(os.path.join(args.runs, name, p["folder"]), args.gpf)
+                rec["parameters"] = p["parameters"]
+                points.append(rec)
         cpu = None
         # "user sys wall" of each invocation of the sweep: the lines that
         # `/usr/bin/time -f "%U %S %e" gpf sweep ... >> RUNS/<name>.log 2>&1` appends (a sweep
@@ -330,7 +370,8 @@ def cmd_collect(args):
                     continue
                 if len(t) == 3:
                     cpu = round((cpu or 0) + t[0] + t[1], 1)
-        out = {"sweep": name, "scene_file": f"scenes/{name}.toml", "gpf_commit": commit,
+        out = {"sweep": name, "scene_file": f"scenes/{name.replace('scene-', '', 1)}.toml", "gpf_commit": commit,
+               "gpf_source_commit": source,
                "cpu_seconds": cpu, "points": points}
         with open(os.path.join(RESULTS, name + ".json"), "w") as fh:
             json.dump(out, fh, indent=1, sort_keys=False)
@@ -573,19 +614,20 @@ def section_runs(pts, meta):
     lines = ["## What was run", ""]
     if not pts:
         return lines + ["No results yet.", ""]
-    commits = sorted({m["gpf_commit"] for m in meta.values()})
+    commits = sorted({m.get("gpf_source_commit") or m["gpf_commit"] for m in meta.values()})
     total = sum(p.rec["summary"]["wall_seconds"] or 0 for p in pts)
     cpu = sum(m.get("cpu_seconds") or 0 for m in meta.values())
     lines += [
-        f"{len(pts)} runs in {len(meta)} sweeps (`scenes/waves-*.toml`, `gpf sweep -j 2`), each "
-        f"a warm-up plus sampling in collisions per particle as in its scene; "
+        f"{len(pts)} runs: {sum(1 for m in meta if not m.startswith('scene-'))} sweeps "
+        f"(`scenes/waves-*.toml`, `gpf sweep -j 2`) and the two movie scenes (`gpf run`), each "
+        f"a warm-up plus sampling in collisions per particle as in its scene, all with `nice -n 10`; "
         f"{cpu / 60:.1f} minutes of CPU in all (user + system time of the sweeps, their "
         f"analysis included; summed `wall_seconds` of the runs: {total / 60:.1f} minutes, on a machine "
-        f"shared with other work). gpf commit(s): "
+        f"shared with other work). gpf built from commit(s) "
         + ", ".join(f"`{c[:12]}`" for c in commits) + ".", "",
         "| sweep | points | N | nu | L (d) | e_n | beta_w | seeds | warm-up + sample | CPU (s) |",
         "|---|---|---|---|---|---|---|---|---|---|"]
-    for name in SWEEPS:
+    for name in list(SWEEPS) + ["scene-" + n for n in SCENES]:
         ps = [p for p in pts if p.sweep == name]
         if not ps:
             continue
@@ -598,9 +640,19 @@ def section_runs(pts, meta):
                      f"{g3(meta[name].get('cpu_seconds'))} |")
     steady = [p.rec["summary"]["wall_momentum_ratio"] for p in pts
               if p.rec["summary"]["wall_momentum_ratio"] is not None]
-    lines += ["", f"Steady state: the walls' x-momentum over N m g (1 when steady) lies between "
-              f"{min(steady):.3f} and {max(steady):.3f} over the runs (per point in the tables' "
-              "`wall/Nmg` column where it matters).", ""]
+    unsteady = [p for p in pts if abs(p.rec["summary"]["wall_momentum_ratio"] - 1) > UNSTEADY]
+    lines += ["", f"Steady state: the walls' x-momentum over N m g (1 when steady; the tables' `wall/Nmg`) lies "
+              f"between {min(steady):.3f} and {max(steady):.3f} over the runs. Off by more than "
+              f"{UNSTEADY:.0%} (still accelerating below 1, slowing down above) at {len(unsteady)} runs: "
+              + "; ".join(f"{p.sweep} (nu {g3(p.nu)}, e_n {g3(p.e_n)}, beta_w {g3(p.beta_w)}, N {p.N}, seed {p.seed}) "
+                          f"{p.rec['summary']['wall_momentum_ratio']:.3f}" for p in unsteady) + ".", ""]
+    if unsteady:
+        by = {}
+        for p in unsteady:
+            by.setdefault(p.sweep, []).append(f"{p.rec['summary']['wall_momentum_ratio']:.2f}")
+        SUMMARY.append(f"Not steady by the end of the run (|wall/Nmg - 1| > {UNSTEADY:g}): {len(unsteady)} of "
+                       f"{len(pts)} runs (wall/Nmg): " + "; ".join(f"{k} {', '.join(v)}" for k, v in by.items())
+                       + ". Their numbers describe a flow still changing.")
     return lines
 
 
@@ -724,22 +776,29 @@ def section_length(pts):
     lp.sort(key=lambda p: p.L)
     lines += ["nu = 0.2, e_n = 0.8, beta_w = 0.9, W = 31 d, seed 1; L/W from 1.3 to 200 (the L = 760 d "
               "point is that of the phase diagram).", "",
-              "| N | L (d) | L/W | class | S_max/S_noise | wavelength of S_max (d) | n | "
-              "power_fraction | c | U | c_kin | slug rows | rows | run time (s) |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| N | L (d) | L/W | class | S_max/S_noise | n | next strongest wavelengths (d): S/S_noise | "
+              "power_fraction | c | U | c_kin | slug rows | rows |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for p in lp:
         lines.append(f"| {p.N} | {p.L:.0f} | {p.L / 31:.1f} | {p.cls}{' + slugs' if p.slugs else ''} | "
-                     f"{p.S:.3g} | {g3(p.x['S_max_wavelength'])} | {p.mode_n} | "
+                     f"{p.S:.3g} | {p.mode_n} | "
+                     + ", ".join(f"{w:.0f}: {v:.3g}" for w, v in p.x.get("top_modes", [])[1:4]) + " | "
                      f"{g3(p.get('power_fraction'))} | "
                      f"{fmt_pm(p.get('phase_speed'), p.get('phase_speed_err'))} | "
                      f"{fmt_pm(p.get('mean_flow'), p.U_err)} | "
                      f"{fmt_pm(p.get('kinematic_speed'), p.get('kinematic_speed_err'))} | "
-                     f"{p.x['slugs']['row_fraction']:.2f} | {p.x['rows']} | "
-                     f"{p.rec['summary']['wall_seconds']:.0f} |")
+                     f"{p.x['slugs']['row_fraction']:.2f} | {p.x['rows']} |")
     wv = [p for p in lp if p.cls == "waves"]
     if wv:
         ns = [p.mode_n for p in wv]
         longest = all(n == 1 for n in ns)
+        sp_ = [(p.L, p.L / p.xc["plug_segments"]["segments_per_row"]) for p in wv
+               if p.xc and p.xc["plug_segments"]["segments_per_row"] >= 1]
+        if sp_:
+            lines += ["", "Slug cores (section 4; lengths with at least one core per row): L / (cores per row) = " + ", ".join(
+                f"{d:.0f} d (L {L:.0f} d)" for L, d in sp_) + "."]
+            SUMMARY.append("Slug spacing L / (cores per row): " + ", ".join(f"{d:.0f} d at L {L:.0f} d" for L, d in sp_)
+                           + ".")
         SUMMARY.append("Length (nu 0.2, e_n 0.8): dominant mode n = " + ", ".join(
             f"{p.mode_n} (L {p.L:.0f} d, wavelength {p.get('wavelength'):.0f} d)" for p in wv) + ".")
         lines += ["", "**Wavelength selection:** " + (
@@ -762,7 +821,8 @@ def section_length(pts):
 
 def section_speeds(pts):
     lines = ["## 3. Phase speed, mean flow and kinematic speed", ""]
-    wv = [p for p in pts if p.cls == "waves" and p.seed == 1 and p.sweep != "waves-dense-long"]
+    wv = [p for p in pts if p.cls == "waves" and p.seed == 1 and p.sweep.startswith("waves-")
+          and p.sweep != "waves-dense-long"]
     if not wv:
         return lines + ["No results yet.", ""]
     nk = sum(p.agree_kin for p in wv)
@@ -794,19 +854,33 @@ def section_speeds(pts):
     return lines
 
 
+def core_cells(p):
+    c = (p.xc or {}).get("plug_segments")
+    if not c:
+        return "n/a | n/a | n/a | n/a"
+    return (f"{c['segments_per_row']:.2f} | {g3(c['inner_nu'])} | {g3(c.get('length_mean'))} | "
+            f"{g3(c.get('length_max'))}")
+
+
 def section_slugs(pts):
     lines = ["## 4. The slugs: inner area fraction, order, length", ""]
-    sp = [p for p in pts if p.slugs and p.seed == 1 and p.sweep != "waves-dense-long"]
+    sp = [p for p in pts if p.slugs and p.seed == 1 and p.sweep.startswith("waves-")
+          and p.sweep != "waves-dense-long"]
     op = [p for p in pts if p.rec.get("order") and p.sweep != "waves-dense-long"]
     if not sp and not op:
         return lines + ["No slugs found yet.", ""]
     if sp:
         lines += ["Seed-1 points with slugs (band 0, nu > 0.6 over >= 5 d; lengths pooled over all rows):", "",
                   "| nu | e_n | beta_w | L (d) | slug rows | slugs per row | inner nu | mean length (d) | "
-                  "median | 90 % | longest | median gap (d) | joined per row | joined mean length (d) |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+                  "median | 90 % | longest | median gap (d) | joined per row | joined mean length (d) | "
+                  "cores per row | core nu | core mean length (d) | longest core (d) |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
         inn = [p.x["slugs"]["inner_nu"] for p in sp]
         jl = [p.x["slugs"].get("merged_length_mean") for p in sp if p.x["slugs"].get("merged_length_mean")]
+        cores = [p.xc["plug_segments"] for p in sp if p.xc and p.xc["plug_segments"].get("length_mean")]
+        SUMMARY.append(f"Slug cores (centre band, nu > {PLUG_NU:g}) at the same points: area fraction "
+                       f"{min(c['inner_nu'] for c in cores):.3f}-{max(c['inner_nu'] for c in cores):.3f}, mean length "
+                       f"{min(c['length_mean'] for c in cores):.3g}-{max(c['length_mean'] for c in cores):.3g} d.")
         SUMMARY.append(f"Slugs at {len(sp)} seed-1 points: inner area fraction {min(inn):.3f}-{max(inn):.3f} "
                        f"(width-averaged), segments {min(p.x['slugs']['length_mean'] for p in sp):.3g}-"
                        f"{max(p.x['slugs']['length_mean'] for p in sp):.3g} d long on average"
@@ -817,8 +891,13 @@ def section_slugs(pts):
                          f"{s['segments_per_row_with']:.2f} | {g3(s['inner_nu'])} | {g3(s.get('length_mean'))} | "
                          f"{g3(s.get('length_median'))} | {g3(s.get('length_p90'))} | {g3(s.get('length_max'))} | "
                          f"{g3(s.get('gap_median'))} | {g3(s.get('merged_per_row'))} | "
-                         f"{g3(s.get('merged_length_mean'))} |")
-        lines += ["", "*Joined* (descriptive, added after the runs, not a criterion): segments of a row "
+                         f"{g3(s.get('merged_length_mean'))} | " + core_cells(p) + " |")
+        lines += ["", "*Cores* (descriptive, added after the runs): the dense-case criterion applied to these "
+                  f"points, i.e. runs of the {PLUG_SMOOTH}-column running mean of the centre band's (bins 8-11) area "
+                  f"fraction above {PLUG_NU:g}, at least {PLUG_LEN:g} d long: the slugs' crystalline cores, which fill "
+                  "only the middle of the width (the frames in section 7), so that the width-averaged criterion "
+                  "cuts each slug into a few short segments.",
+                  "", "*Joined* (descriptive, added after the runs, not a criterion): segments of a row "
                   f"separated by gaps shorter than {SLUG_LEN:g} d counted as one slug, from the first "
                   "segment's start to the last one's end. Slugs per row and lengths count rows with a "
                   "slug only.", ""]
@@ -867,6 +946,13 @@ def section_literature(pts):
                   + ("**reproduced**" if ok else "**not reproduced**") +
                   f" by the criterion. Against U alone: c = {a2:.3g} + ({fmt_pm(b2, sb2)}) U, "
                   f"R^2 = {r22:.3f}."]
+        for label, g in [("beta_w = 0.9 only", [p for p in wv if p.beta_w == 0.9]),
+                         (f"steady points only (|wall/Nmg - 1| <= {UNSTEADY:g})",
+                          [p for p in wv if abs(p.rec["summary"]["wall_momentum_ratio"] - 1) <= UNSTEADY])]:
+            if len(g) >= 3:
+                a4, b4, sb4, r4 = linfit([p.Q for p in g], [p.get("phase_speed") for p in g])
+                lines.append(f"Supplementary ({label}, {len(g)} points): slope {fmt_pm(b4, sb4)}, "
+                             f"R^2 = {r4:.3f}.")
         for nu in sorted({p.nu for p in wv}):
             g = [p for p in wv if p.nu == nu]
             if len(g) >= 3:
@@ -892,16 +978,17 @@ def section_literature(pts):
             S = [p.S for p in g]
             ratio = max(S) / max(min(S), 1e-12)
             if len(cl) > 1 or ratio >= CONTROL_FACTOR:
-                hits.append(f"{others[0]} {g3(kv[0])}, {others[1]} {g3(kv[1])}: " +
+                hits.append((len(cl) > 1, ratio, f"{others[0]} {g3(kv[0])}, {others[1]} {g3(kv[1])}: " +
                             ", ".join(f"{label} {g3(getattr(p, key))} {p.cls} ({p.S:.3g})"
-                                      for p in sorted(g, key=lambda p: getattr(p, key))))
-        return n, hits
+                                      for p in sorted(g, key=lambda p: getattr(p, key)))))
+        hits.sort(key=lambda h: (not h[0], -h[1]))  # class changes first, then the largest ratio
+        return n, [h[2] for h in hits]
     for key, label, name in [("e_n", "e_n", "Dissipation (e_n)"), ("nu", "nu", "Mean density (nu)"),
                              ("beta_w", "beta_w", "Wall roughness (beta_w)")]:
         n, hits = control(key, label)
         SUMMARY.append(f"Peng & Herrmann, {name}: " + (f"a control ({len(hits)} of {n} comparisons)."
                                                        if hits else f"not a control ({n} comparisons)."))
-        lines.append(f"- {name}: " + (f"**a control** at {len(hits)} of {n} comparisons; e.g. "
+        lines.append(f"- {name}: " + (f"**a control** at {len(hits)} of {n} comparisons; the clearest: "
                                       + hits[0] if hits else f"**not a control** in {n} comparisons") + ".")
     lines.append("")
     return lines
@@ -914,21 +1001,45 @@ def section_dense(pts):
         return lines + ["No results yet.", ""]
     lines += ["nu = 0.56, e_n = 0.8, beta_w = 0.9. Segments of the centre band (bins 8-11) as the "
               "criteria define them, pooled over the sampled rows:", "",
-              "| seed | centre nu | rows with >= 2 segments | segments per row | inner nu | mean length (d) | "
+              "| seed | rows | centre nu | rows with >= 2 segments | segments per row | inner nu | mean length (d) | "
               "median | 90 % | longest | median neck (d) | mean neck (d) | spanning rows | S_max/S_noise (band 0) | "
-              "n | c | U | \\|psi_6\\| centre band |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "n | c | U | \\|psi_6\\| centre band |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     breaks = []
     for p in sorted(dp, key=lambda p: p.seed):
         s = p.xc["plug_segments"]
         o = p.rec.get("order") or {}
         pc = o.get("psi6_centre_band")
-        lines.append(f"| {p.seed} | {g3(p.xc['mean_nu'])} | {g3(s.get('rows_two_or_more'))} | "
+        lines.append(f"| {p.seed} | {p.xc['rows']} | {g3(p.xc['mean_nu'])} | {g3(s.get('rows_two_or_more'))} | "
                      f"{s['segments_per_row']:.2f} | {g3(s['inner_nu'])} | {g3(s.get('length_mean'))} | "
                      f"{g3(s.get('length_median'))} | {g3(s.get('length_p90'))} | {g3(s.get('length_max'))} | "
                      f"{g3(s.get('gap_median'))} | {g3(s.get('gap_mean'))} | {s['spanning_rows']} | {p.S:.3g} | {p.mode_n} | "
                      f"{fmt_pm(p.get('phase_speed'), p.get('phase_speed_err'))} | "
                      f"{fmt_pm(p.get('mean_flow'), p.U_err)} | {g3(pc['mean']) if pc else 'n/a'} |")
         breaks.append(s.get("rows_two_or_more", 0) >= SLUG_ROWS)
+    wrows = [p for p in sorted(dp, key=lambda p: p.seed) if (p.rec.get("order") or {}).get("plug_width")]
+    if wrows:
+        lines += ["", f"The plug's width (descriptive, added after the runs, as the criterion above found no "
+                  f"necks in the centre band): in each stored frame during sampling, the disks with "
+                  f"|psi_6| > 0.8 in columns of {PLUG_COLUMN:g} d, divided by the number density of a crystal "
+                  f"at nu = {PLUG_CRYSTAL_NU:g} (4 nu / pi per d^2), give the width w(x) of the crystal in each "
+                  "column. A neck is a column narrower than half the median width; a segment a run of columns "
+                  f"between necks at least {PLUG_LEN:g} d long.", "",
+                  "| seed | frames | median w (d) | 10 % | 90 % | neck columns | segments per frame | "
+                  "mean segment (d) | median | longest | median neck (d) |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for p in wrows:
+            o = p.rec["order"]
+            w = o["plug_width"]
+            sg = w["segments"]
+            lines.append(f"| {p.seed} | {o['frames']} | {w['median_width']:.3g} | {w['width_p10']:.3g} | "
+                         f"{w['width_p90']:.3g} | {w['neck_column_fraction']:.3f} | {sg['segments_per_row']:.2f} | "
+                         f"{g3(sg.get('length_mean'))} | {g3(sg.get('length_median'))} | {g3(sg.get('length_max'))} | "
+                         f"{g3(sg.get('gap_median'))} |")
+        SUMMARY.append("Dense long channel, plug width from the frames: median " + ", ".join(
+            f"{p.rec['order']['plug_width']['median_width']:.3g}" for p in wrows) + " d (seeds " +
+            ", ".join(str(p.seed) for p in wrows) + "); necks (narrower than half of it) in " + ", ".join(
+            f"{p.rec['order']['plug_width']['neck_column_fraction']:.1%}" for p in wrows) +
+            " of the columns; " + ", ".join(f"{p.rec['order']['plug_width']['segments']['segments_per_row']:.2f}"
+                                           for p in wrows) + " segments per frame.")
     L = np.array([p.xc["plug_segments"].get("length_mean", np.nan) for p in dp])
     SUMMARY.append(f"Dense long channel ({len(dp)} seeds): centre-band segments "
                    f"{fmt_pm(float(np.nanmean(L)), float(np.nanstd(L, ddof=1)) / math.sqrt(len(L)) if len(L) > 1 else None)} d "
@@ -942,14 +1053,40 @@ def section_dense(pts):
     return lines
 
 
-def section_scenes():
-    return ["## 7. Scenes", "",
-            "- `scenes/density-waves.toml`: the N = 6000 channel (nu = 0.2, e_n = 0.8, beta_w = 0.9, "
-            "L = 760 d) with `[waves]`, a movie with the camera following the mean flow and a "
-            "space-time diagram of the whole width.",
-            "- `scenes/slug-formation.toml`: the same channel from its homogeneous start (no warm-up), "
-            "frames from t = 0, a movie and its space-time diagram: the slug forms.",
-            "- `scenes/waves-*.toml`: the sweeps of this study (headers give the command).", ""]
+def section_scenes(pts, meta):
+    lines = ["## 7. Scenes", ""]
+    text = {
+        "density-waves": ("`scenes/density-waves.toml`: the N = 6000 channel (nu = 0.2, e_n = 0.8, beta_w = 0.9, "
+                          "L = 760 d), warm-up 6000 and sampling 2000 collisions per particle with `[waves]`, a "
+                          "movie (frames every 0.5 time units from t = 0, camera moving with the centre bins 8-11) "
+                          "and the space-time diagram of the whole width.",
+                          ["density-waves-frame.png", "density-waves-spacetime.png"]),
+        "slug-formation": ("`scenes/slug-formation.toml`: the same channel from its homogeneous start, no warm-up: "
+                           "sampling, frames and the `[waves]` field start at t = 0 (camera with the mean flow of "
+                           "all disks).", ["slug-formation-frame.png", "slug-formation-spacetime.png"]),
+    }
+    for name in SCENES:
+        ps = [p for p in pts if p.sweep == "scene-" + name]
+        desc, figs = text[name]
+        if not ps:
+            lines += [f"- {desc} (not run yet)", ""]
+            continue
+        p = ps[0]
+        sm = p.rec["summary"]
+        cpu = meta["scene-" + name].get("cpu_seconds")
+        lines += [f"- {desc} Measured: t = 0 ... {sm['time']:.0f}, {sm['collisions_per_particle']:.0f} "
+                  f"collisions per particle, {g3(cpu)} s of CPU ({sm['wall_seconds']:.0f} s of run time on the "
+                  f"shared machine); band 0: {p.cls}{' + slugs' if p.slugs else ''}, S_max/S_noise = {p.S:.3g}, "
+                  f"n = {p.mode_n}, c = {fmt_pm(p.get('phase_speed'), p.get('phase_speed_err'))}, "
+                  f"U = {fmt_pm(p.get('mean_flow'), p.U_err)}, c_kin = "
+                  f"{fmt_pm(p.get('kinematic_speed'), p.get('kinematic_speed_err'))}.", ""]
+        lines += [f"![{f}](density-waves/{f})" for f in figs] + [""]
+    lines += ["The frames (local area fraction, viridis) show the slugs as crystalline cores (yellow, "
+              "local nu ~ 0.85) across the middle of the channel with looser gas along the walls; in "
+              "the space-time diagrams each slug is a stripe tilted forwards (faster than the camera), "
+              "and slugs merge where stripes join. `scenes/waves-*.toml` are the sweeps of this study "
+              "(their headers give the command).", ""]
+    return lines
 
 
 LIMITS_MD = """## Limits of this study and of the tool
@@ -987,7 +1124,7 @@ def build_report():
     pts, meta = load_results()
     SUMMARY.clear()
     secs = [section_phase(pts), section_seeds(pts), section_length(pts), section_speeds(pts),
-            section_slugs(pts), section_literature(pts), section_dense(pts), section_scenes()]
+            section_slugs(pts), section_literature(pts), section_dense(pts), section_scenes(pts, meta)]
     parts = [DEFINITIONS_MD, CRITERIA_MD, "\n".join(section_runs(pts, meta))]
     if SUMMARY:
         parts.append("\n".join(["## Findings", "",
@@ -1057,16 +1194,21 @@ def cmd_figures(args):
         a1.loglog([p.L / 31 for p in lp], [p.S for p in lp], "o-")
         a1.set_xlabel("L / W")
         a1.set_ylabel("S_max / S_noise (band 0)")
-        a2.semilogx([p.L / 31 for p in lp], [p.get("wavelength") / p.L for p in lp], "o-", label="dominant mode")
-        a2.semilogx([p.L / 31 for p in lp], [p.x["S_max_wavelength"] / p.L for p in lp], "x--", label="S_max")
-        a2.set_xlabel("L / W")
-        a2.set_ylabel("wavelength / L")
-        a2.set_ylim(0, 1.1)
+        Ls = np.array([p.L for p in lp])
+        a2.loglog(Ls, [p.get("wavelength") for p in lp], "o", ms=8, label="dominant mode")
+        for p in lp:
+            tm = p.x.get("top_modes", [])[1:4]
+            a2.loglog([p.L] * len(tm), [w for w, _ in tm], "x", color="C1")
+        a2.loglog([], [], "x", color="C1", label="next three by S/S_noise")
+        a2.loglog(Ls, Ls, "k--", lw=0.8, label="wavelength = L")
+        a2.set_xlabel("L (d)")
+        a2.set_ylabel("wavelength (d)")
         a2.legend(fontsize=8)
         fig.suptitle("nu = 0.2, e_n = 0.8, beta_w = 0.9, W = 31 d")
         fig.savefig(os.path.join(FIGURES, "length.png"), dpi=110)
         plt.close(fig)
-    wv = [p for p in pts if p.cls == "waves" and p.seed == 1 and p.sweep != "waves-dense-long"]
+    wv = [p for p in pts if p.cls == "waves" and p.seed == 1 and p.sweep.startswith("waves-")
+          and p.sweep != "waves-dense-long"]
     if wv:
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2), constrained_layout=True)
         for ax, key, lab in [(a1, "mean_flow", "mean flow U"), (a2, "kinematic_speed", "kinematic speed dj/dnu")]:
