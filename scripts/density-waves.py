@@ -1091,8 +1091,8 @@ def section_scenes(pts, meta):
 
 LIMITS_MD = """## Limits of this study and of the tool
 
-- The runs are short (warm-up 5000 and sampling 2000 collisions per particle, about 300 time
-  units, of which ~25 are sampled): `wall/Nmg` (the walls' x-momentum over gravity's) shows
+- The runs are short (warm-up 5000 and sampling 2000 collisions per particle: about 300 time
+  units at nu = 0.2, of which about 25 are sampled): `wall/Nmg` (the walls' x-momentum over gravity's) shows
   which points were still speeding up or slowing down. In the longest channels the dominant
   wavelength may still be coarsening; these runs cannot tell a selected wavelength from slow
   coarsening.
@@ -1109,14 +1109,23 @@ LIMITS_MD = """## Limits of this study and of the tool
 
 REPRO_MD = """## Reproducing
 
+About 32 minutes of CPU (2 cores, `-j 2`):
+
 ```sh
+mkdir -p /tmp/waves-study
 for s in scenes/waves-*.toml; do n=$(basename $s .toml)
-  /usr/bin/time -f "%U %S %e" nice -n 10 build/gpf sweep $s -j 2 --quiet \
-    --out /tmp/waves-study/$n >> /tmp/waves-study/$n.log 2>&1; done
+  /usr/bin/time -f "%U %S %e" nice -n 10 build/gpf sweep $s -j 2 --quiet --out /tmp/waves-study/$n >> /tmp/waves-study/$n.log 2>&1
+done
+for n in density-waves slug-formation; do
+  /usr/bin/time -f "%U %S %e" nice -n 10 build/gpf run scenes/$n.toml --quiet --out /tmp/waves-study/scene-$n >> /tmp/waves-study/scene-$n.log 2>&1
+done
 /usr/bin/python3 scripts/density-waves.py collect --runs /tmp/waves-study --gpf build/gpf
 /usr/bin/python3 scripts/density-waves.py figures    # needs python3-matplotlib
 /usr/bin/python3 scripts/density-waves.py report     # this file; --check to compare
 ```
+
+The frames and space-time diagrams of section 7 are the scenes' `movie.mp4` (a frame at 15 s and
+at 8 s) and `spacetime.png`, scaled to 960 pixels wide with ffmpeg.
 """
 
 
