@@ -26,6 +26,7 @@
 #include "run/run_file.hpp"
 #include "run/run_report.hpp"
 #include "run/wave_output.hpp"
+#include "run/wave_pictures.hpp"
 #include "stats/channel_statistics.hpp"
 #include "stats/run_summary.hpp"
 #include "stats/time_series.hpp"
@@ -387,16 +388,28 @@ struct RunJob::State {
     std::vector<Observable> results = stats.results();
     for (Observable& o : run_observables()) results.push_back(std::move(o));
     std::vector<WaveBandRecord> wave_records;
+    std::optional<WaveAnalysis> whole_width;  // band 0's analysis, for DIR/spacetime.png
     nlohmann::ordered_json wave_summary;
     if (waves) {
       wave_records = wave_bands(*waves, {clock.waves_every, clock.waves_automatic});
-      wave_summary = analyse_waves_of_run(wave_records, results);
+      wave_summary = analyse_waves_of_run(wave_records, results, whole_width);
     }
     write_run_file(out / "run.h5", {scene, command_line, trajectory.get(), clock.frames, series,
                                     results, [&](H5mdWriter& w) {
                                       if (!wave_records.empty()) write_wave_field(w, wave_records);
                                     }});
     if (renderer) renderer->write_spacetime(spacetime_path());
+    // With [waves], the diagram comes from the field: sampled so that nothing aliases, where the
+    // frames' diagram is taken only as often as frames are drawn.
+    bool wave_spacetime = false;
+    if (whole_width) try {
+        write_wave_spacetime(wave_records[0], *whole_width, spacetime_path(), scene.render.width,
+                             scene.render.height, scene.render.gl);
+        wave_spacetime = true;
+      } catch (const std::exception& e) {
+        fmt::print(stderr, "gpf: note: {} was not drawn from the density-wave field: {}\n",
+                   spacetime_path().string(), e.what());
+      }
     if (sink) sink->finish();
     const render::FrameSinkReport frames = sink ? sink->report() : render::FrameSinkReport{};
     const bool movie = scene.movie.enabled && renderer && clock.render_frames > 0;
@@ -408,7 +421,8 @@ struct RunJob::State {
     outcome.summary = summary.result();
     for (const Observable& o : stats.results())
       if (o.shape.empty() && o.path.find('/') == std::string::npos) outcome.headline.push_back(o);
-    outcome.spacetime = renderer && renderer->has_spacetime() && clock.render_frames > 0;
+    outcome.spacetime =
+        wave_spacetime || (renderer && renderer->has_spacetime() && clock.render_frames > 0);
     outcome.movie = movie;
     outcome.waves = wave_summary;
     if (movie)
@@ -432,7 +446,8 @@ struct RunJob::State {
   // Each band's analysis into results (under waves/band_<b>/analysis) and into the summary; a
   // band that cannot be analysed (too few samples) says why instead.
   nlohmann::ordered_json analyse_waves_of_run(const std::vector<WaveBandRecord>& bands,
-                                              std::vector<Observable>& results) const {
+                                              std::vector<Observable>& results,
+                                              std::optional<WaveAnalysis>& whole_width) const {
     nlohmann::ordered_json out = nlohmann::ordered_json::array();
     for (std::size_t b = 0; b < bands.size(); ++b) {
       try {
@@ -440,6 +455,7 @@ struct RunJob::State {
         for (Observable& o : wave_observables(a, fmt::format("waves/band_{}/analysis", b)))
           results.push_back(std::move(o));
         out.push_back(wave_json(a, bands[b].bin_lo, bands[b].bin_hi));
+        if (b == 0) whole_width = a;
       } catch (const std::invalid_argument& e) {
         fmt::print(stderr, "gpf: note: the density waves of bins {}-{} were not analysed: {}\n",
                    bands[b].bin_lo, bands[b].bin_hi, e.what());
