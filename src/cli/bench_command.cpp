@@ -20,6 +20,7 @@
 #include "engine/big_vector.hpp"
 #include "engine/simulation.hpp"
 #include "run/progress.hpp"
+#include "run/run_job.hpp"
 #include "scene/scene.hpp"
 #include "stats/channel_statistics.hpp"
 #include "stats/run_summary.hpp"
@@ -181,22 +182,6 @@ class FanOut : public CollisionObserver {
   CollisionObserver& b_;
 };
 
-// The statistics as `gpf run` maps the scene's [stats].
-StatsConfig bench_stats_config(const StatsSettings& s) {
-  StatsConfig c;
-  c.bins = s.bins;
-  c.mean = s.mean;
-  c.u_hist_bins = s.u_hist_bins;
-  c.u_hist_max = s.u_hist_max;
-  c.cx_hist_bins = s.cx_hist_bins;
-  c.cx_min = s.cx_min;
-  c.cx_max = s.cx_max;
-  c.pair_range = s.pair_range;
-  c.pair_resolution = s.pair_resolution;
-  c.blocks = s.blocks;
-  return c;
-}
-
 // One simulation, warmed up once, then timed (CPU time of the thread) in alternating segments
 // of the same length in simulated time: bare (advance_to) and sampled, as gpf run's sampling
 // phase does it (snapshot, statistics and run summary every sample_every = 2.5 collisions per
@@ -231,7 +216,7 @@ struct SampledJob {
     const double t0 = s.time(), c0 = s.collisions_per_particle();
     s.advance_collisions(static_cast<std::uint64_t>(50.0 * scene.engine.particles));
     sample_every = 2.5 * (s.time() - t0) / (s.collisions_per_particle() - c0);
-    stats.emplace(bench_stats_config(scene.stats), scene.engine);
+    stats.emplace(stats_config(scene), scene.engine);
     stats->begin(s.time());
     summary.emplace(scene.engine);
     summary->begin_sampling(s.time());

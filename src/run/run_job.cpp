@@ -55,22 +55,6 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-StatsConfig stats_config(const Scene& scene) {
-  const StatsSettings& s = scene.stats;
-  StatsConfig c;
-  c.bins = s.bins;
-  c.mean = s.mean;
-  c.u_hist_bins = s.u_hist_bins;
-  c.u_hist_max = s.u_hist_max;
-  c.cx_hist_bins = s.cx_hist_bins;
-  c.cx_min = s.cx_min;
-  c.cx_max = s.cx_max;
-  c.pair_range = s.pair_range;
-  c.pair_resolution = s.pair_resolution;
-  c.blocks = s.blocks;
-  return c;
-}
-
 // Enskog collision frequency per particle, 2 sqrt(pi) n d g0 sqrt(T/m), Henderson's g0: the
 // first guess of the warm-up step before any rate is measured.
 double enskog_rate(const Scene& scene, double temperature) {
@@ -93,6 +77,23 @@ class FanOut : public CollisionObserver {
 };
 
 }  // namespace
+
+// The statistics of a scene: its [stats] keys, the other settings at their defaults.
+StatsConfig stats_config(const Scene& scene) {
+  const StatsSettings& s = scene.stats;
+  StatsConfig c;
+  c.bins = s.bins;
+  c.mean = s.mean;
+  c.u_hist_bins = s.u_hist_bins;
+  c.u_hist_max = s.u_hist_max;
+  c.cx_hist_bins = s.cx_hist_bins;
+  c.cx_min = s.cx_min;
+  c.cx_max = s.cx_max;
+  c.pair_range = s.pair_range;
+  c.pair_resolution = s.pair_resolution;
+  c.blocks = s.blocks;
+  return c;
+}
 
 struct RunJob::State {
   Scene scene;
