@@ -11,6 +11,7 @@
 #include "cli/render_command.hpp"
 #include "cli/run_command.hpp"
 #include "cli/sweep_command.hpp"
+#include "cli/waves_command.hpp"
 #include "render/render_benchmark.hpp"
 
 #ifndef GPF_VERSION
@@ -58,6 +59,11 @@ int main(int argc, char** argv) {
       ->add_option("--wall-depth", render.wall_depth,
                    "The band of y in d next to the wall a wall camera shows (render.wall_depth)")
       ->type_name("D");
+  render_cmd
+      ->add_option("--comoving-velocity", render.comoving_velocity,
+                   "Camera moving at V (render.comoving_velocity, with render.comoving), or "
+                   "'waves': at the phase speed run.h5 measured")
+      ->type_name("V|waves");
   render_cmd->add_option("--out", render.out, "Output directory (default: DIR/render/)");
   render_cmd->add_option("--gl", render.gl, "OpenGL backend: auto, osmesa or egl (render.gl)");
   render_cmd
@@ -104,16 +110,36 @@ int main(int argc, char** argv) {
   CLI::App* plot_cmd = app.add_subcommand(
       "plot", "Draw one run's distributions, profiles, correlations or tails as a PNG");
   plot_cmd->add_option("file", plot.file, "The run: DIR/run.h5 or DIR")->required();
-  plot_cmd->add_option("--what", plot.what, "vdf, profiles, gx, cxx or tails")->required();
+  plot_cmd
+      ->add_option("--what", plot.what,
+                   "vdf, profiles, gx, cxx, tails; density waves: spacetime, structure, spectrum")
+      ->required();
   plot_cmd->add_option("--bins", plot.bins,
                        "Bins to draw, 1..N across the channel, 1 and N at the walls (default "
                        "1,5,9)");
+  plot_cmd->add_option("--band", plot.band,
+                       "Density waves: the band of [waves], 0 (the whole width, default) first");
+  plot_cmd->add_option("--frame", plot.frame,
+                       "spacetime: lab, mean_flow (default) or wave (the phase speed's)");
   plot_cmd->add_option("--out", plot.out, "PNG file (default: DIR/plot-<what>.png)");
   plot_cmd->add_option("--size", plot.size, "Image size WIDTHxHEIGHT (default 1600x1200)");
   plot_cmd->add_option("--gl", plot.gl, "GL backend: auto, osmesa or egl (default auto)");
   plot_cmd->footer(
       "In the paper's scalings: P(u/sigma)/P(0), U_x/sqrt(gW), T/(gW), nu against y/W. "
       "See docs/plots.md.");
+
+  gpf::WavesOptions waves;
+  CLI::App* waves_cmd = app.add_subcommand(
+      "waves",
+      "Analyse a run's density-wave field: structure factor, phase speed, kinematic waves");
+  waves_cmd->add_option("file", waves.file, "The run: DIR/run.h5 or DIR (run with [waves])")
+      ->required();
+  waves_cmd->add_flag("--json", waves.json, "Print {\"bands\": [...]} as JSON");
+  waves_cmd->add_option("--band", waves.band, "Only the stored band with bins LO,HI");
+  waves_cmd->add_option("--blocks", waves.blocks, "Independent time blocks for errors (default 8)");
+  waves_cmd->add_option("--lambda-min", waves.lambda_min,
+                        "Shortest wavelength considered, in d (default 5)");
+  waves_cmd->footer("Wavelengths in d, speeds in sqrt(g d). See docs/density-waves.md.");
 
   gpf::FiguresOptions figures;
   CLI::App* figures_cmd = app.add_subcommand(
@@ -158,6 +184,7 @@ int main(int argc, char** argv) {
       return bench_render ? gpf::render::run_render_benchmark({}) : gpf::run_bench(bench);
     if (plot_cmd->parsed()) return gpf::plot_command(plot);
     if (figures_cmd->parsed()) return gpf::figures_command(figures);
+    if (waves_cmd->parsed()) return gpf::waves_command(waves);
   } catch (const std::exception& e) {  // the commands report their own errors; this is a backstop
     fmt::print(stderr, "gpf: error: {}\n", e.what());
     return gpf::kExitFailure;

@@ -106,14 +106,20 @@ const render::Image& FrameSession::draw(const Snapshot& snap, double cpp) {
   const RenderSettings& r = scene_.render;
   const render::FrameState state = state_of(snap);
   double offset = 0;
-  if (r.comoving) {
+  if (r.comoving && r.comoving_velocity) {
+    offset = render::constant_velocity_offset(*r.comoving_velocity, snap.time, snap.length);
+    comoving_ = {offset, snap.time, *r.comoving_velocity, true};  // offset() reports it
+  } else if (r.comoving) {
     const double mean = render::band_mean_velocity(snap.y, snap.vx, snap.width, scene_.stats.bins,
                                                    r.comoving_bins.lo, r.comoving_bins.hi);
     offset = comoving_.advance(snap.time, mean, snap.length);
   }
   if (window_) window_->add(state);
   if (spacetime_) spacetime_->add(state, offset);
-  if (overlay_) overlay_->set_window(window_.get());
+  if (overlay_) {
+    overlay_->set_window(window_.get());
+    overlay_->set_frame(&state, offset, r.comoving);
+  }
   const std::string caption = render::frame_caption(
       snap.time, frame_time_unit(scene_), cpp, scene_.engine.e_n, scene_.area_fraction,
       walls_ ? scene_.engine.beta_w : std::numeric_limits<double>::quiet_NaN());

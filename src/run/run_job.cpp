@@ -26,6 +26,7 @@
 #include "run/run_file.hpp"
 #include "run/run_report.hpp"
 #include "run/wave_output.hpp"
+#include "run/wave_pictures.hpp"
 #include "stats/channel_statistics.hpp"
 #include "stats/run_summary.hpp"
 #include "stats/time_series.hpp"
@@ -54,23 +55,6 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-StatsConfig stats_config(const Scene& scene) {
-  const StatsSettings& s = scene.stats;
-  StatsConfig c;
-  c.bins = s.bins;
-  c.mean = s.mean;
-  c.u_hist_bins = s.u_hist_bins;
-  c.u_hist_max = s.u_hist_max;
-  c.cx_hist_bins = s.cx_hist_bins;
-  c.cx_min = s.cx_min;
-  c.cx_max = s.cx_max;
-  c.pair_range = s.pair_range;
-  c.pair_resolution = s.pair_resolution;
-  c.pair_every = s.pair_every;
-  c.blocks = s.blocks;
-  return c;
-}
-
 // Enskog collision frequency per particle, 2 sqrt(pi) n d g0 sqrt(T/m), Henderson's g0: the
 // first guess of the warm-up step before any rate is measured.
 double enskog_rate(const Scene& scene, double temperature) {
@@ -93,6 +77,24 @@ class FanOut : public CollisionObserver {
 };
 
 }  // namespace
+
+// The statistics of a scene: its [stats] keys, the other settings at their defaults.
+StatsConfig stats_config(const Scene& scene) {
+  const StatsSettings& s = scene.stats;
+  StatsConfig c;
+  c.bins = s.bins;
+  c.mean = s.mean;
+  c.u_hist_bins = s.u_hist_bins;
+  c.u_hist_max = s.u_hist_max;
+  c.cx_hist_bins = s.cx_hist_bins;
+  c.cx_min = s.cx_min;
+  c.cx_max = s.cx_max;
+  c.pair_range = s.pair_range;
+  c.pair_resolution = s.pair_resolution;
+  c.pair_every = s.pair_every;
+  c.blocks = s.blocks;
+  return c;
+}
 
 struct RunJob::State {
   Scene scene;
@@ -198,34 +200,20 @@ struct RunJob::State {
     waves = std::make_unique<WaveField>(c);
   }
 
-  // At the start of sampling: the frame of the columns and the sampling interval, from the flow
-  // as it is then (docs/density-waves.md#sampling). In the frame moving at V, a band whose disks
-  // move at U_b +- sigma_b crosses a column in dx / (|U_b - V| + sigma_b): the interval is the
-  // shortest of these, so that no band moves more than one column between samples.
+  // At the start of sampling: the frame of the columns (the mean flow then, or the lab) and the
+  // sampling interval, from the flow as it is then (wave_sampling_interval).
   void begin_waves() {
     const WaveSettings& ws = scene.waves;
     sim->snapshot(snap);
-    std::vector<std::pair<int, int>> bands = wave_bands_of_scene();
-    bands.insert(bands.begin(), {1, scene.stats.bins});
     double all = 0;
     for (double v : snap.vx) all += v;
     const double V = ws.frame == WaveFrame::mean_flow ? all / double(snap.vx.size()) : 0.0;
-    double fastest = 0;
-    for (const auto& [lo, hi] : bands) {
-      double n = 0, sum = 0, sum2 = 0;
-      for (std::size_t i = 0; i < snap.y.size(); ++i) {
-        const int b = bin_index(snap.y[i], snap.width, scene.stats.bins) + 1;
-        if (b < lo || b > hi) continue;
-        n += 1, sum += snap.vx[i], sum2 += snap.vx[i] * snap.vx[i];
-      }
-      if (n == 0) continue;
-      const double mean = sum / n, sigma = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
-      fastest = std::max(fastest, std::fabs(mean - V) + sigma);
-    }
-    const double columns = std::max(1.0, std::round(scene.engine.length / ws.column_width));
-    const double dx = scene.engine.length / columns;
+    const double dx =
+        scene.engine.length / WaveField::column_count(scene.engine.length, ws.column_width);
+    const double automatic = wave_sampling_interval(snap.y, snap.vx, snap.width, scene.stats.bins,
+                                                    wave_bands_of_scene(), dx, V);
     clock.waves_automatic = ws.every_auto;
-    clock.waves_every = !ws.every_auto ? ws.every : fastest > 0 ? dx / fastest : clock.sample_every;
+    clock.waves_every = !ws.every_auto ? ws.every : automatic > 0 ? automatic : clock.sample_every;
     clock.waves_frame_velocity = V;
     clock.waves_origin = sim->time();
     clock.waves_samples = 0;
@@ -402,16 +390,28 @@ struct RunJob::State {
     std::vector<Observable> results = stats.results();
     for (Observable& o : run_observables()) results.push_back(std::move(o));
     std::vector<WaveBandRecord> wave_records;
+    std::optional<WaveAnalysis> whole_width;  // band 0's analysis, for DIR/spacetime.png
     nlohmann::ordered_json wave_summary;
     if (waves) {
       wave_records = wave_bands(*waves, {clock.waves_every, clock.waves_automatic});
-      wave_summary = analyse_waves_of_run(wave_records, results);
+      wave_summary = analyse_waves_of_run(wave_records, results, whole_width);
     }
     write_run_file(out / "run.h5", {scene, command_line, trajectory.get(), clock.frames, series,
                                     results, [&](H5mdWriter& w) {
                                       if (!wave_records.empty()) write_wave_field(w, wave_records);
                                     }});
     if (renderer) renderer->write_spacetime(spacetime_path());
+    // With [waves], the diagram comes from the field: sampled so that nothing aliases, where the
+    // frames' diagram is taken only as often as frames are drawn.
+    bool wave_spacetime = false;
+    if (whole_width) try {
+        write_wave_spacetime(wave_records[0], *whole_width, spacetime_path(), scene.render.width,
+                             scene.render.height, scene.render.gl);
+        wave_spacetime = true;
+      } catch (const std::exception& e) {
+        fmt::print(stderr, "gpf: note: {} was not drawn from the density-wave field: {}\n",
+                   spacetime_path().string(), e.what());
+      }
     if (sink) sink->finish();
     const render::FrameSinkReport frames = sink ? sink->report() : render::FrameSinkReport{};
     const bool movie = scene.movie.enabled && renderer && clock.render_frames > 0;
@@ -423,7 +423,8 @@ struct RunJob::State {
     outcome.summary = summary.result();
     for (const Observable& o : stats.results())
       if (o.shape.empty() && o.path.find('/') == std::string::npos) outcome.headline.push_back(o);
-    outcome.spacetime = renderer && renderer->has_spacetime() && clock.render_frames > 0;
+    outcome.spacetime =
+        wave_spacetime || (renderer && renderer->has_spacetime() && clock.render_frames > 0);
     outcome.movie = movie;
     outcome.waves = wave_summary;
     if (movie)
@@ -447,7 +448,8 @@ struct RunJob::State {
   // Each band's analysis into results (under waves/band_<b>/analysis) and into the summary; a
   // band that cannot be analysed (too few samples) says why instead.
   nlohmann::ordered_json analyse_waves_of_run(const std::vector<WaveBandRecord>& bands,
-                                              std::vector<Observable>& results) const {
+                                              std::vector<Observable>& results,
+                                              std::optional<WaveAnalysis>& whole_width) const {
     nlohmann::ordered_json out = nlohmann::ordered_json::array();
     for (std::size_t b = 0; b < bands.size(); ++b) {
       try {
@@ -455,6 +457,7 @@ struct RunJob::State {
         for (Observable& o : wave_observables(a, fmt::format("waves/band_{}/analysis", b)))
           results.push_back(std::move(o));
         out.push_back(wave_json(a, bands[b].bin_lo, bands[b].bin_hi));
+        if (b == 0) whole_width = a;
       } catch (const std::invalid_argument& e) {
         fmt::print(stderr, "gpf: note: the density waves of bins {}-{} were not analysed: {}\n",
                    bands[b].bin_lo, bands[b].bin_hi, e.what());

@@ -47,21 +47,27 @@ constexpr std::string_view kPresets[] = {"ultrafast", "superfast", "veryfast", "
         [](Scene& s, const Value& v) { s.m = decltype(s.m)(std::get<std::int64_t>(v)); }, \
         [](const Scene& s) -> Value { return std::int64_t(s.m); }                         \
   }
-#define GPF_REAL(m)                                                          \
+// A value stored as it is read: T is the Value alternative and the member's type.
+#define GPF_PLAIN(kind, T, m)                                     \
+  Binding {                                                       \
+    kind, [](Scene& s, const Value& v) { s.m = std::get<T>(v); }, \
+        [](const Scene& s) -> Value { return s.m; }               \
+  }
+// A number that may be absent (std::optional<double>): absent reads back as NaN, which the JSON
+// echo writes as null and the bounds refuse as a value.
+#define GPF_OPTIONAL_REAL(m)                                                 \
   Binding {                                                                  \
     Kind::real, [](Scene& s, const Value& v) { s.m = std::get<double>(v); }, \
-        [](const Scene& s) -> Value { return s.m; }                          \
+        [](const Scene& s) -> Value {                                        \
+          return s.m.value_or(std::numeric_limits<double>::quiet_NaN());     \
+        }                                                                    \
   }
-#define GPF_BOOL(m)                                                           \
-  Binding {                                                                   \
-    Kind::boolean, [](Scene& s, const Value& v) { s.m = std::get<bool>(v); }, \
-        [](const Scene& s) -> Value { return s.m; }                           \
-  }
-#define GPF_STRING(m)                                                               \
-  Binding {                                                                         \
-    Kind::string, [](Scene& s, const Value& v) { s.m = std::get<std::string>(v); }, \
-        [](const Scene& s) -> Value { return s.m; }                                 \
-  }
+#define GPF_REAL(m) GPF_PLAIN(Kind::real, double, m)
+#define GPF_BOOL(m) GPF_PLAIN(Kind::boolean, bool, m)
+#define GPF_STRING(m) GPF_PLAIN(Kind::string, std::string, m)
+#define GPF_BAND(m) GPF_PLAIN(Kind::bin_band, BinBand, m)
+#define GPF_BANDS(m) GPF_PLAIN(Kind::bin_bands, std::vector<BinBand>, m)
+#define GPF_PANELS(m) GPF_PLAIN(Kind::panels, std::vector<Panel>, m)
 #define GPF_NAMED_STRING(m, list, what_text)                                        \
   Binding {                                                                         \
     Kind::choice, [](Scene& s, const Value& v) { s.m = std::get<std::string>(v); }, \
@@ -110,21 +116,6 @@ constexpr std::string_view kPresets[] = {"ultrafast", "superfast", "veryfast", "
         [](const Scene& s) -> Value {                  \
           return OptionalPair{s.FLAG_, s.LO_, s.HI_};  \
         }                                              \
-  }
-#define GPF_BAND(m)                                                               \
-  Binding {                                                                       \
-    Kind::bin_band, [](Scene& s, const Value& v) { s.m = std::get<BinBand>(v); }, \
-        [](const Scene& s) -> Value { return s.m; }                               \
-  }
-#define GPF_BANDS(m)                                                                            \
-  Binding {                                                                                     \
-    Kind::bin_bands, [](Scene& s, const Value& v) { s.m = std::get<std::vector<BinBand>>(v); }, \
-        [](const Scene& s) -> Value { return s.m; }                                             \
-  }
-#define GPF_PANELS(m)                                                                      \
-  Binding {                                                                                \
-    Kind::panels, [](Scene& s, const Value& v) { s.m = std::get<std::vector<Panel>>(v); }, \
-        [](const Scene& s) -> Value { return s.m; }                                        \
   }
 
 const std::vector<SectionSpec>& sections() {
@@ -341,15 +332,26 @@ const std::vector<SectionSpec>& sections() {
        .meaning = "Moves the camera along x with the flow, so that a plug travelling with it "
                   "stands still: the camera's x offset X is the integral of the mean c_x of the "
                   "disks in `comoving_bins` over time, by the trapezoidal rule between "
-                  "consecutive frames, X = 0 at the first frame, kept in [0, L). Deterministic (a "
-                  "resumed run stores X in its checkpoint). `window` and `wall` cameras move "
-                  "their `x_range` by X."},
+                  "consecutive frames, X = 0 at the first frame, kept in [0, L); or, with "
+                  "`comoving_velocity`, X = comoving_velocity t. Deterministic (a resumed run "
+                  "stores X in its checkpoint). `window` and `wall` cameras move their `x_range` "
+                  "by X."},
       {.section = "render", .key = "comoving_bins", .field = GPF_BAND(render.comoving_bins),
        .unit = "bins", .allowed = "[lo, hi], integers 1 <= lo <= hi <= stats.bins, e.g. [9, 10]",
        .default_text = "[1, stats.bins]",
        .meaning = "The bins (1 at y = 0) whose disks' mean c_x moves a co-moving camera: all of "
                   "them follow the mean flow; the centre bins (e.g. [8, 11] of 18) follow a "
                   "plug."},
+      {.section = "render", .key = "comoving_velocity",
+       .field = GPF_OPTIONAL_REAL(render.comoving_velocity), .unit = "sqrt(g d)",
+       .bounds = open(-kInf, kInf),
+       .allowed = "a finite number, e.g. comoving_velocity = 2.5 (negative: upstream)",
+       .default_text = "(none)",
+       .meaning = "With `comoving = true`: the camera moves at this constant velocity instead of "
+                  "the mean c_x of `comoving_bins`, X = comoving_velocity t (t from the start of "
+                  "the run) kept in [0, L), so that density waves moving at their phase speed "
+                  "stand still (`gpf render --comoving-velocity waves` takes the phase speed "
+                  "measured by `[waves]`). Ignored without `comoving = true`."},
       {.section = "render", .key = "bin_lines", .field = GPF_BOOL(render.bin_lines),
        .allowed = "true or false",
        .meaning = "Dashed lines between the `stats.bins` bins, over the disks."},
@@ -383,7 +385,8 @@ const std::vector<SectionSpec>& sections() {
        .meaning = "The overlay panels show statistics over the last `window` frames (fewer at "
                   "the start)."},
       {.section = "render", .key = "panels", .field = GPF_PANELS(render.panels),
-       .allowed = "an array of tables {kind = \"pdf_ux\" | \"pdf_uy\" | \"Ux\" | \"T\" | \"nu\", "
+       .allowed = "an array of tables {kind = \"pdf_ux\" | \"pdf_uy\" | \"Ux\" | \"T\" | \"nu\" | "
+                  "\"nu_x\", "
                   "bins = [...] (pdf panels only), at = [x, y, w, h] (optional, fractions of the "
                   "frame)}, e.g. panels = [{kind = \"pdf_ux\", bins = [1, 9]}, {kind = \"Ux\"}]",
        .meaning = "Live overlay panels burned into every frame (see below); needs `every > 0`."},
@@ -440,8 +443,10 @@ const std::vector<SectionSpec>& sections() {
 }
 
 #undef GPF_INT
+#undef GPF_PLAIN
 #undef GPF_REAL
 #undef GPF_BOOL
+#undef GPF_OPTIONAL_REAL
 #undef GPF_STRING
 #undef GPF_NAMED_STRING
 #undef GPF_CHOICE
@@ -576,30 +581,20 @@ std::string default_text(const KeySpec& spec) {
 }
 
 std::string_view type_text(const KeySpec& spec) {
-  switch (spec.field.kind) {
-    case Kind::integer:
-      return "integer";
-    case Kind::real:
-      return "number";
-    case Kind::string:
-    case Kind::choice:
-      return "string";
-    case Kind::boolean:
-      return "boolean";
-    case Kind::real_or_auto:
-      return "number or `\"auto\"`";
-    case Kind::range_or_auto:
-      return "[lo, hi] or `\"auto\"`";
-    case Kind::pair:
-      return "[x0, x1]";
-    case Kind::bin_band:
-      return "[lo, hi]";
-    case Kind::bin_bands:
-      return "list of [lo, hi]";
-    case Kind::panels:
-      return "array of tables";
-  }
-  return "?";
+  // In the order of Kind.
+  static constexpr std::string_view kTypes[] = {"integer",
+                                                "number",
+                                                "string",
+                                                "boolean",
+                                                "string",
+                                                "number or `\"auto\"`",
+                                                "[lo, hi] or `\"auto\"`",
+                                                "[x0, x1]",
+                                                "[lo, hi]",
+                                                "list of [lo, hi]",
+                                                "array of tables"};
+  static_assert(std::size(kTypes) == std::size_t(Kind::panels) + 1);
+  return kTypes[std::size_t(spec.field.kind)];
 }
 
 std::string keys_markdown(std::string_view section) {

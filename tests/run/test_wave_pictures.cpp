@@ -1,0 +1,131 @@
+// The density-wave pictures of a run and the camera that moves with the waves: a frame session
+// with render.comoving_velocity puts its camera at V t mod L; DIR/spacetime.png from a band's
+// field has the frame's size; the waves' frame needs a phase speed.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "render/output/png_writer.hpp"
+#include "run/frame_session.hpp"
+#include "run/wave_pictures.hpp"
+#include "scene/scene.hpp"
+
+namespace gpf {
+namespace {
+
+Scene camera_scene(const std::string& extra) {
+  return parse_scene(R"(name = "camera"
+[system]
+particles = 40
+width = 6
+area_fraction = 0.3
+[render]
+every = 1
+width = 160
+height = 90
+comoving = true
+)" + extra,
+                     "camera.toml");
+}
+
+Snapshot disks_at(double t, const Scene& s) {
+  Snapshot snap;
+  snap.time = t;
+  snap.length = s.engine.length;
+  snap.width = s.engine.width;
+  for (int i = 0; i < 40; ++i) {
+    snap.x.push_back(0.4 * i);
+    snap.y.push_back(1 + 0.1 * i);
+    snap.vx.push_back(7.0);  // the mean c_x, which the constant velocity must ignore
+    snap.vy.push_back(0);
+  }
+  return snap;
+}
+
+}  // namespace
+
+TEST(WaveCamera, ComovingVelocityMovesTheCameraAtVTimesTModL) {
+  const Scene s = camera_scene("comoving_velocity = -2.5\n");
+  ASSERT_TRUE(s.render.comoving_velocity.has_value());
+  std::unique_ptr<FrameSession> session;
+  try {
+    session = std::make_unique<FrameSession>(s);
+  } catch (const std::runtime_error& e) {
+    GTEST_SKIP() << e.what();
+  }
+  const double L = s.engine.length;
+  for (double t : {0.7, 5.3, 41.0, 1234.5}) {
+    session->draw(disks_at(t, s), 0);
+    double want = std::fmod(-2.5 * t, L);
+    if (want < 0) want += L;
+    // fmod is exact: the one rounding is that of the product -2.5 t.
+    EXPECT_NEAR(session->offset(), want, 1e-12 * std::max(1.0, 2.5 * t)) << t;
+  }
+  // Without comoving_velocity the mean c_x moves it: 7 (t1 - t0) from the first frame.
+  FrameSession mean_flow(camera_scene(""));
+  mean_flow.draw(disks_at(1.0, s), 0);
+  mean_flow.draw(disks_at(1.5, s), 0);
+  EXPECT_NEAR(mean_flow.offset(), 3.5, 1e-12);
+}
+
+namespace {
+
+// A band of 32 columns and 24 rows with a bump moving at 1.5 d per time in the lab.
+WaveBandRecord synthetic_band() {
+  WaveBandRecord b;
+  b.bin_lo = 1, b.bin_hi = 18;
+  b.rows = 24, b.columns = 32;
+  b.dx = 1, b.band_height = 10, b.sample_every = 0.5, b.frame_velocity = 1, b.origin_time = 3;
+  for (std::size_t r = 0; r < b.rows; ++r) {
+    const double t = b.origin_time + 0.5 * double(r);
+    b.step.push_back(std::int64_t(r));
+    b.time.push_back(t);
+    for (std::size_t m = 0; m < b.columns; ++m) {
+      const double x = double(m) + 0.5 + b.frame_velocity * (t - b.origin_time);
+      const double v = 0.3 + 0.2 * std::cos(2 * M_PI * (x - 1.5 * (t - b.origin_time)) / 32);
+      b.nu.push_back(v);
+      b.j.push_back(1.2 * v);  // mean flow 1.2
+    }
+  }
+  return b;
+}
+
+}  // namespace
+
+TEST(WavePictures, SpacetimePngOfTheRunHasItsSizeAndTheWavesFrameNeedsAPhaseSpeed) {
+  const WaveBandRecord band = synthetic_band();
+  WaveAnalysis a;
+  a.phase_speed = 1.5, a.phase_speed_err = 0.01, a.mean_flow = std::nan("");
+  // Without the analysis' mean flow the field's own, sum j / sum nu.
+  EXPECT_NEAR(band_mean_flow(band, &a), 1.2, 1e-12);
+  const auto png = std::filesystem::temp_directory_path() /
+                   ("gpf-wave-pictures-" + std::to_string(::getpid()) + ".png");
+  try {
+    write_wave_spacetime(band, a, png, 640, 360);
+  } catch (const render::GlError& e) {
+    GTEST_SKIP() << e.what();
+  }
+  const render::Image im = render::read_png(png);
+  EXPECT_EQ(im.width, 640);
+  EXPECT_EQ(im.height, 360);
+  std::filesystem::remove(png);
+
+  const render::PlotSpec wave = wave_spacetime_spec(band, &a, SpacetimeFrame::wave, "run", 360);
+  EXPECT_NE(wave.title.find("waves' frame"), std::string::npos) << wave.title;
+  EXPECT_EQ(wave.title.rfind("run \u2014 ", 0), 0u) << wave.title;
+  WaveAnalysis none;
+  none.phase_speed = std::nan("");
+  EXPECT_THROW(wave_spacetime_spec(band, &none, SpacetimeFrame::wave, "", 360),
+               std::invalid_argument);
+  EXPECT_THROW(wave_spacetime_spec(band, nullptr, SpacetimeFrame::wave, "", 360),
+               std::invalid_argument);
+  // Lab and mean-flow diagrams need no analysis (then no line).
+  EXPECT_TRUE(wave_spacetime_spec(band, nullptr, SpacetimeFrame::lab, "", 360).series.empty());
+  EXPECT_EQ(parse_spacetime_frame("wave"), SpacetimeFrame::wave);
+  EXPECT_THROW(parse_spacetime_frame("waves"), std::invalid_argument);
+}
+
+}  // namespace gpf
