@@ -21,6 +21,7 @@
 #include "engine/simulation.hpp"
 #include "run/progress.hpp"
 #include "run/run_job.hpp"
+#include "run/wave_output.hpp"
 #include "scene/scene.hpp"
 #include "stats/channel_statistics.hpp"
 #include "stats/run_summary.hpp"
@@ -169,19 +170,6 @@ double thread_seconds() {
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
-class FanOut : public CollisionObserver {
- public:
-  FanOut(CollisionObserver& a, CollisionObserver& b) : a_(a), b_(b) {}
-  void on_collision(const CollisionRecord& c) override {
-    a_.on_collision(c);
-    b_.on_collision(c);
-  }
-
- private:
-  CollisionObserver& a_;
-  CollisionObserver& b_;
-};
-
 // One simulation, warmed up once, then timed (CPU time of the thread) in alternating segments
 // of the same length in simulated time: bare (advance_to) and sampled, as gpf run's sampling
 // phase does it (snapshot, statistics and run summary every sample_every = 2.5 collisions per
@@ -216,7 +204,7 @@ struct SampledJob {
     const double t0 = s.time(), c0 = s.collisions_per_particle();
     s.advance_collisions(static_cast<std::uint64_t>(50.0 * scene.engine.particles));
     sample_every = 2.5 * (s.time() - t0) / (s.collisions_per_particle() - c0);
-    stats.emplace(stats_config(scene), scene.engine);
+    stats.emplace(scene.stats, scene.engine);
     stats->begin(s.time());
     summary.emplace(scene.engine);
     summary->begin_sampling(s.time());
@@ -227,23 +215,11 @@ struct SampledJob {
   // disks (|U - V| + sigma, V the mean flow) cross one column.
   void open_waves() {
     sim->snapshot(snap);
-    const std::size_t n = snap.vx.size();
-    double sum = 0, sum2 = 0;
-    for (double v : snap.vx) sum += v, sum2 += v * v;
-    const double mean = sum / double(n);
-    const double sigma = std::sqrt(std::max(0.0, sum2 / double(n) - mean * mean));
-    WaveFieldConfig c;
-    c.length = scene.engine.length;
-    c.width = scene.engine.width;
-    c.periodic_y = scene.engine.boundary_y == BoundaryY::periodic;
-    c.bins = scene.stats.bins;
-    c.column_width = scene.waves.column_width;
-    c.frame_velocity = mean;
-    c.origin_time = sim->time();
-    const double columns = std::max(1.0, std::round(c.length / c.column_width));
-    wave_every = sigma > 0 ? c.length / columns / sigma : sample_every;
-    c.every = wave_every;
-    wave_origin = c.origin_time;
+    const WaveClock wc = wave_clock(scene, snap, sample_every);
+    WaveFieldConfig c = wave_field_config(scene);
+    c.every = wave_every = wc.every;
+    c.frame_velocity = wc.frame_velocity;
+    c.origin_time = wave_origin = sim->time();
     waves.emplace(c);
   }
 
@@ -260,7 +236,7 @@ struct SampledJob {
             wave_samples, std::uint64_t(std::ceil((s.time() - wave_origin) / wave_every)));
       return s.counters().collisions() - before;
     }
-    FanOut fanout(*summary, *stats);
+    CollisionFanOut fanout(*summary, *stats);
     s.set_observer(&fanout);
     const double t_start = s.time();
     for (int k = 1; k <= samples; ++k) {

@@ -18,20 +18,6 @@ std::string frame_time_unit(const Scene& scene) {
   return scene.engine.gravity > 0 ? "\u221a(d/g)" : "d/\u221aT\u2080";
 }
 
-namespace {
-
-render::CameraSpec camera_spec(const RenderSettings& r) {
-  render::CameraSpec c;
-  c.kind = r.camera;
-  c.x0 = r.x_lo;
-  c.x1 = r.x_hi;
-  c.wall = r.wall;
-  c.wall_depth = r.wall_depth;
-  return c;
-}
-
-}  // namespace
-
 FrameSession::FrameSession(const Scene& scene)
     : scene_(scene), walls_(scene.engine.boundary_y == BoundaryY::walls) {
   const RenderSettings& r = scene.render;
@@ -47,7 +33,7 @@ FrameSession::FrameSession(const Scene& scene)
   o.backend = r.gl;
   o.bins = scene.stats.bins;
   o.velocity_unit = gravity ? "\u221a(g d)" : "\u221a(T\u2080/m)";
-  o.camera = camera_spec(r);
+  o.camera = r.camera;
   o.bin_lines = r.bin_lines;
   o.bin_numbers = r.bin_numbers;
   const std::vector<Panel>& panels = r.panels;

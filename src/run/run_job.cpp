@@ -63,38 +63,7 @@ double enskog_rate(const Scene& scene, double temperature) {
   return 2 * std::sqrt(std::numbers::pi) * n * henderson_g0(nu) * std::sqrt(temperature);
 }
 
-class FanOut : public CollisionObserver {
- public:
-  FanOut(CollisionObserver& a, CollisionObserver& b) : a_(a), b_(b) {}
-  void on_collision(const CollisionRecord& c) override {
-    a_.on_collision(c);
-    b_.on_collision(c);
-  }
-
- private:
-  CollisionObserver& a_;
-  CollisionObserver& b_;
-};
-
 }  // namespace
-
-// The statistics of a scene: its [stats] keys, the other settings at their defaults.
-StatsConfig stats_config(const Scene& scene) {
-  const StatsSettings& s = scene.stats;
-  StatsConfig c;
-  c.bins = s.bins;
-  c.mean = s.mean;
-  c.u_hist_bins = s.u_hist_bins;
-  c.u_hist_max = s.u_hist_max;
-  c.cx_hist_bins = s.cx_hist_bins;
-  c.cx_min = s.cx_min;
-  c.cx_max = s.cx_max;
-  c.pair_range = s.pair_range;
-  c.pair_resolution = s.pair_resolution;
-  c.pair_every = s.pair_every;
-  c.blocks = s.blocks;
-  return c;
-}
 
 struct RunJob::State {
   Scene scene;
@@ -104,7 +73,7 @@ struct RunJob::State {
   ChannelStatistics stats;
   TimeSeries series;
   RunSummary summary;
-  FanOut fanout{summary, stats};
+  CollisionFanOut fanout{summary, stats};
   RunClock clock;
   std::unique_ptr<TrajectorySpool> trajectory;  // frames as they come, into run.h5 at the end
   std::unique_ptr<FrameSession> renderer;       // with [render] every > 0
@@ -118,7 +87,7 @@ struct RunJob::State {
       : scene(sc),
         out(std::move(dir)),
         command_line(std::move(cmd)),
-        stats(stats_config(sc), sc.engine),
+        stats(sc.stats, sc.engine),
         series(sc.engine),
         summary(sc.engine) {}
 
@@ -178,43 +147,22 @@ struct RunJob::State {
     clock.render_hi = renderer->renderer().range_hi();
   }
 
-  // The bands of [waves]: the whole width first, then the listed ones.
-  std::vector<std::pair<int, int>> wave_bands_of_scene() const {
-    std::vector<std::pair<int, int>> bands;
-    for (const BinBand& b : scene.waves.bands) bands.emplace_back(b.lo, b.hi);
-    return bands;
-  }
-
   void open_waves() {
-    WaveFieldConfig c;
-    c.length = scene.engine.length;
-    c.width = scene.engine.width;
-    c.periodic_y = scene.engine.boundary_y == BoundaryY::periodic;
-    c.bins = scene.stats.bins;
-    c.column_width = scene.waves.column_width;
-    c.bands = wave_bands_of_scene();
+    WaveFieldConfig c = wave_field_config(scene);
     c.every = clock.waves_every;
     c.frame_velocity = clock.waves_frame_velocity;
     c.origin_time = clock.waves_origin;
-    c.max_bytes = std::size_t(scene.waves.max_megabytes * 1e6);
     waves = std::make_unique<WaveField>(c);
   }
 
   // At the start of sampling: the frame of the columns (the mean flow then, or the lab) and the
   // sampling interval, from the flow as it is then (wave_sampling_interval).
   void begin_waves() {
-    const WaveSettings& ws = scene.waves;
     sim->snapshot(snap);
-    double all = 0;
-    for (double v : snap.vx) all += v;
-    const double V = ws.frame == WaveFrame::mean_flow ? all / double(snap.vx.size()) : 0.0;
-    const double dx =
-        scene.engine.length / WaveField::column_count(scene.engine.length, ws.column_width);
-    const double automatic = wave_sampling_interval(snap.y, snap.vx, snap.width, scene.stats.bins,
-                                                    wave_bands_of_scene(), dx, V);
-    clock.waves_automatic = ws.every_auto;
-    clock.waves_every = !ws.every_auto ? ws.every : automatic > 0 ? automatic : clock.sample_every;
-    clock.waves_frame_velocity = V;
+    const WaveClock wc = wave_clock(scene, snap, clock.sample_every);
+    clock.waves_automatic = scene.waves.every_auto;
+    clock.waves_every = wc.every;
+    clock.waves_frame_velocity = wc.frame_velocity;
     clock.waves_origin = sim->time();
     clock.waves_samples = 0;
     open_waves();

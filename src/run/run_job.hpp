@@ -14,10 +14,6 @@ namespace gpf {
 
 class Progress;
 class Simulation;
-struct StatsConfig;
-
-// The statistics a run of the scene keeps: its [stats] keys, the other settings at their defaults.
-StatsConfig stats_config(const Scene& scene);
 
 class RunJob {
  public:

@@ -5,6 +5,37 @@
 #include <stdexcept>
 
 namespace gpf {
+
+WaveFieldConfig wave_field_config(const Scene& scene) {
+  WaveFieldConfig c;
+  c.length = scene.engine.length;
+  c.width = scene.engine.width;
+  c.periodic_y = scene.engine.boundary_y == BoundaryY::periodic;
+  c.bins = scene.stats.bins;
+  c.column_width = scene.waves.column_width;
+  for (const BinBand& b : scene.waves.bands) c.bands.emplace_back(b.lo, b.hi);
+  c.max_bytes = std::size_t(scene.waves.max_megabytes * 1e6);
+  return c;
+}
+
+WaveClock wave_clock(const Scene& scene, const Snapshot& start, double fallback) {
+  const WaveSettings& ws = scene.waves;
+  double sum = 0;
+  for (double v : start.vx) sum += v;
+  WaveClock clock;
+  clock.frame_velocity = ws.frame == WaveFrame::mean_flow ? sum / double(start.vx.size()) : 0.0;
+  if (!ws.every_auto) {
+    clock.every = ws.every;
+    return clock;
+  }
+  const double dx =
+      scene.engine.length / WaveField::column_count(scene.engine.length, ws.column_width);
+  const double automatic =
+      wave_sampling_interval(start.y, start.vx, start.width, scene.stats.bins,
+                             wave_field_config(scene).bands, dx, clock.frame_velocity);
+  clock.every = automatic > 0 ? automatic : fallback;
+  return clock;
+}
 namespace {
 
 std::string band_path(std::size_t b) {

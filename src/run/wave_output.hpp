@@ -8,6 +8,7 @@
 
 #include "h5md/h5md_file.hpp"
 #include "h5md/h5md_reader.hpp"
+#include "scene/scene.hpp"
 #include "stats/wave_analysis.hpp"
 #include "stats/wave_field.hpp"
 
@@ -30,6 +31,18 @@ struct WaveSampling {
   double every = 0;
   bool automatic = false;
 };
+
+// The field a scene's [waves] asks for: its geometry, columns, bands (the whole width first, then
+// the listed ones) and size bound. Callers set when and in which frame it is sampled.
+WaveFieldConfig wave_field_config(const Scene& scene);
+
+// The field's frame and sampling interval, fixed from the flow at the start of sampling: the
+// frame moves at the mean c_x (frame = "mean_flow") or stands (frame = "lab"); the interval is
+// [waves] every, or else wave_sampling_interval's (`fallback` when the flow gives none).
+struct WaveClock {
+  double every = 0, frame_velocity = 0;
+};
+WaveClock wave_clock(const Scene& scene, const Snapshot& start, double fallback);
 
 std::vector<WaveBandRecord> wave_bands(const WaveField& field, const WaveSampling& sampling);
 

@@ -12,6 +12,8 @@
 
 #include "common/vocabulary.hpp"
 #include "engine/config.hpp"
+#include "render/frame/camera.hpp"
+#include "stats/stats_config.hpp"
 
 namespace gpf {
 
@@ -27,20 +29,6 @@ struct RunSettings {
   double steady_window = 2e4;  // with "auto": collisions per particle the flow must stay flat
   double sample = 3e5;         // collisions per particle while sampling
   double sample_every = 0;     // time between samples; 0 = derived from the collision time
-};
-
-// [stats]: how the bin-wise statistics are taken (src/stats/channel_statistics.hpp).
-struct StatsSettings {
-  int bins = 18;
-  FluctuationMean mean = FluctuationMean::bin_instantaneous;
-  int u_hist_bins = 81;
-  double u_hist_max = 8;
-  int cx_hist_bins = 100;
-  double cx_min = 0, cx_max = 0;  // cx_max <= cx_min: range fixed at the first sample
-  double pair_range = 20;
-  double pair_resolution = 0.1;
-  int pair_every = 0;  // 0: automatic
-  int blocks = 20;
 };
 
 // [output]: what is written besides summary.json and run.h5.
@@ -59,11 +47,8 @@ struct RenderSettings {
   bool range_auto = true;  // range = "auto": fixed from the first rendered frame
   double range_lo = 0, range_hi = 0;
   GlBackend gl = GlBackend::automatic;
-  CameraKind camera = CameraKind::channel;
+  render::CameraSpec camera;  // wall_depth: at most the channel's width (filled in by the reader)
   bool x_range_set = false;
-  double x_lo = 0, x_hi = 0;
-  WallSide wall = WallSide::bottom;
-  double wall_depth = 6;  // or the whole width of a narrower channel
   bool comoving = false;
   BinBand comoving_bins;                    // hi = 0: stats.bins (filled in by the reader)
   std::optional<double> comoving_velocity;  // set: the co-moving camera moves at this velocity
@@ -107,7 +92,7 @@ struct Scene {
   double area_fraction = 0.56;  // mean nu; engine.length follows from it
   EngineConfig engine;
   RunSettings run;
-  StatsSettings stats;
+  StatsConfig stats;  // [stats]
   OutputSettings output;
   RenderSettings render;
   MovieSettings movie;

@@ -303,7 +303,7 @@ const std::vector<SectionSpec>& sections() {
                   "in the checkpoint)."},
       {.section = "render", .key = "gl", .field = GPF_CHOICE(render.gl),
        .meaning = "The OpenGL backend. `auto` tries EGL (surfaceless), then OSMesa."},
-      {.section = "render", .key = "camera", .field = GPF_CHOICE(render.camera),
+      {.section = "render", .key = "camera", .field = GPF_CHOICE(render.camera.kind),
        .meaning = "What the frame shows. `channel`: the whole channel (long ones in stacked "
                   "strips). `window`: the x range `x_range`, across the whole width. `wall`: a "
                   "close-up of the band of `wall_depth` next to the wall `wall`, over `x_range` "
@@ -312,7 +312,7 @@ const std::vector<SectionSpec>& sections() {
                   "/ L and the walls in view, and cuts a view much wider than the frame into "
                   "stacked strips."},
       {.section = "render", .key = "x_range",
-       .field = GPF_PAIR(render.x_range_set, render.x_lo, render.x_hi), .unit = "d",
+       .field = GPF_PAIR(render.x_range_set, render.camera.x0, render.camera.x1), .unit = "d",
        .allowed = "[x0, x1] in d with finite x0 < x1 and x1 - x0 <= the channel length, e.g. "
                   "[0, 40]",
        .default_text = "(none)",
@@ -320,10 +320,10 @@ const std::vector<SectionSpec>& sections() {
                   "x = 0 or x = L (periodic images are drawn). Ignored by `camera = \"channel\"` "
                   "(not an error, so that one scene can switch cameras with `--set "
                   "render.camera=...`)."},
-      {.section = "render", .key = "wall", .field = GPF_CHOICE(render.wall),
+      {.section = "render", .key = "wall", .field = GPF_CHOICE(render.camera.wall),
        .meaning = "The wall of a `wall` camera (`bottom`: y = 0, bin 1; `top`: y = W, the last "
                   "bin); ignored by the others."},
-      {.section = "render", .key = "wall_depth", .field = GPF_REAL(render.wall_depth),
+      {.section = "render", .key = "wall_depth", .field = GPF_REAL(render.camera.wall_depth),
        .unit = "d", .bounds = above(0), .allowed = "0 < wall_depth <= system.width",
        .default_text = "6 (system.width if narrower)",
        .meaning = "The band of y a `wall` camera shows next to its wall; ignored by the others."},

@@ -90,19 +90,13 @@ RunSummaryResult RunSummary::result() const {
 void RunSummary::save(std::ostream& out) const {
   ArchiveWriter w(out);
   w.tag("RUNSUMMA");
-  w.put(sampling_), w.put(t_begin_), w.put(t_end_), w.put(samples_);
-  w.put(temperature_sum_), w.put(mean_vx_sum_), w.put(pairs_), w.put(walls_), w.put(tc_elastic_);
-  w.put(virial_), w.put(pair_loss_), w.put(wall_loss_), w.put(wall_momentum_x_);
-  w.put(energy_start_), w.put(energy_end_);
+  visit_state(*this, [&](const auto& field) { w.put(field); });
 }
 
 void RunSummary::load(std::istream& in) {
   ArchiveReader r(in);
   r.expect("RUNSUMMA");
-  r.get(sampling_), r.get(t_begin_), r.get(t_end_), r.get(samples_);
-  r.get(temperature_sum_), r.get(mean_vx_sum_), r.get(pairs_), r.get(walls_), r.get(tc_elastic_);
-  r.get(virial_), r.get(pair_loss_), r.get(wall_loss_), r.get(wall_momentum_x_);
-  r.get(energy_start_), r.get(energy_end_);
+  visit_state(*this, [&](auto& field) { r.get(field); });
 }
 
 }  // namespace gpf

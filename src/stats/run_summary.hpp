@@ -76,6 +76,15 @@ class RunSummary : public CollisionObserver {
   double pair_loss_ = 0, wall_loss_ = 0;
   double wall_momentum_x_ = 0;  // sum of -dpx over wall collisions
   std::optional<double> energy_start_, energy_end_;
+
+  // The accumulators in checkpoint order, for save and load alike.
+  template <class Self, class Visit>
+  static void visit_state(Self& self, Visit&& visit) {
+    visit(self.sampling_), visit(self.t_begin_), visit(self.t_end_), visit(self.samples_);
+    visit(self.temperature_sum_), visit(self.mean_vx_sum_), visit(self.pairs_), visit(self.walls_);
+    visit(self.tc_elastic_), visit(self.virial_), visit(self.pair_loss_), visit(self.wall_loss_);
+    visit(self.wall_momentum_x_), visit(self.energy_start_), visit(self.energy_end_);
+  }
 };
 
 }  // namespace gpf

@@ -638,7 +638,7 @@ TEST(SceneRender, FramesFalseNeedsAMovie) {
 
 TEST(SceneRender, CamerasSpaceTimeAndPanelsWithTheirDefaults) {
   const Scene d = parse("name = \"x\"\n");
-  EXPECT_EQ(name_of(d.render.camera), "channel");
+  EXPECT_EQ(name_of(d.render.camera.kind), "channel");
   EXPECT_FALSE(d.render.x_range_set);
   EXPECT_FALSE(d.render.comoving);
   EXPECT_EQ(d.render.comoving_bins.lo, 1);
@@ -675,11 +675,11 @@ at = [0.1, 0.2, 0.3, 0.4]
 [[render.panels]]
 kind = "T"
 )");
-  EXPECT_EQ(name_of(s.render.camera), "wall");
-  EXPECT_DOUBLE_EQ(s.render.x_lo, 5);
-  EXPECT_DOUBLE_EQ(s.render.x_hi, 25);
-  EXPECT_EQ(name_of(s.render.wall), "top");
-  EXPECT_DOUBLE_EQ(s.render.wall_depth, 4.5);
+  EXPECT_EQ(name_of(s.render.camera.kind), "wall");
+  EXPECT_DOUBLE_EQ(s.render.camera.x0, 5);
+  EXPECT_DOUBLE_EQ(s.render.camera.x1, 25);
+  EXPECT_EQ(name_of(s.render.camera.wall), "top");
+  EXPECT_DOUBLE_EQ(s.render.camera.wall_depth, 4.5);
   EXPECT_EQ(s.render.comoving_bins.lo, 5);
   EXPECT_EQ(s.render.comoving_bins.hi, 6);
   EXPECT_TRUE(s.render.bin_lines);
@@ -700,7 +700,7 @@ kind = "T"
   const Scene o =
       parse("name = \"x\"\n", {"render.every=1", "render.camera=window", "render.x_range=[0, 10]",
                                "render.panels=[{kind=\"pdf_uy\", bins=[9]}]"});
-  EXPECT_EQ(name_of(o.render.camera), "window");
+  EXPECT_EQ(name_of(o.render.camera.kind), "window");
   ASSERT_EQ(o.render.panels.size(), 1u);
   EXPECT_EQ(o.render.panels[0].bins, std::vector<int>{9});
 }

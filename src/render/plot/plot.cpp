@@ -643,12 +643,15 @@ void PlotPass::draw(const PlotSpec& spec, const PlotLayout& L) {
   set_scissor(gl, H, L.panel);
   const double aw = st.axes_px, tl = st.tick_length;
   // The box's lines lie on its outermost pixels (snapped), inside the frame's viewport.
+  const auto outline = [&](double x0, double y0, double x1, double y1, double w) {
+    b.segment(x0, y0, x1, y0, w, st.axes);
+    b.segment(x0, y1, x1, y1, w, st.axes);
+    b.segment(x0, y0, x0, y1, w, st.axes);
+    b.segment(x1, y0, x1, y1, w, st.axes);
+  };
   const double fx0 = snap(L.frame.x, aw), fx1 = snap(L.frame.x + L.frame.width - 1, aw);
   const double fy0 = snap(L.frame.y, aw), fy1 = snap(L.frame.y + L.frame.height - 1, aw);
-  b.segment(fx0, fy0, fx1, fy0, aw, st.axes);
-  b.segment(fx0, fy1, fx1, fy1, aw, st.axes);
-  b.segment(fx0, fy0, fx0, fy1, aw, st.axes);
-  b.segment(fx1, fy0, fx1, fy1, aw, st.axes);
+  outline(fx0, fy0, fx1, fy1, aw);
   const auto ticks_x = [&](const std::vector<double>& values, double len) {
     for (double t : values) {
       const double px = snap(L.x.to_pixel(t), aw);
@@ -676,10 +679,7 @@ void PlotPass::draw(const PlotSpec& spec, const PlotLayout& L) {
     const double bw = std::max(1.0, 0.7 * aw);
     const double lx0 = snap(L.legend.x, bw), lx1 = snap(L.legend.x + L.legend.width - 1, bw);
     const double ly0 = snap(L.legend.y, bw), ly1 = snap(L.legend.y + L.legend.height - 1, bw);
-    b.segment(lx0, ly0, lx1, ly0, bw, st.axes);
-    b.segment(lx0, ly1, lx1, ly1, bw, st.axes);
-    b.segment(lx0, ly0, lx0, ly1, bw, st.axes);
-    b.segment(lx1, ly0, lx1, ly1, bw, st.axes);
+    outline(lx0, ly0, lx1, ly1, bw);
     const int pad = std::max(2, L.legend_px / 2);
     for (std::size_t k = 0; k < L.legend_entries.size(); ++k) {
       const Series& s = spec.series[L.legend_entries[k]];
