@@ -191,6 +191,7 @@ if(BUILD_TESTING)
   gpf_test(test_scene tests/scene/test_scene.cpp tests/scene/test_schema.cpp)
   target_link_libraries(test_scene PRIVATE gpf_scene gpf_io)
   gpf_test(test_stats
+    tests/stats/test_block_average.cpp
     tests/stats/test_channel_statistics.cpp
     tests/stats/test_stats_engine.cpp
     tests/stats/test_wave_analysis.cpp
@@ -203,7 +204,7 @@ if(BUILD_TESTING)
   target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
-  gpf_test(test_run tests/run/test_run_job.cpp tests/run/test_waves.cpp
+  gpf_test(test_run tests/run/test_errors.cpp tests/run/test_run_job.cpp tests/run/test_waves.cpp
     tests/run/test_wave_pictures.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)
   # The reduced reproduction of the paper's qualitative claims (full one: scripts/reproduce.sh).

@@ -172,6 +172,8 @@ int figures_command(const FiguresOptions& o) {
         pt.label +=
             (pt.label.empty() ? "" : ", ") + key_symbol(k) + " = " + value_text(pt.parameters[k]);
     if (pt.label.empty()) pt.label = pt.folder == "." ? index.value("name", "run") : pt.folder;
+    // A point whose balances are off is drawn, but says so in every legend it appears in.
+    if (p.contains("balances_steady") && p["balances_steady"] == false) pt.label += " (not steady)";
     points.push_back(std::move(pt));
   }
   if (points.empty()) {

@@ -45,6 +45,7 @@ constexpr const char* kIndexedValues[] = {"collisions_per_particle",
                                           "momentum_balance_err",
                                           "energy_balance",
                                           "energy_balance_err",
+                                          "balances_steady",
                                           "Kn",
                                           "pressure_Z",
                                           "temperature"};

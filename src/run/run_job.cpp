@@ -369,8 +369,13 @@ struct RunJob::State {
     outcome.collisions_per_particle = sim->collisions_per_particle();
     outcome.time = sim->time();
     outcome.summary = summary.result();
-    for (const Observable& o : stats.results())
+    const std::string bound_suffix = "_lower_bound";
+    for (const Observable& o : stats.results()) {
       if (o.shape.empty() && o.path.find('/') == std::string::npos) outcome.headline.push_back(o);
+      if (o.path.ends_with("_err" + bound_suffix) &&
+          std::any_of(o.values.begin(), o.values.end(), [](double v) { return v > 0; }))
+        outcome.lower_bound_errors.push_back(o.path.substr(0, o.path.size() - bound_suffix.size()));
+    }
     outcome.spacetime =
         wave_spacetime || (renderer && renderer->has_spacetime() && clock.render_frames > 0);
     outcome.movie = movie;
@@ -391,6 +396,10 @@ struct RunJob::State {
     if (trajectory) trajectory->remove();
     trajectory.reset();
     if (!quiet) print_report(outcome, summary_file, out);
+    // Said even with --quiet: it changes what the numbers mean.
+    const BalanceCheck balances = balance_check(outcome);
+    if (balances.steady == false)
+      fmt::print(stderr, "gpf: warning: {}: {}\n", scene.name, balances.text);
   }
 
   // Each band's analysis into results (under waves/band_<b>/analysis) and into the summary; a

@@ -11,6 +11,34 @@ namespace gpf {
 
 using Json = nlohmann::ordered_json;
 
+namespace {
+
+double headline_value(const RunOutcome& run, const std::string& name) {
+  for (const Observable& o : run.headline)
+    if (o.path == name) return o.values[0];
+  return NAN;
+}
+
+}  // namespace
+
+BalanceCheck balance_check(const RunOutcome& run) {
+  BalanceCheck check;
+  if (!(run.scene.engine.gravity > 0)) return check;
+  std::string off;
+  for (const char* name : {"momentum_balance", "energy_balance"}) {
+    const double value = headline_value(run, name);
+    const double err = headline_value(run, std::string(name) + "_err");
+    if (!std::isfinite(value)) return check;
+    const double deviation = std::abs(value - 1);
+    if (deviation > 0.05 || (std::isfinite(err) && deviation > 3 * err))
+      off += fmt::format("{}{} = {:.4f} +- {:.2g}", off.empty() ? "" : ", ", name, value, err);
+  }
+  check.steady = off.empty();
+  check.text = off.empty() ? "momentum and energy balance within 3 errors and 5 % of 1"
+                           : off + ": more than 3 errors or 5 % from 1; not a steady state";
+  return check;
+}
+
 Json summary_json(const RunOutcome& run, const std::string& version) {
   const Scene& scene = run.scene;
   const RunClock& clock = run.clock;
@@ -65,6 +93,10 @@ Json summary_json(const RunOutcome& run, const std::string& version) {
                    ? "NOT steady: warmup_max was reached before the flow rate and kinetic "
                      "energy were flat; the statistics describe a flow still developing"
                    : ""}};
+  const BalanceCheck balances = balance_check(run);
+  j["balances_steady"] = balances.steady ? Json(*balances.steady) : Json(nullptr);
+  j["balances_note"] = balances.text;
+  j["errors_lower_bound"] = run.lower_bound_errors;
   j["sampling"] = {{"samples", clock.samples},
                    {"time", r.sampling_time},
                    {"sample_every", clock.sample_every},

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,12 +25,22 @@ struct RunOutcome {
   double collisions_per_particle = 0;
   double time = 0;
   RunSummaryResult summary;
-  std::vector<Observable> headline;  // scalars of the bin-wise statistics, by name
-  bool spacetime = false;            // DIR/spacetime.png written
-  bool movie = false;                // DIR/movie.mp4 written
-  nlohmann::ordered_json waves;      // per band, or null without [waves]
-  std::string movie_line;            // what the movie encoder did, for the console
+  std::vector<Observable> headline;             // scalars of the bin-wise statistics, by name
+  std::vector<std::string> lower_bound_errors;  // errors with no blocking plateau (lower bounds)
+  bool spacetime = false;                       // DIR/spacetime.png written
+  bool movie = false;                           // DIR/movie.mp4 written
+  nlohmann::ordered_json waves;                 // per band, or null without [waves]
+  std::string movie_line;                       // what the movie encoder did, for the console
 };
+
+// Whether the run's balances say it is steady: momentum and energy balance each within 3 of its
+// errors and within 5 % of 1. steady is null without gravity (no balance to check) or without a
+// value; text names what is off.
+struct BalanceCheck {
+  std::optional<bool> steady;
+  std::string text;
+};
+BalanceCheck balance_check(const RunOutcome& run);
 
 nlohmann::ordered_json summary_json(const RunOutcome& run, const std::string& version);
 

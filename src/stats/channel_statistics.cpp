@@ -8,6 +8,7 @@
 #include <ostream>
 #include <stdexcept>
 
+#include "common/hard_disks.hpp"
 #include "engine/archive.hpp"
 #include "stats/tail_fit.hpp"
 
@@ -17,7 +18,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPi = std::numbers::pi;
 constexpr char kMagic[9] = "GPFCHST1";
-constexpr std::uint64_t kVersion = 2;
+constexpr std::uint64_t kVersion = 3;
 
 // Central moments of u from its power sums about any origin.
 struct Central {
@@ -47,6 +48,9 @@ inline int slot(double x, double lo, double h, int nb) {
   const double r = (x - lo) / h;
   return r >= 0 ? (r < nb ? int(r) + 1 : nb + 1) : 0;
 }
+
+constexpr const char* kLowerBoundText =
+    "1 where the blocking analysis found no plateau: the error beside it is a lower bound";
 
 Observable make(std::string path, std::vector<std::size_t> shape, std::vector<double> values,
                 std::string unit, std::string description) {
@@ -398,14 +402,19 @@ std::vector<Observable> ChannelStatistics::results() const {
   std::vector<Observable> out;
   const auto profile = [&](const std::string& name, double BinEstimate::*field,
                            const std::string& unit, const std::string& what) {
-    std::vector<double> v(nbins), err(nbins);
+    std::vector<double> v(nbins), err(nbins), bound(nbins);
     for (int b = 0; b < bins; ++b) {
       v[b] = bin_estimate(series_.totals(), b).*field;
-      err[b] = series_.error([&](const double* s) { return bin_estimate(s, b).*field; });
+      const BlockError e =
+          series_.blocking([&](const double* s) { return bin_estimate(s, b).*field; });
+      err[b] = e.error;
+      bound[b] = e.lower_bound;
     }
     out.push_back(make("profiles/" + name, {nbins}, std::move(v), unit, what));
     out.push_back(make("profiles/" + name + "_err", {nbins}, std::move(err), unit,
-                       "block-average standard error of profiles/" + name));
+                       "standard error of profiles/" + name + " from a blocking analysis"));
+    out.push_back(make("profiles/" + name + "_err_lower_bound", {nbins}, std::move(bound), "1",
+                       kLowerBoundText));
   };
 
   {
@@ -518,7 +527,8 @@ std::vector<Observable> ChannelStatistics::results() const {
     tails(hist_uy_, "y", -1);
     for (const auto* comp : {"x", "y"}) {
       const auto& hist = comp[0] == 'x' ? hist_ux_ : hist_uy_;
-      std::vector<double> l1(nbins), noise(nbins), kl(nbins), ek(nbins), ek_err(nbins);
+      std::vector<double> l1(nbins), noise(nbins), kl(nbins), ek(nbins), ek_err(nbins),
+          ek_bound(nbins);
       for (int b = 0; b < bins; ++b) {
         const double* hh = hist.data() + std::size_t(b) * (hb + 2);
         const GaussianDistance d =
@@ -528,7 +538,10 @@ std::vector<Observable> ChannelStatistics::results() const {
         kl[b] = d.kl;
         const auto f = comp[0] == 'x' ? &BinEstimate::exkurt_x : &BinEstimate::exkurt_y;
         ek[b] = bin_estimate(series_.totals(), b).*f;
-        ek_err[b] = series_.error([&](const double* s) { return bin_estimate(s, b).*f; });
+        const BlockError e =
+            series_.blocking([&](const double* s) { return bin_estimate(s, b).*f; });
+        ek_err[b] = e.error;
+        ek_bound[b] = e.lower_bound;
       }
       const std::string c = comp;
       out.push_back(make("gaussianity/l1_" + c, {nbins}, std::move(l1), "1",
@@ -541,8 +554,11 @@ std::vector<Observable> ChannelStatistics::results() const {
                          "Kullback-Leibler divergence of the histogram from N(0,1), nats"));
       out.push_back(make("gaussianity/excess_kurtosis_" + c, {nbins}, std::move(ek), "1",
                          "kurtosis - 3 of u_" + c));
-      out.push_back(make("gaussianity/excess_kurtosis_" + c + "_err", {nbins}, std::move(ek_err),
-                         "1", "block error of gaussianity/excess_kurtosis_" + c));
+      out.push_back(
+          make("gaussianity/excess_kurtosis_" + c + "_err", {nbins}, std::move(ek_err), "1",
+               "standard error of gaussianity/excess_kurtosis_" + c + " from a blocking analysis"));
+      out.push_back(make("gaussianity/excess_kurtosis_" + c + "_err_lower_bound", {nbins},
+                         std::move(ek_bound), "1", kLowerBoundText));
     }
   }
 
@@ -595,7 +611,7 @@ std::vector<Observable> ChannelStatistics::results() const {
 
   // --- whole system ------------------------------------------------------------------------
   const double nu = N * kPi / (4 * L * W);
-  const double g0 = (1 - 7 * nu / 16) / ((1 - nu) * (1 - nu));
+  const double g0 = henderson_g0(nu);
   const double lf = kPi / (8 * std::numbers::sqrt2 * nu);
   out.push_back(scalar("Kn", lf / g0 / W, "1",
                        "l_f / W, l_f = pi d / (8 sqrt2 nu g0), Henderson g0, nu = N pi/(4 L W)"));
@@ -604,8 +620,11 @@ std::vector<Observable> ChannelStatistics::results() const {
   const auto system_value = [&](auto&& f, const std::string& path, const std::string& unit,
                                 const std::string& what, bool with_err) {
     out.push_back(scalar(path, f(series_.totals()), unit, what));
-    if (with_err)
-      out.push_back(scalar(path + "_err", series_.error(f), unit, "block error of " + path));
+    if (!with_err) return;
+    const BlockError e = series_.blocking(f);
+    out.push_back(scalar(path + "_err", e.error, unit,
+                         "standard error of " + path + " from a blocking analysis"));
+    out.push_back(scalar(path + "_err_lower_bound", e.lower_bound, "1", kLowerBoundText));
   };
   const auto gl = [this](const double* s, int ch) { return s[global(ch)]; };
   const auto per_time = [&](const double* s, int ch) {
@@ -674,9 +693,9 @@ std::vector<Observable> ChannelStatistics::results() const {
   out.push_back(scalar("sampling/samples", double(series_.samples()), "1", "sample units used"));
   out.push_back(scalar("sampling/time", sampling_time(), u.time, "length of the sampling window"));
   out.push_back(scalar("sampling/blocks", series_.complete_blocks(), "1",
-                       "complete blocks behind the errors"));
+                       "complete stored blocks, the finest level of the blocking analysis"));
   out.push_back(scalar("sampling/samples_per_block", double(series_.samples_per_block()), "1",
-                       "samples per block"));
+                       "samples per stored block"));
   out.push_back(scalar("sampling/pair_every", double(pair_every_), "1",
                        "pair and velocity correlations at every pair_every-th sample"));
   out.push_back(scalar("sampling/pair_samples", double(pair_samples_), "1",
