@@ -67,7 +67,10 @@ TEST_F(RunCommand, TinySceneWritesASaneSummary) {
   const fs::path out = dir_ / "out";
   const Outcome o = gpf("run '" + scene.string() + "' --out '" + out.string() + "'");
   ASSERT_EQ(o.status, 0) << o.err;
-  EXPECT_EQ(o.err, "");
+  // 60 collisions per particle are far from steady: the one thing on stderr says so.
+  EXPECT_EQ(o.err.rfind("gpf: warning: tiny: momentum_balance = ", 0), 0u) << o.err;
+  EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+  EXPECT_NE(o.err.find("not a steady state"), std::string::npos) << o.err;
   EXPECT_NE(o.out.find("wrote " + (out / "summary.json").string()), std::string::npos) << o.out;
   ASSERT_TRUE(fs::exists(out / "summary.json"));
   // Written atomically: no temporary, checkpoint or partial file is left next to them.
