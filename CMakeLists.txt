@@ -40,6 +40,7 @@ add_library(gpf_stats STATIC
   src/stats/channel_statistics.cpp
   src/stats/time_series.cpp
   src/stats/tail_fit.cpp
+  src/stats/tail_mle.cpp
   src/stats/wave_analysis.cpp
   src/stats/wave_field.cpp)
 # FFTW3 for the wave spectra, Eigen for their least-squares fits.
@@ -193,6 +194,7 @@ if(BUILD_TESTING)
   gpf_test(test_stats
     tests/stats/test_block_average.cpp
     tests/stats/test_channel_statistics.cpp
+    tests/stats/test_tail_mle.cpp
     tests/stats/test_stats_engine.cpp
     tests/stats/test_wave_analysis.cpp
     tests/stats/test_wave_field.cpp)
