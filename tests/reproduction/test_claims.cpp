@@ -10,6 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -116,3 +119,27 @@ TEST_F(Claims, SmoothWallBinOneIsSymmetricWhenDilute) {
 }
 
 }  // namespace
+
+// docs/reproduction/claims.json is what the report's verdicts follow: every claim names what
+// the paper says, what gpf measures and the criterion, with the date it took its form and the
+// list of its earlier forms, and no claim is there twice.
+TEST(ClaimsFile, EveryClaimHasItsCriterionDateAndHistory) {
+  std::ifstream in(fs::path(GPF_SOURCE_DIR) / "docs" / "reproduction" / "claims.json");
+  ASSERT_TRUE(in) << "docs/reproduction/claims.json is missing";
+  const nlohmann::json claims = nlohmann::json::parse(in);
+  ASSERT_TRUE(claims.at("claims").is_array());
+  EXPECT_GE(claims["claims"].size(), 19u);  // the paper's claims the report covers
+  std::set<std::string> ids;
+  for (const nlohmann::json& c : claims["claims"]) {
+    const std::string id = c.value("id", "");
+    EXPECT_TRUE(ids.insert(id).second) << "claim " << id << " is there twice";
+    for (const char* field : {"paper", "points", "observable", "criterion", "direction"})
+      EXPECT_FALSE(c.value(field, std::string()).empty()) << id << " has no " << field;
+    const std::string written = c.value("written", "");
+    EXPECT_EQ(written.size(), 10u) << id << ": written must be a date, YYYY-MM-DD";
+    ASSERT_TRUE(c.contains("history") && c["history"].is_array()) << id;
+    for (const nlohmann::json& h : c["history"])
+      for (const char* field : {"date", "reason", "criterion"})
+        EXPECT_TRUE(h.contains(field)) << id << ": a history entry without " << field;
+  }
+}
