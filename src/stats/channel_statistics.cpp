@@ -127,6 +127,9 @@ void ChannelStatistics::on_collision(const CollisionRecord& c) {
   if (c.tc_elastic) g[kTc] += 1;
   if (c.kind == CollisionKind::pair) {
     g[kPairs] += 1;
+    double* cur = series_.current();
+    cur[std::size_t(bin_of_row(floor_int(c.y / bin_h_))) * kBinChannels + kColl] += 1;
+    cur[std::size_t(bin_of_row(floor_int((c.y - c.dy) / bin_h_))) * kBinChannels + kColl] += 1;
     g[kPairLoss] += c.energy_loss;
     g[kVirial] += c.dx * c.dpx + c.dy * c.dpy;
     add_virial(c);
@@ -352,6 +355,7 @@ struct BinEstimate {
   double nu, Ux, Uy, T, Txx, Tyy, Txy, skew_x, skew_y, kurt_x, kurt_y, exkurt_x, exkurt_y;
   double pk_xx, pk_xy, pk_yy, pc_xx, pc_xy, pc_yx, pc_yy;
   double mean_ux, mean_uy;  // time average of u (0 in bin_instantaneous)
+  double collision_rate, Kn, Kn_enskog;
 };
 
 }  // namespace
@@ -394,6 +398,12 @@ std::vector<Observable> ChannelStatistics::results() const {
     e.pc_xy = c[kVxy] * vnorm;
     e.pc_yx = c[kVyx] * vnorm;
     e.pc_yy = c[kVyy] * vnorm;
+    // Collisions per disk and unit time in the bin, and the mean free path from them with the
+    // mean speed of a Maxwellian at the bin's temperature, sqrt(pi T / 2) in two dimensions.
+    const double disks = samples > 0 ? n / samples : kNaN;
+    e.collision_rate = dur > 0 && disks > 0 ? c[kColl] / (dur * disks) : kNaN;
+    e.Kn = std::sqrt(kPi * e.T / 2) / e.collision_rate / W;
+    e.Kn_enskog = kPi / (8 * std::numbers::sqrt2 * e.nu * henderson_g0(e.nu)) / W;
     e.mean_ux = x.mean;
     e.mean_uy = y.mean;
     return e;
@@ -445,6 +455,12 @@ std::vector<Observable> ChannelStatistics::results() const {
   profile("stress_collisional_xy", &BinEstimate::pc_xy, u.stress, col + " (a = x, b = y)");
   profile("stress_collisional_yx", &BinEstimate::pc_yx, u.stress, col + " (a = y, b = x)");
   profile("stress_collisional_yy", &BinEstimate::pc_yy, u.stress, col);
+  profile("collision_rate", &BinEstimate::collision_rate, u.rate,
+          "pair collisions per disk and unit time of the disks in the bin");
+  profile("Kn", &BinEstimate::Kn, "1",
+          "measured Knudsen number l_f / W, l_f = sqrt(pi T / 2) / collision_rate in the bin");
+  profile("Kn_enskog", &BinEstimate::Kn_enskog, "1",
+          "l_f / W from Enskog's l_f = pi d / (8 sqrt2 nu g0) at the bin's nu, Henderson g0");
   profile("mean_ux", &BinEstimate::mean_ux, u.velocity,
           "time average of u_x before centring (0 in bin_instantaneous)");
 

@@ -129,7 +129,8 @@ class ChannelStatistics : public CollisionObserver {
     kVxx,
     kVxy,
     kVyx,
-    kVyy,  // collisional virial f r_a dp_b
+    kVyy,   // collisional virial f r_a dp_b
+    kColl,  // pair collisions of disks in the bin (each collision counts once per disk)
     kBinChannels
   };
   // Whole-system sums of one sample unit, after the bins.

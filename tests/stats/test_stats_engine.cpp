@@ -173,6 +173,21 @@ TEST(StatsEngine, ElasticFluidContactValueMatchesHenderson) {
   // ~0.5 % over 8e5 collisions; 2 % leaves room for Henderson's 0.3 % and finite N.
   const double z = (1 + kNu * kNu / 8) / ((1 - kNu) * (1 - kNu));
   EXPECT_NEAR(r("pressure_Z"), z, 0.02 * z);
+  // The measured Knudsen number: in equilibrium the collision rate is exactly Enskog's
+  // 2 sqrt(pi) n g(1+) sqrt(T), so l_f = sqrt(pi T / 2) / rate is the formula's
+  // pi / (8 sqrt2 nu g0) up to Henderson's 0.3 % in g0 and the 0.7 % of the counting above: 2 %.
+  // Averaged over the strips, each with ~2e4 collisions.
+  const auto& kn = r.at("profiles/Kn").values;
+  const auto& kn_enskog = r.at("profiles/Kn_enskog").values;
+  double measured = 0, formula = 0;
+  for (int b = 0; b < sc.bins; ++b) measured += kn[b] / sc.bins, formula += kn_enskog[b] / sc.bins;
+  if (verbose()) {
+    double rate = 0;
+    for (int b = 0; b < sc.bins; ++b) rate += r.at("profiles/collision_rate").values[b] / sc.bins;
+    std::printf("Kn measured %.5f, Enskog %.5f; collision rate %.4f (system %.4f)\n", measured,
+                formula, rate, r("collision_rate"));
+  }
+  EXPECT_NEAR(measured, formula, 0.02 * formula);
   EXPECT_NEAR(r("pressure_Z"), z, 4 * r("pressure_Z_err") + 0.01 * z);
 }
 
