@@ -57,13 +57,16 @@ target_link_libraries(wave_field_bench PRIVATE gpf_stats)
 add_library(gpf_io STATIC
   src/io/atomic_file.cpp
   src/io/checkpoint_file.cpp
+  src/io/run_folder.cpp
   src/io/trajectory_spool.cpp)
 target_include_directories(gpf_io PUBLIC src)
+target_link_libraries(gpf_io PRIVATE nlohmann_json::nlohmann_json)
 
 # --- scene: the scene schema, TOML scenes and sweeps ---------------------------------------
 add_library(gpf_scene STATIC
   src/scene/schema.cpp
-  src/scene/scene.cpp)
+  src/scene/scene.cpp
+  src/scene/toml_nesting.cpp)
 target_link_libraries(gpf_scene PUBLIC gpf_engine nlohmann_json::nlohmann_json PRIVATE PkgConfig::TOMLPP fmt::fmt)
 
 # --- h5md: H5MD 1.1 result files (HDF5 C API; docs/file-format.md) ---------------------------
@@ -74,7 +77,7 @@ add_library(gpf_h5md STATIC
   src/h5md/h5_support.cpp
   src/h5md/h5md_file.cpp
   src/h5md/h5md_reader.cpp)
-target_link_libraries(gpf_h5md PUBLIC gpf_engine HDF5::HDF5 PRIVATE fmt::fmt)
+target_link_libraries(gpf_h5md PUBLIC gpf_engine HDF5::HDF5 PRIVATE gpf_io fmt::fmt)
 
 # --- render: off-screen OpenGL (OSMesa or EGL), disks, colour maps, PNG ---------------------
 # libOSMesa is opened at run time (gl_osmesa.cpp), so only its header is needed here; libEGL is
@@ -127,7 +130,7 @@ target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
   ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
 find_package(Threads REQUIRED)
-target_link_libraries(gpf_render PUBLIC Threads::Threads PRIVATE PkgConfig::EGL PkgConfig::LIBAV PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt
+target_link_libraries(gpf_render PUBLIC Threads::Threads PRIVATE gpf_io PkgConfig::EGL PkgConfig::LIBAV PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt
   ${CMAKE_DL_LIBS})
 
 add_executable(render_bench bench/render_bench.cpp)
@@ -136,8 +139,10 @@ target_link_libraries(render_bench PRIVATE gpf_render)
 # --- run: the run protocol (warm-up, sampling, checkpoints, frames) and its outputs --------
 add_library(gpf_run STATIC
   src/run/run_job.cpp
+  src/run/run_estimate.cpp
   src/run/run_file.cpp
   src/run/run_report.cpp
+  src/run/stall_watch.cpp
   src/run/wave_output.cpp
   src/run/wave_pictures.cpp
   src/run/frame_session.cpp
@@ -196,16 +201,23 @@ if(BUILD_TESTING)
     tests/stats/test_wave_analysis.cpp
     tests/stats/test_wave_field.cpp)
   target_link_libraries(test_stats PRIVATE gpf_stats)
+  gpf_test(test_io tests/io/test_run_folder.cpp)
+  target_link_libraries(test_io PRIVATE gpf_io nlohmann_json::nlohmann_json)
   gpf_test(test_h5md tests/h5md/test_h5md.cpp)
   target_link_libraries(test_h5md PRIVATE gpf_h5md)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
-    tests/cli/test_sweep.cpp tests/cli/test_render_command.cpp tests/cli/test_plot_command.cpp)
+    tests/cli/test_sweep.cpp tests/cli/test_render_command.cpp tests/cli/test_plot_command.cpp
+    tests/cli/test_robustness.cpp)
   target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
   gpf_test(test_run tests/run/test_run_job.cpp tests/run/test_waves.cpp
     tests/run/test_wave_pictures.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)
+  # Mutated scenes through the gpf binary: a result or a clean error, never a crash or a hang
+  # (GPF_FUZZ_COUNT, GPF_FUZZ_SEED for longer runs; docs/architecture.md#fuzzing).
+  gpf_test(test_fuzz tests/fuzz/test_fuzz.cpp)
+  add_dependencies(test_fuzz gpf)
   # The reduced reproduction of the paper's qualitative claims (full one: scripts/reproduce.sh).
   gpf_test(test_reproduction tests/reproduction/test_claims.cpp)
   target_include_directories(test_reproduction PRIVATE tests/cli)

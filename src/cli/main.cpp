@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
                    "Override a scene key: section.key=value (a TOML value), repeatable")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
+  run_cmd->add_flag("--force", run.force,
+                    "Replace the run the output directory holds (removes the files its "
+                    "gpf-manifest.json lists, and only those)");
   run_cmd->add_flag("--quiet,-q", run.quiet, "No progress line and no closing message");
   run_cmd->add_option("--gl", run.gl, "OpenGL backend for [render] frames (overrides render.gl)")
       ->check(CLI::IsMember({"auto", "osmesa", "egl"}));

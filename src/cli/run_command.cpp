@@ -7,7 +7,9 @@
 #include <memory>
 #include <stdexcept>
 
+#include "io/run_folder.hpp"
 #include "run/progress.hpp"
+#include "run/run_estimate.hpp"
 #include "run/run_job.hpp"
 #include "scene/scene.hpp"
 
@@ -26,11 +28,35 @@ std::string set_key(const std::string& argument) {
   return key;
 }
 
+// A folder that cannot be used: another run holds it (1, try later), or what it holds is in the
+// way of what was asked (2: nothing was run or written; another --out or --force would do).
+int folder_status(const RunFolderError& e) {
+  return e.kind() == RunFolderError::Kind::refused ? kExitUsage : kExitFailure;
+}
+
+// What a resumed run would silently ignore: it continues the scene and the folder it started
+// with, so only --gl and --quiet apply to it.
+std::string ignored_by_resume(const RunOptions& o) {
+  std::string given;
+  const auto add = [&](const std::string& what) { given += (given.empty() ? "" : ", ") + what; };
+  if (!o.out.empty()) add(fmt::format("--out {} (it writes into {} itself)", o.out.string(), o.resume.string()));
+  if (!o.overrides.empty()) add("--set (it keeps the scene it was started with)");
+  if (o.force) add("--force (it replaces nothing)");
+  return given;
+}
+
 }  // namespace
 
 int run_command(const RunOptions& options) {
   std::unique_ptr<RunJob> job;
   if (!options.resume.empty()) {
+    if (const std::string ignored = ignored_by_resume(options); !ignored.empty()) {
+      print_error(fmt::format(
+          "--resume continues a run exactly as it was started and would ignore {}; only --gl and "
+          "--quiet apply to a resumed run (to change the scene, start a new run with --force)",
+          ignored));
+      return kExitUsage;
+    }
     try {
       job = RunJob::resume(options.resume, options.gl);
     } catch (const std::exception& e) {
@@ -75,7 +101,13 @@ int run_command(const RunOptions& options) {
       return kExitFailure;
     }
     try {
-      job = std::make_unique<RunJob>(scene, out_dir, options.command_line);
+      job = std::make_unique<RunJob>(scene, out_dir, options.command_line, options.force);
+    } catch (const RunFolderError& e) {
+      print_error(e.what());
+      return folder_status(e);
+    } catch (const RunRefused& e) {  // more output or memory than the bounds allow
+      print_error(e.what());
+      return kExitUsage;
     } catch (const std::invalid_argument& e) {
       // The scene passed its own checks, so this is a rule only the engine knows.
       print_error(

@@ -20,6 +20,7 @@ struct RunOptions {
   std::filesystem::path resume;  // non-empty: continue the run checkpointed in this dir
   std::string command_line;      // as typed, stored in run.h5
   std::string gl;                // --gl: replaces render.gl (also when resuming)
+  bool force = false;            // --force: replace the run in the output directory
 };
 
 int run_command(const RunOptions& options);

@@ -302,7 +302,10 @@ class SweepRunner {
     if (r.action == Action::resumed) {
       args = {"gpf", "run", "--resume", r.dir.string(), "--quiet"};
     } else {
-      args = {"gpf", "run", sweep_.path.string(), "--out", r.dir.string(), "--quiet"};
+      // --force: the point's folder is the sweep's own, and survey() refused any that holds
+      // another scene's results or checkpoint; what is left there is this point's (a run
+      // killed before its first checkpoint, or results whose run.h5 was removed).
+      args = {"gpf", "run", sweep_.path.string(), "--out", r.dir.string(), "--quiet", "--force"};
       for (const auto& o : r.point->scene.overrides) args.insert(args.end(), {"--set", o});
     }
     try {

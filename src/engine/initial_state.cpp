@@ -1,6 +1,7 @@
 #include "engine/initial_state.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -73,7 +74,9 @@ double uniform01(std::mt19937_64& rng) {
 }  // namespace
 
 int lattice_capacity(const EngineConfig& config) {
-  return static_cast<int>(std::min<long>(best_lattice(config).capacity(), 1L << 30));
+  // Capped at the largest N a scene may ask for, so that "holds only ..." is never the cap.
+  return static_cast<int>(
+      std::min<long>(best_lattice(config).capacity(), std::numeric_limits<int>::max()));
 }
 
 std::vector<DiskState> lattice_placement(const EngineConfig& config) {

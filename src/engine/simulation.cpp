@@ -225,6 +225,23 @@ void Simulation::advance_events_to(double t) {
   time_ = t;
 }
 
+bool Simulation::advance_events_within(double t, std::uint64_t max_events) {
+  if (t < time_) throw std::invalid_argument("advance_events_within: time runs forward only");
+  for (std::uint64_t k = 0; k < max_events; ++k) {
+    if (!(queue_.top_time() <= t)) {
+      time_ = t;
+      return true;
+    }
+    process(queue_.top(), queue_.top_time());
+    maybe_sort_storage();
+  }
+  if (!(queue_.top_time() <= t)) {
+    time_ = t;
+    return true;
+  }
+  return false;
+}
+
 void Simulation::states_at(double t, std::vector<DiskState>& out) const {
   if (t < time_) throw std::invalid_argument("states_at: t is before the simulation's time");
   const int n = size();

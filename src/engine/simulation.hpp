@@ -47,6 +47,14 @@ class Simulation {
   // with states_at(time()); snapshot() and kinetic_energy() need synced clocks. (An
   // advance_collisions that handles no event syncs to time(), which is then this t.)
   void advance_events_to(double t);
+  // As advance_events_to(t), but processes at most max_events events: returns true once every
+  // event up to t is done (time() is then t), false with events before t left (time() then
+  // unchanged, the disks at their own clocks). Calling it again goes on with the same events in
+  // the same order, so a caller can watch a run's progress between calls (run/stall_watch.hpp)
+  // and end with advance_to(t) exactly as if it had called only that.
+  bool advance_events_within(double t, std::uint64_t max_events);
+  // The time of the next pending event (infinity if none).
+  double next_event_time() { return queue_.top_time(); }
   // Lab-frame states of all disks at t (x in [0, L), periodic y in [0, W)), extrapolated along
   // their free flights; no event may be pending before t (as right after advance_events_to(t)
   // or advance_to(t)). In storage order, not id order: for fields that need no identities.

@@ -1,6 +1,7 @@
 #include "h5md/h5_support.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <functional>
 #include <mutex>
 #include <stdexcept>
@@ -9,7 +10,13 @@ namespace gpf::h5 {
 
 void silence_errors() {
   static std::once_flag once;
-  std::call_once(once, [] { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); });
+  std::call_once(once, [] {
+    // First of all HDF5 calls: no clean-up of the library at exit. A file whose close failed
+    // (a full disk: its metadata cannot be flushed) stays in HDF5's tables, and HDF5's own exit
+    // handler then crashes closing it again (HDF5 1.10); gpf closes every file it opens itself.
+    H5dont_atexit();
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  });
 }
 
 std::string error_detail() {
@@ -22,6 +29,14 @@ std::string error_detail() {
       char buf[256] = {};
       if (H5Eget_msg(e->min_num, nullptr, buf, sizeof buf) > 0) d = buf;
     }
+    // A failed system call: HDF5 describes it over several lines (time, descriptor, buffer,
+    // sizes); the system's message is what a user needs ("No space left on device").
+    if (const auto at = d.find("error message = '"); at != std::string::npos) {
+      const auto from = at + 17, to = d.find('\'', from);
+      if (to != std::string::npos) d = d.substr(from, to - from);
+    }
+    for (char& c : d)
+      if (c == '\n' || c == '\r') c = ' ';
     if (!d.empty()) out->push_back(std::move(d));
     return 0;
   };
@@ -36,6 +51,12 @@ void Site::fail(std::string_view what) const {
   std::string message = file_ + ": " + std::string(what);
   const std::string detail = error_detail();
   if (!detail.empty()) message += ": " + detail;
+  // A Fletcher32 mismatch: say what it means rather than only which filter failed.
+  std::string lower = detail;
+  for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (lower.find("checksum") != std::string::npos || lower.find("fletcher") != std::string::npos ||
+      lower.find("filter returned failure") != std::string::npos)
+    message += " - the data's checksum does not match: the file is damaged";
   throw std::runtime_error(message);
 }
 

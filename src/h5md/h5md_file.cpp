@@ -14,6 +14,7 @@
 #include "common/units.hpp"
 #include "h5md/h5_handle.hpp"
 #include "h5md/h5_support.hpp"
+#include "io/atomic_file.hpp"
 
 namespace gpf {
 namespace {
@@ -54,6 +55,24 @@ h5::Group create_group(const Site& site, hid_t loc, const std::string& name) {
                         "create group " + name));
 }
 
+// The creation properties of a fixed-size dataset of these dimensions: chunked (about 1 MiB a
+// chunk at most, split along the first dimension) so that HDF5's Fletcher32 checksum guards its
+// data, which every reader then verifies; contiguous only where chunks cannot be (scalars,
+// empty datasets).
+h5::PropertyList checked_layout(const Site& site, const std::vector<hsize_t>& dims,
+                                const std::string& what) {
+  h5::PropertyList dcpl(site(H5Pcreate(H5P_DATASET_CREATE), what));
+  hsize_t count = dims.empty() ? 0 : 1;
+  for (hsize_t d : dims) count *= d;
+  if (count == 0) return dcpl;
+  std::vector<hsize_t> chunk = dims;
+  const hsize_t row = count / dims[0];
+  chunk[0] = std::clamp<hsize_t>((hsize_t{1} << 17) / std::max<hsize_t>(row, 1), 1, dims[0]);
+  site(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()), what);
+  site(H5Pset_fletcher32(dcpl.get()), what);
+  return dcpl;
+}
+
 // An empty dataset whose first dimension grows without bound (H5S_UNLIMITED requires chunks).
 h5::Dataset create_extendible(const Site& site, hid_t loc, const std::string& name, hid_t type,
                               std::vector<hsize_t> row, std::vector<hsize_t> chunk,
@@ -73,6 +92,8 @@ h5::Dataset create_extendible(const Site& site, hid_t loc, const std::string& na
     site(H5Pset_shuffle(dcpl.get()), what);
     site(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(gzip_level)), what);
   }
+  // Last, so that it sums what is stored: a reader finds any damaged chunk.
+  site(H5Pset_fletcher32(dcpl.get()), what);
   h5::PropertyList lcpl = intermediate_groups(site);
   return h5::Dataset(site(
       H5Dcreate2(loc, name.c_str(), type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT), what));
@@ -155,8 +176,15 @@ struct H5mdWriter::Impl {
     // Stay within the HDF5 1.8 file format so that every h5py and h5dump in use can read it.
     h5::PropertyList fapl(site(H5Pcreate(H5P_FILE_ACCESS), "create file access list"));
     site(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18), "set file format");
-    // The .partial name is this writer's own: a stale one is the remains of an aborted run.
-    file = h5::File(site(H5Fcreate(partial_path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()),
+    // The .partial name is this writer's own: a stale one is the remains of an aborted run and
+    // goes first; a link planted there is refused, and H5F_ACC_EXCL (O_EXCL) creates a new file
+    // rather than writing through whatever appears there in between.
+    try {
+      remove_stale_file(partial_path);
+    } catch (const std::runtime_error& e) {
+      site.fail_plain(e.what());
+    }
+    file = h5::File(site(H5Fcreate(partial_path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.get()),
                          "cannot create file"));
 
     h5md = create_group(site, file.get(), "/h5md");
@@ -182,8 +210,9 @@ struct H5mdWriter::Impl {
       h5::write_attribute(site, box.get(), "boundary", boundary);
       const hsize_t two[1] = {2};
       h5::Dataspace space(site(H5Screate_simple(1, two, nullptr), "create box edges"));
+      h5::PropertyList dcpl = checked_layout(site, {2}, "create /particles/all/box/edges");
       h5::Dataset edges(site(H5Dcreate2(box.get(), "edges", H5T_IEEE_F64LE, space.get(),
-                                        H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                        H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                              "create /particles/all/box/edges"));
       const double lw[2] = {header.length, header.width};
       site(H5Dwrite(edges.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, lw),
@@ -439,8 +468,9 @@ void H5mdWriter::write(const std::vector<Observable>& observables) {
             ? m.site(H5Screate(H5S_SCALAR), what)
             : m.site(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), what));
     h5::PropertyList lcpl = intermediate_groups(m.site);
+    h5::PropertyList dcpl = checked_layout(m.site, dims, what);
     h5::Dataset set(m.site(H5Dcreate2(m.observables.get(), o.path.c_str(), H5T_IEEE_F64LE,
-                                      space.get(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT),
+                                      space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
                            what));
     if (!o.values.empty())
       m.site(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, o.values.data()),
@@ -484,7 +514,7 @@ void H5mdWriter::close() {
   auto sys_fail = [&](const std::string& what, int err) {
     throw std::runtime_error(m.partial_path.string() + ": " + what + ": " + std::strerror(err));
   };
-  const int fd = ::open(m.partial_path.c_str(), O_RDONLY | O_CLOEXEC);
+  const int fd = ::open(m.partial_path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
   if (fd < 0) sys_fail("cannot reopen to sync", errno);
   if (::fsync(fd) != 0) {
     const int err = errno;

@@ -1,6 +1,9 @@
 #include "h5md/h5md_reader.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <stdexcept>
 #include <system_error>
@@ -35,6 +38,27 @@ std::string optional_string_attribute(const Site& site, hid_t loc, const char* n
   if (!h5::has_attribute(site, loc, name)) return "";
   auto v = h5::read_string_attribute(site, loc, name);
   return v.empty() ? "" : v.front();
+}
+
+// What gpf never writes, so that a file holding it is damaged (or was changed by another
+// program): infinities, and magnitudes beyond any a scene within its ranges can produce. NaN is
+// gpf's "not defined" (an empty bin's temperature, a fit that failed) and passes, except where
+// nan_allowed is false.
+constexpr double kLargestValue = 1e200;
+
+void check_values(const Site& site, const std::string& dataset, const std::vector<double>& values,
+                  bool nan_allowed = true, double lo = -kLargestValue, double hi = kLargestValue) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    const double v = values[i];
+    if (v >= lo && v <= hi) continue;
+    if (v != v && nan_allowed) continue;
+    site.fail_plain(fmt::format("{} holds {} at index {}, which gpf never writes there{}: the "
+                                "file is damaged",
+                                dataset, v, i,
+                                lo > -kLargestValue || hi < kLargestValue
+                                    ? fmt::format(" (allowed: {} to {})", lo, hi)
+                                    : std::string()));
+  }
 }
 
 std::string basename_of(const std::string& path) {
@@ -258,6 +282,11 @@ Observable H5mdReader::read(const std::string& path) const {
   o.path = path;
   for (hsize_t d : dims_of(m.site, set.get(), what)) o.shape.push_back(d);
   o.values = read_all<double>(m.site, set.get(), H5T_NATIVE_DOUBLE, what);
+  // An area fraction lies in [0, 1]; everything else only has to be a number gpf can write.
+  if (path == "profiles/nu")
+    check_values(m.site, "/observables/" + path, o.values, false, 0.0, 1.0);
+  else
+    check_values(m.site, "/observables/" + path, o.values);
   o.unit = optional_string_attribute(m.site, set.get(), "unit");
   o.description = optional_string_attribute(m.site, set.get(), "description");
   return o;
@@ -281,6 +310,8 @@ StoredSeries H5mdReader::read_series(const std::string& name) const {
   }
   h5::Dataset d(m.site(H5Dopen2(g.get(), "value", H5P_DEFAULT), what));
   s.value = read_all<double>(m.site, d.get(), H5T_NATIVE_DOUBLE, what);
+  check_values(m.site, base + "/time", s.time, false);
+  check_values(m.site, base + "/value", s.value);
   s.unit = optional_string_attribute(m.site, d.get(), "unit");
   s.description = optional_string_attribute(m.site, d.get(), "description");
   return s;
@@ -309,6 +340,8 @@ TimeField H5mdReader::read_field(const std::string& name) const {
   if (f.step.size() != f.rows || (!f.time.empty() && f.time.size() != f.rows))
     m.site.fail_plain(what + ": step, time and value disagree in length");
   f.value = read_all<double>(m.site, d.get(), H5T_NATIVE_DOUBLE, what);
+  check_values(m.site, base + "/time", f.time, false);
+  check_values(m.site, base + "/value", f.value);
   f.unit = optional_string_attribute(m.site, d.get(), "unit");
   f.description = optional_string_attribute(m.site, d.get(), "description");
   return f;
@@ -382,6 +415,25 @@ std::int64_t H5mdReader::read_frame(std::size_t k, Snapshot& out) const {
                                     "read /particles/all/position/time");
   out.length = m.header.length;
   out.width = m.header.width;
+  // Every centre inside the box (x in [0, L), y in [0, W]), every velocity and the time finite:
+  // what the engine wrote; anything else is damage the checksums did not catch.
+  if (!std::isfinite(out.time))
+    m.site.fail_plain(fmt::format("/particles/all/position/time holds {} at frame {}: the file "
+                                  "is damaged",
+                                  out.time, k));
+  const double L = m.header.length, W = m.header.width;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(out.x[i] >= 0 && out.x[i] <= L && out.y[i] >= 0 && out.y[i] <= W))
+      m.site.fail_plain(fmt::format(
+          "/particles/all/position/value: frame {} puts disk {} at ({}, {}), outside the {:g} x "
+          "{:g} box: the file is damaged",
+          k, i, out.x[i], out.y[i], L, W));
+    if (!(std::fabs(out.vx[i]) <= kLargestValue && std::fabs(out.vy[i]) <= kLargestValue))
+      m.site.fail_plain(fmt::format(
+          "/particles/all/velocity/value: frame {} gives disk {} the velocity ({}, {}): the file "
+          "is damaged",
+          k, i, out.vx[i], out.vy[i]));
+  }
   return m.read_element<std::int64_t>(m.step.get(), H5T_NATIVE_INT64, k,
                                       "read /particles/all/position/step");
 }

@@ -1,6 +1,7 @@
 #include "io/atomic_file.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -38,7 +39,8 @@ std::filesystem::path temporary_name(const std::filesystem::path& path) {
 void write_file_atomically(const std::filesystem::path& path, std::string_view contents) {
   if (path.filename().empty()) fail(path, "not a file name", EINVAL);
   const std::filesystem::path tmp = temporary_name(path);
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  // O_EXCL: never a file that is already there, nor a link planted under the temporary name.
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0666);
   if (fd < 0) fail(path, "cannot create " + tmp.string(), errno);
 
   auto abandon = [&](const std::string& what) {
@@ -77,6 +79,30 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
     ::fsync(dfd);
     ::close(dfd);
   }
+}
+
+int open_no_follow(const std::filesystem::path& path, int flags, unsigned mode) {
+  const int fd = ::open(path.c_str(), flags | O_NOFOLLOW | O_CLOEXEC, mode);
+  if (fd >= 0) return fd;
+  const int err = errno;
+  if (err == ELOOP)
+    throw std::runtime_error("cannot write " + path.string() +
+                             ": it is a symbolic link, which gpf does not write through");
+  fail(path, "cannot open", err);
+}
+
+void remove_stale_file(const std::filesystem::path& path) {
+  struct stat st;
+  if (::lstat(path.c_str(), &st) != 0) {
+    if (errno == ENOENT) return;
+    fail(path, "cannot look at it", errno);
+  }
+  if (S_ISLNK(st.st_mode))
+    throw std::runtime_error("cannot write " + path.string() +
+                             ": it is a symbolic link, which gpf does not write through");
+  if (!S_ISREG(st.st_mode))
+    throw std::runtime_error("cannot write " + path.string() + ": something else than a file is there");
+  if (::unlink(path.c_str()) != 0 && errno != ENOENT) fail(path, "cannot remove the stale file", errno);
 }
 
 }  // namespace gpf

@@ -44,6 +44,7 @@ void write_checkpoint(const std::filesystem::path& path, const CheckpointHeader&
   w.put(std::uint64_t(header.overrides.size()));
   for (const auto& o : header.overrides) put_string(w, o);
   put_string(w, header.command_line);
+  put_string(w, header.run_id);
   body(bytes, w);
   w.tag("GPFCKEND");
   std::string file = std::move(bytes).str();  // no copy of a state that may be 100s of MB
@@ -77,6 +78,7 @@ CheckpointReader::CheckpointReader(const std::filesystem::path& path) {
   for (std::uint64_t k = 0; k < n_overrides && k < 100000; ++k)
     header_.overrides.push_back(get_string(archive_));
   header_.command_line = get_string(archive_);
+  header_.run_id = get_string(archive_);
 }
 
 }  // namespace gpf

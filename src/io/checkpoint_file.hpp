@@ -17,10 +17,11 @@
 
 namespace gpf {
 
-inline constexpr std::uint32_t kCheckpointVersion = 6;
+inline constexpr std::uint32_t kCheckpointVersion = 7;
 
 struct CheckpointHeader {
   std::string scene_text, scene_path, command_line;
+  std::string run_id;  // the run's id in its folder's manifest (io/run_folder.hpp)
   std::vector<std::string> overrides;
 };
 

@@ -19,6 +19,7 @@ struct RunClock {
   std::uint64_t samples = 0;  // samples taken
   std::uint64_t frames = 0;   // trajectory frames written
   std::uint64_t trajectory_bytes = 0;
+  std::uint64_t trajectory_hash = 0x6770667472616a31ULL;  // TrajectorySpool::kHashSeed
   std::uint64_t series_points = 0;
   double wall_seconds = 0;  // accumulated over all sessions of this run
   // [render]: frames drawn so far (frame k is at time k * render.every), and the colour range

@@ -31,6 +31,17 @@ void write_run_file(const std::filesystem::path& path, const RunFileContents& c)
   header.width = scene.engine.width;
   header.boundary_y = scene.engine.boundary_y;
   H5mdWriter w(path, header);
+  // A failure on the way (a full disk, a quota) leaves no half-written file to take space: the
+  // .partial is this writer's own, and the run can be resumed from its checkpoint.
+  struct RemoveUnlessClosed {
+    H5mdWriter& w;
+    bool closed = false;
+    ~RemoveUnlessClosed() {
+      if (closed) return;
+      std::error_code ignored;
+      std::filesystem::remove(w.partial_path(), ignored);
+    }
+  } guard{w};
   if (c.trajectory)
     c.trajectory->read(
         c.trajectory_frames, scene.engine.length, scene.engine.width,
@@ -50,6 +61,7 @@ void write_run_file(const std::filesystem::path& path, const RunFileContents& c)
   for (const auto& o : scene.overrides) scene_text += "\n# --set " + o;
   w.write_parameters(scene_text, c.command_line, scene.engine.seed, GPF_VERSION);
   w.close();
+  guard.closed = true;
 }
 
 }  // namespace gpf

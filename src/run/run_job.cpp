@@ -18,13 +18,16 @@
 #include "engine/simulation.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint_file.hpp"
+#include "io/run_folder.hpp"
 #include "io/trajectory_spool.hpp"
 #include "render/frame/frame_renderer.hpp"
 #include "render/output/frame_sink.hpp"
 #include "run/frame_session.hpp"
 #include "run/progress.hpp"
+#include "run/run_estimate.hpp"
 #include "run/run_file.hpp"
 #include "run/run_report.hpp"
+#include "run/stall_watch.hpp"
 #include "run/wave_output.hpp"
 #include "run/wave_pictures.hpp"
 #include "stats/channel_statistics.hpp"
@@ -76,6 +79,18 @@ class FanOut : public CollisionObserver {
   CollisionObserver& b_;
 };
 
+// What a run of the scene writes into its folder, for the folder's manifest.
+RunOutputs run_outputs(const Scene& scene) {
+  RunOutputs o;
+  const bool frames = scene.render.every > 0;
+  o.checkpoints = scene.output.checkpoint_every > 0;
+  o.trajectory = scene.output.trajectory_every > 0;
+  o.frames = frames && scene.render.frames;
+  o.movie = frames && scene.movie.enabled;
+  o.spacetime = (frames && scene.render.spacetime) || scene.waves.enabled;
+  return o;
+}
+
 }  // namespace
 
 // The statistics of a scene: its [stats] keys, the other settings at their defaults.
@@ -97,6 +112,8 @@ StatsConfig stats_config(const Scene& scene) {
 }
 
 struct RunJob::State {
+  // First, so that it goes last: the folder stays locked until everything else is closed.
+  std::unique_ptr<RunFolder> folder;
   Scene scene;
   std::filesystem::path out;
   std::string command_line;
@@ -113,6 +130,8 @@ struct RunJob::State {
   std::vector<DiskState> wave_disks;            // scratch of sample_waves
   Snapshot snap;
   Clock::time_point session_start = Clock::now(), last_checkpoint = Clock::now();
+  double disk_limit = std::numeric_limits<double>::infinity();  // bytes this run may write
+  std::optional<StallWatch> watch;  // looks at the progress between budgets of events
 
   State(const Scene& sc, std::filesystem::path dir, std::string cmd)
       : scene(sc),
@@ -129,30 +148,61 @@ struct RunJob::State {
     if (!(scene.output.trajectory_every > 0)) return;
     const auto path = out / kTrajectoryName;
     const auto n = std::size_t(scene.engine.particles);
-    trajectory = resuming ? std::make_unique<TrajectorySpool>(path, n, clock.trajectory_bytes)
+    trajectory = resuming ? std::make_unique<TrajectorySpool>(path, n, clock.trajectory_bytes,
+                                                              clock.trajectory_hash)
                           : std::make_unique<TrajectorySpool>(path, n);
   }
 
+  // What the run has written (the trajectory exactly, frames as estimated) plus `more` must stay
+  // within output.max_disk_gb: the estimate before the run can be off, this bound cannot.
+  void check_disk(double more) const {
+    // The trajectory twice: its spool and its copy in run.h5, until run.h5 is complete.
+    const double written = 2 * double(clock.trajectory_bytes) +
+                           double(clock.render_frames) * rendered_frame_bytes(scene);
+    if (written + more > disk_limit)
+      throw std::runtime_error(fmt::format(
+          "{}: the run's output would exceed output.max_disk_gb ({:.3g} GB) with its next frame "
+          "(it counts {:.3g} GB so far: the trajectory twice, for its spool and its copy in "
+          "run.h5); it stops here: store fewer frames (output.trajectory_every, render.every)",
+          out.string(), disk_limit / 1e9, written / 1e9));
+  }
+
+  // The bound for the rest of the run: what it may still write, plus what it wrote so far.
+  void set_disk_limit(const RunLimits& limits) {
+    disk_limit = limits.disk_bytes + 2 * double(clock.trajectory_bytes) +
+                 double(clock.render_frames) * rendered_frame_bytes(scene);
+  }
+
   void write_frame() {
+    check_disk(2 * trajectory_frame_bytes(scene.engine.particles));
     sim->snapshot(snap);
     trajectory->append(std::int64_t(sim->counters().collisions()), snap);
     clock.trajectory_bytes = trajectory->bytes();
+    clock.trajectory_hash = trajectory->hash();
     ++clock.frames;
   }
 
   // Opens the font and the GL context before the first collision, so that a machine that
   // cannot draw fails at once rather than after hours of simulation.
-  void open_renderer(bool resuming) {
+  void open_renderer() {
     const RenderSettings& r = scene.render;
     if (!(r.every > 0)) return;
     renderer = std::make_unique<FrameSession>(scene);
     if (clock.render_range_fixed) renderer->renderer().fix_range(clock.render_lo, clock.render_hi);
-    if (!resuming) {
-      // A new run into a folder used before: its diagram must not be taken for this run's.
-      std::error_code ignored;
-      std::filesystem::remove(spacetime_path(), ignored);
+  }
+
+  // A resumed run continues the frames the checkpoint counts: they must all be there.
+  void check_frames_on_disk() const {
+    if (!renderer || !scene.render.frames) return;
+    for (std::uint64_t k = 0; k < clock.render_frames; ++k) {
+      const auto png = out / "frames" / fmt::format("frame_{:06d}.png", k);
+      std::error_code ec;
+      if (!std::filesystem::is_regular_file(std::filesystem::symlink_status(png, ec)))
+        throw std::runtime_error(fmt::format(
+            "{} is missing (the checkpoint counts {} frames drawn); the frames on disk are not "
+            "the checkpoint's, so the run cannot be resumed",
+            png.string(), clock.render_frames));
     }
-    open_frame_sink(resuming);
   }
 
   // Frames go to worker threads (PNG files, the movie's encoder) while the run goes on;
@@ -169,8 +219,10 @@ struct RunJob::State {
   }
 
   void render_frame() {
+    check_disk(rendered_frame_bytes(scene));
     sim->snapshot(snap);
     const render::Image& image = renderer->draw(snap, sim->collisions_per_particle());
+    folder->cover_frames(clock.render_frames + 1);  // listed before the file is written
     sink->add(image, clock.render_frames);
     ++clock.render_frames;
     clock.render_range_fixed = true;
@@ -221,7 +273,7 @@ struct RunJob::State {
   }
 
   void sample_waves(double t) {
-    if (sim->time() < t) sim->advance_events_to(t);
+    if (sim->time() < t) events_to(t);
     sim->states_at(t, wave_disks);
     waves->sample(t, wave_disks);
     ++clock.waves_samples;
@@ -244,12 +296,25 @@ struct RunJob::State {
       const double next = std::min({next_traj, next_render, next_wave});
       if (!(next <= t)) break;
       if (next_traj == next || next_render == next) {
-        sim->advance_to(std::max(sim->time(), next));
+        go_to(std::max(sim->time(), next));
         if (next_traj == next) write_frame();
         if (next_render == next) render_frame();
       }
       if (next_wave == next) sample_waves(next);
     }
+    go_to(t);
+  }
+
+  // sim->advance_events_to(t) a budget of events at a time, with a look at the run's progress
+  // after each: a run that stalls ends in an error instead of never returning. The same events
+  // in the same order, so every result is the bits of an unwatched run.
+  void events_to(double t) {
+    if (!watch) watch.emplace(scene, estimate_run(scene).rate);
+    while (!sim->advance_events_within(t, StallWatch::kBudget)) watch->look(*sim);
+  }
+  // sim->advance_to(t), watched.
+  void go_to(double t) {
+    events_to(t);
     sim->advance_to(t);
   }
 
@@ -265,7 +330,8 @@ struct RunJob::State {
     if (trajectory) trajectory->sync();
     clock.wall_seconds += seconds_since(session_start);
     session_start = Clock::now();
-    const CheckpointHeader header{scene.text, scene.path.string(), command_line, scene.overrides};
+    const CheckpointHeader header{scene.text, scene.path.string(), command_line, folder->run_id(),
+                                  scene.overrides};
     write_checkpoint(checkpoint_path(), header, [&](std::ostream& bytes, ArchiveWriter& w) {
       w.put(clock);
       sim->save(bytes);
@@ -298,6 +364,7 @@ struct RunJob::State {
     while (s.collisions_per_particle() < target) {
       const double t0 = s.time(), c0 = s.collisions_per_particle();
       advance_to(t0 + clock.warmup_chunk_dt);
+      watch->look(s);
       record_series();
       const double rate = (s.collisions_per_particle() - c0) / (s.time() - t0);
       // Next step of about step_cpp collisions per particle; doubled while nothing happens.
@@ -327,6 +394,10 @@ struct RunJob::State {
     // One sample per 2.5 collisions per particle: consecutive samples are then nearly
     // independent (docs/performance.md says what the statistics cost).
     clock.sample_every = run.sample_every > 0 ? run.sample_every : 2.5 / clock.rate_estimate;
+    // The output of the sampling, now with the measured collision rate: refused before it
+    // begins if it cannot fit (the estimate before the run assumed a rate).
+    const RunLimits limits = run_limits(scene, out);
+    check_run_fits(scene, estimate_run(scene, clock.rate_estimate, run.sample), limits, false);
     clock.warmup_end_cpp = clock.sampling_origin_cpp = s.collisions_per_particle();
     clock.warmup_end_time = clock.sampling_begin = s.time();
     stats.begin(s.time());
@@ -344,6 +415,7 @@ struct RunJob::State {
       const std::uint64_t before = s.counters().collisions();
       ++clock.samples;
       advance_to(clock.sampling_begin + double(clock.samples) * clock.sample_every);
+      watch->look(s);
       s.snapshot(snap);
       stats.sample(snap);
       summary.sample(snap);
@@ -442,6 +514,7 @@ struct RunJob::State {
     std::filesystem::remove(checkpoint_path(), ec);
     if (trajectory) trajectory->remove();
     trajectory.reset();
+    folder->finish();
     if (!quiet) print_report(outcome, summary_file, out);
   }
 
@@ -473,15 +546,25 @@ struct RunJob::State {
   }
 };
 
-RunJob::RunJob(const Scene& scene, std::filesystem::path out_dir, std::string command_line)
+RunJob::RunJob(const Scene& scene, std::filesystem::path out_dir, std::string command_line,
+               bool replace)
     : s_(std::make_unique<State>(scene, std::move(out_dir), std::move(command_line))) {
-  s_->sim.emplace(scene.engine);
-  s_->summary.start_run(s_->sim->kinetic_energy());
-  s_->open_renderer(false);
-  s_->open_trajectory(false);
-  // A new run into a folder used before: an old movie would not show this run.
-  std::error_code ignored;
-  std::filesystem::remove(s_->out / "movie.mp4", ignored);
+  State& s = *s_;
+  // The folder is locked and checked before anything is built, and changed (the old run's files
+  // removed, this run's manifest written) only once the engine and the renderer stand: a scene
+  // the engine refuses, or a machine that cannot draw, leaves it as it was.
+  s.folder = std::make_unique<RunFolder>(s.out);
+  const RunOutputs outputs = run_outputs(scene);
+  s.folder->check_new_run(outputs, replace);
+  const RunLimits limits = run_limits(scene, s.out);
+  check_run_fits(scene, estimate_run(scene), limits);
+  s.set_disk_limit(limits);
+  s.sim.emplace(scene.engine);
+  s.summary.start_run(s.sim->kinetic_energy());
+  s.open_renderer();
+  s.folder->begin_new_run(outputs, replace, scene.name);
+  if (s.renderer) s.open_frame_sink(false);
+  s.open_trajectory(false);
 }
 
 RunJob::RunJob(std::unique_ptr<State> state) : s_(std::move(state)) {}
@@ -524,8 +607,12 @@ auto with_checkpoint(const std::filesystem::path& out_dir, const char* doing, Bo
 
 std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir,
                                        const std::string& gl) {
+  // Locked before the checkpoint is read: a run still going on in the folder is never resumed.
+  auto folder = std::make_unique<RunFolder>(out_dir);
   return with_checkpoint(out_dir, "cannot resume", [&](CheckpointReader& file, const Scene& scene) {
     auto state = std::make_unique<State>(scene, out_dir, file.header().command_line);
+    folder->begin_resume(file.header().run_id);
+    state->folder = std::move(folder);
     ArchiveReader& r = file.archive();
     r.get(state->clock);
     state->sim.emplace(Simulation::load(file.in()));
@@ -537,10 +624,15 @@ std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir,
       state->waves->load(file.in());
     }
     if (!gl.empty()) state->scene.render.gl = parse_choice<GlBackend>(gl);
-    state->open_renderer(true);
+    state->open_renderer();
     if (state->renderer) state->renderer->load(r);
     file.finish();
+    // What the checkpoint counts must be on disk as it left it: the trajectory (its length and
+    // hash), the PNG frames, the movie's parts (or the frames to encode them again from).
     state->open_trajectory(true);
+    state->check_frames_on_disk();
+    state->set_disk_limit(run_limits(state->scene, out_dir));
+    if (state->renderer) state->open_frame_sink(true);
     return std::unique_ptr<RunJob>(new RunJob(std::move(state)));
   });
 }

@@ -21,10 +21,17 @@ StatsConfig stats_config(const Scene& scene);
 
 class RunJob {
  public:
-  // A new run of the scene into out_dir (which must exist).
-  RunJob(const Scene& scene, std::filesystem::path out_dir, std::string command_line);
-  // Resumes the run whose checkpoint is in out_dir; throws std::runtime_error if there is none
-  // or it is unreadable. A non-empty gl replaces the stored scene's render.gl (gpf run --gl).
+  // A new run of the scene into out_dir (which must exist), locked for the life of the job.
+  // Throws RunFolderError (io/run_folder.hpp) if another run holds the folder, or if it holds
+  // another run's files and replace (--force) is false, or files no manifest lists in the run's
+  // way; with replace, the other run's files (those its manifest lists) are removed first.
+  RunJob(const Scene& scene, std::filesystem::path out_dir, std::string command_line,
+         bool replace = false);
+  // Resumes the run whose checkpoint is in out_dir, locked for the life of the job; throws
+  // RunFolderError if another run holds the folder, std::runtime_error if there is no
+  // checkpoint, it is unreadable, or the files on disk (manifest, trajectory, frames, movie
+  // parts) are not those it counts. A non-empty gl replaces the stored scene's render.gl (gpf
+  // run --gl).
   static std::unique_ptr<RunJob> resume(const std::filesystem::path& out_dir,
                                         const std::string& gl = {});
   // The scene of the run checkpointed in out_dir, without loading its state (cheap); throws

@@ -18,6 +18,7 @@
 
 #include "engine/initial_state.hpp"
 #include "scene/schema.hpp"
+#include "scene/toml_nesting.hpp"
 
 namespace gpf {
 namespace {
@@ -27,6 +28,9 @@ using schema::kInf;
 // search of the engine is not meaningful.
 constexpr double kMinLength = 3;
 constexpr double kMinPeriodicWidth = 3;
+// Longest channel: beyond it positions lose the resolution of a collision (and the lattice's
+// column count its int).
+constexpr double kMaxLength = 1e9;
 constexpr size_t kMaxSceneBytes = 1 << 20;
 // The table of a sweep's lists: not a section of scene keys, so not in known_sections().
 constexpr std::string_view kSweepSection = "sweep";
@@ -218,8 +222,13 @@ bool is_bare_word(std::string_view s) {
   });
 }
 
+// A folder name in every file system and shell: no option-like "-rf", no "..", not too long for
+// renders/<name>/ and a sweep's points below it.
+constexpr std::size_t kMaxNameLength = 128;
+
 bool is_valid_name(std::string_view s) {
-  if (s.empty() || std::all_of(s.begin(), s.end(), [](char c) { return c == '.'; })) return false;
+  if (s.empty() || s.size() > kMaxNameLength || !std::isalnum(static_cast<unsigned char>(s[0])))
+    return false;
   return std::all_of(s.begin(), s.end(), [](char c) {
     return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
   });
@@ -288,6 +297,10 @@ class SceneReader {
                    ? as_string
                    : "v = " + text,
                {}};
+    if (toml_nesting(o.doc).depth > kMaxTomlNesting)
+      fail_here(fmt::format("'{}' is nested more than {} levels deep; allowed: {}",
+                            text.size() > 40 ? text.substr(0, 37) + "..." : text, kMaxTomlNesting,
+                            allowed_text(*key)));
     try {
       o.holder = toml::parse(std::string_view(o.doc), std::string_view("--set"));
     } catch (const toml::parse_error& e) {
@@ -739,7 +752,18 @@ void check_packing(const SceneReader& reader, const EngineConfig& engine, double
                 limit);
 }
 
+// Before toml++ parses: a text nested deeper than any scene can overflow its stack.
+void check_nesting(std::string_view text, const std::string& where) {
+  const TomlNesting n = toml_nesting(text);
+  if (n.depth > kMaxTomlNesting)
+    throw SceneError(fmt::format(
+        "{}:{}: nested more than {} levels deep (table headers, dotted keys, arrays and inline "
+        "tables together); a scene needs only a few",
+        where, n.line, kMaxTomlNesting));
+}
+
 toml::table parse_toml(const std::string& text, const std::string& where) {
+  check_nesting(text, where);
   try {
     return toml::parse(text, where);
   } catch (const toml::parse_error& e) {
@@ -810,6 +834,9 @@ Scene build_scene(const toml::table& file, const std::string& text,
   if (!reader.given("render", "spacetime_bins")) rs.spacetime_bins = {1, st.bins};
 
   // Rules beyond a single key's range.
+  if (e.gravity > 0 && e.gravity < 1e-6)
+    reader.reject("system", "gravity", "is out of range",
+                  "gravity = 0 (none) or 1e-6 <= gravity <= 1e6");
   if (e.cell_size > 0 && e.cell_size < 1)
     reader.reject("system", "cell_size", "is out of range",
                   "cell_size = 0 (automatic) or cell_size >= 1");
@@ -859,6 +886,13 @@ Scene build_scene(const toml::table& file, const std::string& text,
     reader.reject("system", "width", "is too narrow for system.boundary_y = \"periodic\"",
                   fmt::format("width >= {} when periodic", format_number(kMinPeriodicWidth)));
   e.length = channel_length(e.particles, scene.area_fraction, e.width);
+  if (!(e.length <= kMaxLength))
+    reader.reject("system", "area_fraction",
+                  fmt::format("gives a channel length L = pi N / (4 nu W) = {:.4g} d for "
+                              "particles = {} and width = {}, longer than {:g} d",
+                              e.length, e.particles, format_number(e.width), kMaxLength),
+                  fmt::format("area_fraction >= {:.4g} for these particles and width",
+                              std::numbers::pi * e.particles / (4 * kMaxLength * e.width)));
   if (e.length < kMinLength) {
     const double max_nu = std::numbers::pi * e.particles / (4 * kMinLength * e.width);
     reader.reject(

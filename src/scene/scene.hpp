@@ -47,6 +47,12 @@ struct StatsSettings {
 struct OutputSettings {
   double trajectory_every = 0;    // time between stored frames; 0 = no trajectory
   double checkpoint_every = 300;  // wall-clock seconds between checkpoints; 0 = none
+  // Bounds on what a run writes and needs (run/run_estimate.hpp); auto: the free disk space,
+  // 80 % of the memory.
+  bool max_disk_auto = true;
+  double max_disk_gb = 0;
+  bool max_memory_auto = true;
+  double max_memory_gb = 0;
 };
 
 // [render]: frames drawn during the run (src/render/frame/frame_renderer.hpp).

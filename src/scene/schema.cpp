@@ -123,8 +123,8 @@ const std::vector<SectionSpec>& sections() {
   static const std::vector<SectionSpec> table = {
     {"", {
       {.section = "", .key = "name", .field = GPF_STRING(name),
-       .allowed = "a non-empty string of letters, digits, '.', '_' and '-' (not only dots), "
-                  "e.g. name = \"plug-formation\"",
+       .allowed = "1 to 128 letters, digits, '.', '_' and '-', starting with a letter or a "
+                  "digit (a folder name that needs no quoting), e.g. name = \"plug-formation\"",
        .default_text = "(required)",
        .meaning = "The run's name. Output goes to `renders/<name>/` (relative to the working "
                   "directory) unless `--out DIR` is given."},
@@ -135,10 +135,10 @@ const std::vector<SectionSpec>& sections() {
        .meaning = "Number of disks N. `900.0` is rejected: an integer is required. At least 2 "
                   "when `boundary_y = \"periodic\"`."},
       {.section = "system", .key = "width", .field = GPF_REAL(engine.width), .unit = "d",
-       .bounds = above(1),
+       .bounds = half_open(1, 1e6),
        .meaning = "Channel width W across the flow (along y); at least 3 when periodic."},
       {.section = "system", .key = "area_fraction", .field = GPF_REAL(area_fraction),
-       .bounds = open(0, kClosePacking),
+       .bounds = {1e-6, kClosePacking, false, true},
        .meaning = "Mean area fraction nu. Sets the channel length L = pi N / (4 nu W), which "
                   "must be >= 3 d. The initial triangular lattice must also hold N disks; if it "
                   "cannot, the error gives the largest area fraction that can be placed for this "
@@ -147,12 +147,15 @@ const std::vector<SectionSpec>& sections() {
        .meaning = "Walls at y = 0 and y = W, or periodic across the width (for tests). x is "
                   "always periodic."},
       {.section = "system", .key = "gravity", .field = GPF_REAL(engine.gravity), .unit = "g",
-       .bounds = at_least(0),
-       .meaning = "Gravity along +x (the flow direction); 0 switches it off."},
+       .bounds = closed(0, 1e6), .allowed = "gravity = 0 (none) or 1e-6 <= gravity <= 1e6",
+       .meaning = "Gravity along +x (the flow direction); 0 switches it off. Values far from 1 "
+                  "only rescale time (by 1/sqrt(gravity)); beyond the allowed range the "
+                  "scales of time and velocity leave what double precision resolves."},
       {.section = "system", .key = "seed", .field = GPF_INT(engine.seed), .bounds = at_least(0),
        .meaning = "Seeds the initial placement and velocities. Same seed, same run."},
       {.section = "system", .key = "temperature", .field = GPF_REAL(engine.temperature),
-       .unit = "m (d/time)^2", .bounds = above(0),
+       .unit = "m (d/time)^2", .bounds = closed(1e-12, 1e12),
+       .allowed = "1e-12 <= temperature <= 1e12",
        .meaning = "Initial granular temperature per degree of freedom (Maxwellian, zero total "
                   "momentum)."},
       {.section = "system", .key = "cell_size", .field = GPF_REAL(engine.cell_size), .unit = "d",
@@ -262,6 +265,22 @@ const std::vector<SectionSpec>& sections() {
        .unit = "wall-clock seconds", .bounds = at_least(0),
        .allowed = "checkpoint_every >= 0 (0 = no checkpoints)",
        .meaning = "Real time between checkpoints of the run. 0 = no checkpoints."},
+      {.section = "output", .key = "max_disk_gb",
+       .field = GPF_REAL_OR_AUTO(output.max_disk_auto, output.max_disk_gb), .unit = "GB",
+       .bounds = above(0),
+       .meaning = "Bound on what the run writes: trajectory, PNG frames, movie, density-wave "
+                  "field. A run whose estimate (from the scene, before it starts, and again "
+                  "with the measured collision rate when sampling begins) exceeds it is "
+                  "refused with the estimate; one that reaches it while running stops with an "
+                  "error. `\"auto\"`: the free space of the output folder's file system when the "
+                  "run starts."},
+      {.section = "output", .key = "max_memory_gb",
+       .field = GPF_REAL_OR_AUTO(output.max_memory_auto, output.max_memory_gb), .unit = "GB",
+       .bounds = above(0),
+       .meaning = "Bound on the memory the run may need (engine, statistics, checkpoint, "
+                  "frames, density-wave field), estimated from the scene before anything is "
+                  "allocated; above it the run is refused with the estimate. `\"auto\"`: 80 % "
+                  "of the machine's memory (or of the cgroup's limit, if lower)."},
     }},
     {"render", {
       {.section = "render", .key = "every", .field = GPF_REAL(render.every), .unit = "time",
@@ -643,8 +662,11 @@ std::string identity_of(nlohmann::ordered_json scene) {
   scene.erase("overrides");
   scene.erase("render");  // pictures of a run do not change its results
   scene.erase("movie");
-  if (scene.contains("output") && scene["output"].is_object())
+  if (scene.contains("output") && scene["output"].is_object()) {
     scene["output"].erase("checkpoint_every");
+    scene["output"].erase("max_disk_gb");  // bounds on a run, not what it computes
+    scene["output"].erase("max_memory_gb");
+  }
   return scene.dump();
 }
 

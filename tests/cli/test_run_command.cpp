@@ -70,11 +70,15 @@ TEST_F(RunCommand, TinySceneWritesASaneSummary) {
   EXPECT_EQ(o.err, "");
   EXPECT_NE(o.out.find("wrote " + (out / "summary.json").string()), std::string::npos) << o.out;
   ASSERT_TRUE(fs::exists(out / "summary.json"));
-  // Written atomically: no temporary, checkpoint or partial file is left next to them.
+  // Written atomically: no temporary, checkpoint, partial or lock file is left next to them, only
+  // the manifest that lists them.
   std::vector<std::string> files;
   for (const auto& f : fs::directory_iterator(out)) files.push_back(f.path().filename().string());
   std::sort(files.begin(), files.end());
-  EXPECT_EQ(files, (std::vector<std::string>{"run.h5", "summary.json"}));
+  EXPECT_EQ(files, (std::vector<std::string>{"gpf-manifest.json", "run.h5", "summary.json"}));
+  const json manifest = read_json(out / "gpf-manifest.json");
+  EXPECT_EQ(manifest["state"], "finished");
+  EXPECT_EQ(manifest["files"], json::array({"run.h5", "summary.json"}));
 
   const json s = read_json(out / "summary.json");
   for (const char* key :
@@ -152,12 +156,15 @@ sample = 60
 
 TEST_F(RunCommand, RenderWritesOneFramePerIntervalAtTheConfiguredSize) {
   const fs::path scene = write_scene("tiny.toml", kTinyScene);
-  // A frame left by an earlier run into the same folder, and a file that is not a frame.
-  fs::create_directories(dir_ / "work" / "out" / "frames");
-  std::ofstream(dir_ / "work" / "out" / "frames" / "frame_000999.png") << "old";
+  // An earlier run into the same folder with twice as many frames, and a file that is not a
+  // frame; the new run replaces the earlier one (--force).
+  ASSERT_EQ(gpf("run '" + scene.string() + "' --out out --quiet --set render.every=0.25 " +
+                "--set render.width=32 --set render.height=32")
+                .status,
+            0);
   std::ofstream(dir_ / "work" / "out" / "frames" / "notes.txt") << "mine";
   const Outcome o =
-      gpf("run '" + scene.string() + "' --out out --quiet --set render.every=0.5 " +
+      gpf("run '" + scene.string() + "' --out out --quiet --set render.every=0.5 --force " +
           "--set render.width=96 --set render.height=64 --set render.color_by=density");
   ASSERT_EQ(o.status, 0) << o.err;
   const json s = read_json(dir_ / "work" / "out" / "summary.json");
@@ -168,7 +175,7 @@ TEST_F(RunCommand, RenderWritesOneFramePerIntervalAtTheConfiguredSize) {
   std::size_t count = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "work" / "out" / "frames"))
     count += e.path().filename().string().starts_with("frame_");
-  EXPECT_EQ(count, expected);  // the old frame_000999.png is gone with the new run
+  EXPECT_EQ(count, expected);  // the earlier run's frames are gone with it
   EXPECT_TRUE(fs::exists(dir_ / "work" / "out" / "frames" / "notes.txt"));
   for (std::size_t k : {std::size_t(0), expected - 1}) {
     char name[32];
@@ -184,15 +191,16 @@ TEST_F(RunCommand, RenderWritesOneFramePerIntervalAtTheConfiguredSize) {
 
 TEST_F(RunCommand, MovieHoldsEveryRenderedFrameAtTheConfiguredRate) {
   const fs::path scene = write_scene("tiny.toml", kTinyScene);
-  // A movie left by an earlier run into the same folder must not survive a run without one.
-  fs::create_directories(dir_ / "work" / "out");
-  std::ofstream(dir_ / "work" / "out" / "movie.mp4") << "old";
-  ASSERT_EQ(gpf("run '" + scene.string() + "' --out out --quiet").status, 0);
+  // The movie of an earlier run into the same folder must not survive the run that replaces it
+  // without one.
+  const std::string movie = " --set render.every=0.5 --set render.width=97 --set "
+                            "render.height=64 --set movie.enabled=true --set movie.fps=5";
+  ASSERT_EQ(gpf("run '" + scene.string() + "' --out out --quiet" + movie).status, 0);
+  ASSERT_TRUE(fs::exists(dir_ / "work" / "out" / "movie.mp4"));
+  ASSERT_EQ(gpf("run '" + scene.string() + "' --out out --quiet --force").status, 0);
   EXPECT_FALSE(fs::exists(dir_ / "work" / "out" / "movie.mp4"));
 
-  const Outcome o = gpf("run '" + scene.string() +
-                        "' --out out --quiet --set render.every=0.5 --set render.width=97 " +
-                        "--set render.height=64 --set movie.enabled=true --set movie.fps=5");
+  const Outcome o = gpf("run '" + scene.string() + "' --out out --quiet --force" + movie);
   ASSERT_EQ(o.status, 0) << o.err;
   const json s = read_json(dir_ / "work" / "out" / "summary.json");
   EXPECT_EQ(s["files"]["movie"], "movie.mp4");

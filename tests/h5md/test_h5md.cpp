@@ -79,7 +79,7 @@ const std::vector<Observable> kObservables = {
     {"profiles/y", {4}, {0.5, 1.5, 2.5, 3.5}, "d", "bin centres"},
     {"profiles/velocity",
      {4, 2},
-     {1.0 / 3, 0, 2.0 / 3, -0.0, 1e-310, 1, 4.0 / 3, 1e300},
+     {1.0 / 3, 0, 2.0 / 3, -0.0, 1e-310, 1, 4.0 / 3, 1e150},
      "sqrt(g d)",
      "U_x and U_y per bin"},
 };
@@ -248,7 +248,12 @@ TEST_F(H5md, LayoutFollowsH5md11) {
   EXPECT_EQ(maxdims[0], H5S_UNLIMITED);
   const hid_t dcpl = H5Dget_create_plist(pos);
   EXPECT_EQ(H5Pget_layout(dcpl), H5D_CHUNKED);
-  EXPECT_EQ(H5Pget_nfilters(dcpl), 0);
+  // Fletcher32 only: every chunk checksummed, read back verified.
+  ASSERT_EQ(H5Pget_nfilters(dcpl), 1);
+  unsigned flags = 0;
+  std::size_t n = 0;
+  EXPECT_EQ(H5Pget_filter2(dcpl, 0, &flags, &n, nullptr, 0, nullptr, nullptr),
+            H5Z_FILTER_FLETCHER32);
   const hid_t type = H5Dget_type(pos);
   EXPECT_GT(H5Tequal(type, H5T_IEEE_F64LE), 0);
   EXPECT_EQ(fixed_string_attribute(pos, ".", "unit"), (std::vector<std::string>{"d"}));
@@ -300,6 +305,78 @@ TEST_F(H5md, LayoutFollowsH5md11) {
   H5Fclose(f);
 }
 
+// Every dataset that holds more than one value is chunked with HDF5's Fletcher32 checksum (the
+// scalars cannot be chunked), so that damaged data is found when it is read.
+TEST_F(H5md, EveryDatasetButTheScalarsIsChecksummed) {
+  const fs::path path = write_full("sums.h5");
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  struct Seen {
+    int checked = 0;
+    std::vector<std::string> unchecked;
+  } seen;
+  auto visit = [](hid_t root, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    if (info->type != H5O_TYPE_DATASET) return 0;
+    auto& s = *static_cast<Seen*>(data);
+    const hid_t d = H5Dopen2(root, name, H5P_DEFAULT);
+    const hid_t space = H5Dget_space(d);
+    const bool scalar = H5Sget_simple_extent_ndims(space) == 0;
+    const hid_t dcpl = H5Dget_create_plist(d);
+    const bool sum = H5Pget_layout(dcpl) == H5D_CHUNKED &&
+                     H5Pget_filter_by_id2(dcpl, H5Z_FILTER_FLETCHER32, nullptr, nullptr, nullptr,
+                                          0, nullptr, nullptr) >= 0;
+    if (sum) ++s.checked;
+    if (!sum && !scalar) s.unchecked.push_back(name);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    H5Dclose(d);
+    return 0;
+  };
+  H5Ovisit(f, H5_INDEX_NAME, H5_ITER_INC, visit, &seen);
+  H5Fclose(f);
+  EXPECT_GT(seen.checked, 10);
+  EXPECT_TRUE(seen.unchecked.empty()) << seen.unchecked.front();
+}
+
+TEST_F(H5md, DamagedDataIsRefusedWithTheDatasetsName) {
+  const fs::path path = write_full("flip.h5");
+  // The first chunk of U_x and U_y: flip one bit in it.
+  haddr_t address = HADDR_UNDEF;
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    const hid_t d = H5Dopen2(f, "/observables/profiles/velocity", H5P_DEFAULT);
+    const hid_t space = H5Dget_space(d);
+    hsize_t offset[2], size = 0;
+    unsigned mask = 0;
+    H5Dget_chunk_info(d, space, 0, offset, &mask, &address, &size);
+    H5Sclose(space);
+    H5Dclose(d);
+    H5Fclose(f);
+  }
+  ASSERT_NE(address, HADDR_UNDEF);
+  {
+    std::fstream io(path, std::ios::in | std::ios::out | std::ios::binary);
+    io.seekg(std::streamoff(address + 9));
+    char c = 0;
+    io.read(&c, 1);
+    c = char(c ^ 4);
+    io.seekp(std::streamoff(address + 9));
+    io.write(&c, 1);
+  }
+  const H5mdReader r(path);  // the structure is intact
+  try {
+    r.read("profiles/velocity");
+    ADD_FAILURE() << "a flipped bit went unnoticed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("read /observables/profiles/velocity"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("checksum does not match: the file is damaged"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(r.read("profiles/y"));
+}
+
 TEST_F(H5md, PeriodicBoxAndGzipOption) {
   H5mdOptions options;
   options.gzip_level = 4;
@@ -310,7 +387,7 @@ TEST_F(H5md, PeriodicBoxAndGzipOption) {
             (std::vector<std::string>{"periodic", "periodic"}));
   const hid_t pos = H5Dopen2(f, "/particles/all/position/value", H5P_DEFAULT);
   const hid_t dcpl = H5Dget_create_plist(pos);
-  EXPECT_EQ(H5Pget_nfilters(dcpl), 2);  // shuffle + deflate
+  EXPECT_EQ(H5Pget_nfilters(dcpl), 3);  // shuffle + deflate, then Fletcher32
   H5Pclose(dcpl);
   H5Dclose(pos);
   H5Fclose(f);

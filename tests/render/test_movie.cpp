@@ -510,13 +510,14 @@ TEST(FrameSink, MissingPartsAreOneErrorAndPngOnlyWritesNoMovie) {
     EXPECT_NE(std::string(e.what()).find("frame_000004.png"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir / "frames"));  // png = false writes none
-  // A new run into the folder starts afresh.
+  // A new sink in the folder removes nothing: clearing an old run's parts is the run folder's
+  // job (io/run_folder.hpp, by its manifest), never the sink's.
   o.movie = false;
   o.png = true;
   FrameSink sink(o, 0, false);
   sink.add(frame(96, 64, 0), 0);
   sink.finish();
-  EXPECT_FALSE(fs::exists(dir / "movie-parts"));
+  EXPECT_TRUE(fs::exists(dir / "movie-parts" / FrameSink::part_name(0, 4)));
   EXPECT_FALSE(fs::exists(dir / "movie.mp4"));
   EXPECT_TRUE(fs::exists(dir / "frames" / fmt_frame(0)));
   fs::remove_all(dir);

@@ -246,14 +246,23 @@ INSTANTIATE_TEST_SUITE_P(
         RangeCase{"system", "particles = 0", "particles",
                   "an integer, 1 <= particles <= 2147483647"},
         RangeCase{"system", "particles = 3000000000", "particles", "an integer, 1 <= particles <="},
-        RangeCase{"system", "width = 1", "width", "width > 1"},
-        RangeCase{"system", "width = -4.0", "width", "width > 1"},
-        RangeCase{"system", "area_fraction = 0", "area_fraction", "0 < area_fraction < 0.9069"},
-        RangeCase{"system", "area_fraction = 0.95", "area_fraction", "0 < area_fraction < 0.9069"},
-        RangeCase{"system", "gravity = -1.0", "gravity", "gravity >= 0"},
-        RangeCase{"system", "gravity = inf", "gravity", "gravity >= 0"},
+        RangeCase{"system", "width = 1", "width", "1 < width <= 1000000"},
+        RangeCase{"system", "width = -4.0", "width", "1 < width <= 1000000"},
+        RangeCase{"system", "width = 1e300", "width", "1 < width <= 1000000"},
+        RangeCase{"system", "area_fraction = 0", "area_fraction",
+                  "1e-06 <= area_fraction < 0.9069"},
+        RangeCase{"system", "area_fraction = 5e-324", "area_fraction",
+                  "1e-06 <= area_fraction < 0.9069"},
+        RangeCase{"system", "area_fraction = 0.95", "area_fraction",
+                  "1e-06 <= area_fraction < 0.9069"},
+        RangeCase{"system", "gravity = -1.0", "gravity", "gravity = 0 (none) or 1e-6 <= gravity"},
+        RangeCase{"system", "gravity = inf", "gravity", "gravity = 0 (none) or 1e-6 <= gravity"},
+        RangeCase{"system", "gravity = 1e12", "gravity", "gravity = 0 (none) or 1e-6 <= gravity"},
+        RangeCase{"system", "gravity = 1e-308", "gravity",
+                  "gravity = 0 (none) or 1e-6 <= gravity <= 1e6"},
         RangeCase{"system", "seed = -1", "seed", "an integer, seed >= 0"},
-        RangeCase{"system", "temperature = 0", "temperature", "temperature > 0"},
+        RangeCase{"system", "temperature = 0", "temperature", "1e-12 <= temperature <= 1e12"},
+        RangeCase{"system", "temperature = 1e300", "temperature", "1e-12 <= temperature"},
         RangeCase{"system", "cell_size = -1", "cell_size",
                   "cell_size = 0 (automatic) or cell_size >= 1"},
         RangeCase{"system", "cell_size = 0.5", "cell_size", "cell_size = 0 (automatic)"},
@@ -897,17 +906,25 @@ TEST(SceneUnknown, NestedTableIsAnUnknownKey) {
 
 TEST(SceneName, MissingNameIsAnError) {
   expect_contains(error_of("[system]\nparticles = 900\n"),
-                  {"scenes/test.toml: ", "name is missing", "allowed: a non-empty string",
+                  {"scenes/test.toml: ", "name is missing", "allowed: 1 to 128 letters",
                    "name = \"plug-formation\""});
 }
 
 TEST(SceneName, NamesThatAreNotSafeDirectoryNamesAreRejected) {
-  for (const char* bad : {"a b", "..", ".", "", "x/y", "renders/../x"}) {
+  // Also what a shell or a command line would take for an option, and what no folder can be.
+  const std::string long_name(129, 'a');
+  for (const std::string bad : {"a b", "..", ".", "", "x/y", "renders/../x", "-rf", "--out",
+                                ".hidden", "_x", long_name.c_str()}) {
     SCOPED_TRACE(bad);
-    expect_contains(error_of(std::string("name = \"") + bad + "\"\n"),
-                    {"scenes/test.toml: ", "name = \"", "letters, digits"});
+    expect_contains(error_of("name = \"" + bad + "\"\n"),
+                    {"scenes/test.toml: ", "name = \"", "is not a valid name",
+                     "letters, digits", "starting with a letter or a digit"});
   }
   EXPECT_EQ(parse("name = \"A-z_0.9\"\n").name, "A-z_0.9");
+  EXPECT_EQ(parse("name = \"" + std::string(128, 'b') + "\"\n").name.size(), 128u);
+  // From --set too.
+  expect_contains(error_of("name = \"x\"\n", {"name=--out"}), {"name = \"--out\" (from --set)",
+                                                                  "is not a valid name"});
 }
 
 // ---- syntax -------------------------------------------------------------------------------------
@@ -917,6 +934,38 @@ TEST(SceneSyntax, ReportsLineAndColumn) {
   expect_contains(m, {"scenes/test.toml:3:", "TOML syntax error"});
   const std::regex where(R"(^scenes/test\.toml:3:(\d+): TOML syntax error: .+)");
   EXPECT_TRUE(std::regex_search(m, where)) << m;
+}
+
+// toml++ descends once per level of nesting and overflowed its stack on a header 50000 levels
+// deep (a 100 kB file) and on a dotted key 100000 deep: the nesting is measured before it parses.
+std::string repeated(const std::string& unit, int times, const std::string& glue = "") {
+  std::string out;
+  for (int i = 0; i < times; ++i) out += (i ? glue : "") + unit;
+  return out;
+}
+
+TEST(SceneSyntax, DeepNestingIsAnErrorBeforeTheParserSeesIt) {
+  const std::string header = "name = \"x\"\n[" + repeated("a", 50000, ".") + "]\nb = 1\n";
+  const std::string dotted = "name = \"x\"\n" + repeated("a", 100000, ".") + " = 1\n";
+  const std::string arrays = "name = \"x\"\nv = " + repeated("[", 50000) + "\n";
+  const std::string tables = "name = \"x\"\nv = " + repeated("{a = ", 50000) + "1\n";
+  const std::string array_tables = "name = \"x\"\n[[" + repeated("a", 50000, ".") + "]]\n";
+  for (const std::string* text : {&header, &dotted, &arrays, &tables, &array_tables}) {
+    const std::string m = error_of(*text);
+    expect_contains(m, {"scenes/test.toml:2: nested more than 100 levels deep",
+                        "a scene needs only a few"});
+  }
+  // Just below the limit, the parser gets the file (and finds an unknown section).
+  expect_contains(error_of("name = \"x\"\n[" + repeated("a", 99, ".") + "]\nb = 1\n"),
+                  {"unknown section [a]"});
+  // Strings and comments do not count, nor do the dots of numbers.
+  expect_contains(error_of("name = \"x\"\n# " + repeated("[a.", 300) + "\nv = \"" +
+                           repeated("[{a.", 300) + "\"\nw = '''" + repeated("[[.", 300) +
+                           "'''\nu = [" + repeated("1.5", 300, ", ") + "]\n"),
+                  {"unknown key "});
+  // --set values too.
+  expect_contains(error_of("name = \"x\"\n", {"collisions.e_n=" + repeated("[", 1000)}),
+                  {"--set collisions.e_n=", "nested more than 100 levels deep"});
 }
 
 TEST(SceneSyntax, DuplicateKeyIsASyntaxError) {
@@ -932,6 +981,16 @@ TEST(SceneGeometry, ChannelShorterThanThreeDiameters) {
       error_of("name = \"x\"\n[system]\nparticles = 10\narea_fraction = 0.5\n"),
       {"scenes/test.toml: ", "system.area_fraction = 0.5", "L = pi N / (4 nu W) = 0.5067",
        "allowed: L >= 3, i.e. area_fraction <= 0.0844"});
+}
+
+TEST(SceneGeometry, ChannelsLongerThanABillionDiametersAreRefused) {
+  // N = 2^31 - 1 at nu = 0.015 once reported a lattice that "holds only 1073741824" disks (a cap
+  // of its own); the channel it asks for is 3.6e9 d long.
+  const std::string m =
+      error_of("name = \"x\"\n[system]\nparticles = 2147483647\narea_fraction = 0.015\n");
+  expect_contains(m, {"system.area_fraction = 0.015", "gives a channel length L",
+                      "longer than 1e+09 d", "allowed: area_fraction >= "});
+  expect_lacks(m, "1073741824");
 }
 
 TEST(SceneGeometry, PeriodicWidthBelowThree) {

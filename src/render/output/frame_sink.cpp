@@ -58,17 +58,13 @@ std::string FrameSink::part_name(std::uint64_t first, std::uint64_t end) {
 
 FrameSink::FrameSink(const FrameSinkOptions& options, std::uint64_t frames_done, bool resuming)
     : options_(options), next_(frames_done), session_first_(frames_done), part_first_(frames_done) {
-  if (!resuming) {
-    // A new run into a folder used before: its frames and movie must not mix with the old ones.
-    std::error_code ignored;
-    fs::remove_all(parts_dir(), ignored);
-    fs::remove(movie_path(), ignored);
-    if (fs::is_directory(frames_dir()))
-      for (const auto& entry : fs::directory_iterator(frames_dir())) {
-        const std::string name = entry.path().filename().string();
-        if (name.starts_with("frame_") && name.ends_with(".png")) fs::remove(entry);
-      }
-  }
+  // A new run finds no frames, parts or movie of another run here: its folder's manifest
+  // (io/run_folder.hpp) had them removed, or refused the folder, before the run began. The
+  // folders are real ones, not links (the manifest's check); creating them follows none.
+  for (const fs::path& d : {frames_dir(), parts_dir()})
+    if (fs::is_symlink(d))
+      throw std::runtime_error(fmt::format(
+          "{} is a symbolic link; gpf does not write frames through links", d.string()));
   if (options_.png) {
     fs::create_directories(frames_dir());
     png_queue_ = std::make_unique<FrameQueue>(
@@ -84,6 +80,8 @@ FrameSink::FrameSink(const FrameSinkOptions& options, std::uint64_t frames_done,
       // file) hold frames that will be drawn again.
       std::uint64_t covered = 0;
       for (const auto& entry : fs::directory_iterator(parts_dir())) {
+        const std::string name = entry.path().filename().string();
+        if (!name.starts_with("part_") && !name.starts_with("open_")) continue;  // not a part
         Part p;
         if (!parse_part(entry.path(), p) || p.end > frames_done) fs::remove(entry.path());
       }
@@ -181,8 +179,10 @@ void FrameSink::finish() {
   if (paths.empty()) return;
   report_.parts = int(paths.size());
   report_.movie_frames = concatenate_movies(paths, movie_path(), options_.fps);
+  // The parts (all of them this run's), then the folder if nothing else is in it.
   std::error_code ignored;
-  fs::remove_all(parts_dir(), ignored);
+  for (const fs::path& p : paths) fs::remove(p, ignored);
+  fs::remove(parts_dir(), ignored);
   report_.join_seconds = seconds_since(t0);
 }
 

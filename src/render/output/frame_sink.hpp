@@ -44,10 +44,11 @@ struct FrameSinkReport {
 class FrameSink {
  public:
   // frames_done: frames drawn before (a resumed run's checkpoint count; 0 for a new run). A new
-  // run (resuming false) removes the directory's old PNG frames, movie parts and movie. If a
-  // resumed run's movie parts do not cover frames 0 .. frames_done-1, the rest is encoded again
-  // from the PNG files; throws std::runtime_error naming the first missing one if they are not
-  // there either.
+  // run (resuming false) removes nothing: the run's folder (io/run_folder.hpp) made sure that no
+  // other run's frames, parts or movie are there. If a resumed run's movie parts do not cover
+  // frames 0 .. frames_done-1, the rest is encoded again from the PNG files; throws
+  // std::runtime_error naming the first missing one if they are not there either. Throws if
+  // DIR/frames or DIR/movie-parts is a symbolic link.
   FrameSink(const FrameSinkOptions& options, std::uint64_t frames_done, bool resuming);
   ~FrameSink();  // without finish(): stops the workers; finished parts stay for a resume
   FrameSink(const FrameSink&) = delete;
@@ -58,7 +59,8 @@ class FrameSink {
   // Waits until every frame so far is written and closes the open movie part: afterwards the
   // frames on disk are exactly those added. Call it before writing a checkpoint.
   void checkpoint();
-  // checkpoint(), then joins the parts into DIR/movie.mp4 and removes DIR/movie-parts.
+  // checkpoint(), then joins the parts into DIR/movie.mp4 and removes them (and DIR/movie-parts
+  // if nothing else is in it).
   void finish();
 
   std::uint64_t next_frame() const { return next_; }

@@ -2,6 +2,8 @@
 
 #include "render/output/av_error.hpp"
 
+#include "io/atomic_file.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -136,6 +138,11 @@ long concatenate_movies(const std::vector<std::filesystem::path>& parts,
       os->codecpar->codec_tag = 0;
       os->time_base = av_inv_q(frame_rate);
       os->avg_frame_rate = frame_rate;
+      try {
+        remove_stale_file(o.temp);  // as MovieWriter: never through a link
+      } catch (const std::runtime_error& e) {
+        throw MovieError(e.what());
+      }
       rc = avio_open(&o.format->pb, o.temp.c_str(), AVIO_FLAG_WRITE);
       if (rc < 0) fail(out, "cannot open for writing", rc);
       AVDictionary* options = nullptr;

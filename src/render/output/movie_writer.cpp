@@ -2,6 +2,8 @@
 
 #include "render/output/av_error.hpp"
 
+#include "io/atomic_file.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -165,6 +167,13 @@ MovieWriter::MovieWriter(const std::filesystem::path& path, int width, int heigh
   check(avcodec_parameters_from_context(m.stream->codecpar, e), "cannot set the stream parameters");
   m.stream->time_base = e->time_base;
   m.stream->avg_frame_rate = e->framerate;
+  // FFmpeg's file protocol follows links: a stale temporary goes first, and a link there is an
+  // error rather than a file gpf writes through.
+  try {
+    remove_stale_file(m.temp);
+  } catch (const std::runtime_error& e) {
+    throw MovieError(e.what());
+  }
   check(avio_open(&m.format->pb, m.temp.c_str(), AVIO_FLAG_WRITE), "cannot open for writing");
   AVDictionary* muxer_options = nullptr;
   // faststart: the muxer rewrites the file at the end with moov before mdat.

@@ -1,5 +1,6 @@
 #include "render/output/png_writer.hpp"
 
+#include <fcntl.h>
 #include <png.h>
 #include <unistd.h>
 #include <zlib.h>
@@ -130,9 +131,13 @@ void write_png(const std::filesystem::path& path, const Image& image, const PngO
         const_cast<png_bytep>(image.rgba.data() + static_cast<std::size_t>(y) * image.width * 4);
   }
   const std::filesystem::path tmp = temporary_name(path);
-  std::FILE* file = std::fopen(tmp.c_str(), "wb");
+  // A name of its own, created here (O_EXCL): never a file or link that is already there.
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+  std::FILE* file = fd >= 0 ? ::fdopen(fd, "wb") : nullptr;
   if (!file) {
-    throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(errno));
+    const int err = errno;
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(err));
   }
   ErrorBuffer error;
   const bool encoded = encode(file, image, options, rows.data(), error);

@@ -1,0 +1,569 @@
+// gpf used as a hostile user would (issue 15): two runs into one folder, stale checkpoints,
+// links planted in the output folder, files gpf did not write, a full disk, scenes that can
+// never finish, runaway output, damaged results. Each ends in one clear error or a correct
+// result; none in a crash, a hang or mixed files.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <signal.h>
+#include <sys/mount.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "h5md/h5md_reader.hpp"
+
+#include "cli_test_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using gpf_test::read_text;
+using gpf_test::same_bits;
+
+// About two seconds of engine time: long enough to be caught running.
+const char* kScene = R"(name = "robust"
+[system]
+particles = 200
+width = 12
+area_fraction = 0.3
+seed = 3
+[run]
+warmup = 200
+sample = 12000
+[output]
+trajectory_every = 1.0
+checkpoint_every = 0.05
+)";
+
+// A fraction of a second.
+const char* kShortScene = R"(name = "short"
+[system]
+particles = 100
+width = 11
+area_fraction = 0.3
+[run]
+warmup = 20
+sample = 60
+[output]
+trajectory_every = 2.0
+checkpoint_every = 0
+)";
+
+struct Result {
+  int status = -1;  // exit status; -signal if killed by a signal; -1000 if it ran out of time
+  std::string err;
+};
+
+class Robustness : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = gpf_test::fresh_test_dir("gpf-test-robust");
+    std::ofstream(dir_ / "scene.toml") << kScene;
+    std::ofstream(dir_ / "short.toml") << kShortScene;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  // Starts gpf with args in dir_, stderr to a file of its own; `limit` sets RLIMIT_FSIZE (bytes).
+  pid_t start(const std::vector<std::string>& args, long limit = -1) {
+    const fs::path err = dir_ / ("stderr-" + std::to_string(++count_) + ".txt");
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      if (::chdir(dir_.c_str()) != 0) ::_exit(126);
+      std::freopen("/dev/null", "w", stdout);
+      std::freopen(err.c_str(), "w", stderr);
+      if (limit >= 0) {
+        // A write beyond the limit fails with EFBIG, as one on a full disk with ENOSPC.
+        ::signal(SIGXFSZ, SIG_IGN);
+        const rlimit r{rlim_t(limit), rlim_t(limit)};
+        ::setrlimit(RLIMIT_FSIZE, &r);
+      }
+      std::vector<char*> argv{const_cast<char*>(GPF_BINARY)};
+      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      ::unsetenv("CI");
+      ::execv(GPF_BINARY, argv.data());
+      ::_exit(127);
+    }
+    errs_[pid] = err;
+    return pid;
+  }
+
+  // Waits for pid at most `seconds`; kills it then (the test fails: gpf must end by itself).
+  Result finish(pid_t pid, double seconds = 60) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    int status = 0;
+    Result r;
+    for (;;) {
+      if (::waitpid(pid, &status, WNOHANG) == pid) {
+        r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+        break;
+      }
+      if (std::chrono::steady_clock::now() > until) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, &status, 0);
+        r.status = -1000;
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    r.err = read_text(errs_[pid]);
+    return r;
+  }
+
+  Result gpf(const std::vector<std::string>& args, double seconds = 60, long limit = -1) {
+    return finish(start(args, limit), seconds);
+  }
+
+  // Kills pid once `file` exists (at most 60 s later).
+  void kill_when(pid_t pid, const fs::path& file) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!fs::exists(file) && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+  }
+
+  // A run of scene.toml into `out`, killed as soon as its first checkpoint is on disk.
+  void killed_run(const std::string& out, std::vector<std::string> more = {}) {
+    std::vector<std::string> args{"run", "scene.toml", "--out", out, "--quiet"};
+    args.insert(args.end(), more.begin(), more.end());
+    kill_when(start(args), dir_ / out / "checkpoint.gpf");
+    ASSERT_TRUE(fs::exists(dir_ / out / "checkpoint.gpf"));
+  }
+
+  fs::path dir_;
+  int count_ = 0;
+  std::map<pid_t, fs::path> errs_;
+};
+
+// One line, "gpf: error: ..." (or "gpf plot: error: ..."), holding every part.
+void expect_one_error_line(const Result& r, const std::vector<std::string>& parts) {
+  EXPECT_EQ(r.err.rfind("gpf", 0), 0u) << r.err;
+  EXPECT_NE(r.err.find(": error: "), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  for (const auto& p : parts) EXPECT_NE(r.err.find(p), std::string::npos) << p << "\n" << r.err;
+}
+
+void expect_same_trajectory(const fs::path& a, const fs::path& b) {
+  const gpf::H5mdReader ra(a), rb(b);
+  ASSERT_EQ(ra.frames(), rb.frames());
+  ASSERT_GT(ra.frames(), 10u);
+  gpf::Snapshot fa, fb;
+  for (std::size_t k = 0; k < ra.frames(); ++k) {
+    EXPECT_EQ(ra.read_frame(k, fa), rb.read_frame(k, fb));
+    EXPECT_TRUE(same_bits(fa.x, fb.x) && same_bits(fa.vy, fb.vy)) << "frame " << k;
+  }
+  EXPECT_EQ(ra.parameters()->seed, rb.parameters()->seed);
+}
+
+// ---- 1: two runs into one folder -------------------------------------------------------------
+
+TEST_F(Robustness, ASecondRunIntoAFolderInUseIsRefusedAndTheFirstKeepsItsResults) {
+  ASSERT_EQ(gpf({"run", "scene.toml", "--out", "alone", "--quiet"}).status, 0);
+  const pid_t first = start({"run", "scene.toml", "--out", "two", "--quiet"});
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!fs::exists(dir_ / "two" / "gpf-manifest.json") && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  const Result second =
+      gpf({"run", "scene.toml", "--out", "two", "--quiet", "--set", "system.seed=4"});
+  const Result resume = gpf({"run", "--resume", "two", "--quiet"});
+  EXPECT_EQ(finish(first).status, 0);
+  EXPECT_EQ(second.status, 1);
+  expect_one_error_line(second, {"two is in use by another gpf run (pid " +
+                                     std::to_string(first) + " on host ",
+                                 "use another --out"});
+  EXPECT_EQ(resume.status, 1);  // a live run is never resumed under it
+  EXPECT_NE(resume.err.find("is in use by another gpf run"), std::string::npos) << resume.err;
+  // Every frame is the first run's: the same bits as the run that was alone.
+  expect_same_trajectory(dir_ / "two" / "run.h5", dir_ / "alone" / "run.h5");
+  EXPECT_FALSE(fs::exists(dir_ / "two" / "gpf.lock"));
+}
+
+// ---- 2: stale checkpoints, --force, resume that never pads ------------------------------------
+
+TEST_F(Robustness, ANewRunRefusesAnotherRunsCheckpointAndForceRemovesIt) {
+  killed_run("k");
+  const Result refused =
+      gpf({"run", "scene.toml", "--out", "k", "--quiet", "--set", "system.seed=4"});
+  EXPECT_EQ(refused.status, 2);
+  expect_one_error_line(refused, {"k holds an unfinished run of robust with a checkpoint",
+                                  "gpf run --resume k continues it", "--force"});
+  // --force removes the old run (its checkpoint with it); killed before a checkpoint of its own,
+  // the new run leaves nothing to resume, and certainly nothing padded with zeros.
+  const std::string old_manifest = read_text(dir_ / "k" / "gpf-manifest.json");
+  const pid_t forced = start({"run", "scene.toml", "--out", "k", "--quiet", "--force", "--set",
+                              "system.seed=4", "--set", "output.checkpoint_every=1000"});
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (read_text(dir_ / "k" / "gpf-manifest.json") == old_manifest &&
+         std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // some frames of its own
+  ::kill(forced, SIGKILL);
+  finish(forced);
+  EXPECT_FALSE(fs::exists(dir_ / "k" / "checkpoint.gpf"));
+  const Result resume = gpf({"run", "--resume", "k", "--quiet"});
+  EXPECT_EQ(resume.status, 1);
+  expect_one_error_line(resume, {"no checkpoint to resume from"});
+  EXPECT_FALSE(fs::exists(dir_ / "k" / "run.h5"));
+}
+
+TEST_F(Robustness, AResumeRefusesATrajectoryThatIsNotTheCheckpoints) {
+  killed_run("k");
+  const fs::path spool = dir_ / "k" / "trajectory.partial";
+  const std::string frames = read_text(spool);
+  ASSERT_GT(frames.size(), 64u);
+  // Frames of another run, of the same length: one byte differs.
+  std::string other = frames;
+  other[40] = char(other[40] ^ 1);
+  std::ofstream(spool, std::ios::binary) << other;
+  Result r = gpf({"run", "--resume", "k", "--quiet"});
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"trajectory.partial: its first", "are not those the checkpoint counted",
+                            "the run cannot be resumed"});
+  // Cut short: once padded with zeros up to the length the checkpoint counts.
+  std::ofstream(spool, std::ios::binary) << frames.substr(0, frames.size() / 2);
+  r = gpf({"run", "--resume", "k", "--quiet"});
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"trajectory.partial: it holds", "the checkpoint counts",
+                            "the run cannot be resumed"});
+  EXPECT_EQ(fs::file_size(spool), frames.size() / 2);
+  EXPECT_FALSE(fs::exists(dir_ / "k" / "run.h5"));
+  // As it was, it resumes.
+  std::ofstream(spool, std::ios::binary) << frames;
+  EXPECT_EQ(gpf({"run", "--resume", "k", "--quiet"}).status, 0);
+}
+
+TEST_F(Robustness, AFinishedRunIsReplacedOnlyWithForce) {
+  ASSERT_EQ(gpf({"run", "short.toml", "--out", "done", "--quiet"}).status, 0);
+  const auto id = nlohmann::json::parse(read_text(dir_ / "done" / "gpf-manifest.json"))["run"];
+  const Result again = gpf({"run", "short.toml", "--out", "done", "--quiet"});
+  EXPECT_EQ(again.status, 2);
+  expect_one_error_line(again, {"done holds the results of a finished run of short",
+                                "done/run.h5", "--force"});
+  EXPECT_EQ(gpf({"run", "short.toml", "--out", "done", "--quiet", "--force"}).status, 0);
+  const auto manifest = nlohmann::json::parse(read_text(dir_ / "done" / "gpf-manifest.json"));
+  EXPECT_NE(manifest["run"], id);
+  EXPECT_EQ(manifest["state"], "finished");
+}
+
+// ---- 11: --resume and the arguments it would ignore ---------------------------------------------
+
+TEST_F(Robustness, ResumeRefusesArgumentsItWouldIgnore) {
+  killed_run("k");
+  for (const std::vector<std::string>& more :
+       {std::vector<std::string>{"--set", "collisions.e_n=0.5"}, {"--out", "elsewhere"},
+        {"--force"}}) {
+    std::vector<std::string> args{"run", "--resume", "k", "--quiet"};
+    args.insert(args.end(), more.begin(), more.end());
+    const Result r = gpf(args);
+    EXPECT_EQ(r.status, 2) << more[0];
+    expect_one_error_line(r, {"--resume continues a run exactly as it was started",
+                              "would ignore " + more[0], "only --gl and --quiet"});
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "elsewhere"));
+  EXPECT_EQ(gpf({"run", "--resume", "k", "--quiet"}).status, 0);
+  EXPECT_TRUE(fs::exists(dir_ / "k" / "run.h5"));
+}
+
+// ---- 8: links in the output folder ----------------------------------------------------------
+
+TEST_F(Robustness, LinksInTheOutputFolderAreNeverFollowed) {
+  std::ofstream(dir_ / "target") << "precious";
+  fs::create_directories(dir_ / "s");
+  fs::create_symlink(dir_ / "target", dir_ / "s" / "trajectory.partial");
+  fs::create_symlink(dir_ / "target", dir_ / "s" / "run.h5.partial");
+  Result r = gpf({"run", "short.toml", "--out", "s", "--quiet", "--force"});
+  EXPECT_EQ(r.status, 2);
+  expect_one_error_line(r, {"s/run.h5.partial (a symbolic link)",
+                            "s/trajectory.partial (a symbolic link)", "in the way of the run"});
+
+  fs::create_directories(dir_ / "f");
+  fs::create_directories(dir_ / "elsewhere");
+  fs::create_directory_symlink(dir_ / "elsewhere", dir_ / "f" / "frames");
+  r = gpf({"run", "short.toml", "--out", "f", "--quiet", "--set", "render.every=10", "--set",
+           "render.width=64", "--set", "render.height=64"});
+  EXPECT_EQ(r.status, 2);
+  expect_one_error_line(r, {"f/frames (a symbolic link)"});
+  EXPECT_TRUE(fs::is_empty(dir_ / "elsewhere"));
+
+  // Planted in a run's own folder between a kill and the resume.
+  killed_run("k");
+  fs::remove(dir_ / "k" / "trajectory.partial");
+  fs::create_symlink(dir_ / "target", dir_ / "k" / "trajectory.partial");
+  r = gpf({"run", "--resume", "k", "--quiet"});
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"k/trajectory.partial: it is a symbolic link"});
+  EXPECT_EQ(read_text(dir_ / "target"), "precious");
+  EXPECT_FALSE(fs::exists(dir_ / "k" / "run.h5"));
+}
+
+// ---- 9: files gpf did not write ---------------------------------------------------------------
+
+TEST_F(Robustness, FilesGpfDidNotWriteAreNeverDeleted) {
+  const fs::path out = dir_ / "mine";
+  const std::vector<std::string> mine{"movie.mp4", "frames/frame_000999.png",
+                                      "movie-parts/part_000000_000001.mp4", "spacetime.png"};
+  for (const auto& f : mine) {
+    fs::create_directories((out / f).parent_path());
+    std::ofstream(out / f) << "mine";
+  }
+  // A run that would write over them is refused, with --force too.
+  for (const char* force : {"--quiet", "--force"}) {
+    const Result r = gpf({"run", "short.toml", "--out", "mine", "--quiet", force, "--set",
+                          "render.every=10", "--set", "render.width=64", "--set",
+                          "render.height=64", "--set", "render.spacetime=true", "--set",
+                          "movie.enabled=true"});
+    EXPECT_EQ(r.status, 2);
+    expect_one_error_line(r, {"mine/frames/frame_000999.png", "mine/movie.mp4",
+                              "in the way of the run", "neither removes nor writes over"});
+  }
+  for (const auto& f : mine) EXPECT_EQ(read_text(out / f), "mine") << f;
+  // One that writes none of them leaves them as they are (they used to be deleted).
+  EXPECT_EQ(gpf({"run", "short.toml", "--out", "mine", "--quiet"}).status, 0);
+  for (const auto& f : mine) EXPECT_EQ(read_text(out / f), "mine") << f;
+  EXPECT_TRUE(fs::exists(out / "run.h5"));
+}
+
+// ---- 4: a full disk while run.h5 is written -----------------------------------------------------
+
+void expect_clean_write_failure(const Result& r, const fs::path& out, const std::string& why) {
+  EXPECT_EQ(r.status, 1) << r.err;  // not a signal
+  expect_one_error_line(r, {"run.h5.partial", why});
+  EXPECT_FALSE(fs::exists(out / "run.h5"));
+  EXPECT_FALSE(fs::exists(out / "run.h5.partial"));
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+}
+
+// No file may grow beyond 100 kB (RLIMIT_FSIZE): run.h5 is the first that must, and its writes
+// fail as they would on a full disk (EFBIG instead of ENOSPC). Needs no privileges.
+TEST_F(Robustness, AFileSizeLimitWhileWritingRunH5IsOneErrorAndNoFile) {
+  const Result r = gpf({"run", "short.toml", "--out", "full", "--quiet", "--set",
+                        "output.trajectory_every=0"},
+                       60, 100 << 10);
+  expect_clean_write_failure(r, dir_ / "full", "File too large");
+}
+
+// The same on a real full file system: a 256 kB tmpfs (needs root and a kernel that lets it
+// mount one; skipped otherwise).
+TEST_F(Robustness, AFullDiskWhileWritingRunH5IsOneErrorAndNoFile) {
+  const fs::path mnt = dir_ / "small";
+  fs::create_directories(mnt);
+  if (::geteuid() != 0 || ::mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=256k") != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs here: " << std::strerror(errno);
+  const Result r = gpf({"run", "short.toml", "--out", "small/out", "--quiet", "--set",
+                        "output.trajectory_every=0", "--set", "output.max_disk_gb=1"});
+  expect_clean_write_failure(r, mnt / "out", "No space left on device");
+  ::umount(mnt.c_str());
+}
+
+// ---- 5: scenes that never finish -----------------------------------------------------------
+
+TEST_F(Robustness, InelasticCollapseWithoutTheTcModelStopsWithAnErrorNamingIt) {
+  const std::string quickstart = GPF_SOURCE_DIR "/scenes/quickstart.toml";
+  for (const char* e_n : {"0.01", "0.05"}) {
+    const Result r = gpf({"run", quickstart, "--out", "collapse", "--quiet", "--force", "--set",
+                          std::string("collisions.e_n=") + e_n, "--set", "collisions.tc=0"});
+    EXPECT_EQ(r.status, 1) << e_n;
+    expect_one_error_line(r, {"the run stalls in inelastic collapse", "collisions.tc = 0",
+                              "switch on the TC model"});
+  }
+}
+
+TEST_F(Robustness, DilutePlasticCollisionsStopWithAnError) {
+  const Result r = gpf({"run", GPF_SOURCE_DIR "/scenes/dilute-rough.toml", "--out", "dilute",
+                        "--quiet", "--set", "collisions.e_n=1e-9"});
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"the run stalls in inelastic collapse", "collisions.tc = 1e-05",
+                            "try a larger tc"});
+}
+
+TEST_F(Robustness, DisksThatStopCollidingEndTheRunWithAnError) {
+  const std::string quickstart = GPF_SOURCE_DIR "/scenes/quickstart.toml";
+  for (const std::vector<std::string>& system :
+       {std::vector<std::string>{"system.particles=1", "system.width=2"},
+        {"system.particles=2", "system.width=3"}}) {
+    const Result r = gpf({"run", quickstart, "--out", "few", "--quiet", "--force", "--set",
+                          system[0], "--set", system[1], "--set", "system.area_fraction=0.1"});
+    EXPECT_EQ(r.status, 1) << system[0];
+    expect_one_error_line(r, {"the run stalls: collisions have all but stopped",
+                              "its collision target cannot be reached"});
+  }
+  const Result g = gpf({"run", quickstart, "--out", "g", "--quiet", "--set", "system.gravity=1e12"});
+  EXPECT_EQ(g.status, 2);
+  expect_one_error_line(g, {"system.gravity = 1e12", "allowed: gravity = 0 (none) or 1e-6"});
+}
+
+// ---- 6, 7: bounds on output and memory ---------------------------------------------------------
+
+TEST_F(Robustness, RunawayOutputAndMemoryAreRefusedBeforeTheRunWithTheEstimate) {
+  Result r = gpf({"run", "short.toml", "--out", "huge", "--quiet", "--set",
+                  "output.trajectory_every=1e-300"});
+  EXPECT_EQ(r.status, 2);
+  expect_one_error_line(r, {"the run would write about", "trajectory: ", "frames",
+                            "more than output.max_disk_gb = \"auto\" (the ",
+                            "output.trajectory_every"});
+  EXPECT_FALSE(fs::exists(dir_ / "huge" / "trajectory.partial"));
+  r = gpf({"run", "short.toml", "--out", "huge", "--quiet", "--set",
+           "output.trajectory_every=0.001", "--set", "output.max_disk_gb=0.001"});
+  EXPECT_EQ(r.status, 2);
+  expect_one_error_line(r, {"more than output.max_disk_gb = 0.001"});
+
+  const auto t0 = std::chrono::steady_clock::now();
+  r = gpf({"run", "short.toml", "--out", "many", "--quiet", "--set", "system.particles=200000000"});
+  EXPECT_EQ(r.status, 2);
+  expect_one_error_line(r, {"the run needs about", "of memory for 200000000 disks",
+                            "more than output.max_memory_gb = \"auto\" (80 % of the "});
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 20);
+  r = gpf({"run", "short.toml", "--out", "many", "--quiet", "--set", "output.max_memory_gb=0.01"});
+  EXPECT_EQ(r.status, 2);
+  expect_one_error_line(r, {"more than output.max_memory_gb = 0.01"});
+}
+
+// A cooling gas collides ever more rarely: its time, and with it the frames it stores, grows far
+// beyond the estimate made from its start; the bound on what it writes holds all the same.
+TEST_F(Robustness, ARunThatOutgrowsItsEstimateStopsAtTheDiskBound) {
+  std::ofstream(dir_ / "cooling.toml") << R"(name = "cooling"
+[system]
+particles = 100
+width = 11
+area_fraction = 0.3
+boundary_y = "periodic"
+gravity = 0
+[collisions]
+e_n = 0.3
+[run]
+warmup = 0
+sample = 20
+[output]
+trajectory_every = 0.05
+checkpoint_every = 0
+max_disk_gb = 0.002
+)";
+  const Result r = gpf({"run", "cooling.toml", "--out", "cool", "--quiet"});
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"the run's output would exceed output.max_disk_gb (0.002 GB) with its "
+                            "next frame"});
+  EXPECT_LE(fs::file_size(dir_ / "cool" / "trajectory.partial"), 2e6);
+}
+
+// ---- 10: damaged results ----------------------------------------------------------------------
+
+// The file offset of the first stored chunk of a dataset.
+haddr_t chunk_address(const fs::path& file, const char* dataset) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, dataset, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(d);
+  hsize_t offset[3] = {0, 0, 0}, size = 0;
+  unsigned mask = 0;
+  haddr_t address = HADDR_UNDEF;
+  H5Dget_chunk_info(d, space, 0, offset, &mask, &address, &size);
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
+  return address;
+}
+
+void flip_byte(const fs::path& file, haddr_t at) {
+  std::fstream io(file, std::ios::in | std::ios::out | std::ios::binary);
+  io.seekg(std::streamoff(at));
+  char c = 0;
+  io.read(&c, 1);
+  c = char(c ^ 0x10);
+  io.seekp(std::streamoff(at));
+  io.write(&c, 1);
+}
+
+// Writes values into a dataset the way another program would: its checksum is then right.
+void overwrite(const fs::path& file, const char* dataset, hsize_t index, double value) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, dataset, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(d);
+  const int rank = H5Sget_simple_extent_ndims(space);
+  std::vector<hsize_t> start(std::size_t(rank), 0), count(std::size_t(rank), 1);
+  start[rank - 1] = index;
+  H5Sselect_hyperslab(space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+  const hsize_t one = 1;
+  const hid_t mem = H5Screate_simple(1, &one, nullptr);
+  H5Dwrite(d, H5T_NATIVE_DOUBLE, mem, space, H5P_DEFAULT, &value);
+  H5Sclose(mem);
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
+}
+
+TEST_F(Robustness, DamagedResultsAreRefusedByRenderAndPlot) {
+  ASSERT_EQ(gpf({"run", "short.toml", "--out", "good", "--quiet", "--set",
+                 "output.trajectory_every=0.5"})
+                .status,
+            0);
+  const fs::path good = dir_ / "good" / "run.h5";
+  for (const char* what : {"bad-frames", "bad-profile", "nan-frame", "big-profile", "nan-nu"}) {
+    fs::create_directories(dir_ / what);
+    fs::copy_file(good, dir_ / what / "run.h5");
+  }
+
+  // Bit flips in the data, where HDF5's structure is intact: the checksums catch them.
+  flip_byte(dir_ / "bad-frames/run.h5",
+            chunk_address(dir_ / "bad-frames/run.h5", "/particles/all/position/value") + 100);
+  flip_byte(dir_ / "bad-profile/run.h5",
+            chunk_address(dir_ / "bad-profile/run.h5", "/observables/profiles/Ux") + 20);
+  Result r = gpf({"render", "bad-frames/run.h5", "--quiet", "--set", "render.width=64", "--set",
+                  "render.height=64"});
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"bad-frames/run.h5", "/particles/all/position/value",
+                            "checksum does not match: the file is damaged"});
+  r = gpf({"plot", "bad-profile/run.h5", "--what", "profiles"});
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"bad-profile/run.h5", "profiles/Ux", "checksum does not match"});
+  EXPECT_FALSE(fs::exists(dir_ / "bad-profile" / "plot-profiles.png"));
+
+  // Values gpf never writes, written with a valid checksum.
+  overwrite(dir_ / "nan-frame/run.h5", "/particles/all/position/value", 0, NAN);
+  overwrite(dir_ / "big-profile/run.h5", "/observables/profiles/Ux", 2, 1e300);
+  overwrite(dir_ / "nan-nu/run.h5", "/observables/profiles/nu", 3, NAN);
+  r = gpf({"render", "nan-frame/run.h5", "--quiet", "--set", "render.width=64", "--set",
+           "render.height=64"});
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"/particles/all/position/value: frame 0 puts disk 0 at (nan",
+                            "outside the", "the file is damaged"});
+  r = gpf({"plot", "big-profile/run.h5", "--what", "profiles"});
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"/observables/profiles/Ux holds 1e+300 at index 2", "damaged"});
+  r = gpf({"plot", "nan-nu/run.h5", "--what", "profiles"});
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"/observables/profiles/nu holds nan at index 3", "(allowed: 0 to 1)"});
+
+  // The undamaged file draws.
+  EXPECT_EQ(gpf({"plot", "good/run.h5", "--what", "profiles"}).status, 0);
+}
+
+// ---- 12: the smaller input errors -----------------------------------------------------------
+
+TEST_F(Robustness, EveryInputErrorExitsWithTwo) {
+  for (const std::string& set :
+       {std::string("system.gravity=1e-308"), std::string("system.area_fraction=5e-324"),
+        std::string("name=-rf"), std::string("name=--out"), "name=" + std::string(300, 'n')}) {
+    const Result r = gpf({"run", "short.toml", "--quiet", "--set", set});
+    EXPECT_EQ(r.status, 2) << set;
+    expect_one_error_line(r, {"short.toml: ", "(from --set)", "allowed: "});
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "renders"));
+}
+
+}  // namespace
