@@ -94,7 +94,7 @@ RunEstimate estimate_run(const Scene& scene, double rate, double cpp_left) {
   } catch (const std::exception&) {
   }
   double memory = n * (256 + 200 + 512) + 8 * sites;
-  const StatsSettings& st = scene.stats;
+  const auto& st = scene.stats;
   const double separations = std::ceil(std::min(st.pair_range, e.length / 2) / st.pair_resolution);
   memory += 8.0 * st.bins * (2.0 * st.u_hist_bins + st.cx_hist_bins + 8 * separations) * 3;
   if (scene.waves.enabled) memory += 4 * r.waves_bytes;  // the field, and its spectra at the end

@@ -288,7 +288,7 @@ TEST_F(Robustness, LinksInTheOutputFolderAreNeverFollowed) {
   fs::create_directories(dir_ / "s");
   fs::create_symlink(dir_ / "target", dir_ / "s" / "trajectory.partial");
   fs::create_symlink(dir_ / "target", dir_ / "s" / "run.h5.partial");
-  Result r = gpf({"run", "short.toml", "--out", "s", "--quiet", "--force"});
+  Result r = gpf({"run", "short.toml", "--out", "s", "--quiet"});
   EXPECT_EQ(r.status, 2);
   expect_one_error_line(r, {"s/run.h5.partial (a symbolic link)",
                             "s/trajectory.partial (a symbolic link)", "in the way of the run"});
@@ -377,8 +377,9 @@ TEST_F(Robustness, AFullDiskWhileWritingRunH5IsOneErrorAndNoFile) {
 TEST_F(Robustness, InelasticCollapseWithoutTheTcModelStopsWithAnErrorNamingIt) {
   const std::string quickstart = GPF_SOURCE_DIR "/scenes/quickstart.toml";
   for (const char* e_n : {"0.01", "0.05"}) {
-    const Result r = gpf({"run", quickstart, "--out", "collapse", "--quiet", "--force", "--set",
-                          std::string("collisions.e_n=") + e_n, "--set", "collisions.tc=0"});
+    const Result r = gpf({"run", quickstart, "--out", std::string("collapse-") + e_n, "--quiet",
+                          "--set", std::string("collisions.e_n=") + e_n, "--set",
+                          "collisions.tc=0"});
     EXPECT_EQ(r.status, 1) << e_n;
     expect_one_error_line(r, {"the run stalls in inelastic collapse", "collisions.tc = 0",
                               "switch on the TC model"});
@@ -398,7 +399,7 @@ TEST_F(Robustness, DisksThatStopCollidingEndTheRunWithAnError) {
   for (const std::vector<std::string>& system :
        {std::vector<std::string>{"system.particles=1", "system.width=2"},
         {"system.particles=2", "system.width=3"}}) {
-    const Result r = gpf({"run", quickstart, "--out", "few", "--quiet", "--force", "--set",
+    const Result r = gpf({"run", quickstart, "--out", "few-" + system[0], "--quiet", "--set",
                           system[0], "--set", system[1], "--set", "system.area_fraction=0.1"});
     EXPECT_EQ(r.status, 1) << system[0];
     expect_one_error_line(r, {"the run stalls: collisions have all but stopped",
