@@ -257,7 +257,6 @@ struct RunJob::State {
   // after each: a run that stalls ends in an error instead of never returning. The same events
   // in the same order, so every result is the bits of an unwatched run.
   void events_to(double t) {
-    if (!watch) watch.emplace(scene, estimate_run(scene).rate);
     while (!sim->advance_events_within(t, StallWatch::kBudget)) watch->look(*sim);
   }
   // sim->advance_to(t), watched.
@@ -507,6 +506,7 @@ RunJob::RunJob(const Scene& scene, std::filesystem::path out_dir, std::string co
   const RunLimits limits = run_limits(scene, s.out);
   check_run_fits(scene, estimate_run(scene), limits);
   s.set_disk_limit(limits);
+  s.watch.emplace(s.scene, estimate_run(s.scene).rate);
   s.sim.emplace(scene.engine);
   s.summary.start_run(s.sim->kinetic_energy());
   s.open_renderer();
@@ -580,6 +580,7 @@ std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir,
     state->open_trajectory(true);
     state->check_frames_on_disk();
     state->set_disk_limit(run_limits(state->scene, out_dir));
+    state->watch.emplace(state->scene, estimate_run(state->scene).rate);
     if (state->renderer) state->open_frame_sink(true);
     return std::unique_ptr<RunJob>(new RunJob(std::move(state)));
   });

@@ -183,5 +183,35 @@ TEST(FastFmod, SameBitsAsFmod) {
   EXPECT_EQ(bad, 0) << "of " << cases;
 }
 
+
+// The run protocol advances in budgets of events and looks at the next event's time in between
+// (run/stall_watch.hpp): the same events in the same order as advance_to, so the same bits.
+TEST(AdvanceEventsWithin, BudgetsOfEventsGiveTheBitsOfAdvanceTo) {
+  for (const EngineConfig& config : {walled_channel(), periodic_channel()}) {
+    Simulation whole(config), budgets(config);
+    Snapshot a, b;
+    for (int step = 1; step <= 40; ++step) {
+      const double t = 0.25 * step;
+      whole.advance_to(t);
+      int calls = 0;
+      while (!budgets.advance_events_within(t, 7)) {
+        ++calls;
+        EXPECT_LE(budgets.next_event_time(), t);
+        EXPECT_LT(budgets.time(), t);
+      }
+      EXPECT_EQ(budgets.time(), t);
+      EXPECT_GT(budgets.next_event_time(), t);
+      budgets.advance_to(t);
+      EXPECT_GT(calls, 0);
+      whole.snapshot(a);
+      budgets.snapshot(b);
+      ASSERT_TRUE(same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.vx, b.vx) &&
+                  same_bits(a.vy, b.vy))
+          << "t = " << t;
+      ASSERT_EQ(whole.counters().collisions(), budgets.counters().collisions());
+    }
+  }
+}
+
 }  // namespace
 }  // namespace gpf
