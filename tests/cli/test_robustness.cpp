@@ -1,4 +1,4 @@
-// gpf used as a hostile user would (issue 15): two runs into one folder, stale checkpoints,
+// gpf used as a hostile user would: two runs into one folder, stale checkpoints,
 // links planted in the output folder, files gpf did not write, a full disk, scenes that can
 // never finish, runaway output, damaged results. Each ends in one clear error or a correct
 // result; none in a crash, a hang or mixed files.
