@@ -125,7 +125,12 @@ add_library(gpf_render STATIC
   src/render/render_benchmark.cpp)
 target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
   ${CMAKE_BINARY_DIR}/generated)
-target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
+# Installed (see the end of this file): bin/gpf reads share/gpf/shaders, found from its own path.
+include(GNUInstallDirs)
+set(GPF_INSTALL_SHADERS ${CMAKE_INSTALL_DATADIR}/gpf/shaders)
+file(RELATIVE_PATH GPF_INSTALLED_SHADERS_FROM_BIN /${CMAKE_INSTALL_BINDIR} /${GPF_INSTALL_SHADERS})
+target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders"
+  GPF_INSTALLED_SHADER_DIR="${GPF_INSTALLED_SHADERS_FROM_BIN}")
 find_package(Threads REQUIRED)
 target_link_libraries(gpf_render PUBLIC Threads::Threads PRIVATE PkgConfig::EGL PkgConfig::LIBAV PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt
   ${CMAKE_DL_LIBS})
@@ -141,7 +146,8 @@ add_library(gpf_run STATIC
   src/run/wave_output.cpp
   src/run/wave_pictures.cpp
   src/run/frame_session.cpp
-  src/run/progress.cpp)
+  src/run/progress.cpp
+  src/run/stop_signal.cpp)
 target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render
   nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 target_compile_definitions(gpf_run PRIVATE GPF_VERSION="${PROJECT_VERSION}")
@@ -160,6 +166,18 @@ add_executable(gpf
 target_link_libraries(gpf PRIVATE gpf_run fmt::fmt
   nlohmann_json::nlohmann_json)
 target_compile_definitions(gpf PRIVATE GPF_VERSION="${PROJECT_VERSION}")
+
+# --- install: cmake --install build --prefix DIR (no root needed with a prefix of one's own) --
+# DIR/bin/gpf, its shaders in DIR/share/gpf/shaders (read from there, see shader.hpp), the
+# scenes in DIR/share/gpf/scenes, the local Slurm cluster's script in DIR/share/gpf/scripts, and
+# README and docs/ in DIR/share/doc/gpf.
+install(TARGETS gpf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY shaders/ DESTINATION ${GPF_INSTALL_SHADERS})
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gpf/scenes)
+install(PROGRAMS scripts/local-slurm.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/gpf/scripts)
+install(DIRECTORY scripts/local-slurm DESTINATION ${CMAKE_INSTALL_DATADIR}/gpf/scripts)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 
 # --- tests --------------------------------------------------------------------------------
 include(CTest)
@@ -199,7 +217,8 @@ if(BUILD_TESTING)
   gpf_test(test_h5md tests/h5md/test_h5md.cpp)
   target_link_libraries(test_h5md PRIVATE gpf_h5md)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
-    tests/cli/test_sweep.cpp tests/cli/test_render_command.cpp tests/cli/test_plot_command.cpp)
+    tests/cli/test_sweep.cpp tests/cli/test_sweep_points.cpp tests/cli/test_signals.cpp
+    tests/cli/test_render_command.cpp tests/cli/test_plot_command.cpp)
   target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)

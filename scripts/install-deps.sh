@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian package gpf needs (engine, statistics, HDF5, renderer, tests).
+# Installs every Debian package gpf needs (engine, statistics, HDF5, renderer, tests, and the
+# one-node Slurm cluster of scripts/local-slurm.sh that the cluster tests run on).
 # Idempotent: asks apt only for what is missing, and prints nothing when all is present.
 set -euo pipefail
 
@@ -10,6 +11,7 @@ packages=(
   libosmesa6-dev libegl-dev libpng-dev libfreetype-dev fonts-dejavu-core
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev ffmpeg
   libgtest-dev
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()

@@ -13,6 +13,7 @@
 #include "cli/sweep_command.hpp"
 #include "cli/waves_command.hpp"
 #include "render/render_benchmark.hpp"
+#include "run/stop_signal.hpp"
 
 #ifndef GPF_VERSION
 #define GPF_VERSION "unknown"
@@ -38,9 +39,14 @@ int main(int argc, char** argv) {
                    "Override a scene key: section.key=value (a TOML value), repeatable")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
-  run_cmd->add_flag("--quiet,-q", run.quiet, "No progress line and no closing message");
+  run_cmd->add_flag("--quiet,-q", run.quiet,
+                    "No progress (live line or log lines) and no closing message");
   run_cmd->add_option("--gl", run.gl, "OpenGL backend for [render] frames (overrides render.gl)")
       ->check(CLI::IsMember({"auto", "osmesa", "egl"}));
+  run_cmd->footer(
+      "SIGTERM, SIGINT or SIGUSR1 write a checkpoint and end the run with exit status 3; "
+      "gpf run --resume DIR continues it. Exit status: 0 done, 1 failure, 2 bad command line "
+      "or scene, 3 stopped.");
 
   gpf::RenderOptions render;
   CLI::App* render_cmd = app.add_subcommand(
@@ -88,6 +94,30 @@ int main(int argc, char** argv) {
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
   sweep_cmd->add_flag("--quiet,-q", sweep.quiet, "Only failures on stderr");
+  sweep_cmd->add_flag("--slurm", sweep.slurm,
+                      "Submit the unfinished points as a Slurm job array (DIR/slurm/array.sh) "
+                      "instead of running them here");
+  sweep_cmd->add_option("--sbatch", sweep.sbatch,
+                        "With --slurm: more sbatch options for every task, e.g. "
+                        "\"--time=2:00:00 --partition=short\"")
+      ->type_name("ARGS");
+  sweep_cmd->add_option("--throttle", sweep.throttle, "With --slurm: at most K tasks at a time")
+      ->type_name("K")
+      ->check(CLI::PositiveNumber);
+  sweep_cmd->add_flag("--dry-run", sweep.dry_run,
+                      "With --slurm: write DIR/slurm/array.sh and print the sbatch commands, "
+                      "submit nothing");
+  sweep_cmd->add_flag("--status", sweep.status,
+                      "Print done / running / pending / failed per point (from the folders and "
+                      "Slurm); exit 0 only when all are done, 4 while Slurm still runs or queues "
+                      "some");
+  sweep_cmd->add_flag("--list", sweep.list,
+                      "Print the points, one a line: its number and its folder");
+  sweep_cmd->add_option("--point", sweep.point,
+                        "Run point I (0-based, as --list numbers them) here and now: skipped "
+                        "when finished, resumed from its checkpoint, or started")
+      ->type_name("I");
+  sweep_cmd->footer("Slurm, --status, --list and --point: see docs/cluster.md.");
 
   gpf::BenchOptions bench;
   CLI::App* bench_cmd = app.add_subcommand("bench", "Measure engine speed on standard cases");
@@ -177,7 +207,10 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (run_cmd->parsed()) return gpf::run_command(run);
+    if (run_cmd->parsed()) {
+      gpf::install_stop_handlers();  // SIGTERM, SIGINT, SIGUSR1: checkpoint and exit 3
+      return gpf::run_command(run);
+    }
     if (sweep_cmd->parsed()) return gpf::sweep_command(sweep);
     if (render_cmd->parsed()) return gpf::render_command(render);
     if (bench_cmd->parsed())

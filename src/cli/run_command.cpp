@@ -14,7 +14,10 @@
 namespace gpf {
 namespace {
 
+std::string g_last_error;
+
 void print_error(const std::string& message) {
+  g_last_error = message;
   fmt::print(stderr, "gpf: error: {}\n", message);
 }
 
@@ -27,6 +30,10 @@ std::string set_key(const std::string& argument) {
 }
 
 }  // namespace
+
+const std::string& last_run_error() {
+  return g_last_error;
+}
 
 int run_command(const RunOptions& options) {
   std::unique_ptr<RunJob> job;
@@ -88,8 +95,17 @@ int run_command(const RunOptions& options) {
     }
   }
   try {
-    Progress progress(Progress::wanted(options.quiet));
-    job->run(progress, options.quiet);
+    const double log_every = job->scene().output.log_every;
+    Progress::Mode mode = Progress::mode(options.quiet);
+    if (mode == Progress::Mode::batch && !(log_every > 0)) mode = Progress::Mode::off;
+    Progress progress(mode, log_every);
+    try {
+      job->run(progress, options.quiet);
+    } catch (const RunStopped& e) {
+      progress.finish();
+      fmt::print(stderr, "gpf: {}\n", e.what());
+      return kExitStopped;
+    }
   } catch (const std::exception& e) {
     print_error(e.what());
     return kExitFailure;

@@ -7,10 +7,12 @@
 namespace gpf {
 
 // Exit statuses of gpf: 2 for a bad command line or scene (nothing was run or written), 1 for a
-// failure while running or writing.
+// failure while running or writing, 3 for a run stopped by SIGTERM, SIGINT or SIGUSR1 after it
+// wrote its checkpoint (gpf run --resume continues it; docs/cluster.md).
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitUsage = 2;
+inline constexpr int kExitStopped = 3;
 
 struct RunOptions {
   std::filesystem::path scene;
@@ -23,5 +25,8 @@ struct RunOptions {
 };
 
 int run_command(const RunOptions& options);
+// The last error run_command printed (without "gpf: error: "), for gpf sweep --point's note of
+// a failed point; empty if none.
+const std::string& last_run_error();
 
 }  // namespace gpf

@@ -13,6 +13,11 @@ bool Progress::wanted(bool quiet) {
   return !quiet && ::isatty(STDERR_FILENO) && std::getenv("CI") == nullptr;
 }
 
+Progress::Mode Progress::mode(bool quiet) {
+  if (quiet) return Mode::off;
+  return wanted(false) ? Mode::live : Mode::batch;
+}
+
 std::string format_duration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "--";
   const auto s = static_cast<long long>(std::llround(seconds));
@@ -22,8 +27,12 @@ std::string format_duration(double seconds) {
 
 void Progress::update(std::string_view phase, double done, double target,
                       std::uint64_t collisions) {
-  if (!enabled_) return;
+  if (mode_ == Mode::off) return;
   const auto now = Clock::now();
+  if (mode_ == Mode::batch) {
+    batch_line(phase, done, target, collisions, now);
+    return;
+  }
   if (phase != phase_) {
     phase_ = phase;
     phase_start_ = now;
@@ -48,6 +57,36 @@ void Progress::update(std::string_view phase, double done, double target,
              phase, done, decimals, target, decimals, speed, format_duration(eta));
   std::fflush(stderr);
   drawn_ = true;
+}
+
+// One whole line per log_every seconds of this session, the first one log_every seconds after
+// the start (a short run writes none): nothing a log reader has to undo.
+void Progress::batch_line(std::string_view phase, double done, double target,
+                          std::uint64_t collisions, Clock::time_point now) {
+  if (phase != phase_) {
+    phase_ = phase;
+    phase_start_ = now;
+    phase_start_done_ = done;
+  }
+  if (last_draw_ == Clock::time_point{}) last_draw_ = start_, last_collisions_ = collisions;
+  const double since_line = std::chrono::duration<double>(now - last_draw_).count();
+  if (!(since_line >= log_every_)) return;
+  const double speed =
+      collisions >= last_collisions_ ? double(collisions - last_collisions_) / since_line : 0;
+  last_draw_ = now;
+  last_collisions_ = collisions;
+  const double elapsed = std::chrono::duration<double>(now - phase_start_).count();
+  const double rate = elapsed > 0 ? (done - phase_start_done_) / elapsed : 0;
+  const double eta = rate > 0 ? std::max(0.0, target - done) / rate : NAN;
+  const int decimals = target >= 100 ? 0 : 1;
+  const std::string detail = detail_ ? detail_() : std::string();
+  fmt::print(stderr,
+             "gpf: {} {}: {:.{}f} / {:.{}f} collisions/particle ({:.0f}%), {:.3g} collisions/s, "
+             "ETA {}{}{}\n",
+             format_duration(std::chrono::duration<double>(now - start_).count()), phase, done,
+             decimals, target, decimals, target > 0 ? 100 * done / target : 100.0, speed,
+             format_duration(eta), detail.empty() ? "" : ", ", detail);
+  std::fflush(stderr);
 }
 
 void Progress::finish() {

@@ -25,6 +25,7 @@
 #include "run/progress.hpp"
 #include "run/run_file.hpp"
 #include "run/run_report.hpp"
+#include "run/stop_signal.hpp"
 #include "run/wave_output.hpp"
 #include "run/wave_pictures.hpp"
 #include "stats/channel_statistics.hpp"
@@ -280,9 +281,46 @@ struct RunJob::State {
     if (renderer) renderer->write_spacetime(spacetime_path());
   }
 
+  // After every warm-up step and every sample: the periodic checkpoint, or on a stop signal a
+  // checkpoint now (also with checkpoint_every = 0) and RunStopped. Both are taken at the same
+  // place in the loop, so a stopped run resumes exactly like a killed one.
   void maybe_checkpoint() {
+    if (const int signal = stop_signal()) {
+      save_checkpoint();
+      throw RunStopped(signal, stopped_text(signal));
+    }
     const double every = scene.output.checkpoint_every;
     if (every > 0 && seconds_since(last_checkpoint) >= every) save_checkpoint();
+  }
+
+  std::string stopped_text(int signal) const {
+    const double cpp = sim->collisions_per_particle();
+    std::string where;
+    if (clock.phase == 0) {
+      const double target = scene.run.warmup_auto ? scene.run.warmup_max : scene.run.warmup;
+      where = fmt::format("in the warm-up at {:.6g} of {:.6g} collisions per particle", cpp,
+                          target);
+    } else {
+      where = fmt::format("while sampling at {:.6g} of {:.6g} collisions per particle ({:.0f}%)",
+                          cpp - clock.sampling_origin_cpp, scene.run.sample,
+                          100 * (cpp - clock.sampling_origin_cpp) / scene.run.sample);
+    }
+    return fmt::format("stopped by {} {}; checkpoint written to {}; continue with: gpf run --resume {}",
+                       stop_signal_name(signal), where, checkpoint_path().string(), out.string());
+  }
+
+  // The balances of the samples so far, for the progress lines of batch logs: the momentum the
+  // walls take and the energy gravity feeds in, each over what they should balance (1 when
+  // steady; "momentum_balance" and "energy_balance" of summary.json).
+  std::string balances_so_far() const {
+    if (!(scene.engine.gravity > 0)) return {};
+    RunSummary now = summary;
+    now.end_sampling(sim->time());
+    const RunSummaryResult r = now.result();
+    if (!r.wall_momentum_ratio || !r.energy_balance_ratio || !(*r.energy_balance_ratio > 0))
+      return {};
+    return fmt::format("momentum balance {:.4f}, energy balance {:.4f}", *r.wall_momentum_ratio,
+                       1 / *r.energy_balance_ratio);
   }
 
   void warm_up(Progress& progress) {
@@ -340,6 +378,7 @@ struct RunJob::State {
     s.set_observer(&fanout);
     const double target = clock.sampling_origin_cpp + scene.run.sample;
     std::uint64_t idle = 0;
+    progress.set_detail([this] { return balances_so_far(); });
     while (s.collisions_per_particle() < target) {
       const std::uint64_t before = s.counters().collisions();
       ++clock.samples;
@@ -358,6 +397,7 @@ struct RunJob::State {
             idle, s.time()));
       maybe_checkpoint();
     }
+    progress.set_detail({});
     s.set_observer(nullptr);
     summary.end_sampling(s.time());
     summary.end_run(s.kinetic_energy());

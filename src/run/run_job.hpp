@@ -5,6 +5,7 @@
 // from which a killed run resumes bit for bit (docs/scenes.md#running-gpf-run).
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "run/run_clock.hpp"
@@ -15,6 +16,13 @@ namespace gpf {
 class Progress;
 class Simulation;
 struct StatsConfig;
+
+// Thrown by warm_up() and sample() after SIGTERM, SIGINT or SIGUSR1 (run/stop_signal.hpp), once
+// the checkpoint is written: what() says where the run stopped and how to resume it.
+struct RunStopped : std::runtime_error {
+  RunStopped(int signal, const std::string& what) : std::runtime_error(what), signal(signal) {}
+  int signal;
+};
 
 // The statistics a run of the scene keeps: its [stats] keys, the other settings at their defaults.
 StatsConfig stats_config(const Scene& scene);
@@ -38,7 +46,8 @@ class RunJob {
   void finish(bool quiet);           // run.h5, summary.json, pictures; removes the checkpoint
   void run(Progress& progress, bool quiet);
 
-  // Writes the checkpoint now (it is also written every output.checkpoint_every seconds).
+  // Writes the checkpoint now (it is also written every output.checkpoint_every seconds, and
+  // when a stop signal arrives, see RunStopped).
   void save_checkpoint();
 
   const Scene& scene() const;

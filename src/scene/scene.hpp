@@ -47,6 +47,7 @@ struct StatsSettings {
 struct OutputSettings {
   double trajectory_every = 0;    // time between stored frames; 0 = no trajectory
   double checkpoint_every = 300;  // wall-clock seconds between checkpoints; 0 = none
+  double log_every = 60;          // wall-clock seconds between progress lines off a terminal
 };
 
 // [render]: frames drawn during the run (src/render/frame/frame_renderer.hpp).

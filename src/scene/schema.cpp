@@ -261,7 +261,15 @@ const std::vector<SectionSpec>& sections() {
       {.section = "output", .key = "checkpoint_every", .field = GPF_REAL(output.checkpoint_every),
        .unit = "wall-clock seconds", .bounds = at_least(0),
        .allowed = "checkpoint_every >= 0 (0 = no checkpoints)",
-       .meaning = "Real time between checkpoints of the run. 0 = no checkpoints."},
+       .meaning = "Real time between checkpoints of the run. 0 = no checkpoints (SIGTERM, "
+                  "SIGINT and SIGUSR1 still write one before the run stops)."},
+      {.section = "output", .key = "log_every", .field = GPF_REAL(output.log_every),
+       .unit = "wall-clock seconds", .bounds = at_least(0),
+       .allowed = "log_every >= 0 (0 = no progress lines)",
+       .meaning = "Real time between the progress lines a run writes to stderr when that is not "
+                  "a terminal (a batch job's log, `nohup`): phase, collisions per particle, "
+                  "rate, ETA and the balances so far. On a terminal the live line shows instead; "
+                  "`--quiet` silences both."},
     }},
     {"render", {
       {.section = "render", .key = "every", .field = GPF_REAL(render.every), .unit = "time",
@@ -644,7 +652,7 @@ std::string identity_of(nlohmann::ordered_json scene) {
   scene.erase("render");  // pictures of a run do not change its results
   scene.erase("movie");
   if (scene.contains("output") && scene["output"].is_object())
-    scene["output"].erase("checkpoint_every");
+    for (const char* key : {"checkpoint_every", "log_every"}) scene["output"].erase(key);
   return scene.dump();
 }
 

@@ -110,8 +110,9 @@ std::string keys_markdown(std::string_view section);
 nlohmann::ordered_json scene_json(const Scene& scene);
 // What identifies a scene's results: the scene with every default filled in, as summary.json
 // stores it under "scene", minus what cannot change a result: the file it was read from, the
-// overrides that produced it, [render], [movie] and output.checkpoint_every. Two scenes with the
-// same identity give the same run, whatever their files' comments or [sweep] lists say.
+// overrides that produced it, [render], [movie], output.checkpoint_every and output.log_every.
+// Two scenes with the same identity give the same run, whatever their files' comments or
+// [sweep] lists say.
 std::string scene_identity(const Scene& scene);
 // The identity of the scene a finished run's summary.json was written for; nullopt if the file
 // is missing or cannot be read as a summary.

@@ -80,6 +80,12 @@ ShaderSource load_shader(std::string_view name) {
   s.name = std::string(name);
   std::vector<std::filesystem::path> dirs;
   if (const char* env = std::getenv("GPF_SHADER_DIR"); env && *env) dirs.emplace_back(env);
+#ifdef GPF_INSTALLED_SHADER_DIR
+  // An installed gpf (cmake --install) reads the shaders installed with it, beside its bin/.
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) dirs.push_back(exe.parent_path() / GPF_INSTALLED_SHADER_DIR);
+#endif
 #ifdef GPF_SHADER_DIR
   dirs.emplace_back(GPF_SHADER_DIR);
 #endif
@@ -95,8 +101,8 @@ ShaderSource load_shader(std::string_view name) {
     s.origin = "embedded";
     return s;
   }
-  throw GlError("shader " + s.name + " not found (looked in $GPF_SHADER_DIR, the source " +
-                "tree's shaders/ and the embedded copies)");
+  throw GlError("shader " + s.name + " not found (looked in $GPF_SHADER_DIR, the installed " +
+                "share/gpf/shaders/, the source tree's shaders/ and the embedded copies)");
 }
 
 ShaderProgram::ShaderProgram(GlContext& context, const ShaderSource& vertex,

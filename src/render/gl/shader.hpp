@@ -1,7 +1,8 @@
 #pragma once
 // GLSL programs built from the files in shaders/. Sources are looked up in $GPF_SHADER_DIR (if
-// set), then in the source tree the binary was built from (GPF_SHADER_DIR at compile time), and
-// finally in the copies embedded at build time, so an installed binary still works.
+// set), then beside an installed binary (PREFIX/share/gpf/shaders for PREFIX/bin/gpf, from
+// cmake --install), then in the source tree the binary was built from (GPF_SHADER_DIR at compile
+// time), and finally in the copies embedded at build time.
 #include <string>
 #include <string_view>
 
