@@ -222,6 +222,20 @@ if(BUILD_TESTING)
   target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
+  # Against a real Slurm: scripts/local-slurm.sh starts a one-node cluster for each test
+  # (docs/cluster.md); a few minutes, one test at a time. Skipped only where Slurm cannot start.
+  add_executable(test_slurm tests/cli/test_slurm.cpp)
+  target_link_libraries(test_slurm PRIVATE gpf_engine gpf_h5md GTest::gtest_main
+    nlohmann_json::nlohmann_json PkgConfig::LIBAV)
+  target_compile_definitions(test_slurm PRIVATE
+    GPF_SOURCE_DIR="${CMAKE_SOURCE_DIR}" GPF_BINARY="$<TARGET_FILE:gpf>")
+  add_dependencies(test_slurm gpf)
+  gtest_discover_tests(test_slurm DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 900 RESOURCE_LOCK local-slurm LABELS slurm)
+  # cmake --install into a temporary prefix; the installed gpf draws with its installed shaders.
+  add_test(NAME Install.PrefixHoldsGpfShadersScenesAndDocs
+    COMMAND ${CMAKE_SOURCE_DIR}/tests/install/test_install.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(Install.PrefixHoldsGpfShadersScenesAndDocs PROPERTIES TIMEOUT 300)
   gpf_test(test_run tests/run/test_run_job.cpp tests/run/test_waves.cpp
     tests/run/test_wave_pictures.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)

@@ -900,7 +900,9 @@ status=$?
 echo "$status" >{log_dir}/point-$point.exit
 if [ "$status" -ne 0 ] && [ "$stop" = USR1 ]; then
   note "stopped by SIGUSR1 (exit status $status); requeueing"
-  scontrol requeue "$SLURM_JOB_ID" >>"$log" 2>&1 || note "requeue refused: gpf sweep --slurm submits the point again"
+  # The task's own id: the last task's job id is also the whole array's.
+  scontrol requeue "${{SLURM_ARRAY_JOB_ID}}_${{SLURM_ARRAY_TASK_ID}}" >>"$log" 2>&1 ||
+    note "requeue refused: gpf sweep --slurm submits the point again"
 else
   note "exit status $status"
 fi

@@ -84,7 +84,7 @@ ShaderSource load_shader(std::string_view name) {
   // An installed gpf (cmake --install) reads the shaders installed with it, beside its bin/.
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) dirs.push_back(exe.parent_path() / GPF_INSTALLED_SHADER_DIR);
+  if (!ec) dirs.push_back((exe.parent_path() / GPF_INSTALLED_SHADER_DIR).lexically_normal());
 #endif
 #ifdef GPF_SHADER_DIR
   dirs.emplace_back(GPF_SHADER_DIR);
