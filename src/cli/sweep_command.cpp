@@ -924,11 +924,13 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
   bool queried = false;
   const std::map<int, TaskState> tasks = task_states(previous, queried);
   std::vector<int> todo;
+  int unreadable = 0;  // points with a checkpoint that cannot be resumed: not submitted
   for (PointRun& r : runner.runs()) {
     const auto t = tasks.find(r.index);
     if (r.status == Status::finished) continue;
     if (r.status == Status::failed) {
       print_error(fmt::format("{}: {}", r.name, r.error));
+      ++unreadable;
       continue;
     }
     if (t != tasks.end() && (running_state(t->second.state) || queued_state(t->second.state))) {
@@ -1004,7 +1006,7 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
 
   std::vector<ArrayRecord> submitted = previous;
   std::string after;
-  int status = kExitOk;
+  bool sbatch_failed = false;
   for (const Chunk& c : chunks) {
     const std::vector<std::string> args = sbatch_args(c, after);
     const Captured s = capture(args, 120);
@@ -1017,7 +1019,7 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
                        "without it"
                      : first_line_of(s.err).empty() ? fmt::format("exit status {}", s.status)
                                                     : first_line_of(s.err)));
-      status = kExitFailure;
+      sbatch_failed = true;
       break;
     }
     submitted.push_back({id, c.offset, c.points});
@@ -1046,12 +1048,13 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
     print_error(e.what());
     return kExitFailure;
   }
-  if (status == kExitOk && !options.quiet)
+  if (sbatch_failed) return kExitFailure;
+  if (!options.quiet)
     fmt::print("gpf: sweep {}: {} point(s) submitted, {} finished, {} already queued; watch with: "
                "gpf sweep {} --out {} --status\n",
                sweep.name, todo.size(), finished, queued, shell_quote(sweep.path.string()),
                shell_quote(out.string()));
-  return status;
+  return unreadable ? kExitFailure : kExitOk;
 }
 
 // ---- --status -------------------------------------------------------------------------------

@@ -27,7 +27,7 @@ using gpf_test::read_text;
 using gpf_test::same_bits;
 using Clock = std::chrono::steady_clock;
 
-// About 2 s of warm-up and 4 s of sampling on one core: long enough to be stopped in either.
+// About a second of warm-up and two of sampling on one core: long enough to be stopped in either.
 const char* kScene = R"(name = "signals"
 [system]
 particles = 400
@@ -37,8 +37,8 @@ area_fraction = 0.4
 e_n = 0.9
 beta_w = 0.6
 [run]
-warmup = 4000
-sample = 10000
+warmup = 3000
+sample = 6000
 [stats]
 pair_range = 5
 [output]
