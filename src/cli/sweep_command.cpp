@@ -770,13 +770,22 @@ std::map<int, TaskState> task_states(const std::vector<ArrayRecord>& arrays, boo
     const auto old = states.find(point);
     if (old == states.end() || old->second.array <= t.array) states[point] = std::move(t);
   };
+  // A SLURM_CONF that names no file (a local cluster that was stopped) makes every Slurm
+  // command retry for a minute: no cluster to ask.
+  if (const char* conf = std::getenv("SLURM_CONF"); conf && *conf && !fs::exists(conf))
+    return states;
   // One query per array: squeue refuses a whole list when one of its ids has been purged.
   for (const ArrayRecord& a : arrays) {
     const Captured q =
         capture({"squeue", "--noheader", "--array", "--states=all", "--jobs=" + a.job,
                  "--format=%F|%K|%i|%T|%r|%N|%M"},
                 30);
-    if (!q.started || q.status != 0) continue;
+    // An array Slurm has forgotten (MinJobAge) is an answer too: nothing of it is queued.
+    if (q.started && q.status != 0 && q.err.find("Invalid job id") != std::string::npos) {
+      queried = true;
+      continue;
+    }
+    if (!q.started || q.status != 0) break;  // no Slurm here, or it does not answer
     queried = true;
     std::istringstream lines(q.out);
     std::string line;
@@ -794,6 +803,7 @@ std::map<int, TaskState> task_states(const std::vector<ArrayRecord>& arrays, boo
     if (!jobs.empty()) jobs += ',';
     jobs += a.job;
   }
+  if (!queried) return states;
   const Captured acct = capture({"sacct", "--noheader", "--parsable2", "--allocations",
                                  "--jobs=" + jobs, "--format=JobID,State"},
                                 30);
@@ -1165,7 +1175,9 @@ int sweep_status(const Sweep& sweep, SweepRunner& runner) {
       print_error(e.what());
     }
   if (counts[0] == int(rows.size())) return kExitOk;
-  bool in_queue = false;
+  // Without an answer from Slurm (controller down or busy), points it may still run are not
+  // given up for: a loop that waits on exit status 4 goes on waiting.
+  bool in_queue = !queried && !read_arrays(out).empty() && counts[3] == 0;
   for (const auto& row : rows) {
     const int i = std::atoi(row[0].c_str());
     const auto t = tasks.find(i);

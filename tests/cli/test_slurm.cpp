@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <random>
 #include <regex>
 #include <set>
@@ -122,17 +123,27 @@ class LocalSlurm : public ::testing::Test {
   }
 
   // A requeued task waits 2 minutes before it may start again (Slurm's own delay); the tests
-  // let such tasks start at once. Returns how many it released.
+  // let such tasks start after 3 s instead. Not at once: a task started again within the second
+  // its previous run was killed is refused by slurmd (its credential was revoked in that second)
+  // and ends FAILED. Returns how many it released.
   int release_requeued() {
     const Shell q = sh("squeue --noheader --array --states=PD --format='%i %r'");
     int n = 0;
     std::istringstream lines(q.out);
     std::string id, reason;
-    while (lines >> id >> reason)
-      if (reason == "BeginTime" && sh("scontrol update JobId=" + id + " StartTime=now").status == 0)
-        ++n;
+    std::set<std::string> waiting;
+    while (lines >> id >> reason) {
+      if (reason != "BeginTime") continue;
+      waiting.insert(id);
+      const auto since = requeued_.try_emplace(id, Clock::now()).first->second;
+      if (Clock::now() - since < std::chrono::seconds(3)) continue;
+      if (sh("scontrol update JobId=" + id + " StartTime=now").status == 0) ++n;
+    }
+    for (auto it = requeued_.begin(); it != requeued_.end();)
+      it = waiting.count(it->first) ? std::next(it) : requeued_.erase(it);
     return n;
   }
+  std::map<std::string, Clock::time_point> requeued_;  // task: seen waiting since
 
   fs::path dir_, state_;
   std::string env_;
