@@ -97,9 +97,10 @@ int main(int argc, char** argv) {
   sweep_cmd->add_flag("--slurm", sweep.slurm,
                       "Submit the unfinished points as a Slurm job array (DIR/slurm/array.sh) "
                       "instead of running them here");
-  sweep_cmd->add_option("--sbatch", sweep.sbatch,
-                        "With --slurm: more sbatch options for every task, e.g. "
-                        "\"--time=2:00:00 --partition=short\"")
+  sweep_cmd
+      ->add_option("--sbatch", sweep.sbatch,
+                   "With --slurm: more sbatch options for every task, e.g. "
+                   "\"--time=2:00:00 --partition=short\"")
       ->type_name("ARGS");
   sweep_cmd->add_option("--throttle", sweep.throttle, "With --slurm: at most K tasks at a time")
       ->type_name("K")
@@ -113,9 +114,10 @@ int main(int argc, char** argv) {
                       "some");
   sweep_cmd->add_flag("--list", sweep.list,
                       "Print the points, one a line: its number and its folder");
-  sweep_cmd->add_option("--point", sweep.point,
-                        "Run point I (0-based, as --list numbers them) here and now: skipped "
-                        "when finished, resumed from its checkpoint, or started")
+  sweep_cmd
+      ->add_option("--point", sweep.point,
+                   "Run point I (0-based, as --list numbers them) here and now: skipped "
+                   "when finished, resumed from its checkpoint, or started")
       ->type_name("I");
   sweep_cmd->footer("Slurm, --status, --list and --point: see docs/cluster.md.");
 

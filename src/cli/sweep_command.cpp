@@ -169,9 +169,9 @@ void print_error(const std::string& message) {
 
 // A word for sh: as it is when it is safe, else in single quotes.
 std::string shell_quote(const std::string& s) {
-  const bool plain =
-      !s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                        "0123456789_-.,/=:+@%") == std::string::npos;
+  const bool plain = !s.empty() && s.find_first_not_of(
+                                       "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                       "0123456789_-.,/=:+@%") == std::string::npos;
   if (plain) return s;
   std::string q = "'";
   for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
@@ -382,7 +382,8 @@ class SweepRunner {
     };
     if (fs::exists(summary, ec)) {
       const auto have = schema::stored_scene_identity(summary);
-      if (!have) return conflict(fmt::format("{} cannot be read as a gpf summary", summary.string()));
+      if (!have)
+        return conflict(fmt::format("{} cannot be read as a gpf summary", summary.string()));
       if (*have != want)
         return conflict(fmt::format("{} holds the results of a different scene ({})",
                                     r.dir.string(),
@@ -654,9 +655,10 @@ int run_point(const SweepOptions& options, const Sweep& sweep, SweepRunner& runn
   runner.survey(r, conflicts);
   if (r.conflict) {
     print_error(r.error);
-    print_error(fmt::format("refusing to run point {} of the sweep {}: use another --out, or "
-                            "delete the folder named above",
-                            index, sweep.name));
+    print_error(
+        fmt::format("refusing to run point {} of the sweep {}: use another --out, or "
+                    "delete the folder named above",
+                    index, sweep.name));
     return kExitUsage;
   }
   if (r.status == Status::failed) {
@@ -691,9 +693,8 @@ int run_point(const SweepOptions& options, const Sweep& sweep, SweepRunner& runn
   if (status != kExitOk && status != kExitStopped) {
     const std::string why = last_run_error();
     try {
-      write_file_atomically(r.dir / kFailedName,
-                            fmt::format("exit status {}{}{}\n", status, why.empty() ? "" : ": ",
-                                        why));
+      write_file_atomically(r.dir / kFailedName, fmt::format("exit status {}{}{}\n", status,
+                                                             why.empty() ? "" : ": ", why));
     } catch (const std::exception&) {
     }
   }
@@ -776,10 +777,9 @@ std::map<int, TaskState> task_states(const std::vector<ArrayRecord>& arrays, boo
     return states;
   // One query per array: squeue refuses a whole list when one of its ids has been purged.
   for (const ArrayRecord& a : arrays) {
-    const Captured q =
-        capture({"squeue", "--noheader", "--array", "--states=all", "--jobs=" + a.job,
-                 "--format=%F|%K|%i|%T|%r|%N|%M"},
-                30);
+    const Captured q = capture({"squeue", "--noheader", "--array", "--states=all",
+                                "--jobs=" + a.job, "--format=%F|%K|%i|%T|%r|%N|%M"},
+                               30);
     // An array Slurm has forgotten (MinJobAge) is an answer too: nothing of it is queued.
     if (q.started && q.status != 0 && q.err.find("Invalid job id") != std::string::npos) {
       queried = true;
@@ -847,10 +847,8 @@ int max_array_size(bool dry_run) {
   }
   if (!dry_run) {
     const std::string why = c.started ? first_line_of(c.err) : "scontrol not found";
-    fmt::print(stderr,
-               "gpf: note: MaxArraySize unknown ({}); using Slurm's default, {}\n",
-               why.empty() ? "no MaxArraySize in scontrol show config" : why,
-               kDefaultMaxArraySize);
+    fmt::print(stderr, "gpf: note: MaxArraySize unknown ({}); using Slurm's default, {}\n",
+               why.empty() ? "no MaxArraySize in scontrol show config" : why, kDefaultMaxArraySize);
   }
   return kDefaultMaxArraySize;
 }
@@ -977,8 +975,8 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
   try {
     fs::create_directories(dir);
     const fs::path script = dir / "array.sh";
-    write_file_atomically(script, array_script(options, sweep, out,
-                                               chunks.empty() ? "0" : chunks.front().array));
+    write_file_atomically(
+        script, array_script(options, sweep, out, chunks.empty() ? "0" : chunks.front().array));
     fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
                     fs::perm_options::add);
   } catch (const std::exception& e) {
@@ -988,8 +986,9 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
   const fs::path script = dir / "array.sh";
   if (chunks.empty()) {
     runner.write_index();
-    fmt::print("gpf: sweep {}: nothing to submit ({} of {} points finished, {} queued or running)\n",
-               sweep.name, finished, runner.runs().size(), queued);
+    fmt::print(
+        "gpf: sweep {}: nothing to submit ({} of {} points finished, {} queued or running)\n",
+        sweep.name, finished, runner.runs().size(), queued);
     return kExitOk;
   }
   // Several arrays with a throttle run one after the other, so that K tasks at a time holds for
@@ -1027,8 +1026,8 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
           "{} failed: {}", command_text(args),
           !s.started ? "sbatch not found (Debian: slurm-client); --dry-run writes the script "
                        "without it"
-                     : first_line_of(s.err).empty() ? fmt::format("exit status {}", s.status)
-                                                    : first_line_of(s.err)));
+          : first_line_of(s.err).empty() ? fmt::format("exit status {}", s.status)
+                                         : first_line_of(s.err)));
       sbatch_failed = true;
       break;
     }
@@ -1060,10 +1059,11 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
   }
   if (sbatch_failed) return kExitFailure;
   if (!options.quiet)
-    fmt::print("gpf: sweep {}: {} point(s) submitted, {} finished, {} already queued; watch with: "
-               "gpf sweep {} --out {} --status\n",
-               sweep.name, todo.size(), finished, queued, shell_quote(sweep.path.string()),
-               shell_quote(out.string()));
+    fmt::print(
+        "gpf: sweep {}: {} point(s) submitted, {} finished, {} already queued; watch with: "
+        "gpf sweep {} --out {} --status\n",
+        sweep.name, todo.size(), finished, queued, shell_quote(sweep.path.string()),
+        shell_quote(out.string()));
   return unreadable ? kExitFailure : kExitOk;
 }
 
@@ -1082,8 +1082,7 @@ std::string age_text(const fs::path& p) {
   std::error_code ec;
   const auto t = fs::last_write_time(p, ec);
   if (ec) return "?";
-  const double s =
-      std::chrono::duration<double>(fs::file_time_type::clock::now() - t).count();
+  const double s = std::chrono::duration<double>(fs::file_time_type::clock::now() - t).count();
   return format_duration(std::max(0.0, s));
 }
 
@@ -1101,20 +1100,19 @@ int sweep_status(const Sweep& sweep, SweepRunner& runner) {
     const TaskState* task = t == tasks.end() ? nullptr : &t->second;
     if (task) r.slurm_id = task->id, r.slurm_state = task->state;
     const std::string checkpoint =
-        r.has_checkpoint ? fmt::format("checkpoint written {} ago", age_text(r.dir / "checkpoint.gpf"))
-                         : std::string();
+        r.has_checkpoint
+            ? fmt::format("checkpoint written {} ago", age_text(r.dir / "checkpoint.gpf"))
+            : std::string();
     const fs::path exit_file = dir / fmt::format("point-{}.exit", r.index);
-    const std::string log =
-        fs::exists(dir / fmt::format("point-{}.log", r.index))
-            ? (dir / fmt::format("point-{}.log", r.index)).string()
-            : (r.dir / kLogName).string();
+    const std::string log = fs::exists(dir / fmt::format("point-{}.log", r.index))
+                                ? (dir / fmt::format("point-{}.log", r.index)).string()
+                                : (r.dir / kLogName).string();
     const std::string exit_status = fs::exists(exit_file) ? read_first_line(exit_file) : "";
     if (r.status == Status::finished) {
       state = "done";
       const auto number = [&](const char* key) {
-        return r.values.contains(key) && r.values[key].is_number()
-                   ? r.values[key].get<double>()
-                   : NAN;
+        return r.values.contains(key) && r.values[key].is_number() ? r.values[key].get<double>()
+                                                                   : NAN;
       };
       detail = fmt::format("{}, momentum balance {:.4f} +- {:.4f}", duration_text(r.wall_seconds),
                            number("momentum_balance"), number("momentum_balance_err"));
@@ -1124,8 +1122,8 @@ int sweep_status(const Sweep& sweep, SweepRunner& runner) {
     } else if (task && running_state(task->state)) {
       state = "running";
       r.status = Status::running;
-      detail = fmt::format("slurm {} {} on {} for {}", task->id, task->state, task->node,
-                           task->elapsed);
+      detail =
+          fmt::format("slurm {} {} on {} for {}", task->id, task->state, task->node, task->elapsed);
       if (!checkpoint.empty()) detail += "; " + checkpoint;
     } else if (task && queued_state(task->state)) {
       state = "pending";
@@ -1157,14 +1155,16 @@ int sweep_status(const Sweep& sweep, SweepRunner& runner) {
                                  : std::string("; not started");
     }
     counts[state == "done" ? 0 : state == "running" ? 1 : state == "pending" ? 2 : 3]++;
-    rows.push_back({std::to_string(r.index), state, r.point->folder.empty() ? "." : r.point->folder,
-                    detail});
+    rows.push_back(
+        {std::to_string(r.index), state, r.point->folder.empty() ? "." : r.point->folder, detail});
   }
   std::size_t width = 0;
   for (const auto& row : rows) width = std::max(width, row[2].size());
   fmt::print("gpf: sweep {} in {}: {} points: {} done, {} running, {} pending, {} failed{}\n",
              sweep.name, out.string(), rows.size(), counts[0], counts[1], counts[2], counts[3],
-             queried ? "" : read_arrays(out).empty() ? "" : " (Slurm did not answer)");
+             queried                    ? ""
+             : read_arrays(out).empty() ? ""
+                                        : " (Slurm did not answer)");
   for (const auto& row : rows)
     fmt::print("{:>4}  {:<7}  {:<{}}  {}\n", row[0], row[1], row[2], width, row[3]);
   std::fflush(stdout);
@@ -1191,8 +1191,8 @@ int sweep_status(const Sweep& sweep, SweepRunner& runner) {
 }  // namespace
 
 int sweep_command(const SweepOptions& options) {
-  const int modes = int(options.slurm) + int(options.status) + int(options.list) +
-                    int(options.point.has_value());
+  const int modes =
+      int(options.slurm) + int(options.status) + int(options.list) + int(options.point.has_value());
   if (modes > 1) {
     print_error("sweep: --slurm, --status, --list and --point exclude each other");
     return kExitUsage;

@@ -20,11 +20,11 @@ struct SweepOptions {
   bool quiet = false;
   // --slurm: submit the unfinished points as job arrays (DIR/slurm/array.sh) instead.
   bool slurm = false;
-  std::string sbatch;    // --sbatch "ARGS": more sbatch options for every task
-  int throttle = 0;      // --throttle K: at most K tasks at once (%K); 0 = no limit
-  bool dry_run = false;  // --dry-run: write DIR/slurm/array.sh, submit nothing
-  bool status = false;   // --status: done / running / pending / failed per point
-  bool list = false;     // --list: the points, one a line
+  std::string sbatch;        // --sbatch "ARGS": more sbatch options for every task
+  int throttle = 0;          // --throttle K: at most K tasks at once (%K); 0 = no limit
+  bool dry_run = false;      // --dry-run: write DIR/slurm/array.sh, submit nothing
+  bool status = false;       // --status: done / running / pending / failed per point
+  bool list = false;         // --list: the points, one a line
   std::optional<int> point;  // --point I: run point I (0-based, as --list numbers them) here
 };
 

@@ -298,15 +298,16 @@ struct RunJob::State {
     std::string where;
     if (clock.phase == 0) {
       const double target = scene.run.warmup_auto ? scene.run.warmup_max : scene.run.warmup;
-      where = fmt::format("in the warm-up at {:.6g} of {:.6g} collisions per particle", cpp,
-                          target);
+      where =
+          fmt::format("in the warm-up at {:.6g} of {:.6g} collisions per particle", cpp, target);
     } else {
       where = fmt::format("while sampling at {:.6g} of {:.6g} collisions per particle ({:.0f}%)",
                           cpp - clock.sampling_origin_cpp, scene.run.sample,
                           100 * (cpp - clock.sampling_origin_cpp) / scene.run.sample);
     }
-    return fmt::format("stopped by {} {}; checkpoint written to {}; continue with: gpf run --resume {}",
-                       stop_signal_name(signal), where, checkpoint_path().string(), out.string());
+    return fmt::format(
+        "stopped by {} {}; checkpoint written to {}; continue with: gpf run --resume {}",
+        stop_signal_name(signal), where, checkpoint_path().string(), out.string());
   }
 
   // The balances of the samples so far, for the progress lines of batch logs: the momentum the

@@ -139,11 +139,11 @@ TEST_F(Signals, NohupRunLogsProgressAndCheckpointsOnSigterm) {
   const fs::path log = dir_ / "nohup.log", pid_file = dir_ / "gpf.pid";
   // The shell starts gpf in the background under nohup and waits for it, so that its exit
   // status reaches the test.
-  const pid_t shell = start({"/bin/sh", "-c",
-                             "nohup '" GPF_BINARY "' run scene.toml --out stopped >'" +
-                                 log.string() + "' 2>&1 & echo $! >'" + pid_file.string() +
-                                 "'; wait $!"},
-                            dir_ / "shell.txt");
+  const pid_t shell =
+      start({"/bin/sh", "-c",
+             "nohup '" GPF_BINARY "' run scene.toml --out stopped >'" + log.string() +
+                 "' 2>&1 & echo $! >'" + pid_file.string() + "'; wait $!"},
+            dir_ / "shell.txt");
   // Stopped while sampling, after a few progress lines.
   ASSERT_TRUE(wait_for(shell, [&] {
     const std::string text = read_text(log);
@@ -181,11 +181,11 @@ TEST_F(Signals, SigintAndSigusr1StopTheWarmUpWithACheckpoint) {
     SCOPED_TRACE(name);
     const std::string out = std::string("stopped-") + name;
     const fs::path log = dir_ / (out + ".log");
-    const pid_t pid = start({GPF_BINARY, "run", "scene.toml", "--out", out, "--set",
-                             "output.checkpoint_every=0"},
-                            log);
-    ASSERT_TRUE(wait_for(pid, [&] { return read_text(log).find(" warmup: ") != std::string::npos; }))
-        << read_text(log);
+    const pid_t pid = start(
+        {GPF_BINARY, "run", "scene.toml", "--out", out, "--set", "output.checkpoint_every=0"}, log);
+    ASSERT_TRUE(wait_for(pid, [&] {
+      return read_text(log).find(" warmup: ") != std::string::npos;
+    })) << read_text(log);
     ::kill(pid, signal);
     EXPECT_EQ(finish(pid), 3) << read_text(log);
     const std::string text = read_text(log);
@@ -223,8 +223,9 @@ TEST_F(Signals, StoppedLocalSweepResumesToTheSameResults) {
   const fs::path log = dir_ / "sweep.log";
   const pid_t pid = start({GPF_BINARY, "sweep", "sweep.toml", "--out", "stopped", "-j", "2"}, log);
   const fs::path point = dir_ / "stopped" / "e_n=0.9" / "gpf.log";
-  ASSERT_TRUE(wait_for(pid, [&] { return read_text(point).find(" warmup: ") != std::string::npos; }))
-      << read_text(log);
+  ASSERT_TRUE(wait_for(pid, [&] {
+    return read_text(point).find(" warmup: ") != std::string::npos;
+  })) << read_text(log);
   ::kill(pid, SIGTERM);
   EXPECT_EQ(finish(pid), 3) << read_text(log);
   EXPECT_NE(read_text(log).find("gpf: sweep signals stopped by SIGTERM"), std::string::npos)

@@ -96,12 +96,10 @@ class LocalSlurm : public ::testing::Test {
       GTEST_SKIP() << "Slurm is not installed (found only: " << tools.out
                    << "); scripts/install-deps.sh installs slurmctld slurmd slurm-client munge";
     const int port = free_port_pair();
-    env_ = "GPF_SLURM_STATE='" + state_.string() + "' GPF_SLURM_PORT=" + std::to_string(port) +
-           " ";
+    env_ = "GPF_SLURM_STATE='" + state_.string() + "' GPF_SLURM_PORT=" + std::to_string(port) + " ";
     const Shell start = sh(env_ + "'" GPF_SOURCE_DIR "/scripts/local-slurm.sh' start");
     if (start.status != 0) {
-      if (::geteuid() == 0)
-        FAIL() << "scripts/local-slurm.sh start failed as root:\n" << start.out;
+      if (::geteuid() == 0) FAIL() << "scripts/local-slurm.sh start failed as root:\n" << start.out;
       GTEST_SKIP() << "Slurm cannot start for this user (not root):\n" << start.out;
     }
     started_ = true;
@@ -230,8 +228,7 @@ TEST_F(LocalSlurm, TimeLimitedSweepIsRequeuedAndMatchesALocalSweepBitForBit) {
     std::this_thread::sleep_for(std::chrono::seconds(1));
   }
   EXPECT_EQ(status.status, 0) << status.out;
-  EXPECT_NE(status.out.find("6 points: 6 done, 0 running, 0 pending, 0 failed"),
-            std::string::npos)
+  EXPECT_NE(status.out.find("6 points: 6 done, 0 running, 0 pending, 0 failed"), std::string::npos)
       << status.out;
   int local_status = 0;
   ::waitpid(local, &local_status, 0);
@@ -288,8 +285,8 @@ TEST_F(LocalSlurm, EveryCommandOfClusterMdRuns) {
   std::ofstream(dir_ / "doc.sh") << script;
   // The cluster the blocks start is this test's: stop the fixture's first.
   ASSERT_EQ(sh(env_ + "'" GPF_SOURCE_DIR "/scripts/local-slurm.sh' stop").status, 0);
-  const Shell run = sh("cd '" + repo.string() + "' && " + env_ + "bash '" +
-                       (dir_ / "doc.sh").string() + "'");
+  const Shell run =
+      sh("cd '" + repo.string() + "' && " + env_ + "bash '" + (dir_ / "doc.sh").string() + "'");
   if (std::getenv("GPF_TEST_VERBOSE")) std::cout << run.out;
   EXPECT_EQ(run.status, 0) << run.out;
   EXPECT_NE(run.out.find("gpf: submitted job array"), std::string::npos) << run.out;

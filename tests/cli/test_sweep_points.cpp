@@ -176,8 +176,8 @@ TEST_F(SweepPoints, DryRunWritesTheArrayScript) {
         "#SBATCH --output=" + (out / "slurm" / "slurm-%A_%a.out").string() + "\n",
         " sweep " + (dir_ / "s.toml").string() + " --out " + out.string() + " --point \"$point\""})
     EXPECT_NE(script.find(line), std::string::npos) << line << "\n" << script;
-  EXPECT_NE(o.out.find("sbatch --parsable --array=0,2-5%2 " + (out / "slurm" / "array.sh").string() +
-                       " 0"),
+  EXPECT_NE(o.out.find("sbatch --parsable --array=0,2-5%2 " +
+                       (out / "slurm" / "array.sh").string() + " 0"),
             std::string::npos)
       << o.out;
   EXPECT_FALSE(fs::exists(out / "slurm" / "jobs.json"));  // nothing submitted
@@ -197,8 +197,9 @@ TEST_F(SweepPoints, SubmissionSplitsAtMaxArraySizeAndSkipsQueuedPoints) {
   const std::string calls = (dir_ / "sbatch.txt").string(), ids = (dir_ / "ids.txt").string();
   fake("sbatch", "echo \"$@\" >>'" + calls + "'; echo x >>'" + ids + "'; echo $((100 + $(wc -l <'" +
                      ids + "')))");
-  fake("squeue", "case \"$*\" in *--jobs=101*) echo '101|0|101_0|RUNNING|None|node1|0:07';"
-                 " echo '101|1|101_1|PENDING|Priority||0:00';; esac");
+  fake("squeue",
+       "case \"$*\" in *--jobs=101*) echo '101|0|101_0|RUNNING|None|node1|0:07';"
+       " echo '101|1|101_1|PENDING|Priority||0:00';; esac");
   fake("sacct", "exit 1");
   const Outcome o = gpf_with_fakes("sweep s.toml --out out --slurm --throttle 3");
   ASSERT_EQ(o.status, 0) << o.err;
