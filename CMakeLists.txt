@@ -129,7 +129,12 @@ add_library(gpf_render STATIC
   src/render/render_benchmark.cpp)
 target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
   ${CMAKE_BINARY_DIR}/generated)
-target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
+# Installed (see the end of this file): bin/gpf reads share/gpf/shaders, found from its own path.
+include(GNUInstallDirs)
+set(GPF_INSTALL_SHADERS ${CMAKE_INSTALL_DATADIR}/gpf/shaders)
+file(RELATIVE_PATH GPF_INSTALLED_SHADERS_FROM_BIN /${CMAKE_INSTALL_BINDIR} /${GPF_INSTALL_SHADERS})
+target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders"
+  GPF_INSTALLED_SHADER_DIR="${GPF_INSTALLED_SHADERS_FROM_BIN}")
 find_package(Threads REQUIRED)
 target_link_libraries(gpf_render PUBLIC Threads::Threads PRIVATE gpf_io PkgConfig::EGL PkgConfig::LIBAV PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt
   ${CMAKE_DL_LIBS})
@@ -147,7 +152,8 @@ add_library(gpf_run STATIC
   src/run/wave_output.cpp
   src/run/wave_pictures.cpp
   src/run/frame_session.cpp
-  src/run/progress.cpp)
+  src/run/progress.cpp
+  src/run/stop_signal.cpp)
 target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render
   nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 target_compile_definitions(gpf_run PRIVATE GPF_VERSION="${PROJECT_VERSION}")
@@ -166,6 +172,18 @@ add_executable(gpf
 target_link_libraries(gpf PRIVATE gpf_run fmt::fmt
   nlohmann_json::nlohmann_json)
 target_compile_definitions(gpf PRIVATE GPF_VERSION="${PROJECT_VERSION}")
+
+# --- install: cmake --install build --prefix DIR (no root needed with a prefix of one's own) --
+# DIR/bin/gpf, its shaders in DIR/share/gpf/shaders (read from there, see shader.hpp), the
+# scenes in DIR/share/gpf/scenes, the local Slurm cluster's script in DIR/share/gpf/scripts, and
+# README and docs/ in DIR/share/doc/gpf.
+install(TARGETS gpf RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY shaders/ DESTINATION ${GPF_INSTALL_SHADERS})
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/gpf/scenes)
+install(PROGRAMS scripts/local-slurm.sh DESTINATION ${CMAKE_INSTALL_DATADIR}/gpf/scripts)
+install(DIRECTORY scripts/local-slurm DESTINATION ${CMAKE_INSTALL_DATADIR}/gpf/scripts)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 
 # --- tests --------------------------------------------------------------------------------
 include(CTest)
@@ -209,11 +227,25 @@ if(BUILD_TESTING)
   gpf_test(test_h5md tests/h5md/test_h5md.cpp)
   target_link_libraries(test_h5md PRIVATE gpf_h5md)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
-    tests/cli/test_sweep.cpp tests/cli/test_render_command.cpp tests/cli/test_plot_command.cpp
-    tests/cli/test_robustness.cpp)
+    tests/cli/test_sweep.cpp tests/cli/test_sweep_points.cpp tests/cli/test_signals.cpp
+    tests/cli/test_render_command.cpp tests/cli/test_plot_command.cpp tests/cli/test_robustness.cpp)
   target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
+  # Against a real Slurm: scripts/local-slurm.sh starts a one-node cluster for each test
+  # (docs/cluster.md); a few minutes, one test at a time. Skipped only where Slurm cannot start.
+  add_executable(test_slurm tests/cli/test_slurm.cpp)
+  target_link_libraries(test_slurm PRIVATE gpf_engine gpf_h5md GTest::gtest_main
+    nlohmann_json::nlohmann_json PkgConfig::LIBAV)
+  target_compile_definitions(test_slurm PRIVATE
+    GPF_SOURCE_DIR="${CMAKE_SOURCE_DIR}" GPF_BINARY="$<TARGET_FILE:gpf>")
+  add_dependencies(test_slurm gpf)
+  gtest_discover_tests(test_slurm DISCOVERY_TIMEOUT 60
+    PROPERTIES TIMEOUT 900 RESOURCE_LOCK local-slurm LABELS slurm)
+  # cmake --install into a temporary prefix; the installed gpf draws with its installed shaders.
+  add_test(NAME Install.PrefixHoldsGpfShadersScenesAndDocs
+    COMMAND ${CMAKE_SOURCE_DIR}/tests/install/test_install.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(Install.PrefixHoldsGpfShadersScenesAndDocs PROPERTIES TIMEOUT 300)
   gpf_test(test_run tests/run/test_errors.cpp tests/run/test_run_job.cpp tests/run/test_waves.cpp
     tests/run/test_wave_pictures.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)

@@ -16,7 +16,10 @@
 namespace gpf {
 namespace {
 
+std::string g_last_error;
+
 void print_error(const std::string& message) {
+  g_last_error = message;
   fmt::print(stderr, "gpf: error: {}\n", message);
 }
 
@@ -46,6 +49,10 @@ std::string ignored_by_resume(const RunOptions& o) {
 }
 
 }  // namespace
+
+const std::string& last_run_error() {
+  return g_last_error;
+}
 
 int run_command(const RunOptions& options) {
   std::unique_ptr<RunJob> job;
@@ -120,8 +127,17 @@ int run_command(const RunOptions& options) {
     }
   }
   try {
-    Progress progress(Progress::wanted(options.quiet));
-    job->run(progress, options.quiet);
+    const double log_every = job->scene().output.log_every;
+    Progress::Mode mode = Progress::mode(options.quiet);
+    if (mode == Progress::Mode::batch && !(log_every > 0)) mode = Progress::Mode::off;
+    Progress progress(mode, log_every);
+    try {
+      job->run(progress, options.quiet);
+    } catch (const RunStopped& e) {
+      progress.finish();
+      fmt::print(stderr, "gpf: {}\n", e.what());
+      return kExitStopped;
+    }
   } catch (const std::exception& e) {
     print_error(e.what());
     return kExitFailure;

@@ -35,6 +35,7 @@ struct RunSettings {
 struct OutputSettings {
   double trajectory_every = 0;    // time between stored frames; 0 = no trajectory
   double checkpoint_every = 300;  // wall-clock seconds between checkpoints; 0 = none
+  double log_every = 60;          // wall-clock seconds between progress lines off a terminal
   // Bounds on what a run writes and needs (run/run_estimate.hpp); auto: the free disk space,
   // 80 % of the memory.
   bool max_disk_auto = true;

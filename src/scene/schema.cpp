@@ -264,7 +264,15 @@ const std::vector<SectionSpec>& sections() {
       {.section = "output", .key = "checkpoint_every", .field = GPF_REAL(output.checkpoint_every),
        .unit = "wall-clock seconds", .bounds = at_least(0),
        .allowed = "checkpoint_every >= 0 (0 = no checkpoints)",
-       .meaning = "Real time between checkpoints of the run. 0 = no checkpoints."},
+       .meaning = "Real time between checkpoints of the run. 0 = no checkpoints (SIGTERM, "
+                  "SIGINT and SIGUSR1 still write one before the run stops)."},
+      {.section = "output", .key = "log_every", .field = GPF_REAL(output.log_every),
+       .unit = "wall-clock seconds", .bounds = at_least(0),
+       .allowed = "log_every >= 0 (0 = no progress lines)",
+       .meaning = "Real time between the progress lines a run writes to stderr when that is not "
+                  "a terminal (a batch job's log, `nohup`): phase, collisions per particle, "
+                  "rate, ETA and the balances so far. On a terminal the live line shows instead; "
+                  "`--quiet` silences both."},
       {.section = "output", .key = "max_disk_gb",
        .field = GPF_REAL_OR_AUTO(output.max_disk_auto, output.max_disk_gb), .unit = "GB",
        .bounds = above(0),
@@ -662,11 +670,10 @@ std::string identity_of(nlohmann::ordered_json scene) {
   scene.erase("overrides");
   scene.erase("render");  // pictures of a run do not change its results
   scene.erase("movie");
-  if (scene.contains("output") && scene["output"].is_object()) {
-    scene["output"].erase("checkpoint_every");
-    scene["output"].erase("max_disk_gb");  // bounds on a run, not what it computes
-    scene["output"].erase("max_memory_gb");
-  }
+  if (scene.contains("output") && scene["output"].is_object())
+    // How a run is watched and bounded, not what it computes.
+    for (const char* key : {"checkpoint_every", "log_every", "max_disk_gb", "max_memory_gb"})
+      scene["output"].erase(key);
   return scene.dump();
 }
 
