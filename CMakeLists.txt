@@ -85,11 +85,14 @@ pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Freetype REQUIRED)
+# Plots and figures (render/plot/): cairo draws them as PNG, SVG and PDF from one layout, and the
+# live panels over movie frames (docs/architecture.md says why cairo).
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 # Movies (movie_writer.cpp): FFmpeg's libraries, found through their pkg-config files.
 pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
 # The shaders are read from the source tree at run time (edit without rebuilding) and embedded
 # into the library as a fallback for installed binaries; editing one re-runs this step.
-set(GPF_SHADERS disk.vert disk_point.vert disk.frag solid.vert solid.frag line.vert line.frag)
+set(GPF_SHADERS disk.vert disk_point.vert disk.frag solid.vert solid.frag)
 set(GPF_EMBEDDED_SHADERS "")
 foreach(shader IN LISTS GPF_SHADERS)
   file(READ ${CMAKE_SOURCE_DIR}/shaders/${shader} shader_text)
@@ -112,6 +115,9 @@ add_library(gpf_render STATIC
   src/render/frame/fields.cpp
   src/render/frame/frame_renderer.cpp
   src/render/plot/plot.cpp
+  src/render/plot/plot_font.cpp
+  src/render/plot/plot_draw.cpp
+  src/render/plot/figure_file.cpp
   src/render/frame/camera.cpp
   src/render/frame/spacetime.cpp
   src/render/frame/window_stats.cpp
@@ -127,8 +133,8 @@ target_include_directories(gpf_render PUBLIC src PRIVATE ${OSMESA_INCLUDE_DIRS}
   ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(gpf_render PRIVATE GPF_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
 find_package(Threads REQUIRED)
-target_link_libraries(gpf_render PUBLIC Threads::Threads PRIVATE PkgConfig::EGL PkgConfig::LIBAV PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt
-  ${CMAKE_DL_LIBS})
+target_link_libraries(gpf_render PUBLIC Threads::Threads PRIVATE PkgConfig::EGL PkgConfig::LIBAV
+  PkgConfig::CAIRO PNG::PNG ZLIB::ZLIB Freetype::Freetype fmt::fmt gpf_io ${CMAKE_DL_LIBS})
 
 add_executable(render_bench bench/render_bench.cpp)
 target_link_libraries(render_bench PRIVATE gpf_render)
@@ -216,7 +222,7 @@ if(BUILD_TESTING)
     tests/render/test_plot.cpp tests/render/test_camera.cpp tests/render/test_spacetime.cpp
     tests/render/test_reference.cpp tests/render/test_disk_paths.cpp
     tests/render/test_wave_plots.cpp)
-  target_link_libraries(test_render PRIVATE gpf_render)
+  target_link_libraries(test_render PRIVATE gpf_render fmt::fmt)
   # Reads movies back with libavformat/libavcodec, independently of the writer.
   gpf_test(test_movie tests/render/test_movie.cpp)
   target_link_libraries(test_movie PRIVATE gpf_render PkgConfig::LIBAV)

@@ -7,7 +7,7 @@ packages=(
   g++ cmake pkg-config
   libeigen3-dev libfftw3-dev libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libhdf5-dev hdf5-tools python3-h5py
-  libosmesa6-dev libegl-dev libpng-dev libfreetype-dev fonts-dejavu-core
+  libosmesa6-dev libegl-dev libpng-dev libfreetype-dev fonts-dejavu-core libcairo2-dev
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev ffmpeg
   libgtest-dev
 )

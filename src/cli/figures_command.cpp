@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -15,7 +16,8 @@
 #include "cli/plot_panels.hpp"
 #include "cli/run_command.hpp"
 #include "io/atomic_file.hpp"
-#include "render/output/png_writer.hpp"
+#include "render/plot/figure_file.hpp"
+#include "render/plot/plot_font.hpp"
 
 namespace gpf {
 
@@ -81,15 +83,31 @@ int paper_bin(int k, int n) {
 
 class Drawer {
  public:
-  Drawer(const std::filesystem::path& out, int width, int height, GlBackend backend, bool quiet)
-      : out_(out), width_(width), height_(height), canvas_(width, height, backend), quiet_(quiet) {}
+  Drawer(const std::filesystem::path& out, int width, int height, render::FigureFormat format,
+         std::string source, bool quiet)
+      : out_(out),
+        width_(width),
+        height_(height),
+        format_(format),
+        source_(std::move(source)),
+        quiet_(quiet) {}
 
-  void draw(const std::string& file, const std::string& panel, const std::string& what,
+  // Writes <stem>.<format> and <stem>.csv, and lists them.
+  void draw(const std::string& stem, const std::string& panel, const std::string& what,
             render::PlotSpec spec, const std::vector<int>& bins, std::size_t points) {
-    const auto& image = canvas_.render({std::move(spec)}, {{0, 0, width_, height_}});
-    render::write_png(out_ / file, image);
-    index_.push_back(
-        {{"file", file}, {"panel", panel}, {"what", what}, {"bins", bins}, {"points", points}});
+    const std::string file = stem + "." + render::extension_of(format_);
+    render::Figure figure{{std::move(spec)},
+                          {{0, 0, width_, height_}},
+                          width_,
+                          height_,
+                          source_ + ", panel " + file + ": " + what};
+    render::write_figure(out_ / file, figure);
+    index_.push_back({{"file", file},
+                      {"data", stem + ".csv"},
+                      {"panel", panel},
+                      {"what", what},
+                      {"bins", bins},
+                      {"points", points}});
     if (!quiet_) fmt::print("{}\n", (out_ / file).string());
   }
   const json& index() const { return index_; }
@@ -97,7 +115,8 @@ class Drawer {
  private:
   std::filesystem::path out_;
   int width_, height_;
-  render::PlotCanvas canvas_;  // one GL context for all panels
+  render::FigureFormat format_;
+  std::string source_;
   bool quiet_;
   json index_ = json::array();
 };
@@ -118,17 +137,15 @@ std::string detect_figure(const std::vector<std::string>& keys, double beta_w) {
 
 int figures_command(const FiguresOptions& o) {
   int width = 0, height = 0;
-  GlBackend backend = GlBackend::automatic;
   try {
     parse_size(o.size, width, height);
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "gpf figures: error: {}\n", e.what());
     return kExitUsage;
   }
-  try {
-    backend = parse_choice<GlBackend>(o.gl);
-  } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "gpf figures: error: --gl: {}\n", e.what());
+  const std::optional<render::FigureFormat> format = render::figure_format("figure." + o.format);
+  if (!format) {
+    fmt::print(stderr, "gpf figures: error: --format '{}' is not one of png, svg, pdf\n", o.format);
     return kExitUsage;
   }
   const std::filesystem::path index_path = o.dir / "index.json";
@@ -200,11 +217,10 @@ int figures_command(const FiguresOptions& o) {
       fixed_text +=
           (fixed_text.empty() ? "" : ", ") + key_symbol(it.key()) + " = " + value_text(it.value());
 
-  // The GL context first: if there is none, no directory is made either.
+  // The font first: without it no directory is made either.
   const std::filesystem::path out = o.out.empty() ? o.dir / "figures" : o.out;
-  std::unique_ptr<Drawer> drawer;
   try {
-    drawer = std::make_unique<Drawer>(out, width, height, backend, o.quiet);
+    render::PlotFont font;
   } catch (const std::exception& e) {
     fmt::print(stderr, "gpf figures: error: {}\n", e.what());
     return kExitFailure;
@@ -215,7 +231,9 @@ int figures_command(const FiguresOptions& o) {
     fmt::print(stderr, "gpf figures: error: cannot create {}: {}\n", out.string(), e.what());
     return kExitFailure;
   }
-  Drawer& d = *drawer;
+  Drawer drawer(out, width, height, *format,
+                fmt::format("gpf figures {} (figure {})", o.dir.string(), figure), o.quiet);
+  Drawer& d = drawer;
   const int h = height;
   const std::size_t n = points.size();
   const auto curves_in_bin = [&](int k) {
@@ -235,14 +253,14 @@ int figures_command(const FiguresOptions& o) {
   const auto vdf_panels = [&](const std::string& prefix, const std::string& panel, char c,
                               bool log_x, const std::vector<int>& bins) {
     for (int b : bins) {
-      d.draw(fmt::format("{}-u{}-bin{}.png", prefix, c, b), panel,
+      d.draw(fmt::format("{}-u{}-bin{}", prefix, c, b), panel,
              fmt::format("P(u_{})/P(0) in bin {} for each point{}", c, b, log_x ? ", log-log" : ""),
              titled(vdf_plot(curves_in_bin(b), c, log_x, h), fmt::format("bin {}", b)), {b}, n);
     }
   };
   const auto profile_panels = [&](const std::string& prefix, const std::string& panel) {
     for (const char* f : {"Ux", "T", "nu"})
-      d.draw(fmt::format("{}-{}.png", prefix, f), panel,
+      d.draw(fmt::format("{}-{}", prefix, f), panel,
              fmt::format("profile of {} across the channel for each point", f),
              titled(profile_plot(all_runs(), f, h), "profiles"), {}, n);
   };
@@ -256,7 +274,7 @@ int figures_command(const FiguresOptions& o) {
         kn.x.push_back(p.value);
         kn.y.push_back(p.run->Kn);
       }
-      d.draw("fig1a-Kn.png", "1a, left inset", "Knudsen number against the area fraction",
+      d.draw("fig1a-Kn", "1a, left inset", "Knudsen number against the area fraction",
              titled(scalar_plot({kn}, "\u03bd", "Kn", true, h), "Kn"), {}, n);
       profile_panels("fig1b", "1b");
     } else if (figure == "fig2-3") {
@@ -265,7 +283,7 @@ int figures_command(const FiguresOptions& o) {
       std::vector<BinCurve> c5 = curves_in_bin(5);
       for (BinCurve& c : c5)
         c.label += ", skew " + signed_text(c.run->skew_ux[static_cast<std::size_t>(c.bin - 1)], 2);
-      d.draw("fig2a-ux-bin5.png", "2a, lower inset", "P(u_x)/P(0) in bin 5, skewness in the legend",
+      d.draw("fig2a-ux-bin5", "2a, lower inset", "P(u_x)/P(0) in bin 5, skewness in the legend",
              titled(vdf_plot(c5, 'x', false, h), "bin 5"), {5}, n);
       // α at the centre: the tails of bins 9 and 10 (mirror images), both signs, weighted by
       // their errors.
@@ -286,7 +304,7 @@ int figures_command(const FiguresOptions& o) {
         }
         alpha.push_back(std::move(s));
       }
-      d.draw("fig2a-alpha.png", "2a, left inset",
+      d.draw("fig2a-alpha", "2a, left inset",
              "tail exponents alpha_x, alpha_y at the centre (bins 9, 10, both tails) against e_n",
              titled(scalar_plot(alpha, "e_n", "\u03b1", false, h), "power-law exponents"), {9, 10},
              n);
@@ -303,13 +321,12 @@ int figures_command(const FiguresOptions& o) {
         return c;
       };
       const std::string lo_text = value_text(lo.value), hi_text = value_text(hi.value);
-      d.draw(fmt::format("fig3b-g-en{}.png", lo_text), "3b",
-             "g(x) in bins 1, 5, 9 at the smallest e_n",
+      d.draw(fmt::format("fig3b-g-en{}", lo_text), "3b", "g(x) in bins 1, 5, 9 at the smallest e_n",
              titled(correlation_plot(bins_of(lo), "g", h), "e_n = " + lo_text), {1, 5, 9}, 1);
-      d.draw(fmt::format("fig3b-cxx-en{}.png", lo_text), "3b, upper inset",
+      d.draw(fmt::format("fig3b-cxx-en{}", lo_text), "3b, upper inset",
              "C_xx(x) in bins 1, 5, 9 at the smallest e_n",
              titled(correlation_plot(bins_of(lo), "cxx", h), "e_n = " + lo_text), {1, 5, 9}, 1);
-      d.draw(fmt::format("fig3b-g-en{}.png", hi_text), "3b, lower inset",
+      d.draw(fmt::format("fig3b-g-en{}", hi_text), "3b, lower inset",
              "g(x) in bins 1, 5, 9 at the largest e_n",
              titled(correlation_plot(bins_of(hi), "g", h), "e_n = " + hi_text), {1, 5, 9}, 1);
     } else if (figure == "fig4-density") {

@@ -1,8 +1,9 @@
 #pragma once
 // gpf figures: the panels of the paper's figures 1 to 4 drawn from a gpf sweep directory. Which
 // figure a sweep reproduces is read from its index.json (the swept key) and the points' scenes
-// (the fixed values: smooth or rough walls); only finished points are drawn, and DIR/figures/
-// figures.json lists what was drawn from what (docs/plots.md).
+// (the fixed values: smooth or rough walls); only finished points are drawn, each panel as a
+// PNG, SVG or PDF with its data as CSV beside it, and DIR/figures/figures.json lists what was
+// drawn from what (docs/plots.md).
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -13,7 +14,7 @@ struct FiguresOptions {
   std::filesystem::path dir;  // a `gpf sweep` output directory with index.json
   std::filesystem::path out;  // empty: dir/figures
   std::string size = "1600x1200";
-  std::string gl = "auto";
+  std::string format = "png";  // png | svg | pdf: the panels' files (each with its .csv)
   bool quiet = false;
 };
 

@@ -108,7 +108,8 @@ int main(int argc, char** argv) {
 
   gpf::PlotOptions plot;
   CLI::App* plot_cmd = app.add_subcommand(
-      "plot", "Draw one run's distributions, profiles, correlations or tails as a PNG");
+      "plot",
+      "Draw one run's distributions, profiles, correlations or tails as a PNG, SVG or PDF");
   plot_cmd->add_option("file", plot.file, "The run: DIR/run.h5 or DIR")->required();
   plot_cmd
       ->add_option("--what", plot.what,
@@ -121,9 +122,12 @@ int main(int argc, char** argv) {
                        "Density waves: the band of [waves], 0 (the whole width, default) first");
   plot_cmd->add_option("--frame", plot.frame,
                        "spacetime: lab, mean_flow (default) or wave (the phase speed's)");
-  plot_cmd->add_option("--out", plot.out, "PNG file (default: DIR/plot-<what>.png)");
-  plot_cmd->add_option("--size", plot.size, "Image size WIDTHxHEIGHT (default 1600x1200)");
-  plot_cmd->add_option("--gl", plot.gl, "GL backend: auto, osmesa or egl (default auto)");
+  plot_cmd->add_option("--out", plot.out,
+                       "FILE.png, FILE.svg or FILE.pdf, its data beside it as FILE.csv (default: "
+                       "DIR/plot-<what>.png)");
+  plot_cmd->add_option("--size", plot.size,
+                       "Image size WIDTHxHEIGHT, pixels (SVG, PDF: 0.75 pt each; default "
+                       "1600x1200)");
   plot_cmd->footer(
       "In the paper's scalings: P(u/sigma)/P(0), U_x/sqrt(gW), T/(gW), nu against y/W. "
       "See docs/plots.md.");
@@ -147,7 +151,8 @@ int main(int argc, char** argv) {
   figures_cmd->add_option("dir", figures.dir, "Sweep output directory")->required();
   figures_cmd->add_option("--out", figures.out, "Output directory (default: DIR/figures)");
   figures_cmd->add_option("--size", figures.size, "Panel size WIDTHxHEIGHT (default 1600x1200)");
-  figures_cmd->add_option("--gl", figures.gl, "GL backend: auto, osmesa or egl (default auto)");
+  figures_cmd->add_option("--format", figures.format,
+                          "png, svg or pdf: the panels' files, each with its .csv (default png)");
   figures_cmd->add_flag("--quiet,-q", figures.quiet, "Print nothing but errors");
   figures_cmd->footer(
       "The figure (1, 2-3, 4) is told from the swept key and the walls; only finished "

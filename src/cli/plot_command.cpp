@@ -11,7 +11,7 @@
 #include "cli/plot_panels.hpp"
 #include "cli/run_command.hpp"
 #include "h5md/h5md_reader.hpp"
-#include "render/output/png_writer.hpp"
+#include "render/plot/figure_file.hpp"
 #include "run/wave_output.hpp"
 #include "run/wave_pictures.hpp"
 
@@ -27,8 +27,19 @@ bool is_wave_kind(const std::string& what) {
 
 // The density-wave pictures, from /observables/waves of the run: the band's field for the
 // space-time diagram, its stored analysis for all three.
+// The lines gpf plot prints for what it wrote: the figure, then its data.
+void print_written(const std::filesystem::path& out) {
+  fmt::print("{}\n{}\n", out.string(), render::data_path(out).string());
+}
+
+// "gpf plot --what vdf --bins 1,5,9 of runs/x/run.h5", for the data file.
+std::string source_line(const PlotOptions& o, const std::filesystem::path& file, bool bins) {
+  return fmt::format("gpf plot --what {}{} of {}", o.what, bins ? " --bins " + o.bins : "",
+                     file.string());
+}
+
 int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
-              const std::filesystem::path& out, int width, int height, GlBackend backend) {
+              const std::filesystem::path& out, int width, int height) {
   SpacetimeFrame frame = SpacetimeFrame::mean_flow;
   try {
     frame = parse_spacetime_frame(o.frame);
@@ -68,12 +79,17 @@ int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
       spec = wave_structure_spec(band, *analysis, prefix, height);
     else
       spec = wave_spectrum_spec(band, *analysis, prefix, height);
-    render::write_png(out, render::render_plot(spec, width, height, backend));
+    render::write_figure(
+        out, {{spec},
+              {{0, 0, width, height}},
+              width,
+              height,
+              source_line(o, file, false) + fmt::format(", band {}, frame {}", o.band, o.frame)});
   } catch (const std::exception& e) {
     fmt::print(stderr, "gpf plot: error: {}\n", e.what());
     return kExitFailure;
   }
-  fmt::print("{}\n", out.string());
+  print_written(out);
   return kExitOk;
 }
 }  // namespace
@@ -111,17 +127,17 @@ int plot_command(const PlotOptions& o) {
     return kExitUsage;
   }
   int width = 0, height = 0;
-  GlBackend backend = GlBackend::automatic;
   try {
     parse_size(o.size, width, height);
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "gpf plot: error: {}\n", e.what());
     return kExitUsage;
   }
-  try {
-    backend = parse_choice<GlBackend>(o.gl);
-  } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "gpf plot: error: --gl: {}\n", e.what());
+  if (!o.out.empty() && !render::figure_format(o.out)) {
+    const std::string ext = o.out.extension().string();
+    fmt::print(stderr, "gpf plot: error: --out {}: {}; allowed: {}\n", o.out.string(),
+               ext.empty() ? "no extension" : "unknown extension '" + ext + "'",
+               render::kFigureExtensions);
     return kExitUsage;
   }
   std::filesystem::path file = o.file;
@@ -129,7 +145,7 @@ int plot_command(const PlotOptions& o) {
   if (is_wave_kind(o.what))
     return wave_plot(
         o, file, o.out.empty() ? file.parent_path() / fmt::format("plot-{}.png", o.what) : o.out,
-        width, height, backend);
+        width, height);
   RunData run;
   try {
     run = load_run(file);
@@ -173,13 +189,13 @@ int plot_command(const PlotOptions& o) {
   for (render::PlotSpec& s : specs) s.title = title;
 
   try {
-    const render::Image image = render::render_plots(specs, panels, width, height, backend);
-    render::write_png(out, image);
+    const bool bins_used = o.what != "profiles";
+    render::write_figure(out, {specs, panels, width, height, source_line(o, file, bins_used)});
   } catch (const std::exception& e) {
     fmt::print(stderr, "gpf plot: error: {}\n", e.what());
     return kExitFailure;
   }
-  fmt::print("{}\n", out.string());
+  print_written(out);
   return kExitOk;
 }
 

@@ -46,28 +46,12 @@ std::vector<double> centres(const std::vector<double>& edges) {
   return c;
 }
 
-// Line and marker sizes in proportion to the panel, so that a 4K plot reads like a small one.
-double unit_px(int height) {
-  return std::max(1.0, height / 500.0);
-}
-
-Series styled(int index, int height) {
-  Series s;
-  s.colour = render::series_colour(index);
-  s.marker = render::series_marker(index);
-  s.line_px = 1.6 * unit_px(height);
-  s.marker_px = 7 * unit_px(height);
-  s.dash_px = 10 * unit_px(height);
-  return s;
-}
+using render::paper_reference;
+using render::paper_series;
+using render::paper_unit_px;
 
 Series gaussian(double lo, double hi, bool positive_only, int height) {
-  Series g;
-  g.label = "Gaussian";
-  g.colour = {0, 0, 0, 255};
-  g.line = LineStyle::dashed;
-  g.line_px = 1.6 * unit_px(height);
-  g.dash_px = 10 * unit_px(height);
+  Series g = paper_reference("Gaussian", {0, 0, 0, 255}, height);
   const int n = 400;
   for (int i = 0; i <= n; ++i) {
     const double u = positive_only ? std::exp(std::log(lo) + (std::log(hi) - std::log(lo)) * i / n)
@@ -196,9 +180,9 @@ PlotSpec vdf_plot(const std::vector<BinCurve>& curves, char component, bool log_
     const std::vector<double> u = centres(run.edges_u);
     const std::vector<double> P = row(component == 'x' ? run.ux : run.uy, run.bins, b);
     const double P0 = (component == 'x' ? run.ux_P0 : run.uy_P0)[static_cast<std::size_t>(b)];
-    Series s = styled(static_cast<int>(k), height);
+    Series s = paper_series(static_cast<int>(k), height);
     s.label = curves[k].label;
-    s.line_px = 0.8 * unit_px(height);
+    s.line_px = 0.8 * paper_unit_px(height);
     for (std::size_t i = 0; i < u.size(); ++i) {
       if (log_x && !(u[i] > 0)) continue;
       const double v = P0 > 0 ? P[i] / P0 : kNaN;
@@ -248,8 +232,9 @@ PlotSpec profile_plot(const std::vector<Labelled>& runs, const std::string& fiel
   }
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const RunData& r = *runs[k].run;
-    Series s = styled(static_cast<int>(k), height);
+    Series s = paper_series(static_cast<int>(k), height);
     s.label = runs[k].label;
+    s.name = p.y.label;  // in the data file when there is no legend (one run)
     const std::vector<double>& v = field == "Ux" ? r.Ux : field == "T" ? r.T : r.nu;
     const std::vector<double>& e = field == "Ux" ? r.Ux_err : field == "T" ? r.T_err : r.nu_err;
     const double scale = field == "Ux"  ? r.scales.velocity
@@ -279,11 +264,16 @@ PlotSpec correlation_plot(const std::vector<BinCurve>& curves, const std::string
   for (std::size_t k = 0; k < curves.size(); ++k) {
     const RunData& r = *curves[k].run;
     const std::vector<double> v = row(g ? r.g : r.cxx, r.bins, curves[k].bin - 1);
-    Series s = styled(static_cast<int>(k), height);
+    Series s = paper_series(static_cast<int>(k), height);
     s.label = curves[k].label;
     s.marker = Marker::none;
     s.x = r.dx;
     s.y = v;
+    // run.h5 stores the counting error of g (pair_correlation/g_err), none of C_xx.
+    if (g) {
+      s.y_err = row(r.g_err, r.bins, curves[k].bin - 1);
+      s.errors = render::ErrorStyle::band;
+    }
     if (!r.dx.empty()) xmax = std::max(xmax, r.dx.back() + 0.5 * (r.dx[1] - r.dx[0]));
     p.series.push_back(std::move(s));
   }
@@ -291,11 +281,8 @@ PlotSpec correlation_plot(const std::vector<BinCurve>& curves, const std::string
   if (xmax > 0) p.x.hi = xmax;
   if (g) p.y.lo = 0;
   // The reference: no correlation (g = 1, C = 0).
-  Series ref;
-  ref.colour = {120, 120, 120, 255};
-  ref.line = LineStyle::dashed;
-  ref.line_px = unit_px(height);
-  ref.dash_px = 8 * unit_px(height);
+  Series ref = paper_reference("", {120, 120, 120, 255}, height, true);
+  ref.name = g ? "uncorrelated (g = 1)" : "uncorrelated (C_xx = 0)";
   ref.x = {0, xmax > 0 ? xmax : 1};
   ref.y = {g ? 1.0 : 0.0, g ? 1.0 : 0.0};
   p.series.insert(p.series.begin(), ref);
@@ -326,7 +313,7 @@ PlotSpec tails_plot(const std::vector<BinCurve>& curves, char component, int hei
     const std::vector<double> P = row(component == 'x' ? r.ux : r.uy, r.bins, b);
     const double P0 = (component == 'x' ? r.ux_P0 : r.uy_P0)[static_cast<std::size_t>(b)];
     for (bool positive : {true, false}) {
-      Series s = styled(index, height);
+      Series s = paper_series(index, height);
       s.line = LineStyle::none;
       if (!positive)
         s.marker = s.marker == Marker::square ? Marker::open_square : Marker::open_circle;
@@ -358,10 +345,11 @@ PlotSpec tails_plot(const std::vector<BinCurve>& curves, char component, int hei
           }
         if (n > 0) {
           Series line;
+          line.name = fmt::format("fit |u|^-α, {}, u_{} {} 0", cv.label, c, positive ? ">" : "<");
           line.colour = s.colour;
           line.line = positive ? LineStyle::solid : LineStyle::dashed;
-          line.line_px = 1.6 * unit_px(height);
-          line.dash_px = 8 * unit_px(height);
+          line.line_px = 1.6 * paper_unit_px(height);
+          line.dash_px = 8 * paper_unit_px(height);
           for (int i = 0; i <= 20; ++i) {
             const double x = lo * std::pow(hi / lo, i / 20.0);
             line.x.push_back(x);
@@ -393,8 +381,9 @@ PlotSpec scalar_plot(const std::vector<ScalarSeries>& series, const std::string&
   p.y.label = y_label;
   if (log_y) p.y.scale = AxisScale::log10;
   for (std::size_t k = 0; k < series.size(); ++k) {
-    Series s = styled(static_cast<int>(k), height);
+    Series s = paper_series(static_cast<int>(k), height);
     s.label = series[k].label;
+    s.name = y_label;
     s.x = series[k].x;
     s.y = series[k].y;
     s.y_err = series[k].y_err;

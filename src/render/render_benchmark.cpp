@@ -156,7 +156,7 @@ void overlay_figures(std::FILE* out, const RenderBenchOptions& o, const Case& c)
     oo.panels = panels;
     oo.length = c.length;
     oo.width = c.width;
-    overlay = std::make_unique<OverlayPainter>(renderer->context(), std::move(oo));
+    overlay = std::make_unique<OverlayPainter>(std::move(oo));
   } catch (const std::exception& e) {
     std::fprintf(out, "         with panels: unavailable: %s\n", e.what());
     return;
@@ -180,7 +180,6 @@ void overlay_figures(std::FILE* out, const RenderBenchOptions& o, const Case& c)
   const Timing m = median(t);
   std::fprintf(out, "         with 4 panels %6.1f ms [cpu %6.1f] = %5.1f frames/s\n", m.wall_ms,
                m.cpu_ms, 1e3 / m.wall_ms);
-  overlay.reset();  // its GL objects go before the renderer's context
 }
 
 void frame_figures(std::FILE* out, const RenderBenchOptions& o) {

@@ -61,7 +61,7 @@ FrameSession::FrameSession(const Scene& scene)
       oo.width = scene.engine.width;
       oo.velocity_unit = o.velocity_unit;
       oo.temperature_unit = gravity ? "g d" : "T\u2080";
-      overlay_ = std::make_unique<render::OverlayPainter>(renderer_->context(), std::move(oo));
+      overlay_ = std::make_unique<render::OverlayPainter>(std::move(oo), o.font);
     }
   } catch (const render::GlError& e) {
     throw std::runtime_error(fmt::format(
@@ -94,9 +94,7 @@ FrameSession::FrameSession(const Scene& scene)
   }
 }
 
-FrameSession::~FrameSession() {
-  overlay_.reset();  // its GL objects go before the renderer's context
-}
+FrameSession::~FrameSession() = default;
 
 render::FrameState FrameSession::state_of(const Snapshot& snap) const {
   return {snap.time, snap.length, snap.width, walls_, snap.x, snap.y, snap.vx, snap.vy};

@@ -406,7 +406,7 @@ struct RunJob::State {
     bool wave_spacetime = false;
     if (whole_width) try {
         write_wave_spacetime(wave_records[0], *whole_width, spacetime_path(), scene.render.width,
-                             scene.render.height, scene.render.gl);
+                             scene.render.height);
         wave_spacetime = true;
       } catch (const std::exception& e) {
         fmt::print(stderr, "gpf: note: {} was not drawn from the density-wave field: {}\n",

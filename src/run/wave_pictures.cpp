@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "render/output/png_writer.hpp"
+#include "render/plot/plot_draw.hpp"
 #include "render/plot/wave_plots.hpp"
 
 namespace gpf {
@@ -164,11 +165,10 @@ render::PlotSpec wave_spectrum_spec(const WaveBandRecord& band, const WaveAnalys
 }
 
 void write_wave_spacetime(const WaveBandRecord& band, const WaveAnalysis& analysis,
-                          const std::filesystem::path& png, int width, int height,
-                          GlBackend backend) {
+                          const std::filesystem::path& png, int width, int height) {
   const render::PlotSpec spec =
       wave_spacetime_spec(band, &analysis, SpacetimeFrame::mean_flow, "", height);
-  render::write_png(png, render::render_plot(spec, width, height, backend));
+  render::write_png(png, render::render_plot(spec, width, height));
 }
 
 }  // namespace gpf

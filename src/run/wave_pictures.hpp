@@ -47,10 +47,9 @@ render::PlotSpec wave_spectrum_spec(const WaveBandRecord& band, const WaveAnalys
                                     const std::string& title_prefix, int height);
 
 // DIR/spacetime.png of a run with [waves]: band's nu(x, t) in its mean-flow frame with the
-// phase-speed line, width x height pixels, written atomically. Throws render::GlError,
-// render::FontError, std::runtime_error (the PNG).
+// phase-speed line, width x height pixels, written atomically. Throws render::FontError,
+// std::runtime_error (the PNG).
 void write_wave_spacetime(const WaveBandRecord& band, const WaveAnalysis& analysis,
-                          const std::filesystem::path& png, int width, int height,
-                          GlBackend backend = GlBackend::automatic);
+                          const std::filesystem::path& png, int width, int height);
 
 }  // namespace gpf

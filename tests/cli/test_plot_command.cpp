@@ -1,17 +1,21 @@
 // gpf plot and gpf figures end to end: the built binary on tiny runs and sweeps in a temporary
-// directory. What is checked: the PNGs exist with the requested size and are not blank, the
-// figure detected from a sweep, the index of what was drawn, and that bad input is one error
-// line, a non-zero exit and no file.
+// directory. What is checked: the PNGs exist with the requested size and are not blank, SVG and
+// PDF by the extension, the CSV beside each figure against run.h5 read here, the figure
+// detected from a sweep, the index of what was drawn, and that bad input is one error line, a
+// non-zero exit and no file.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "h5md/h5md_reader.hpp"
 #include "render/output/png_writer.hpp"
 
 #include "cli_test_support.hpp"
@@ -139,12 +143,109 @@ TEST_F(PlotCommand, BadInputIsOneErrorLineAndNoFile) {
   expect_refused("run/run.h5 --what vdf --bins 0,1", 2, "numbered 1..9");
   expect_refused("run/run.h5 --what vdf --bins 1,x", 2, "'x' is not a bin");
   expect_refused("run/run.h5 --what vdf --size 20x", 2, "--size");
-  expect_refused("run/run.h5 --what vdf --gl vulkan", 2, "vulkan");
+  // An output whose extension names no format: one line naming the ones allowed, exit 2 (this
+  // used to write a PNG under any name).
+  expect_refused("run/run.h5 --what vdf --out run/x.jpg", 2,
+                 "--out run/x.jpg: unknown extension '.jpg'; allowed: .png, .svg, .pdf");
+  expect_refused("run/run.h5 --what gx --out run/x", 2, "--out run/x: no extension");
+  expect_refused("waves --what spacetime --out run/x.svgz", 2, "unknown extension '.svgz'");
   expect_refused("run/missing.h5 --what vdf", 1, "missing.h5: no such file");
   std::ofstream(dir_ / "run" / "fake.h5") << "not hdf5\n";
   expect_refused("run/fake.h5 --what vdf", 1, "fake.h5: not an HDF5 file");
   fs::remove(dir_ / "run" / "fake.h5");
   expect_refused("run/run.h5 --what vdf --out run/no/such/dir/x.png", 1, "x.png");
+}
+
+namespace {
+
+// The data rows of a figure's CSV: after its '#' comments and its header (checked), each split
+// at commas (the labels of these plots have none).
+std::vector<std::vector<std::string>> data_rows(const fs::path& csv, const std::string& header) {
+  std::ifstream in(csv);
+  EXPECT_TRUE(in.good()) << csv;
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  bool header_seen = false;
+  while (std::getline(in, line)) {
+    if (line.rfind('#', 0) == 0) continue;
+    if (!header_seen) {
+      EXPECT_EQ(line, header) << csv;
+      header_seen = true;
+      continue;
+    }
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string item; std::getline(ss, item, ',');) f.push_back(item);
+    if (!line.empty() && line.back() == ',') f.emplace_back();
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+double number(const std::string& s) {
+  return s.empty() ? std::nan("") : std::stod(s);
+}
+
+}  // namespace
+
+TEST_F(PlotCommand, SvgAndPdfByTheExtensionWithTheirDataAsCsv) {
+  const fs::path svg = dir_ / "profiles.svg", pdf = dir_ / "gx.pdf";
+  Outcome o = gpf("plot run --what profiles --size 900x400 --out " + svg.string());
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(o.out, svg.string() + "\n" + (dir_ / "profiles.csv").string() + "\n");
+  EXPECT_EQ(gpf_test::read_text(svg).rfind("<?xml", 0), 0u);
+  EXPECT_NE(gpf_test::read_text(svg).find("width=\"675pt\" height=\"300pt\""), std::string::npos);
+  o = gpf("plot run --what gx --bins 2,5 --size 640x480 --out " + pdf.string());
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(gpf_test::read_text(pdf).rfind("%PDF-", 0), 0u);
+
+  // The profiles' data against run.h5 read here: y/W, U_x / velocity_scale with its error, and
+  // T, nu likewise, panel by panel, bin by bin.
+  const gpf::H5mdReader r(dir_ / "run" / "run.h5");
+  const auto values = [&](const std::string& p) { return r.read(p).values; };
+  const auto& sc = r.header().scales;
+  const std::vector<double> y = values("profiles/y");
+  const std::size_t bins = y.size();
+  const auto rows = data_rows(dir_ / "profiles.csv", "panel,series,x,y,y_err");
+  ASSERT_EQ(rows.size(), 3 * bins);
+  const char* fields[] = {"Ux", "T", "nu"};
+  const double scales[] = {sc.velocity, sc.temperature, 1.0};
+  for (int p = 0; p < 3; ++p) {
+    const std::vector<double> v = values(std::string("profiles/") + fields[p]);
+    const std::vector<double> e = values(std::string("profiles/") + fields[p] + "_err");
+    for (std::size_t b = 0; b < bins; ++b) {
+      const auto& row = rows[p * bins + b];
+      ASSERT_EQ(row.size(), 5u);
+      EXPECT_EQ(row[0], std::to_string(p + 1));
+      EXPECT_NEAR(number(row[2]), y[b] / sc.width, 1e-9);
+      EXPECT_NEAR(number(row[3]), v[b] / scales[p], 1e-9 * std::fabs(v[b] / scales[p]) + 1e-12);
+      EXPECT_NEAR(number(row[4]), e[b] / scales[p], 1e-9 * std::fabs(e[b] / scales[p]) + 1e-12);
+    }
+  }
+  // g(x) of bins 2 and 5 with the counting error, then the reference g = 1.
+  const std::vector<double> dx = values("pair_correlation/dx");
+  const std::vector<double> g = values("pair_correlation/g");
+  const std::vector<double> ge = values("pair_correlation/g_err");
+  const auto gx = data_rows(dir_ / "gx.csv", "panel,series,x,y,y_err");
+  ASSERT_EQ(gx.size(), 2 + 2 * dx.size());
+  EXPECT_EQ(gx[0][1], "uncorrelated (g = 1)");
+  int checked = 0;
+  for (std::size_t k = 0; k < 2; ++k)
+    for (std::size_t i = 0; i < dx.size(); ++i) {
+      const auto& row = gx[2 + k * dx.size() + i];
+      const std::size_t bin = k == 0 ? 1 : 4;  // 0-based rows of bins 2 and 5
+      EXPECT_EQ(row[1], k == 0 ? "bin 2" : "bin 5");
+      EXPECT_NEAR(number(row[2]), dx[i], 1e-12);
+      const double want = g[bin * dx.size() + i], err = ge[bin * dx.size() + i];
+      if (std::isfinite(want)) {
+        EXPECT_NEAR(number(row[3]), want, 1e-9 * std::fabs(want) + 1e-12);
+        EXPECT_NEAR(number(row[4]), err, 1e-9 * std::fabs(err) + 1e-12);
+        ++checked;
+      } else {
+        EXPECT_EQ(row[3], "");
+      }
+    }
+  EXPECT_GT(checked, 10);
 }
 
 namespace {
@@ -168,12 +269,14 @@ class Figures : public ::testing::Test {
     return read_json(dir_ / "out" / "figures" / "figures.json");
   }
 
-  // Every panel listed exists as a 400x300 PNG; returns their file names.
+  // Every panel listed exists as a 400x300 PNG with its data file; returns their file names.
   std::set<std::string> check_panels(const json& index) {
     std::set<std::string> files;
     for (const json& p : index.at("panels")) {
       const std::string f = p.at("file");
       files.insert(f);
+      EXPECT_EQ(p.at("data"), fs::path(f).replace_extension(".csv").string());
+      EXPECT_TRUE(fs::exists(dir_ / "out" / "figures" / p.at("data").get<std::string>())) << f;
       const gpf::render::Image im = gpf::render::read_png(dir_ / "out" / "figures" / f);
       EXPECT_EQ(im.width, 400) << f;
       EXPECT_EQ(im.height, 300) << f;
@@ -237,6 +340,29 @@ TEST_F(Figures, UnfinishedPointsAreListedAndBadDirectoriesRefused) {
   EXPECT_NE(nodir.err.find("nowhere/index.json: no such file"), std::string::npos) << nodir.err;
   EXPECT_EQ(std::count(nodir.err.begin(), nodir.err.end(), '\n'), 1) << nodir.err;
   EXPECT_FALSE(fs::exists(dir_ / "nowhere"));
+}
+
+TEST_F(Figures, PanelsAsSvgOrPdfByTheFormatOption) {
+  std::ofstream(dir_ / "s.toml") << base_scene(0.5)
+                                 << "[sweep]\n\"collisions.beta_w\" = [0.1, 0.5]\n";
+  ASSERT_EQ(gpf("sweep s.toml --out out --quiet").status, 0);
+  for (const char* format : {"svg", "pdf"}) {
+    const Outcome f = gpf(std::string("figures out --size 400x300 --quiet --format ") + format +
+                          " --out " + format);
+    ASSERT_EQ(f.status, 0) << f.err;
+    const json index = read_json(dir_ / format / "figures.json");
+    ASSERT_EQ(index.at("panels").size(), 1u);
+    const std::string file = index.at("panels")[0].at("file");
+    EXPECT_EQ(file, std::string("fig4-inset-ux-bin1.") + format);
+    const std::string text = gpf_test::read_text(dir_ / format / file);
+    EXPECT_EQ(text.rfind(std::string(format) == "svg" ? "<?xml" : "%PDF-", 0), 0u) << file;
+    EXPECT_TRUE(fs::exists(dir_ / format / "fig4-inset-ux-bin1.csv"));
+  }
+  const Outcome bad = gpf("figures out --format jpg --out bad");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--format 'jpg' is not one of png, svg, pdf"), std::string::npos)
+      << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
 }
 
 TEST_F(Figures, OtherSweepsGetGenericPanels) {

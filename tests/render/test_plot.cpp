@@ -1,14 +1,27 @@
-// Plot panels: tick values, axis ranges and mappings (pure), and drawn panels whose curves and
-// heatmap cells must land on the pixels the layout's mapping predicts.
+// Plot panels: tick values, axis ranges and mappings (pure), drawn panels whose curves and
+// heatmap cells must land on the pixels the layout's mapping predicts, legends off the data,
+// type that grows with the image, and figure files: SVG (well-formed XML with one path per
+// series and one text group per label), PDF, CSV, and the extensions allowed.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "render/output/png_writer.hpp"
+#include "render/plot/figure_file.hpp"
 #include "render/plot/plot.hpp"
+#include "render/plot/plot_draw.hpp"
+
+#include "plot_test_support.hpp"
 
 using namespace gpf::render;
 using gpf::CameraKind;
@@ -159,24 +172,10 @@ PlotSpec fixed_spec(const std::string& title) {
   return spec;
 }
 
-struct Drawn {
-  Image image;
-  PlotLayout layout;
-};
+using gpf_test::Drawn;
 
-bool draw(const PlotSpec& spec, Drawn& out, std::string& why, int w = 480, int h = 360) {
-  try {
-    out.image = render_plot(spec, w, h);
-    // To look at the panels: GPF_TEST_PLOT_DIR=/tmp/x build/test_render --gtest_filter='Plot*'
-    if (const char* dir = std::getenv("GPF_TEST_PLOT_DIR"))
-      write_png(std::filesystem::path(dir) / (spec.title + ".png"), out.image);
-    Font font(kDefaultFontPath);
-    out.layout = layout_plot(spec, {0, 0, w, h}, font);
-    return true;
-  } catch (const GlError& e) {
-    why = e.what();
-    return false;
-  }
+Drawn draw(const PlotSpec& spec, int w = 480, int h = 360) {
+  return gpf_test::draw(spec, w, h);
 }
 
 Rgba8 pixel(const Image& im, double x, double y) {
@@ -199,9 +198,7 @@ TEST(PlotDraw, CurvesLandOnTheMappedPixels) {
   diag.line_px = 3;
   spec.series = {flat, diag};
   spec.legend = LegendPosition::none;
-  Drawn d;
-  std::string why;
-  if (!draw(spec, d, why)) GTEST_SKIP() << why;
+  const Drawn d = draw(spec);
   const PlotLayout& L = d.layout;
   const double row = L.y.to_pixel(5);
   for (double xv : {1.0, 3.0, 7.0, 9.0}) {
@@ -236,9 +233,7 @@ TEST(PlotDraw, DashedLinesHaveGapsInTheirPattern) {
   s.line_px = 3;
   s.dash_px = 16;
   spec.series = {s};
-  Drawn d;
-  std::string why;
-  if (!draw(spec, d, why)) GTEST_SKIP() << why;
+  const Drawn d = draw(spec);
   const double row = d.layout.y.to_pixel(5);
   int red = 0, white = 0;
   const int x0 = d.layout.frame.x + 10, x1 = d.layout.frame.x + d.layout.frame.width - 10;
@@ -267,9 +262,7 @@ TEST(PlotDraw, LogAxisMarkersAndErrorBars) {
   s.marker = Marker::square;
   s.marker_px = 12;
   spec.series = {s};
-  Drawn d;
-  std::string why;
-  if (!draw(spec, d, why)) GTEST_SKIP() << why;
+  const Drawn d = draw(spec);
   const PlotLayout& L = d.layout;
   const double cx = L.x.to_pixel(5), cy = L.y.to_pixel(10);
   // y = 10 is half way up a log axis from 1 to 100.
@@ -291,29 +284,22 @@ TEST(PlotDraw, OverlayPanelIsTranslucentOverTheFrame) {
   s.y = {5, 5};
   s.colour = {255, 255, 0, 255};
   spec.series = {s};
-  std::unique_ptr<GlContext> ctx;
-  try {
-    ctx = GlContext::create(GlBackend::automatic, 400, 300);
-  } catch (const GlError& e) {
-    GTEST_SKIP() << e.what();
-  }
-  Font font(kDefaultFontPath);
+  PlotFont font;
   const Viewport panel{150, 80, 240, 200};
   const PlotLayout L = layout_plot(spec, panel, font);
-  Image image;
-  {
-    PlotPass pass(*ctx);
-    ctx->clear({0, 0, 255, 255});
-    pass.draw(spec, L);
-    ctx->read_pixels(image);
-  }
-  draw_plot_text(image, font, spec, L);
+  Image image(400, 300);
+  for (std::size_t i = 0; i < image.rgba.size(); i += 4)
+    image.rgba[i + 2] = 255, image.rgba[i + 3] = 255;
+  draw_over_image(image, panel, [&](cairo_t* cr) { draw_plot(cr, spec, L, font); });
   // Outside the panel: untouched blue. Inside, in the frame away from the curve: the dark
   // background at alpha 170/255 over blue, i.e. blue ~ 255 * 85/255 + 20 * 170/255 = 98.
   EXPECT_EQ(image.at(20, 20), (Rgba8{0, 0, 255, 255}));
+  EXPECT_EQ(image.at(panel.x - 1, panel.y + 10), (Rgba8{0, 0, 255, 255}));
+  EXPECT_EQ(image.at(panel.x + 10, panel.y + panel.height), (Rgba8{0, 0, 255, 255}));
   const Rgba8 c = pixel(image, L.frame.x + 5, L.frame.y + L.frame.height - 8);
   EXPECT_NEAR(c.b, 98, 4);
   EXPECT_LT(c.r, 20);
+  EXPECT_EQ(c.a, 255);
   EXPECT_TRUE(near(pixel(image, L.x.to_pixel(5), L.y.to_pixel(5)), {255, 255, 0, 255}, 10));
 }
 
@@ -326,9 +312,7 @@ TEST(PlotDraw, StepHistogramRunsFlatOverEachBin) {
   h.colour = kRed;
   h.line_px = 3;
   spec.series = {h};
-  Drawn d;
-  std::string why;
-  if (!draw(spec, d, why)) GTEST_SKIP() << why;
+  const Drawn d = draw(spec);
   const PlotLayout& L = d.layout;
   const auto at = [&](double x, double y) {
     return pixel(d.image, L.x.to_pixel(x), L.y.to_pixel(y));
@@ -348,7 +332,7 @@ TEST(PlotDraw, LongTitlesShrinkOrAreCutToTheirPanel) {
   ASSERT_EQ(panels.size(), 2u);
   EXPECT_EQ(panels[1].x, 480);
   EXPECT_EQ(panels[1].width, 480);
-  Font font(kDefaultFontPath);
+  PlotFont font;
   // Dark pixels in the title band of the left panel, and in the right panel's band left of its
   // own short title (where a spilled left title would land). Both panels have the same layout.
   const auto bands = [&](const std::string& title, int& left, int& right) {
@@ -366,11 +350,7 @@ TEST(PlotDraw, LongTitlesShrinkOrAreCutToTheirPanel) {
     }
   };
   int left = 0, right = 0;
-  try {
-    bands(std::string(50, 'W'), left, right);  // fits at a smaller size
-  } catch (const GlError& e) {
-    GTEST_SKIP() << e.what();
-  }
+  bands(std::string(50, 'W'), left, right);  // fits at a smaller size
   EXPECT_GT(left, 50);
   EXPECT_EQ(right, 0);
   bands(std::string(400, 'W'), left, right);  // too long even at 6 px: cut
@@ -396,13 +376,8 @@ TEST(PlotDraw, DegenerateDataStillGivesAFramedPanel) {
   const AxisRange x = axis_range(Axis{}, {empty}, false);
   EXPECT_DOUBLE_EQ(x.lo, -1);
   EXPECT_DOUBLE_EQ(x.hi, 1);
-  Image im;
-  try {
-    im = render_plot(spec, 400, 300);
-  } catch (const GlError& e) {
-    GTEST_SKIP() << e.what();
-  }
-  Font font(kDefaultFontPath);
+  const Image im = render_plot(spec, 400, 300);
+  PlotFont font;
   const PlotLayout L = layout_plot(spec, {0, 0, 400, 300}, font);
   EXPECT_GT(L.frame.width, 200);
   EXPECT_GT(L.frame.height, 150);
@@ -420,9 +395,7 @@ TEST(PlotDraw, HeatmapCellsFillTheirRectanglesAndMissingCellsLeaveTheFill) {
   h.lo = 0, h.hi = 1;
   h.colorbar = "v";
   spec.image = h;
-  Drawn d;
-  std::string why;
-  if (!draw(spec, d, why, 400, 400)) GTEST_SKIP() << why;
+  const Drawn d = draw(spec, 400, 400);
   const PlotLayout& lay = d.layout;
   const Colormap& map = Colormap::viridis();
   const auto at = [&](double x, double y) {
@@ -441,4 +414,480 @@ TEST(PlotDraw, HeatmapCellsFillTheirRectanglesAndMissingCellsLeaveTheFill) {
   // The colour bar: viridis' ends at its ends.
   const int by = lay.colorbar.y + lay.colorbar.height / 2;
   EXPECT_TRUE(same(d.image.at(lay.colorbar.x, by), to_rgba8(map.at(0.5 / lay.colorbar.width))));
+}
+
+// --- legends off the data ------------------------------------------------------------------------
+
+namespace {
+
+// Whether anything of the drawn data comes within `clear` pixels of rectangle r: points along
+// every line (every 0.25 px, by half the line's width), markers (by their radius), error bars
+// and their caps, and the heatmap's box. Independent of the layout's own bookkeeping: it walks
+// the series as draw_plot draws them.
+bool data_touches(const PlotSpec& spec, const PlotLayout& L, const Viewport& r, double clear) {
+  const auto near_rect = [&](double x, double y, double reach) {
+    return x >= r.x - clear - reach && x <= r.x + r.width + clear + reach &&
+           y >= r.y - clear - reach && y <= r.y + r.height + clear + reach;
+  };
+  const auto walk = [&](double x0, double y0, double x1, double y1, double reach) {
+    if (!std::isfinite(x0 + y0 + x1 + y1)) return false;
+    const int n = 1 + static_cast<int>(4 * std::hypot(x1 - x0, y1 - y0));
+    for (int k = 0; k <= n; ++k) {
+      const double t = double(k) / n;
+      if (near_rect(x0 + t * (x1 - x0), y0 + t * (y1 - y0), reach)) return true;
+    }
+    return false;
+  };
+  if (spec.image && r.x < L.frame.x + L.frame.width + clear && L.frame.x < r.x + r.width + clear &&
+      r.y < L.frame.y + L.frame.height + clear && L.frame.y < r.y + r.height + clear)
+    return true;
+  for (const Series& s : spec.series) {
+    std::vector<std::array<double, 2>> pts;
+    for (std::size_t i = 0; i < s.y.size(); ++i) {
+      if (s.steps) {
+        if (i + 1 >= s.x.size()) break;
+        pts.push_back({L.x.to_pixel(s.x[i]), L.y.to_pixel(s.y[i])});
+        pts.push_back({L.x.to_pixel(s.x[i + 1]), L.y.to_pixel(s.y[i])});
+      } else {
+        pts.push_back({L.x.to_pixel(s.x[i]), L.y.to_pixel(s.y[i])});
+      }
+    }
+    if (s.line != LineStyle::none)
+      for (std::size_t i = 1; i < pts.size(); ++i)
+        if (walk(pts[i - 1][0], pts[i - 1][1], pts[i][0], pts[i][1], 0.5 * s.line_px)) return true;
+    for (std::size_t i = 0; i < s.y.size() && i < s.x.size(); ++i) {
+      const double x = L.x.to_pixel(s.x[i]), y = L.y.to_pixel(s.y[i]);
+      if (!std::isfinite(x + y)) continue;
+      if (s.marker != Marker::none && near_rect(x, y, 0.5 * s.marker_px)) return true;
+      if (i < s.y_err.size() && s.y_err[i] > 0) {
+        const double cap = 0.5 * std::max(s.marker_px, 4.0 * s.line_px);
+        double lo = L.y.to_pixel(s.y[i] - s.y_err[i]);
+        if (!std::isfinite(lo)) lo = L.frame.y + L.frame.height;
+        const double hi = L.y.to_pixel(s.y[i] + s.y_err[i]);
+        if (walk(x, lo, x, hi, cap)) return true;
+      }
+    }
+  }
+  return false;
+}
+
+Series line_through(std::vector<double> x, std::vector<double> y, const std::string& label,
+                    int index) {
+  Series s = paper_series(index, 600);
+  s.x = std::move(x);
+  s.y = std::move(y);
+  s.label = label;
+  return s;
+}
+
+}  // namespace
+
+TEST(PlotLegend, AutomaticLegendsNeverCoverData) {
+  PlotFont font;
+  std::vector<PlotSpec> cases;
+  {
+    // Data only low down: the legend finds an empty upper corner inside the box.
+    PlotSpec p;
+    p.style = PlotStyle::paper(600);
+    p.title = "low";
+    std::vector<double> x, y;
+    for (int i = 0; i <= 40; ++i) x.push_back(i), y.push_back(std::exp(-i / 8.0));
+    p.series = {line_through(x, y, "exp(-x/8)", 0)};
+    cases.push_back(p);
+  }
+  {
+    // An X through every corner: no corner is free, so the legend goes outside.
+    PlotSpec p;
+    p.style = PlotStyle::paper(600);
+    p.title = "cross";
+    p.series = {line_through({0, 10}, {0, 10}, "rising", 0),
+                line_through({0, 10}, {10, 0}, "falling", 1)};
+    cases.push_back(p);
+  }
+  {
+    // Power-law tails on log-log with markers and long legend texts, as in gpf plot --what
+    // tails: points reach into the top left and bottom right, lines across.
+    PlotSpec p;
+    p.style = PlotStyle::paper(600);
+    p.title = "tails";
+    p.x = {"|u_x|/σ_x", AxisScale::log10, 0.3, 8.0, 5};
+    p.y = {"P(u_x)/P(0)", AxisScale::log10, 1e-6, 3.0, 5};
+    for (int k = 0; k < 4; ++k) {
+      Series s = paper_series(k, 600);
+      s.line = LineStyle::none;
+      s.label = "bin " + std::to_string(k + 1) + ", u_x > 0: \u03b1 = 3.1" + std::to_string(k) +
+                " \u00b1 0.05";
+      for (double u = 0.35; u < 8; u *= 1.12) {
+        s.x.push_back(u);
+        s.y.push_back(std::min(1.0, std::pow(u, -(2.5 + 0.4 * k))));
+      }
+      p.series.push_back(s);
+    }
+    cases.push_back(p);
+  }
+  {
+    // Error bars that reach into the upper corners.
+    PlotSpec p;
+    p.style = PlotStyle::paper(600);
+    p.title = "bars";
+    Series s = line_through({0, 1, 2, 3, 4, 5, 6, 7, 8}, {5, 4, 3, 2, 1, 2, 3, 4, 5}, "v", 2);
+    s.y_err = {4, 1, 1, 1, 1, 1, 1, 1, 4};
+    p.series = {s};
+    cases.push_back(p);
+  }
+  {
+    // A heatmap fills the box: the legend goes outside.
+    PlotSpec p;
+    p.style = PlotStyle::paper(600);
+    p.title = "image";
+    Heatmap h;
+    h.columns = h.rows = 4;
+    h.values.assign(16, 0.5);
+    h.colorbar = "v";
+    p.image = h;
+    p.series = {line_through({0.2, 0.8}, {0.2, 0.8}, "phase speed c = 1.23 \u00b1 0.04", 1)};
+    cases.push_back(p);
+  }
+  for (const PlotSpec& spec : cases)
+    for (auto [w, h] : {std::pair{800, 600}, {480, 360}, {1600, 1200}}) {
+      const PlotLayout L = layout_plot(spec, {0, 0, w, h}, font);
+      ASSERT_GT(L.legend.width, 0) << spec.title;
+      EXPECT_FALSE(data_touches(spec, L, L.legend, 1.0)) << spec.title << " at " << w << "x" << h;
+      // Inside the panel, and off the box when it is outside.
+      EXPECT_GE(L.legend.x, 0);
+      EXPECT_LE(L.legend.x + L.legend.width, w) << spec.title;
+      EXPECT_GE(L.legend.y, 0);
+      EXPECT_LE(L.legend.y + L.legend.height, h) << spec.title;
+      if (L.legend_outside) {
+        const bool apart =
+            L.legend.x >= L.frame.x + L.frame.width || L.legend.y + L.legend.height <= L.frame.y;
+        EXPECT_TRUE(apart) << spec.title;
+      }
+      if (spec.title == "low") {
+        EXPECT_FALSE(L.legend_outside) << w;
+      }
+      if (spec.title == "cross" || spec.title == "image") {
+        EXPECT_TRUE(L.legend_outside) << spec.title << " " << w;
+      }
+    }
+}
+
+// --- type sized with the image
+// ---------------------------------------------------------------------
+
+namespace {
+
+// Rows of the band under the axes box that hold ink of the x tick labels (dark on white).
+int x_label_ink_rows(const Image& im, const PlotLayout& L, int tick_px) {
+  int rows = 0;
+  const int y0 = L.frame.y + L.frame.height + 1;
+  for (int y = y0; y < std::min(im.height, y0 + 2 * tick_px); ++y) {
+    bool ink = false;
+    for (int x = L.frame.x; x < L.frame.x + L.frame.width && !ink; ++x) ink = im.at(x, y).r < 128;
+    rows += ink;
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST(PlotText, TypeGrowsWithTheImageAndNeverFallsBelowItsFloor) {
+  // Movie frames: a fraction of the frame's height, with a floor for small frames.
+  EXPECT_EQ(PlotStyle::overlay(360).tick_px, kOverlayMinTextPx);
+  EXPECT_EQ(PlotStyle::overlay(1080).tick_px, std::lround(1080 * kOverlayTextFraction));
+  EXPECT_EQ(PlotStyle::overlay(2160).tick_px, std::lround(2160 * kOverlayTextFraction));
+  EXPECT_GE(PlotStyle::overlay(100).legend_px, PlotStyle::overlay(100).min_legend_px);
+  EXPECT_GE(PlotStyle::paper(100).tick_px, 9);
+  // Drawn: the x tick labels' ink is as tall as their type (digits: 0.73 em), 4 times taller
+  // in an image 4 times as tall.
+  PlotSpec spec = fixed_spec("");
+  spec.x.label.clear();
+  int small = 0, large = 0;
+  for (int h : {300, 1200}) {
+    spec.style = PlotStyle::paper(h);
+    PlotFont font;
+    const Image im = render_plot(spec, h * 4 / 3, h);
+    const PlotLayout L = layout_plot(spec, {0, 0, h * 4 / 3, h}, font);
+    const int rows = x_label_ink_rows(im, L, spec.style.tick_px);
+    EXPECT_NEAR(rows, 0.73 * spec.style.tick_px, 0.15 * spec.style.tick_px + 1) << h;
+    (h == 300 ? small : large) = rows;
+  }
+  EXPECT_NEAR(double(large) / small, 4.0, 0.6);
+}
+
+// --- figure files: SVG, PDF, CSV
+// -------------------------------------------------------------------
+
+namespace {
+
+// Whether text is well-formed XML as cairo writes it: a declaration, then elements whose start
+// and end tags nest and match, attributes quoted, '&' only in entities, one root.
+bool well_formed_xml(const std::string& text, std::string& why) {
+  std::vector<std::string> open;
+  std::size_t i = 0, roots = 0;
+  const auto fail = [&](const std::string& w) {
+    why = w + " at byte " + std::to_string(i);
+    return false;
+  };
+  while (i < text.size()) {
+    if (text[i] != '<') {
+      if (text[i] == '&') {
+        const std::size_t semi = text.find(';', i);
+        if (semi == std::string::npos || semi - i > 8) return fail("bare &");
+      } else if (open.empty() && !std::isspace(static_cast<unsigned char>(text[i]))) {
+        return fail("text outside the root");
+      }
+      ++i;
+      continue;
+    }
+    if (text.compare(i, 5, "<?xml") == 0 || text.compare(i, 2, "<?") == 0) {
+      const std::size_t e = text.find("?>", i);
+      if (e == std::string::npos) return fail("unclosed declaration");
+      i = e + 2;
+      continue;
+    }
+    if (text.compare(i, 4, "<!--") == 0) {
+      const std::size_t e = text.find("-->", i);
+      if (e == std::string::npos) return fail("unclosed comment");
+      i = e + 3;
+      continue;
+    }
+    const bool closing = text.compare(i, 2, "</") == 0;
+    std::size_t j = i + (closing ? 2 : 1);
+    const std::size_t name_start = j;
+    while (j < text.size() && (std::isalnum(static_cast<unsigned char>(text[j])) ||
+                               text[j] == ':' || text[j] == '-' || text[j] == '_'))
+      ++j;
+    const std::string name = text.substr(name_start, j - name_start);
+    if (name.empty()) return fail("tag without a name");
+    // Attributes: name="value" (or 'value'), until > or />.
+    bool empty = false;
+    for (;;) {
+      while (j < text.size() && std::isspace(static_cast<unsigned char>(text[j]))) ++j;
+      if (j >= text.size()) return fail("unclosed tag " + name);
+      if (text[j] == '>') {
+        ++j;
+        break;
+      }
+      if (text.compare(j, 2, "/>") == 0 && !closing) {
+        empty = true;
+        j += 2;
+        break;
+      }
+      if (closing) return fail("attribute in an end tag");
+      const std::size_t eq = text.find('=', j);
+      if (eq == std::string::npos || eq + 1 >= text.size()) return fail("attribute without =");
+      const char q = text[eq + 1];
+      if (q != '"' && q != '\'') return fail("unquoted attribute in " + name);
+      const std::size_t end = text.find(q, eq + 2);
+      if (end == std::string::npos) return fail("unclosed attribute in " + name);
+      if (text.substr(eq + 2, end - eq - 2).find('<') != std::string::npos)
+        return fail("< in an attribute");
+      j = end + 1;
+    }
+    if (closing) {
+      if (open.empty() || open.back() != name) return fail("</" + name + "> closes nothing");
+      open.pop_back();
+    } else if (!empty) {
+      if (open.empty()) ++roots;
+      open.push_back(name);
+    } else if (open.empty()) {
+      ++roots;
+    }
+    i = j;
+  }
+  if (!open.empty()) return fail("<" + open.back() + "> never closed");
+  if (roots != 1) return fail("not one root element");
+  return true;
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// Three solid lines of distinct widths, plain axis labels, no title or legend: every label is
+// one run of text.
+Figure three_lines() {
+  PlotSpec spec = fixed_spec("");
+  spec.x.label = "x";
+  spec.y.label = "y";
+  spec.legend = LegendPosition::none;
+  for (int k = 0; k < 3; ++k) {
+    Series s;
+    s.label = "line " + std::to_string(k);
+    s.colour = series_colour(k);
+    s.line_px = 3.5 + k;
+    for (int i = 0; i <= 10; ++i) s.x.push_back(i), s.y.push_back(1 + k + 0.5 * std::sin(i + k));
+    spec.series.push_back(s);
+  }
+  return {{spec}, {{0, 0, 480, 360}}, 480, 360, "test: three lines"};
+}
+
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The data rows of a CSV (after the comments and the header), split at commas (no quotes in
+// these tests).
+std::vector<std::vector<std::string>> csv_rows(const std::string& text, std::string* header) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  std::string line;
+  bool seen_header = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("#", 0) == 0) continue;
+    if (!seen_header) {
+      if (header) *header = line;
+      seen_header = true;
+      continue;
+    }
+    std::vector<std::string> fields;
+    std::size_t start = 0;
+    for (std::size_t c = line.find(',');; c = line.find(',', start)) {
+      fields.push_back(line.substr(start, c == std::string::npos ? std::string::npos : c - start));
+      if (c == std::string::npos) break;
+      start = c + 1;
+    }
+    rows.push_back(fields);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST(FigureFile, SvgIsWellFormedWithOnePathPerSeriesAndOneTextRunPerLabel) {
+  const Figure fig = three_lines();
+  const std::string svg = vector_figure(fig, FigureFormat::svg);
+  std::string why;
+  EXPECT_TRUE(well_formed_xml(svg, why)) << why;
+  EXPECT_TRUE(well_formed_xml("<?xml version=\"1.0\"?><a><b x=\"1\"/></a>", why)) << why;
+  EXPECT_FALSE(well_formed_xml("<a><b></a></b>", why));  // the checker checks
+  EXPECT_FALSE(well_formed_xml("<a x=1></a>", why));
+  // The page: 480 x 360 pixels at 0.75 pt.
+  EXPECT_NE(svg.find("width=\"360pt\" height=\"270pt\""), std::string::npos) << svg.substr(0, 300);
+  // Each series is one stroked path of its own width.
+  for (int k = 0; k < 3; ++k)
+    EXPECT_EQ(count(svg, "stroke-width:" + fmt::format("{:g}", 3.5 + k) + ";"), 1u) << k;
+  // One group of glyphs per label: the tick labels of both axes and the two axis labels.
+  PlotFont font;
+  const PlotLayout L = layout_plot(fig.specs[0], fig.panels[0], font);
+  EXPECT_GE(L.x_ticks.labels.size(), 3u);
+  EXPECT_GE(L.y_ticks.labels.size(), 3u);
+  EXPECT_EQ(count(svg, "<g style=\"fill:"), L.x_ticks.labels.size() + L.y_ticks.labels.size() + 2);
+}
+
+TEST(FigureFile, PdfIsAPdfAndEveryFormatHasItsDataBeside) {
+  const Figure fig = three_lines();
+  const std::string pdf = vector_figure(fig, FigureFormat::pdf);  // throws on a cairo error
+  EXPECT_EQ(pdf.rfind("%PDF-", 0), 0u);
+  EXPECT_NE(pdf.find("%%EOF", pdf.size() - 16), std::string::npos);
+  EXPECT_NE(pdf.find("/MediaBox [ 0 0 360 270 ]"), std::string::npos);
+  EXPECT_THROW(vector_figure(fig, FigureFormat::png), std::invalid_argument);
+
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("gpf-figure-file-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  for (const char* name : {"f.png", "f.SVG", "f.pdf"}) {
+    const auto path = dir / name;
+    write_figure(path, fig);
+    ASSERT_TRUE(std::filesystem::exists(path)) << name;
+    EXPECT_EQ(read_file(data_path(path)), plot_csv(fig)) << name;
+  }
+  EXPECT_EQ(read_png(dir / "f.png").width, 480);
+  EXPECT_EQ(read_file(dir / "f.SVG").rfind("<?xml", 0), 0u);
+  EXPECT_EQ(read_file(dir / "f.pdf").rfind("%PDF-", 0), 0u);
+  // Any other extension: refused before anything is written.
+  for (const char* name : {"g.jpg", "g", "g.svgz", "g.png.bak"}) {
+    try {
+      write_figure(dir / name, fig);
+      ADD_FAILURE() << name << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(".png, .svg, .pdf"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir / name)) << name;
+    EXPECT_FALSE(std::filesystem::exists(data_path(dir / name))) << name;
+  }
+  EXPECT_EQ(figure_format("a/b.Pdf"), FigureFormat::pdf);
+  EXPECT_FALSE(figure_format("a/b.tiff").has_value());
+  std::filesystem::remove_all(dir);
+}
+
+TEST(FigureFile, CsvHoldsEveryPlottedPointWithItsUnits) {
+  Figure fig = three_lines();
+  PlotSpec& a = fig.specs[0];
+  a.title = "first, panel";
+  a.x.label = "t  [\u221a(d/g)]";
+  a.series[0].y[3] = std::nan("");  // a gap
+  a.series[1].y_err.assign(a.series[1].y.size(), 0.25);
+  Series casing = a.series[2];  // a drawing aid: neither label nor name
+  casing.label.clear();
+  a.series.push_back(casing);
+  Series ref;  // named, unlabelled
+  ref.name = "reference";
+  ref.x = {0, 10};
+  ref.y = {2, 2};
+  a.series.push_back(ref);
+  PlotSpec b = fixed_spec("second");
+  Series hist;
+  hist.label = "histogram";
+  hist.steps = true;
+  hist.x = {0, 2, 4};
+  hist.y = {1, 3};
+  b.series = {hist};
+  Heatmap h;
+  h.columns = 2, h.rows = 1;
+  h.values = {0.5, std::nan("")};
+  h.x0 = 0, h.x1 = 4, h.y0 = 0, h.y1 = 2;
+  h.colorbar = "area fraction \u03bd";
+  b.image = h;
+  fig.specs.push_back(b);
+  fig.panels.push_back({0, 0, 480, 360});
+  const PlotSpec& first = fig.specs[0];
+  const std::string csv = plot_csv(fig);
+  EXPECT_EQ(csv.rfind("# test: three lines\n", 0), 0u) << csv;
+  EXPECT_NE(csv.find("# panel 1 \"first, panel\": x = t [\u221a(d/g)], y = y [1]\n"),
+            std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find("# panel 2 \"second\": x = x [1], y = P(u_x) [1], value = area fraction "
+                     "\u03bd [1]\n"),
+            std::string::npos)
+      << csv;
+  std::string header;
+  const auto rows = csv_rows(csv, &header);
+  EXPECT_EQ(header, "panel,series,x,y,y_err,value");
+  // 3 x 11 points, the reference's 2, the histogram's 2 bins, one image cell (NaN left out).
+  ASSERT_EQ(rows.size(), 33u + 2u + 2u + 1u);
+  for (const auto& r : rows) ASSERT_EQ(r.size(), 6u);
+  for (std::size_t k = 0; k < 3; ++k)
+    for (std::size_t i = 0; i <= 10; ++i) {
+      const auto& r = rows[k * 11 + i];
+      EXPECT_EQ(r[0], "1");
+      EXPECT_EQ(r[1], "line " + std::to_string(k));
+      EXPECT_DOUBLE_EQ(std::stod(r[2]), first.series[k].x[i]);
+      if (k == 0 && i == 3) {
+        EXPECT_EQ(r[3], "");  // NaN: empty
+      } else {
+        EXPECT_NEAR(std::stod(r[3]), first.series[k].y[i], 1e-9);
+      }
+      EXPECT_EQ(r[4], k == 1 ? "0.25" : "");
+    }
+  EXPECT_EQ(rows[33][1], "reference");
+  EXPECT_EQ(rows[35][0], "2");
+  EXPECT_EQ(rows[35][1], "histogram");
+  EXPECT_EQ(rows[35][2], "1");  // bin centres
+  EXPECT_EQ(rows[36][2], "3");
+  EXPECT_EQ(rows[36][3], "3");
+  const auto& cell = rows[37];
+  EXPECT_EQ(cell[1], "area fraction \u03bd");
+  EXPECT_EQ(cell[2], "1");  // the first cell's centre
+  EXPECT_EQ(cell[3], "1");
+  EXPECT_EQ(cell[5], "0.5");
+  // A label with a comma is quoted.
+  fig.specs[0].series[0].label = "a, b";
+  EXPECT_NE(plot_csv(fig).find("1,\"a, b\",0,"), std::string::npos);
 }

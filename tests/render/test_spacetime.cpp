@@ -2,7 +2,10 @@
 // and the image's colours; and the overlay window's statistics and panel placement.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <numbers>
 #include <random>
@@ -13,6 +16,7 @@
 #include "render/frame/spacetime.hpp"
 #include "render/frame/text.hpp"
 #include "render/frame/window_stats.hpp"
+#include "render/output/png_writer.hpp"
 #include "render/plot/overlay.hpp"
 
 using namespace gpf::render;
@@ -258,7 +262,7 @@ TEST(Panels, ARenderedPanelCoversItsViewportAndNothingElse) {
   OverlayOptions oo;
   oo.panels = {p};
   oo.length = 30, oo.width = 6;
-  OverlayPainter painter(r->context(), oo);
+  OverlayPainter painter(oo);
   WindowOptions wo;
   wo.bins = 6;
   WindowStats w(wo);
@@ -283,4 +287,81 @@ TEST(Panels, ARenderedPanelCoversItsViewportAndNothingElse) {
   EXPECT_EQ(changed_outside, 0u);
   // The background darkens every pixel that was not already near black.
   EXPECT_GT(changed_inside, inside / 2);
+}
+
+namespace {
+
+// The tallest run of consecutive rows holding light text (the panels' type is light grey on
+// their dark background) within the top `band` rows of viewport v: the height of the title's
+// ink, ascenders to descenders.
+int title_ink_height(const Image& im, const Viewport& v, int band) {
+  int best = 0, run = 0;
+  for (int y = v.y; y < std::min(v.y + band, v.y + v.height); ++y) {
+    bool ink = false;
+    for (int x = v.x; x < v.x + v.width && !ink; ++x) {
+      const Rgba8 c = im.at(x, y);
+      ink = c.r > 170 && c.g > 170 && c.b > 170;
+    }
+    run = ink ? run + 1 : 0;
+    best = std::max(best, run);
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST(Panels, TypeInFourStackedPanelsIsSizedFromTheFrameWithAFloorAndIsDeterministic) {
+  // The four panels of scenes/plug-movie.toml in the side column, at 640x360 and at 1080p: the
+  // titles' ink is at least the floor's size at 360p and grows with the frame above it; the
+  // same frame drawn again is the same bytes.
+  std::vector<Panel> panels(4);
+  panels[0].kind = PanelKind::pdf_ux, panels[0].bins = {1, 9};
+  panels[1].kind = PanelKind::pdf_uy, panels[1].bins = {1, 9};
+  panels[2].kind = PanelKind::Ux;
+  panels[3].kind = PanelKind::T;
+  const Lattice l(0, 30, 6, 1.0);
+  std::vector<double> vx = l.vx, vy = l.vy;
+  for (std::size_t i = 0; i < vx.size(); ++i)
+    vx[i] += 0.3 * std::sin(1.7 * i), vy[i] += 0.3 * std::cos(2.3 * i);
+  const FrameState s{1, 30, 6, true, l.x, l.y, vx, vy};
+  int ink[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    FrameOptions o;
+    o.width = k == 0 ? 640 : 1920;
+    o.height = k == 0 ? 360 : 1080;
+    o.side_fraction = side_fraction(panels);
+    std::unique_ptr<FrameRenderer> r;
+    try {
+      r = std::make_unique<FrameRenderer>(o);
+    } catch (const GlError& e) {
+      GTEST_SKIP() << e.what();
+    }
+    OverlayOptions oo;
+    oo.panels = panels;
+    oo.length = 30, oo.width = 6;
+    OverlayPainter painter(oo);
+    WindowOptions wo;
+    wo.bins = 6;
+    wo.pdf_bins = {1, 9};
+    WindowStats w(wo);
+    w.add(s);
+    painter.set_window(&w);
+    const Image im = r->render(s, "t = 1", 0, &painter);
+    // Deterministic: the same frame again, also with a new painter, is the same pixels.
+    EXPECT_TRUE(r->render(s, "t = 1", 0, &painter).rgba == im.rgba);
+    OverlayPainter again(oo);
+    again.set_window(&w);
+    EXPECT_TRUE(r->render(s, "t = 1", 0, &again).rgba == im.rgba);
+    if (const char* dir = std::getenv("GPF_TEST_PLOT_DIR"))
+      write_png(std::filesystem::path(dir) / ("panels-" + std::to_string(o.height) + ".png"), im);
+    const PlotStyle style = PlotStyle::overlay(o.height);
+    for (const Viewport& v : painter.viewports()) {
+      const int h = title_ink_height(im, v, style.padding + style.title_px * 3 / 2);
+      // DejaVu's parentheses span about 1.1 em; a title cut away would leave no ink at all.
+      EXPECT_GE(h, style.title_px * 8 / 10) << o.height;
+      ink[k] = std::max(ink[k], h);
+    }
+  }
+  EXPECT_GE(PlotStyle::overlay(360).title_px, kOverlayMinTextPx);
+  EXPECT_GT(double(ink[1]) / ink[0], 1.6);
 }

@@ -13,7 +13,10 @@
 
 #include "render/output/png_writer.hpp"
 #include "render/plot/overlay.hpp"
+#include "render/plot/plot_draw.hpp"
 #include "render/plot/wave_plots.hpp"
+
+#include "plot_test_support.hpp"
 
 using namespace gpf::render;
 
@@ -21,24 +24,10 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-struct Drawn {
-  Image image;
-  PlotLayout layout;
-};
+using gpf_test::Drawn;
 
-bool draw(const PlotSpec& spec, Drawn& out, std::string& why, int w = 800, int h = 600) {
-  try {
-    out.image = render_plot(spec, w, h);
-    // To look at them: GPF_TEST_PLOT_DIR=/tmp/x build/test_render --gtest_filter='Wave*'
-    if (const char* dir = std::getenv("GPF_TEST_PLOT_DIR"))
-      write_png(std::filesystem::path(dir) / (spec.title + ".png"), out.image);
-    Font font(kDefaultFontPath);
-    out.layout = layout_plot(spec, {0, 0, w, h}, font);
-    return true;
-  } catch (const GlError& e) {
-    why = e.what();
-    return false;
-  }
+Drawn draw(const PlotSpec& spec, int w = 800, int h = 600) {
+  return gpf_test::draw(spec, w, h);
 }
 
 bool inside(const Viewport& v, int x, int y) {
@@ -123,9 +112,7 @@ TEST(WaveFrames, ATravellingWaveIsAnUprightStripeOnlyInTheWavesFrame) {
     fig.phase_speed_err = 0.01;
     PlotSpec spec = spacetime_plot(f, fig, 600);
     spec.series.clear();  // only the field here; the line is checked below
-    Drawn d;
-    std::string why;
-    if (!draw(spec, d, why)) GTEST_SKIP() << why;
+    const Drawn d = draw(spec);
     const PlotLayout& lay = d.layout;
     int rows_checked = 0;
     for (int y = lay.frame.y + 4; y < lay.frame.y + lay.frame.height - 4; y += 17) {
@@ -180,9 +167,7 @@ TEST(WaveFrames, ThePhaseSpeedLineHasTheSlopeOfTheFrameAndLandsWhereMapped) {
       EXPECT_NEAR(l.t1 - l.t0, tb - ta, 1e-9);
     }
 
-    Drawn d;
-    std::string why;
-    if (!draw(spacetime_plot(f, fig, 600), d, why)) GTEST_SKIP() << why;
+    const Drawn d = draw(spacetime_plot(f, fig, 600));
     const PlotLayout& lay = d.layout;
     // Every red pixel in the box (away from the legend) lies on the mapped line, to its half
     // width (1.1 px at this height) plus anti-aliasing and rounding: 3 px.
@@ -210,9 +195,7 @@ TEST(WavePlots, StructureFactorHasTheNoiseLevelAndTheModeWhereMapped) {
     s.push_back(n == 4 ? 50.0 : 0.8 + 0.1 * std::sin(n));
   }
   const PlotSpec spec = structure_plot(k, s, 3, "structure", 600);
-  Drawn d;
-  std::string why;
-  if (!draw(spec, d, why)) GTEST_SKIP() << why;
+  const Drawn d = draw(spec);
   ASSERT_EQ(d.image.width, 800);
   ASSERT_EQ(d.image.height, 600);
   const PlotLayout& lay = d.layout;
@@ -258,9 +241,7 @@ TEST(WavePlots, SpectrumIsInTheLabFrameWithTheSpeedLinesWhereMapped) {
   const PlotSpec spec = spectrum_plot(fig, 600);
   ASSERT_TRUE(spec.image.has_value());
   EXPECT_TRUE(spec.image->log10);
-  Drawn d;
-  std::string why;
-  if (!draw(spec, d, why)) GTEST_SKIP() << why;
+  const Drawn d = draw(spec);
   ASSERT_EQ(d.image.width, 800);
   ASSERT_EQ(d.image.height, 600);
   const PlotLayout& lay = d.layout;

@@ -103,11 +103,7 @@ TEST(WavePictures, SpacetimePngOfTheRunHasItsSizeAndTheWavesFrameNeedsAPhaseSpee
   EXPECT_NEAR(band_mean_flow(band, &a), 1.2, 1e-12);
   const auto png = std::filesystem::temp_directory_path() /
                    ("gpf-wave-pictures-" + std::to_string(::getpid()) + ".png");
-  try {
-    write_wave_spacetime(band, a, png, 640, 360);
-  } catch (const render::GlError& e) {
-    GTEST_SKIP() << e.what();
-  }
+  write_wave_spacetime(band, a, png, 640, 360);
   const render::Image im = render::read_png(png);
   EXPECT_EQ(im.width, 640);
   EXPECT_EQ(im.height, 360);

@@ -52,17 +52,50 @@ void fill_rect(Image& image, const Viewport& r, Rgba8 c) {
     }
 }
 
-namespace {
-int tick_length(int bar_height) {
-  return std::max(3, bar_height / 3);
-}
-}  // namespace
-
 int colorbar_extra_height(const ColorbarStyle& style, int bar_height) {
   // Tick marks, a line of tick labels, a gap, a line of title: line heights of DejaVu Sans are
   // about 1.17 em, rounded up generously so descenders never touch what follows.
-  return tick_length(bar_height) + style.tick_px * 13 / 10 + style.title_px / 3 +
+  return colorbar_tick_length(bar_height) + style.tick_px * 13 / 10 + style.title_px / 3 +
          style.title_px * 13 / 10;
+}
+
+BarTicks colorbar_ticks(double lo, double hi, bool decades) {
+  BarTicks t;
+  double step = 1;
+  t.at = nice_ticks(lo, hi, 5, &step);
+  for (double v : t.at) t.labels.push_back(tick_label(v, step));
+  if (!decades) return t;
+  // Whole decades, "10⁻³", where the bar spans several (every one if nice_ticks' step is under
+  // one decade); else 1, 2 and 5 times the decades as plain numbers; else round values.
+  if (step < 1) {
+    t.at.clear();
+    for (double e = std::ceil(lo - 1e-9); e <= hi + 1e-9; e += 1) t.at.push_back(e);
+  }
+  t.labels.clear();
+  for (double v : t.at) t.labels.push_back(decade_label(static_cast<int>(std::lround(v))));
+  if (t.at.size() < 2) {
+    t = {};
+    for (int e = static_cast<int>(std::floor(lo)); e <= static_cast<int>(std::ceil(hi)); ++e)
+      for (int m : {1, 2, 5}) {
+        const double v = m * std::pow(10.0, e);
+        if (std::log10(v) < lo - 1e-9 || std::log10(v) > hi + 1e-9) continue;
+        t.at.push_back(std::log10(v));
+        t.labels.push_back(tick_label(v, std::pow(10.0, e)));
+      }
+  }
+  if (t.at.size() < 2) {  // under a factor of 2.5: round values, placed on the log scale
+    t = {};
+    double linear_step = 1;
+    for (double v : nice_ticks(std::pow(10.0, lo), std::pow(10.0, hi), 4, &linear_step)) {
+      t.at.push_back(std::log10(v));
+      t.labels.push_back(tick_label(v, linear_step));
+    }
+  }
+  return t;
+}
+
+int colorbar_tick_length(int bar_height) {
+  return std::max(3, bar_height / 3);
 }
 
 Viewport draw_colorbar(Image& image, Font& font, const Colormap& map, double lo, double hi,
@@ -72,41 +105,10 @@ Viewport draw_colorbar(Image& image, Font& font, const Colormap& map, double lo,
     fill_rect(image, {bar.x + i, bar.y, 1, bar.height}, c);
   }
   // Ticks hang below the bar, so they never hide a colour.
-  double step = 1;
-  std::vector<double> ticks = nice_ticks(lo, hi, 5, &step);
-  std::vector<std::string> labels;
-  for (double v : ticks) labels.push_back(tick_label(v, step));
-  if (style.decades) {
-    // Whole decades, "10⁻³", where the bar spans several (every one if nice_ticks' step is
-    // under one decade); else 1, 2 and 5 times the decades as plain numbers; else round values.
-    if (step < 1) {
-      ticks.clear();
-      for (double e = std::ceil(lo - 1e-9); e <= hi + 1e-9; e += 1) ticks.push_back(e);
-    }
-    labels.clear();
-    for (double v : ticks) labels.push_back(decade_label(static_cast<int>(std::lround(v))));
-    if (ticks.size() < 2) {
-      ticks.clear();
-      labels.clear();
-      for (int e = static_cast<int>(std::floor(lo)); e <= static_cast<int>(std::ceil(hi)); ++e)
-        for (int m : {1, 2, 5}) {
-          const double v = m * std::pow(10.0, e);
-          if (std::log10(v) < lo - 1e-9 || std::log10(v) > hi + 1e-9) continue;
-          ticks.push_back(std::log10(v));
-          labels.push_back(tick_label(v, std::pow(10.0, e)));
-        }
-    }
-    if (ticks.size() < 2) {  // under a factor of 2.5: round values, placed on the log scale
-      ticks.clear();
-      labels.clear();
-      double linear_step = 1;
-      for (double v : nice_ticks(std::pow(10.0, lo), std::pow(10.0, hi), 4, &linear_step)) {
-        ticks.push_back(std::log10(v));
-        labels.push_back(tick_label(v, linear_step));
-      }
-    }
-  }
-  const int tl = tick_length(bar.height);
+  const BarTicks bt = colorbar_ticks(lo, hi, style.decades);
+  const std::vector<double>& ticks = bt.at;
+  const std::vector<std::string>& labels = bt.labels;
+  const int tl = colorbar_tick_length(bar.height);
   const int label_baseline = bar.y + bar.height + tl + font.measure("0", style.tick_px).ascent;
   for (std::size_t i = 0; i < ticks.size(); ++i) {
     const double v = ticks[i];

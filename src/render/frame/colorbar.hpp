@@ -28,6 +28,18 @@ struct ColorbarStyle {
   bool decades = false;  // lo and hi are log10 of the values: ticks at whole decades, "10⁻³"
 };
 
+// The ticks of a bar over [lo, hi]: where they are, in the bar's units (log10 of the values when
+// decades is set), and their labels. Linear: round values (nice_ticks). Decades: whole decades
+// where the bar spans several, else 1, 2 and 5 times them, else round values on the log scale.
+struct BarTicks {
+  std::vector<double> at;
+  std::vector<std::string> labels;
+};
+BarTicks colorbar_ticks(double lo, double hi, bool decades);
+
+// How far ticks hang below a bar of that height.
+int colorbar_tick_length(int bar_height);
+
 // Draws the bar with its gradient filling bar exactly (column i has the colour of
 // t = (i + 0.5) / bar.width), ticks and labels below it and the title below those. Returns the
 // rectangle the title's text was drawn into.

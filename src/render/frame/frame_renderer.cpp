@@ -168,10 +168,9 @@ Image& FrameRenderer::render(const FrameState& s, std::string_view caption, doub
     gl.Disable(GL_SCISSOR_TEST);
     pass_->draw(channel, disks, cameras[i], c, style);
   }
-  if (overlay) overlay->draw_gl(L, font_);
   context_->read_pixels(image_);
   draw_bins(s);
-  if (overlay) overlay->draw_text(image_, font_, L);
+  if (overlay) overlay->draw(image_, L);
 
   const TextExtent ce = font_.measure(caption, L.caption_px);
   font_.draw(image_, L.caption.x + (L.caption.width - ce.width) / 2,

@@ -58,13 +58,12 @@ struct FrameLayout {
 
 inline constexpr Rgba8 kFrameBackground{24, 24, 28, 255};
 
-// Something drawn over a frame in two steps, like the overlay panels: geometry with GL into the
-// framebuffer before it is read back, then text into the image after.
+// Something drawn over a frame, like the overlay panels: into the frame's image after it is read
+// back and the bin lines are drawn, before the caption and the colour bar.
 class FrameOverlay {
  public:
   virtual ~FrameOverlay() = default;
-  virtual void draw_gl(const FrameLayout& layout, Font& font) = 0;
-  virtual void draw_text(Image& image, Font& font, const FrameLayout& layout) = 0;
+  virtual void draw(Image& image, const FrameLayout& layout) = 0;
 };
 
 class FrameRenderer {

@@ -11,6 +11,11 @@ struct Rgba8 {
   friend bool operator==(const Rgba8&, const Rgba8&) = default;
 };
 
+// A rectangle of the image in pixels, origin at the top left (as in the PNG).
+struct Viewport {
+  int x = 0, y = 0, width = 0, height = 0;
+};
+
 struct Image {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgba;  // width * height * 4 bytes, row 0 at the top

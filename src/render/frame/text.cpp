@@ -66,6 +66,7 @@ std::vector<Styled> parse_markup(std::string_view s) {
   return out;
 }
 
+// kSubscriptScale and kSubscriptDrop in whole pixels.
 int sub_size(int px) {
   return std::max(1, px * 7 / 10);
 }
@@ -73,7 +74,34 @@ int sub_drop(int px) {
   return px * 22 / 100;
 }
 
+void append_utf8(std::string& out, char32_t c) {
+  if (c < 0x80) {
+    out += static_cast<char>(c);
+  } else if (c < 0x800) {
+    out += static_cast<char>(0xC0 | (c >> 6));
+    out += static_cast<char>(0x80 | (c & 0x3F));
+  } else if (c < 0x10000) {
+    out += static_cast<char>(0xE0 | (c >> 12));
+    out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (c & 0x3F));
+  } else {
+    out += static_cast<char>(0xF0 | (c >> 18));
+    out += static_cast<char>(0x80 | ((c >> 12) & 0x3F));
+    out += static_cast<char>(0x80 | ((c >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (c & 0x3F));
+  }
+}
+
 }  // namespace
+
+std::vector<MarkupRun> markup_runs(std::string_view utf8) {
+  std::vector<MarkupRun> runs;
+  for (const Styled& g : parse_markup(utf8)) {
+    if (runs.empty() || runs.back().sub != g.sub) runs.push_back({{}, g.sub});
+    append_utf8(runs.back().utf8, g.cp);
+  }
+  return runs;
+}
 
 struct Font::Impl {
   FT_Library library = nullptr;

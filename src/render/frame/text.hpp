@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "render/frame/image.hpp"
 
@@ -27,6 +29,18 @@ struct TextExtent {
   int descent = 0;  // below the baseline, positive
 };
 
+// Text markup, shared by every text renderer (Font here, PlotFont of the plots): '_' makes the
+// letters and digits after it a subscript, as in "u_x" or "beta_w"; "_{...}" makes the braced
+// text one. A string cut into runs of normal and subscript text, in order (invalid UTF-8 bytes
+// dropped); a subscript is set at kSubscriptScale of the size, its baseline kSubscriptDrop of
+// the size lower.
+struct MarkupRun {
+  std::string utf8;
+  bool sub = false;
+};
+std::vector<MarkupRun> markup_runs(std::string_view utf8);
+inline constexpr double kSubscriptScale = 0.7, kSubscriptDrop = 0.22;
+
 class Font {
  public:
   // Opens a TrueType/OpenType file; throws FontError naming path if it is missing or unreadable.
@@ -37,9 +51,7 @@ class Font {
 
   const std::filesystem::path& path() const { return path_; }
 
-  // Size of utf8 set at pixel_size (the em height in pixels). Invalid UTF-8 bytes are skipped.
-  // Markup: '_' makes the letters and digits after it a subscript (smaller, lowered), as in
-  // "u_x" or "beta_w"; "_{...}" makes the braced text one.
+  // Size of utf8 (with markup, see markup_runs) set at pixel_size (the em height in pixels).
   TextExtent measure(std::string_view utf8, int pixel_size);
   // Draws utf8 with its left end at x and its baseline at row baseline, blending colour over the
   // image by glyph coverage; clipped to the image.

@@ -35,11 +35,6 @@ struct Camera {
   double x0 = 0, x1 = 1, y0 = 0, y1 = 1;
 };
 
-// A rectangle of the image in pixels, origin at the top left (as in the PNG).
-struct Viewport {
-  int x = 0, y = 0, width = 0, height = 0;
-};
-
 // World -> image pixels for a camera in a viewport: one scale for both axes (the aspect ratio is
 // kept), the camera's window centred in the viewport, world y upwards, image y downwards.
 // Pixel (i, j) covers [i, i+1) x [j, j+1).

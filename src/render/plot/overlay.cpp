@@ -8,18 +8,12 @@
 
 #include "render/frame/spacetime.hpp"
 #include "render/plot/plot.hpp"
+#include "render/plot/plot_draw.hpp"
 
 namespace gpf::render {
 
-struct OverlayPainter::Impl {
-  explicit Impl(GlContext& c) : pass(c) {}
-  PlotPass pass;
-  std::vector<PlotSpec> specs;
-  std::vector<PlotLayout> layouts;
-};
-
-OverlayPainter::OverlayPainter(GlContext& context, OverlayOptions options)
-    : impl_(std::make_unique<Impl>(context)), options_(std::move(options)) {}
+OverlayPainter::OverlayPainter(OverlayOptions options, const std::filesystem::path& font)
+    : font_(font), options_(std::move(options)) {}
 
 OverlayPainter::~OverlayPainter() = default;
 
@@ -30,6 +24,17 @@ std::string bin_name(int bin, int bins) {
   if (bin == 1 || bin == bins) return fmt::format("bin {} (wall)", bin);
   if (bin == (bins + 1) / 2 || bin == bins / 2 + 1) return fmt::format("bin {} (centre)", bin);
   return fmt::format("bin {}", bin);
+}
+
+// Lines and markers of a panel in a frame H pixels tall.
+double line_width(int H) {
+  return std::max(1.5, H / 400.0);
+}
+double reference_width(int H) {
+  return std::max(1.0, H / 600.0);
+}
+double dash_length(int H) {
+  return std::max(4.0, H / 100.0);
 }
 
 PlotSpec pdf_spec(const Panel& p, const WindowStats& w, int height) {
@@ -54,7 +59,7 @@ PlotSpec pdf_spec(const Panel& p, const WindowStats& w, int height) {
       if (!(v > 0)) v = std::nan("");  // an empty bin breaks the line on the log axis
     curve.steps = true;
     curve.colour = series_colour(static_cast<int>(k));
-    curve.line_px = std::max(1.5, height / 160.0);
+    curve.line_px = line_width(height);
     s.series.push_back(std::move(curve));
   }
   // The Gaussian with P(0) = 1, for reference.
@@ -67,8 +72,8 @@ PlotSpec pdf_spec(const Panel& p, const WindowStats& w, int height) {
   }
   g.colour = {235, 235, 235, 255};
   g.line = LineStyle::dashed;
-  g.line_px = std::max(1.0, height / 240.0);
-  g.dash_px = std::max(4.0, height / 40.0);
+  g.line_px = reference_width(height);
+  g.dash_px = dash_length(height);
   s.series.push_back(std::move(g));
   return s;
 }
@@ -100,9 +105,9 @@ PlotSpec profile_spec(const Panel& p, const WindowStats& w, const OverlayOptions
   for (double y : w.y_centres(o.width)) line.x.push_back(y / o.width);
   line.y = v;
   line.colour = series_colour(0);
-  line.line_px = std::max(1.5, height / 160.0);
+  line.line_px = line_width(height);
   line.marker = Marker::circle;
-  line.marker_px = std::max(4.0, height / 45.0);
+  line.marker_px = std::max(4.0, height / 110.0);
   s.series.push_back(std::move(line));
   return s;
 }
@@ -132,15 +137,15 @@ PlotSpec nu_x_spec(const FrameState& st, double offset, bool comoving, int heigh
   line.x.push_back(L);
   line.y.push_back(0.5 * (nu.front() + nu.back()));
   line.colour = series_colour(5);
-  line.line_px = std::max(1.5, height / 200.0);
+  line.line_px = std::max(1.5, height / 500.0);
   const double mean = sum / columns;
   Series m;
   m.x = {0, L};
   m.y = {mean, mean};
   m.colour = {235, 235, 235, 255};
   m.line = LineStyle::dashed;
-  m.line_px = std::max(1.0, height / 300.0);
-  m.dash_px = std::max(4.0, height / 40.0);
+  m.line_px = std::max(1.0, height / 750.0);
+  m.dash_px = dash_length(height);
   s.series = {std::move(m), std::move(line)};
   s.x.label = comoving ? "x \u2212 X(t)  [d]" : "x  [d]";
   s.x.lo = 0, s.x.hi = L;
@@ -152,54 +157,54 @@ PlotSpec nu_x_spec(const FrameState& st, double offset, bool comoving, int heigh
 
 namespace {
 
-// Whether the title, centred over the axes box as the plot module draws it, stays inside the
-// panel.
-bool title_fits(const PlotSpec& s, const PlotLayout& l, Font& font) {
-  const int w = font.measure(s.title, s.style.title_px).width;
-  const int left = l.frame.x + (l.frame.width - w) / 2;
-  return left >= l.panel.x && left + w <= l.panel.x + l.panel.width;
-}
-
-// Lays out a panel with its title as long as the panel allows: the full one, then without its
-// ", last N frames", then none (a narrow panel still shows its axes' labels).
-PlotLayout layout_fitting(PlotSpec& s, const Viewport& panel, Font& font) {
-  PlotLayout l = layout_plot(s, panel, font);
-  if (s.title.empty() || title_fits(s, l, font)) return l;
-  s.title = s.title.substr(0, s.title.find(", last"));
-  l = layout_plot(s, panel, font);
-  if (title_fits(s, l, font)) return l;
-  s.title.clear();
-  return layout_plot(s, panel, font);
+// Lays out a panel with as much text as it has room for: the full title, then without its
+// ", last N frames", then without the x axis's label (the title names the quantity), then
+// without the title too; a layout is taken when its title is neither shrunk nor cut and its
+// box is at least three lines of tick labels tall. Its legend goes where it hides no data, or
+// is left out.
+PlotLayout layout_fitting(PlotSpec& s, const Viewport& panel, PlotFont& font) {
+  const std::string full = s.title, x_label = s.x.label;
+  const std::string short_title = full.substr(0, full.find(", last"));
+  for (int attempt = 0;; ++attempt) {
+    s.title = attempt == 0 ? full : attempt < 3 ? short_title : "";
+    s.x.label = attempt < 2 ? x_label : "";
+    PlotLayout l = layout_plot(s, panel, font);
+    const bool title_whole = l.title == s.title && l.title_px == s.style.title_px;
+    if ((title_whole && l.frame.height >= 3 * s.style.tick_px) || attempt == 3) {
+      // A panel too small to keep its legend off the data shows none: the curves matter more.
+      if (l.legend.width > 0 && !l.legend_outside &&
+          data_footprint(s, l.x, l.y, l.frame)
+                  .overlaps(l.legend.x, l.legend.y, l.legend.width, l.legend.height) > 0) {
+        s.legend = LegendPosition::none;
+        l = layout_plot(s, panel, font);
+      }
+      return l;
+    }
+  }
 }
 
 }  // namespace
 
-void OverlayPainter::draw_gl(const FrameLayout& layout, Font& font) {
+void OverlayPainter::draw(Image& image, const FrameLayout& layout) {
   viewports_ = place_panels(options_.panels, layout.width, layout.height, layout.side);
-  impl_->specs.clear();
-  impl_->layouts.clear();
   if (!stats_ || stats_->frames() == 0) return;
   for (std::size_t i = 0; i < options_.panels.size(); ++i) {
     const Panel& p = options_.panels[i];
-    // Type sized from the frame, not the panel: four stacked panels would otherwise get
-    // captions too small to read in a talk.
-    const int h = std::max(viewports_[i].height, layout.height * 35 / 100);
+    // Type and lines sized from the frame, not the panel: four stacked panels would otherwise
+    // get captions too small to read in a talk.
+    const int H = layout.height;
+    PlotSpec spec;
     if (p.kind == PanelKind::nu_x) {
       if (!frame_) continue;
-      impl_->specs.push_back(nu_x_spec(*frame_, offset_, comoving_, h));
+      spec = nu_x_spec(*frame_, offset_, comoving_, H);
+    } else if (p.kind == PanelKind::pdf_ux || p.kind == PanelKind::pdf_uy) {
+      spec = pdf_spec(p, *stats_, H);
     } else {
-      impl_->specs.push_back(p.kind == PanelKind::pdf_ux || p.kind == PanelKind::pdf_uy
-                                 ? pdf_spec(p, *stats_, h)
-                                 : profile_spec(p, *stats_, options_, h));
+      spec = profile_spec(p, *stats_, options_, H);
     }
-    impl_->layouts.push_back(layout_fitting(impl_->specs.back(), viewports_[i], font));
-    impl_->pass.draw(impl_->specs.back(), impl_->layouts.back());
+    const PlotLayout l = layout_fitting(spec, viewports_[i], font_);
+    draw_over_image(image, viewports_[i], [&](cairo_t* cr) { draw_plot(cr, spec, l, font_); });
   }
-}
-
-void OverlayPainter::draw_text(Image& image, Font& font, const FrameLayout&) {
-  for (std::size_t i = 0; i < impl_->specs.size(); ++i)
-    draw_plot_text(image, font, impl_->specs[i], impl_->layouts[i]);
 }
 
 }  // namespace gpf::render

@@ -4,7 +4,10 @@
 // all over the sliding window of recent frames (window_stats.hpp); and nu(x) along the channel
 // in the current frame, where density waves show as it is drawn. Panels without a position
 // are stacked in the frame's side column; others sit where the scene puts them, over the
-// channel, on a translucent background. Drawn with the plot module (plot.hpp).
+// channel, on a translucent background. Laid out with the plot module (plot.hpp) and drawn with
+// cairo into the frame's image after readback (plot_draw.hpp); type is sized from the frame's
+// height (PlotStyle::overlay), so that it reads alike at 640x360 and at 1080p.
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -12,9 +15,8 @@
 #include "common/vocabulary.hpp"
 #include "render/frame/frame_renderer.hpp"
 #include "render/frame/window_stats.hpp"
-#include "render/gl/disk_pass.hpp"
-#include "render/gl/gl_context.hpp"
 #include "render/plot/plot.hpp"
+#include "render/plot/plot_font.hpp"
 
 namespace gpf::render {
 
@@ -35,7 +37,8 @@ std::vector<Viewport> place_panels(const std::vector<Panel>& panels, int width, 
 // columns it overlaps (band_area_fraction of spacetime.hpp over the whole width): a line
 // through the column centres over [0, L] on a fixed axis [0, close packing], its mean (the
 // channel's nu) dashed and in the title.
-PlotSpec nu_x_spec(const FrameState& s, double offset, bool comoving, int height);
+// frame_height: the movie frame's, which sizes type and lines.
+PlotSpec nu_x_spec(const FrameState& s, double offset, bool comoving, int frame_height);
 
 struct OverlayOptions {
   std::vector<Panel> panels;
@@ -46,8 +49,9 @@ struct OverlayOptions {
 
 class OverlayPainter : public FrameOverlay {
  public:
-  // Builds the plot pass in context (which must outlive the painter); throws GlError.
-  OverlayPainter(GlContext& context, OverlayOptions options);
+  // Opens the font; throws FontError naming its path.
+  explicit OverlayPainter(OverlayOptions options,
+                          const std::filesystem::path& font = kDefaultFontPath);
   ~OverlayPainter() override;
 
   // The window the next frame's panels show (not owned; must outlive the draw).
@@ -60,12 +64,10 @@ class OverlayPainter : public FrameOverlay {
   // The panels' viewports in the last frame.
   const std::vector<Viewport>& viewports() const { return viewports_; }
 
-  void draw_gl(const FrameLayout& layout, Font& font) override;
-  void draw_text(Image& image, Font& font, const FrameLayout& layout) override;
+  void draw(Image& image, const FrameLayout& layout) override;
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  PlotFont font_;
   OverlayOptions options_;
   const WindowStats* stats_ = nullptr;
   const FrameState* frame_ = nullptr;

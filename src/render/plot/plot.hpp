@@ -1,36 +1,33 @@
 #pragma once
-// 2D plot panels drawn by gpf itself: an axes box with linear or log10 axes, round tick values
-// and their labels, axis labels and a title (Font markup: "u_x/σ", "β_w"), a legend, and series
-// drawn as anti-aliased polylines (solid or dashed), markers with error bars, or step histograms,
-// optionally over a colour image of gridded values with its colour bar (Heatmap).
+// 2D plot panels described as data, whatever draws them: an axes box with linear or log10 axes,
+// round tick values and their labels, axis labels and a title (text markup: "u_x/σ", "β_w"), a
+// legend, and series drawn as polylines (solid or dashed), markers with error bars or bands, or
+// step histograms, optionally over a colour image of gridded values with its colour bar
+// (Heatmap).
 //
-// Two clients: standalone figures (gpf plot, gpf figures) and live panels burned into movie
-// frames over the disks. Both go through the same three steps, so that a panel can share a
-// framebuffer with other passes:
-//   1. layout_plot(spec, panel viewport, font)   -> PlotLayout (pure CPU; measures text)
-//   2. PlotPass::draw(spec, layout)              -> geometry into the current framebuffer (GL)
-//   3. draw_plot_text(image, font, spec, layout) -> labels blended into the image after readback
-// render_plot() does all three for one panel in its own image.
-#include <filesystem>
-#include <memory>
+// A panel is drawn in two steps: layout_plot(spec, viewport, font) places everything in pixels
+// (pure CPU, measuring text with the font that will draw it), then plot_draw.hpp draws spec and
+// layout with cairo into a PNG, an SVG or a PDF (figure_file.hpp) or into a movie frame
+// (overlay.hpp). The spec knows nothing of either.
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "render/frame/colorbar.hpp"  // decade_label, tick_label
+#include "render/frame/colorbar.hpp"  // decade_label, tick_label, ColorbarStyle
 #include "render/frame/colormap.hpp"
 #include "render/frame/image.hpp"
-#include "render/frame/text.hpp"
-#include "render/gl/disk_pass.hpp"  // Viewport
-#include "render/gl/gl_context.hpp"
-#include "render/gl/shader.hpp"
 
 namespace gpf::render {
+
+class PlotFont;
 
 enum class AxisScale { linear, log10 };
 
 struct Axis {
-  std::string label;  // Font markup, e.g. "u_x/σ"
+  // Text markup, e.g. "u_x/σ"; a unit goes last in brackets, "t  [√(d/g)]" (no bracket: the
+  // quantity is a ratio, unit 1), which the data file (plot_csv) reads back.
+  std::string label;
   AxisScale scale = AxisScale::linear;
   // Unset ends follow the data: linear axes get a little room beyond the data, log axes are
   // widened to whole decades. A log axis ignores values <= 0.
@@ -40,11 +37,15 @@ struct Axis {
 
 enum class LineStyle { none, solid, dashed };
 enum class Marker { none, circle, open_circle, square, open_square, diamond };
+// How y_err is shown: a bar with caps at each point, or a translucent band along the line (for
+// series with many points, such as g(x)).
+enum class ErrorStyle { bars, band };
 
 struct Series {
   std::string label;          // legend entry; empty: not in the legend
   std::vector<double> x, y;   // same size; a NaN (or <= 0 on a log axis) breaks the line
-  std::vector<double> y_err;  // empty or the size of y: error bars of +- y_err
+  std::vector<double> y_err;  // empty or the size of y: errors of +- y_err
+  ErrorStyle errors = ErrorStyle::bars;
   // Step histogram: x holds bin edges (one more than y) and the line runs flat over each bin.
   bool steps = false;
   Rgba8 colour{0, 0, 0, 255};
@@ -53,9 +54,15 @@ struct Series {
   double dash_px = 12;  // dashed: length of a dash, and of a gap at 0.6 of it
   Marker marker = Marker::none;
   double marker_px = 9;  // marker diameter, pixels
+  // Its name in the data file (plot_csv) when it has no label, e.g. "uncorrelated (g = 1)"; a
+  // series with neither (a casing under a line, drawn for contrast) is left out of the file.
+  std::string name;
 };
 
-// automatic: the corner of the box that hides no data, or else outside the box on the right.
+// automatic: a corner of the box that hides no data (not a point, marker, error bar, line or
+// image cell), else outside the box (to its right or above it, the box made smaller; whichever
+// leaves it larger, if that keeps 40 % of its area), else (a panel too small for that) the
+// corner that hides the fewest.
 enum class LegendPosition { none, top_right, top_left, bottom_right, bottom_left, automatic };
 
 struct PlotStyle {
@@ -68,14 +75,30 @@ struct PlotStyle {
   int label_px = 26;  // axis label font size
   int title_px = 28;
   int legend_px = 20;
-  double axes_px = 1.5;  // box and tick line width
-  int tick_length = 8;   // major ticks point into the box; minor ones (log) are half as long
-  int padding = 10;      // around the panel's contents, pixels
-  // Publication style on white for a panel about height pixels tall.
+  int min_legend_px = 6;  // the legend's type shrinks to fit its panel, down to this
+  double axes_px = 1.5;   // box and tick line width
+  int tick_length = 8;    // major ticks point into the box; minor ones (log) are half as long
+  int padding = 10;       // around the panel's contents, pixels
+  // Publication style on white for a panel about height pixels tall: type at 3 % of it (at
+  // least 9 px).
   static PlotStyle paper(int height);
-  // Light text on a dark translucent panel, for panels burned into movie frames.
-  static PlotStyle overlay(int height);
+  // Light text on a dark translucent panel, for panels burned into a movie frame frame_height
+  // pixels tall: type sized from the frame, not the panel (kOverlayTextFraction of its height,
+  // at least kOverlayMinTextPx), so that it reads alike at 640x360 and at 1080p.
+  static PlotStyle overlay(int frame_height);
 };
+inline constexpr double kOverlayTextFraction = 0.019;
+inline constexpr int kOverlayMinTextPx = 11;
+
+// Line widths and marker sizes of paper plots in proportion to the panel (1 px per 500), so
+// that a 4K plot reads like a small one.
+double paper_unit_px(int height);
+// Series `index` of a paper plot: its colour and marker (series_colour, series_marker), a line
+// 1.6 units wide, markers 7 units across, dashes 10 units long.
+Series paper_series(int index, int height);
+// A reference line of a paper plot (a Gaussian, an uncorrelated level): dashed, of that colour,
+// 1.6 units wide with dashes of 10 units (thin: 1 unit, dashes of 8), no marker, no points yet.
+Series paper_reference(const std::string& label, Rgba8 colour, int height, bool thin = false);
 
 // A colour image filling its part of the axes box, under the series: values on a regular grid of
 // columns x rows over [x0, x1] x [y0, y1] in data units (row 0 at y0). Each pixel shows the mean
@@ -92,7 +115,7 @@ struct Heatmap {
 };
 
 struct PlotSpec {
-  std::string title;  // Font markup; empty: none
+  std::string title;  // text markup; empty: none
   Axis x, y;
   std::vector<Series> series;
   std::optional<Heatmap> image;
@@ -141,7 +164,10 @@ struct PlotLayout {
   Viewport frame;  // the axes box; data are clipped to it
   AxisMap x, y;
   Ticks x_ticks, y_ticks;
+  std::string title;                      // the spec's, or cut to the panel (ending in "…")
+  int title_px = 0;                       // its size: the style's, or smaller to fit
   Viewport legend;                        // zero size when there is none
+  bool legend_outside = false;            // beside or above the box rather than in it
   int legend_row = 0, legend_sample = 0;  // legend row height and line-sample width
   int legend_px = 0;                      // legend font size (style's, or smaller to fit)
   std::vector<int> legend_entries;        // indices of the series listed, in order
@@ -151,71 +177,22 @@ struct PlotLayout {
 
 // Lays out a panel into the viewport: margins for tick labels, axis labels and title, measured
 // with font; the ranges and ticks of both axes; the legend box.
-PlotLayout layout_plot(const PlotSpec& spec, const Viewport& panel, Font& font);
+PlotLayout layout_plot(const PlotSpec& spec, const Viewport& panel, PlotFont& font);
 
-// Draws the geometry of panels (background, box, ticks, series, legend samples) with GL into
-// the context's framebuffer, blending over what is there.
-class PlotPass {
- public:
-  // Builds its programs and buffers in context (which must outlive the pass); throws GlError.
-  explicit PlotPass(GlContext& context);
-  ~PlotPass();
-  PlotPass(const PlotPass&) = delete;
-  PlotPass& operator=(const PlotPass&) = delete;
-
-  void draw(const PlotSpec& spec, const PlotLayout& layout);
-
-  struct Vertex;  // one corner of a primitive's quad (plot.cpp)
-
- private:
-  void flush(std::vector<Vertex>& vertices);
-  void draw_heatmap(const Heatmap& image, const PlotLayout& layout);
-  GlContext& context_;
-  std::unique_ptr<ShaderProgram> program_;
-  int u_target_ = -1;
-  unsigned vao_ = 0, vbo_ = 0;
-  // The heatmap is coloured on the CPU and copied in through a texture (as the CPU disk path).
-  unsigned texture_ = 0, fbo_ = 0;
-  int texture_w_ = 0, texture_h_ = 0;
-  std::vector<std::uint8_t> pixels_;
+// What the data of a panel cover, in image pixels: line segments (with their half width),
+// markers and error bars, error bands, and the heatmap's box. The legend is placed off these.
+struct Footprint {
+  struct Segment {
+    double x0, y0, x1, y1, half_width;
+  };
+  std::vector<Segment> segments;             // lines, error bars (markers: zero length)
+  std::vector<std::array<double, 8>> quads;  // error bands, convex, corners x0 y0 .. x3 y3
+  std::optional<Viewport> image;             // the heatmap's box
+  // How many of these a rectangle overlaps (touching counts).
+  std::size_t overlaps(double x, double y, double width, double height) const;
 };
-
-// Blends the panel's text (tick labels, axis labels, title, legend labels) and the heatmap's
-// colour bar into image, which holds the framebuffer read back after PlotPass::draw. The y
-// label is drawn rotated.
-void draw_plot_text(Image& image, Font& font, const PlotSpec& spec, const PlotLayout& layout);
-
-// An image of fixed size with its own GL context, font and pass, for drawing many figures in a
-// row without a context each (gpf figures). Throws GlError, FontError.
-class PlotCanvas {
- public:
-  PlotCanvas(int width, int height, GlBackend backend = GlBackend::automatic,
-             const std::filesystem::path& font = kDefaultFontPath);
-  ~PlotCanvas();
-  PlotCanvas(const PlotCanvas&) = delete;
-  PlotCanvas& operator=(const PlotCanvas&) = delete;
-
-  // Clears to the first spec's background (opaque), draws each spec in its viewport; the image
-  // stays valid until the next call.
-  const Image& render(const std::vector<PlotSpec>& specs, const std::vector<Viewport>& panels);
-  Font& font() { return font_; }
-
- private:
-  Font font_;
-  std::unique_ptr<GlContext> context_;
-  std::unique_ptr<PlotPass> pass_;
-  Image image_;
-};
-
-// Several panels in one image of width x height: each spec in its viewport. Opens its own GL
-// context (backend) and font. Throws GlError, FontError.
-Image render_plots(const std::vector<PlotSpec>& specs, const std::vector<Viewport>& panels,
-                   int width, int height, GlBackend backend = GlBackend::automatic,
-                   const std::filesystem::path& font = kDefaultFontPath);
-// One panel filling the image.
-Image render_plot(const PlotSpec& spec, int width, int height,
-                  GlBackend backend = GlBackend::automatic,
-                  const std::filesystem::path& font = kDefaultFontPath);
+Footprint data_footprint(const PlotSpec& spec, const AxisMap& x, const AxisMap& y,
+                         const Viewport& frame);
 
 // A grid of rows x cols equal panels covering width x height, row by row.
 std::vector<Viewport> grid_panels(int width, int height, int rows, int cols);

@@ -13,10 +13,6 @@ namespace gpf::render {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-double unit_px(int height) {
-  return std::max(1.0, height / 500.0);
-}
-
 // "2.65 ± 0.03" with as many decimals as the error needs (two significant digits of it), or
 // three significant digits without an error.
 std::string with_error(double v, double err) {
@@ -34,12 +30,12 @@ void add_line_over_image(PlotSpec& p, std::vector<double> x, std::vector<double>
   casing.y = y;
   casing.colour = {255, 255, 255, 200};
   casing.line = LineStyle::dashed;
-  casing.line_px = (width + 2.3) * unit_px(height);
-  casing.dash_px = 14 * unit_px(height);
+  casing.line_px = (width + 2.3) * paper_unit_px(height);
+  casing.dash_px = 14 * paper_unit_px(height);
   Series line = casing;
   line.label = label;
   line.colour = colour;
-  line.line_px = width * unit_px(height);
+  line.line_px = width * paper_unit_px(height);
   // The same dash pattern on the same path: dashes of the casing frame the line's dashes.
   line.x = std::move(x);
   line.y = std::move(y);
@@ -130,7 +126,7 @@ PlotSpec spacetime_plot(const WaveFieldArrays& f, const SpacetimeFigure& fig, in
         fmt::format("phase speed c = {} {}", with_error(fig.phase_speed, fig.phase_speed_err),
                     fig.velocity_unit),
         height);
-  p.legend = LegendPosition::top_right;
+  p.legend = LegendPosition::automatic;  // outside the box: the field fills it
   return p;
 }
 
@@ -141,12 +137,10 @@ PlotSpec structure_plot(const std::vector<double>& k, const std::vector<double>&
   p.title = title;
   p.x = {"wavelength 2\u03c0/k  [d]", AxisScale::log10, std::nullopt, std::nullopt, 5};
   p.y = {"S(k) / S_noise(k)", AxisScale::log10, std::nullopt, std::nullopt, 5};
-  Series s;
+  Series s = paper_series(0, height);
   s.label = "S(k) / S_noise(k)";
-  s.colour = series_colour(0);
-  s.marker = Marker::circle;
-  s.line_px = 1.0 * unit_px(height);
-  s.marker_px = 5 * unit_px(height);
+  s.line_px = 1.0 * paper_unit_px(height);
+  s.marker_px = 5 * paper_unit_px(height);
   double lmin = kNaN, lmax = kNaN;
   for (std::size_t i = 0; i < k.size() && i < S_over_noise.size(); ++i) {
     if (!(k[i] > 0)) continue;
@@ -156,12 +150,7 @@ PlotSpec structure_plot(const std::vector<double>& k, const std::vector<double>&
     lmin = std::isnan(lmin) ? lambda : std::min(lmin, lambda);
     lmax = std::isnan(lmax) ? lambda : std::max(lmax, lambda);
   }
-  Series ref;
-  ref.label = "uncorrelated disks";
-  ref.colour = {90, 90, 90, 255};
-  ref.line = LineStyle::dashed;
-  ref.line_px = 1.6 * unit_px(height);
-  ref.dash_px = 10 * unit_px(height);
+  Series ref = paper_reference("uncorrelated disks", {90, 90, 90, 255}, height);
   if (std::isfinite(lmin)) {
     // Across the whole axis, which log axes widen to whole decades.
     ref.x = {std::pow(10.0, std::floor(std::log10(lmin))),
@@ -185,8 +174,8 @@ PlotSpec structure_plot(const std::vector<double>& k, const std::vector<double>&
     m.colour = series_colour(1);
     m.line = LineStyle::none;
     m.marker = Marker::open_circle;
-    m.marker_px = 18 * unit_px(height);
-    m.line_px = 2.5 * unit_px(height);
+    m.marker_px = 18 * paper_unit_px(height);
+    m.line_px = 2.5 * paper_unit_px(height);
     p.series.push_back(std::move(m));
   }
   p.legend = LegendPosition::automatic;
@@ -268,7 +257,7 @@ PlotSpec spectrum_plot(const SpectrumFigure& fig, int height) {
                         fmt::format("kinematic speed: \u03c9 = c_K k, c_K = {:.3g} {}",
                                     fig.kinematic_speed, fig.velocity_unit),
                         height, 1.4);
-  p.legend = LegendPosition::top_left;
+  p.legend = LegendPosition::automatic;  // outside the box: the spectrum fills it
   return p;
 }
 
