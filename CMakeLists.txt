@@ -40,6 +40,7 @@ add_library(gpf_stats STATIC
   src/stats/channel_statistics.cpp
   src/stats/time_series.cpp
   src/stats/tail_fit.cpp
+  src/stats/tail_mle.cpp
   src/stats/wave_analysis.cpp
   src/stats/wave_field.cpp)
 # FFTW3 for the wave spectra, Eigen for their least-squares fits.
@@ -197,7 +198,9 @@ if(BUILD_TESTING)
   gpf_test(test_scene tests/scene/test_scene.cpp tests/scene/test_schema.cpp)
   target_link_libraries(test_scene PRIVATE gpf_scene gpf_io)
   gpf_test(test_stats
+    tests/stats/test_block_average.cpp
     tests/stats/test_channel_statistics.cpp
+    tests/stats/test_tail_mle.cpp
     tests/stats/test_stats_engine.cpp
     tests/stats/test_wave_analysis.cpp
     tests/stats/test_wave_field.cpp)
@@ -209,7 +212,7 @@ if(BUILD_TESTING)
   target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
-  gpf_test(test_run tests/run/test_run_job.cpp tests/run/test_waves.cpp
+  gpf_test(test_run tests/run/test_errors.cpp tests/run/test_run_job.cpp tests/run/test_waves.cpp
     tests/run/test_wave_pictures.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)
   # The reduced reproduction of the paper's qualitative claims (full one: scripts/reproduce.sh).
