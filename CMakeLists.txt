@@ -53,11 +53,13 @@ set_source_files_properties(src/stats/wave_field.cpp PROPERTIES COMPILE_OPTIONS 
 add_executable(wave_field_bench bench/wave_field_bench.cpp)
 target_link_libraries(wave_field_bench PRIVATE gpf_stats)
 
-# --- io: files written whole or not at all ------------------------------------------------
+# --- io: files written whole or not at all; the export formats (GSD, extended XYZ) ----------
 add_library(gpf_io STATIC
   src/io/atomic_file.cpp
   src/io/checkpoint_file.cpp
-  src/io/trajectory_spool.cpp)
+  src/io/trajectory_spool.cpp
+  src/io/gsd_file.cpp
+  src/io/xyz_file.cpp)
 target_include_directories(gpf_io PUBLIC src)
 
 # --- scene: the scene schema, TOML scenes and sweeps ---------------------------------------
@@ -156,7 +158,8 @@ add_executable(gpf
   src/cli/plot_panels.cpp
   src/cli/plot_command.cpp
   src/cli/figures_command.cpp
-  src/cli/waves_command.cpp)
+  src/cli/waves_command.cpp
+  src/cli/export_command.cpp)
 target_link_libraries(gpf PRIVATE gpf_run fmt::fmt
   nlohmann_json::nlohmann_json)
 target_compile_definitions(gpf PRIVATE GPF_VERSION="${PROJECT_VERSION}")
@@ -217,6 +220,23 @@ if(BUILD_TESTING)
     tests/render/test_reference.cpp tests/render/test_disk_paths.cpp
     tests/render/test_wave_plots.cpp)
   target_link_libraries(test_render PRIVATE gpf_render)
+  # run.h5 checked against H5MD 1.1 and its units module with h5py, requirement by requirement.
+  add_test(NAME h5md_conformance
+    COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/h5md/check_h5md_conformance.py)
+  set_tests_properties(h5md_conformance PROPERTIES ENVIRONMENT "GPF_BINARY=$<TARGET_FILE:gpf>")
+  # Every code block of README.md and docs/*.md, run on fast copies of the scenes.
+  add_test(NAME doc_blocks COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/docs/run_doc_blocks.py
+    --source ${CMAKE_SOURCE_DIR} --gpf $<TARGET_FILE:gpf>)
+  set_tests_properties(doc_blocks PROPERTIES TIMEOUT 1500)
+  # summary.json has exactly the keys docs/file-format.md documents, each with its unit.
+  add_test(NAME summary_schema
+    COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/run/check_summary_schema.py
+    --doc ${CMAKE_SOURCE_DIR}/docs/file-format.md)
+  set_tests_properties(summary_schema PROPERTIES ENVIRONMENT "GPF_BINARY=$<TARGET_FILE:gpf>")
+  # gpf export read back by the field's own readers (Debian's python3-gsd and python3-ase) and
+  # compared frame by frame with run.h5 read by h5py.
+  add_test(NAME export COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/export/test_export.py)
+  set_tests_properties(export PROPERTIES ENVIRONMENT "GPF_BINARY=$<TARGET_FILE:gpf>")
   # Reads movies back with libavformat/libavcodec, independently of the writer.
   gpf_test(test_movie tests/render/test_movie.cpp)
   target_link_libraries(test_movie PRIVATE gpf_render PkgConfig::LIBAV)

@@ -312,7 +312,7 @@ def collect_point(folder, gpf):
                 if "time" in summary.get("sampling", {}) else 0.0
             order = trajectory_order(f, L, W, bins, t_start)
     keep = ["collisions_per_particle", "time", "wall_seconds", "collisions_per_second",
-            "wall_momentum_ratio", "energy_balance_ratio", "mean_velocity_x", "temperature"]
+            "momentum_balance", "energy_balance", "mean_flow_rate", "temperature"]
     return {
         "folder": os.path.basename(folder.rstrip("/")),
         "scene": {"particles": N, "width": W, "area_fraction": nu0, "length": L,
@@ -446,6 +446,20 @@ class P:
         return self.x["mean_nu"] * self.get("mean_flow")
 
 
+# Records collected from summary.json before its schema version 2 name these quantities
+# differently: wall_momentum_ratio is momentum_balance, mean_velocity_x is mean_flow_rate, and
+# energy_balance_ratio is the inverse of energy_balance.
+def normalise_summary(sm):
+    if "momentum_balance" not in sm and "wall_momentum_ratio" in sm:
+        sm["momentum_balance"] = sm.pop("wall_momentum_ratio")
+    if "mean_flow_rate" not in sm and "mean_velocity_x" in sm:
+        sm["mean_flow_rate"] = sm.pop("mean_velocity_x")
+    if "energy_balance" not in sm and "energy_balance_ratio" in sm:
+        r = sm.pop("energy_balance_ratio")
+        sm["energy_balance"] = 1 / r if r else None
+    return sm
+
+
 def load_results():
     pts = []
     meta = {}
@@ -454,6 +468,7 @@ def load_results():
             r = json.load(fh)
         meta[r["sweep"]] = r
         for rec in r["points"]:
+            normalise_summary(rec["summary"])
             pts.append(P(r["sweep"], rec))
     return pts, meta
 
@@ -638,18 +653,18 @@ def section_runs(pts, meta):
                      f"{u(lambda p: round(p.L))} | {u(lambda p: p.e_n)} | {u(lambda p: p.beta_w)} | "
                      f"{u(lambda p: p.seed)} | {ws['warmup']:g} + {ws['sample']:g} | "
                      f"{g3(meta[name].get('cpu_seconds'))} |")
-    steady = [p.rec["summary"]["wall_momentum_ratio"] for p in pts
-              if p.rec["summary"]["wall_momentum_ratio"] is not None]
-    unsteady = [p for p in pts if abs(p.rec["summary"]["wall_momentum_ratio"] - 1) > UNSTEADY]
+    steady = [p.rec["summary"]["momentum_balance"] for p in pts
+              if p.rec["summary"]["momentum_balance"] is not None]
+    unsteady = [p for p in pts if abs(p.rec["summary"]["momentum_balance"] - 1) > UNSTEADY]
     lines += ["", f"Steady state: the walls' x-momentum over N m g (1 when steady; the tables' `wall/Nmg`) lies "
               f"between {min(steady):.3f} and {max(steady):.3f} over the runs. Off by more than "
               f"{UNSTEADY:.0%} (still accelerating below 1, slowing down above) at {len(unsteady)} runs: "
               + "; ".join(f"{p.sweep} (nu {g3(p.nu)}, e_n {g3(p.e_n)}, beta_w {g3(p.beta_w)}, N {p.N}, seed {p.seed}) "
-                          f"{p.rec['summary']['wall_momentum_ratio']:.3f}" for p in unsteady) + ".", ""]
+                          f"{p.rec['summary']['momentum_balance']:.3f}" for p in unsteady) + ".", ""]
     if unsteady:
         by = {}
         for p in unsteady:
-            by.setdefault(p.sweep, []).append(f"{p.rec['summary']['wall_momentum_ratio']:.2f}")
+            by.setdefault(p.sweep, []).append(f"{p.rec['summary']['momentum_balance']:.2f}")
         SUMMARY.append(f"Not steady by the end of the run (|wall/Nmg - 1| > {UNSTEADY:g}): {len(unsteady)} of "
                        f"{len(pts)} runs (wall/Nmg): " + "; ".join(f"{k} {', '.join(v)}" for k, v in by.items())
                        + ". Their numbers describe a flow still changing.")
@@ -669,7 +684,7 @@ def point_row(p, extra_cols=()):
              fmt_pm(p.get("mean_flow"), p.U_err),
              fmt_pm(p.get("kinematic_speed"), p.get("kinematic_speed_err")),
              f"{p.x['slugs']['row_fraction']:.2f}", g3(p.x["nu_p99"]),
-             f"{p.rec['summary']['wall_momentum_ratio']:.3f}"]
+             f"{p.rec['summary']['momentum_balance']:.3f}"]
     return "| " + " | ".join(cells) + " |"
 
 
@@ -948,7 +963,7 @@ def section_literature(pts):
                   f"R^2 = {r22:.3f}."]
         for label, g in [("beta_w = 0.9 only", [p for p in wv if p.beta_w == 0.9]),
                          (f"steady points only (|wall/Nmg - 1| <= {UNSTEADY:g})",
-                          [p for p in wv if abs(p.rec["summary"]["wall_momentum_ratio"] - 1) <= UNSTEADY])]:
+                          [p for p in wv if abs(p.rec["summary"]["momentum_balance"] - 1) <= UNSTEADY])]:
             if len(g) >= 3:
                 a4, b4, sb4, r4 = linfit([p.Q for p in g], [p.get("phase_speed") for p in g])
                 lines.append(f"Supplementary ({label}, {len(g)} points): slope {fmt_pm(b4, sb4)}, "

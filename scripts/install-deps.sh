@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian package gpf needs (engine, statistics, HDF5, renderer, tests).
+# Installs every Debian package gpf needs (engine, statistics, HDF5, renderer, tests; the
+# readers the export test checks GSD and extended XYZ files with).
 # Idempotent: asks apt only for what is missing, and prints nothing when all is present.
 set -euo pipefail
 
@@ -10,6 +11,7 @@ packages=(
   libosmesa6-dev libegl-dev libpng-dev libfreetype-dev fonts-dejavu-core
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev ffmpeg
   libgtest-dev
+  python3-gsd python3-ase
 )
 
 missing=()

@@ -122,13 +122,13 @@ int figures_command(const FiguresOptions& o) {
   try {
     parse_size(o.size, width, height);
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitUsage;
   }
   try {
     backend = parse_choice<GlBackend>(o.gl);
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "gpf figures: error: --gl: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: --gl: {}\n", e.what());
     return kExitUsage;
   }
   const std::filesystem::path index_path = o.dir / "index.json";
@@ -142,11 +142,11 @@ int figures_command(const FiguresOptions& o) {
     keys = index.at("keys").get<std::vector<std::string>>();
     if (!index.at("points").is_array()) throw std::runtime_error("points is not a list");
   } catch (const json::exception& e) {
-    fmt::print(stderr, "gpf figures: error: {}: not a gpf sweep index ({})\n", index_path.string(),
+    fmt::print(stderr, "gpf: error: {}: not a gpf sweep index ({})\n", index_path.string(),
                e.what());
     return kExitFailure;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitFailure;
   }
 
@@ -175,8 +175,7 @@ int figures_command(const FiguresOptions& o) {
     points.push_back(std::move(pt));
   }
   if (points.empty()) {
-    fmt::print(stderr,
-               "gpf figures: error: {}: none of the {} points has a finished run.h5 yet; nothing "
+    fmt::print(stderr, "gpf: error: {}: none of the {} points has a finished run.h5 yet; nothing "
                "drawn\n",
                o.dir.string(), index.at("points").size());
     return kExitFailure;
@@ -206,13 +205,13 @@ int figures_command(const FiguresOptions& o) {
   try {
     drawer = std::make_unique<Drawer>(out, width, height, backend, o.quiet);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitFailure;
   }
   try {
     std::filesystem::create_directories(out);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf figures: error: cannot create {}: {}\n", out.string(), e.what());
+    fmt::print(stderr, "gpf: error: cannot create {}: {}\n", out.string(), e.what());
     return kExitFailure;
   }
   Drawer& d = *drawer;
@@ -322,7 +321,7 @@ int figures_command(const FiguresOptions& o) {
       profile_panels("profiles", "-");
     }
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitFailure;
   }
 
@@ -340,7 +339,7 @@ int figures_command(const FiguresOptions& o) {
   try {
     write_file_atomically(out / "figures.json", result.dump(2) + "\n");
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitFailure;
   }
   if (!o.quiet)

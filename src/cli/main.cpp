@@ -2,10 +2,15 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <exception>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "cli/bench_command.hpp"
+#include "cli/cli_error.hpp"
+#include "cli/export_command.hpp"
 #include "cli/figures_command.hpp"
 #include "cli/plot_command.hpp"
 #include "cli/render_command.hpp"
@@ -17,6 +22,40 @@
 #ifndef GPF_VERSION
 #define GPF_VERSION "unknown"
 #endif
+
+namespace {
+
+// Edit distance (insertions, deletions, substitutions, and swaps of neighbours count 1).
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i)
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
+                          d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[a.size()][b.size()];
+}
+
+// "unknown command 'runn'; did you mean 'run'?", or the list of commands when none is close.
+std::string unknown_command(const std::string& word, const std::vector<std::string>& names) {
+  std::string best;
+  std::size_t best_distance = std::string::npos;
+  for (const std::string& n : names) {
+    const std::size_t d = n.starts_with(word) ? 1 : edit_distance(word, n);
+    if (d < best_distance) best_distance = d, best = n;
+  }
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  if (best_distance <= std::max<std::size_t>(2, word.size() / 3))
+    return "unknown command '" + word + "'; did you mean '" + best + "'?";
+  return "unknown command '" + word + "'; commands: " + list;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"gpf: gravity-driven granular channel flow of inelastic hard disks"};
@@ -45,7 +84,8 @@ int main(int argc, char** argv) {
   gpf::RenderOptions render;
   CLI::App* render_cmd = app.add_subcommand(
       "render", "Draw the frames of a stored trajectory (DIR/run.h5) again, without simulating");
-  render_cmd->add_option("run", render.run, "A run's run.h5 with a trajectory")->required();
+  render_cmd->add_option("run", render.run, "The run: DIR/run.h5 or DIR, with a trajectory")
+      ->required();
   render_cmd->add_option("--color", render.color,
                          "Colour disks by ux, uy, speed, cx or density (render.color_by)");
   render_cmd->add_option("--camera", render.camera,
@@ -154,6 +194,40 @@ int main(int argc, char** argv) {
       "points are drawn; DIR/figures/figures.json lists the panels. See "
       "docs/plots.md.");
 
+  gpf::ExportOptions export_options;
+  CLI::App* export_cmd = app.add_subcommand(
+      "export", "Write a run's stored trajectory as GSD (HOOMD, OVITO, freud) or extended XYZ");
+  export_cmd->add_option("file", export_options.file, "The run: DIR/run.h5 or DIR")->required();
+  export_cmd->add_option("--format", export_options.format,
+                         "gsd or xyz (default: from the extension of --out)");
+  export_cmd->add_option("--out", export_options.out,
+                         "Output file (default: run.gsd or run.xyz beside run.h5)");
+  export_cmd
+      ->add_option("--frames", export_options.frames,
+                   "Stored frames A:B (from A to B - 1, counted from 0), A:, :B or K (default all)")
+      ->type_name("A:B");
+  export_cmd->add_flag("--quiet,-q", export_options.quiet, "No closing message");
+  export_cmd->footer(
+      "GSD: the HOOMD schema, a 2-D box L x W centred on the origin, walls at y = -W/2 and W/2. "
+      "XYZ: lab coordinates, Lattice and pbc=\"T F F\". See docs/export.md.");
+
+  // An unknown command is named, with the nearest known one, before CLI11 would call it an
+  // unexpected argument.
+  std::vector<std::string> command_names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+    command_names.push_back(sub->get_name());
+  if (argc < 2) {
+    std::string list;
+    for (const std::string& n : command_names) list += (list.empty() ? "" : ", ") + n;
+    gpf::print_error("a command is needed: " + list + "; see gpf --help");
+    return gpf::kExitUsage;
+  }
+  if (const std::string first = argv[1]; !first.starts_with("-") &&
+      std::find(command_names.begin(), command_names.end(), first) == command_names.end()) {
+    gpf::print_error(unknown_command(first, command_names) + "; see gpf --help");
+    return gpf::kExitUsage;
+  }
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -164,15 +238,13 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // One line in gpf's own format instead of CLI11's, with the usual status for usage errors.
-    fmt::print(stderr, "gpf: error: {}; see gpf --help\n", e.what());
+    gpf::print_error(std::string(e.what()) + "; see gpf --help");
     return gpf::kExitUsage;
   }
 
   for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
   if (run_cmd->parsed() && run.scene.empty() == run.resume.empty()) {
-    fmt::print(stderr,
-               "gpf: error: run needs a scene file or --resume DIR (not both); see gpf "
-               "run --help\n");
+    gpf::print_error("run needs a scene file or --resume DIR (not both); see gpf run --help");
     return gpf::kExitUsage;
   }
 
@@ -185,8 +257,9 @@ int main(int argc, char** argv) {
     if (plot_cmd->parsed()) return gpf::plot_command(plot);
     if (figures_cmd->parsed()) return gpf::figures_command(figures);
     if (waves_cmd->parsed()) return gpf::waves_command(waves);
+    if (export_cmd->parsed()) return gpf::export_command(export_options);
   } catch (const std::exception& e) {  // the commands report their own errors; this is a backstop
-    fmt::print(stderr, "gpf: error: {}\n", e.what());
+    gpf::print_error(e.what());
     return gpf::kExitFailure;
   }
   return gpf::kExitUsage;

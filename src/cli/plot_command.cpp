@@ -33,7 +33,7 @@ int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
   try {
     frame = parse_spacetime_frame(o.frame);
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "gpf plot: error: --frame: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: --frame: {}\n", e.what());
     return kExitUsage;
   }
   std::vector<WaveBandRecord> bands;
@@ -48,8 +48,7 @@ int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
           "enabled = true",
           file.string()));
     if (o.band < 0 || static_cast<std::size_t>(o.band) >= bands.size()) {
-      fmt::print(stderr,
-                 "gpf plot: error: --band {}: the run has bands 0..{} (0: the whole width, then "
+      fmt::print(stderr, "gpf: error: --band {}: the run has bands 0..{} (0: the whole width, then "
                  "waves.bands) ({})\n",
                  o.band, bands.size() - 1, file.string());
       return kExitUsage;
@@ -70,7 +69,7 @@ int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
       spec = wave_spectrum_spec(band, *analysis, prefix, height);
     render::write_png(out, render::render_plot(spec, width, height, backend));
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf plot: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitFailure;
   }
   fmt::print("{}\n", out.string());
@@ -107,7 +106,7 @@ int plot_command(const PlotOptions& o) {
   bool known = false;
   for (const char* k : kKinds) known = known || o.what == k;
   if (!known) {
-    fmt::print(stderr, "gpf plot: error: --what '{}' is not one of {}\n", o.what, plot_kinds());
+    fmt::print(stderr, "gpf: error: --what '{}' is not one of {}\n", o.what, plot_kinds());
     return kExitUsage;
   }
   int width = 0, height = 0;
@@ -115,13 +114,13 @@ int plot_command(const PlotOptions& o) {
   try {
     parse_size(o.size, width, height);
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "gpf plot: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitUsage;
   }
   try {
     backend = parse_choice<GlBackend>(o.gl);
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "gpf plot: error: --gl: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: --gl: {}\n", e.what());
     return kExitUsage;
   }
   std::filesystem::path file = o.file;
@@ -134,14 +133,14 @@ int plot_command(const PlotOptions& o) {
   try {
     run = load_run(file);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf plot: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitFailure;
   }
   std::vector<int> bins;
   try {
     bins = parse_bins(o.bins, run.bins);
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "gpf plot: error: {} ({})\n", e.what(), file.string());
+    fmt::print(stderr, "gpf: error: {} ({})\n", e.what(), file.string());
     return kExitUsage;
   }
   const std::filesystem::path out =
@@ -176,7 +175,7 @@ int plot_command(const PlotOptions& o) {
     const render::Image image = render::render_plots(specs, panels, width, height, backend);
     render::write_png(out, image);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf plot: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitFailure;
   }
   fmt::print("{}\n", out.string());

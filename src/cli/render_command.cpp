@@ -10,6 +10,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "cli/cli_error.hpp"
 #include "cli/run_command.hpp"
 #include "h5md/h5md_reader.hpp"
 #include "render/frame/fields.hpp"
@@ -22,10 +23,6 @@
 namespace gpf {
 
 namespace {
-
-void print_error(const std::string& message) {
-  fmt::print(stderr, "gpf: error: {}\n", message);
-}
 
 constexpr char kSetPrefix[] = "\n# --set ";
 
@@ -151,7 +148,10 @@ void split_stored_scene(const std::string& stored, std::string& text,
   overrides.assign(found.rbegin(), found.rend());
 }
 
-int render_command(const RenderOptions& o) {
+int render_command(const RenderOptions& options) {
+  // A run's folder stands for its run.h5, as for gpf plot and gpf export.
+  RenderOptions o = options;
+  if (std::filesystem::is_directory(o.run)) o.run /= "run.h5";
   // Flags first: a wrong field or backend is a usage error, whatever the file holds.
   if (!o.color.empty() && !from_name<ColorBy>(o.color)) {
     print_error(
@@ -176,7 +176,7 @@ int render_command(const RenderOptions& o) {
 
   std::error_code ec;
   if (!std::filesystem::is_regular_file(o.run, ec)) {
-    print_error(fmt::format("{}: no such file (gpf render takes a run's run.h5)", o.run.string()));
+    print_error(fmt::format("{}: no such file (gpf render takes a run's folder or its run.h5)", o.run.string()));
     return kExitFailure;
   }
   std::optional<H5mdReader> reader;

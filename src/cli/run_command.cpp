@@ -7,16 +7,13 @@
 #include <memory>
 #include <stdexcept>
 
+#include "cli/cli_error.hpp"
 #include "run/progress.hpp"
 #include "run/run_job.hpp"
 #include "scene/scene.hpp"
 
 namespace gpf {
 namespace {
-
-void print_error(const std::string& message) {
-  fmt::print(stderr, "gpf: error: {}\n", message);
-}
 
 // The key of a --set argument, "collisions.e_n" for " collisions.e_n = 0.9".
 std::string set_key(const std::string& argument) {

@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "cli/cli_error.hpp"
 #include "cli/run_command.hpp"
 #include "io/atomic_file.hpp"
 #include "run/progress.hpp"
@@ -91,6 +92,7 @@ struct PointRun {
   Clock::time_point started{};
   double wall_seconds = 0;  // the run's own total (summary.json); this session's for a failure
   Json values = Json::object();
+  Json units = Json::object();  // the units summary.json gives for values
   std::string error;
 };
 
@@ -344,8 +346,12 @@ class SweepRunner {
     try {
       const Json j = Json::parse(in);
       r.values = Json::object();
+      r.units = Json::object();
       for (const char* key : kIndexedValues)
-        if (j.contains(key)) r.values[key] = j[key];
+        if (j.contains(key)) {
+          r.values[key] = j[key];
+          if (j.contains("units") && j["units"].contains(key)) r.units[key] = j["units"][key];
+        }
       if (j.contains("steady_state") && j["steady_state"].contains("reached"))
         r.values["steady_state_reached"] = j["steady_state"]["reached"];
       r.wall_seconds = j.value("wall_seconds", 0.0);
@@ -394,7 +400,9 @@ class SweepRunner {
 
   void write_index() const {
     Json points = Json::array();
+    Json units = Json::object();  // of the values copied from summary.json, as it gives them
     for (const PointRun& r : runs_) {
+      for (const auto& [k, v] : r.units.items()) units[k] = v;
       Json parameters = Json::object();
       for (const auto& [key, value] : r.point->parameters) parameters[key] = parameter_json(value);
       Json p = {{"name", r.name},
@@ -415,6 +423,7 @@ class SweepRunner {
         {"overrides", options_.overrides},
         {"keys", sweep_.keys},
         {"order", "cartesian product: the first key varies slowest, the last fastest"},
+        {"units", std::move(units)},
         {"points", std::move(points)}};
     write_file_atomically(out_ / "index.json", index.dump(2) + "\n");
   }
@@ -426,10 +435,6 @@ class SweepRunner {
   std::vector<PointRun> runs_;
   std::size_t reported_ = 0;
 };
-
-void print_error(const std::string& message) {
-  fmt::print(stderr, "gpf: error: {}\n", message);
-}
 
 }  // namespace
 

@@ -5,16 +5,13 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "cli/cli_error.hpp"
 #include "cli/run_command.hpp"
 #include "h5md/h5md_reader.hpp"
 #include "run/wave_output.hpp"
 
 namespace gpf {
 namespace {
-
-void print_error(const std::string& message) {
-  fmt::print(stderr, "gpf: error: {}\n", message);
-}
 
 std::string bands_text(const std::vector<WaveBandRecord>& bands) {
   std::string out;

@@ -130,6 +130,18 @@ void write_attribute(const Site& site, hid_t loc, const char* name, std::string_
   put_attribute(site, loc, name, type.get(), space.get(), type.get(), buf.c_str());
 }
 
+void write_vl_ascii_attribute(const Site& site, hid_t loc, const char* name,
+                              std::string_view value) {
+  const std::string what = std::string("write attribute ") + name;
+  Datatype type(site(H5Tcopy(H5T_C_S1), what));
+  site(H5Tset_size(type.get(), H5T_VARIABLE), what);
+  site(H5Tset_cset(type.get(), H5T_CSET_ASCII), what);
+  Dataspace space = scalar_space(site);
+  const std::string buf(value);
+  const char* p = buf.c_str();
+  put_attribute(site, loc, name, type.get(), space.get(), type.get(), &p);
+}
+
 void write_attribute(const Site& site, hid_t loc, const char* name,
                      const std::vector<std::string>& values) {
   std::size_t longest = 0;

@@ -55,6 +55,10 @@ void write_attribute(const Site& site, hid_t loc, const char* name, double value
 void write_attribute(const Site& site, hid_t loc, const char* name, std::string_view value);
 void write_attribute(const Site& site, hid_t loc, const char* name,
                      const std::vector<std::string>& values);
+// A scalar variable-length ASCII string: the type the H5MD units module prescribes for `unit`
+// and `system` (every other H5MD string is fixed-length).
+void write_vl_ascii_attribute(const Site& site, hid_t loc, const char* name,
+                              std::string_view value);
 
 // Readers accept what the writer produces and also what other tools write (variable-length
 // strings from h5py, any integer width), converting to the requested C++ type.

@@ -111,6 +111,12 @@ void write_int64_attribute(const Site& site, hid_t loc, const char* name, std::i
   site(H5Awrite(attr.get(), H5T_NATIVE_INT64, &value), what);
 }
 
+// A `unit` attribute as the H5MD units module has it: scalar, variable-length ASCII, in the
+// module's grammar (src/common/units.hpp).
+void write_unit(const Site& site, hid_t loc, const std::string& unit) {
+  h5::write_vl_ascii_attribute(site, loc, "unit", unit);
+}
+
 // Rows per chunk of a 2-D field: about 64, fewer for wide rows, so that a chunk stays within
 // 1 MiB; a row wider than that is split into chunks of columns.
 constexpr std::size_t kFieldChunkBytes = 1 << 20;
@@ -133,7 +139,7 @@ struct H5mdWriter::Impl {
   bool closed = false;
 
   h5::File file;
-  h5::Group h5md, observables;
+  h5::Group h5md, observables, parameters;
 
   // Trajectory, created with the first frame.
   std::size_t particles = 0;
@@ -171,8 +177,22 @@ struct H5mdWriter::Impl {
       h5::write_attribute(site, creator.get(), "name", kH5mdCreator);
       h5::write_attribute(site, creator.get(), "version", header.creator_version);
     }
-    // Written now as 0 and set to 1 by close(): a reader that finds 0 knows the writer died.
-    h5::write_attribute(site, h5md.get(), "complete", 0);
+    {
+      // The units module: every `unit` attribute is a string of its grammar in gpf's unit
+      // system, whose symbols the module's group defines (src/common/units.hpp).
+      h5::Group module = create_group(site, h5md.get(), "modules/units");
+      const std::array<int, 2> module_version{1, 0};
+      h5::write_attribute(site, module.get(), "version", std::span<const int>(module_version));
+      h5::write_vl_ascii_attribute(site, module.get(), "system", kUnitSystem);
+      const UnitSymbols symbols = unit_symbols(header.scales.gravity);
+      h5::write_attribute(site, module.get(), "d", symbols.d);
+      h5::write_attribute(site, module.get(), "m", symbols.m);
+      h5::write_attribute(site, module.get(), "tau", symbols.tau);
+    }
+    // gpf's own mark, in /parameters (whose layout H5MD leaves to the program): written now as 0
+    // and set to 1 by close(), so that a reader that finds 0 knows the writer died.
+    parameters = create_group(site, file.get(), "/parameters");
+    h5::write_attribute(site, parameters.get(), "complete", 0);
 
     {
       h5::Group box = create_group(site, file.get(), "/particles/all/box");
@@ -188,7 +208,7 @@ struct H5mdWriter::Impl {
       const double lw[2] = {header.length, header.width};
       site(H5Dwrite(edges.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, lw),
            "write /particles/all/box/edges");
-      h5::write_attribute(site, edges.get(), "unit", units.length.c_str());
+      write_unit(site, edges.get(), units.length);
     }
 
     // The paper's scales, so that users can convert without knowing the scene.
@@ -197,12 +217,12 @@ struct H5mdWriter::Impl {
     const RunScales& s = header.scales;
     h5::write_attribute(site, o, "gravity", s.gravity ? 1 : 0);
     h5::write_attribute(site, o, "W", s.width);
-    h5::write_attribute(site, o, "W_unit", units.length.c_str());
+    h5::write_vl_ascii_attribute(site, o, "W_unit", units.length);
     h5::write_attribute(site, o, "velocity_scale", s.velocity);
-    h5::write_attribute(site, o, "velocity_scale_unit", units.velocity.c_str());
+    h5::write_vl_ascii_attribute(site, o, "velocity_scale_unit", units.velocity);
     h5::write_attribute(site, o, "velocity_scale_definition", s.gravity ? "sqrt(g W)" : "sqrt(T0)");
     h5::write_attribute(site, o, "temperature_scale", s.temperature);
-    h5::write_attribute(site, o, "temperature_scale_unit", units.temperature.c_str());
+    h5::write_vl_ascii_attribute(site, o, "temperature_scale_unit", units.temperature);
     h5::write_attribute(site, o, "temperature_scale_definition", s.gravity ? "g W" : "T0");
   }
 
@@ -217,13 +237,13 @@ struct H5mdWriter::Impl {
                                  row, chunk, options.gzip_level);
     velocity = create_extendible(site, file.get(), "/particles/all/velocity/value", H5T_IEEE_F64LE,
                                  row, chunk, options.gzip_level);
-    h5::write_attribute(site, position.get(), "unit", units.length.c_str());
-    h5::write_attribute(site, velocity.get(), "unit", units.velocity.c_str());
+    write_unit(site, position.get(), units.length);
+    write_unit(site, velocity.get(), units.velocity);
     step = create_extendible(site, file.get(), "/particles/all/position/step", H5T_STD_I64LE, {},
                              {kSeriesChunk});
     time = create_extendible(site, file.get(), "/particles/all/position/time", H5T_IEEE_F64LE, {},
                              {kSeriesChunk});
-    h5::write_attribute(site, time.get(), "unit", units.time.c_str());
+    write_unit(site, time.get(), units.time);
     // H5MD lets elements sampled together share step and time through hard links.
     site(H5Lcreate_hard(file.get(), "/particles/all/position/step", file.get(),
                         "/particles/all/velocity/step", H5P_DEFAULT, H5P_DEFAULT),
@@ -234,7 +254,7 @@ struct H5mdWriter::Impl {
   }
 
   void describe(Series& s) {
-    h5::write_attribute(site, s.value_set.get(), "unit", s.unit);
+    write_unit(site, s.value_set.get(), s.unit);
     h5::write_attribute(site, s.value_set.get(), "description", s.description);
   }
 
@@ -248,7 +268,7 @@ struct H5mdWriter::Impl {
           create_extendible(site, file.get(), base + "/time", H5T_IEEE_F64LE, {}, {kSeriesChunk});
       s.value_set =
           create_extendible(site, file.get(), base + "/value", H5T_IEEE_F64LE, {}, {kSeriesChunk});
-      h5::write_attribute(site, s.time_set.get(), "unit", units.time.c_str());
+      write_unit(site, s.time_set.get(), units.time);
       if (s.described) describe(s);
     }
     const hsize_t n = s.value.size();
@@ -280,6 +300,7 @@ struct H5mdWriter::Impl {
       s.value_set.reset();
     }
     observables.reset();
+    parameters.reset();
     h5md.reset();
   }
 };
@@ -382,8 +403,8 @@ void H5mdWriter::write_field(const std::string& name, std::span<const std::int64
       create_extendible(m.site, m.file.get(), base + "/time", H5T_IEEE_F64LE, {}, {kSeriesChunk});
   h5::Dataset value_set = create_extendible(m.site, m.file.get(), base + "/value", H5T_IEEE_F64LE,
                                             {columns}, {chunk_rows, chunk_columns});
-  h5::write_attribute(m.site, time_set.get(), "unit", m.units.time);
-  h5::write_attribute(m.site, value_set.get(), "unit", unit);
+  write_unit(m.site, time_set.get(), m.units.time);
+  write_unit(m.site, value_set.get(), unit);
   h5::write_attribute(m.site, value_set.get(), "description", description);
   append_rows(m.site, step_set.get(), H5T_NATIVE_INT64, rows, step.data(),
               "append to " + base + "/step");
@@ -445,7 +466,7 @@ void H5mdWriter::write(const std::vector<Observable>& observables) {
     if (!o.values.empty())
       m.site(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, o.values.data()),
              what);
-    h5::write_attribute(m.site, set.get(), "unit", o.unit);
+    write_unit(m.site, set.get(), o.unit);
     h5::write_attribute(m.site, set.get(), "description", o.description);
   }
 }
@@ -453,12 +474,12 @@ void H5mdWriter::write(const std::vector<Observable>& observables) {
 void H5mdWriter::write_parameters(const std::string& scene_text, const std::string& command_line,
                                   std::uint64_t seed, const std::string& version) {
   Impl& m = live();
-  h5::Group p = create_group(m.site, m.file.get(), "/parameters");
-  h5::write_string_dataset(m.site, p.get(), "scene", scene_text);
-  h5::write_string_dataset(m.site, p.get(), "command_line", command_line);
-  h5::write_string_dataset(m.site, p.get(), "version", version);
+  const hid_t p = m.parameters.get();
+  h5::write_string_dataset(m.site, p, "scene", scene_text);
+  h5::write_string_dataset(m.site, p, "command_line", command_line);
+  h5::write_string_dataset(m.site, p, "version", version);
   h5::Dataspace space(m.site(H5Screate(H5S_SCALAR), "write /parameters/seed"));
-  h5::Dataset set(m.site(H5Dcreate2(p.get(), "seed", H5T_STD_U64LE, space.get(), H5P_DEFAULT,
+  h5::Dataset set(m.site(H5Dcreate2(p, "seed", H5T_STD_U64LE, space.get(), H5P_DEFAULT,
                                     H5P_DEFAULT, H5P_DEFAULT),
                          "write /parameters/seed"));
   m.site(H5Dwrite(set.get(), H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &seed),
@@ -474,7 +495,7 @@ void H5mdWriter::flush() {
 void H5mdWriter::close() {
   Impl& m = live();
   m.flush_all_series();
-  h5::write_attribute(m.site, m.h5md.get(), "complete", 1);
+  h5::write_attribute(m.site, m.parameters.get(), "complete", 1);
   m.release_objects();
   m.closed = true;  // from here on the destructor has nothing left to do
   m.site(m.file.reset(), "close");

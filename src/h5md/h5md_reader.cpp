@@ -91,10 +91,20 @@ struct H5mdReader::Impl {
     }
     if (creator != kH5mdCreator)
       site.fail_plain("written by '" + creator + "', not by gpf (/h5md/creator name)");
-    if (!h5::has_attribute(site, h5md.get(), "complete") ||
-        h5::read_int_attribute(site, h5md.get(), "complete") != std::vector<long long>{1})
+    // The complete mark is an attribute of /parameters; files of earlier gpf builds have it on
+    // /h5md.
+    bool complete = false;
+    const auto complete_in = [&](const char* group) {
+      if (!h5::link_exists(f, group)) return false;
+      h5::Group g(site(H5Gopen2(f, group, H5P_DEFAULT), std::string("open ") + group));
+      if (!h5::has_attribute(site, g.get(), "complete")) return false;
+      complete = h5::read_int_attribute(site, g.get(), "complete") == std::vector<long long>{1};
+      return true;
+    };
+    if (!complete_in("/parameters")) complete_in("/h5md");
+    if (!complete)
       site.fail_plain(
-          "incomplete: the run that wrote it did not finish (no complete mark in /h5md)");
+          "incomplete: the run that wrote it did not finish (no complete mark in /parameters)");
 
     if (h5::link_exists(f, "/h5md/author")) {
       h5::Group a(site(H5Gopen2(f, "/h5md/author", H5P_DEFAULT), "open /h5md/author"));
@@ -388,7 +398,7 @@ std::int64_t H5mdReader::read_frame(std::size_t k, Snapshot& out) const {
 
 std::optional<H5mdParameters> H5mdReader::parameters() const {
   const Impl& m = *impl_;
-  if (!h5::link_exists(m.file.get(), "/parameters")) return std::nullopt;
+  if (!h5::link_exists(m.file.get(), "/parameters/scene")) return std::nullopt;
   h5::Group g(m.site(H5Gopen2(m.file.get(), "/parameters", H5P_DEFAULT), "open /parameters"));
   H5mdParameters p;
   p.scene = h5::read_string_dataset(m.site, g.get(), "scene");

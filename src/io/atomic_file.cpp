@@ -33,50 +33,87 @@ std::filesystem::path temporary_name(const std::filesystem::path& path) {
   return tmp;
 }
 
-}  // namespace
-
-void write_file_atomically(const std::filesystem::path& path, std::string_view contents) {
-  if (path.filename().empty()) fail(path, "not a file name", EINVAL);
-  const std::filesystem::path tmp = temporary_name(path);
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0) fail(path, "cannot create " + tmp.string(), errno);
-
-  auto abandon = [&](const std::string& what) {
-    const int err = errno;
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    fail(path, what, err);
-  };
-  const char* p = contents.data();
-  size_t left = contents.size();
+// pwrite until all is written; false with errno set on failure.
+bool write_all(int fd, const char* p, std::size_t left, off_t offset) {
   while (left > 0) {
-    const ssize_t n = ::write(fd, p, left);
+    const ssize_t n = ::pwrite(fd, p, left, offset);
     if (n < 0) {
       if (errno == EINTR) continue;
-      abandon("write failed");
+      return false;
     }
     p += n;
-    left -= static_cast<size_t>(n);
+    offset += n;
+    left -= static_cast<std::size_t>(n);
   }
-  // Data on disk before the rename makes it visible, or a crash could publish an empty file.
-  if (::fsync(fd) != 0) abandon("fsync failed");
-  if (::close(fd) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    fail(path, "close failed", err);
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    fail(path, "rename failed", err);
-  }
-  // Make the rename itself durable; a failure here does not undo a completed write, so ignore it.
+  return true;
+}
+
+// Make a rename durable; a failure here does not undo a completed write, so it is ignored.
+void sync_directory_of(const std::filesystem::path& path) {
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {
     ::fsync(dfd);
     ::close(dfd);
   }
+}
+
+}  // namespace
+
+AtomicFileWriter::AtomicFileWriter(const std::filesystem::path& path)
+    : path_(path), tmp_(temporary_name(path)) {
+  if (path.filename().empty()) gpf::fail(path, "not a file name", EINVAL);
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd_ < 0) gpf::fail(path, "cannot create " + tmp_.string(), errno);
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ < 0) return;
+  ::close(fd_);
+  ::unlink(tmp_.c_str());
+}
+
+void AtomicFileWriter::fail(const char* what, int err) {
+  ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  gpf::fail(path_, what, err);
+}
+
+void AtomicFileWriter::write(std::string_view bytes) {
+  write_at(size_, bytes);
+}
+
+void AtomicFileWriter::write_at(std::uint64_t offset, std::string_view bytes) {
+  if (fd_ < 0) throw std::logic_error("AtomicFileWriter: " + path_.string() + " is closed");
+  if (!write_all(fd_, bytes.data(), bytes.size(), static_cast<off_t>(offset)))
+    fail("write failed", errno);
+  size_ = std::max<std::uint64_t>(size_, offset + bytes.size());
+}
+
+void AtomicFileWriter::commit() {
+  if (fd_ < 0) throw std::logic_error("AtomicFileWriter: " + path_.string() + " is closed");
+  // Data on disk before the rename makes it visible, or a crash could publish an empty file.
+  if (::fsync(fd_) != 0) fail("fsync failed", errno);
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp_.c_str());
+    gpf::fail(path_, "close failed", err);
+  }
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp_.c_str());
+    gpf::fail(path_, "rename failed", err);
+  }
+  sync_directory_of(path_);
+}
+
+void write_file_atomically(const std::filesystem::path& path, std::string_view contents) {
+  AtomicFileWriter file(path);
+  file.write(contents);
+  file.commit();
 }
 
 }  // namespace gpf

@@ -1,6 +1,7 @@
 #pragma once
 // Whole-file writes that never leave a half-written file behind: readers see either the old
 // contents or the new ones, also after a crash or a full disk.
+#include <cstdint>
 #include <filesystem>
 #include <string_view>
 
@@ -9,5 +10,37 @@ namespace gpf {
 // Writes contents to a temporary file in the same directory, flushes it to disk and renames it
 // over path. Throws std::runtime_error naming path if any step fails (the temporary is removed).
 void write_file_atomically(const std::filesystem::path& path, std::string_view contents);
+
+// The same for a file written piece by piece (an export of many frames): the pieces go to a
+// hidden temporary beside path, and commit() syncs it and renames it over path. Destroyed
+// without commit() (an error, an exception), it removes the temporary: path is never touched.
+// Errors throw std::runtime_error "cannot write <path>: <what>: <reason>".
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(const std::filesystem::path& path);
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  ~AtomicFileWriter();
+
+  // Appends bytes at the end.
+  void write(std::string_view bytes);
+  // Overwrites bytes at offset (inside what was written, e.g. a header written first as a
+  // placeholder); the end stays where it was unless the bytes reach beyond it.
+  void write_at(std::uint64_t offset, std::string_view bytes);
+  // Bytes written so far (the offset the next write() starts at).
+  std::uint64_t size() const { return size_; }
+
+  // Syncs, closes and renames the temporary to path. Any use afterwards throws
+  // std::logic_error.
+  void commit();
+
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  [[noreturn]] void fail(const char* what, int err);
+  std::filesystem::path path_, tmp_;
+  int fd_ = -1;
+  std::uint64_t size_ = 0;
+};
 
 }  // namespace gpf

@@ -7,6 +7,7 @@
 #include <limits>
 #include <tuple>
 
+#include "common/units.hpp"
 #include "render/frame/spacetime.hpp"
 #include "render/frame/window_stats.hpp"
 #include "render/output/png_writer.hpp"
@@ -15,7 +16,7 @@
 namespace gpf {
 
 std::string frame_time_unit(const Scene& scene) {
-  return scene.engine.gravity > 0 ? "\u221a(d/g)" : "d/\u221aT\u2080";
+  return unit_names(scene.engine.gravity > 0).time_display;
 }
 
 namespace {
@@ -46,7 +47,7 @@ FrameSession::FrameSession(const Scene& scene)
   o.range_hi = r.range_hi;
   o.backend = r.gl;
   o.bins = scene.stats.bins;
-  o.velocity_unit = gravity ? "\u221a(g d)" : "\u221a(T\u2080/m)";
+  o.velocity_unit = unit_names(gravity).velocity_display;
   o.camera = camera_spec(r);
   o.bin_lines = r.bin_lines;
   o.bin_numbers = r.bin_numbers;
@@ -60,7 +61,7 @@ FrameSession::FrameSession(const Scene& scene)
       oo.length = scene.engine.length;
       oo.width = scene.engine.width;
       oo.velocity_unit = o.velocity_unit;
-      oo.temperature_unit = gravity ? "g d" : "T\u2080";
+      oo.temperature_unit = unit_names(gravity).temperature_display;
       overlay_ = std::make_unique<render::OverlayPainter>(renderer_->context(), std::move(oo));
     }
   } catch (const render::GlError& e) {

@@ -1,7 +1,11 @@
 #include "run/run_file.hpp"
 
+#include <pwd.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdlib>
+#include <string>
 
 #include "h5md/h5md_file.hpp"
 
@@ -18,13 +22,39 @@ RunScales run_scales(const EngineConfig& e) {
           g ? e.gravity * e.width : e.temperature, g};
 }
 
+std::string environment(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v ? v : "";
+}
+
 }  // namespace
+
+// H5MD asks for the author's real name: GPF_AUTHOR if set, else the full name of the account
+// (the passwd entry's comment field, up to its first comma), else the login name (USER, LOGNAME,
+// the passwd entry), else "uid N". Never empty, never "unknown".
+std::string run_author() {
+  if (std::string a = environment("GPF_AUTHOR"); !a.empty()) return a;
+  const passwd* pw = ::getpwuid(::getuid());
+  if (pw && pw->pw_gecos && *pw->pw_gecos) {
+    std::string gecos = pw->pw_gecos;
+    gecos = gecos.substr(0, gecos.find(','));
+    if (!gecos.empty()) return gecos;
+  }
+  for (const char* name : {"USER", "LOGNAME"})
+    if (std::string a = environment(name); !a.empty()) return a;
+  if (pw && pw->pw_name && *pw->pw_name) return pw->pw_name;
+  return "uid " + std::to_string(::getuid());
+}
+
+std::string run_author_email() {
+  return environment("GPF_AUTHOR_EMAIL");
+}
 
 void write_run_file(const std::filesystem::path& path, const RunFileContents& c) {
   const Scene& scene = c.scene;
   H5mdHeader header;
-  const char* user = std::getenv("USER");
-  header.author = user && *user ? user : "unknown";
+  header.author = run_author();
+  header.author_email = run_author_email();
   header.creator_version = GPF_VERSION;
   header.scales = run_scales(scene.engine);
   header.length = scene.engine.length;

@@ -28,4 +28,9 @@ struct RunFileContents {
 
 void write_run_file(const std::filesystem::path& path, const RunFileContents& contents);
 
+// /h5md/author of the files gpf writes: GPF_AUTHOR, else the account's full name, else the login
+// name, else "uid N" (never empty); the email from GPF_AUTHOR_EMAIL, empty if unset.
+std::string run_author();
+std::string run_author_email();
+
 }  // namespace gpf

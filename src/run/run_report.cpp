@@ -11,6 +11,9 @@ namespace gpf {
 
 using Json = nlohmann::ordered_json;
 
+// summary.json, schema version 2 (docs/file-format.md#summaryjson): one name per quantity, the
+// names of run.h5 where run.h5 has the quantity (with its _err twin), and the unit of every
+// number in "units", keyed by its path ("sampling.time", "waves[].phase_speed").
 Json summary_json(const RunOutcome& run, const std::string& version) {
   const Scene& scene = run.scene;
   const RunClock& clock = run.clock;
@@ -18,44 +21,45 @@ Json summary_json(const RunOutcome& run, const std::string& version) {
   const EngineConfig& e = scene.engine;
   const auto opt = [](const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); };
   const auto finite = [](double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); };
-  const UnitNames units = unit_names(e.gravity > 0);
+  Json units = Json::object();
   Json j;
+  // Sets j[key] (or j[group][key]) and its unit.
+  const auto put = [&](const std::string& key, Json value, const std::string& unit) {
+    j[key] = std::move(value);
+    units[key] = unit;
+  };
+  j["schema_version"] = kSummarySchemaVersion;
   j["name"] = scene.name;
   j["version"] = version;
-  j["units"] = fmt::format(
-      "engine units: d = m = 1, g as given; time in {}, velocities in {} (docs/model.md#units)",
-      units.time, units.velocity);
   j["seed"] = e.seed;
-  j["particles"] = e.particles;
-  j["length"] = e.length;
-  j["width"] = e.width;
-  j["area_fraction"] = scene.area_fraction;
-  j["collisions"] = run.counters.collisions();
-  j["pair_collisions"] = run.counters.pair_collisions;
-  j["wall_collisions"] = run.counters.wall_collisions;
-  j["collisions_per_particle"] = run.collisions_per_particle;
-  j["time"] = run.time;
-  j["wall_seconds"] = clock.wall_seconds;
-  j["collisions_per_second"] = clock.wall_seconds > 0
-                                   ? Json(double(run.counters.collisions()) / clock.wall_seconds)
-                                   : Json(nullptr);
-  j["temperature"] = opt(r.temperature);
+  put("particles", e.particles, unit::dimensionless);
+  put("length", e.length, unit::length);
+  put("width", e.width, unit::length);
+  put("area_fraction", scene.area_fraction, unit::dimensionless);
+  put("collisions", run.counters.collisions(), unit::dimensionless);
+  put("pair_collisions", run.counters.pair_collisions, unit::dimensionless);
+  put("wall_collisions", run.counters.wall_collisions, unit::dimensionless);
+  put("collisions_per_particle", run.collisions_per_particle, unit::dimensionless);
+  put("time", run.time, unit::time);
+  put("wall_seconds", clock.wall_seconds, unit::wall_time);
+  put("collisions_per_second",
+      clock.wall_seconds > 0 ? Json(double(run.counters.collisions()) / clock.wall_seconds)
+                             : Json(nullptr),
+      unit::per_wall_second);
+  // Whole-channel values of the sampling window (src/stats/run_summary.hpp).
+  put("temperature", opt(r.temperature), unit::temperature);
   j["temperature_definition"] =
       "time average of sum |v - V(t)|^2 / (2 N), V(t) the instantaneous mean velocity of all "
       "disks (bin-wise profiles are in run.h5)";
-  j["pressure"] = opt(r.pressure);
-  j["pressure_Z"] = opt(r.pressure_Z);
-  j["collision_rate"] = opt(r.collision_rate);
-  j["tc_fraction"] = opt(r.tc_fraction);
-  j["energy_drift"] = opt(r.energy_drift);
-  j["wall_momentum_rate"] = opt(r.wall_momentum_rate);
-  j["wall_momentum_ratio"] = opt(r.wall_momentum_ratio);
-  j["mean_velocity_x"] = opt(r.mean_velocity_x);
-  j["pair_loss_rate"] = opt(r.pair_loss_rate);
-  j["wall_loss_rate"] = opt(r.wall_loss_rate);
-  j["energy_balance_ratio"] = opt(r.energy_balance_ratio);
-  // Headline scalars of the bin-wise statistics (docs/model.md#observables).
-  for (const Observable& o : run.headline) j[o.path] = finite(o.values[0]);
+  put("pressure", opt(r.pressure), unit::stress);
+  put("pair_loss_rate", opt(r.pair_loss_rate), unit::power);
+  put("wall_loss_rate", opt(r.wall_loss_rate), unit::power);
+  put("wall_momentum_rate", opt(r.wall_momentum_rate), unit::force);
+  put("energy_drift", opt(r.energy_drift), unit::dimensionless);
+  // The scalars at the top of run.h5's /observables, under their names there, with errors:
+  // collision_rate, mean_tc_fraction, pressure_Z, dissipation_rate, mean_flow_rate,
+  // momentum_balance, energy_balance, Kn, Kn_dilute (docs/model.md#observables).
+  for (const Observable& o : run.headline) put(o.path, finite(o.values[0]), o.unit);
   j["steady_state"] = {
       {"warmup", scene.run.warmup_auto ? Json("auto") : Json(scene.run.warmup)},
       {"reached", scene.run.warmup_auto ? Json(clock.steady) : Json(nullptr)},
@@ -65,6 +69,9 @@ Json summary_json(const RunOutcome& run, const std::string& version) {
                    ? "NOT steady: warmup_max was reached before the flow rate and kinetic "
                      "energy were flat; the statistics describe a flow still developing"
                    : ""}};
+  units["steady_state.warmup"] = unit::dimensionless;  // collisions per particle, or "auto"
+  units["steady_state.since_time"] = unit::time;
+  units["steady_state.warmup_collisions_per_particle"] = unit::dimensionless;
   j["sampling"] = {{"samples", clock.samples},
                    {"time", r.sampling_time},
                    {"sample_every", clock.sample_every},
@@ -75,12 +82,39 @@ Json summary_json(const RunOutcome& run, const std::string& version) {
                    {"pair_collisions", r.pair_collisions},
                    {"wall_collisions", r.wall_collisions},
                    {"tc_elastic", r.tc_elastic}};
-  if (!run.waves.is_null()) j["waves"] = run.waves;
+  units["sampling.samples"] = unit::dimensionless;
+  units["sampling.time"] = unit::time;
+  units["sampling.sample_every"] = unit::time;
+  units["sampling.collision_rate_estimate"] = unit::rate;
+  units["sampling.pair_collisions"] = unit::dimensionless;
+  units["sampling.wall_collisions"] = unit::dimensionless;
+  units["sampling.tc_elastic"] = unit::dimensionless;
+  if (!run.waves.is_null()) {
+    j["waves"] = run.waves;
+    units["waves[].bins"] = unit::dimensionless;
+    units["waves[].S_max_over_noise"] = unit::dimensionless;
+    units["waves[].wavelength"] = unit::length;
+    units["waves[].phase_speed"] = unit::velocity;
+    units["waves[].phase_speed_err"] = unit::velocity;
+    units["waves[].mean_flow"] = unit::velocity;
+    units["waves[].power_fraction"] = unit::dimensionless;
+    units["waves[].kinematic_speed"] = unit::velocity;
+    units["waves[].kinematic_speed_err"] = unit::velocity;
+  }
   j["files"] = {{"run", "run.h5"},
                 {"trajectory_frames", clock.frames},
                 {"rendered_frames", clock.render_frames},
                 {"spacetime", run.spacetime ? Json("spacetime.png") : Json(nullptr)},
                 {"movie", run.movie ? Json("movie.mp4") : Json(nullptr)}};
+  units["files.trajectory_frames"] = unit::dimensionless;
+  units["files.rendered_frames"] = unit::dimensionless;
+  // The unit system of these strings: run.h5's (docs/file-format.md#units).
+  j["unit_system"] = {{"system", kUnitSystem},
+                      {"d", unit_symbols(e.gravity > 0).d},
+                      {"m", unit_symbols(e.gravity > 0).m},
+                      {"tau", unit_symbols(e.gravity > 0).tau},
+                      {"s", "the wall-clock second"}};
+  j["units"] = std::move(units);
   j["scene"] = schema::scene_json(scene);
   return j;
 }

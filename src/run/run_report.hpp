@@ -1,5 +1,5 @@
 #pragma once
-// What a finished run tells its user: summary.json (docs/scenes.md#output-summaryjson) and the
+// What a finished run tells its user: summary.json (docs/file-format.md#summaryjson) and the
 // lines printed at the end.
 #include <cstdint>
 #include <filesystem>
@@ -30,6 +30,10 @@ struct RunOutcome {
   nlohmann::ordered_json waves;      // per band, or null without [waves]
   std::string movie_line;            // what the movie encoder did, for the console
 };
+
+// The layout of summary.json; 1 was the layout before it had a version (one global "units"
+// string, some quantities under two names). docs/file-format.md#summaryjson.
+inline constexpr int kSummarySchemaVersion = 2;
 
 nlohmann::ordered_json summary_json(const RunOutcome& run, const std::string& version);
 

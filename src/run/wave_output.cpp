@@ -1,5 +1,7 @@
 #include "run/wave_output.hpp"
 
+#include "common/units.hpp"
+
 #include <fmt/format.h>
 
 #include <stdexcept>
@@ -69,7 +71,7 @@ void write_wave_field(H5mdWriter& w, const std::vector<WaveBandRecord>& bands) {
     w.write_field(group + "/nu", r.step, r.time, r.nu, r.columns, "1",
                   "area fraction in each column: the band's disks' area in the column (each disk "
                   "split exactly by circle segments) over the column's area");
-    w.write_field(group + "/j", r.step, r.time, r.j, r.columns, "sqrt(g d)",
+    w.write_field(group + "/j", r.step, r.time, r.j, r.columns, unit::velocity,
                   "flux nu u_x in each column, lab-frame u_x, with the same area shares");
     w.write_attributes(
         group, {{"bins", std::pair(r.bin_lo, r.bin_hi)},

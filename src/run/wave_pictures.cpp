@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "common/units.hpp"
 #include "render/output/png_writer.hpp"
 #include "render/plot/wave_plots.hpp"
 
@@ -14,7 +15,8 @@ namespace gpf {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr const char* kVelocityUnit = "\u221a(g d)";
+// Density waves need gravity (a flow), so their pictures speak of sqrt(g d).
+const std::string kVelocityUnit = unit_names(true).velocity_display;
 
 render::WaveFieldArrays arrays_of(const WaveBandRecord& b) {
   render::WaveFieldArrays f;

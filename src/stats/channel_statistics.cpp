@@ -411,7 +411,7 @@ std::vector<Observable> ChannelStatistics::results() const {
   {
     std::vector<double> y(nbins);
     for (int b = 0; b < bins; ++b) y[b] = (b + 0.5) * h;
-    out.push_back(make("profiles/y", {nbins}, std::move(y), "d", "bin centres across the width"));
+    out.push_back(make("profiles/y", {nbins}, std::move(y), u.length, "bin centres across the width"));
   }
   const std::string fl = " (u_x = c_x - " + mode + " mean, u_y = c_y; central)";
   profile("nu", &BinEstimate::nu, "1", "area fraction: <disk centres in bin> pi d^2/4 / (L dy)");
@@ -478,7 +478,7 @@ std::vector<Observable> ChannelStatistics::results() const {
       mode + " mean";
   density(hist_ux_, hb, hx, "ux", "1", "P(u_x / sigma_x)" + hnote, true);
   density(hist_uy_, hb, hx, "uy", "1", "P(u_y / sigma_y)" + hnote, true);
-  density(hist_cx_, cb, hc, "cx", "1 / (" + u.velocity + ")",
+  density(hist_cx_, cb, hc, "cx", u.inverse_velocity,
           "P(c_x) per bin, normalised density of the lab-frame streamwise velocity", false);
 
   // --- tails and Gaussianity --------------------------------------------------------------
@@ -574,7 +574,7 @@ std::vector<Observable> ChannelStatistics::results() const {
         cxy[b * nd + k] = (p[kPxy] - 0.5 * (my * p[kPx] + mx * p[kPy]) + n * mx * my) / n / e.Txx;
       }
     }
-    out.push_back(make("pair_correlation/dx", {nd}, dx, "d", "centres of the |dx| bins"));
+    out.push_back(make("pair_correlation/dx", {nd}, dx, u.length, "centres of the |dx| bins"));
     out.push_back(
         make("pair_correlation/g", {nbins, nd}, std::move(g), "1",
              "g(dx) of pairs with both centres in the bin, |dx| along x (minimum "
@@ -583,7 +583,7 @@ std::vector<Observable> ChannelStatistics::results() const {
     out.push_back(make("pair_correlation/g_err", {nbins, nd}, std::move(gerr), "1",
                        "counting (Poisson) error of pair_correlation/g"));
     out.push_back(
-        make("velocity_correlation/dx", {nd}, std::move(dx), "d", "centres of the |dx| bins"));
+        make("velocity_correlation/dx", {nd}, std::move(dx), u.length, "centres of the |dx| bins"));
     const std::string vc = " over the pairs of pair_correlation/g, central" + fl;
     out.push_back(make("velocity_correlation/Cxx", {nbins, nd}, std::move(cxx), "1",
                        "<u_x(i) u_x(j)> / <u_x^2>" + vc));
@@ -638,7 +638,7 @@ std::vector<Observable> ChannelStatistics::results() const {
       "P A / (N T), P A = N T + sum r.dp / (2 t_s), T bin-wise about the time-averaged U_x(y)",
       true);
   system_value([&](const double* s) { return per_time(s, kPairLoss) + per_time(s, kWallLoss); },
-               "dissipation_rate", u.energy + " / (" + u.time + ")",
+               "dissipation_rate", u.power,
                "pair + wall energy loss per time", true);
   system_value([&](const double* s) { return gl(s, kQ) / gl(s, kSamples); }, "mean_flow_rate",
                u.velocity, "time average of the mean c_x of a snapshot", true);

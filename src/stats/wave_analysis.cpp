@@ -1,5 +1,7 @@
 #include "stats/wave_analysis.hpp"
 
+#include "common/units.hpp"
+
 #include <fftw3.h>
 
 #include <Eigen/Dense>
@@ -390,39 +392,39 @@ std::vector<Observable> wave_observables(const WaveAnalysis& a, const std::strin
                           std::string description) {
     array(name, {}, {value}, unit, std::move(description));
   };
-  array("k", {nk}, a.k, "d^-1", "wavenumbers 2 pi n / L, n = 1 .. columns / 2");
+  array("k", {nk}, a.k, unit::inverse_length, "wavenumbers 2 pi n / L, n = 1 .. columns / 2");
   array("S", {nk}, a.S, "1",
         "static structure factor of the column counts, <|a_k|^2> / <N>, a_k = sum dc e^{-ikx}");
   array("S_noise", {nk}, a.S_noise, "1",
         "S(k) of uncorrelated disks split exactly into the same columns");
   array("S_over_noise", {nk}, a.S_over_noise, "1", "S(k) / S_noise(k)");
-  array("omega", {nw}, a.omega, "sqrt(g / d)",
+  array("omega", {nw}, a.omega, unit::rate,
         "angular frequencies in the frame of the columns, negative to positive; lab: omega + k "
         "frame_velocity");
   array("power", {nk, nw}, a.power, "1",
         "space-time spectrum [k][omega]: Hann-windowed |FFT|^2 / (T sum h^2 <N>), block mean; "
         "sum over omega ~ S(k)");
-  scalar("frame_velocity", a.frame_velocity, "sqrt(g d)", "velocity of the columns' frame");
+  scalar("frame_velocity", a.frame_velocity, unit::velocity, "velocity of the columns' frame");
   scalar("mean_count", a.mean_count, "1", "mean number of disks in the band");
   scalar("mean_nu", a.mean_nu, "1", "mean area fraction of the band");
   scalar("S_max_over_noise", a.S_max_over_noise, "1",
          "largest S / S_noise among wavelengths >= lambda_min");
-  scalar("S_max_wavelength", a.S_max_wavelength, "d", "wavelength of S_max_over_noise");
-  scalar("wavelength", a.wavelength, "d",
+  scalar("S_max_wavelength", a.S_max_wavelength, unit::length, "wavelength of S_max_over_noise");
+  scalar("wavelength", a.wavelength, unit::length,
          "wavelength of the dominant mode (largest sum_omega power, wavelength >= lambda_min)");
-  scalar("phase_speed", a.phase_speed, "sqrt(g d)",
+  scalar("phase_speed", a.phase_speed, unit::velocity,
          "lab-frame phase speed of the dominant mode, mean over blocks of its phase slope");
-  scalar("phase_speed_err", a.phase_speed_err, "sqrt(g d)", "standard error over blocks");
-  scalar("omega_peak", a.omega_peak, "sqrt(g / d)",
+  scalar("phase_speed_err", a.phase_speed_err, unit::velocity, "standard error over blocks");
+  scalar("omega_peak", a.omega_peak, unit::rate,
          "lab-frame frequency of the dominant mode's spectral peak");
   scalar("power_fraction", a.power_fraction, "1",
          "share of the dominant mode's power in its peak omega bin and the two next to it");
-  scalar("mean_flow", a.mean_flow, "sqrt(g d)", "sum j / sum nu over the field (lab frame)");
-  scalar("mean_flow_err", a.mean_flow_err, "sqrt(g d)", "standard error over blocks");
-  scalar("kinematic_window", a.kinematic_window * a.dx, "d", "window length of the j(nu) fit");
-  scalar("kinematic_speed", a.kinematic_speed, "sqrt(g d)",
+  scalar("mean_flow", a.mean_flow, unit::velocity, "sum j / sum nu over the field (lab frame)");
+  scalar("mean_flow_err", a.mean_flow_err, unit::velocity, "standard error over blocks");
+  scalar("kinematic_window", a.kinematic_window * a.dx, unit::length, "window length of the j(nu) fit");
+  scalar("kinematic_speed", a.kinematic_speed, unit::velocity,
          "dj/dnu at the mean nu of a quadratic least-squares fit of windowed j(nu), lab frame");
-  scalar("kinematic_speed_err", a.kinematic_speed_err, "sqrt(g d)", "standard error over blocks");
+  scalar("kinematic_speed_err", a.kinematic_speed_err, unit::velocity, "standard error over blocks");
   return v;
 }
 

@@ -76,7 +76,7 @@ class PlotCommand : public ::testing::Test {
     EXPECT_EQ(o.status, status) << args << "\n" << o.err;
     EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
     EXPECT_NE(o.err.find(words), std::string::npos) << o.err;
-    EXPECT_EQ(o.err.rfind("gpf plot: error: ", 0), 0u) << o.err;
+    EXPECT_EQ(o.err.rfind("gpf: error: ", 0), 0u) << o.err;
     EXPECT_EQ(listing(dir_ / "run"), before) << args;
   }
 

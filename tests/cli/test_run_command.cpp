@@ -78,11 +78,19 @@ TEST_F(RunCommand, TinySceneWritesASaneSummary) {
 
   const json s = read_json(out / "summary.json");
   for (const char* key :
-       {"name", "version", "seed", "particles", "length", "width", "area_fraction", "collisions",
-        "collisions_per_particle", "time", "wall_seconds", "collisions_per_second", "temperature",
-        "pressure_Z", "collision_rate", "tc_fraction", "energy_drift", "wall_momentum_ratio",
-        "scene"})
+       {"schema_version", "name", "version", "seed", "particles", "length", "width",
+        "area_fraction", "collisions", "collisions_per_particle", "time", "wall_seconds",
+        "collisions_per_second", "temperature", "pressure_Z", "collision_rate",
+        "mean_tc_fraction", "energy_drift", "momentum_balance", "units", "scene"})
     EXPECT_TRUE(s.contains(key)) << key;
+  // One name per quantity (summary.json schema version 2).
+  EXPECT_EQ(s["schema_version"], 2);
+  for (const char* gone : {"wall_momentum_ratio", "mean_velocity_x", "energy_balance_ratio",
+                           "tc_fraction"})
+    EXPECT_FALSE(s.contains(gone)) << gone;
+  EXPECT_EQ(s["units"]["momentum_balance"], "1");
+  EXPECT_EQ(s["units"]["mean_flow_rate"], "d tau-1");
+  EXPECT_EQ(s["units"]["sampling.time"], "tau");
   EXPECT_EQ(s["name"], "tiny");
   EXPECT_EQ(s["particles"], 100);
   EXPECT_EQ(s["seed"], 1);
@@ -99,12 +107,12 @@ TEST_F(RunCommand, TinySceneWritesASaneSummary) {
   EXPECT_GT(s["temperature"].get<double>(), 0.0);
   EXPECT_GT(s["pressure_Z"].get<double>(), 1.0);  // the collision virial is positive
   EXPECT_GT(s["collision_rate"].get<double>(), 0.0);
-  const double tc = s["tc_fraction"].get<double>();
+  const double tc = s["mean_tc_fraction"].get<double>();
   EXPECT_GE(tc, 0.0);
   EXPECT_LE(tc, 1.0);
   EXPECT_TRUE(s["energy_drift"].is_null());  // inelastic: drift means nothing
-  ASSERT_TRUE(s["wall_momentum_ratio"].is_number());
-  EXPECT_GT(s["wall_momentum_ratio"].get<double>(), 0.0);
+  ASSERT_TRUE(s["momentum_balance"].is_number());
+  EXPECT_GT(s["momentum_balance"].get<double>(), 0.0);
   EXPECT_GT(s["sampling"]["samples"].get<int>(), 5);  // 40 per particle at ~2.5 per sample
   EXPECT_DOUBLE_EQ(s["scene"]["collisions"]["e_n"].get<double>(), 0.9);
   EXPECT_DOUBLE_EQ(s["scene"]["collisions"]["e_w"].get<double>(), 0.9);
@@ -136,9 +144,9 @@ sample = 60
 
   ASSERT_TRUE(s["energy_drift"].is_number());
   EXPECT_LT(std::fabs(s["energy_drift"].get<double>()), 1e-10);
-  EXPECT_TRUE(s["wall_momentum_ratio"].is_null());  // no gravity
+  EXPECT_TRUE(s["momentum_balance"].is_null());  // no gravity
   EXPECT_EQ(s["sampling"]["wall_collisions"], 0);
-  EXPECT_DOUBLE_EQ(s["tc_fraction"].get<double>(), 0.0);  // e = 1: the TC rule changes nothing
+  EXPECT_DOUBLE_EQ(s["mean_tc_fraction"].get<double>(), 0.0);  // e = 1: the TC rule changes nothing
   // Elastic with zero total momentum: the temperature stays T0 = 1.
   EXPECT_NEAR(s["temperature"].get<double>(), 1.0, 1e-9);
   // Henderson's equation of state and the Enskog collision frequency at nu = 0.3.

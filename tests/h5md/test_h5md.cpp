@@ -75,12 +75,12 @@ H5mdHeader header(BoundaryY boundary = BoundaryY::walls) {
 }
 
 const std::vector<Observable> kObservables = {
-    {"summary/temperature", {}, {1.0 / 7.0}, "g d", "granular temperature, time average"},
+    {"summary/temperature", {}, {1.0 / 7.0}, "m d+2 tau-2", "granular temperature, time average"},
     {"profiles/y", {4}, {0.5, 1.5, 2.5, 3.5}, "d", "bin centres"},
     {"profiles/velocity",
      {4, 2},
      {1.0 / 3, 0, 2.0 / 3, -0.0, 1e-310, 1, 4.0 / 3, 1e300},
-     "sqrt(g d)",
+     "d tau-1",
      "U_x and U_y per bin"},
 };
 
@@ -103,7 +103,7 @@ class H5md : public ::testing::Test {
     const fs::path path = dir_ / name;
     H5mdWriter w(path, header(boundary), options);
     for (int k = 0; k < 3; ++k) w.append_frame(100 * k, frame(k).time, frame(k));
-    w.describe_observable("kinetic_energy", "m g d", "total kinetic energy");
+    w.describe_observable("kinetic_energy", "m d+2 tau-2", "total kinetic energy");
     for (int i = 0; i < kLongSeries; ++i)
       w.append_observable("kinetic_energy", i, 0.5 * i, 1.0 / (i + 3));
     for (int i = 0; i < 3; ++i) w.append_observable("collisions/per_particle", 10 * i, i, i * 1.5);
@@ -172,7 +172,7 @@ TEST_F(H5md, RoundTripIsBitIdentical) {
     ASSERT_EQ(std::bit_cast<std::uint64_t>(e.value[i]),
               std::bit_cast<std::uint64_t>(1.0 / (i + 3)));
   }
-  EXPECT_EQ(e.unit, "m g d");
+  EXPECT_EQ(e.unit, "m d+2 tau-2");
   EXPECT_EQ(e.description, "total kinetic energy");
   const StoredSeries c = r.read_series("collisions/per_particle");
   EXPECT_EQ(c.step, (std::vector<std::int64_t>{0, 10, 20}));
@@ -197,6 +197,30 @@ std::vector<int> int_attribute(hid_t loc, const char* object, const char* name) 
   H5Sclose(space);
   H5Aclose(a);
   return v;
+}
+
+// Variable-length ASCII string attribute of scalar dataspace, as the H5MD units module has
+// `unit` and `system` (fails the test otherwise).
+std::string vl_string_attribute(hid_t loc, const char* object, const char* name) {
+  const hid_t a = H5Aopen_by_name(loc, object, name, H5P_DEFAULT, H5P_DEFAULT);
+  EXPECT_GE(a, 0) << object << " " << name;
+  const hid_t type = H5Aget_type(a);
+  EXPECT_EQ(H5Tget_class(type), H5T_STRING);
+  EXPECT_GT(H5Tis_variable_str(type), 0) << object << " " << name << " is fixed-length";
+  EXPECT_EQ(H5Tget_cset(type), H5T_CSET_ASCII) << object << " " << name;
+  const hid_t space = H5Aget_space(a);
+  EXPECT_EQ(H5Sget_simple_extent_type(space), H5S_SCALAR) << object << " " << name;
+  const hid_t mem = H5Tcopy(H5T_C_S1);
+  H5Tset_size(mem, H5T_VARIABLE);
+  char* p = nullptr;
+  EXPECT_GE(H5Aread(a, mem, &p), 0);
+  std::string out = p ? p : "";
+  H5Dvlen_reclaim(mem, space, H5P_DEFAULT, &p);
+  H5Tclose(mem);
+  H5Sclose(space);
+  H5Tclose(type);
+  H5Aclose(a);
+  return out;
 }
 
 // Fixed-length string attribute (fails the test if it is variable-length).
@@ -225,7 +249,12 @@ TEST_F(H5md, LayoutFollowsH5md11) {
   ASSERT_GE(f, 0);
 
   EXPECT_EQ(int_attribute(f, "/h5md", "version"), (std::vector<int>{1, 1}));
-  EXPECT_EQ(int_attribute(f, "/h5md", "complete"), (std::vector<int>{1}));
+  // gpf's complete mark lives in /parameters, whose layout H5MD leaves to the program.
+  EXPECT_EQ(int_attribute(f, "/parameters", "complete"), (std::vector<int>{1}));
+  EXPECT_EQ(H5Aexists_by_name(f, "/h5md", "complete", H5P_DEFAULT), 0);
+  // The units module, declared, with gpf's unit system.
+  EXPECT_EQ(int_attribute(f, "/h5md/modules/units", "version"), (std::vector<int>{1, 0}));
+  EXPECT_EQ(vl_string_attribute(f, "/h5md/modules/units", "system"), "gpf");
   EXPECT_EQ(fixed_string_attribute(f, "/h5md/author", "name"),
             (std::vector<std::string>{"Test Author"}));
   EXPECT_EQ(fixed_string_attribute(f, "/h5md/creator", "name"), (std::vector<std::string>{"gpf"}));
@@ -251,7 +280,7 @@ TEST_F(H5md, LayoutFollowsH5md11) {
   EXPECT_EQ(H5Pget_nfilters(dcpl), 0);
   const hid_t type = H5Dget_type(pos);
   EXPECT_GT(H5Tequal(type, H5T_IEEE_F64LE), 0);
-  EXPECT_EQ(fixed_string_attribute(pos, ".", "unit"), (std::vector<std::string>{"d"}));
+  EXPECT_EQ(vl_string_attribute(pos, ".", "unit"), "d");
   H5Tclose(type);
   H5Pclose(dcpl);
   H5Sclose(space);
@@ -276,7 +305,7 @@ TEST_F(H5md, LayoutFollowsH5md11) {
   const hid_t time = H5Dopen2(f, "/particles/all/velocity/time", H5P_DEFAULT);
   const hid_t time_type = H5Dget_type(time);
   EXPECT_GT(H5Tequal(time_type, H5T_IEEE_F64LE), 0);
-  EXPECT_EQ(fixed_string_attribute(time, ".", "unit"), (std::vector<std::string>{"sqrt(d / g)"}));
+  EXPECT_EQ(vl_string_attribute(time, ".", "unit"), "tau");
   H5Tclose(time_type);
   H5Dclose(time);
 
@@ -285,17 +314,15 @@ TEST_F(H5md, LayoutFollowsH5md11) {
   ASSERT_GE(t, 0);
   const hid_t ts = H5Dget_space(t);
   EXPECT_EQ(H5Sget_simple_extent_type(ts), H5S_SCALAR);
-  EXPECT_EQ(fixed_string_attribute(t, ".", "unit"), (std::vector<std::string>{"g d"}));
+  EXPECT_EQ(vl_string_attribute(t, ".", "unit"), "m d+2 tau-2");
   H5Sclose(ts);
   H5Dclose(t);
 
   // Paper scales on /observables.
   for (const char* name : {"W", "velocity_scale", "temperature_scale"})
     EXPECT_GT(H5Aexists_by_name(f, "/observables", name, H5P_DEFAULT), 0) << name;
-  EXPECT_EQ(fixed_string_attribute(f, "/observables", "velocity_scale_unit"),
-            (std::vector<std::string>{"sqrt(g d)"}));
-  EXPECT_EQ(fixed_string_attribute(f, "/observables", "temperature_scale_unit"),
-            (std::vector<std::string>{"g d"}));
+  EXPECT_EQ(vl_string_attribute(f, "/observables", "velocity_scale_unit"), "d tau-1");
+  EXPECT_EQ(vl_string_attribute(f, "/observables", "temperature_scale_unit"), "m d+2 tau-2");
   EXPECT_GT(H5Lexists(f, "/parameters/scene", H5P_DEFAULT), 0);
   H5Fclose(f);
 }
@@ -358,11 +385,11 @@ TEST_F(H5md, H5pyReadsTheFile) {
                            "f['h5md/creator'].attrs['name'].decode())\n"
                            "    print(f['particles/all/position/value'].shape, "
                            "f['observables/summary/temperature'][()])\n"
-                           "    print(f['observables/profiles/velocity'].attrs['unit'].decode())\n";
+                           "    print(f['observables/profiles/velocity'].attrs['unit'])\n";
   const std::string cmd =
       py + " '" + script.string() + "' '" + path.string() + "' >'" + out.string() + "' 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << read_text(out);
-  EXPECT_EQ(read_text(out), "[1, 1] gpf\n(3, 7, 2) 0.14285714285714285\nsqrt(g d)\n");
+  EXPECT_EQ(read_text(out), "[1, 1] gpf\n(3, 7, 2) 0.14285714285714285\nd tau-1\n");
 }
 
 // The message of the std::runtime_error that opening must throw.
@@ -439,6 +466,31 @@ TEST_F(H5md, AbandonedWriterLeavesOnlyAPartialFile) {
   EXPECT_EQ(partial.string(), path.string() + ".partial");
   // Even opened by its .partial name it is not mistaken for a result.
   expect_contains(open_error(partial), {partial.string(), "incomplete"});
+}
+
+// Files of earlier gpf builds carry the complete mark on /h5md instead of /parameters: still
+// results, still refused when the mark is 0.
+TEST_F(H5md, EarlierFilesWithTheMarkOnH5mdAreRead) {
+  const fs::path path = write_full("earlier.h5");
+  const auto move_mark = [&](int value) {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    if (H5Aexists_by_name(f, "/parameters", "complete", H5P_DEFAULT) > 0)
+      ASSERT_GE(H5Adelete_by_name(f, "/parameters", "complete", H5P_DEFAULT), 0);
+    if (H5Aexists_by_name(f, "/h5md", "complete", H5P_DEFAULT) > 0)
+      ASSERT_GE(H5Adelete_by_name(f, "/h5md", "complete", H5P_DEFAULT), 0);
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t a = H5Acreate_by_name(f, "/h5md", "complete", H5T_NATIVE_INT, space, H5P_DEFAULT,
+                                      H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(H5Awrite(a, H5T_NATIVE_INT, &value), 0);
+    H5Aclose(a);
+    H5Sclose(space);
+    H5Fclose(f);
+  };
+  move_mark(1);
+  EXPECT_EQ(H5mdReader(path).frames(), 3u);
+  move_mark(0);
+  expect_contains(open_error(path), {path.string(), "incomplete"});
 }
 
 TEST_F(H5md, HdfErrorsNameFileAndObject) {
@@ -590,7 +642,7 @@ TEST_F(H5md, FieldRoundTripWithGroupAttributes) {
     const hid_t dcpl = H5Dget_create_plist(d);
     ASSERT_EQ(H5Pget_chunk(dcpl, 2, chunk), 2) << name;
     EXPECT_EQ(std::vector<hsize_t>(chunk, chunk + 2), want_chunk) << name;
-    EXPECT_EQ(fixed_string_attribute(d, ".", "unit"), (std::vector<std::string>{"1"}));
+    EXPECT_EQ(vl_string_attribute(d, ".", "unit"), "1");
     H5Pclose(dcpl);
     H5Sclose(space);
     H5Tclose(type);
@@ -599,8 +651,7 @@ TEST_F(H5md, FieldRoundTripWithGroupAttributes) {
   layout("/observables/waves/band_0/nu/value", {64, kColumns});
   layout("/observables/waves/band_0/wide/value", {3, kWide});  // 3 x 320 kB
   EXPECT_EQ(int_attribute(file, "/observables/waves/band_0", "bins"), (std::vector<int>{1, 18}));
-  EXPECT_EQ(fixed_string_attribute(file, "/observables/waves/band_0/nu/time", "unit"),
-            (std::vector<std::string>{"sqrt(d / g)"}));
+  EXPECT_EQ(vl_string_attribute(file, "/observables/waves/band_0/nu/time", "unit"), "tau");
   H5Fclose(file);
 }
 

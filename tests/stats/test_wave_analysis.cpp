@@ -301,9 +301,9 @@ TEST(WaveAnalysis, JsonAndObservables) {
   const Observable& power = find("waves/band_0/power");
   EXPECT_EQ(power.shape, (std::vector<std::size_t>{32, 64}));
   EXPECT_EQ(power.values.size(), std::size_t(32 * 64));
-  EXPECT_EQ(find("waves/band_0/k").unit, "d^-1");
-  EXPECT_EQ(find("waves/band_0/omega").unit, "sqrt(g / d)");
-  EXPECT_EQ(find("waves/band_0/phase_speed").unit, "sqrt(g d)");
+  EXPECT_EQ(find("waves/band_0/k").unit, "d-1");
+  EXPECT_EQ(find("waves/band_0/omega").unit, "tau-1");
+  EXPECT_EQ(find("waves/band_0/phase_speed").unit, "d tau-1");
   EXPECT_TRUE(find("waves/band_0/phase_speed").shape.empty());
   for (const Observable& o : obs) EXPECT_FALSE(o.description.empty()) << o.path;
 }

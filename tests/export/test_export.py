@@ -1,0 +1,249 @@
+#!/usr/bin/python3
+"""gpf export end to end: two tiny runs with a trajectory (walls with gravity, and a periodic box
+without), exported to GSD and extended XYZ and read back by the field's own readers -- Debian's
+python3-gsd (gsd.hoomd, and its pure-Python reader gsd.pygsd as a second opinion on the layout)
+and python3-ase (ase.io, extended XYZ) -- and compared frame by frame with run.h5 read by h5py.
+Also every error gpf export promises: one line, exit status 2 for a bad command line and 1 for a
+run it cannot export, and no file written.
+
+Run by ctest (test `export`) as: /usr/bin/python3 tests/export/test_export.py, with GPF_BINARY
+naming the gpf binary.
+"""
+import os
+import shutil
+import subprocess
+import tempfile
+import unittest
+
+import numpy as np
+import h5py
+import gsd.hoomd
+import gsd.pygsd
+import ase.io
+
+GPF = os.path.abspath(os.environ.get("GPF_BINARY", "build/gpf"))
+
+WALLS = """name = "walls"
+[system]
+particles = 60
+width = 9
+area_fraction = 0.3
+[collisions]
+e_n = 0.9
+[run]
+warmup = 10
+sample = 20
+[output]
+trajectory_every = 1
+"""
+
+# No gravity, periodic across the width: the box is periodic in both directions.
+PERIODIC = """name = "periodic"
+[system]
+particles = 50
+width = 8
+area_fraction = 0.3
+boundary_y = "periodic"
+gravity = 0
+[collisions]
+e_n = 1
+[run]
+warmup = 5
+sample = 10
+[output]
+trajectory_every = 0.5
+"""
+
+# No trajectory at all.
+NO_TRAJECTORY = """name = "plain"
+[system]
+particles = 40
+width = 7
+area_fraction = 0.3
+[run]
+warmup = 5
+sample = 5
+"""
+
+
+def gpf(*args, cwd=None):
+    return subprocess.run([GPF, *args], cwd=cwd, capture_output=True, text=True)
+
+
+def stored(run_h5):
+    """Every frame of run.h5: positions, velocities, steps, times, box and boundary."""
+    with h5py.File(run_h5, "r") as f:
+        p = f["particles/all"]
+        box = p["box"]
+        boundary = [b.decode() if isinstance(b, bytes) else b for b in box.attrs["boundary"]]
+        return dict(position=p["position/value"][()], velocity=p["velocity/value"][()],
+                    step=p["position/step"][()], time=p["position/time"][()],
+                    edges=box["edges"][()], boundary=boundary)
+
+
+class Export(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.mkdtemp(prefix="gpf-test-export-")
+        for name, text in (("walls", WALLS), ("periodic", PERIODIC), ("plain", NO_TRAJECTORY)):
+            with open(os.path.join(cls.dir, name + ".toml"), "w") as f:
+                f.write(text)
+            r = gpf("run", name + ".toml", "--out", name, "--quiet", cwd=cls.dir)
+            assert r.returncode == 0, r.stderr
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.dir, ignore_errors=True)
+
+    def path(self, *parts):
+        return os.path.join(self.dir, *parts)
+
+    def export(self, *args):
+        r = gpf("export", *args, cwd=self.dir)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return r
+
+    # -- GSD ------------------------------------------------------------------------------------
+
+    def check_gsd(self, run, gsd_file, first=0, end=None):
+        ref = stored(self.path(run, "run.h5"))
+        L, W = ref["edges"]
+        periodic_y = ref["boundary"][1] == "periodic"
+        end = len(ref["step"]) if end is None else end
+        n = ref["position"].shape[1]
+        with gsd.hoomd.open(gsd_file, "rb") as traj:
+            self.assertEqual(len(traj), end - first)
+            for k, frame in enumerate(traj):
+                j = first + k
+                c = frame.configuration
+                self.assertEqual(c.dimensions, 2)
+                np.testing.assert_array_equal(c.box, np.float32([L, W, 0, 0, 0, 0]))
+                self.assertEqual(c.step, ref["step"][j])
+                self.assertEqual(frame.particles.N, n)
+                self.assertEqual(frame.particles.types, ["disk"])
+                np.testing.assert_array_equal(frame.particles.typeid, np.zeros(n))
+                np.testing.assert_array_equal(frame.particles.diameter, np.ones(n))
+                np.testing.assert_array_equal(frame.particles.mass, np.ones(n))
+                pos = frame.particles.position.astype(np.float64)
+                vel = frame.particles.velocity.astype(np.float64)
+                self.assertEqual(pos.shape, (n, 3))
+                # The box is centred: GSD = lab - (L/2, W/2), x wrapped into [-L/2, L/2).
+                self.assertTrue(np.all(pos[:, 0] >= -L / 2) and np.all(pos[:, 0] < L / 2))
+                self.assertTrue(np.all(np.abs(pos[:, 1]) <= W / 2))
+                np.testing.assert_array_equal(pos[:, 2], 0)
+                np.testing.assert_array_equal(vel[:, 2], 0)
+                offset = frame.log["gpf/lab_offset"]
+                np.testing.assert_array_equal(offset, [L / 2, W / 2])
+                dx = pos[:, 0] + offset[0] - ref["position"][j, :, 0]
+                dx -= L * np.round(dx / L)  # the minimum image: x is periodic
+                dy = pos[:, 1] + offset[1] - ref["position"][j, :, 1]
+                if periodic_y:
+                    dy -= W * np.round(dy / W)
+                # float32 positions: within half an ulp of the box edge's magnitude.
+                tol = 4e-7 * max(L, W)
+                self.assertLess(np.max(np.abs(dx)), tol)
+                self.assertLess(np.max(np.abs(dy)), tol)
+                np.testing.assert_allclose(vel[:, :2], ref["velocity"][j], rtol=1e-7, atol=1e-6)
+                self.assertEqual(frame.log["gpf/time"][0], ref["time"][j])
+                if periodic_y:
+                    self.assertNotIn("gpf/walls_y", frame.log)
+                else:
+                    np.testing.assert_array_equal(frame.log["gpf/walls_y"], [-W / 2, W / 2])
+                    # Disks stay between the walls.
+                    self.assertTrue(np.all(np.abs(pos[:, 1]) <= W / 2 - 0.5 + 1e-5))
+        # The pure-Python reader sees the same file layout (header, index, name list).
+        with open(gsd_file, "rb") as raw, gsd.pygsd.GSDFile(raw) as f:
+            self.assertEqual(f.schema, "hoomd")
+            self.assertEqual(f.schema_version, (1, 4))
+            self.assertEqual(f.gsd_version, (2, 0))
+            self.assertTrue(f.application.startswith("gpf "))
+            self.assertEqual(f.nframes, end - first)
+            for k in range(end - first):
+                np.testing.assert_array_equal(
+                    f.read_chunk(k, "particles/velocity")[:, :2],
+                    ref["velocity"][first + k].astype(np.float32))
+
+    def test_gsd_of_a_channel_with_walls(self):
+        r = self.export("walls/run.h5", "--format", "gsd")
+        out = self.path("walls", "run.gsd")
+        self.assertIn("wrote " + "walls/run.gsd", r.stdout)
+        self.check_gsd("walls", out)
+
+    def test_gsd_of_a_periodic_box(self):
+        self.export("periodic", "--format", "gsd", "--out", "periodic.gsd", "--quiet")
+        self.check_gsd("periodic", self.path("periodic.gsd"))
+
+    def test_gsd_frame_range(self):
+        frames = len(stored(self.path("walls", "run.h5"))["step"])
+        self.export("walls/run.h5", "--out", "part.gsd", "--frames", "2:5")
+        self.check_gsd("walls", self.path("part.gsd"), 2, 5)
+        self.export("walls/run.h5", "--out", "last.gsd", "--frames", "-1")
+        self.check_gsd("walls", self.path("last.gsd"), frames - 1, frames)
+
+    # -- extended XYZ ---------------------------------------------------------------------------
+
+    def check_xyz(self, run, xyz_file, first=0, end=None):
+        ref = stored(self.path(run, "run.h5"))
+        L, W = ref["edges"]
+        periodic_y = ref["boundary"][1] == "periodic"
+        end = len(ref["step"]) if end is None else end
+        frames = ase.io.read(xyz_file, index=":", format="extxyz")
+        self.assertEqual(len(frames), end - first)
+        for k, atoms in enumerate(frames):
+            j = first + k
+            np.testing.assert_array_equal(atoms.cell[:], [[L, 0, 0], [0, W, 0], [0, 0, 1]])
+            self.assertEqual(list(atoms.pbc), [True, periodic_y, False])
+            self.assertEqual(set(atoms.get_chemical_symbols()), {"X"})
+            # Exact: the numbers are written in their shortest round-trip form.
+            np.testing.assert_array_equal(atoms.positions[:, :2], ref["position"][j])
+            np.testing.assert_array_equal(atoms.positions[:, 2], 0)
+            np.testing.assert_array_equal(atoms.arrays["velo"][:, :2], ref["velocity"][j])
+            np.testing.assert_array_equal(atoms.arrays["radius"], 0.5)
+            self.assertEqual(atoms.info["time"], ref["time"][j])
+            self.assertEqual(atoms.info["step"], ref["step"][j])
+
+    def test_xyz_of_a_channel_with_walls(self):
+        self.export("walls", "--format", "xyz")
+        self.check_xyz("walls", self.path("walls", "run.xyz"))
+
+    def test_xyz_of_a_periodic_box_by_extension(self):
+        self.export("periodic/run.h5", "--out", "periodic.xyz")
+        self.check_xyz("periodic", self.path("periodic.xyz"))
+        self.export("periodic/run.h5", "--out", "tail.xyz", "--frames", "3:")
+        self.check_xyz("periodic", self.path("tail.xyz"), 3)
+
+    # -- errors ---------------------------------------------------------------------------------
+
+    def refused(self, status, words, *args, absent=()):
+        before = sorted(os.listdir(self.dir))
+        r = gpf("export", *args, cwd=self.dir)
+        self.assertEqual(r.returncode, status, r.stderr)
+        self.assertEqual(r.stderr.count("\n"), 1, r.stderr)
+        self.assertTrue(r.stderr.startswith("gpf: error: "), r.stderr)
+        self.assertIn(words, r.stderr)
+        self.assertEqual(sorted(os.listdir(self.dir)), before)
+        for a in absent:
+            self.assertFalse(os.path.exists(self.path(a)), a)
+
+    def test_errors_are_one_line_and_write_nothing(self):
+        self.refused(2, "--frames 5:3 selects no frame", "walls", "--format", "gsd",
+                     "--frames", "5:3", absent=["walls/run.gsd"])
+        self.refused(2, "--frames 0:999 selects no frame", "walls", "--out", "x.xyz",
+                     "--frames", "0:999")
+        self.refused(2, "--frames a:b is not a range", "walls", "--out", "x.xyz", "--frames",
+                     "a:b")
+        self.refused(2, "--format pdb is not a format; allowed: gsd, xyz", "walls", "--format",
+                     "pdb")
+        self.refused(2, "needs --format gsd or --format xyz", "walls")
+        self.refused(2, "cannot tell the format", "walls", "--out", "x.dat")
+        self.refused(1, "no trajectory to export", "plain", "--format", "gsd",
+                     absent=["plain/run.gsd"])
+        self.refused(1, "nowhere/run.h5: no such file", "nowhere/run.h5", "--format", "xyz")
+        self.refused(1, "cannot write", "walls", "--out", "missing-dir/x.gsd")
+        r = gpf("exprot", "walls")
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("unknown command 'exprot'; did you mean 'export'?", r.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
