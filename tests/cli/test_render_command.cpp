@@ -89,6 +89,14 @@ TEST_F(RenderCommand, DrawsEveryStoredFrameWithTheRunsSettingsAndItsOverrides) {
             bytes(dir() / "work/again/frames/frame_000003.png"));
 }
 
+// A run's folder stands for its run.h5, as for gpf plot and gpf export.
+TEST_F(RenderCommand, TakesTheRunsFolder) {
+  const Outcome o = gpf("render run --quiet --out by-folder");
+  ASSERT_EQ(o.status, 0) << o.err;
+  EXPECT_EQ(frames_in(dir() / "work/by-folder/frames"),
+            gpf::H5mdReader(dir() / "work/run/run.h5").frames());
+}
+
 TEST_F(RenderCommand, ColourCameraPanelsAndMovieCanBeChanged) {
   const Outcome o =
       gpf("render run/run.h5 --quiet --out other --color ux --camera wall --gl auto --movie "

@@ -293,6 +293,32 @@ TEST_F(RunCommand, UnusableOutputDirectoryFails) {
       << o.err;
 }
 
+// Usage errors: one line with the one prefix, exit status 2; an unknown command is named with the
+// nearest known one.
+TEST_F(RunCommand, UnknownCommandsAreNamedWithTheNearest) {
+  const Outcome runn = gpf("runn scene.toml");
+  EXPECT_EQ(runn.status, 2);
+  EXPECT_EQ(runn.err, "gpf: error: unknown command 'runn'; did you mean 'run'?; see gpf --help\n");
+  const Outcome plto = gpf("plto run.h5");
+  EXPECT_EQ(plto.status, 2);
+  EXPECT_NE(plto.err.find("did you mean 'plot'?"), std::string::npos) << plto.err;
+  const Outcome far = gpf("frobnicate");
+  EXPECT_EQ(far.status, 2);
+  EXPECT_NE(far.err.find("unknown command 'frobnicate'; commands: run, render, sweep"),
+            std::string::npos)
+      << far.err;
+  const Outcome none = gpf("");
+  EXPECT_EQ(none.status, 2);
+  EXPECT_EQ(none.err.rfind("gpf: error: a command is needed: run, render", 0), 0u) << none.err;
+  for (const char* args : {"run --frobnicate", "plot", "bench --only zz", "export x --format pdb",
+                           "waves x --blocks 1"}) {
+    const Outcome o = gpf(args);
+    EXPECT_EQ(o.status, 2) << args << "\n" << o.err;
+    EXPECT_EQ(o.err.rfind("gpf: error: ", 0), 0u) << args << "\n" << o.err;
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << args << "\n" << o.err;
+  }
+}
+
 TEST_F(RunCommand, HelpListsRunAndBench) {
   const Outcome o = gpf("--help");
   EXPECT_EQ(o.status, 0);

@@ -12,9 +12,10 @@ The blocks run in order (README.md first, then docs/ alphabetically) in one scra
 looks like the source tree to them:
   - build/gpf is the gpf under test, scripts/ the source tree's;
   - scenes/ holds *fast* copies of the bundled scenes: the same files with at most 30 collisions
-    per particle of warm-up and of sampling, frames of 320x180, and sweeps cut to their first
-    two values of each key, so that a documented command runs in seconds and still does what it
-    says (a trajectory, a movie, a sweep that `gpf figures` can draw);
+    per particle of warm-up and 3000 of sampling, frames of 320x180, and sweeps cut to their
+    first two values of each key, so that a documented command runs in seconds and still does
+    what it says (a trajectory, a movie, a density-wave analysis, a sweep that `gpf figures`
+    can draw);
   - every path under /tmp/ is moved under the scratch folder's tmp/, so that concurrent test
     runs never share a file.
 
@@ -28,6 +29,8 @@ visible in the source) and are all counted and listed in the report:
                                            shorter measurement); A must occur
   <!-- doc-test: allow-fail: PREFIX -->    a command starting with PREFIX may exit non-zero
                                            (a documented kill)
+  <!-- doc-test: before: COMMAND -->       runs the shell COMMAND first (what the block's own
+                                           comment says it needs, e.g. the run it reads)
 A block fails when any command in it exits non-zero (bash: checked after every command, not
 only the last) or when it takes longer than its timeout.
 """
@@ -51,7 +54,8 @@ BLOCK_TIMEOUT = 240  # seconds; the slowest blocks take ~20 s on two busy cores
 
 # ---- fast scenes ------------------------------------------------------------------------------
 
-FAST_RUN = 30          # collisions per particle of warm-up and of sampling
+FAST_WARMUP = 30       # collisions per particle of warm-up
+FAST_SAMPLE = 3000     # ... and of sampling: enough rows (64) for a density-wave analysis
 FAST_FRAME = (320, 180)
 
 
@@ -69,12 +73,16 @@ def toml_value(v):
     raise TypeError(v)
 
 
+def toml_key(k):
+    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else toml_value(k)
+
+
 def dump_toml(d):
-    out = [f"{k} = {toml_value(v)}" for k, v in d.items() if not isinstance(v, dict)]
+    out = [f"{toml_key(k)} = {toml_value(v)}" for k, v in d.items() if not isinstance(v, dict)]
     for k, v in d.items():
         if isinstance(v, dict):
-            out.append(f"\n[{k}]")
-            out += [f"{kk} = {toml_value(vv)}" for kk, vv in v.items()]
+            out.append(f"\n[{toml_key(k)}]")
+            out += [f"{toml_key(kk)} = {toml_value(vv)}" for kk, vv in v.items()]
     return "\n".join(out) + "\n"
 
 
@@ -82,11 +90,11 @@ def fast_scene(text):
     d = tomllib.loads(text)
     run = d.setdefault("run", {})
     if run.get("warmup") == "auto":
-        run["steady_window"] = min(run.get("steady_window", 2e4), FAST_RUN)
-        run["warmup_max"] = min(run.get("warmup_max", 1e6), 2 * FAST_RUN)
+        run["steady_window"] = min(run.get("steady_window", 2e4), FAST_WARMUP)
+        run["warmup_max"] = min(run.get("warmup_max", 1e6), 2 * FAST_WARMUP)
     else:
-        run["warmup"] = min(run.get("warmup", 1e5), FAST_RUN)
-    run["sample"] = min(run.get("sample", 3e5), FAST_RUN)
+        run["warmup"] = min(run.get("warmup", 1e5), FAST_WARMUP)
+    run["sample"] = min(run.get("sample", 3e5), FAST_SAMPLE)
     render = d.setdefault("render", {})
     render["width"], render["height"] = FAST_FRAME
     if "sweep" in d:
@@ -184,6 +192,11 @@ def bash_script(text, allowed):
 
 
 def run(block, box, env):
+    for before in block.note("before:"):
+        pre = Block(block.doc, block.line, "sh", before + "\n", [])
+        ok, seconds, out = run(pre, box, env)
+        if not ok:
+            return False, seconds, f"before: {before} failed:\n{out}"
     text = prepare(block, box)
     started = time.monotonic()
     if RUN_LANGUAGES[block.lang] == "bash":
