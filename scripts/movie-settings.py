@@ -11,7 +11,7 @@ markdown table per scene, as in docs/performance.md#movie-size.
 
     /usr/bin/python3 scripts/movie-settings.py [--gpf build/gpf] [--work /tmp/movie-settings]
         [--scenes plug-movie,shear-layers,near-wall-rough] [--presets ultrafast,veryfast,...]
-        [--crf 23,26,28]
+        [--crf 23,26,28] [--pairs ultrafast:23,superfast:28,...]
 
 Needs the ffmpeg command-line tool (Debian: ffmpeg, which scripts/install-deps.sh installs).
 The references are kept in --work and reused when present.
@@ -60,7 +60,8 @@ def reference(gpf, scene, work):
 
 
 def quality(encoded, ref):
-    _, _, err = timed(["ffmpeg", "-hide_banner", "-nostats", "-i", encoded, "-i", ref,
+    _, _, err = timed(["ffmpeg", "-hide_banner", "-nostats", "-threads", "2", "-i", encoded,
+                       "-threads", "2", "-i", ref, "-filter_threads", "2",
                        "-lavfi", "[0:v][1:v]ssim;[0:v][1:v]psnr", "-f", "null", "-"])
     ssim = float(re.search(r"SSIM .* All:([0-9.]+)", err).group(1))
     psnr = re.search(r"PSNR .* average:([0-9.inf]+)", err).group(1)
@@ -74,6 +75,8 @@ def main():
     ap.add_argument("--scenes", default="plug-movie,shear-layers,near-wall-rough")
     ap.add_argument("--presets", default="ultrafast,superfast,veryfast,faster,medium")
     ap.add_argument("--crf", default="23,26,28,30")
+    ap.add_argument("--pairs", default="",
+                    help="PRESET:CRF,... instead of every preset with every CRF")
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args()
     os.makedirs(args.work, exist_ok=True)
@@ -90,26 +93,27 @@ def main():
         print("| preset | crf | MB | Mb/s | SSIM | PSNR dB | encoder CPU ms/frame | "
               "encoder fps on 2 cores |")
         print("|---|---|---|---|---|---|---|---|")
-        for preset in args.presets.split(","):
-            for crf in [int(c) for c in args.crf.split(",")]:
-                out = os.path.join(args.work, f"{scene}-{preset}-{crf}.mp4")
-                wall, cpu, _ = timed(["ffmpeg", "-hide_banner", "-nostats", "-y", "-threads",
-                                      "1", "-i", ref, "-c:v", "libx264", "-preset", preset,
-                                      "-crf", str(crf), "-threads", str(args.threads),
-                                      "-pix_fmt", "yuv420p", "-an", out])
-                encode_cpu = max(cpu - decode_cpu, 1e-9)
-                size = os.path.getsize(out)
-                ssim, psnr = quality(out, ref)
-                ms = 1000 * encode_cpu / frames
-                # Two encoder threads on two free cores at best: 2 / (CPU s per frame).
-                fps2 = 2 * frames / encode_cpu
-                r = dict(scene=scene, preset=preset, crf=crf, mb=size / 1e6,
-                         mbps=8 * size / seconds / 1e6, ssim=ssim, psnr=psnr, ms=ms, fps2=fps2,
-                         wall=wall)
-                results.append(r)
-                print(f"| {preset} | {crf} | {r['mb']:.1f} | {r['mbps']:.1f} | {ssim:.4f} | "
-                      f"{psnr:.1f} | {ms:.1f} | {fps2:.0f} |", flush=True)
-                os.remove(out)
+        pairs = [(p.split(":")[0], int(p.split(":")[1])) for p in args.pairs.split(",") if p] \
+            or [(p, int(c)) for p in args.presets.split(",") for c in args.crf.split(",")]
+        for preset, crf in pairs:
+            out = os.path.join(args.work, f"{scene}-{preset}-{crf}.mp4")
+            wall, cpu, _ = timed(["ffmpeg", "-hide_banner", "-nostats", "-y", "-threads",
+                                  "1", "-i", ref, "-c:v", "libx264", "-preset", preset,
+                                  "-crf", str(crf), "-threads", str(args.threads),
+                                  "-pix_fmt", "yuv420p", "-an", out])
+            encode_cpu = max(cpu - decode_cpu, 1e-9)
+            size = os.path.getsize(out)
+            ssim, psnr = quality(out, ref)
+            ms = 1000 * encode_cpu / frames
+            # Two encoder threads on two free cores at best: 2 / (CPU s per frame).
+            fps2 = 2 * frames / encode_cpu
+            r = dict(scene=scene, preset=preset, crf=crf, mb=size / 1e6,
+                     mbps=8 * size / seconds / 1e6, ssim=ssim, psnr=psnr, ms=ms, fps2=fps2,
+                     wall=wall)
+            results.append(r)
+            print(f"| {preset} | {crf} | {r['mb']:.1f} | {r['mbps']:.1f} | {ssim:.4f} | "
+                  f"{psnr:.1f} | {ms:.1f} | {fps2:.0f} |", flush=True)
+            os.remove(out)
     with open(os.path.join(args.work, "results.json"), "w") as f:
         json.dump(results, f, indent=1)
     return 0

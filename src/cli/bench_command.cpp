@@ -339,7 +339,8 @@ int run_bench(const BenchOptions& options) {
       job.scene = parse_scene(c.scene, "bench " + c.name);
     }
   if (jobs.empty() && sampled_jobs.empty() && !memory) {
-    fmt::print(stderr, "gpf: error: --only {} is not a case; allowed: a, b, c, d, scaling, memory, "
+    fmt::print(stderr,
+               "gpf: error: --only {} is not a case; allowed: a, b, c, d, scaling, memory, "
                "sc, sw, sampling\n",
                options.only);
     return 2;

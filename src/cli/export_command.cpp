@@ -136,8 +136,8 @@ FrameRange parse_frame_range(const std::string& text, std::size_t frames) {
   const auto colon = text.find(':');
   long long a = 0, b = count;
   const auto bad = [&]() {
-    return std::invalid_argument(fmt::format("--frames {} is not a range of frames; {}", text,
-                                             allowed));
+    return std::invalid_argument(
+        fmt::format("--frames {} is not a range of frames; {}", text, allowed));
   };
   if (colon == std::string::npos) {
     if (!parse_index(text, a)) throw bad();
@@ -152,8 +152,8 @@ FrameRange parse_frame_range(const std::string& text, std::size_t frames) {
     if (!right.empty() && b < 0) b += count;
   }
   if (a < 0 || a >= count || b > count || b <= a)
-    throw std::invalid_argument(fmt::format("--frames {} selects no frame of this run; {}",
-                                            text, allowed));
+    throw std::invalid_argument(
+        fmt::format("--frames {} selects no frame of this run; {}", text, allowed));
   return {static_cast<std::size_t>(a), static_cast<std::size_t>(b)};
 }
 

@@ -175,7 +175,8 @@ int figures_command(const FiguresOptions& o) {
     points.push_back(std::move(pt));
   }
   if (points.empty()) {
-    fmt::print(stderr, "gpf: error: {}: none of the {} points has a finished run.h5 yet; nothing "
+    fmt::print(stderr,
+               "gpf: error: {}: none of the {} points has a finished run.h5 yet; nothing "
                "drawn\n",
                o.dir.string(), index.at("points").size());
     return kExitFailure;

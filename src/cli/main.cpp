@@ -32,8 +32,8 @@ std::size_t edit_distance(std::string_view a, std::string_view b) {
   for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
   for (std::size_t i = 1; i <= a.size(); ++i)
     for (std::size_t j = 1; j <= b.size(); ++j) {
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
-                          d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      d[i][j] = std::min(
+          {d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
       if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
         d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
     }
@@ -222,7 +222,8 @@ int main(int argc, char** argv) {
     gpf::print_error("a command is needed: " + list + "; see gpf --help");
     return gpf::kExitUsage;
   }
-  if (const std::string first = argv[1]; !first.starts_with("-") &&
+  if (const std::string first = argv[1];
+      !first.starts_with("-") &&
       std::find(command_names.begin(), command_names.end(), first) == command_names.end()) {
     gpf::print_error(unknown_command(first, command_names) + "; see gpf --help");
     return gpf::kExitUsage;

@@ -48,7 +48,8 @@ int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
           "enabled = true",
           file.string()));
     if (o.band < 0 || static_cast<std::size_t>(o.band) >= bands.size()) {
-      fmt::print(stderr, "gpf: error: --band {}: the run has bands 0..{} (0: the whole width, then "
+      fmt::print(stderr,
+                 "gpf: error: --band {}: the run has bands 0..{} (0: the whole width, then "
                  "waves.bands) ({})\n",
                  o.band, bands.size() - 1, file.string());
       return kExitUsage;

@@ -176,7 +176,8 @@ int render_command(const RenderOptions& options) {
 
   std::error_code ec;
   if (!std::filesystem::is_regular_file(o.run, ec)) {
-    print_error(fmt::format("{}: no such file (gpf render takes a run's folder or its run.h5)", o.run.string()));
+    print_error(fmt::format("{}: no such file (gpf render takes a run's folder or its run.h5)",
+                            o.run.string()));
     return kExitFailure;
   }
   std::optional<H5mdReader> reader;

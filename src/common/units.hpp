@@ -25,14 +25,14 @@ inline constexpr const char* dimensionless = "1";
 inline constexpr const char* length = "d";
 inline constexpr const char* inverse_length = "d-1";
 inline constexpr const char* time = "tau";
-inline constexpr const char* rate = "tau-1";                 // per unit time
+inline constexpr const char* rate = "tau-1";  // per unit time
 inline constexpr const char* velocity = "d tau-1";
-inline constexpr const char* inverse_velocity = "d-1 tau";   // a density over velocities
-inline constexpr const char* temperature = "m d+2 tau-2";    // energy per degree of freedom
+inline constexpr const char* inverse_velocity = "d-1 tau";  // a density over velocities
+inline constexpr const char* temperature = "m d+2 tau-2";   // energy per degree of freedom
 inline constexpr const char* energy = "m d+2 tau-2";
-inline constexpr const char* power = "m d+2 tau-3";          // energy per unit time
-inline constexpr const char* stress = "m tau-2";             // 2-D: force per unit length
-inline constexpr const char* force = "m d tau-2";            // momentum per unit time
+inline constexpr const char* power = "m d+2 tau-3";  // energy per unit time
+inline constexpr const char* stress = "m tau-2";     // 2-D: force per unit length
+inline constexpr const char* force = "m d tau-2";    // momentum per unit time
 // Wall-clock time (summary.json's wall_seconds), not simulated time: the SI second.
 inline constexpr const char* wall_time = "s";
 inline constexpr const char* per_wall_second = "s-1";
@@ -54,14 +54,11 @@ inline UnitSymbols unit_symbols(bool gravity) {
 
 struct UnitNames {
   std::string length = unit::length;
-  std::string velocity = unit::velocity, temperature = unit::temperature,
-              stress = unit::stress, energy = unit::energy, time = unit::time,
-              rate = unit::rate, inverse_velocity = unit::inverse_velocity,
-              power = unit::power;
-  // The same in the paper's notation, as frames, plots and messages print them (Unicode, for
-  // FreeType), and in ASCII for the console.
+  std::string velocity = unit::velocity, temperature = unit::temperature, stress = unit::stress,
+              energy = unit::energy, time = unit::time, rate = unit::rate,
+              inverse_velocity = unit::inverse_velocity, power = unit::power;
+  // The same in the paper's notation, as frames and plots print them (Unicode, for FreeType).
   std::string velocity_display, temperature_display, time_display;
-  std::string velocity_ascii, time_ascii;
 };
 
 inline UnitNames unit_names(bool gravity) {
@@ -69,11 +66,9 @@ inline UnitNames unit_names(bool gravity) {
   if (gravity) {
     u.velocity_display = "\u221a(g d)", u.temperature_display = "g d";
     u.time_display = "\u221a(d/g)";
-    u.velocity_ascii = "sqrt(g d)", u.time_ascii = "sqrt(d/g)";
   } else {
     u.velocity_display = "\u221a(T\u2080/m)", u.temperature_display = "T\u2080";
     u.time_display = "d/\u221aT\u2080";
-    u.velocity_ascii = "sqrt(T0/m)", u.time_ascii = "d sqrt(m/T0)";
   }
   return u;
 }

@@ -479,9 +479,9 @@ void H5mdWriter::write_parameters(const std::string& scene_text, const std::stri
   h5::write_string_dataset(m.site, p, "command_line", command_line);
   h5::write_string_dataset(m.site, p, "version", version);
   h5::Dataspace space(m.site(H5Screate(H5S_SCALAR), "write /parameters/seed"));
-  h5::Dataset set(m.site(H5Dcreate2(p, "seed", H5T_STD_U64LE, space.get(), H5P_DEFAULT,
-                                    H5P_DEFAULT, H5P_DEFAULT),
-                         "write /parameters/seed"));
+  h5::Dataset set(m.site(
+      H5Dcreate2(p, "seed", H5T_STD_U64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+      "write /parameters/seed"));
   m.site(H5Dwrite(set.get(), H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &seed),
          "write /parameters/seed");
 }

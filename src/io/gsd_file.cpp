@@ -73,8 +73,8 @@ std::string GsdWriter::header(std::uint64_t index_location, std::uint64_t index_
   return h;
 }
 
-void GsdWriter::write_chunk(const std::string& name, GsdType type, std::uint64_t N,
-                            std::uint32_t M, const void* data) {
+void GsdWriter::write_chunk(const std::string& name, GsdType type, std::uint64_t N, std::uint32_t M,
+                            const void* data) {
   if (name.empty() || name.find('\0') != std::string::npos)
     throw std::invalid_argument("GsdWriter: a chunk needs a name without NUL bytes");
   if (M == 0) throw std::invalid_argument("GsdWriter: chunk " + name + " has M = 0");
@@ -128,8 +128,8 @@ void GsdWriter::close() {
   const std::uint64_t namelist_location = file_.size();
   file_.write(names);
 
-  file_.write_at(0, header(index_location, index_.size() + 1, namelist_location,
-                           names.size() / kNameBlock));
+  file_.write_at(
+      0, header(index_location, index_.size() + 1, namelist_location, names.size() / kNameBlock));
   file_.commit();
 }
 

@@ -12,8 +12,8 @@ namespace gpf {
 struct XyzFrame {
   const Snapshot* snapshot = nullptr;  // positions in [0, L) x [0, W), velocities; lab frame
   std::int64_t step = 0;
-  bool periodic_y = false;             // false: walls at y = 0 and y = W
-  double radius = 0.5;                 // d / 2
+  bool periodic_y = false;  // false: walls at y = 0 and y = W
+  double radius = 0.5;      // d / 2
 };
 
 // Appends one frame to out. Numbers are written in the shortest form that reads back to the

@@ -411,7 +411,8 @@ std::vector<Observable> ChannelStatistics::results() const {
   {
     std::vector<double> y(nbins);
     for (int b = 0; b < bins; ++b) y[b] = (b + 0.5) * h;
-    out.push_back(make("profiles/y", {nbins}, std::move(y), u.length, "bin centres across the width"));
+    out.push_back(
+        make("profiles/y", {nbins}, std::move(y), u.length, "bin centres across the width"));
   }
   const std::string fl = " (u_x = c_x - " + mode + " mean, u_y = c_y; central)";
   profile("nu", &BinEstimate::nu, "1", "area fraction: <disk centres in bin> pi d^2/4 / (L dy)");
@@ -638,8 +639,7 @@ std::vector<Observable> ChannelStatistics::results() const {
       "P A / (N T), P A = N T + sum r.dp / (2 t_s), T bin-wise about the time-averaged U_x(y)",
       true);
   system_value([&](const double* s) { return per_time(s, kPairLoss) + per_time(s, kWallLoss); },
-               "dissipation_rate", u.power,
-               "pair + wall energy loss per time", true);
+               "dissipation_rate", u.power, "pair + wall energy loss per time", true);
   system_value([&](const double* s) { return gl(s, kQ) / gl(s, kSamples); }, "mean_flow_rate",
                u.velocity, "time average of the mean c_x of a snapshot", true);
   system_value(

@@ -421,10 +421,12 @@ std::vector<Observable> wave_observables(const WaveAnalysis& a, const std::strin
          "share of the dominant mode's power in its peak omega bin and the two next to it");
   scalar("mean_flow", a.mean_flow, unit::velocity, "sum j / sum nu over the field (lab frame)");
   scalar("mean_flow_err", a.mean_flow_err, unit::velocity, "standard error over blocks");
-  scalar("kinematic_window", a.kinematic_window * a.dx, unit::length, "window length of the j(nu) fit");
+  scalar("kinematic_window", a.kinematic_window * a.dx, unit::length,
+         "window length of the j(nu) fit");
   scalar("kinematic_speed", a.kinematic_speed, unit::velocity,
          "dj/dnu at the mean nu of a quadratic least-squares fit of windowed j(nu), lab frame");
-  scalar("kinematic_speed_err", a.kinematic_speed_err, unit::velocity, "standard error over blocks");
+  scalar("kinematic_speed_err", a.kinematic_speed_err, unit::velocity,
+         "standard error over blocks");
   return v;
 }
 

@@ -77,16 +77,32 @@ TEST_F(RunCommand, TinySceneWritesASaneSummary) {
   EXPECT_EQ(files, (std::vector<std::string>{"run.h5", "summary.json"}));
 
   const json s = read_json(out / "summary.json");
-  for (const char* key :
-       {"schema_version", "name", "version", "seed", "particles", "length", "width",
-        "area_fraction", "collisions", "collisions_per_particle", "time", "wall_seconds",
-        "collisions_per_second", "temperature", "pressure_Z", "collision_rate",
-        "mean_tc_fraction", "energy_drift", "momentum_balance", "units", "scene"})
+  for (const char* key : {"schema_version",
+                          "name",
+                          "version",
+                          "seed",
+                          "particles",
+                          "length",
+                          "width",
+                          "area_fraction",
+                          "collisions",
+                          "collisions_per_particle",
+                          "time",
+                          "wall_seconds",
+                          "collisions_per_second",
+                          "temperature",
+                          "pressure_Z",
+                          "collision_rate",
+                          "mean_tc_fraction",
+                          "energy_drift",
+                          "momentum_balance",
+                          "units",
+                          "scene"})
     EXPECT_TRUE(s.contains(key)) << key;
   // One name per quantity (summary.json schema version 2).
   EXPECT_EQ(s["schema_version"], 2);
-  for (const char* gone : {"wall_momentum_ratio", "mean_velocity_x", "energy_balance_ratio",
-                           "tc_fraction"})
+  for (const char* gone :
+       {"wall_momentum_ratio", "mean_velocity_x", "energy_balance_ratio", "tc_fraction"})
     EXPECT_FALSE(s.contains(gone)) << gone;
   EXPECT_EQ(s["units"]["momentum_balance"], "1");
   EXPECT_EQ(s["units"]["mean_flow_rate"], "d tau-1");
