@@ -81,8 +81,10 @@ struct RenderSettings {
 struct MovieSettings {
   bool enabled = false;
   int fps = 30;
-  int crf = 23;                     // x264 constant rate factor, 0 (lossless) .. 51
-  std::string preset = "veryfast";  // an x264 preset name
+  // Chosen by measurement on the bundled 1080p movies (docs/performance.md#movie-size): a third
+  // of the size of ultrafast/23 at an SSIM of 0.978, and still faster than real time.
+  int crf = 28;                      // x264 constant rate factor, 0 (lossless) .. 51
+  std::string preset = "superfast";  // an x264 preset name
 };
 
 // [waves]: the area fraction and flux along the channel, sampled on their own clock.

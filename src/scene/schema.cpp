@@ -400,11 +400,13 @@ const std::vector<SectionSpec>& sections() {
        .meaning = "Playback rate. With `render.every` = dt, one second of movie shows 30 dt of "
                   "simulated time."},
       {.section = "movie", .key = "crf", .field = GPF_INT(movie.crf), .bounds = closed(0, 51),
-       .meaning = "x264's constant rate factor: 0 is lossless, 23 is x264's default, each +6 "
-                  "roughly halves the file."},
+       .meaning = "x264's constant rate factor: 0 is lossless, each +6 roughly halves the file. "
+                  "28 with `superfast` makes the bundled 1080p movies about 10 Mb/s."},
       {.section = "movie", .key = "preset",
        .field = GPF_NAMED_STRING(movie.preset, kPresets, "an x264 preset"),
-       .meaning = "x264's speed against size. `ultrafast` files are 2-3 times larger."},
+       .meaning = "x264's speed against size. `ultrafast` files are 1.6 times larger at the same "
+                  "crf; `veryfast` and slower are smaller but no longer faster than real time "
+                  "on two cores."},
     }},
     {"waves", {
       {.section = "waves", .key = "enabled", .field = GPF_BOOL(waves.enabled),

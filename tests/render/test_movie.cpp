@@ -174,6 +174,14 @@ std::array<double, 3> mean(const Image& image, int x0, int y0, int w, int h) {
 // still tells the square (230, 200, 30) from the background (20, 40, 160) by a factor > 15.
 constexpr double kColourTolerance = 8;
 
+// The quality that tolerance was set for: the writer at CRF 23. The default (28, chosen for 1080p
+// movies) blurs the few flat blocks of these 64- and 96-pixel test frames a little more.
+MovieOptions test_options() {
+  MovieOptions o;
+  o.crf = 23;
+  return o;
+}
+
 void expect_colour(const std::array<double, 3>& got, Rgba8 want, const std::string& where) {
   EXPECT_NEAR(got[0], want.r, kColourTolerance) << where << " red";
   EXPECT_NEAR(got[1], want.g, kColourTolerance) << where << " green";
@@ -186,7 +194,7 @@ TEST(Movie, TwelveFramesReadBackAsWritten) {
   constexpr int kW = 64, kH = 48, kFps = 10, kFrames = 12;
   std::string codec;
   {
-    MovieWriter movie(path, kW, kH, kFps);
+    MovieWriter movie(path, kW, kH, kFps, test_options());
     codec = movie.codec_name();
     for (int k = 0; k < kFrames; ++k) movie.add(frame(kW, kH, k));
     // Nothing under the final name until close(): a reader never sees half a movie.
@@ -270,7 +278,7 @@ TEST(Movie, UnknownEncoderFallsBackAndSaysSo) {
 TEST(Movie, OddSizesAreCroppedToEven) {
   const fs::path dir = temp_dir("odd");
   const fs::path path = dir / "odd.mp4";
-  MovieWriter movie(path, 65, 49, 10);
+  MovieWriter movie(path, 65, 49, 10, test_options());
   EXPECT_EQ(movie.width(), 64);
   EXPECT_EQ(movie.height(), 48);
   for (int k = 0; k < 3; ++k) movie.add(frame(65, 49, k));
@@ -317,7 +325,7 @@ TEST(Movie, PartsJoinIntoOneMovieWithEveryFrameInOrder) {
   int k = 0;
   for (int n : sizes) {
     parts.push_back(dir / ("part" + std::to_string(parts.size()) + ".mp4"));
-    MovieWriter movie(parts.back(), 96, 64, 30);
+    MovieWriter movie(parts.back(), 96, 64, 30, test_options());
     for (int i = 0; i < n; ++i) movie.add(frame(96, 64, k++));
     movie.close();
   }
@@ -534,7 +542,8 @@ TEST(Movie, EncodingSpeedAt1080p) {
   for (int k = 0; k < kFrames; ++k) movie.add(frames[std::size_t(k % 4)]);
   movie.close();
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("%s veryfast crf 23, 1920x1080: %.1f fps\n", movie.codec_name().c_str(), kFrames / s);
+  std::printf("%s, default preset and crf, 1920x1080: %.1f fps\n", movie.codec_name().c_str(),
+              kFrames / s);
   EXPECT_EQ(movie.frames(), kFrames);
   fs::remove_all(dir);
 }

@@ -781,12 +781,12 @@ TEST(SceneRender, BadCamerasBandsAndPanelsNameKeyAndAllowed) {
 
 // ---- [movie] ---------------------------------------------------------------------------------
 
-TEST(SceneMovie, DefaultsAreOffAt30FpsCrf23Veryfast) {
+TEST(SceneMovie, DefaultsAreOffAt30FpsCrf28Superfast) {
   const Scene s = parse("name = \"x\"\n");
   EXPECT_FALSE(s.movie.enabled);
   EXPECT_EQ(s.movie.fps, 30);
-  EXPECT_EQ(s.movie.crf, 23);
-  EXPECT_EQ(s.movie.preset, "veryfast");
+  EXPECT_EQ(s.movie.crf, 28);
+  EXPECT_EQ(s.movie.preset, "superfast");
 }
 
 TEST(SceneMovie, ValuesFromFileAndOverrides) {

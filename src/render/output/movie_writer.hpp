@@ -18,9 +18,9 @@ struct MovieError : std::runtime_error {
 };
 
 struct MovieOptions {
-  int crf = 23;                     // x264 constant rate factor: 0 lossless .. 51 worst
-  std::string preset = "veryfast";  // x264 speed/size trade-off (docs/performance.md#renderer)
-  std::string codec = "libx264";    // tried first; see MovieWriter for the fallbacks
+  int crf = 28;                      // x264 constant rate factor: 0 lossless .. 51 worst
+  std::string preset = "superfast";  // x264 speed/size trade-off (docs/performance.md#movie-size)
+  std::string codec = "libx264";     // tried first; see MovieWriter for the fallbacks
   // Encoder threads. Fixed, not "auto": x264's output depends on its thread count (it is
   // deterministic for a given count), so a movie must not change with the machine's cores.
   int threads = 2;
