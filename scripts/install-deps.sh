@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs every Debian package gpf needs (engine, statistics, HDF5, renderer, tests, and the
-# one-node Slurm cluster of scripts/local-slurm.sh that the cluster tests run on).
+# Installs every Debian package gpf needs (engine, statistics, HDF5, renderer, tests; the
+# one-node Slurm cluster of scripts/local-slurm.sh that the cluster tests run on; the readers the
+# export test checks GSD and extended XYZ files with).
 # Idempotent: asks apt only for what is missing, and prints nothing when all is present.
 set -euo pipefail
 
@@ -12,6 +13,7 @@ packages=(
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev ffmpeg
   libgtest-dev
   slurmctld slurmd slurm-client munge
+  python3-gsd python3-ase
 )
 
 missing=()

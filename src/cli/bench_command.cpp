@@ -316,7 +316,7 @@ int run_bench(const BenchOptions& options) {
     }
   if (jobs.empty() && sampled_jobs.empty() && !memory) {
     fmt::print(stderr,
-               "gpf bench: error: --only {} is not a case; allowed: a, b, c, d, scaling, memory, "
+               "gpf: error: --only {} is not a case; allowed: a, b, c, d, scaling, memory, "
                "sc, sw, sampling\n",
                options.only);
     return 2;

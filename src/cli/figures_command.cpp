@@ -140,12 +140,12 @@ int figures_command(const FiguresOptions& o) {
   try {
     parse_size(o.size, width, height);
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitUsage;
   }
   const std::optional<render::FigureFormat> format = render::figure_format("figure." + o.format);
   if (!format) {
-    fmt::print(stderr, "gpf figures: error: --format '{}' is not one of png, svg, pdf\n", o.format);
+    fmt::print(stderr, "gpf: error: --format '{}' is not one of png, svg, pdf\n", o.format);
     return kExitUsage;
   }
   const std::filesystem::path index_path = o.dir / "index.json";
@@ -159,11 +159,11 @@ int figures_command(const FiguresOptions& o) {
     keys = index.at("keys").get<std::vector<std::string>>();
     if (!index.at("points").is_array()) throw std::runtime_error("points is not a list");
   } catch (const json::exception& e) {
-    fmt::print(stderr, "gpf figures: error: {}: not a gpf sweep index ({})\n", index_path.string(),
+    fmt::print(stderr, "gpf: error: {}: not a gpf sweep index ({})\n", index_path.string(),
                e.what());
     return kExitFailure;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitFailure;
   }
 
@@ -195,7 +195,7 @@ int figures_command(const FiguresOptions& o) {
   }
   if (points.empty()) {
     fmt::print(stderr,
-               "gpf figures: error: {}: none of the {} points has a finished run.h5 yet; nothing "
+               "gpf: error: {}: none of the {} points has a finished run.h5 yet; nothing "
                "drawn\n",
                o.dir.string(), index.at("points").size());
     return kExitFailure;
@@ -224,13 +224,13 @@ int figures_command(const FiguresOptions& o) {
   try {
     render::PlotFont font;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitFailure;
   }
   try {
     std::filesystem::create_directories(out);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf figures: error: cannot create {}: {}\n", out.string(), e.what());
+    fmt::print(stderr, "gpf: error: cannot create {}: {}\n", out.string(), e.what());
     return kExitFailure;
   }
   Drawer drawer(out, width, height, *format,
@@ -341,7 +341,7 @@ int figures_command(const FiguresOptions& o) {
       profile_panels("profiles", "-");
     }
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitFailure;
   }
 
@@ -359,7 +359,7 @@ int figures_command(const FiguresOptions& o) {
   try {
     write_file_atomically(out / "figures.json", result.dump(2) + "\n");
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf figures: error: {}\n", e.what());
+    fmt::print(stderr, "gpf: error: {}\n", e.what());
     return kExitFailure;
   }
   if (!o.quiet)

@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 
+#include "cli/cli_error.hpp"
 #include "io/run_folder.hpp"
 #include "run/progress.hpp"
 #include "run/run_estimate.hpp"
@@ -18,9 +19,10 @@ namespace {
 
 std::string g_last_error;
 
-void print_error(const std::string& message) {
+// Prints the error as every command does, and keeps it for last_run_error().
+void report_error(const std::string& message) {
   g_last_error = message;
-  fmt::print(stderr, "gpf: error: {}\n", message);
+  print_error(message);
 }
 
 // The key of a --set argument, "collisions.e_n" for " collisions.e_n = 0.9".
@@ -58,7 +60,7 @@ int run_command(const RunOptions& options) {
   std::unique_ptr<RunJob> job;
   if (!options.resume.empty()) {
     if (const std::string ignored = ignored_by_resume(options); !ignored.empty()) {
-      print_error(fmt::format(
+      report_error(fmt::format(
           "--resume continues a run exactly as it was started and would ignore {}; only --gl and "
           "--quiet apply to a resumed run (to change the scene, start a new run with --force)",
           ignored));
@@ -67,7 +69,7 @@ int run_command(const RunOptions& options) {
     try {
       job = RunJob::resume(options.resume, options.gl);
     } catch (const std::exception& e) {
-      print_error(e.what());
+      report_error(e.what());
       return kExitFailure;
     }
   } else {
@@ -77,7 +79,7 @@ int run_command(const RunOptions& options) {
       if (!options.gl.empty()) overrides.push_back("render.gl=" + options.gl);
       scene = load_scene(options.scene, overrides);
     } catch (const SceneError& e) {
-      print_error(e.what());
+      report_error(e.what());
       return kExitUsage;
     }
     // A sweep file runs as one of its points only when every swept key is given: running the
@@ -91,7 +93,7 @@ int run_command(const RunOptions& options) {
     if (!missing.empty()) {
       std::string keys;
       for (const auto& k : missing) keys += (keys.empty() ? "" : ", ") + k;
-      print_error(fmt::format(
+      report_error(fmt::format(
           "{}: is a sweep (its [sweep] lists {}); run it with gpf sweep, or run one point with "
           "--set for each of {}",
           scene.path.string(), keys, keys));
@@ -103,25 +105,25 @@ int run_command(const RunOptions& options) {
     try {
       std::filesystem::create_directories(out_dir);
     } catch (const std::filesystem::filesystem_error& e) {
-      print_error(fmt::format("cannot create the output directory {}: {}", out_dir.string(),
+      report_error(fmt::format("cannot create the output directory {}: {}", out_dir.string(),
                               e.code().message()));
       return kExitFailure;
     }
     try {
       job = std::make_unique<RunJob>(scene, out_dir, options.command_line, options.force);
     } catch (const RunFolderError& e) {
-      print_error(e.what());
+      report_error(e.what());
       return folder_status(e);
     } catch (const RunRefused& e) {  // more output or memory than the bounds allow
-      print_error(e.what());
+      report_error(e.what());
       return kExitUsage;
     } catch (const std::invalid_argument& e) {
       // The scene passed its own checks, so this is a rule only the engine knows.
-      print_error(
+      report_error(
           fmt::format("{}: the engine rejects this scene: {}", scene.path.string(), e.what()));
       return kExitUsage;
     } catch (const std::exception& e) {  // e.g. out of memory for a huge N
-      print_error(
+      report_error(
           fmt::format("{}: cannot set up the simulation: {}", scene.path.string(), e.what()));
       return kExitFailure;
     }
@@ -139,7 +141,7 @@ int run_command(const RunOptions& options) {
       return kExitStopped;
     }
   } catch (const std::exception& e) {
-    print_error(e.what());
+    report_error(e.what());
     return kExitFailure;
   }
   return kExitOk;
