@@ -35,7 +35,7 @@ ls "$prefix/run/frames/"*.png >/dev/null || fail "no frames drawn"
 
 # A broken installed shader must be the one that fails: the installed copy is what gpf reads.
 echo "this is not GLSL" >"$prefix/share/gpf/shaders/disk.frag"
-if bin/gpf "${scene[@]}" 2>"$prefix/broken.txt"; then
+if bin/gpf "${scene[@]}" --force 2>"$prefix/broken.txt"; then
   fail "a broken installed shader went unnoticed"
 fi
 grep -qF "$prefix/share/gpf/shaders/disk.frag" "$prefix/broken.txt" ||
