@@ -552,10 +552,12 @@ TEST_F(H5md, EarlierFilesWithTheMarkOnH5mdAreRead) {
   const auto move_mark = [&](int value) {
     const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
     ASSERT_GE(f, 0);
-    if (H5Aexists_by_name(f, "/parameters", "complete", H5P_DEFAULT) > 0)
+    if (H5Aexists_by_name(f, "/parameters", "complete", H5P_DEFAULT) > 0) {
       ASSERT_GE(H5Adelete_by_name(f, "/parameters", "complete", H5P_DEFAULT), 0);
-    if (H5Aexists_by_name(f, "/h5md", "complete", H5P_DEFAULT) > 0)
+    }
+    if (H5Aexists_by_name(f, "/h5md", "complete", H5P_DEFAULT) > 0) {
       ASSERT_GE(H5Adelete_by_name(f, "/h5md", "complete", H5P_DEFAULT), 0);
+    }
     const hid_t space = H5Screate(H5S_SCALAR);
     const hid_t a = H5Acreate_by_name(f, "/h5md", "complete", H5T_NATIVE_INT, space, H5P_DEFAULT,
                                       H5P_DEFAULT, H5P_DEFAULT);
