@@ -22,7 +22,8 @@ looks like the source tree to them:
 Annotations are HTML comments on the line(s) right before a block (invisible on a rendered page,
 visible in the source) and are all counted and listed in the report:
   <!-- doc-test: skip: REASON -->          not run (too long, or needs software Debian lacks)
-  <!-- doc-test: shape -->                 a build-and-run one-liner (README's first two): each
+  <!-- doc-test: shape -->                 a build-and-run one-liner (README's first two, which
+                                           get it without the annotation): each
                                            `&&` part is checked to name an existing script or a
                                            program on PATH; its build/gpf parts are run
   <!-- doc-test: replace "A" "B" -->       runs the block with text A replaced by B (e.g. a
@@ -138,6 +139,10 @@ def blocks_of(source, doc):
             i += 1
         if i == len(lines):
             raise SystemExit(f"{doc}:{start + 1}: unclosed code block")
+        # README's first two blocks are its install-build-run one-liners: checked for shape, so
+        # that the file starts with the two commands and nothing else.
+        if doc == "README.md" and len(blocks) < 2 and not notes:
+            notes = ["shape"]
         blocks.append(Block(doc, start + 1, lang, "\n".join(body) + "\n", notes))
         i += 1
     return blocks
