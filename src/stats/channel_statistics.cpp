@@ -127,9 +127,6 @@ void ChannelStatistics::on_collision(const CollisionRecord& c) {
   if (c.tc_elastic) g[kTc] += 1;
   if (c.kind == CollisionKind::pair) {
     g[kPairs] += 1;
-    double* cur = series_.current();
-    cur[std::size_t(bin_of_row(floor_int(c.y / bin_h_))) * kBinChannels + kColl] += 1;
-    cur[std::size_t(bin_of_row(floor_int((c.y - c.dy) / bin_h_))) * kBinChannels + kColl] += 1;
     g[kPairLoss] += c.energy_loss;
     g[kVirial] += c.dx * c.dpx + c.dy * c.dpy;
     add_virial(c);
@@ -160,6 +157,9 @@ void ChannelStatistics::add_virial(const CollisionRecord& c) {
     b[kVyy] += f * v[3];
   };
   const int ka = floor_int(ya / bin_h_), kb = floor_int(yb / bin_h_);
+  // The two disks' bins at contact, for the bin-wise collision rate.
+  cur[std::size_t(bin_of_row(ka)) * kBinChannels + kColl] += 1;
+  cur[std::size_t(bin_of_row(kb)) * kBinChannels + kColl] += 1;
   if (ka == kb || !(len > 0)) {
     add(ka == kb ? ka : floor_int(yi / bin_h_), 1.0);  // ka: floor(yi / h) when equal
     return;
