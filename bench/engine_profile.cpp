@@ -7,7 +7,8 @@
 //   g++ -O3 -g -std=c++20 -DNDEBUG -Isrc -fno-math-errno -ffp-contract=off -fno-trapping-math \
 //       -c src/engine/pair_batch.cpp -o /tmp/pair_batch.o
 //   g++ -O3 -g -std=c++20 -DNDEBUG -Isrc -fno-math-errno -ffp-contract=off \
-//       bench/engine_profile.cpp $(ls src/engine/*.cpp | grep -v pair_batch) /tmp/pair_batch.o -o ep
+//       bench/engine_profile.cpp $(ls src/engine/*.cpp | grep -v pair_batch) /tmp/pair_batch.o -o
+//       ep
 // Cachegrind takes its LL size from the host, which here reports 512 MB: give a real one,
 // e.g. --D1=49152,12,64 --LL=33554432,16,64 (48 kB L1, 32 MB L3), or LL misses read zero.
 #include <chrono>

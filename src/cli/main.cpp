@@ -183,8 +183,7 @@ int main(int argc, char** argv) {
 
   gpf::PlotOptions plot;
   CLI::App* plot_cmd = app.add_subcommand(
-      "plot",
-      "Draw one run's distributions, profiles, correlations or tails as a PNG, SVG or PDF");
+      "plot", "Draw one run's distributions, profiles, correlations or tails as a PNG, SVG or PDF");
   plot_cmd->add_option("file", plot.file, "The run: DIR/run.h5 or DIR")->required();
   plot_cmd
       ->add_option("--what", plot.what,

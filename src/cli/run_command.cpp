@@ -44,7 +44,8 @@ int folder_status(const RunFolderError& e) {
 std::string ignored_by_resume(const RunOptions& o) {
   std::string given;
   const auto add = [&](const std::string& what) { given += (given.empty() ? "" : ", ") + what; };
-  if (!o.out.empty()) add(fmt::format("--out {} (it writes into {} itself)", o.out.string(), o.resume.string()));
+  if (!o.out.empty())
+    add(fmt::format("--out {} (it writes into {} itself)", o.out.string(), o.resume.string()));
   if (!o.overrides.empty()) add("--set (it keeps the scene it was started with)");
   if (o.force) add("--force (it replaces nothing)");
   return given;
@@ -106,7 +107,7 @@ int run_command(const RunOptions& options) {
       std::filesystem::create_directories(out_dir);
     } catch (const std::filesystem::filesystem_error& e) {
       report_error(fmt::format("cannot create the output directory {}: {}", out_dir.string(),
-                              e.code().message()));
+                               e.code().message()));
       return kExitFailure;
     }
     try {

@@ -543,8 +543,8 @@ class SweepRunner {
     // --force: the point's folder is the sweep's own, and survey() refused any that holds
     // another scene's results or checkpoint; what is left there is this point's (a run killed
     // before its first checkpoint, or results whose run.h5 was removed).
-    std::vector<std::string> args = {"gpf", "run", sweep_.path.string(), "--out", r.dir.string(),
-                                     "--force"};
+    std::vector<std::string> args = {"gpf",   "run",          sweep_.path.string(),
+                                     "--out", r.dir.string(), "--force"};
     for (const auto& o : r.point->scene.overrides) args.insert(args.end(), {"--set", o});
     return args;
   }

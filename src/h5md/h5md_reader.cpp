@@ -52,12 +52,12 @@ void check_values(const Site& site, const std::string& dataset, const std::vecto
     const double v = values[i];
     if (v >= lo && v <= hi) continue;
     if (v != v && nan_allowed) continue;
-    site.fail_plain(fmt::format("{} holds {} at index {}, which gpf never writes there{}: the "
-                                "file is damaged",
-                                dataset, v, i,
-                                lo > -kLargestValue || hi < kLargestValue
-                                    ? fmt::format(" (allowed: {} to {})", lo, hi)
-                                    : std::string()));
+    site.fail_plain(fmt::format(
+        "{} holds {} at index {}, which gpf never writes there{}: the "
+        "file is damaged",
+        dataset, v, i,
+        lo > -kLargestValue || hi < kLargestValue ? fmt::format(" (allowed: {} to {})", lo, hi)
+                                                  : std::string()));
   }
 }
 
@@ -428,9 +428,10 @@ std::int64_t H5mdReader::read_frame(std::size_t k, Snapshot& out) const {
   // Every centre inside the box (x in [0, L), y in [0, W]), every velocity and the time finite:
   // what the engine wrote; anything else is damage the checksums did not catch.
   if (!std::isfinite(out.time))
-    m.site.fail_plain(fmt::format("/particles/all/position/time holds {} at frame {}: the file "
-                                  "is damaged",
-                                  out.time, k));
+    m.site.fail_plain(
+        fmt::format("/particles/all/position/time holds {} at frame {}: the file "
+                    "is damaged",
+                    out.time, k));
   const double L = m.header.length, W = m.header.width;
   for (std::size_t i = 0; i < n; ++i) {
     if (!(out.x[i] >= 0 && out.x[i] <= L && out.y[i] >= 0 && out.y[i] <= W))

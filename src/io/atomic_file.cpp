@@ -139,8 +139,10 @@ void remove_stale_file(const std::filesystem::path& path) {
     throw std::runtime_error("cannot write " + path.string() +
                              ": it is a symbolic link, which gpf does not write through");
   if (!S_ISREG(st.st_mode))
-    throw std::runtime_error("cannot write " + path.string() + ": something else than a file is there");
-  if (::unlink(path.c_str()) != 0 && errno != ENOENT) fail(path, "cannot remove the stale file", errno);
+    throw std::runtime_error("cannot write " + path.string() +
+                             ": something else than a file is there");
+  if (::unlink(path.c_str()) != 0 && errno != ENOENT)
+    fail(path, "cannot remove the stale file", errno);
 }
 
 }  // namespace gpf

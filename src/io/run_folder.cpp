@@ -70,7 +70,8 @@ std::string utc_now() {
 std::string new_run_id() {
   std::random_device device;
   std::uint64_t id = (std::uint64_t(device()) << 32) ^ device();
-  id ^= std::uint64_t(std::chrono::system_clock::now().time_since_epoch().count()) * 0x9e3779b97f4a7c15ULL;
+  id ^= std::uint64_t(std::chrono::system_clock::now().time_since_epoch().count()) *
+        0x9e3779b97f4a7c15ULL;
   id ^= std::uint64_t(::getpid()) << 17;
   char text[17];
   std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(id));
@@ -176,8 +177,8 @@ RunFolder::RunFolder(fs::path dir) : dir_(std::move(dir)) {
     ::close(fd);
   }
   if (lock_fd_ < 0) throw unusable("cannot lock " + path.string() + ": it keeps changing");
-  const std::string who =
-      "pid " + std::to_string(::getpid()) + " on host " + host_name() + ", since " + utc_now() + "\n";
+  const std::string who = "pid " + std::to_string(::getpid()) + " on host " + host_name() +
+                          ", since " + utc_now() + "\n";
   if (::ftruncate(lock_fd_, 0) != 0 ||
       ::pwrite(lock_fd_, who.data(), who.size(), 0) != ssize_t(who.size())) {
     // The lock holds all the same; only the message of a second run would lack the holder.
@@ -225,7 +226,8 @@ RunFolder::Manifest RunFolder::read_manifest(const fs::path& dir) {
     m.movie_parts = j.value("movie_parts", false);
     for (const auto& d : j.value("created_dirs", Json::array())) {
       const std::string name = d.get<std::string>();
-      if (name != kFramesDir && name != kPartsDir) throw bad("lists an unknown folder (" + name + ")");
+      if (name != kFramesDir && name != kPartsDir)
+        throw bad("lists an unknown folder (" + name + ")");
       m.created_dirs.push_back(name);
     }
   } catch (const Json::exception& e) {
@@ -294,7 +296,7 @@ std::vector<std::string> RunFolder::in_the_way(const RunOutputs& o, const Manife
   const std::vector<std::string> here = entries(dir_);
   const auto shown = [&](const std::string& name) {
     const Entry e = entry_at(dir_ / name);
-    return e == Entry::link ? name + " (a symbolic link)"
+    return e == Entry::link  ? name + " (a symbolic link)"
            : e == Entry::dir ? name + " (a folder)"
                              : name;
   };
@@ -312,7 +314,8 @@ std::vector<std::string> RunFolder::in_the_way(const RunOutputs& o, const Manife
       return;
     }
     // A link, or a file, where the run needs a folder of its own.
-    names.push_back(std::string(sub) + (e == Entry::link ? " (a symbolic link)" : " (not a folder)"));
+    names.push_back(std::string(sub) +
+                    (e == Entry::link ? " (a symbolic link)" : " (not a folder)"));
   };
   if (o.frames)
     subfolder(
@@ -327,8 +330,9 @@ std::vector<std::string> RunFolder::in_the_way(const RunOutputs& o, const Manife
                  entry_at(dir_ / kFramesDir / n) == Entry::file;
         });
   if (o.movie)
-    subfolder(kPartsDir, [](const std::string& n) { return is_movie_part(n); },
-              [&](const std::string&) { return old.movie_parts; });
+    subfolder(
+        kPartsDir, [](const std::string& n) { return is_movie_part(n); },
+        [&](const std::string&) { return old.movie_parts; });
   return names;
 }
 
@@ -341,10 +345,10 @@ void RunFolder::check_new_run(const RunOutputs& outputs, bool replace) const {
     const std::string of = old.name.empty() ? "" : " of " + old.name;
     const std::string what =
         old.state == "finished" ? "the results of a finished run" + of
-        : checkpoint ? "an unfinished run" + of + " with a checkpoint (gpf run --resume " +
-                           dir_.string() + " continues it)"
-                     : "the files of an unfinished run" + of +
-                           ", which cannot be resumed (no checkpoint)";
+        : checkpoint
+            ? "an unfinished run" + of + " with a checkpoint (gpf run --resume " + dir_.string() +
+                  " continues it)"
+            : "the files of an unfinished run" + of + ", which cannot be resumed (no checkpoint)";
     throw refused(dir_.string() + " holds " + what + ": " + listing(old_files, dir_) +
                   "; use --force to replace it (gpf removes the files its manifest " +
                   kManifestName + " lists, and only those), or another --out");
@@ -366,8 +370,8 @@ void RunFolder::begin_new_run(const RunOutputs& outputs, bool replace, const std
   const Manifest old = read_manifest(dir_);
   for (const std::string& f : existing_files(dir_, old))
     if (::unlink((dir_ / f).c_str()) != 0 && errno != ENOENT)
-      throw unusable(fmt_error("cannot remove " + (dir_ / f).string() + " of the run replaced",
-                               errno));
+      throw unusable(
+          fmt_error("cannot remove " + (dir_ / f).string() + " of the run replaced", errno));
   for (const std::string& d : old.created_dirs) ::rmdir((dir_ / d).c_str());  // if empty
   Manifest& m = manifest_;
   m = Manifest{};

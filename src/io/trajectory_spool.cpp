@@ -80,10 +80,9 @@ TrajectorySpool::TrajectorySpool(std::filesystem::path path, std::size_t particl
   const std::string cannot = "cannot resume the trajectory " + path_.string() + ": ";
   if (!S_ISREG(st.st_mode)) throw std::runtime_error(cannot + "not a regular file");
   if (std::uint64_t(st.st_size) < keep_bytes)
-    throw std::runtime_error(
-        cannot + "it holds " + std::to_string(st.st_size) + " bytes, the checkpoint counts " +
-        std::to_string(keep_bytes) +
-        " (it was cut short or replaced since); the run cannot be resumed");
+    throw std::runtime_error(cannot + "it holds " + std::to_string(st.st_size) +
+                             " bytes, the checkpoint counts " + std::to_string(keep_bytes) +
+                             " (it was cut short or replaced since); the run cannot be resumed");
   std::vector<char> block(std::size_t(8) << 20);
   std::uint64_t h = kHashSeed;
   for (std::uint64_t at = 0; at < keep_bytes;) {

@@ -28,7 +28,8 @@ std::string bytes_text(double b) {
 double memory_of_machine() {
   const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
   double bytes = pages > 0 && page > 0 ? double(pages) * double(page) : 0;
-  for (const char* path : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+  for (const char* path :
+       {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
     std::ifstream in(path);
     double limit = 0;
     if (in >> limit && limit > 0 && (bytes == 0 || limit < bytes)) bytes = limit;
@@ -69,7 +70,8 @@ RunEstimate estimate_run(const Scene& scene, double rate, double cpp_left) {
   } else {
     r.rate = rate_of(scene);
     // A steady state is found after a few windows at the earliest.
-    const double warmup = run.warmup_auto ? std::min(run.warmup_max, 2 * run.steady_window) : run.warmup;
+    const double warmup =
+        run.warmup_auto ? std::min(run.warmup_max, 2 * run.steady_window) : run.warmup;
     cpp_left = warmup + run.sample;
   }
   r.time = r.rate > 0 ? cpp_left / r.rate : 0;
@@ -126,7 +128,7 @@ RunLimits run_limits(const Scene& scene, const std::filesystem::path& out) {
     while (!where.empty() && !std::filesystem::exists(where, ec)) where = where.parent_path();
     if (where.empty()) where = ".";
     l.disk_bytes = ::statvfs(where.c_str(), &fs) == 0 ? double(fs.f_bavail) * double(fs.f_frsize)
-                                                     : std::numeric_limits<double>::infinity();
+                                                      : std::numeric_limits<double>::infinity();
     l.disk_text = fmt::format("output.max_disk_gb = \"auto\" (the {} free in {})",
                               bytes_text(l.disk_bytes), where.string());
   } else {
@@ -148,10 +150,10 @@ RunLimits run_limits(const Scene& scene, const std::filesystem::path& out) {
 void check_run_fits(const Scene& scene, const RunEstimate& e, const RunLimits& l, bool memory) {
   const std::string where = scene.path.string();
   if (memory && !(e.memory_bytes <= l.memory_bytes))
-    throw RunRefused(fmt::format(
-        "{}: the run needs about {} of memory for {} disks, more than {}; use fewer "
-        "particles, or set output.max_memory_gb if the machine has the memory",
-        where, bytes_text(e.memory_bytes), scene.engine.particles, l.memory_text));
+    throw RunRefused(
+        fmt::format("{}: the run needs about {} of memory for {} disks, more than {}; use fewer "
+                    "particles, or set output.max_memory_gb if the machine has the memory",
+                    where, bytes_text(e.memory_bytes), scene.engine.particles, l.memory_text));
   if (!(e.disk_bytes() <= l.disk_bytes))
     throw RunRefused(fmt::format(
         "{}: the run would write about {} ({}; over about {:.3g} time units at {:.3g} collisions "

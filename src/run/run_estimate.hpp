@@ -20,10 +20,10 @@ class RunRefused : public std::runtime_error {
 };
 
 struct RunEstimate {
-  double time = 0;   // simulated time still to run
-  double rate = 0;   // collisions per particle per unit time it was estimated with
+  double time = 0;  // simulated time still to run
+  double rate = 0;  // collisions per particle per unit time it was estimated with
   double trajectory_frames = 0, trajectory_bytes = 0;  // bytes: the spool and run.h5's copy
-  double render_frames = 0, frame_bytes = 0;  // PNG files and movie
+  double render_frames = 0, frame_bytes = 0;           // PNG files and movie
   double waves_bytes = 0;
   double memory_bytes = 0;
   double disk_bytes() const { return trajectory_bytes + frame_bytes + waves_bytes; }

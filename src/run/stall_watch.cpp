@@ -22,10 +22,11 @@ void StallWatch::mark(Simulation& sim) {
 std::string StallWatch::remedy() const {
   const EngineConfig& e = scene_.engine;
   if (e.tc > 0)
-    return fmt::format("collisions.tc = {} does not stop it here: try a larger tc (the TC model "
-                       "makes a collision elastic if a partner collided less than tc ago), or a "
-                       "larger e_n",
-                       schema::format_number(e.tc));
+    return fmt::format(
+        "collisions.tc = {} does not stop it here: try a larger tc (the TC model "
+        "makes a collision elastic if a partner collided less than tc ago), or a "
+        "larger e_n",
+        schema::format_number(e.tc));
   return "nothing stops it with collisions.tc = 0: switch on the TC model (collisions.tc, e.g. "
          "tc = 1e-5, makes a collision elastic if a partner collided less than tc ago), or use a "
          "larger e_n";

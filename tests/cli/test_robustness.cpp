@@ -178,16 +178,17 @@ TEST_F(Robustness, ASecondRunIntoAFolderInUseIsRefusedAndTheFirstKeepsItsResults
   ASSERT_EQ(gpf({"run", "scene.toml", "--out", "alone", "--quiet"}).status, 0);
   const pid_t first = start({"run", "scene.toml", "--out", "two", "--quiet"});
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (!fs::exists(dir_ / "two" / "gpf-manifest.json") && std::chrono::steady_clock::now() < until)
+  while (!fs::exists(dir_ / "two" / "gpf-manifest.json") &&
+         std::chrono::steady_clock::now() < until)
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   const Result second =
       gpf({"run", "scene.toml", "--out", "two", "--quiet", "--set", "system.seed=4"});
   const Result resume = gpf({"run", "--resume", "two", "--quiet"});
   EXPECT_EQ(finish(first).status, 0);
   EXPECT_EQ(second.status, 1);
-  expect_one_error_line(second, {"two is in use by another gpf run (pid " +
-                                     std::to_string(first) + " on host ",
-                                 "use another --out"});
+  expect_one_error_line(
+      second, {"two is in use by another gpf run (pid " + std::to_string(first) + " on host ",
+               "use another --out"});
   EXPECT_EQ(resume.status, 1);  // a live run is never resumed under it
   EXPECT_NE(resume.err.find("is in use by another gpf run"), std::string::npos) << resume.err;
   // Every frame is the first run's: the same bits as the run that was alone.
@@ -240,8 +241,8 @@ TEST_F(Robustness, AResumeRefusesATrajectoryThatIsNotTheCheckpoints) {
   std::ofstream(spool, std::ios::binary) << frames.substr(0, frames.size() / 2);
   r = gpf({"run", "--resume", "k", "--quiet"});
   EXPECT_EQ(r.status, 1);
-  expect_one_error_line(r, {"trajectory.partial: it holds", "the checkpoint counts",
-                            "the run cannot be resumed"});
+  expect_one_error_line(
+      r, {"trajectory.partial: it holds", "the checkpoint counts", "the run cannot be resumed"});
   EXPECT_EQ(fs::file_size(spool), frames.size() / 2);
   EXPECT_FALSE(fs::exists(dir_ / "k" / "run.h5"));
   // As it was, it resumes.
@@ -254,8 +255,8 @@ TEST_F(Robustness, AFinishedRunIsReplacedOnlyWithForce) {
   const auto id = nlohmann::json::parse(read_text(dir_ / "done" / "gpf-manifest.json"))["run"];
   const Result again = gpf({"run", "short.toml", "--out", "done", "--quiet"});
   EXPECT_EQ(again.status, 2);
-  expect_one_error_line(again, {"done holds the results of a finished run of short",
-                                "done/run.h5", "--force"});
+  expect_one_error_line(
+      again, {"done holds the results of a finished run of short", "done/run.h5", "--force"});
   EXPECT_EQ(gpf({"run", "short.toml", "--out", "done", "--quiet", "--force"}).status, 0);
   const auto manifest = nlohmann::json::parse(read_text(dir_ / "done" / "gpf-manifest.json"));
   EXPECT_NE(manifest["run"], id);
@@ -267,7 +268,8 @@ TEST_F(Robustness, AFinishedRunIsReplacedOnlyWithForce) {
 TEST_F(Robustness, ResumeRefusesArgumentsItWouldIgnore) {
   killed_run("k");
   for (const std::vector<std::string>& more :
-       {std::vector<std::string>{"--set", "collisions.e_n=0.5"}, {"--out", "elsewhere"},
+       {std::vector<std::string>{"--set", "collisions.e_n=0.5"},
+        {"--out", "elsewhere"},
         {"--force"}}) {
     std::vector<std::string> args{"run", "--resume", "k", "--quiet"};
     args.insert(args.end(), more.begin(), more.end());
@@ -325,10 +327,10 @@ TEST_F(Robustness, FilesGpfDidNotWriteAreNeverDeleted) {
   }
   // A run that would write over them is refused, with --force too.
   for (const char* force : {"--quiet", "--force"}) {
-    const Result r = gpf({"run", "short.toml", "--out", "mine", "--quiet", force, "--set",
-                          "render.every=10", "--set", "render.width=64", "--set",
-                          "render.height=64", "--set", "render.spacetime=true", "--set",
-                          "movie.enabled=true"});
+    const Result r =
+        gpf({"run", "short.toml", "--out", "mine", "--quiet", force, "--set", "render.every=10",
+             "--set", "render.width=64", "--set", "render.height=64", "--set",
+             "render.spacetime=true", "--set", "movie.enabled=true"});
     EXPECT_EQ(r.status, 2);
     expect_one_error_line(r, {"mine/frames/frame_000999.png", "mine/movie.mp4",
                               "in the way of the run", "neither removes nor writes over"});
@@ -353,9 +355,9 @@ void expect_clean_write_failure(const Result& r, const fs::path& out, const std:
 // No file may grow beyond 100 kB (RLIMIT_FSIZE): run.h5 is the first that must, and its writes
 // fail as they would on a full disk (EFBIG instead of ENOSPC). Needs no privileges.
 TEST_F(Robustness, AFileSizeLimitWhileWritingRunH5IsOneErrorAndNoFile) {
-  const Result r = gpf({"run", "short.toml", "--out", "full", "--quiet", "--set",
-                        "output.trajectory_every=0"},
-                       60, 100 << 10);
+  const Result r =
+      gpf({"run", "short.toml", "--out", "full", "--quiet", "--set", "output.trajectory_every=0"},
+          60, 100 << 10);
   expect_clean_write_failure(r, dir_ / "full", "File too large");
 }
 
@@ -377,12 +379,12 @@ TEST_F(Robustness, AFullDiskWhileWritingRunH5IsOneErrorAndNoFile) {
 TEST_F(Robustness, InelasticCollapseWithoutTheTcModelStopsWithAnErrorNamingIt) {
   const std::string quickstart = GPF_SOURCE_DIR "/scenes/quickstart.toml";
   for (const char* e_n : {"0.01", "0.05"}) {
-    const Result r = gpf({"run", quickstart, "--out", std::string("collapse-") + e_n, "--quiet",
-                          "--set", std::string("collisions.e_n=") + e_n, "--set",
-                          "collisions.tc=0"});
+    const Result r =
+        gpf({"run", quickstart, "--out", std::string("collapse-") + e_n, "--quiet", "--set",
+             std::string("collisions.e_n=") + e_n, "--set", "collisions.tc=0"});
     EXPECT_EQ(r.status, 1) << e_n;
-    expect_one_error_line(r, {"the run stalls in inelastic collapse", "collisions.tc = 0",
-                              "switch on the TC model"});
+    expect_one_error_line(
+        r, {"the run stalls in inelastic collapse", "collisions.tc = 0", "switch on the TC model"});
   }
 }
 
@@ -390,8 +392,8 @@ TEST_F(Robustness, DilutePlasticCollisionsStopWithAnError) {
   const Result r = gpf({"run", GPF_SOURCE_DIR "/scenes/dilute-rough.toml", "--out", "dilute",
                         "--quiet", "--set", "collisions.e_n=1e-9"});
   EXPECT_EQ(r.status, 1);
-  expect_one_error_line(r, {"the run stalls in inelastic collapse", "collisions.tc = 1e-05",
-                            "try a larger tc"});
+  expect_one_error_line(
+      r, {"the run stalls in inelastic collapse", "collisions.tc = 1e-05", "try a larger tc"});
 }
 
 TEST_F(Robustness, DisksThatStopCollidingEndTheRunWithAnError) {
@@ -405,7 +407,8 @@ TEST_F(Robustness, DisksThatStopCollidingEndTheRunWithAnError) {
     expect_one_error_line(r, {"the run stalls: collisions have all but stopped",
                               "its collision target cannot be reached"});
   }
-  const Result g = gpf({"run", quickstart, "--out", "g", "--quiet", "--set", "system.gravity=1e12"});
+  const Result g =
+      gpf({"run", quickstart, "--out", "g", "--quiet", "--set", "system.gravity=1e12"});
   EXPECT_EQ(g.status, 2);
   expect_one_error_line(g, {"system.gravity = 1e12", "allowed: gravity = 0 (none) or 1e-6"});
 }
@@ -413,12 +416,12 @@ TEST_F(Robustness, DisksThatStopCollidingEndTheRunWithAnError) {
 // ---- 6, 7: bounds on output and memory ---------------------------------------------------------
 
 TEST_F(Robustness, RunawayOutputAndMemoryAreRefusedBeforeTheRunWithTheEstimate) {
-  Result r = gpf({"run", "short.toml", "--out", "huge", "--quiet", "--set",
-                  "output.trajectory_every=1e-300"});
+  Result r = gpf(
+      {"run", "short.toml", "--out", "huge", "--quiet", "--set", "output.trajectory_every=1e-300"});
   EXPECT_EQ(r.status, 2);
-  expect_one_error_line(r, {"the run would write about", "trajectory: ", "frames",
-                            "more than output.max_disk_gb = \"auto\" (the ",
-                            "output.trajectory_every"});
+  expect_one_error_line(
+      r, {"the run would write about", "trajectory: ", "frames",
+          "more than output.max_disk_gb = \"auto\" (the ", "output.trajectory_every"});
   EXPECT_FALSE(fs::exists(dir_ / "huge" / "trajectory.partial"));
   r = gpf({"run", "short.toml", "--out", "huge", "--quiet", "--set",
            "output.trajectory_every=0.001", "--set", "output.max_disk_gb=0.001"});
@@ -509,10 +512,10 @@ void overwrite(const fs::path& file, const char* dataset, hsize_t index, double 
 }
 
 TEST_F(Robustness, DamagedResultsAreRefusedByRenderAndPlot) {
-  ASSERT_EQ(gpf({"run", "short.toml", "--out", "good", "--quiet", "--set",
-                 "output.trajectory_every=0.5"})
-                .status,
-            0);
+  ASSERT_EQ(
+      gpf({"run", "short.toml", "--out", "good", "--quiet", "--set", "output.trajectory_every=0.5"})
+          .status,
+      0);
   const fs::path good = dir_ / "good" / "run.h5";
   for (const char* what : {"bad-frames", "bad-profile", "nan-frame", "big-profile", "nan-nu"}) {
     fs::create_directories(dir_ / what);

@@ -220,8 +220,9 @@ TEST_F(RunCommand, MovieHoldsEveryRenderedFrameAtTheConfiguredRate) {
   const fs::path scene = write_scene("tiny.toml", kTinyScene);
   // The movie of an earlier run into the same folder must not survive the run that replaces it
   // without one.
-  const std::string movie = " --set render.every=0.5 --set render.width=97 --set "
-                            "render.height=64 --set movie.enabled=true --set movie.fps=5";
+  const std::string movie =
+      " --set render.every=0.5 --set render.width=97 --set "
+      "render.height=64 --set movie.enabled=true --set movie.fps=5";
   ASSERT_EQ(gpf("run '" + scene.string() + "' --out out --quiet" + movie).status, 0);
   ASSERT_TRUE(fs::exists(dir_ / "work" / "out" / "movie.mp4"));
   ASSERT_EQ(gpf("run '" + scene.string() + "' --out out --quiet --force").status, 0);

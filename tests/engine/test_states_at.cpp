@@ -183,7 +183,6 @@ TEST(FastFmod, SameBitsAsFmod) {
   EXPECT_EQ(bad, 0) << "of " << cases;
 }
 
-
 // The run protocol advances in budgets of events and looks at the next event's time in between
 // (run/stall_watch.hpp): the same events in the same order as advance_to, so the same bits.
 TEST(AdvanceEventsWithin, BudgetsOfEventsGiveTheBitsOfAdvanceTo) {

@@ -73,7 +73,9 @@ class Mutator {
   }
 
  private:
-  std::size_t pick(std::size_t n) { return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng_); }
+  std::size_t pick(std::size_t n) {
+    return std::uniform_int_distribution<std::size_t>(0, n - 1)(rng_);
+  }
   template <class T, std::size_t N>
   const T& one_of(const T (&list)[N]) {
     return list[pick(N)];
@@ -86,10 +88,32 @@ class Mutator {
   }
 
   std::string random_number() {
-    static const char* special[] = {"0", "-1", "1", "2", "1e-300", "1e300", "-0.0", "nan", "inf",
-                                    "-inf", "1e9", "2147483648", "0.5", "3", "1e-9", "7",
-                                    "123456789012345678901234567890", "0x10", "1_000", "+5",
-                                    "0.9069", "0.907", "1e6", "1e-6", "31", "900"};
+    static const char* special[] = {"0",
+                                    "-1",
+                                    "1",
+                                    "2",
+                                    "1e-300",
+                                    "1e300",
+                                    "-0.0",
+                                    "nan",
+                                    "inf",
+                                    "-inf",
+                                    "1e9",
+                                    "2147483648",
+                                    "0.5",
+                                    "3",
+                                    "1e-9",
+                                    "7",
+                                    "123456789012345678901234567890",
+                                    "0x10",
+                                    "1_000",
+                                    "+5",
+                                    "0.9069",
+                                    "0.907",
+                                    "1e6",
+                                    "1e-6",
+                                    "31",
+                                    "900"};
     if (pick(3) == 0) return one_of(special);
     const double v = std::pow(10.0, double(int(pick(13)) - 6)) * (0.5 + double(pick(100)) / 50);
     std::ostringstream s;
@@ -98,9 +122,20 @@ class Mutator {
   }
 
   std::string random_value() {
-    static const char* values[] = {"\"x\"", "true", "false", "[1, 2]", "[]", "{a = 1}", "\"auto\"",
-                                   "[0.1, 0.2]", "[[1, 2]]", "\"\"", "1979-05-27", "'lit'",
-                                   "[{kind = \"Ux\"}]", "[{kind = \"pdf_ux\", bins = [1, 99]}]"};
+    static const char* values[] = {"\"x\"",
+                                   "true",
+                                   "false",
+                                   "[1, 2]",
+                                   "[]",
+                                   "{a = 1}",
+                                   "\"auto\"",
+                                   "[0.1, 0.2]",
+                                   "[[1, 2]]",
+                                   "\"\"",
+                                   "1979-05-27",
+                                   "'lit'",
+                                   "[{kind = \"Ux\"}]",
+                                   "[{kind = \"pdf_ux\", bins = [1, 99]}]"};
     return pick(2) ? random_number() : one_of(values);
   }
 
@@ -128,12 +163,20 @@ class Mutator {
         lines.insert(lines.begin() + long(pick(lines.size())), line);
         break;
       case 6: {  // a key the scene may not have, in a random place
-        static const char* keys[] = {
-            "[render]\nevery = 0.5",         "[movie]\nenabled = true",   "[waves]\nenabled = true",
-            "[output]\ntrajectory_every = 1", "render.spacetime = true",   "[stats]\nbins = 3",
-            "[system]\nboundary_y = \"periodic\"", "[collisions]\ntc = 0", "[run]\nwarmup = \"auto\"",
-            "[render]\ncamera = \"wall\"\nx_range = [0, 5]", "[render]\ncolor_by = \"density\"",
-            "[sweep]\n\"collisions.e_n\" = [0.9, 0.8]", "[a.b.c]\nd = 1", "x.y.z = 1"};
+        static const char* keys[] = {"[render]\nevery = 0.5",
+                                     "[movie]\nenabled = true",
+                                     "[waves]\nenabled = true",
+                                     "[output]\ntrajectory_every = 1",
+                                     "render.spacetime = true",
+                                     "[stats]\nbins = 3",
+                                     "[system]\nboundary_y = \"periodic\"",
+                                     "[collisions]\ntc = 0",
+                                     "[run]\nwarmup = \"auto\"",
+                                     "[render]\ncamera = \"wall\"\nx_range = [0, 5]",
+                                     "[render]\ncolor_by = \"density\"",
+                                     "[sweep]\n\"collisions.e_n\" = [0.9, 0.8]",
+                                     "[a.b.c]\nd = 1",
+                                     "x.y.z = 1"};
         lines.insert(lines.begin() + long(pick(lines.size() + 1)), one_of(keys));
         break;
       }
@@ -142,8 +185,9 @@ class Mutator {
         return all.substr(0, pick(all.size() + 1));
       }
       case 8: {  // a stray character
-        static const char* bytes[] = {"[", "]", "=", "\"", "\\", "#", "{", "}", ",", ".", "\t",
-                                      "\xff", "\xc3\xa9", "'''", "\"\"\"", "\r", "\x01"};
+        static const char* bytes[] = {"[",        "]",   "=",      "\"", "\\",  "#",
+                                      "{",        "}",   ",",      ".",  "\t",  "\xff",
+                                      "\xc3\xa9", "'''", "\"\"\"", "\r", "\x01"};
         line.insert(pick(line.size() + 1), one_of(bytes));
         break;
       }
@@ -210,10 +254,25 @@ TEST(Fuzz, MutatedScenesEndInAResultOrACleanError) {
         << mutator.mutate(choose() % 8 ? without_sweep(base) : base);
     // Bounded work, whatever the scene asks: a few collisions per particle, small frames, at
     // most ~0.2 GB of memory (about 200000 disks), checkpoints every 50 ms.
-    c.args = {"run", c.scene.string(), "--out", c.out.string(), "--quiet",
-              "--set", "run.warmup=4", "--set", "run.sample=4", "--set", "run.warmup_max=8",
-              "--set", "output.checkpoint_every=0.05", "--set", "output.max_memory_gb=0.2",
-              "--set", "render.width=96", "--set", "render.height=64"};
+    c.args = {"run",
+              c.scene.string(),
+              "--out",
+              c.out.string(),
+              "--quiet",
+              "--set",
+              "run.warmup=4",
+              "--set",
+              "run.sample=4",
+              "--set",
+              "run.warmup_max=8",
+              "--set",
+              "output.checkpoint_every=0.05",
+              "--set",
+              "output.max_memory_gb=0.2",
+              "--set",
+              "render.width=96",
+              "--set",
+              "render.height=64"};
     c.pid = ::fork();
     if (c.pid == 0) {
       std::freopen("/dev/null", "w", stdout);
@@ -255,15 +314,16 @@ TEST(Fuzz, MutatedScenesEndInAResultOrACleanError) {
       } else {
         const int code = WEXITSTATUS(status);
         const std::string err = read_text(c.err);
-        const bool one_error = err.rfind("gpf: error: ", 0) == 0 &&
-                               std::count(err.begin(), err.end(), '\n') == 1;
+        const bool one_error =
+            err.rfind("gpf: error: ", 0) == 0 && std::count(err.begin(), err.end(), '\n') == 1;
         if (code == 0 && fs::exists(c.out / "run.h5") && fs::exists(c.out / "summary.json")) {
           ++finished;
         } else if ((code == 1 || code == 2) && one_error) {
           ++refused;
         } else {
-          report(c, "exit status " + std::to_string(code) +
-                        (code == 0 ? " without run.h5 and summary.json" : " without one error line"));
+          report(c,
+                 "exit status " + std::to_string(code) +
+                     (code == 0 ? " without run.h5 and summary.json" : " without one error line"));
         }
       }
       if (failed == 0) {
@@ -278,7 +338,8 @@ TEST(Fuzz, MutatedScenesEndInAResultOrACleanError) {
     }
     if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("fuzz: %ld scenes (seed %ld) in %.1f s: %d finished, %d clean errors, %d failures\n",
               count, seed, seconds, finished, refused, failed);
   if (failed == 0) {

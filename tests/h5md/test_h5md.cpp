@@ -350,8 +350,8 @@ TEST_F(H5md, EveryDatasetButTheScalarsIsChecksummed) {
     const bool scalar = H5Sget_simple_extent_ndims(space) == 0;
     const hid_t dcpl = H5Dget_create_plist(d);
     const bool sum = H5Pget_layout(dcpl) == H5D_CHUNKED &&
-                     H5Pget_filter_by_id2(dcpl, H5Z_FILTER_FLETCHER32, nullptr, nullptr, nullptr,
-                                          0, nullptr, nullptr) >= 0;
+                     H5Pget_filter_by_id2(dcpl, H5Z_FILTER_FLETCHER32, nullptr, nullptr, nullptr, 0,
+                                          nullptr, nullptr) >= 0;
     if (sum) ++s.checked;
     if (!sum && !scalar) s.unchecked.push_back(name);
     H5Pclose(dcpl);

@@ -20,9 +20,9 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path fresh_dir() {
-  const auto dir = fs::temp_directory_path() /
-                   ("gpf-test-io-" + std::to_string(::getpid()) + "-" +
-                    ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  const auto dir =
+      fs::temp_directory_path() / ("gpf-test-io-" + std::to_string(::getpid()) + "-" +
+                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -82,12 +82,13 @@ TEST(RunFolder, ANewRunListsItsFilesAndAnotherNeedsReplaceToRemoveThem) {
   {
     RunFolder f(dir);
     f.begin_new_run(everything(), false, "first");
-    for (const char* name : {"run.h5", "summary.json", "checkpoint.gpf", "trajectory.partial",
-                             "spacetime.png", "movie.mp4", ".summary.json.tmp.12.0",
-                             "run.h5.partial"})
+    for (const char* name :
+         {"run.h5", "summary.json", "checkpoint.gpf", "trajectory.partial", "spacetime.png",
+          "movie.mp4", ".summary.json.tmp.12.0", "run.h5.partial"})
       touch(dir / name);
     fs::create_directories(dir / "frames");
-    for (int k = 0; k < 3; ++k) touch(dir / "frames" / ("frame_00000" + std::to_string(k) + ".png"));
+    for (int k = 0; k < 3; ++k)
+      touch(dir / "frames" / ("frame_00000" + std::to_string(k) + ".png"));
     touch(dir / "movie-parts/part_000000_000003.mp4");
     f.cover_frames(3);
   }
@@ -104,9 +105,8 @@ TEST(RunFolder, ANewRunListsItsFilesAndAnotherNeedsReplaceToRemoveThem) {
   RunFolder f(dir);
   f.begin_new_run(everything(), true, "second");
   for (const char* name : {"run.h5", "summary.json", "checkpoint.gpf", "trajectory.partial",
-                           "spacetime.png", "movie.mp4", ".summary.json.tmp.12.0",
-                           "run.h5.partial", "frames/frame_000000.png", "frames/frame_000002.png",
-                           "movie-parts"})
+                           "spacetime.png", "movie.mp4", ".summary.json.tmp.12.0", "run.h5.partial",
+                           "frames/frame_000000.png", "frames/frame_000002.png", "movie-parts"})
     EXPECT_FALSE(fs::exists(dir / name)) << name;
   for (const char* name : {"notes.txt", "summary.json.bak", "frames/notes.txt"})
     EXPECT_TRUE(fs::exists(dir / name)) << name;
@@ -150,10 +150,10 @@ TEST(RunFolder, LinksWhereTheRunWritesAreRefused) {
   fs::create_directories(dir / "elsewhere");
   fs::create_directory_symlink(dir / "elsewhere", dir / "frames");
   RunFolder f(dir);
-  const std::string m = refusal([&] { f.begin_new_run(everything(), true, "x"); },
-                                RunFolderError::Kind::refused);
-  for (const char* name : {"trajectory.partial (a symbolic link)", "run.h5.partial (a symbolic link)",
-                           "frames (a symbolic link)"})
+  const std::string m =
+      refusal([&] { f.begin_new_run(everything(), true, "x"); }, RunFolderError::Kind::refused);
+  for (const char* name : {"trajectory.partial (a symbolic link)",
+                           "run.h5.partial (a symbolic link)", "frames (a symbolic link)"})
     EXPECT_NE(m.find(name), std::string::npos) << name << "\n" << m;
   EXPECT_EQ(read(dir / "target"), "precious");
 }
@@ -281,8 +281,7 @@ TEST(TrajectorySpool, AShortOrForeignSpoolIsRefusedAndNeverPadded) {
     TrajectorySpool resumed(path, 3, bytes, hash);
     ADD_FAILURE() << "a foreign spool was accepted";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("are not those the checkpoint counted"),
-              std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("are not those the checkpoint counted"), std::string::npos)
         << e.what();
   }
 }

@@ -917,14 +917,14 @@ TEST(SceneName, NamesThatAreNotSafeDirectoryNamesAreRejected) {
                                 ".hidden", "_x", long_name.c_str()}) {
     SCOPED_TRACE(bad);
     expect_contains(error_of("name = \"" + bad + "\"\n"),
-                    {"scenes/test.toml: ", "name = \"", "is not a valid name",
-                     "letters, digits", "starting with a letter or a digit"});
+                    {"scenes/test.toml: ", "name = \"", "is not a valid name", "letters, digits",
+                     "starting with a letter or a digit"});
   }
   EXPECT_EQ(parse("name = \"A-z_0.9\"\n").name, "A-z_0.9");
   EXPECT_EQ(parse("name = \"" + std::string(128, 'b') + "\"\n").name.size(), 128u);
   // From --set too.
-  expect_contains(error_of("name = \"x\"\n", {"name=--out"}), {"name = \"--out\" (from --set)",
-                                                                  "is not a valid name"});
+  expect_contains(error_of("name = \"x\"\n", {"name=--out"}),
+                  {"name = \"--out\" (from --set)", "is not a valid name"});
 }
 
 // ---- syntax -------------------------------------------------------------------------------------
@@ -952,8 +952,8 @@ TEST(SceneSyntax, DeepNestingIsAnErrorBeforeTheParserSeesIt) {
   const std::string array_tables = "name = \"x\"\n[[" + repeated("a", 50000, ".") + "]]\n";
   for (const std::string* text : {&header, &dotted, &arrays, &tables, &array_tables}) {
     const std::string m = error_of(*text);
-    expect_contains(m, {"scenes/test.toml:2: nested more than 100 levels deep",
-                        "a scene needs only a few"});
+    expect_contains(
+        m, {"scenes/test.toml:2: nested more than 100 levels deep", "a scene needs only a few"});
   }
   // Just below the limit, the parser gets the file (and finds an unknown section).
   expect_contains(error_of("name = \"x\"\n[" + repeated("a", 99, ".") + "]\nb = 1\n"),

@@ -8,9 +8,9 @@
 #include <span>
 #include <vector>
 
+#include "render/frame/image.hpp"
 #include "render/gl/disk_raster.hpp"
 #include "render/gl/gl_context.hpp"
-#include "render/frame/image.hpp"
 #include "render/gl/shader.hpp"
 
 namespace gpf::render {

@@ -13,8 +13,8 @@
 #include <memory>
 #include <string>
 
-#include "render/output/frame_queue.hpp"
 #include "render/frame/image.hpp"
+#include "render/output/frame_queue.hpp"
 #include "render/output/movie_writer.hpp"
 
 namespace gpf::render {
