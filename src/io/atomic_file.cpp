@@ -34,21 +34,6 @@ std::filesystem::path temporary_name(const std::filesystem::path& path) {
   return tmp;
 }
 
-// pwrite until all is written; false with errno set on failure.
-bool write_all(int fd, const char* p, std::size_t left, off_t offset) {
-  while (left > 0) {
-    const ssize_t n = ::pwrite(fd, p, left, offset);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return false;
-    }
-    p += n;
-    offset += n;
-    left -= static_cast<std::size_t>(n);
-  }
-  return true;
-}
-
 // Make a rename durable; a failure here does not undo a completed write, so it is ignored.
 void sync_directory_of(const std::filesystem::path& path) {
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
@@ -89,8 +74,7 @@ void AtomicFileWriter::write(std::string_view bytes) {
 
 void AtomicFileWriter::write_at(std::uint64_t offset, std::string_view bytes) {
   if (fd_ < 0) throw std::logic_error("AtomicFileWriter: " + path_.string() + " is closed");
-  if (!write_all(fd_, bytes.data(), bytes.size(), static_cast<off_t>(offset)))
-    fail("write failed", errno);
+  if (!write_all_at(fd_, bytes.data(), bytes.size(), offset)) fail("write failed", errno);
   size_ = std::max<std::uint64_t>(size_, offset + bytes.size());
 }
 
@@ -143,6 +127,22 @@ void remove_stale_file(const std::filesystem::path& path) {
                              ": something else than a file is there");
   if (::unlink(path.c_str()) != 0 && errno != ENOENT)
     fail(path, "cannot remove the stale file", errno);
+}
+
+bool write_all_at(int fd, const char* data, std::size_t n, std::uint64_t offset) {
+  while (n > 0) {
+    const ssize_t w = ::pwrite(fd, data, n, off_t(offset));
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    if (w == 0) {
+      errno = EIO;
+      return false;
+    }
+    data += w, n -= std::size_t(w), offset += std::uint64_t(w);
+  }
+  return true;
 }
 
 }  // namespace gpf

@@ -11,6 +11,10 @@ namespace gpf {
 // over path. Throws std::runtime_error naming path if any step fails (the temporary is removed).
 void write_file_atomically(const std::filesystem::path& path, std::string_view contents);
 
+// pwrite(2) until all n bytes of data are written at offset; false with errno set on failure
+// (EIO for a write that makes no progress).
+bool write_all_at(int fd, const char* data, std::size_t n, std::uint64_t offset);
+
 // open(2) that never follows a symbolic link in the last component (O_NOFOLLOW, O_CLOEXEC
 // added): a link planted where gpf writes would otherwise make it write into the link's target.
 // Returns the descriptor; throws std::runtime_error "cannot write <path>: <why>" (a link: "is a

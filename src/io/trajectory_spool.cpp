@@ -15,23 +15,6 @@
 namespace gpf {
 namespace {
 
-// Writes all of data at offset, or returns false with errno set.
-bool write_all(int fd, const char* data, std::size_t n, std::uint64_t offset) {
-  while (n > 0) {
-    const ssize_t w = ::pwrite(fd, data, n, off_t(offset));
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      return false;
-    }
-    if (w == 0) {
-      errno = EIO;
-      return false;
-    }
-    data += w, n -= std::size_t(w), offset += std::uint64_t(w);
-  }
-  return true;
-}
-
 bool read_all(int fd, char* data, std::size_t n, std::uint64_t offset) {
   while (n > 0) {
     const ssize_t r = ::pread(fd, data, n, off_t(offset));
@@ -116,7 +99,7 @@ void TrajectorySpool::append(std::int64_t step, const Snapshot& frame) {
     out += n;
   }
   const std::size_t bytes = buffer.size() * sizeof(double);
-  if (!write_all(fd_, reinterpret_cast<const char*>(buffer.data()), bytes, bytes_)) {
+  if (!write_all_at(fd_, reinterpret_cast<const char*>(buffer.data()), bytes, bytes_)) {
     const int err = errno;
     // Whatever part of the frame reached the file is cut off again: the file ends at a frame.
     if (::ftruncate(fd_, off_t(bytes_)) != 0) {

@@ -482,7 +482,7 @@ struct RunJob::State {
     outcome.time = sim->time();
     outcome.summary = summary.result();
     const std::string bound_suffix = "_lower_bound";
-    for (const Observable& o : stats.results()) {
+    for (const Observable& o : results) {
       if (o.shape.empty() && o.path.find('/') == std::string::npos) outcome.headline.push_back(o);
       if (o.path.ends_with("_err" + bound_suffix) &&
           std::any_of(o.values.begin(), o.values.end(), [](double v) { return v > 0; }))

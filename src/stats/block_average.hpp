@@ -26,7 +26,6 @@
 #include <istream>
 #include <limits>
 #include <ostream>
-#include <utility>
 #include <vector>
 
 #include "engine/archive.hpp"
@@ -142,12 +141,6 @@ class BlockSeries {
     }
     levels_samples_ = samples_;
     return levels_;
-  }
-
-  // The error of q as blocking() quotes it.
-  template <class F>
-  double error(F&& q) const {
-    return blocking(std::forward<F>(q)).error;
   }
 
   void save(std::ostream& out) const {

@@ -18,10 +18,12 @@
 #include "h5md/h5md_reader.hpp"
 
 #include "cli_test_support.hpp"
+#include "run_comparison.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using gpf_test::expect_identical_runs;
 using gpf_test::probe_movie;
 using gpf_test::same_bits;
 
@@ -95,27 +97,6 @@ bool finished(const fs::path& out) {
   return !fs::exists(out / "checkpoint.gpf") && fs::exists(out / "summary.json");
 }
 
-void expect_identical_runs(const fs::path& a, const fs::path& b) {
-  const gpf::H5mdReader ra(a), rb(b);
-  ASSERT_EQ(ra.observables(), rb.observables());
-  for (const auto& path : ra.observables()) {
-    EXPECT_TRUE(same_bits(ra.read(path).values, rb.read(path).values)) << path;
-  }
-  ASSERT_EQ(ra.series(), rb.series());
-  for (const auto& name : ra.series()) {
-    const auto sa = ra.read_series(name), sb = rb.read_series(name);
-    EXPECT_TRUE(same_bits(sa.value, sb.value) && same_bits(sa.time, sb.time)) << name;
-  }
-  ASSERT_EQ(ra.frames(), rb.frames());
-  ASSERT_GT(ra.frames(), 10u);
-  gpf::Snapshot fa, fb;
-  for (std::size_t k = 0; k < ra.frames(); ++k) {
-    EXPECT_EQ(ra.read_frame(k, fa), rb.read_frame(k, fb));
-    EXPECT_TRUE(same_bits(fa.x, fb.x) && same_bits(fa.vx, fb.vx) && same_bits(fa.vy, fb.vy))
-        << "frame " << k;
-  }
-}
-
 }  // namespace
 
 TEST_F(Resume, KilledAndResumedRunMatchesTheUnkilledOneBitForBit) {
@@ -140,7 +121,7 @@ TEST_F(Resume, KilledAndResumedRunMatchesTheUnkilledOneBitForBit) {
   ASSERT_EQ(status, 0);
   EXPECT_GE(sessions, 3);                               // the run really was cut several times
   EXPECT_FALSE(fs::exists(killed / "checkpoint.gpf"));  // finished runs leave no checkpoint
-  expect_identical_runs(dir_ / "whole" / "run.h5", killed / "run.h5");
+  expect_identical_runs(dir_ / "whole" / "run.h5", killed / "run.h5", 10);
 }
 
 std::string file_bytes(const fs::path& p) {

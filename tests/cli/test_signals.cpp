@@ -18,10 +18,12 @@
 #include "h5md/h5md_reader.hpp"
 
 #include "cli_test_support.hpp"
+#include "run_comparison.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using gpf_test::expect_identical_runs;
 using gpf_test::read_json;
 using gpf_test::read_text;
 using gpf_test::same_bits;
@@ -108,27 +110,6 @@ std::size_t count(const std::string& text, const std::string& what) {
   return n;
 }
 
-void expect_identical_runs(const fs::path& a, const fs::path& b) {
-  const gpf::H5mdReader ra(a), rb(b);
-  ASSERT_EQ(ra.observables(), rb.observables());
-  ASSERT_FALSE(ra.observables().empty());
-  for (const auto& path : ra.observables())
-    EXPECT_TRUE(same_bits(ra.read(path).values, rb.read(path).values)) << path;
-  ASSERT_EQ(ra.series(), rb.series());
-  for (const auto& name : ra.series()) {
-    const auto sa = ra.read_series(name), sb = rb.read_series(name);
-    EXPECT_TRUE(same_bits(sa.value, sb.value) && same_bits(sa.time, sb.time)) << name;
-  }
-  ASSERT_EQ(ra.frames(), rb.frames());
-  ASSERT_GT(ra.frames(), 3u);
-  gpf::Snapshot fa, fb;
-  for (std::size_t k = 0; k < ra.frames(); ++k) {
-    EXPECT_EQ(ra.read_frame(k, fa), rb.read_frame(k, fb));
-    EXPECT_TRUE(same_bits(fa.x, fb.x) && same_bits(fa.vx, fb.vx) && same_bits(fa.vy, fb.vy))
-        << "frame " << k;
-  }
-}
-
 }  // namespace
 
 // `nohup gpf run ... &` as on a login node: its log shows progress lines (stderr is a file, not
@@ -170,7 +151,7 @@ TEST_F(Signals, NohupRunLogsProgressAndCheckpointsOnSigterm) {
 
   ASSERT_EQ(gpf({"run", "--resume", "stopped", "--quiet"}), 0) << read_text(dir_ / "gpf.txt");
   EXPECT_FALSE(fs::exists(dir_ / "stopped" / "checkpoint.gpf"));
-  expect_identical_runs(dir_ / "whole" / "run.h5", dir_ / "stopped" / "run.h5");
+  expect_identical_runs(dir_ / "whole" / "run.h5", dir_ / "stopped" / "run.h5", 3);
 }
 
 // SIGINT (Ctrl-C) and SIGUSR1 (Slurm's warning ahead of a time limit) do the same, here in the
@@ -194,7 +175,7 @@ TEST_F(Signals, SigintAndSigusr1StopTheWarmUpWithACheckpoint) {
         << text;
     ASSERT_TRUE(fs::exists(dir_ / out / "checkpoint.gpf"));
     ASSERT_EQ(gpf({"run", "--resume", out, "--quiet"}), 0) << read_text(dir_ / "gpf.txt");
-    expect_identical_runs(dir_ / "whole" / "run.h5", dir_ / out / "run.h5");
+    expect_identical_runs(dir_ / "whole" / "run.h5", dir_ / out / "run.h5", 3);
   }
 }
 
@@ -240,5 +221,5 @@ TEST_F(Signals, StoppedLocalSweepResumesToTheSameResults) {
   for (const auto& p : read_json(dir_ / "stopped" / "index.json")["points"])
     EXPECT_EQ(p["action"], "resumed");
   for (const char* f : {"e_n=0.9", "e_n=0.95"})
-    expect_identical_runs(dir_ / "whole" / f / "run.h5", dir_ / "stopped" / f / "run.h5");
+    expect_identical_runs(dir_ / "whole" / f / "run.h5", dir_ / "stopped" / f / "run.h5", 3);
 }

@@ -35,10 +35,12 @@
 #include "h5md/h5md_reader.hpp"
 
 #include "cli_test_support.hpp"
+#include "run_comparison.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using gpf_test::expect_identical_runs;
 using gpf_test::read_text;
 using gpf_test::same_bits;
 using Clock = std::chrono::steady_clock;
@@ -166,19 +168,6 @@ pair_range = 4
 "run.sample" = [2000, 3000, 4000, 5000, 6000, 300000]
 )";
 
-void expect_identical_runs(const fs::path& a, const fs::path& b) {
-  const gpf::H5mdReader ra(a), rb(b);
-  ASSERT_EQ(ra.observables(), rb.observables());
-  ASSERT_FALSE(ra.observables().empty());
-  for (const auto& path : ra.observables())
-    EXPECT_TRUE(same_bits(ra.read(path).values, rb.read(path).values)) << a << ": " << path;
-  ASSERT_EQ(ra.series(), rb.series());
-  for (const auto& name : ra.series()) {
-    const auto sa = ra.read_series(name), sb = rb.read_series(name);
-    EXPECT_TRUE(same_bits(sa.value, sb.value) && same_bits(sa.time, sb.time)) << a << ": " << name;
-  }
-}
-
 }  // namespace
 
 TEST_F(LocalSlurm, TimeLimitedSweepIsRequeuedAndMatchesALocalSweepBitForBit) {
@@ -245,7 +234,8 @@ TEST_F(LocalSlurm, TimeLimitedSweepIsRequeuedAndMatchesALocalSweepBitForBit) {
 
   for (const auto& p : gpf_test::read_json(dir_ / "local" / "index.json")["points"]) {
     const std::string folder = p["folder"];
-    expect_identical_runs(dir_ / "local" / folder / "run.h5", dir_ / "slurm" / folder / "run.h5");
+    expect_identical_runs(dir_ / "local" / folder / "run.h5", dir_ / "slurm" / folder / "run.h5",
+                          std::nullopt);
   }
 }
 
