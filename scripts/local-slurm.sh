@@ -57,6 +57,17 @@ logs() {
   return 0
 }
 
+# Waits up to 10 s for the daemon $2 to be alive under its pid file $1.
+wait_for_pid() {
+  local t
+  for t in $(seq 1 100); do
+    live_pid "$1" "$2" >/dev/null && return 0
+    sleep 0.1
+  done
+  logs
+  die "$2 did not start (no live process under $1 after 10 s)"
+}
+
 start() {
   for tool in munged mungekey slurmctld slurmd sinfo sbatch squeue scontrol; do
     command -v "$tool" >/dev/null ||
@@ -101,6 +112,11 @@ start() {
     logs
     die "slurmd did not start"
   }
+  # The daemons write their pid files a moment after they fork into the background: until then
+  # a missing pid file is not a stopped daemon.
+  wait_for_pid "$state/munge/munged.pid" munged
+  wait_for_pid "$state/slurmctld.pid" slurmctld
+  wait_for_pid "$state/slurmd.pid" slurmd
   # The node is idle once slurmd has registered with slurmctld.
   local node_state="" deadline=$((SECONDS + 60))
   while [ $SECONDS -lt $deadline ]; do
