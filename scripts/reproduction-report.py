@@ -89,12 +89,14 @@ def param(point, key):
 
 
 def smoothed_mode(point, b, axis="ux"):
-    """Centre of the u/sigma histogram bin where P peaks after a five-bin moving average."""
+    """Centre of the u/sigma histogram bin where P peaks after a five-bin moving average, and
+    that bin's width (vdf/edges_u widen in the tails; the peak lies in the fine core)."""
     P = point.get(f"vdf/{axis}")[b]
     edges = point.get("vdf/edges_u")
     centres = (edges[1:] + edges[:-1]) / 2
     smooth = np.convolve(P, np.ones(5) / 5, mode="same")
-    return float(centres[int(np.argmax(smooth))]), float(edges[1] - edges[0])
+    k = int(np.argmax(smooth))
+    return float(centres[k]), float(edges[k + 1] - edges[k])
 
 
 def centre_bins(point):

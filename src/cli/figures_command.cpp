@@ -288,28 +288,70 @@ int figures_command(const FiguresOptions& o) {
       d.draw("fig2a-ux-bin5", "2a, lower inset", "P(u_x)/P(0) in bin 5, skewness in the legend",
              titled(vdf_plot(c5, 'x', false, h), "bin 5"), {5}, n);
       // α at the centre: the tails of bins 9 and 10 (mirror images), both signs, weighted by
-      // their errors.
+      // their errors; beside each, the α the same fits give for a Gaussian (their mean).
       std::vector<ScalarSeries> alpha;
+      double range_lo = kNaN, range_hi = kNaN;  // of the fits used, |u|/σ
       for (char c : {'x', 'y'}) {
         ScalarSeries s{fmt::format("\u03b1_{}", c), {}, {}, {}};
+        ScalarSeries gs{fmt::format("\u03b1_{} of a Gaussian, same fit ranges", c), {}, {}, {}};
         for (const Point& p : points) {
-          double sw = 0, swa = 0;
+          double sw = 0, swa = 0, sg = 0;
+          int ng = 0;
           for (int k : {9, 10})
             for (bool positive : {true, false}) {
+              const int bin = paper_bin(k, p.run->bins);
               double a = 0, e = 0;
-              tail_exponent(*p.run, c, positive, paper_bin(k, p.run->bins), a, e);
-              if (std::isfinite(a) && e > 0) sw += 1 / (e * e), swa += a / (e * e);
+              tail_exponent(*p.run, c, positive, bin, a, e);
+              if (!(std::isfinite(a) && e > 0)) continue;
+              sw += 1 / (e * e), swa += a / (e * e);
+              const RunData::Tail& t = run_tail(*p.run, c, positive);
+              const auto b = static_cast<std::size_t>(bin - 1);
+              sg += t.alpha_gaussian[b], ++ng;
+              range_lo = std::isnan(range_lo) ? t.range[2 * b] : std::min(range_lo, t.range[2 * b]);
+              range_hi = std::isnan(range_hi) ? t.range[2 * b + 1]
+                                              : std::max(range_hi, t.range[2 * b + 1]);
             }
           s.x.push_back(p.value);
           s.y.push_back(sw > 0 ? swa / sw : kNaN);
           s.y_err.push_back(sw > 0 ? 1 / std::sqrt(sw) : kNaN);
+          gs.x.push_back(p.value);
+          gs.y.push_back(ng > 0 ? sg / ng : kNaN);
         }
         alpha.push_back(std::move(s));
+        alpha.push_back(std::move(gs));
+      }
+      const std::string range_text =
+          std::isfinite(range_lo)
+              ? fmt::format("least squares on log-log over |u|/\u03c3 in [{:.1f}, {:.1f}]",
+                            range_lo, range_hi)
+              : std::string("no tail fit succeeded");
+      render::PlotSpec alpha_spec = scalar_plot(alpha, "e_n", "\u03b1", false, h);
+      // The Gaussian references: dashed, in the colour of their exponent, no markers.
+      for (std::size_t k = 1; k < alpha_spec.series.size(); k += 2) {
+        render::Series& g = alpha_spec.series[k];
+        g.colour = alpha_spec.series[k - 1].colour;
+        g.line = render::LineStyle::dashed;
+        g.marker = render::Marker::none;
       }
       d.draw("fig2a-alpha", "2a, left inset",
-             "tail exponents alpha_x, alpha_y at the centre (bins 9, 10, both tails) against e_n",
-             titled(scalar_plot(alpha, "e_n", "\u03b1", false, h), "power-law exponents"), {9, 10},
-             n);
+             "tail exponents alpha_x, alpha_y at the centre (bins 9, 10, both tails) against e_n, "
+             "with the alpha of a Gaussian over the same ranges; " +
+                 range_text,
+             titled(std::move(alpha_spec), "power-law exponents (" + range_text + ")"), {9, 10}, n);
+      // The maximum-likelihood α against the fit's lower limit, the paper's reading: the
+      // positive tail of bin 9, at each e_n, with the paper's values.
+      for (char c : {'x', 'y'}) {
+        const double paper = c == 'x' ? 7.0 : 5.5;
+        d.draw(fmt::format("fig2a-alpha-umin-{}", c), "2a, left inset",
+               fmt::format("maximum-likelihood alpha_{} of the positive tail of bin 9 against the "
+                           "fit's lower limit u_min, Fisher errors, for each point, with a "
+                           "Gaussian's alpha on the same grid and the paper's {:g}",
+                           c, paper),
+               titled(alpha_umin_plot(curves_in_bin(9), c, true, paper,
+                                      fmt::format("paper: \u03b1_{} = {:g}", c, paper), h),
+                      "bin 9, u > 0"),
+               {9}, n);
+      }
       vdf_panels("fig2b", "2b", 'y', true, {9, 5, 14});
       profile_panels("fig3a", "3a");
       // Figure 3b: correlations at the strongest dissipation, and g(x) at the weakest.

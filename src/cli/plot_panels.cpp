@@ -7,6 +7,7 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -99,11 +100,29 @@ RunData load_run(const std::filesystem::path& path) {
   d.g = read(r, "pair_correlation/g", nb * d.dx.size());
   d.g_err = read(r, "pair_correlation/g_err", nb * d.dx.size());
   d.cxx = read(r, "velocity_correlation/Cxx", nb * d.dx.size());
+  d.length = r.header().length;
+  const std::vector<std::string> have = r.observables();
+  const auto has = [&](const std::string& p) {
+    return std::binary_search(have.begin(), have.end(), p);
+  };
+  if (has("sampling/fluctuation_mean"))
+    d.fluctuation_mean = static_cast<int>(read(r, "sampling/fluctuation_mean", 1).front());
+  // The MLE tails are newer than the rest: runs without them still plot.
+  if (has("tails/mle_umin")) {
+    d.mle_umin = read(r, "tails/mle_umin", 0);
+    d.mle_alpha_umin_gaussian = read(r, "tails/mle_alpha_umin_gaussian", d.mle_umin.size());
+  }
   const auto tail = [&](const std::string& name) {
     RunData::Tail t;
     t.alpha = read(r, "tails/alpha_" + name, nb);
     t.alpha_err = read(r, "tails/alpha_" + name + "_err", nb);
     t.range = read(r, "tails/range_" + name, 2 * nb);
+    t.alpha_gaussian = read(r, "tails/alpha_gaussian_" + name, nb);
+    if (!d.mle_umin.empty()) {
+      t.mle_alpha_umin = read(r, "tails/mle_" + name + "/alpha_umin", nb * d.mle_umin.size());
+      t.mle_alpha_umin_err =
+          read(r, "tails/mle_" + name + "/alpha_umin_err", nb * d.mle_umin.size());
+    }
     return t;
   };
   d.x_pos = tail("x_pos");
@@ -280,6 +299,23 @@ PlotSpec correlation_plot(const std::vector<BinCurve>& curves, const std::string
   p.x.lo = 0;
   if (xmax > 0) p.x.hi = xmax;
   if (g) p.y.lo = 0;
+  // C_xx about the bin-instantaneous mean: pairs of one bin at one time sum to u = 0, an offset
+  // of -1/(n-1) for n disks in the bin.
+  if (!g)
+    for (std::size_t k = 0; k < curves.size(); ++k) {
+      const RunData& r = *curves[k].run;
+      if (r.fluctuation_mean != 0 || !(r.length > 0)) continue;
+      const double h = r.scales.width / r.bins;
+      const double n =
+          r.nu[static_cast<std::size_t>(curves[k].bin - 1)] * r.length * h / (std::numbers::pi / 4);
+      if (!(n > 1)) continue;
+      Series base = paper_reference(fmt::format("−1/(n−1), n = {:.0f}: {}", n, curves[k].label),
+                                    p.series[k].colour, height, true);
+      base.name = base.label;
+      base.x = {0, xmax > 0 ? xmax : 1};
+      base.y = {-1 / (n - 1), -1 / (n - 1)};
+      p.series.push_back(std::move(base));
+    }
   // The reference: no correlation (g = 1, C = 0).
   Series ref = paper_reference("", {120, 120, 120, 255}, height, true);
   ref.name = g ? "uncorrelated (g = 1)" : "uncorrelated (C_xx = 0)";
@@ -289,10 +325,13 @@ PlotSpec correlation_plot(const std::vector<BinCurve>& curves, const std::string
   return p;
 }
 
+const RunData::Tail& run_tail(const RunData& run, char component, bool positive) {
+  return component == 'x' ? (positive ? run.x_pos : run.x_neg) : (positive ? run.y_pos : run.y_neg);
+}
+
 void tail_exponent(const RunData& run, char component, bool positive, int bin, double& alpha,
                    double& err) {
-  const RunData::Tail& t =
-      component == 'x' ? (positive ? run.x_pos : run.x_neg) : (positive ? run.y_pos : run.y_neg);
+  const RunData::Tail& t = run_tail(run, component, positive);
   alpha = t.alpha[static_cast<std::size_t>(bin - 1)];
   err = t.alpha_err[static_cast<std::size_t>(bin - 1)];
 }
@@ -370,6 +409,56 @@ PlotSpec tails_plot(const std::vector<BinCurve>& curves, char component, int hei
   p.y.hi = 3;
   Series gauss = gaussian(0.3, std::ceil(umax), true, height);
   p.series.push_back(std::move(gauss));
+  return p;
+}
+
+PlotSpec alpha_umin_plot(const std::vector<BinCurve>& curves, char component, bool positive,
+                         double reference, const std::string& reference_label, int height) {
+  PlotSpec p;
+  p.style = PlotStyle::paper(height);
+  const char c = axis_letter(component);
+  p.x.label = fmt::format("u_min = lower limit of the fit, |u_{}|/σ_{}", c, c);
+  p.y.label = fmt::format("α_{}", c);
+  const std::vector<double>* grid = nullptr;
+  const std::vector<double>* gauss = nullptr;
+  double amax = std::isfinite(reference) ? reference : 0;
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    const RunData& r = *curves[k].run;
+    const RunData::Tail& t = run_tail(r, component, positive);
+    if (r.mle_umin.empty() || t.mle_alpha_umin.empty()) continue;
+    if (!grid) grid = &r.mle_umin, gauss = &r.mle_alpha_umin_gaussian;
+    const std::size_t ng = r.mle_umin.size(), b = static_cast<std::size_t>(curves[k].bin - 1);
+    Series s = paper_series(static_cast<int>(k), height);
+    s.label = curves[k].label;
+    s.name = p.y.label;
+    for (std::size_t j = 0; j < ng; ++j) {
+      s.x.push_back(r.mle_umin[j]);
+      s.y.push_back(t.mle_alpha_umin[b * ng + j]);
+      s.y_err.push_back(t.mle_alpha_umin_err[b * ng + j]);
+      if (std::isfinite(s.y.back())) amax = std::max(amax, s.y.back());
+    }
+    p.series.push_back(std::move(s));
+  }
+  if (grid) {
+    // The Gaussian's α climbs as u_min² + ...: drawn only up to the data's range, so the data
+    // keep the axis.
+    Series g = paper_reference("Gaussian (exact bin probabilities)", {0, 0, 0, 255}, height);
+    for (std::size_t j = 0; j < grid->size(); ++j)
+      if ((*gauss)[j] <= 1.3 * std::max(amax, 8.0)) {
+        g.x.push_back((*grid)[j]);
+        g.y.push_back((*gauss)[j]);
+      }
+    p.series.push_back(std::move(g));
+    p.x.lo = std::floor(grid->front());
+    p.x.hi = std::ceil(grid->back());
+  }
+  if (std::isfinite(reference)) {
+    Series ref = paper_reference(reference_label, {120, 120, 120, 255}, height, true);
+    ref.x = {grid ? std::floor(grid->front()) : 0.0, grid ? std::ceil(grid->back()) : 10.0};
+    ref.y = {reference, reference};
+    p.series.push_back(std::move(ref));
+  }
+  p.y.lo = 0;
   return p;
 }
 

@@ -19,16 +19,22 @@ struct RunData {
   int bins = 0;           // bins across the channel; the paper numbers them 1..bins
   std::vector<double> y;  // bin centres, d
   std::vector<double> Ux, Ux_err, T, T_err, nu, nu_err;
-  std::vector<double> edges_u;       // u / sigma histogram edges
+  double length = 0;                 // L, d
+  int fluctuation_mean = -1;         // sampling/fluctuation_mean (0 bin_instantaneous), -1 unknown
+  std::vector<double> edges_u;       // edges of the stored densities (they widen in the tails)
   std::vector<double> ux, uy;        // bins x (edges_u - 1) densities
   std::vector<double> ux_P0, uy_P0;  // per bin, the density at u = 0
   std::vector<double> skew_ux;
   std::vector<double> dx, g, g_err, cxx;  // dx per separation, g and Cxx bins x dx
   // Tail fits per bin: exponent, error and |u|/sigma range (bins x 2) of each tail.
+  // The maximum-likelihood alpha on the u_min grid (bins x grid, with its Fisher error) where
+  // the run has it (empty otherwise).
   struct Tail {
-    std::vector<double> alpha, alpha_err, range;
+    std::vector<double> alpha, alpha_err, range, alpha_gaussian;
+    std::vector<double> mle_alpha_umin, mle_alpha_umin_err;
   };
   Tail x_pos, x_neg, y_pos, y_neg;
+  std::vector<double> mle_umin, mle_alpha_umin_gaussian;  // the grid and a Gaussian's alpha on it
   double Kn = 0;
 };
 
@@ -59,13 +65,25 @@ render::PlotSpec vdf_plot(const std::vector<BinCurve>& curves, char component, b
 render::PlotSpec profile_plot(const std::vector<Labelled>& runs, const std::string& field,
                               int height);
 
-// g(x) ("g") or C_xx(x) ("cxx") against x/d for each curve's bin.
+// g(x) ("g") or C_xx(x) ("cxx") against x/d for each curve's bin. C_xx of a run centred on the
+// bin-instantaneous mean also gets its offset -1/(n-1) per curve, dashed, n the bin's mean number
+// of disks nu L h / (pi/4), h = W / bins (stats/channel_statistics.hpp).
 render::PlotSpec correlation_plot(const std::vector<BinCurve>& curves, const std::string& which,
                                   int height);
 
 // The tails P(|u|/σ)/P(0) on log-log for u > 0 (filled) and u < 0 (open), with the fitted power
 // laws |u|^-α over their fit ranges and α ± error in the legend.
 render::PlotSpec tails_plot(const std::vector<BinCurve>& curves, char component, int height);
+
+// One tail's alpha (bin 1-based) on the MLE u_min grid, and the Gaussian's; empty vectors if
+// the run has no MLE tails.
+const RunData::Tail& run_tail(const RunData& run, char component, bool positive);
+
+// The maximum-likelihood α of one tail against the fit's lower limit u_min for each curve's bin
+// (Fisher errors), the α a Gaussian gives on the same grid (dashed) and, if finite, a reference
+// value (the paper's) as a dotted level. Runs without MLE tails are left out.
+render::PlotSpec alpha_umin_plot(const std::vector<BinCurve>& curves, char component, bool positive,
+                                 double reference, const std::string& reference_label, int height);
 
 // A scalar per point against a swept parameter (Kn against ν, α against e_n).
 struct ScalarSeries {

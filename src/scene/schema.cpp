@@ -216,8 +216,10 @@ const std::vector<SectionSpec>& sections() {
                   "of the whole channel at that sample."},
       {.section = "stats", .key = "u_hist_bins", .field = GPF_INT(stats.u_hist_bins),
        .bounds = closed(3, 10001),
-       .meaning = "Bins of the histograms of u / sigma per strip (sigma is the strip's standard "
-                  "deviation of u). An odd number puts a bin at the centre, u = 0."},
+       .meaning = "Bins of the fine uniform histograms of u / sigma per strip (sigma is the "
+                  "strip's standard deviation of u). An even number puts an edge at u = 0, so "
+                  "each tail's counts start there; an odd one a bin, which neither tail then "
+                  "uses. The stored densities merge them into bins that widen beyond 3 sigma."},
       {.section = "stats", .key = "u_hist_max", .field = GPF_REAL(stats.u_hist_max),
        .unit = "sigma", .bounds = above(0),
        .meaning = "Those histograms cover -u_hist_max <= u / sigma <= u_hist_max. The fraction "
@@ -254,6 +256,11 @@ const std::vector<SectionSpec>& sections() {
        .bounds = closed(2, 10000),
        .meaning = "Minimum number of blocks of consecutive samples used for block-average error "
                   "bars."},
+      {.section = "stats", .key = "tail_bootstrap", .field = GPF_INT(stats.tail_bootstrap),
+       .bounds = closed(0, 100000),
+       .meaning = "Bootstrap resamples behind the error of each maximum-likelihood tail "
+                  "exponent (`tails/mle_*/alpha_err`), each redoing the whole fit. 0 or 1 = none: "
+                  "the Fisher error (`alpha_err_fisher`) is always stored."},
     }},
     {"output", {
       {.section = "output", .key = "trajectory_every", .field = GPF_REAL(output.trajectory_every),

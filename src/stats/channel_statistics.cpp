@@ -11,6 +11,7 @@
 #include "common/hard_disks.hpp"
 #include "engine/archive.hpp"
 #include "stats/tail_fit.hpp"
+#include "stats/tail_mle.hpp"
 
 namespace gpf {
 namespace {
@@ -18,7 +19,10 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kPi = std::numbers::pi;
 constexpr char kMagic[9] = "GPFCHST1";
-constexpr std::uint64_t kVersion = 3;
+// 4: fine u / sigma histograms to 15 sigma (StatsConfig::u_hist_bins, u_hist_max).
+constexpr std::uint64_t kVersion = 4;
+// u_min of tails/mle_*/alpha_umin, |u| / sigma (each moved to the nearest fine edge).
+constexpr double kMleUMinGrid[] = {2, 2.5, 3, 3.5, 4, 4.5, 5, 5.5, 6, 6.5, 7, 7.5, 8};
 
 // Central moments of u from its power sums about any origin.
 struct Central {
@@ -468,53 +472,93 @@ std::vector<Observable> ChannelStatistics::results() const {
   // --- velocity distributions -----------------------------------------------------------
   const int hb = cfg_.u_hist_bins, cb = cfg_.cx_hist_bins;
   const double hx = 2 * cfg_.u_hist_max / hb, hc = (cx_hi_ - cx_lo_) / cb;
+  std::vector<double> fine_edges(hb + 1);
+  for (int k = 0; k <= hb; ++k) fine_edges[k] = -cfg_.u_hist_max + k * hx;
+  const std::vector<int> wide =
+      widening_bins(hb, cfg_.u_hist_max, cfg_.vdf_fine_until, cfg_.vdf_growth);
+  const std::size_t nw = wide.size() - 1;
   {
-    std::vector<double> edges(hb + 1);
-    for (int k = 0; k <= hb; ++k) edges[k] = -cfg_.u_hist_max + k * hx;
-    out.push_back(make("vdf/edges_u", {std::size_t(hb + 1)}, std::move(edges), "1",
-                       "bin edges of u / sigma"));
+    std::vector<double> edges(nw + 1);
+    for (std::size_t j = 0; j <= nw; ++j) edges[j] = fine_edges[wide[j]];
+    out.push_back(make("vdf/edges_u", {nw + 1}, std::move(edges), "1",
+                       "bin edges of u / sigma of vdf/ux and vdf/uy: the fine bins while |u| / "
+                       "sigma < 3, then widths growing ~12 % per bin"));
+    out.push_back(make("vdf/edges_u_fine", {std::size_t(hb + 1)}, fine_edges, "1",
+                       "bin edges of u / sigma of the fine uniform histograms vdf/ux_counts and "
+                       "vdf/uy_counts"));
     std::vector<double> ec(cb + 1);
     for (int k = 0; k <= cb; ++k) ec[k] = cx_lo_ + k * hc;
     out.push_back(
         make("vdf/edges_cx", {std::size_t(cb + 1)}, std::move(ec), u.velocity, "bin edges of c_x"));
   }
-  const auto density = [&](const std::vector<double>& hist, int nb, double width,
-                           const std::string& name, const std::string& unit,
-                           const std::string& what, bool with_p0) {
-    std::vector<double> p(nbins * nb, kNaN), outside(nbins, kNaN), p0(nbins, kNaN);
-    for (int b = 0; b < bins; ++b) {
-      const double* hh = hist.data() + std::size_t(b) * (nb + 2);
-      double total = 0;
-      for (int k = 0; k < nb + 2; ++k) total += hh[k];
-      if (total <= 0) continue;
-      for (int k = 0; k < nb; ++k) p[b * nb + k] = hh[k + 1] / (total * width);
-      outside[b] = (hh[0] + hh[nb + 1]) / total;
-      p0[b] = nb % 2 ? p[b * nb + nb / 2] : 0.5 * (p[b * nb + nb / 2 - 1] + p[b * nb + nb / 2]);
-    }
-    out.push_back(make("vdf/" + name, {nbins, std::size_t(nb)}, std::move(p), unit, what));
-    out.push_back(make("vdf/" + name + "_outside", {nbins}, std::move(outside), "1",
-                       "fraction of vdf/" + name + " samples outside the histogram range"));
-    if (with_p0)
-      out.push_back(make("vdf/" + name + "_P0", {nbins}, std::move(p0), unit,
-                         "vdf/" + name + " at u = 0 (centre bin), for plots of P / P(0)"));
-  };
   const std::string hnote =
       " per bin, normalised density of (u - mu) / sigma with the bin's running mean and sigma;"
       " u_x about the " +
       mode + " mean";
-  density(hist_ux_, hb, hx, "ux", "1", "P(u_x / sigma_x)" + hnote, true);
-  density(hist_uy_, hb, hx, "uy", "1", "P(u_y / sigma_y)" + hnote, true);
-  density(hist_cx_, cb, hc, "cx", u.inverse_velocity,
-          "P(c_x) per bin, normalised density of the lab-frame streamwise velocity", false);
+  // u / sigma: the density on the widening bins of vdf/edges_u, P(0) from the fine centre bins
+  // (an edge at 0: the mean of the two beside it), and the raw fine counts.
+  const auto velocity_density = [&](const std::vector<double>& hist, const std::string& name,
+                                    const std::string& what) {
+    std::vector<double> p(nbins * nw, kNaN), outside(nbins, kNaN), p0(nbins, kNaN);
+    for (int b = 0; b < bins; ++b) {
+      const double* hh = hist.data() + std::size_t(b) * (hb + 2);
+      double total = 0;
+      for (int k = 0; k < hb + 2; ++k) total += hh[k];
+      if (total <= 0) continue;
+      for (std::size_t j = 0; j < nw; ++j) {
+        double n = 0;
+        for (int k = wide[j]; k < wide[j + 1]; ++k) n += hh[k + 1];
+        p[b * nw + j] = n / (total * (fine_edges[wide[j + 1]] - fine_edges[wide[j]]));
+      }
+      outside[b] = (hh[0] + hh[hb + 1]) / total;
+      p0[b] = (hb % 2 ? hh[hb / 2 + 1] : 0.5 * (hh[hb / 2] + hh[hb / 2 + 1])) / (total * hx);
+    }
+    out.push_back(make("vdf/" + name, {nbins, nw}, std::move(p), "1", what));
+    out.push_back(make("vdf/" + name + "_outside", {nbins}, std::move(outside), "1",
+                       "fraction of vdf/" + name + " samples outside the histogram range"));
+    out.push_back(make("vdf/" + name + "_P0", {nbins}, std::move(p0), "1",
+                       "vdf/" + name + " at u = 0 (fine centre bins), for plots of P / P(0)"));
+    out.push_back(make("vdf/" + name + "_counts", {nbins, std::size_t(hb + 2)}, hist, "1",
+                       "visits per fine bin of vdf/edges_u_fine, column 0 the underflow and the "
+                       "last column the overflow, for refits"));
+  };
+  velocity_density(hist_ux_, "ux", "P(u_x / sigma_x)" + hnote);
+  velocity_density(hist_uy_, "uy", "P(u_y / sigma_y)" + hnote);
+  {
+    std::vector<double> p(nbins * cb, kNaN), outside(nbins, kNaN);
+    for (int b = 0; b < bins; ++b) {
+      const double* hh = hist_cx_.data() + std::size_t(b) * (cb + 2);
+      double total = 0;
+      for (int k = 0; k < cb + 2; ++k) total += hh[k];
+      if (total <= 0) continue;
+      for (int k = 0; k < cb; ++k) p[b * cb + k] = hh[k + 1] / (total * hc);
+      outside[b] = (hh[0] + hh[cb + 1]) / total;
+    }
+    out.push_back(make("vdf/cx", {nbins, std::size_t(cb)}, std::move(p), u.inverse_velocity,
+                       "P(c_x) per bin, normalised density of the lab-frame streamwise velocity"));
+    out.push_back(make("vdf/cx_outside", {nbins}, std::move(outside), "1",
+                       "fraction of vdf/cx samples outside the histogram range"));
+  }
 
   // --- tails and Gaussianity --------------------------------------------------------------
   {
     const auto tails = [&](const std::vector<double>& hist, const std::string& comp, int sign) {
       const std::string side = comp + (sign > 0 ? "_pos" : "_neg");
       std::vector<double> alpha(nbins), err(nbins), range(2 * nbins), chi2(nbins), ag(nbins);
+      // The least-squares fit stops at the first bin under tail_min_count counts, so it reads
+      // the fine counts merged into uniform bins of ~tail_fit_width (whole fine bins, an edge
+      // kept at 0), as wide as the histograms' bins were when the fit was made.
+      int merge = std::max(1, int(std::lround(cfg_.tail_fit_width / hx)));
+      while (hb % merge || (hb / merge) % 2 != hb % 2) --merge;
+      const int mb = hb / merge;
+      std::vector<double> merged(mb);
       for (int b = 0; b < bins; ++b) {
-        const double* hh = hist.data() + std::size_t(b) * (hb + 2) + 1;
-        const TailFit f = fit_power_tail(hh, hb, cfg_.u_hist_max, sign, cfg_.tail_start,
+        const double* fine = hist.data() + std::size_t(b) * (hb + 2) + 1;
+        for (int k = 0; k < mb; ++k) {
+          merged[k] = 0;
+          for (int j = 0; j < merge; ++j) merged[k] += fine[k * merge + j];
+        }
+        const TailFit f = fit_power_tail(merged.data(), mb, cfg_.u_hist_max, sign, cfg_.tail_start,
                                          cfg_.tail_min_count, cfg_.tail_min_points);
         alpha[b] = f.alpha;
         err[b] = f.alpha_err;
@@ -542,6 +586,113 @@ std::vector<Observable> ChannelStatistics::results() const {
     tails(hist_ux_, "x", -1);
     tails(hist_uy_, "y", +1);
     tails(hist_uy_, "y", -1);
+    // Maximum-likelihood tails (stats/tail_mle.hpp) on the fine counts of each side from u = 0
+    // outward, the overflow beyond u_hist_max the open last bin: u_min by the KS distance, and
+    // alpha at each u_min of a fixed grid beside the alpha a Gaussian gives there.
+    const int start = (hb + 1) / 2;  // the first fine edge at or above 0
+    const int side_bins = hb - start;
+    std::vector<double> side_edges(side_bins + 1);
+    for (int k = 0; k <= side_bins; ++k) side_edges[k] = fine_edges[start + k];
+    std::vector<double> grid;
+    for (double umin : kMleUMinGrid) {
+      double nearest = side_edges.front();
+      for (double e : side_edges)
+        if (std::abs(e - umin) < std::abs(nearest - umin)) nearest = e;
+      grid.push_back(nearest);
+    }
+    const std::size_t ng = grid.size();
+    {
+      std::vector<double> gauss(side_bins), ag(ng);
+      for (int k = 0; k < side_bins; ++k)
+        gauss[k] = gaussian_bin_probability(side_edges[k], side_edges[k + 1]);
+      const double beyond = 0.5 * std::erfc(side_edges.back() / std::numbers::sqrt2);
+      for (std::size_t j = 0; j < ng; ++j)
+        ag[j] = fit_power_law_at(side_edges, gauss, beyond, grid[j], 0).alpha;
+      out.push_back(make("tails/mle_umin", {ng}, grid, "1",
+                         "u_min grid (|u| / sigma, fine edges) of tails/mle_*/alpha_umin"));
+      out.push_back(make("tails/mle_alpha_umin_gaussian", {ng}, std::move(ag), "1",
+                         "maximum-likelihood power-law exponent of a unit Gaussian's exact fine "
+                         "bin probabilities above each tails/mle_umin"));
+    }
+    const auto mle = [&](const std::vector<double>& hist, const std::string& comp, int sign) {
+      const std::string side = "tails/mle_" + comp + (sign > 0 ? "_pos" : "_neg");
+      constexpr int kFields = 12;
+      static constexpr const char* names[kFields] = {"alpha",
+                                                     "alpha_err",
+                                                     "alpha_err_fisher",
+                                                     "u_min",
+                                                     "tail_count",
+                                                     "ks",
+                                                     "lambda",
+                                                     "b",
+                                                     "lr_exponential",
+                                                     "p_exponential",
+                                                     "lr_stretched",
+                                                     "p_stretched"};
+      std::vector<std::vector<double>> v(kFields, std::vector<double>(nbins, kNaN));
+      std::vector<double> au(nbins * ng, kNaN), au_err(nbins * ng, kNaN);
+      std::vector<double> counts(side_bins);
+      for (int b = 0; b < bins; ++b) {
+        const double* hh = hist.data() + std::size_t(b) * (hb + 2);
+        for (int k = 0; k < side_bins; ++k)
+          counts[k] = sign > 0 ? hh[start + k + 1] : hh[hb - start - k];
+        const double overflow = sign > 0 ? hh[hb + 1] : hh[0];
+        TailMleOptions o;
+        o.bootstrap = cfg_.tail_bootstrap;
+        // Its own fixed seed per bin and side: the same counts give the same errors.
+        o.seed = 1 + 4 * std::uint64_t(b) + (comp == "y" ? 2 : 0) + (sign > 0 ? 0 : 1);
+        const TailMleFit f = fit_tail_mle(side_edges, counts, overflow, o);
+        const double fields[kFields] = {f.alpha,
+                                        f.alpha_err,
+                                        f.alpha_err_fisher,
+                                        f.u_min,
+                                        f.tail_count,
+                                        f.ks,
+                                        f.lambda,
+                                        f.b,
+                                        f.lr_exponential,
+                                        f.p_exponential,
+                                        f.lr_stretched,
+                                        f.p_stretched};
+        for (int i = 0; i < kFields; ++i) v[i][b] = fields[i];
+        for (std::size_t j = 0; j < ng; ++j) {
+          const PowerLawAt a =
+              fit_power_law_at(side_edges, counts, overflow, grid[j], cfg_.tail_min_count);
+          au[b * ng + j] = a.alpha;
+          au_err[b * ng + j] = a.alpha_err;
+        }
+      }
+      const std::string tail = std::string(sign > 0 ? "positive" : "negative") + " tail of u_" +
+                               comp + " / sigma, fine counts, power law above u_min";
+      static constexpr const char* what[kFields] = {
+          "maximum-likelihood exponent alpha of P ~ |u|^-alpha (NaN: refused, too few counts)",
+          "bootstrap standard deviation of alpha, u_min re-selected per resample (NaN: no "
+          "bootstrap, below 100 tail counts or [stats] tail_bootstrap < 2)",
+          "error of alpha from the observed Fisher information at u_min",
+          "lower edge of the fit, chosen by the smallest Kolmogorov-Smirnov distance in "
+          "[1.5, 8] sigma",
+          "counts at and above u_min (overflow included)",
+          "Kolmogorov-Smirnov distance of the fitted power law",
+          "rate of the exponential exp(-lambda |u| / sigma) fitted above u_min",
+          "b of the stretched exponential exp(-b (|u| / sigma)^1.5) fitted above u_min",
+          "log-likelihood ratio power law - exponential (> 0: the power law fits better)",
+          "two-sided Vuong p-value of the sign of lr_exponential",
+          "log-likelihood ratio power law - stretched exponential",
+          "two-sided Vuong p-value of the sign of lr_stretched"};
+      for (int i = 0; i < kFields; ++i)
+        out.push_back(make(side + "/" + names[i], {nbins}, std::move(v[i]), "1",
+                           std::string(what[i]) + "; " + tail));
+      out.push_back(make(side + "/alpha_umin", {nbins, ng}, std::move(au), "1",
+                         "maximum-likelihood alpha above each u_min of tails/mle_umin (NaN: "
+                         "fewer than tail_min_count counts); " +
+                             tail));
+      out.push_back(make(side + "/alpha_umin_err", {nbins, ng}, std::move(au_err), "1",
+                         "Fisher error of " + side + "/alpha_umin"));
+    };
+    mle(hist_ux_, "x", +1);
+    mle(hist_ux_, "x", -1);
+    mle(hist_uy_, "y", +1);
+    mle(hist_uy_, "y", -1);
     for (const auto* comp : {"x", "y"}) {
       const auto& hist = comp[0] == 'x' ? hist_ux_ : hist_uy_;
       std::vector<double> l1(nbins), noise(nbins), kl(nbins), ek(nbins), ek_err(nbins),
@@ -761,8 +912,10 @@ void ChannelStatistics::save(std::ostream& out) const {
 void ChannelStatistics::load(std::istream& in) {
   ArchiveReader r(in);
   r.expect(kMagic);
-  if (r.value<std::uint64_t>() != kVersion)
-    throw std::runtime_error("checkpoint: statistics written by another version of gpf");
+  if (const auto v = r.value<std::uint64_t>(); v != kVersion)
+    throw std::runtime_error("statistics checkpoint: format version " + std::to_string(v) +
+                             ", this gpf reads version " + std::to_string(kVersion) +
+                             " only (docs/file-format.md#format-versions); start the run afresh");
   const bool same = r.value<std::uint64_t>() == std::uint64_t(cfg_.bins) &&
                     r.value<std::uint64_t>() == std::uint64_t(cfg_.mean) &&
                     r.value<std::uint64_t>() == std::uint64_t(cfg_.u_hist_bins) &&

@@ -107,3 +107,34 @@ GaussianDistance gaussian_distance(const double* counts, int hist_bins, double x
 }
 
 }  // namespace gpf
+
+namespace gpf {
+
+std::vector<int> widening_bins(int hist_bins, double x_max, double fine_until, double growth) {
+  const double h = 2 * x_max / hist_bins;
+  // The positive half from its first edge at or above 0 (an odd count has a centre bin).
+  const int start = (hist_bins + 1) / 2;
+  std::vector<int> steps;
+  double width = 1;
+  for (int k = start; k < hist_bins;) {
+    int step = 1;
+    if ((k - start) * h + (hist_bins % 2 ? h / 2 : 0) >= fine_until - 1e-9 * h) {
+      width *= growth;
+      step = std::max(1, int(std::lround(width)));
+    }
+    int next = std::min(hist_bins, k + step);
+    if (hist_bins - next > 0 && 2 * (hist_bins - next) < step) next = hist_bins;
+    steps.push_back(next - k);
+    k = next;
+  }
+  std::vector<int> edges;
+  int k = hist_bins - start;  // the mirror of the positive half's first edge
+  for (auto it = steps.rbegin(); it != steps.rend(); ++it) k -= *it;
+  edges.push_back(k);
+  for (auto it = steps.rbegin(); it != steps.rend(); ++it) edges.push_back(k += *it);
+  if (hist_bins % 2) edges.push_back(k += 1);  // the centre bin
+  for (int s : steps) edges.push_back(k += s);
+  return edges;
+}
+
+}  // namespace gpf

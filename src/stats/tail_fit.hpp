@@ -45,3 +45,15 @@ GaussianDistance gaussian_distance(const double* counts, int hist_bins, double x
                                    double underflow, double overflow);
 
 }  // namespace gpf
+
+namespace gpf {
+
+// The bins the stored densities are written on, as indices into the hist_bins + 1 edges of the
+// uniform fine histogram over [-x_max, x_max]: every fine bin while |x| < fine_until, then
+// widths growing by the factor `growth` per bin (each a whole number of fine bins, the last one
+// absorbing a remainder under half a width), mirror-symmetric about 0. The fine bins keep the
+// core's shape; the wide ones keep several counts per bin far into the tails, where the fine
+// bins hold 0 or 1.
+std::vector<int> widening_bins(int hist_bins, double x_max, double fine_until, double growth);
+
+}  // namespace gpf

@@ -21,8 +21,14 @@ enum class TailModel { power_law, exponential, stretched_exponential };
 struct TailMleOptions {
   double min_tail_count = 50;  // u_min candidates leave at least this many counts above them
   int min_tail_bins = 3;       // ... in at least this many bins with counts
-  int bootstrap = 200;         // resamples for the error of alpha (0: none)
-  std::uint64_t seed = 1;      // of the bootstrap: the same counts give the same errors
+  // u_min candidates are the edges in [u_min_lo, u_min_hi]: below ~1.5 sigma the body is no
+  // tail, beyond ~8 sigma no run has the counts; the grid keeps the search (and each bootstrap
+  // resample, which redoes it) short.
+  double u_min_lo = 1.5, u_min_hi = 8;
+  int bootstrap = 200;  // resamples for the error of alpha (0: none)
+  // No bootstrap below this many tail counts: alpha_err is then the Fisher error alone.
+  double bootstrap_min_count = 100;
+  std::uint64_t seed = 1;  // of the bootstrap: the same counts give the same errors
 };
 
 struct TailMleFit {
@@ -30,6 +36,8 @@ struct TailMleFit {
   double u_min = 0;                 // lower edge of the fitted range
   double tail_count = 0;            // counts at and above u_min
   double alpha = 0, alpha_err = 0;  // P(u) ~ u^-alpha; alpha_err: bootstrap standard deviation
+                                    // (u_min re-selected in each resample), NaN if not run
+  double alpha_err_fisher = 0;      // 1 / sqrt(observed Fisher information) at the chosen u_min
   double ks = 0;                    // Kolmogorov-Smirnov distance of the fitted power law, at u_min
   double lambda = 0;                // exponential's rate, fitted over the same range
   double b = 0;                     // stretched exponential's b, fitted over the same range
@@ -41,6 +49,16 @@ struct TailMleFit {
 
 TailMleFit fit_tail_mle(std::span<const double> edges, std::span<const double> counts,
                         double overflow, const TailMleOptions& options = {});
+
+// The power law fitted above one given u_min (the edge nearest to it): alpha, its error from the
+// observed Fisher information, and the counts used. NaN (tail_count the counts) with fewer than
+// min_count counts or fewer than two bins with counts above u_min. The counts may be any
+// non-negative weights, e.g. exact bin probabilities of a Gaussian (min_count = 0).
+struct PowerLawAt {
+  double u_min = 0, alpha = 0, alpha_err = 0, tail_count = 0;
+};
+PowerLawAt fit_power_law_at(std::span<const double> edges, std::span<const double> counts,
+                            double overflow, double u_min, double min_count);
 
 // The probability of [lo, hi) under the model with parameter p (alpha, lambda or b), given
 // u >= u_min; hi = infinity for the open last bin. Exposed for tests.

@@ -78,8 +78,9 @@ TEST(SceneParse, OnlyNameGivesAllDefaults) {
   EXPECT_DOUBLE_EQ(s.run.steady_window, 2e4);
   EXPECT_EQ(s.stats.bins, 18);
   EXPECT_EQ(name_of(s.stats.mean), "bin_instantaneous");
-  EXPECT_EQ(s.stats.u_hist_bins, 81);
-  EXPECT_DOUBLE_EQ(s.stats.u_hist_max, 8.0);
+  EXPECT_EQ(s.stats.u_hist_bins, 300);
+  EXPECT_DOUBLE_EQ(s.stats.u_hist_max, 15.0);
+  EXPECT_EQ(s.stats.tail_bootstrap, 200);
   EXPECT_EQ(s.stats.cx_hist_bins, 100);
   EXPECT_DOUBLE_EQ(s.stats.cx_min, 0.0);
   EXPECT_DOUBLE_EQ(s.stats.cx_max, 0.0);

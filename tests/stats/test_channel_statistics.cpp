@@ -1,6 +1,7 @@
 // ChannelStatistics on synthetic snapshots and collision records whose answers are known.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +12,7 @@
 
 #include "stats/channel_statistics.hpp"
 #include "stats/tail_fit.hpp"
+#include "stats/tail_mle.hpp"
 #include "stats/time_series.hpp"
 #include "stats_test_support.hpp"
 
@@ -141,9 +143,175 @@ TEST(ChannelStatistics, PowerLawTailIsRecovered) {
     // Over-populated against a Gaussian over the same range, by many errors.
     EXPECT_GT(r(std::string("tails/alpha_gaussian_") + side) - alpha, 5 * err) << side;
   }
+  // The maximum-likelihood reading stored in run.h5 finds the same exponent: 4 of its bootstrap
+  // errors (u_min re-selected in each resample), and prefers the power law to both alternatives.
+  for (const char* side : {"x_pos", "x_neg"}) {
+    const std::string t = std::string("tails/mle_") + side + "/";
+    const double alpha = r(t + "alpha"), err = r(t + "alpha_err");
+    if (verbose())
+      std::printf(
+          "MLE %s alpha %.3f +- %.3f (Fisher %.3f) u_min %.2f n %.0f lr_exp %.1f "
+          "lr_str %.1f\n",
+          side, alpha, err, r(t + "alpha_err_fisher"), r(t + "u_min"), r(t + "tail_count"),
+          r(t + "lr_exponential"), r(t + "lr_stretched"));
+    EXPECT_NEAR(alpha, kAlpha, 4 * err) << side;
+    EXPECT_GT(err, 0) << side;
+    EXPECT_LT(err, 0.5) << side;
+    EXPECT_GT(r(t + "lr_exponential"), 0) << side;
+    EXPECT_GT(r(t + "lr_stretched"), 0) << side;
+    EXPECT_LT(r(t + "p_stretched"), 0.01) << side;
+    // Every u_min of the grid above the Pareto's start sees the same exponent (5 Fisher errors:
+    // 26 checks, and neighbouring u_min share their counts).
+    const auto& au = r.at(t + "alpha_umin").values;
+    const auto& au_err = r.at(t + "alpha_umin_err").values;
+    for (std::size_t j = 0; j < au.size(); ++j)
+      if (std::isfinite(au[j])) {
+        EXPECT_NEAR(au[j], kAlpha, 5 * au_err[j]) << side << " " << j;
+      }
+  }
   // Far from Gaussian: the L1 distance is many times its noise level.
   EXPECT_GT(r("gaussianity/l1_x"), 10 * r("gaussianity/l1_noise_x"));
   EXPECT_LT(r("gaussianity/l1_y"), 1.5 * r("gaussianity/l1_noise_y"));
+}
+
+// The u / sigma histograms of a Maxwellian reach +-15 sigma in fine bins; the stored densities on
+// widening bins integrate to 1 minus the outside fraction and are the fine counts summed over the
+// same edges; the maximum-likelihood reader never prefers a power law for it; timing printed.
+TEST(ChannelStatistics, GaussianFillsTheWideHistogramAndIsNoPowerLaw) {
+  const EngineConfig e = box(1000, 40, 31);
+  StatsConfig sc;
+  sc.pair_range = 1;  // correlations are not under test here
+  ChannelStatistics st(sc, e);
+  std::mt19937_64 rng(13);
+  std::normal_distribution<double> gauss(0, 1);
+  constexpr int kSamples = 1000;  // 1e6 draws in all, ~5.6e4 per bin
+  feed(st, e, kSamples, rng, [&](Snapshot& s) {
+    for (int i = 0; i < e.particles; ++i) s.vx[i] = 2 + gauss(rng), s.vy[i] = gauss(rng);
+  });
+  const auto t0 = std::chrono::steady_clock::now();
+  const Results r(st.results());
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("results() with the MLE tails of %d bins x 4 sides, bootstrap %d: %.3f s\n", sc.bins,
+              sc.tail_bootstrap, seconds);
+  const auto& edges = r.at("vdf/edges_u").values;
+  const auto& fine = r.at("vdf/edges_u_fine").values;
+  ASSERT_EQ(fine.size(), std::size_t(sc.u_hist_bins + 1));
+  EXPECT_DOUBLE_EQ(fine.front(), -15);
+  EXPECT_NEAR(fine.back(), 15, 1e-12);
+  const std::size_t nw = edges.size() - 1, nf = fine.size() - 1;
+  for (const char* comp : {"ux", "uy"}) {
+    const std::string c = comp;
+    const auto& p = r.at("vdf/" + c).values;
+    const auto& counts = r.at("vdf/" + c + "_counts").values;
+    ASSERT_EQ(counts.size(), std::size_t(sc.bins) * (nf + 2));
+    for (int b = 0; b < sc.bins; ++b) {
+      const double* n = counts.data() + std::size_t(b) * (nf + 2);
+      double total = 0, beyond6 = 0;
+      for (std::size_t k = 0; k < nf + 2; ++k) total += n[k];
+      for (std::size_t k = 0; k < nf; ++k)
+        if (std::abs(0.5 * (fine[k] + fine[k + 1])) > 6) beyond6 += n[k + 1];
+      // P(|u| > 6 sigma) = 2e-9: no count among 5.6e4 (nor under/overflow at 15 sigma).
+      EXPECT_EQ(beyond6 + n[0] + n[nf + 1], 0) << c << " bin " << b;
+      double integral = 0;
+      std::size_t f = 0;
+      for (std::size_t j = 0; j < nw; ++j) {
+        const double w = edges[j + 1] - edges[j];
+        integral += p[b * nw + j] * w;
+        double sum = 0;  // the fine bins inside this wide one
+        while (f < nf && fine[f + 1] <= edges[j + 1] + 1e-9) sum += n[1 + f++];
+        EXPECT_NEAR(p[b * nw + j], sum / (total * w), 1e-12 * (1 + p[b * nw + j]));
+      }
+      EXPECT_EQ(f, nf);
+      EXPECT_NEAR(integral, 1 - r("vdf/" + c + "_outside", b), 1e-12);
+    }
+  }
+  // The maximum-likelihood reading: refused, or the power law not significantly better than the
+  // stretched exponential (which decays more like the Gaussian). Above u_min = 2, 2.5, 3 sigma
+  // the exponent agrees with the Gaussian curve within 4 Fisher errors (216 checks at a fixed
+  // seed; neighbouring u_min share their counts).
+  const auto& grid = r.at("tails/mle_umin").values;
+  const auto& gauss_alpha = r.at("tails/mle_alpha_umin_gaussian").values;
+  for (const char* side : {"x_pos", "x_neg", "y_pos", "y_neg"}) {
+    const std::string t = std::string("tails/mle_") + side + "/";
+    for (int b = 0; b < sc.bins; ++b) {
+      const double alpha = r(t + "alpha", b);
+      if (verbose())
+        std::printf("bin %d %s alpha %.2f +- %.2f u_min %.1f n %.0f lr_str %.2f p %.3f\n", b, side,
+                    alpha, r(t + "alpha_err", b), r(t + "u_min", b), r(t + "tail_count", b),
+                    r(t + "lr_stretched", b), r(t + "p_stretched", b));
+      if (!std::isnan(alpha)) {
+        EXPECT_TRUE(r(t + "lr_stretched", b) < 0 || r(t + "p_stretched", b) > 0.01)
+            << side << " bin " << b;
+      }
+      const auto& au = r.at(t + "alpha_umin").values;
+      const auto& au_err = r.at(t + "alpha_umin_err").values;
+      for (std::size_t j = 0; j < 3; ++j)
+        EXPECT_NEAR(au[b * grid.size() + j], gauss_alpha[j], 4 * au_err[b * grid.size() + j])
+            << side << " bin " << b << " u_min " << grid[j];
+    }
+  }
+}
+
+TEST(TailFit, WideningBinsAreSymmetricFineInTheCoreAndGrowing) {
+  for (int hb : {300, 301, 81}) {
+    const double x_max = hb == 81 ? 8 : 15, h = 2 * x_max / hb;
+    const std::vector<int> w = widening_bins(hb, x_max, 3, 1.12);
+    ASSERT_GE(w.size(), 3u);
+    EXPECT_EQ(w.front(), 0);
+    EXPECT_EQ(w.back(), hb);
+    const std::size_t n = w.size() - 1;
+    int last = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const int width = w[j + 1] - w[j];
+      EXPECT_GT(width, 0);
+      EXPECT_EQ(width, w[n - j] - w[n - j - 1]) << "mirror-symmetric, hb " << hb;
+      const double lo = -x_max + w[j] * h;
+      if (lo >= 0 && lo + h / 2 < 3) {
+        EXPECT_EQ(width, 1) << "fine core, hb " << hb;
+      }
+      // Outward the widths never shrink, and grow by at most the rounding of 12 % (the last bin
+      // may hold a remainder of up to half a width more).
+      if (lo >= 0 && j + 1 < n) {
+        EXPECT_GE(width, last);
+        EXPECT_LE(width, std::max(last + 1, int(std::ceil(1.12 * last + 1)))) << hb;
+      }
+      if (lo >= 0) last = width;
+    }
+  }
+  // The default histogram: ~0.1 sigma fine bins to 3 sigma, ~20 wide ones per side beyond.
+  const std::vector<int> w = widening_bins(300, 15, 3, 1.12);
+  EXPECT_GT(w.size(), 2 * 30u + 2 * 10);
+  EXPECT_LT(w.size(), 2 * 30u + 2 * 40);
+}
+
+TEST(TailMle, GaussianCurveMatchesADirectMaximisation) {
+  // The exponent fit_power_law_at gives for exact N(0,1) bin probabilities above u_min (Newton)
+  // against a brute-force scan of the same binned likelihood built from tail_bin_probability.
+  std::vector<double> edges, p;
+  for (int k = 0; k <= 150; ++k) edges.push_back(0.1 * k);
+  for (int k = 0; k < 150; ++k) p.push_back(gaussian_bin_probability(edges[k], edges[k + 1]));
+  const double beyond = 0.5 * std::erfc(15 / std::sqrt(2.0));
+  for (double u_min : {2.0, 3.0, 4.0, 6.0}) {
+    const PowerLawAt a = fit_power_law_at(edges, p, beyond, u_min, 0);
+    EXPECT_NEAR(a.u_min, u_min, 1e-9);
+    const std::size_t first = std::size_t(std::lround(u_min / 0.1));
+    const auto loglik = [&](double alpha) {
+      double s = 0;
+      for (std::size_t k = first; k < 150; ++k)
+        s += p[k] * std::log(tail_bin_probability(TailModel::power_law, alpha, edges[first],
+                                                  edges[k], edges[k + 1]));
+      return s + beyond * std::log(tail_bin_probability(TailModel::power_law, alpha, edges[first],
+                                                        15, INFINITY));
+    };
+    double best = 1.5, best_l = loglik(best);
+    for (double alpha = 1.5; alpha < 80; alpha += 1e-3)
+      if (const double l = loglik(alpha); l > best_l) best = alpha, best_l = l;
+    EXPECT_NEAR(a.alpha, best, 2e-3) << "u_min " << u_min;  // the scan's step
+    // Above a large u_min, u - u_min is nearly exponential with rate u_min, and a power law's
+    // alpha - 1 = 1 / E ln(u / u_min) ~ u_min^2: the curve rises with u_min.
+    EXPECT_GT(a.alpha, u_min * u_min) << "u_min " << u_min;
+  }
 }
 
 TEST(TailFit, ExactPowerLawCountsAndRefusal) {
@@ -216,10 +384,10 @@ TEST_P(Profiles, MeanProfileAndTemperatureRecovered) {
     // to 1 / sqrt(visits) ~ 0.005 (plus < 0.01 from the early running mean in channel mode).
     const auto& p = r.at("vdf/ux").values;
     const auto& edges = r.at("vdf/edges_u").values;
+    const std::size_t nw = edges.size() - 1;
     double mean = 0;
-    for (int k = 0; k < sc.u_hist_bins; ++k)
-      mean +=
-          0.5 * (edges[k] + edges[k + 1]) * p[b * sc.u_hist_bins + k] * (edges[k + 1] - edges[k]);
+    for (std::size_t k = 0; k < nw; ++k)
+      mean += 0.5 * (edges[k] + edges[k + 1]) * p[b * nw + k] * (edges[k + 1] - edges[k]);
     EXPECT_NEAR(mean, 0, 0.02) << b;
   }
   // Mode recorded in the results.
