@@ -309,10 +309,32 @@ TEST_F(Figures, RoughWallsAndDissipationSweepsAreTheirFigures) {
   const json en = sweep_and_draw(0.9, "\"collisions.e_n\" = [0.95, 0.8]");
   EXPECT_EQ(en.at("figure"), "fig2-3");
   const auto files = check_panels(en);
-  for (const char* f :
-       {"fig2a-alpha.png", "fig2a-ux-bin5.png", "fig2b-uy-bin14.png", "fig3a-nu.png",
-        "fig3b-g-en0.8.png", "fig3b-cxx-en0.8.png", "fig3b-g-en0.95.png"})
+  for (const char* f : {"fig2a-alpha.png", "fig2a-alpha-umin-x.png", "fig2a-alpha-umin-y.png",
+                        "fig2a-ux-bin5.png", "fig2b-uy-bin14.png", "fig3a-nu.png",
+                        "fig3b-g-en0.8.png", "fig3b-cxx-en0.8.png", "fig3b-g-en0.95.png"})
     EXPECT_EQ(files.count(f), 1u) << f;
+  const auto csv_lines = [&](const std::string& file, const std::string& series) {
+    std::ifstream in(dir_ / "out" / "figures" / file);
+    std::vector<std::string> rows;
+    for (std::string line; std::getline(in, line);)
+      if (line.find(series) != std::string::npos && line[0] != '#') rows.push_back(line);
+    return rows;
+  };
+  // C_xx about the bin-instantaneous mean (the default): the offset -1/(n-1) of each of the 3
+  // bins, a level of 2 points, between -1 (n = 2) and 0.
+  const auto base = csv_lines("fig3b-cxx-en0.8.csv", "\u22121/(n\u22121)");
+  EXPECT_EQ(base.size(), 6u);
+  for (const std::string& row : base) {
+    const std::size_t err = row.rfind(','), y = row.rfind(',', err - 1);  // ...,x,y,y_err
+    const double v = std::stod(row.substr(y + 1, err - y - 1));
+    EXPECT_LT(v, 0) << row;
+    EXPECT_GT(v, -1) << row;
+  }
+  // fig2a-alpha draws a Gaussian's alpha over the same fit ranges beside each exponent (one
+  // value per point), and fig2a-alpha-umin the Gaussian curve and the paper's value.
+  EXPECT_EQ(csv_lines("fig2a-alpha.csv", "of a Gaussian, same fit ranges").size(), 4u);
+  EXPECT_GE(csv_lines("fig2a-alpha-umin-x.csv", "Gaussian (exact bin probabilities)").size(), 3u);
+  EXPECT_EQ(csv_lines("fig2a-alpha-umin-y.csv", "paper").size(), 2u);
 }
 
 TEST_F(Figures, UnfinishedPointsAreListedAndBadDirectoriesRefused) {
