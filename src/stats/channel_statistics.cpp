@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 #include <ostream>
+#include <sstream>
 #include <stdexcept>
 
 #include "common/hard_disks.hpp"
@@ -664,13 +665,20 @@ std::vector<Observable> ChannelStatistics::results() const {
       }
       const std::string tail = std::string(sign > 0 ? "positive" : "negative") + " tail of u_" +
                                comp + " / sigma, fine counts, power law above u_min";
-      static constexpr const char* what[kFields] = {
+      const TailMleOptions defaults;
+      const auto num = [](double x) {
+        std::ostringstream t;
+        t << x;
+        return t.str();
+      };
+      const std::string what[kFields] = {
           "maximum-likelihood exponent alpha of P ~ |u|^-alpha (NaN: refused, too few counts)",
           "bootstrap standard deviation of alpha, u_min re-selected per resample (NaN: no "
-          "bootstrap, below 100 tail counts or [stats] tail_bootstrap < 2)",
+          "bootstrap, below " +
+              num(defaults.bootstrap_min_count) + " tail counts or [stats] tail_bootstrap < 2)",
           "error of alpha from the observed Fisher information at u_min",
-          "lower edge of the fit, chosen by the smallest Kolmogorov-Smirnov distance in "
-          "[1.5, 8] sigma",
+          "lower edge of the fit, chosen by the smallest Kolmogorov-Smirnov distance in [" +
+              num(defaults.u_min_lo) + ", " + num(defaults.u_min_hi) + "] sigma",
           "counts at and above u_min (overflow included)",
           "Kolmogorov-Smirnov distance of the fitted power law",
           "rate of the exponential exp(-lambda |u| / sigma) fitted above u_min",
@@ -680,8 +688,8 @@ std::vector<Observable> ChannelStatistics::results() const {
           "log-likelihood ratio power law - stretched exponential",
           "two-sided Vuong p-value of the sign of lr_stretched"};
       for (int i = 0; i < kFields; ++i)
-        out.push_back(make(side + "/" + names[i], {nbins}, std::move(v[i]), "1",
-                           std::string(what[i]) + "; " + tail));
+        out.push_back(
+            make(side + "/" + names[i], {nbins}, std::move(v[i]), "1", what[i] + "; " + tail));
       out.push_back(make(side + "/alpha_umin", {nbins, ng}, std::move(au), "1",
                          "maximum-likelihood alpha above each u_min of tails/mle_umin (NaN: "
                          "fewer than tail_min_count counts); " +

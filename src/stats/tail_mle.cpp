@@ -94,6 +94,9 @@ void power_derivatives(const Side& side, std::size_t f, double s, double& d1, do
 // of the derivative's sign change (bisection when a step leaves it). info: -d^2 ln L / ds^2.
 double solve_power(const Side& side, std::size_t f, double s0, double& info) {
   double a = kSLo, b = kSHi, s = std::clamp(s0, a, b), d1 = 0, d2 = 0;
+  // Quadratic convergence from a warm start: 3-4 steps reach the 1e-9 relative tolerance, far
+  // below any statistical error of alpha. info is taken at the last point evaluated, within
+  // that tolerance of the optimum.
   for (int it = 0; it < 100; ++it) {
     power_derivatives(side, f, s, d1, d2);
     if (d1 > 0)
@@ -102,11 +105,10 @@ double solve_power(const Side& side, std::size_t f, double s0, double& info) {
       b = s;
     double next = d2 < 0 ? s - d1 / d2 : kNaN;
     if (!(next > a && next < b)) next = 0.5 * (a + b);
-    const bool done = std::abs(next - s) <= 1e-10 * s || b - a <= 1e-12 * s;
+    const bool done = std::abs(next - s) <= 1e-9 * s || b - a <= 1e-12 * s;
     s = next;
     if (done) break;
   }
-  power_derivatives(side, f, s, d1, d2);
   info = -d2;
   return s;
 }

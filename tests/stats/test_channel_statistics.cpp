@@ -226,6 +226,36 @@ TEST(ChannelStatistics, GaussianFillsTheWideHistogramAndIsNoPowerLaw) {
       EXPECT_NEAR(integral, 1 - r("vdf/" + c + "_outside", b), 1e-12);
     }
   }
+  // A refit from the stored fine counts (what a user of run.h5 can do) gives the stored MLE
+  // exactly; its time, 18 bins x 4 sides with the default bootstrap, is printed.
+  {
+    std::vector<double> side_edges(fine.begin() + long(nf / 2), fine.end());
+    std::vector<double> side(nf / 2);
+    double fit_seconds = 0;
+    for (const char* comp : {"x", "y"})
+      for (int sign : {+1, -1}) {
+        const std::string c = comp;
+        const auto& counts = r.at("vdf/u" + c + "_counts").values;
+        const std::string t = "tails/mle_" + c + (sign > 0 ? "_pos/" : "_neg/");
+        for (int b = 0; b < sc.bins; ++b) {
+          const double* n = counts.data() + std::size_t(b) * (nf + 2);
+          for (std::size_t k = 0; k < nf / 2; ++k)
+            side[k] = sign > 0 ? n[nf / 2 + k + 1] : n[nf / 2 - k];
+          const auto f0 = std::chrono::steady_clock::now();
+          const TailMleFit f = fit_tail_mle(side_edges, side, sign > 0 ? n[nf + 1] : n[0]);
+          fit_seconds +=
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - f0).count();
+          if (std::isnan(f.alpha)) {
+            EXPECT_TRUE(std::isnan(r(t + "alpha", b))) << t << b;
+            continue;
+          }
+          EXPECT_EQ(f.alpha, r(t + "alpha", b)) << t << b;
+          EXPECT_EQ(f.u_min, r(t + "u_min", b)) << t << b;
+        }
+      }
+    std::printf("fit_tail_mle alone, %d bins x 4 sides, bootstrap %d: %.3f s\n", sc.bins,
+                TailMleOptions{}.bootstrap, fit_seconds);
+  }
   // The maximum-likelihood reading: refused, or the power law not significantly better than the
   // stretched exponential (which decays more like the Gaussian). Above u_min = 2, 2.5, 3 sigma
   // the exponent agrees with the Gaussian curve within 4 Fisher errors (216 checks at a fixed
