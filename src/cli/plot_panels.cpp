@@ -444,7 +444,7 @@ PlotSpec alpha_umin_plot(const std::vector<BinCurve>& curves, char component, bo
     // keep the axis.
     Series g = paper_reference("Gaussian (exact bin probabilities)", {0, 0, 0, 255}, height);
     for (std::size_t j = 0; j < grid->size(); ++j)
-      if ((*gauss)[j] <= 1.3 * std::max(amax, 8.0)) {
+      if ((*gauss)[j] <= 1.5 * std::max(amax, 10.0)) {
         g.x.push_back((*grid)[j]);
         g.y.push_back((*gauss)[j]);
       }

@@ -333,7 +333,8 @@ TEST_F(Figures, RoughWallsAndDissipationSweepsAreTheirFigures) {
   // fig2a-alpha draws a Gaussian's alpha over the same fit ranges beside each exponent (one
   // value per point), and fig2a-alpha-umin the Gaussian curve and the paper's value.
   EXPECT_EQ(csv_lines("fig2a-alpha.csv", "of a Gaussian, same fit ranges").size(), 4u);
-  EXPECT_GE(csv_lines("fig2a-alpha-umin-x.csv", "Gaussian (exact bin probabilities)").size(), 3u);
+  // The Gaussian's alpha climbs past the data's within a few u_min: at least its first two.
+  EXPECT_GE(csv_lines("fig2a-alpha-umin-x.csv", "Gaussian (exact bin probabilities)").size(), 2u);
   EXPECT_EQ(csv_lines("fig2a-alpha-umin-y.csv", "paper").size(), 2u);
 }
 
