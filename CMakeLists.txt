@@ -19,6 +19,17 @@ pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 
+# --- build identity: version and git commit, regenerated at every build (cmake/build_info.cmake)
+set(GPF_BUILD_INFO ${CMAKE_BINARY_DIR}/generated/build_info.cpp)
+add_custom_target(gpf_build_info_file
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${GPF_BUILD_INFO}
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${GPF_BUILD_INFO}
+  COMMENT "Build identity (git commit)")
+add_library(gpf_build_info STATIC ${GPF_BUILD_INFO})
+add_dependencies(gpf_build_info gpf_build_info_file)
+target_include_directories(gpf_build_info PUBLIC src)
+
 # --- engine: event-driven core, no dependency on I/O or rendering -------------------------
 add_library(gpf_engine STATIC
   src/engine/cell_grid.cpp
@@ -163,8 +174,7 @@ add_library(gpf_run STATIC
   src/run/progress.cpp
   src/run/stop_signal.cpp)
 target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render
-  nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
-target_compile_definitions(gpf_run PRIVATE GPF_VERSION="${PROJECT_VERSION}")
+  gpf_build_info nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 
 # --- command line -------------------------------------------------------------------------
 add_executable(gpf
@@ -180,7 +190,6 @@ add_executable(gpf
   src/cli/export_command.cpp)
 target_link_libraries(gpf PRIVATE gpf_run fmt::fmt
   nlohmann_json::nlohmann_json)
-target_compile_definitions(gpf PRIVATE GPF_VERSION="${PROJECT_VERSION}")
 
 # --- install: cmake --install build --prefix DIR (no root needed with a prefix of one's own) --
 # DIR/bin/gpf, its shaders in DIR/share/gpf/shaders (read from there, see shader.hpp), the

@@ -10,14 +10,11 @@
 
 #include "cli/cli_error.hpp"
 #include "cli/run_command.hpp"
+#include "common/build_info.hpp"
 #include "h5md/h5md_reader.hpp"
 #include "io/atomic_file.hpp"
 #include "io/gsd_file.hpp"
 #include "io/xyz_file.hpp"
-
-#ifndef GPF_VERSION
-#define GPF_VERSION "unknown"
-#endif
 
 namespace gpf {
 namespace {
@@ -51,7 +48,7 @@ void write_gsd(const H5mdReader& run, const std::filesystem::path& out, FrameRan
   const H5mdHeader& h = run.header();
   const std::size_t n = run.particles();
   const bool periodic_y = h.boundary_y == BoundaryY::periodic;
-  GsdWriter gsd(out, std::string("gpf ") + GPF_VERSION, "hoomd", kHoomdSchema);
+  GsdWriter gsd(out, "gpf " + std::string(gpf_version()), "hoomd", kHoomdSchema);
   Snapshot s;
   std::vector<float> pos(3 * n), vel(3 * n);
   for (std::size_t k = range.first; k < range.end; ++k) {

@@ -17,12 +17,9 @@
 #include "cli/run_command.hpp"
 #include "cli/sweep_command.hpp"
 #include "cli/waves_command.hpp"
+#include "common/build_info.hpp"
 #include "render/render_benchmark.hpp"
 #include "run/stop_signal.hpp"
-
-#ifndef GPF_VERSION
-#define GPF_VERSION "unknown"
-#endif
 
 namespace {
 
@@ -61,7 +58,8 @@ std::string unknown_command(const std::string& word, const std::vector<std::stri
 int main(int argc, char** argv) {
   CLI::App app{"gpf: gravity-driven granular channel flow of inelastic hard disks"};
   app.name("gpf");
-  app.set_version_flag("--version", std::string("gpf ") + GPF_VERSION,
+  app.set_version_flag("--version",
+                       fmt::format("gpf {} (commit {})", gpf::gpf_version(), gpf::gpf_commit()),
                        "Print the version and exit");
   app.require_subcommand(1);
 

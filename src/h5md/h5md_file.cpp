@@ -502,12 +502,14 @@ void H5mdWriter::write(const std::vector<Observable>& observables) {
 }
 
 void H5mdWriter::write_parameters(const std::string& scene_text, const std::string& command_line,
-                                  std::uint64_t seed, const std::string& version) {
+                                  std::uint64_t seed, const std::string& version,
+                                  const std::string& commit) {
   Impl& m = live();
   const hid_t p = m.parameters.get();
   h5::write_string_dataset(m.site, p, "scene", scene_text);
   h5::write_string_dataset(m.site, p, "command_line", command_line);
   h5::write_string_dataset(m.site, p, "version", version);
+  h5::write_string_dataset(m.site, p, "commit", commit);
   h5::Dataspace space(m.site(H5Screate(H5S_SCALAR), "write /parameters/seed"));
   h5::Dataset set(m.site(
       H5Dcreate2(p, "seed", H5T_STD_U64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),

@@ -88,9 +88,9 @@ class H5mdWriter {
   // the shape or the path is empty or absolute.
   void write(const std::vector<Observable>& observables);
 
-  // /parameters/{scene, command_line, version} (strings) and seed (uint64).
+  // /parameters/{scene, command_line, version, commit} (strings) and seed (uint64).
   void write_parameters(const std::string& scene_text, const std::string& command_line,
-                        std::uint64_t seed, const std::string& version);
+                        std::uint64_t seed, const std::string& version, const std::string& commit);
 
   // Writes pending samples and HDF5's buffers to the OS (the file stays .partial).
   void flush();

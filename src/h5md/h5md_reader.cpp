@@ -457,6 +457,8 @@ std::optional<H5mdParameters> H5mdReader::parameters() const {
   p.scene = h5::read_string_dataset(m.site, g.get(), "scene");
   p.command_line = h5::read_string_dataset(m.site, g.get(), "command_line");
   p.version = h5::read_string_dataset(m.site, g.get(), "version");
+  if (h5::link_exists(g.get(), "commit"))
+    p.commit = h5::read_string_dataset(m.site, g.get(), "commit");
   h5::Dataset seed(m.site(H5Dopen2(g.get(), "seed", H5P_DEFAULT), "read /parameters/seed"));
   m.site(H5Dread(seed.get(), H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &p.seed),
          "read /parameters/seed");

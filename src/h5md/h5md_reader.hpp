@@ -35,6 +35,7 @@ struct TimeField {
 
 struct H5mdParameters {
   std::string scene, command_line, version;
+  std::string commit;  // "" in files of builds that did not record it
   std::uint64_t seed = 0;
 };
 

@@ -7,11 +7,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "common/build_info.hpp"
 #include "h5md/h5md_file.hpp"
-
-#ifndef GPF_VERSION
-#define GPF_VERSION "unknown"
-#endif
 
 namespace gpf {
 namespace {
@@ -55,7 +52,7 @@ void write_run_file(const std::filesystem::path& path, const RunFileContents& c)
   H5mdHeader header;
   header.author = run_author();
   header.author_email = run_author_email();
-  header.creator_version = GPF_VERSION;
+  header.creator_version = std::string(gpf_version());
   header.scales = run_scales(scene.engine);
   header.length = scene.engine.length;
   header.width = scene.engine.width;
@@ -89,7 +86,8 @@ void write_run_file(const std::filesystem::path& path, const RunFileContents& c)
   if (c.extra) c.extra(w);
   std::string scene_text = scene.text;
   for (const auto& o : scene.overrides) scene_text += "\n# --set " + o;
-  w.write_parameters(scene_text, c.command_line, scene.engine.seed, GPF_VERSION);
+  w.write_parameters(scene_text, c.command_line, scene.engine.seed, std::string(gpf_version()),
+                     std::string(gpf_commit()));
   w.close();
   guard.closed = true;
 }

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "common/build_info.hpp"
 #include "common/channel_bins.hpp"
 #include "common/hard_disks.hpp"
 #include "common/units.hpp"
@@ -35,10 +36,6 @@
 #include "stats/run_summary.hpp"
 #include "stats/time_series.hpp"
 #include "stats/wave_field.hpp"
-
-#ifndef GPF_VERSION
-#define GPF_VERSION "unknown"
-#endif
 
 namespace gpf {
 namespace {
@@ -500,7 +497,7 @@ struct RunJob::State {
           double(frames.movie_frames) / scene.movie.fps, frames.frames, frames.encode_seconds,
           scene.render.frames ? fmt::format(" (PNG: {:.3g} s)", frames.png_seconds) : "",
           frames.parts, frames.join_seconds);
-    const auto summary_file = summary_json(outcome, GPF_VERSION);
+    const auto summary_file = summary_json(outcome, std::string(gpf_version()));
     write_file_atomically(out / "summary.json", summary_file.dump(2) + "\n");
 
     std::error_code ec;

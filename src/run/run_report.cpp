@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "common/build_info.hpp"
 #include "common/units.hpp"
 #include "scene/schema.hpp"
 
@@ -59,6 +60,7 @@ Json summary_json(const RunOutcome& run, const std::string& version) {
   j["schema_version"] = kSummarySchemaVersion;
   j["name"] = scene.name;
   j["version"] = version;
+  j["commit"] = std::string(gpf_commit());
   j["seed"] = e.seed;
   put("particles", e.particles, unit::dimensionless);
   put("length", e.length, unit::length);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "h5md/h5md_reader.hpp"
 #include "render/output/png_writer.hpp"
 
 #include "cli_test_support.hpp"
@@ -423,6 +424,31 @@ TEST_F(RunCommand, BenchScalingVerdictFollowsItsRows) {
   if (std::abs(ratio - 2.0) > 0.01) {
     EXPECT_EQ(within, ratio < 2.0) << line;
   }
+}
+
+// A result names the binary that made it: summary.json, run.h5 and --version agree on the commit,
+// and it is the source tree's own (HEAD, with -dirty when src/ has uncommitted changes).
+TEST_F(RunCommand, OutputsNameTheCommitOfTheBinary) {
+  const fs::path out = dir_ / "out";
+  const Outcome o = gpf("run '" + write_scene("tiny.toml", kTinyScene).string() +
+                        "' --quiet --out '" + out.string() + "'");
+  ASSERT_EQ(o.status, 0) << o.err;
+  const std::string commit = read_json(out / "summary.json")["commit"].get<std::string>();
+  const auto parameters = gpf::H5mdReader(out / "run.h5").parameters();
+  ASSERT_TRUE(parameters.has_value());
+  EXPECT_EQ(parameters->commit, commit);
+  EXPECT_NE(gpf("--version").out.find("(commit " + commit + ")"), std::string::npos);
+  FILE* git = ::popen("git -C '" GPF_SOURCE_DIR "' rev-parse --short=12 HEAD 2>/dev/null", "r");
+  char head[64] = {};
+  const bool got = git && std::fgets(head, sizeof head, git);
+  const bool in_git = git && ::pclose(git) == 0 && got;
+  if (!in_git) {
+    EXPECT_EQ(commit, "unknown");
+    return;
+  }
+  std::string expected(head);
+  expected.erase(expected.find_last_not_of("\n") + 1);
+  EXPECT_TRUE(commit == expected || commit == expected + "-dirty") << commit << " vs " << expected;
 }
 
 TEST_F(RunCommand, VersionAndUsageErrors) {

@@ -109,7 +109,7 @@ class H5md : public ::testing::Test {
     for (int i = 0; i < 3; ++i) w.append_observable("collisions/per_particle", 10 * i, i, i * 1.5);
     w.write(kObservables);
     w.write_parameters("name = \"test\"\n[system]\nparticles = 7\n", "gpf run scenes/test.toml", 42,
-                       "0.1.0");
+                       "0.1.0", "0123456789ab");
     w.close();
     return path;
   }
