@@ -1,592 +1,749 @@
 #!/usr/bin/python3
-"""Writes docs/reproduction.md: the claims of Vijayakumar & Alam (2007) against what gpf's sweeps
-measured, with error bars, the sensitivity checks and the wall times.
+"""Writes docs/reproduction.md: each claim of Vijayakumar & Alam (2007) in
+docs/reproduction/claims.json judged by its own criterion against the committed results files
+docs/reproduction/results/<sweep>/<point>.json (scripts/reproduction-results.py makes them from
+the runs).
 
-Reads the sweep folders written by `gpf sweep` (index.json plus one run.h5 per point) under RUNS
-(default renders/). Only numbers from the run files enter the report; the verdicts follow the
-criteria stated next to each claim. Run by scripts/reproduce.sh; `--check` compares the report
-with the one in docs/ instead of writing it (exit 1 if they differ).
+    scripts/reproduction-report.py [--results DIR] [--claims FILE] [--out FILE] [--check]
 
-Uses Debian's python3-h5py and python3-numpy (scripts/install-deps.sh).
+A verdict is its claim's criterion evaluated on replica means, with replica standard errors
+(the standard deviation over a point's independent seeds divided by sqrt(R)); a claim whose points
+are missing, or have fewer than MIN_REPLICAS replicas, is "not judged". The single-run block
+errors are shown beside the replica errors. Every results file must come from the same gpf
+commit, which the report names.
+
+--check regenerates the report from the results and claims files and exits 1 if it differs from
+--out, or if the results files disagree with each other on the commit: CI runs it (ctest -R
+reproduction_report), so a report that does not follow from its results cannot land.
+Needs only Python 3 (no HDF5): the results files are JSON.
 """
 import argparse
+import hashlib
 import json
 import math
 import os
 import sys
 
-import h5py
-import numpy as np
+MIN_REPLICAS = 4
+GAUSS = 0.10  # the claims file's "gaussian": |excess kurtosis| and |skewness| at or below
+SIGNIFICANT = 3.0  # the claims file's "significant": more than 3 replica standard errors
 
-FIGURE_SWEEPS = ["fig1-smooth", "fig2-3-dissipation", "fig4-rough", "fig4-roughness"]
-SENSITIVITY = ["tc", "ew", "bins", "4n", "seed"]
-SENSITIVITY_LABEL = {"tc": "t_c", "ew": "e_w = 1", "bins": "31 bins", "4n": "N = 3600", "seed": "seed"}
+FIGURE_SWEEPS = ["fig1-smooth", "fig2-3-dissipation", "fig4-rough", "fig4-roughness",
+                 "fig2-alpha-density", "fig4-rough-tails", "fields-fine-bins"]
 
-# Criteria, stated once and quoted in the report.
-GAUSS_KURT = 0.10  # |excess kurtosis| at or below: Gaussian within what a log plot shows
-GAUSS_SKEW = 0.10  # |skewness| at or below
+
+def fail(message):
+    sys.exit(f"reproduction-report: {message}")
+
+
+# ---- results ------------------------------------------------------------------------------
+
+class Stat:
+    """One observable over a point's replicas: the replica mean, its standard error, and the mean
+    of the replicas' own single-run errors."""
+
+    def __init__(self, samples, singles=None):
+        xs = [x for x in samples if x is not None and math.isfinite(x)]
+        self.n = len(xs)
+        self.mean = sum(xs) / self.n if xs else float("nan")
+        if self.n >= 2:
+            var = sum((x - self.mean) ** 2 for x in xs) / (self.n - 1)
+            self.sd = math.sqrt(var)
+            self.se = self.sd / math.sqrt(self.n)
+        else:
+            self.sd = self.se = float("nan")
+        ss = [s for s in (singles or []) if s is not None and math.isfinite(s)]
+        self.single = sum(ss) / len(ss) if ss else float("nan")
+
+    def text(self, digits=2):
+        return pm(self.mean, self.se, digits, self.single)
+
+
+def pm(value, error, digits=2, single=None):
+    if value is None or not math.isfinite(value):
+        return "n/a"
+    if error is not None and math.isfinite(error) and error > 0:
+        digits = max(digits, min(6, 1 - int(math.floor(math.log10(error)))))
+        text = f"{value:.{digits}f} ± {error:.{digits}f}"
+    else:
+        text = f"{value:.{digits}f}"
+    if single is not None and math.isfinite(single):
+        text += f" [{single:.{digits}f}]"
+    return text
 
 
 class Point:
-    """One finished point of a sweep: its parameters and its /observables."""
+    def __init__(self, path, data):
+        self.path = path
+        self.data = data
+        self.sweep = data["sweep"]
+        self.key = data["point"]
+        self.parameters = data["parameters"]
+        self.replicas = data["replicas"]
+        self.commit = data["commit"]
+        nu = self.replicas[0]["values"]["profiles/nu"]
+        self.bins = len(nu)
+        for r in self.replicas:
+            if r["values"].get("profiles/nu") is None or len(r["values"]["profiles/nu"]) != self.bins:
+                fail(f"{path}: replicas with different bin counts")
 
-    def __init__(self, folder, parameters, entry):
-        self.folder = folder
-        self.parameters = parameters
-        self.entry = entry
-        self.obs = {}
-        with h5py.File(os.path.join(folder, "run.h5"), "r") as f:
-            def visit(name, item):
-                if isinstance(item, h5py.Dataset):
-                    self.obs[name] = item[()]
-            f["observables"].visititems(visit)
-            attrs = f["observables"].attrs  # the paper's units (docs/file-format.md)
-            self.vscale = float(attrs["velocity_scale"])
-            self.tscale = float(attrs["temperature_scale"])
-        with open(os.path.join(folder, "summary.json")) as f:
-            self.summary = json.load(f)
-        self.bins = len(self.obs["profiles/nu"])
+    @property
+    def R(self):
+        return len(self.replicas)
 
-    def get(self, key):
-        return np.asarray(self.obs[key])
-
-    def err(self, key):
-        return np.asarray(self.obs.get(key + "_err", np.full_like(self.get(key), np.nan)))
+    def param(self, key):
+        return self.parameters.get(key)
 
     def bin_at(self, paper_bin):
-        """0-based index of this run's bin that contains the centre of the paper's 18-bin bin."""
-        y = (paper_bin - 0.5) / 18.0
-        return min(self.bins - 1, int(y * self.bins))
+        """0-based bin of this point containing the centre of the paper's 18-bin bin."""
+        return min(self.bins - 1, int((paper_bin - 0.5) / 18.0 * self.bins))
+
+    def values(self, key, index=None):
+        out = []
+        for r in self.replicas:
+            v = r["values"].get(key)
+            if isinstance(v, list) and index is not None:
+                v = v[index]
+            out.append(float("nan") if v is None else v)
+        return out
+
+    def stat(self, key, index=None, transform=None):
+        vals = self.values(key, index)
+        if transform:
+            vals = [transform(v, r) for v, r in zip(vals, self.replicas)]
+        singles = []
+        for r in self.replicas:
+            e = r["errors"].get(key)
+            if isinstance(e, list) and index is not None:
+                e = e[index]
+            singles.append(e if isinstance(e, (int, float)) else None)
+        return Stat(vals, singles if not transform else None)
+
+    def combined(self, fn):
+        """Stat of a function of one replica's values (fn(values) -> number)."""
+        return Stat([fn(r["values"]) for r in self.replicas])
 
 
-def load_sweep(runs, name):
-    folder = os.path.join(runs, name)
-    index_path = os.path.join(folder, "index.json")
-    if not os.path.exists(index_path):
-        return None
-    with open(index_path) as f:
-        index = json.load(f)
-    points = []
-    for entry in index["points"]:
-        if entry.get("status") != "finished":
+def load_results(folder):
+    points, files = {}, []
+    if not os.path.isdir(folder):
+        return points, files
+    for sweep in sorted(os.listdir(folder)):
+        sub = os.path.join(folder, sweep)
+        if not os.path.isdir(sub):
             continue
-        points.append(Point(os.path.join(folder, entry["folder"]), entry["parameters"], entry))
-    return {"index": index, "points": points, "folder": folder}
+        for name in sorted(os.listdir(sub)):
+            if not name.endswith(".json"):
+                continue
+            path = os.path.join(sub, name)
+            with open(path, "rb") as f:
+                raw = f.read()
+            try:
+                data = json.loads(raw)
+            except json.JSONDecodeError as e:
+                fail(f"{path}: not valid JSON ({e})")
+            for key in ["schema", "sweep", "point", "parameters", "commit", "replicas"]:
+                if key not in data:
+                    fail(f"{path}: no '{key}'; not a results file of scripts/reproduction-results.py")
+            if data["sweep"] != sweep:
+                fail(f"{path}: says sweep {data['sweep']!r} but lies under {sweep}/")
+            p = Point(path, data)
+            points.setdefault(sweep, []).append(p)
+            files.append((path, data["commit"], p.R, hashlib.sha256(raw).hexdigest()))
+    return points, files
 
 
-def pm(value, error, digits=2):
-    if value is None or (isinstance(value, float) and math.isnan(value)):
-        return "n/a"
-    if error is None or not np.isfinite(error):
-        return f"{value:.{digits}f}"
-    if error > 0:  # at least two significant digits of the error
-        digits = max(digits, min(6, 1 - int(math.floor(math.log10(error)))))
-    return f"{value:.{digits}f} ± {error:.{digits}f}"
+# ---- claims -------------------------------------------------------------------------------
+
+NOT_JUDGED = "not judged"
 
 
-def param(point, key):
-    return point.parameters.get(key)
+def need(points, sweep, select=None, count=None):
+    """The points of a sweep a claim needs; (points, None) or (None, reason)."""
+    pts = [p for p in points.get(sweep, []) if select is None or select(p)]
+    if not pts or (count is not None and len(pts) < count):
+        return None, f"{sweep}: no results" if not pts else f"{sweep}: {len(pts)} of {count} points"
+    few = [p for p in pts if p.R < MIN_REPLICAS]
+    if few:
+        return None, (f"{sweep}: {len(few)} point(s) with fewer than {MIN_REPLICAS} replicas "
+                      f"({', '.join(f'{p.key}: {p.R}' for p in few)})")
+    return pts, None
 
 
-def smoothed_mode(point, b, axis="ux"):
-    """Centre of the u/sigma histogram bin where P peaks after a five-bin moving average."""
-    P = point.get(f"vdf/{axis}")[b]
-    edges = point.get("vdf/edges_u")
-    centres = (edges[1:] + edges[:-1]) / 2
-    smooth = np.convolve(P, np.ones(5) / 5, mode="same")
-    return float(centres[int(np.argmax(smooth))]), float(edges[1] - edges[0])
-
-
-def centre_bins(point):
-    return [point.bin_at(9), point.bin_at(10)]
-
-
-def centre_alpha(point, axis):
-    """Tail exponent at the centre: inverse-variance mean over bins 9 and 10 and both tails
-    (the same combination gpf figures plots), and its error."""
-    values, weights = [], []
-    for b in centre_bins(point):
-        for side in ["pos", "neg"]:
-            a = point.get(f"tails/alpha_{axis}_{side}")[b]
-            e = point.err(f"tails/alpha_{axis}_{side}")[b]
-            if np.isfinite(a) and np.isfinite(e) and e > 0:
-                values.append(a)
-                weights.append(1 / e**2)
-    if not values:
-        return float("nan"), float("nan")
-    w = np.array(weights)
-    return float(np.sum(w * np.array(values)) / np.sum(w)), float(1 / np.sqrt(np.sum(w)))
-
-
-def order_amplitude(point, b, lo=3.0, hi=8.0):
-    """Standard deviation of g(dx) over lo <= dx <= hi: ~0 for a liquid (g = 1 beyond a few d),
-    of order one for a crystal's persisting peaks."""
-    dx = point.get("pair_correlation/dx")
-    g = point.get("pair_correlation/g")[b]
-    sel = (dx >= lo) & (dx <= hi)
-    return float(np.std(g[sel]))
-
-
-def cxx_profile(point, b):
-    dx = point.get("velocity_correlation/dx")
-    C = point.get("velocity_correlation/Cxx")[b]
-    return dx, C
-
-
-def negative_beyond(dx, C, window=10):
-    """Separation beyond which C, averaged over `window` bins (1 d: longer than the crystal's
-    period, whose peaks C follows), stays negative; nan if it ends non-negative."""
-    smooth = np.convolve(C, np.ones(window) / window, mode="valid")
-    centres = np.convolve(dx, np.ones(window) / window, mode="valid")
-    if smooth[-1] >= 0:
-        return float("nan")
-    nonneg = np.nonzero(smooth >= 0)[0]
-    return float(centres[nonneg[-1] + 1]) if len(nonneg) else float(centres[0])
-
-
-def centring_baseline(point, b):
-    """<u_i u_j> / <u^2> for i != j that centring on the bin's instantaneous mean imposes:
-    sum_j u_j = 0 over the n disks of the bin gives -1 / (n - 1) at every separation."""
-    n = point.get("profiles/nu")[b] * (point.summary["scene"]["system"]["particles"] /
-                                        max(1e-300, float(np.sum(point.get("profiles/nu")))))
-    return -1.0 / (n - 1.0) if n > 1 else float("nan")
-
-
-def verdict(ok):
+def agrees(ok):
     return "agrees" if ok else "**disagrees**"
 
 
-def fig1_rows(sweep):
-    rows = []
-    if not sweep or not sweep["points"]:
-        return rows, None
-    pts = sorted(sweep["points"], key=lambda p: param(p, "system.area_fraction"))
-    table = ["| nu | max \\|excess kurtosis\\| u_x (bin) | u_y (bin) | max \\|skewness\\| u_x (bin) | "
-             "u_y (bin) | Kn | Kn (g0 = 1) | momentum balance | energy balance |",
-             "|---|---|---|---|---|---|---|---|---|"]
-    all_gauss, all_close = True, True
-    worst, largest = [], (0.0, "", 0, 0.0)
+def diff_se(a, b):
+    return math.sqrt(a.se ** 2 + b.se ** 2)
+
+
+def sorted_by(pts, key, reverse=False):
+    return sorted(pts, key=lambda p: p.param(key), reverse=reverse)
+
+
+def claim_fig1a_gaussian(points):
+    pts, why = need(points, "fig1-smooth", count=8)
+    if why:
+        return why, NOT_JUDGED
+    worst, ok = None, True
+    for p in sorted_by(pts, "system.area_fraction"):
+        for key, label in [("gaussianity/excess_kurtosis_x", "excess kurtosis of u_x"),
+                           ("gaussianity/excess_kurtosis_y", "excess kurtosis of u_y"),
+                           ("profiles/skew_ux", "skewness of u_x"), ("profiles/skew_uy", "skewness of u_y")]:
+            for b in range(p.bins):
+                s = p.stat(key, b)
+                ok &= abs(s.mean) <= GAUSS
+                if worst is None or abs(s.mean) > abs(worst[0].mean):
+                    worst = (s, label, b, p.param("system.area_fraction"))
+    s, label, b, nu = worst
+    return (f"largest: {label} = {s.text(3)} in bin {b + 1} at ν = {nu:g}", agrees(ok))
+
+
+def claim_fig1a_knudsen(points):
+    pts, why = need(points, "fig1-smooth", count=8)
+    if why:
+        return why, NOT_JUDGED
+    pts = sorted_by(pts, "system.area_fraction")
+    kn = [p.combined(lambda v, p=p: (v["profiles/Kn"][p.bin_at(9)] + v["profiles/Kn"][p.bin_at(10)]) / 2)
+          for p in pts]
+    formula = [p.combined(lambda v, p=p: (v["profiles/Kn_enskog"][p.bin_at(9)] +
+                                           v["profiles/Kn_enskog"][p.bin_at(10)]) / 2) for p in pts]
+    falling = all(a.mean - b.mean > SIGNIFICANT * diff_se(a, b) for a, b in zip(kn, kn[1:]))
+    ok = 0.2 <= kn[0].mean <= 2 and falling
+    text = "measured Kn of bins 9-10 (formula at the measured ν): " + ", ".join(
+        f"{k.text(3)} ({f.mean:.3g}) at ν = {p.param('system.area_fraction'):g}"
+        for k, f, p in zip(kn, formula, pts)) + f"; falls at every step by > 3 errors: {'yes' if falling else 'no'}"
+    return text, agrees(ok)
+
+
+def claim_fields_flat(points):
+    pts, why = need(points, "fields-fine-bins", count=2)
+    if why:
+        return why, NOT_JUDGED
+    worst, ok = [], True
+    for p in sorted_by(pts, "collisions.e_n", reverse=True):
+        if p.bins != 36:
+            return f"fields-fine-bins/{p.key}: {p.bins} bins, not 36", NOT_JUDGED
+        for field in ["profiles/nu", "profiles/Ux", "profiles/T"]:
+            def spread(v, field=field):
+                nu, f = v["profiles/nu"], v[field]
+                out = 0.0
+                for k in range(2, 16):  # 18-bin bins 3..16: all but the two next to each wall
+                    a, b = 2 * k, 2 * k + 1
+                    whole = (nu[a] + nu[b]) / 2 if field == "profiles/nu" else \
+                        (nu[a] * f[a] + nu[b] * f[b]) / (nu[a] + nu[b])
+                    out = max(out, abs(f[a] - f[b]) / abs(whole))
+                return out
+            s = p.combined(spread)
+            ok &= s.mean <= 0.10
+            worst.append(f"{field.split('/')[1]} {s.text(3)} (e_n = {p.param('collisions.e_n'):g})")
+    return "largest relative difference inside an 18-bin bin: " + ", ".join(worst), agrees(ok)
+
+
+def dissipation(points, count=5):
+    return need(points, "fig2-3-dissipation", count=count)
+
+
+def claim_bin1_gaussian(points):
+    pts, why = dissipation(points)
+    if why:
+        return why, NOT_JUDGED
+    k = [(p.param("collisions.e_n"), p.stat("gaussianity/excess_kurtosis_x", p.bin_at(1)),
+          p.stat("profiles/skew_ux", p.bin_at(1))) for p in sorted_by(pts, "collisions.e_n", True)]
+    ok = all(abs(a.mean) <= 3 * GAUSS and abs(b.mean) <= 3 * GAUSS for _, a, b in k)
+    return ("bin 1, excess kurtosis and skewness of u_x: " +
+            ", ".join(f"{a.text()}, {b.text()} (e_n = {e:g})" for e, a, b in k), agrees(ok))
+
+
+def claim_bin5_skew(points):
+    pts, why = dissipation(points)
+    if why:
+        return why, NOT_JUDGED
+    s = [(p.param("collisions.e_n"), p.stat("profiles/skew_ux", p.bin_at(5)))
+         for p in sorted_by(pts, "collisions.e_n", True)]
+    negative = all(x.mean < -SIGNIFICANT * x.se for e, x in s if e <= 0.9 + 1e-9)
+    steps = all(b.mean - a.mean < -SIGNIFICANT * diff_se(a, b) for (_, a), (_, b) in zip(s, s[1:]))
+    return ("skewness of u_x in bin 5: " + ", ".join(f"{x.text()} (e_n = {e:g})" for e, x in s) +
+            f"; every step significant: {'yes' if steps else 'no'}", agrees(negative and steps))
+
+
+def at_en(pts, en):
+    return next((p for p in pts if abs(p.param("collisions.e_n") - en) < 1e-9), None)
+
+
+def centre(v, p, key):
+    return (v[key][p.bin_at(9)] + v[key][p.bin_at(10)]) / 2
+
+
+def claim_plug(points):
+    pts, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.8) < 1e-9, 1)
+    if why:
+        return why, NOT_JUDGED
+    p = pts[0]
+    nu = p.combined(lambda v: centre(v, p, "profiles/nu"))
+    return f"ν in bins 9-10: {nu.text(4)} (hexagonal close packing 0.9069)", agrees(0.85 <= nu.mean <= 0.9069)
+
+
+def tail(p, comp, b=None, side="pos"):
+    return p.stat(f"tails/alpha_{comp}_{side}", p.bin_at(9) if b is None else b)
+
+
+def mle_text(p, comp):
+    key = f"tails/mle_{comp}_pos/alpha"
+    if key not in p.replicas[0]["values"]:
+        return ""
+    return f", maximum likelihood {p.stat(key, p.bin_at(9)).text()}"
+
+
+def claim_tail_exponents(points):
+    pts, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.8) < 1e-9, 1)
+    if why:
+        return why, NOT_JUDGED
+    p = pts[0]
+    ax, ay = tail(p, "x"), tail(p, "y")
+    gauss = p.stat("tails/alpha_gaussian_x_pos", p.bin_at(9))
+    order = ax.mean - ay.mean > SIGNIFICANT * diff_se(ax, ay)
+    near = abs(ax.mean - 7) <= 1 and abs(ay.mean - 5.5) <= 1
+    return (f"positive tail of bin 9, least squares: α_x = {ax.text()}{mle_text(p, 'x')}; "
+            f"α_y = {ay.text()}{mle_text(p, 'y')}; a Gaussian gives {gauss.mean:.1f} over the same "
+            f"range; α_x − α_y > 3 errors: {'yes' if order else 'no'}", agrees(order and near))
+
+
+def lr_verdict(values, b, comp):
+    """One replica's reading of the positive tail of bin b: 'power law', 'not a power law' or
+    'undecided', by the claims file's criterion (Vuong tests at p < 0.01)."""
+    prefix = f"tails/mle_{comp}_pos/"
+    try:
+        le, pe = values[prefix + "lr_exponential"][b], values[prefix + "p_exponential"][b]
+        ls, ps = values[prefix + "lr_stretched"][b], values[prefix + "p_stretched"][b]
+    except (KeyError, TypeError):
+        return None
+    if None in (le, pe, ls, ps):
+        return "undecided"
+    if le > 0 and pe < 0.01 and ls > 0 and ps < 0.01:
+        return "power law"
+    if (le < 0 and pe < 0.01) or (ls < 0 and ps < 0.01):
+        return "not a power law"
+    return "undecided"
+
+
+def replica_reading(p, comp):
+    readings = [lr_verdict(r["values"], p.bin_at(9), comp) for r in p.replicas]
+    if None in readings:
+        return None, readings
+    agreed = readings[0] if all(r == readings[0] for r in readings) else "undecided"
+    return agreed, readings
+
+
+def claim_tails_power_law(points):
+    pts, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.8) < 1e-9, 1)
+    if why:
+        return why, NOT_JUDGED
+    p = pts[0]
+    out, verdicts = [], []
+    for comp in ["x", "y"]:
+        agreed, readings = replica_reading(p, comp)
+        if agreed is None:
+            return "the results hold no likelihood-ratio tests (tails/mle_*)", NOT_JUDGED
+        out.append(f"u_{comp}: " + ", ".join(readings))
+        verdicts.append(agreed)
+    verdict = verdicts[0] if verdicts[0] == verdicts[1] else f"u_x: {verdicts[0]}; u_y: {verdicts[1]}"
+    return "per replica, " + "; ".join(out), verdict
+
+
+def claim_alpha_density(points):
+    dense, why = need(points, "fig2-alpha-density", count=3)
+    if why:
+        return why, NOT_JUDGED
+    base, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.8) < 1e-9, 1)
+    if why:
+        return why, NOT_JUDGED
+    series = sorted(dense, key=lambda p: p.param("system.area_fraction")) + base
+    nus = [p.param("system.area_fraction") or 0.56 for p in series]
+    out, ok = [], True
+    for comp in ["x", "y"]:
+        a = [tail(p, comp) for p in series]
+        spread = max(x.mean for x in a) - min(x.mean for x in a)
+        ok &= spread <= 1
+        out.append(f"α_{comp}: " + ", ".join(f"{x.text()} (ν = {n:g})" for x, n in zip(a, nus)) +
+                   f", range {spread:.2f}")
+    return "; ".join(out), agrees(ok)
+
+
+def claim_uy_mirror(points):
+    pts, why = dissipation(points)
+    if why:
+        return why, NOT_JUDGED
+    out, ok = [], True
+    for p in sorted_by(pts, "collisions.e_n", True):
+        b5, b14 = p.bin_at(5), p.bin_at(14)
+        s = p.combined(lambda v: v["profiles/skew_uy"][b5] + v["profiles/skew_uy"][b14])
+        l1 = p.stat("derived/mirror_l1_uy", b5)
+        noise = p.stat("derived/mirror_l1_uy_noise", b5)
+        ok &= abs(s.mean) <= SIGNIFICANT * s.se and l1.mean <= 3 * noise.mean
+        out.append(f"skew_5 + skew_14 = {s.text()}, L1 = {l1.mean:.4f} (noise {noise.mean:.4f}) "
+                   f"at e_n = {p.param('collisions.e_n'):g}")
+    return "; ".join(out), agrees(ok)
+
+
+def claim_g_order(points):
+    pts, why = dissipation(points)
+    if why:
+        return why, NOT_JUDGED
+    lo, hi = at_en(pts, 0.8), at_en(pts, 0.99)
+    s08, s099 = lo.stat("derived/g_order", lo.bin_at(9)), hi.stat("derived/g_order", hi.bin_at(9))
+    return (f"standard deviation of g over 3 <= x/d <= 8 in bin 9: {s08.text(3)} (e_n = 0.8), "
+            f"{s099.text(3)} (e_n = 0.99)", agrees(s08.mean >= max(0.1, 3 * s099.mean)))
+
+
+def crossing(centres, averages):
+    """Window centre beyond which the averages stay negative; nan if the last is not negative."""
+    if not averages or averages[-1] is None or averages[-1] >= 0:
+        return float("nan")
+    last = max((k for k, a in enumerate(averages) if a is None or a >= 0), default=-1)
+    return centres[last + 1]
+
+
+def claim_cxx_sign(points):
+    pts, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.8) < 1e-9, 1)
+    if why:
+        return why, NOT_JUDGED
+    p = pts[0]
+    b = p.bin_at(9)
+    c1 = p.stat("derived/cxx_at_1d", b)
+    centres = p.replicas[0]["values"]["derived/cxx_window_centres"]
+    windows = [p.combined(lambda v, k=k: v["derived/cxx_weighted_1d"][b][k]) for k in range(len(centres))]
+    cross = crossing(centres, [w.mean for w in windows])
+    far = [(w, c) for w, c in zip(windows, centres) if 10 <= c <= 20]
+    low, at = min(far, key=lambda wc: wc[0].mean)
+    base = p.stat("derived/centring_baseline", b)
+    below = base.mean - low.mean > SIGNIFICANT * low.se
+    ok = c1.mean >= 0.1 and 5 <= cross <= 15 and below
+    return (f"C_xx(1 d) = {c1.text()}; pair-weighted 1 d averages stay negative beyond "
+            f"x/d = {cross:.1f}; minimum over 10-20 d: {low.text(3)} at {at:g} d against the "
+            f"centring baseline −1/(n−1) = {base.mean:.4f}", agrees(ok))
+
+
+def claim_cxx_elastic(points):
+    pts, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.99) < 1e-9, 1)
+    if why:
+        return why, NOT_JUDGED
+    p = pts[0]
+    b = p.bin_at(9)
+    centres = p.replicas[0]["values"]["derived/cxx_window_centres"]
+    base = p.stat("derived/centring_baseline", b).mean
+    dev = max((abs(p.combined(lambda v, k=k: v["derived/cxx_weighted_1d"][b][k]).mean - base), c)
+              for k, c in enumerate(centres) if c >= 1)
+    return (f"largest |C_xx − (−1/(n−1))| over 1-20 d in bin 9: {dev[0]:.4f} (at {dev[1]:g} d; "
+            f"baseline {base:.4f})", agrees(dev[0] <= 0.02))
+
+
+def rough(points):
+    return need(points, "fig4-rough", count=8)
+
+
+def claim_rough_bin1(points):
+    pts, why = rough(points)
+    if why:
+        return why, NOT_JUDGED
+    out, ok = [], True
+    for p in sorted_by(pts, "system.area_fraction"):
+        b1 = p.bin_at(1)
+        m, s = p.stat("derived/mode_ux", b1), p.stat("profiles/skew_ux", b1)
+        ok &= m.mean < -0.1 and s.mean > SIGNIFICANT * s.se
+        out.append(f"{m.mean:+.2f} σ, {s.text()} (ν = {p.param('system.area_fraction'):g})")
+    return "peak and skewness of u_x in bin 1: " + "; ".join(out), agrees(ok)
+
+
+def claim_rough_bin9(points):
+    pts, why = rough(points)
+    if why:
+        return why, NOT_JUDGED
+    pts = sorted_by(pts, "system.area_fraction")
+    s = [(p.param("system.area_fraction"), p.stat("profiles/skew_ux", p.bin_at(9)),
+          p.stat("gaussianity/excess_kurtosis_x", p.bin_at(9))) for p in pts]
+    ok = abs(s[0][1].mean) > GAUSS and all(abs(a.mean) <= GAUSS and abs(k.mean) <= GAUSS
+                                          for nu, a, k in s if nu >= 0.1 - 1e-9)
+    return ("skewness, excess kurtosis of u_x in bin 9: " +
+            "; ".join(f"{a.text()}, {k.text()} (ν = {nu:g})" for nu, a, k in s), agrees(ok))
+
+
+def claim_rough_uy(points):
+    pts, why = rough(points)
+    if why:
+        return why, NOT_JUDGED
+    worst, ok = None, True
     for p in pts:
-        nu = param(p, "system.area_fraction")
-        cells = [f"{nu:g}"]
-        gauss = True
-        for key in ["gaussianity/excess_kurtosis_x", "gaussianity/excess_kurtosis_y",
-                    "profiles/skew_ux", "profiles/skew_uy"]:
-            v, e = p.get(key), p.err(key)
-            b = int(np.argmax(np.abs(v)))
-            cells.append(f"{pm(v[b], e[b])} ({b + 1})")
-            limit = GAUSS_KURT if "kurtosis" in key else GAUSS_SKEW
-            gauss &= bool(abs(v[b]) <= limit)
-            all_close &= bool(abs(v[b]) <= 3 * limit)
-            if abs(v[b]) / limit > largest[0]:
-                name = key.split("/")[1].replace("excess_kurtosis_", "excess kurtosis of u_")
-                name = name.replace("skew_u", "skewness of u_")
-                largest = (abs(v[b]) / limit, f"{name} = {pm(v[b], e[b])} in bin {b + 1} at "
-                           f"nu = {nu:g}", b, v[b])
-        cells.append(f"{p.get('Kn'):.3g}")
-        cells.append(f"{p.get('Kn_dilute'):.3g}")
-        cells.append(pm(float(p.get("momentum_balance")), float(p.err("momentum_balance")), 4))
-        cells.append(pm(float(p.get("energy_balance")), float(p.err("energy_balance")), 4))
-        table.append("| " + " | ".join(cells) + " |")
-        all_gauss &= gauss
-        if not gauss:
-            worst.append(f"{nu:g}")
-    if all_gauss:
-        measured, word = "every bin within the criterion at every nu", verdict(True)
-    elif all_close:
-        measured = ("every bin within three times the criterion; beyond it at nu = " +
-                    ", ".join(worst) + f"; the largest deviation: {largest[1]} (table below), "
-                    "statistically significant but too small to show on the paper's log plots")
-        word = "agrees at the resolution of the paper's plots"
-    else:
-        measured = ("outside three times the criterion at nu = " + ", ".join(worst) +
-                    f"; the largest deviation: {largest[1]} (table below)")
-        word = verdict(False)
-    rows.append(("Smooth walls (β_w = 0.9), e_n = 0.99: P(u_x), P(u_y) Gaussian in every bin for "
-                 "0.015 <= nu <= 0.56 (Fig. 1a)",
-                 f"{measured}; criterion \\|excess kurtosis\\| <= {GAUSS_KURT}, \\|skewness\\| <= "
-                 f"{GAUSS_SKEW}",
-                 word))
-    dilute = pts[0]
-    kn = float(dilute.get("Kn"))
-    kns = [float(p.get("Kn")) for p in pts]
-    monotone = all(a > b for a, b in zip(kns, kns[1:]))
-    rows.append((f"Kn = l_f / W is O(1) at the dilute end and grows as nu falls (Fig. 1a, inset)",
-                 f"Kn = {kn:.3g} at nu = {param(dilute, 'system.area_fraction'):g} (dilute form "
-                 f"{float(dilute.get('Kn_dilute')):.3g}); decreasing with nu: "
-                 f"{'yes' if monotone else 'no'}",
-                 verdict(0.1 <= kn <= 10 and monotone)))
-    return rows, "\n".join(table)
+        for key in ["gaussianity/excess_kurtosis_y", "profiles/skew_uy"]:
+            for b in range(p.bins):
+                s = p.stat(key, b)
+                ok &= abs(s.mean) <= GAUSS
+                if worst is None or abs(s.mean) > abs(worst[0].mean):
+                    worst = (s, key, b, p.param("system.area_fraction"))
+    s, key, b, nu = worst
+    name = "excess kurtosis" if "kurtosis" in key else "skewness"
+    return f"largest: {name} of u_y = {s.text(3)} in bin {b + 1} at ν = {nu:g}", agrees(ok)
 
 
-def fig23_rows(sweep):
-    rows, tables = [], []
-    if not sweep or not sweep["points"]:
-        return rows, ""
-    pts = sorted(sweep["points"], key=lambda p: -param(p, "collisions.e_n"))
-    head = ("| e_n | nu bins 9-10 | nu bins 1, 18 | exc. kurt. u_x bin 1 | skew u_x bin 5 | "
-            "exc. kurt. u_x bin 9 | α_x bin 9 (+, −) | α_y bin 9 (+, −) | α Gaussian | "
-            "g order bin 9 | C_xx < 0 beyond | t_c fraction |")
-    table = [head, "|" + "---|" * 12]
+def claim_rough_tails(points):
+    r, why = need(points, "fig4-rough-tails", count=1)
+    if why:
+        return why, NOT_JUDGED
+    s, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.8) < 1e-9, 1)
+    if why:
+        return why, NOT_JUDGED
+    out, ok = [], True
+    for comp in ["x", "y"]:
+        a, b = tail(r[0], comp), tail(s[0], comp)
+        ok &= abs(a.mean - b.mean) <= SIGNIFICANT * diff_se(a, b)
+        out.append(f"α_{comp} = {a.text()} (β_w = 0.1) against {b.text()} (β_w = 0.9)")
+    agreed, _ = replica_reading(r[0], "x")
+    reading = f"; likelihood ratio at β_w = 0.1 (u_x): {agreed}" if agreed else ""
+    return "; ".join(out) + reading, agrees(ok)
+
+
+def roughness(points):
+    return need(points, "fig4-roughness", count=5)
+
+
+def claim_roughness_inset(points):
+    pts, why = roughness(points)
+    if why:
+        return why, NOT_JUDGED
+    pts = sorted_by(pts, "collisions.beta_w")
+    s = [(p.param("collisions.beta_w"), p.stat("profiles/skew_ux", p.bin_at(1)),
+          p.stat("gaussianity/excess_kurtosis_x", p.bin_at(1))) for p in pts]
+    steps = all(b.mean - a.mean < -SIGNIFICANT * diff_se(a, b) for (_, a, _), (_, b, _) in zip(s, s[1:]))
+    last = s[-1]
+    ok = steps and abs(last[1].mean) <= GAUSS and abs(last[2].mean) <= GAUSS
+    return ("skewness of u_x in bin 1: " + ", ".join(f"{a.text()} (β_w = {b:g})" for b, a, _ in s) +
+            f"; every step significant: {'yes' if steps else 'no'}", agrees(ok))
+
+
+def claim_cx_peak(points):
+    pts, why = roughness(points)
+    if why:
+        return why, NOT_JUDGED
+    pts = sorted_by(pts, "collisions.beta_w")
+    rows, one = [], True
     for p in pts:
-        c = centre_bins(p)
-        nu, nue = p.get("profiles/nu"), p.err("profiles/nu")
-        kx, kxe = p.get("gaussianity/excess_kurtosis_x"), p.err("gaussianity/excess_kurtosis_x")
-        sx, sxe = p.get("profiles/skew_ux"), p.err("profiles/skew_ux")
-        b1, b5, b9 = p.bin_at(1), p.bin_at(5), p.bin_at(9)
-        ax = [p.get("tails/alpha_x_pos")[b9], p.get("tails/alpha_x_neg")[b9]]
-        axe = [p.err("tails/alpha_x_pos")[b9], p.err("tails/alpha_x_neg")[b9]]
-        ay = [p.get("tails/alpha_y_pos")[b9], p.get("tails/alpha_y_neg")[b9]]
-        aye = [p.err("tails/alpha_y_pos")[b9], p.err("tails/alpha_y_neg")[b9]]
-        dx, C = cxx_profile(p, b9)
-        table.append("| " + " | ".join([
-            f"{param(p, 'collisions.e_n'):g}",
-            pm(np.mean(nu[c]), np.mean(nue[c]), 3),
-            pm((nu[0] + nu[-1]) / 2, (nue[0] + nue[-1]) / 2, 3),
-            pm(kx[b1], kxe[b1]), pm(sx[b5], sxe[b5]), pm(kx[b9], kxe[b9]),
-            f"{pm(ax[0], axe[0], 1)}, {pm(ax[1], axe[1], 1)}",
-            f"{pm(ay[0], aye[0], 1)}, {pm(ay[1], aye[1], 1)}",
-            f"{p.get('tails/alpha_gaussian_x_pos')[b9]:.1f}",
-            f"{order_amplitude(p, b9):.3f}",
-            f"{negative_beyond(dx, C):.1f}",
-            f"{float(p.get('mean_tc_fraction')):.2e}"]) + " |")
-    tables.append("\n".join(table))
-    by_en = {param(p, "collisions.e_n"): p for p in pts}
-    p08, p099 = by_en.get(0.8), by_en.get(0.99)
-    if p08 is not None:
-        b1 = p08.bin_at(1)
-        k1 = [abs(p.get("gaussianity/excess_kurtosis_x")[p.bin_at(1)]) for p in pts]
-        rows.append(("ν = 0.56, β_w = 0.9: P(u_x) in bin 1 stays close to a Gaussian for every e_n "
-                     "(Fig. 2a, upper inset)",
-                     f"max over e_n of \\|excess kurtosis\\| in bin 1: {max(k1):.2f} (\"close to\": "
-                     f"<= {3 * GAUSS_KURT:.1f}); skewness at "
-                     f"e_n = 0.8: {pm(p08.get('profiles/skew_ux')[b1], p08.err('profiles/skew_ux')[b1])}",
-                     verdict(max(k1) <= 3 * GAUSS_KURT)))
-        s5 = [(param(p, "collisions.e_n"), p.get("profiles/skew_ux")[p.bin_at(5)]) for p in pts]
-        grows = all(b <= a + 0.05 for (_, a), (_, b) in zip(s5, s5[1:]))
-        rows.append(("Bin 5 (shear layer): P(u_x) becomes asymmetric with more negative u_x as e_n "
-                     "falls (negative skewness; Fig. 2a, lower inset)",
-                     "skewness of u_x in bin 5: " + ", ".join(f"{s:+.2f} (e_n = {e:g})" for e, s in s5),
-                     verdict(s5[-1][1] < -0.1 and grows)))
-        c = centre_bins(p08)
-        nuc = float(np.mean(p08.get("profiles/nu")[c]))
-        rows.append(("A plug forms at the centre at e_n = 0.8, its area fraction near close packing "
-                     "(ν_c ~ 0.9; Fig. 3a)",
-                     f"ν in bins 9-10: {pm(nuc, float(np.mean(p08.err('profiles/nu')[c])), 3)} "
-                     f"(hexagonal close packing 0.9069)",
-                     verdict(nuc >= 0.8)))
-        b9 = p08.bin_at(9)
-        axs = [(param(p, "collisions.e_n"), *centre_alpha(p, "x"), *centre_alpha(p, "y"))
-               for p in pts]
-        low = [a for a in axs if a[0] < 0.85 + 1e-9]
-        ax_low = [a[1] for a in low]
-        ay_low = [a[3] for a in low]
-        spread = max(max(ax_low) - min(ax_low), max(ay_low) - min(ay_low)) if low else float("nan")
-        close = all(abs(a - 7) <= 1.5 for a in ax_low) and all(abs(a - 5.5) <= 1.5 for a in ay_low)
-        same = low and all(abs(a[1] - a[3]) < 0.5 for a in low)
-        rows.append(("Power-law tails at the centre, α_x ≈ 7 and α_y ≈ 5.5, nearly constant for "
-                     "e_n < 0.85 (Fig. 2, left insets)",
-                     "α_x, α_y (both tails of bins 9 and 10, inverse-variance mean, as in "
-                     "fig2a-alpha.png): " +
-                     ", ".join(f"{x:.2f} ± {xe:.2f}, {y:.2f} ± {ye:.2f} (e_n = {e:g})"
-                               for e, x, xe, y, ye in axs) +
-                     f"; a Gaussian gives {p08.get('tails/alpha_gaussian_x_pos')[b9]:.1f} over the "
-                     f"same fit range; largest change for e_n <= 0.85: {spread:.2f}",
-                     verdict(close and spread < 1) + (
-                         " in size and constancy; gpf finds α_x = α_y there, not α_x > α_y (the "
-                         "single tails differ by ~1 either way, with the skewness: see the table)"
-                         if same else "")))
-        if p099 is not None:
-            a08, a099 = order_amplitude(p08, b9), order_amplitude(p099, p099.bin_at(9))
-            rows.append(("g(x) in bin 9 turns from liquid-like (e_n = 0.99) to crystal-like "
-                         "(e_n = 0.8) (Fig. 3b)",
-                         f"standard deviation of g over 3 <= x/d <= 8 in bin 9: {a08:.3f} at "
-                         f"e_n = 0.8, {a099:.3f} at e_n = 0.99 (a liquid's g is flat there)",
-                         verdict(a08 >= 3 * a099 and a08 >= 0.1)))
-        dx, C = cxx_profile(p08, b9)
-        zero = negative_beyond(dx, C)
-        far = (dx >= 10) & (dx <= 20)
-        cmin = float(np.min(np.convolve(C, np.ones(5) / 5, mode="same")[far]))
-        base = centring_baseline(p08, b9)
-        rows.append(("C_xx in bin 9 at e_n = 0.8 is strong, and negative beyond x/d ~ 10 "
-                     "(Fig. 3b, upper inset)",
-                     f"C_xx(1 d) = {C[np.searchsorted(dx, 1.0)]:.2f}; averaged over 1 d, C_xx stays "
-                     f"negative beyond x/d = {zero:.1f}; "
-                     f"minimum over 10 <= x/d <= 20: {cmin:.3f}; the centring on the bin's "
-                     f"instantaneous mean alone gives −1/(n−1) = {base:.3f} (n disks in the bin)",
-                     verdict(zero <= 15 and cmin < 0) + (
-                         f" in sign; the length, {zero:.0f} d, is shorter than the paper's ~10 d"
-                         if zero < 7 else "")))
-    return rows, "\n\n".join(tables)
+        b1 = p.bin_at(1)
+        maxima = [r["values"]["derived/maxima_cx"][b1] for r in p.replicas]
+        one &= all(m == 1 for m in maxima)
+        rows.append((p.param("collisions.beta_w"), maxima, p.stat("derived/skew_cx", b1),
+                     p.stat("derived/exkurt_cx", b1)))
+    falling = all(abs(b[2].mean) < abs(a[2].mean) for a, b in zip(rows, rows[1:]))
+    last = rows[-1]
+    gauss = abs(last[2].mean) <= GAUSS and abs(last[3].mean) <= GAUSS
+    return ("P(c_x) in bin 1, maxima per replica, skewness, excess kurtosis: " +
+            "; ".join(f"{'/'.join(str(m) for m in mx)}, {s.text()}, {k.text()} (β_w = {b:g})"
+                      for b, mx, s, k in rows), agrees(one and falling and gauss))
 
 
-def fig4_rows(rough, roughness):
-    rows, tables = [], []
-    if rough and rough["points"]:
-        pts = sorted(rough["points"], key=lambda p: param(p, "system.area_fraction"))
-        table = ["| nu | mode of P(u_x) bin 1 [σ] | skew u_x bin 1 | mode bin 9 [σ] | skew u_x bin 9 | "
-                 "max \\|exc. kurt.\\| u_y | max \\|skew\\| u_y |", "|" + "---|" * 7]
-        neg = True
-        for p in pts:
-            b1, b9 = p.bin_at(1), p.bin_at(9)
-            m1, w = smoothed_mode(p, b1)
-            m9, _ = smoothed_mode(p, b9)
-            neg &= m1 < -w / 2
-            ky, sy = p.get("gaussianity/excess_kurtosis_y"), p.get("profiles/skew_uy")
-            table.append("| " + " | ".join([
-                f"{param(p, 'system.area_fraction'):g}", f"{m1:+.2f}",
-                pm(p.get("profiles/skew_ux")[b1], p.err("profiles/skew_ux")[b1]), f"{m9:+.2f}",
-                pm(p.get("profiles/skew_ux")[b9], p.err("profiles/skew_ux")[b9]),
-                f"{np.max(np.abs(ky)):.2f}", f"{np.max(np.abs(sy)):.2f}"]) + " |")
-        tables.append("\n".join(table))
-        modes = [smoothed_mode(p, p.bin_at(1))[0] for p in pts]
-        rows.append(("Rough walls (β_w = 0.1), e_n = 0.99: P(u_x) in bin 1 is asymmetric with its peak "
-                     "at negative u_x at every density (Fig. 4)",
-                     "peak of P(u_x) in bin 1 at u_x/σ = " +
-                     ", ".join(f"{m:+.2f} (ν = {param(p, 'system.area_fraction'):g})"
-                               for m, p in zip(modes, pts)),
-                     verdict(neg)))
-        s9 = [(param(p, "system.area_fraction"), p.get("profiles/skew_ux")[p.bin_at(9)]) for p in pts]
-        rows.append(("Bin 9 is asymmetric only when dilute, Gaussian at larger densities "
-                     "(Fig. 4, upper inset)",
-                     "skewness of u_x in bin 9: " + ", ".join(f"{s:+.2f} (ν = {n:g})" for n, s in s9),
-                     verdict(abs(s9[0][1]) > 0.2 and abs(s9[-1][1]) <= GAUSS_SKEW)))
-        kys = [float(np.max(np.abs(p.get("gaussianity/excess_kurtosis_y")))) for p in pts]
-        sys_ = [float(np.max(np.abs(p.get("profiles/skew_uy")))) for p in pts]
-        worst = max(max(k / GAUSS_KURT for k in kys), max(x / GAUSS_SKEW for x in sys_))
-        rows.append(("P(u_y) stays Gaussian at all densities with rough walls (text, Fig. 4)",
-                     "max over bins of \\|excess kurtosis\\|, \\|skewness\\| of u_y: " +
-                     ", ".join(f"{k:.2f}, {x:.2f} (ν = {param(p, 'system.area_fraction'):g})"
-                               for k, x, p in zip(kys, sys_, pts)),
-                     verdict(True) if worst <= 1 else
-                     "agrees at the resolution of the paper's plots" if worst <= 3 else
-                     verdict(False)))
-    if roughness and roughness["points"]:
-        pts = sorted(roughness["points"], key=lambda p: param(p, "collisions.beta_w"))
-        s1 = [(param(p, "collisions.beta_w"), p.get("profiles/skew_ux")[p.bin_at(1)],
-               p.err("profiles/skew_ux")[p.bin_at(1)], smoothed_mode(p, p.bin_at(1))[0]) for p in pts]
-        fades = all(b[1] <= a[1] + 0.02 for a, b in zip(s1, s1[1:]))
-        last = s1[-1]
-        rows.append(("At ν = 0.015 the asymmetry in bin 1 fades as β_w rises, Gaussian at β_w = 0.9 "
-                     "(Fig. 4, lower inset)",
-                     "skewness (peak) of u_x in bin 1: " +
-                     ", ".join(f"{s:+.2f} ({m:+.2f} σ) at β_w = {b:g}" for b, s, _, m in s1),
-                     verdict(fades and abs(last[1]) <= GAUSS_SKEW)))
-    return rows, "\n\n".join(tables)
+def claim_balances(points):
+    everything = [p for pts in points.values() for p in pts]
+    if not everything:
+        return "no results", NOT_JUDGED
+    bad = [f"{p.sweep}/{p.key} seed {r['seed']}" for p in everything for r in p.replicas
+           if r["values"].get("balances_steady") is not True]
+    runs = sum(p.R for p in everything)
+    return (f"{runs} runs of {len(everything)} points; not steady: {', '.join(bad) if bad else 'none'}",
+            agrees(not bad))
 
 
-def balance_row(sweeps):
-    worst, n = 0.0, 0
-    for sweep in sweeps:
-        for p in sweep["points"]:
-            for key in ["momentum_balance", "energy_balance"]:
-                v, e = float(p.get(key)), float(p.err(key))
-                worst = max(worst, abs(v - 1) / e if e > 0 else float("inf"))
-                n += 1
-    return ("(Exact) steady state: walls take N m g of x-momentum per unit time; N m g <c_x> "
-            "equals the dissipation rate (docs/model.md#momentum-balance, #energy-balance)",
-            f"{n} balances over all points: the worst is {worst:.1f} standard errors from 1",
-            verdict(worst <= 4))
+EVALUATORS = {
+    "fig1a-gaussian": claim_fig1a_gaussian,
+    "fig1a-knudsen": claim_fig1a_knudsen,
+    "fig1-fields-flat-in-a-bin": claim_fields_flat,
+    "fig2a-bin1-gaussian": claim_bin1_gaussian,
+    "fig2a-bin5-skew": claim_bin5_skew,
+    "fig3a-plug": claim_plug,
+    "fig2-tail-exponents": claim_tail_exponents,
+    "fig2-tails-power-law": claim_tails_power_law,
+    "fig2-alpha-density": claim_alpha_density,
+    "fig2b-uy-mirror": claim_uy_mirror,
+    "fig3b-g-order": claim_g_order,
+    "fig3b-cxx-sign": claim_cxx_sign,
+    "fig3b-correlations-vanish-elastic": claim_cxx_elastic,
+    "fig4-rough-bin1-peak": claim_rough_bin1,
+    "fig4-rough-bin9": claim_rough_bin9,
+    "fig4-rough-uy-gaussian": claim_rough_uy,
+    "fig4-rough-tails": claim_rough_tails,
+    "fig4-inset-roughness": claim_roughness_inset,
+    "fig5-cx-peak": claim_cx_peak,
+    "balances": claim_balances,
+}
 
 
-def sensitivity_section(runs, base):
-    """Each sensitivity sweep against the baseline point of the figure sweeps."""
-    def metrics(p, dense):
-        out = {}
-        if dense:
-            c = [p.bin_at(9), p.bin_at(10)]
-            out["ν bins 9-10"] = (float(np.mean(p.get("profiles/nu")[c])),
-                                   float(np.mean(p.err("profiles/nu")[c])), 3)
-            b5 = p.bin_at(5)
-            out["skew u_x bin 5"] = (float(p.get("profiles/skew_ux")[b5]),
-                                     float(p.err("profiles/skew_ux")[b5]), 2)
-            b9 = p.bin_at(9)
-            out["exc. kurt. u_x bin 9"] = (float(p.get("gaussianity/excess_kurtosis_x")[b9]),
-                                           float(p.err("gaussianity/excess_kurtosis_x")[b9]), 2)
-            ax, axe = centre_alpha(p, "x")
-            ay, aye = centre_alpha(p, "y")
-            out["α_x centre"] = (ax, axe, 2)
-            out["α_y centre"] = (ay, aye, 2)
-            out["g order bin 9"] = (order_amplitude(p, b9), None, 3)
-        else:
-            b1 = p.bin_at(1)
-            out["skew u_x bin 1"] = (float(p.get("profiles/skew_ux")[b1]),
-                                     float(p.err("profiles/skew_ux")[b1]), 2)
-            out["peak u_x bin 1 [σ]"] = (smoothed_mode(p, b1)[0], None, 2)
-            out["Kn"] = (float(p.get("Kn")), None, 3)
-        out["U_x centre / √(gW)"] = (float(np.mean(p.get("profiles/Ux")[[p.bin_at(9), p.bin_at(10)]]))
-                                      / p.vscale, None, 3)
-        out["T centre / (gW)"] = (float(np.mean(p.get("profiles/T")[[p.bin_at(9), p.bin_at(10)]]))
-                                  / p.tscale, None, 4)
-        out["t_c fraction"] = (float(p.get("mean_tc_fraction")), None, -1)
-        return out
+# ---- tables -------------------------------------------------------------------------------
 
-    def fmt(m):
-        v, e, d = m
-        if d < 0:
-            return f"{v:.1e}"
-        return pm(v, e, d)
+def cell(text):
+    return str(text).replace("|", "\\|")
 
-    lines = []
-    cases = [("dense", "fig2-3-dissipation", [0.99, 0.8]), ("dilute", "fig4-rough", [0.99])]
-    for kind, base_name, ens in cases:
-        base_sweep = base.get(base_name)
-        for en in ens:
-            columns, names = [], []
-            if base_sweep:
-                for p in base_sweep["points"]:
-                    if kind == "dense" and param(p, "collisions.e_n") == en:
-                        columns.append(("paper's settings", p))
-                    if kind == "dilute" and param(p, "system.area_fraction") == 0.015:
-                        columns.append(("paper's settings", p))
-            for v in SENSITIVITY:
-                s = load_sweep(runs, f"sensitivity-{v}-{kind}")
-                if not s:
+
+def error_table(points):
+    """Replica scatter against the single-run errors, for the quantities a referee asks about."""
+    rows = ["| point | quantity | replicas | replica mean ± replica error | mean single-run error | "
+            "replica sd / single-run error |", "|---|---|---|---|---|---|"]
+    picks = [("profiles/Ux", 9, "U_x bin 9"), ("profiles/T", 9, "T bin 9"), ("profiles/nu", 9, "ν bin 9"),
+             ("gaussianity/excess_kurtosis_x", 9, "exc. kurt. u_x bin 9"),
+             ("tails/alpha_x_pos", 9, "α_x bin 9 (+)"), ("momentum_balance", None, "momentum balance")]
+    for sweep in FIGURE_SWEEPS:
+        for p in points.get(sweep, []):
+            for key, paper_bin, label in picks:
+                if key not in p.replicas[0]["values"]:
                     continue
-                for p in s["points"]:
-                    if kind == "dense" and param(p, "collisions.e_n") != en:
-                        continue
-                    label = SENSITIVITY_LABEL[v]
-                    if v == "tc":
-                        label = f"t_c = {param(p, 'collisions.tc'):g}"
-                    if v == "seed":
-                        label = f"seed {param(p, 'system.seed')}"
-                    columns.append((label, p))
-            if not columns:
-                continue
-            title = (f"ν = 0.56, β_w = 0.9, e_n = {en:g}" if kind == "dense"
-                     else "ν = 0.015, β_w = 0.1, e_n = 0.99")
-            lines.append(f"#### {title}\n")
-            lines.append("| | " + " | ".join(c[0] for c in columns) + " |")
-            lines.append("|---|" + "---|" * len(columns))
-            ms = [metrics(p, kind == "dense") for _, p in columns]
-            for key in ms[0]:
-                lines.append(f"| {key} | " + " | ".join(fmt(m[key]) for m in ms) + " |")
-            lines.append("| collisions per particle sampled | " + " | ".join(
-                f"{c[1].summary.get('collisions_per_particle', float('nan')):.2g}" for c in columns) + " |")
-            lines.append("")
-    return "\n".join(lines)
+                s = p.stat(key, p.bin_at(paper_bin) if paper_bin else None)
+                ratio = s.sd / s.single if s.single > 0 and math.isfinite(s.sd) else float("nan")
+                rows.append(f"| {sweep}/{p.key} | {label} | {p.R} | {pm(s.mean, s.se, 3)} | "
+                            f"{pm(s.single, None, 3)} | {pm(ratio, None, 2)} |")
+    return "\n".join(rows) if len(rows) > 2 else "_No results yet._"
 
 
-def wall_times(runs, names):
-    lines = ["| sweep | points finished | wall time of its points (one core each) | collisions/s (mean) |",
-             "|---|---|---|---|"]
+def wall_table(points):
+    rows = ["| sweep | points | runs | core-minutes | collisions per particle per run (mean) |",
+            "|---|---|---|---|---|"]
     total = 0.0
-    for name in names:
-        s = load_sweep(runs, name)
-        if not s:
+    for sweep in FIGURE_SWEEPS:
+        pts = points.get(sweep, [])
+        if not pts:
             continue
-        secs = sum(p.entry.get("wall_seconds", 0) for p in s["points"])
-        rates = [p.entry.get("collisions_per_second", 0) for p in s["points"]]
+        secs = sum(r["values"].get("wall_seconds") or 0 for p in pts for r in p.replicas)
+        cpp = [r["values"].get("collisions_per_particle") or 0 for p in pts for r in p.replicas]
         total += secs
-        lines.append(f"| {name} | {len(s['points'])} of {len(s['index']['points'])} | "
-                     f"{secs / 60:.1f} min | {np.mean(rates) if rates else 0:.3g} |")
-    lines.append(f"| all | | {total / 60:.1f} min (core-minutes; `-j 2` halves the wall time) | |")
-    return "\n".join(lines), total
+        rows.append(f"| {sweep} | {len(pts)} | {len(cpp)} | {secs / 60:.1f} | {sum(cpp) / len(cpp):.3g} |")
+    rows.append(f"| all | | | {total / 60:.1f} | |")
+    return "\n".join(rows)
 
 
-def figures_section(figures_dir, doc_dir):
-    """The PNGs gpf figures drew, two to a row, grouped by sweep."""
-    if not figures_dir or not os.path.isdir(figures_dir):
-        return "_No figures found: run `gpf figures` on the sweep folders (scripts/reproduce.sh does)._"
+def history_section(claims):
+    lines = []
+    for c in claims["claims"]:
+        notes = []
+        if c.get("seen_before"):
+            notes.append(f"- written {c['written']} after earlier numbers were seen: {c['seen_before']}")
+        for h in c.get("history", []):
+            notes.append(f"- changed {h['date']}: was \"{h['criterion']}\"; {h['reason']}")
+        if notes:
+            lines.append(f"**{c['id']}**\n" + "\n".join(notes) + "\n")
+    return "\n".join(lines) if lines else "_No criterion has changed since it was written._"
+
+
+def figures_commit(folder):
+    try:
+        with open(os.path.join(folder, "figures.json")) as f:
+            return json.load(f).get("commit")
+    except (OSError, json.JSONDecodeError):
+        return None
+
+
+def figures_section(figures_dir, doc_dir, commit):
+    """The figures gpf figures drew from the runs, two to a row, grouped by sweep; a sweep whose
+    figures came from runs of another build than the results says so."""
     out = []
-    for sweep in sorted(os.listdir(figures_dir)):
+    for sweep in sorted(os.listdir(figures_dir)) if os.path.isdir(figures_dir) else []:
         folder = os.path.join(figures_dir, sweep)
-        if not os.path.isdir(folder):
-            continue
-        pngs = sorted(f for f in os.listdir(folder) if f.endswith(".png"))
-        if not pngs:
-            continue
-        out.append(f"### {sweep}\n")
-        out.append("<p>" + "\n".join(
-            f'<img src="{os.path.relpath(os.path.join(folder, f), doc_dir)}" width="49%" '
-            f'alt="{sweep}: {f[:-4]}">' for f in pngs) + "</p>\n")
-    return "\n".join(out) if out else "_No figures found._"
+        pngs = sorted(f for f in os.listdir(folder) if f.endswith(".png")) if os.path.isdir(folder) else []
+        if pngs:
+            drawn = figures_commit(folder)
+            note = ("" if drawn and drawn == commit else
+                    (f"_Drawn from runs of gpf {drawn}" if drawn else "_Drawn from runs of an earlier gpf build") + (", not from the runs "
+                    "behind the results above; scripts/reproduce.sh redraws them._\n\n"))
+            out.append(f"### {sweep}\n\n{note}<p>" + "\n".join(
+                f'<img src="{os.path.relpath(os.path.join(folder, f), doc_dir)}" width="49%" '
+                f'alt="{sweep}: {f[:-4]}">' for f in pngs) + "</p>\n")
+    return "\n".join(out) if out else "_No figures yet: scripts/reproduce.sh draws them with gpf figures._"
+
+
+def report(results_dir, claims_path, out_path, figures_dir):
+    with open(claims_path) as f:
+        claims = json.load(f)
+    points, files = load_results(results_dir)
+    commits = sorted({c for _, c, _, _ in files})
+    if len(commits) > 1:
+        by = {c: [os.path.relpath(p, results_dir) for p, cc, _, _ in files if cc == c] for c in commits}
+        fail("results files from different gpf builds: " +
+             "; ".join(f"{c}: {', '.join(v)}" for c, v in by.items()))
+    for path, commit, _, _ in files:
+        if commit in ("unknown",) or commit.endswith("-dirty"):
+            fail(f"{path}: made by gpf {commit}, which no commit describes")
+    ids = [c["id"] for c in claims["claims"]]
+    missing = [i for i in ids if i not in EVALUATORS]
+    if missing:
+        fail(f"{claims_path}: claims without an evaluator in this script: {', '.join(missing)}")
+
+    rows, tally = [], {}
+    for c in claims["claims"]:
+        measured, verdict = EVALUATORS[c["id"]](points)
+        tally[verdict] = tally.get(verdict, 0) + 1
+        rows.append(f"| {cell(c['id'])} | {cell(c['paper'])} | {cell(c['criterion'])} | "
+                    f"{cell(measured)} | {cell(verdict)} |")
+    doc_dir = os.path.dirname(os.path.abspath(out_path))
+    file_rows = "\n".join(f"| {os.path.relpath(p, doc_dir)} | {c} | {r} | `{h[:16]}` |"
+                          for p, c, r, h in files)
+    made_by = (f"gpf at commit `{commits[0]}`" if commits else "no results yet")
+    summary = ", ".join(f"{n} {v}" for v, n in sorted(tally.items()))
+    return f"""# Reproducing Vijayakumar & Alam (2007) with gpf
+
+Generated by `scripts/reproduction-report.py` from the results files in
+[reproduction/results/](reproduction/results/) (made by {made_by}) and the claims file
+[reproduction/claims.json](reproduction/claims.json), which states each claim's criterion; `ctest
+-R reproduction_report` checks that this page is what they give. `scripts/reproduce.sh` runs the
+sweeps (`scenes/fig*.toml` and the scenes named below, each point as {MIN_REPLICAS} or more
+independent seeds) and makes the results files.
+
+How to read it. A verdict is its claim's criterion and nothing else, evaluated on replica means;
+"not judged" means the points the criterion needs have no results yet, or too few replicas.
+Values are given as replica mean ± replica error (the standard deviation over the point's seeds
+over √R) and, in brackets, the mean single-run error from blocking (docs/model.md#errors). Bins
+are the paper's: 1 and 18 next to the walls, 9 and 10 at the centre; u_x = c_x − U_x(t) about the
+bin's instantaneous mean, u_y = c_y, σ_i = √⟨u_i²⟩. α is the exponent of the positive tail of
+P(u/σ) (the paper's reading) by least squares on log-log axes from 2.5σ, beside the
+maximum-likelihood exponent above the u_min the Kolmogorov-Smirnov distance chooses.
+
+Verdicts: {summary or 'none'}.
+
+## Claims
+
+| claim | the paper says | criterion | gpf measures | verdict |
+|---|---|---|---|---|
+""" + "\n".join(rows) + f"""
+
+## Criteria written after numbers were seen, and changed criteria
+
+{history_section(claims)}
+
+## Replica errors against single-run errors
+
+{error_table(points)}
+
+## Wall time
+
+{wall_table(points)}
+
+## Figures
+
+{figures_section(figures_dir, doc_dir, commits[0] if commits else None)}
+
+## Results files
+
+| file | gpf commit | replicas | sha256 |
+|---|---|---|---|
+{file_rows}
+"""
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--runs", default="renders", help="folder holding the sweep folders")
-    ap.add_argument("--figures", default="docs/reproduction", help="folder of the figure PNGs")
+    ap.add_argument("--results", default="docs/reproduction/results")
+    ap.add_argument("--claims", default="docs/reproduction/claims.json")
     ap.add_argument("--out", default="docs/reproduction.md")
-    ap.add_argument("--commit", default="", help="gpf commit the report is generated with")
-    ap.add_argument("--notes", default="docs/reproduction-notes.md",
-                    help="hand-written discussion included as it is (optional)")
+    ap.add_argument("--figures", default="docs/reproduction/figures",
+                    help="folder of the figures, one sub-folder per sweep")
     ap.add_argument("--check", action="store_true", help="compare with --out instead of writing")
     args = ap.parse_args()
-
-    base = {name: load_sweep(args.runs, name) for name in FIGURE_SWEEPS}
-    if not any(base.values()):
-        sys.exit(f"reproduction-report: no sweep folders with index.json under {args.runs}/ "
-                 f"(expected {', '.join(FIGURE_SWEEPS)}); run scripts/reproduce.sh first")
-    rows = []
-    r1, t1 = fig1_rows(base["fig1-smooth"])
-    r23, t23 = fig23_rows(base["fig2-3-dissipation"])
-    r4, t4 = fig4_rows(base["fig4-rough"], base["fig4-roughness"])
-    rows += r1 + r23 + r4
-    rows.append(balance_row([s for s in base.values() if s]))
-    names = FIGURE_SWEEPS + [f"sensitivity-{v}-{k}" for v in SENSITIVITY for k in ["dense", "dilute"]]
-    times, total = wall_times(args.runs, names)
-
-    doc_dir = os.path.dirname(os.path.abspath(args.out))
-    notes = ""
-    if args.notes and os.path.exists(args.notes):
-        with open(args.notes) as f:
-            notes = f.read().rstrip() + "\n"
-    text = f"""# Reproducing Vijayakumar & Alam (2007) with gpf
-
-Generated by `scripts/reproduction-report.py` from the sweeps that `scripts/reproduce.sh` runs
-(`scenes/fig*.toml` at the paper's parameters: N = 900, W = 31 d, 18 bins, 3e5 collisions per
-particle of sampling after an automatic warm-up; the sensitivity sweeps `scenes/sensitivity-*.toml`
-sample 1e5). {('Generated with gpf at commit ' + args.commit + '; points finished earlier are not rerun (gpf sweep skips them).') if args.commit else ''}
-Every number below is read from the runs' `run.h5` files; ± is one standard error from block
-averages (docs/file-format.md). Bins are numbered as in the paper: 1 and 18 next to the walls,
-9 and 10 at the centre. u_x = c_x − U_x(t) about the bin's instantaneous mean, u_y = c_y, and
-σ_i = √⟨u_i²⟩, as in the paper.
-
-Criteria: "Gaussian" means \\|excess kurtosis\\| <= {GAUSS_KURT} and \\|skewness\\| <= {GAUSS_SKEW}
-(a log plot of P/P(0) to 3σ cannot tell such a distribution from a Gaussian); a peak "at
-negative u_x" means the maximum of the five-bin smoothed histogram of u_x/σ lies more than half
-a histogram bin (0.1 σ) below zero. α is the exponent of a power law fitted to the positive
-tail of P(u/σ) on log-log axes (fit range and χ² in run.h5); a Gaussian gives the value in the
-column "α Gaussian" over the same range, so only an α well below it means over-populated tails.
-
-## Claims
-
-| the paper says | gpf measures | verdict |
-|---|---|---|
-""" + "\n".join(f"| {a} | {b} | {c} |" for a, b, c in rows) + f"""
-
-{notes}
-## Figure 1: smooth walls, quasi-elastic, dilute to dense
-
-{t1 or '_fig1-smooth has no finished points._'}
-
-## Figures 2 and 3: ν = 0.56, smooth walls, e_n from 0.99 to 0.8
-
-{t23 or '_fig2-3-dissipation has no finished points._'}
-
-"g order" is the standard deviation of g(x) over 3 <= x/d <= 8 (0 for a liquid, whose g is
-flat there); "C_xx < 0 beyond" the separation beyond which C_xx in bin 9, averaged over 1 d,
-stays negative. The centring on the bin's instantaneous mean alone makes C_xx = −1/(n−1) at
-every separation (n disks in the bin: about −0.01 to −0.02 here).
-
-## Figure 4: rough walls
-
-{t4 or '_fig4-rough and fig4-roughness have no finished points._'}
-
-## Sensitivity (as the paper checked: t_c tenfold either way, e_w, 31 bins, 4N)
-
-{sensitivity_section(args.runs, base) or '_No sensitivity sweeps have finished._'}
-
-## Wall time on this machine
-
-{times}
-
-## Figures
-
-{figures_section(args.figures, doc_dir)}
-"""
+    text = report(args.results, args.claims, args.out, args.figures)
     if args.check:
         try:
             with open(args.out) as f:
@@ -594,13 +751,15 @@ every separation (n disks in the bin: about −0.01 to −0.02 here).
         except OSError:
             same = False
         if not same:
-            sys.exit(f"reproduction-report: {args.out} is not what the runs under {args.runs}/ give; "
-                     f"rerun scripts/reproduce.sh")
+            fail(f"{args.out} is not what {args.results}/ and {args.claims} give: regenerate it with "
+                 f"scripts/reproduction-report.py (and the results with scripts/reproduce.sh)")
+        print(f"reproduction-report: {args.out} follows from {args.results}/ and {args.claims}")
         return
     tmp = args.out + ".partial"
     with open(tmp, "w") as f:
         f.write(text)
     os.replace(tmp, args.out)
+    print(f"wrote {args.out}")
 
 
 if __name__ == "__main__":
