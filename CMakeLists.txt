@@ -290,6 +290,12 @@ if(BUILD_TESTING)
   add_test(NAME doc_blocks COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/docs/run_doc_blocks.py
     --source ${CMAKE_SOURCE_DIR} --gpf $<TARGET_FILE:gpf>)
   set_tests_properties(doc_blocks PROPERTIES TIMEOUT 1500)
+  # docs/reproduction.md follows from the committed results and claims; the chain from gpf sweep
+  # through the results files to --check, which fails on an edited or mixed results file.
+  add_test(NAME reproduction_report
+    COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/reproduction/test_report.py)
+  set_tests_properties(reproduction_report PROPERTIES ENVIRONMENT "GPF_BINARY=$<TARGET_FILE:gpf>"
+    TIMEOUT 300)
   # summary.json has exactly the keys docs/file-format.md documents, each with its unit.
   add_test(NAME summary_schema
     COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/run/check_summary_schema.py

@@ -1,19 +1,22 @@
 # Writes the build's identity, gpf's version and the git commit of the sources it is built from,
 # into OUT. Run at every build (target gpf_build_info); OUT is replaced only when the identity
-# changed, so that a rebuild at the same commit recompiles nothing. The commit gets "-dirty" when
-# the binary's inputs (src, shaders, CMakeLists.txt, cmake) differ from it, and is "unknown"
+# changed, so that a rebuild at the same commit recompiles nothing. The commit is the last one
+# that changed the binary's inputs (src, shaders, CMakeLists.txt, cmake): commits of docs or
+# scripts alone leave it, so results made before them still name the binary that would be built
+# now. It gets "-dirty" when those inputs differ from it in the work tree, and is "unknown"
 # outside a git checkout (a source tarball).
+set(inputs src shaders CMakeLists.txt cmake)
 execute_process(
-  COMMAND git -C "${SOURCE_DIR}" rev-parse --short=12 HEAD
+  COMMAND git -C "${SOURCE_DIR}" log -1 --format=%H -- ${inputs}
   OUTPUT_VARIABLE commit
   RESULT_VARIABLE status
   OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT status EQUAL 0 OR commit STREQUAL "")
   set(commit "unknown")
 else()
+  string(SUBSTRING "${commit}" 0 12 commit)
   execute_process(
-    COMMAND git -C "${SOURCE_DIR}" status --porcelain --untracked-files=no -- src shaders
-            CMakeLists.txt cmake
+    COMMAND git -C "${SOURCE_DIR}" status --porcelain --untracked-files=no -- ${inputs}
     OUTPUT_VARIABLE changes
     ERROR_QUIET)
   if(NOT changes STREQUAL "")

@@ -92,7 +92,11 @@ class Point:
         return len(self.replicas)
 
     def param(self, key):
-        return self.parameters.get(key)
+        """A swept parameter, or else the scene's value of section.key."""
+        if key in self.parameters:
+            return self.parameters[key]
+        section, _, name = key.partition(".")
+        return self.data.get("scene", {}).get(section, {}).get(name)
 
     def bin_at(self, paper_bin):
         """0-based bin of this point containing the centre of the paper's 18-bin bin."""
@@ -656,7 +660,7 @@ def figures_section(figures_dir, doc_dir, commit):
     return "\n".join(out) if out else "_No figures yet: scripts/reproduce.sh draws them with gpf figures._"
 
 
-def report(results_dir, claims_path, out_path, figures_dir):
+def report(results_dir, claims_path, out_path, figures_dir, allow_dirty=False):
     with open(claims_path) as f:
         claims = json.load(f)
     points, files = load_results(results_dir)
@@ -666,7 +670,7 @@ def report(results_dir, claims_path, out_path, figures_dir):
         fail("results files from different gpf builds: " +
              "; ".join(f"{c}: {', '.join(v)}" for c, v in by.items()))
     for path, commit, _, _ in files:
-        if commit in ("unknown",) or commit.endswith("-dirty"):
+        if not allow_dirty and (commit == "unknown" or commit.endswith("-dirty")):
             fail(f"{path}: made by gpf {commit}, which no commit describes")
     ids = [c["id"] for c in claims["claims"]]
     missing = [i for i in ids if i not in EVALUATORS]
@@ -742,8 +746,10 @@ def main():
     ap.add_argument("--figures", default="docs/reproduction/figures",
                     help="folder of the figures, one sub-folder per sweep")
     ap.add_argument("--check", action="store_true", help="compare with --out instead of writing")
+    ap.add_argument("--allow-dirty", action="store_true",
+                    help="accept results of a build no commit describes (for trials and tests only)")
     args = ap.parse_args()
-    text = report(args.results, args.claims, args.out, args.figures)
+    text = report(args.results, args.claims, args.out, args.figures, args.allow_dirty)
     if args.check:
         try:
             with open(args.out) as f:

@@ -237,7 +237,7 @@ def point_key(folder):
     return "/".join(parts) or "."
 
 
-def extract_sweep(runs, name, out):
+def extract_sweep(runs, name, out, allow_dirty=False):
     folder = os.path.join(runs, name)
     index_path = os.path.join(folder, "index.json")
     if not os.path.exists(index_path):
@@ -259,11 +259,19 @@ def extract_sweep(runs, name, out):
         commits = sorted({r.commit for r in runs_of_point})
         if len(commits) != 1:
             fail(f"{folder}/{key}: replicas made by different gpf builds ({', '.join(commits)})")
-        if commits[0] == "unknown" or commits[0].endswith("-dirty"):
+        if not allow_dirty and (commits[0] == "unknown" or commits[0].endswith("-dirty")):
             fail(f"{folder}/{key}: made by gpf {commits[0]}, which no commit describes; rebuild "
                  "from a clean checkout and rerun")
-        scene = json.loads(json.dumps(runs_of_point[0].summary["scene"]))
-        scene.get("system", {}).pop("seed", None)
+        def without_seed(run):
+            scene = json.loads(json.dumps(run.summary["scene"]))
+            scene.get("system", {}).pop("seed", None)
+            scene["overrides"] = [o for o in scene.get("overrides", []) if not o.startswith("system.seed=")]
+            return scene
+        scene = without_seed(runs_of_point[0])
+        for r in runs_of_point[1:]:
+            if without_seed(r) != scene:
+                fail(f"{r.folder}: its scene differs from {runs_of_point[0].folder} in more than "
+                     "the seed, so the two are not replicas of one point")
         replicas = []
         for r in sorted(runs_of_point, key=lambda r: r.seed):
             values, errors, lower = replica_values(r)
@@ -271,7 +279,7 @@ def extract_sweep(runs, name, out):
                              "values": values, "errors": errors, "errors_lower_bound": lower})
         result = {"schema": SCHEMA, "sweep": name, "point": key, "parameters": point["parameters"],
                   "commit": commits[0], "scene": scene, "replicas": replicas}
-        path = os.path.join(out, name, key.replace("/", "_") + ".json")
+        path = os.path.join(out, name, ("point" if key == "." else key.replace("/", "_")) + ".json")
         tmp = path + ".partial"
         with open(tmp, "w") as f:
             json.dump(result, f, indent=None, separators=(",", ":"), sort_keys=True)
@@ -285,10 +293,12 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--runs", default="renders", help="folder holding the sweep folders")
     ap.add_argument("--out", default="docs/reproduction/results")
+    ap.add_argument("--allow-dirty", action="store_true",
+                    help="accept runs of a build no commit describes (for trials and tests only)")
     ap.add_argument("sweeps", nargs="+", help="sweep folder names under --runs")
     args = ap.parse_args()
     for name in args.sweeps:
-        for path in extract_sweep(args.runs, name, args.out):
+        for path in extract_sweep(args.runs, name, args.out, args.allow_dirty):
             print(f"wrote {path}")
 
 

@@ -427,7 +427,8 @@ TEST_F(RunCommand, BenchScalingVerdictFollowsItsRows) {
 }
 
 // A result names the binary that made it: summary.json, run.h5 and --version agree on the commit,
-// and it is the source tree's own (HEAD, with -dirty when src/ has uncommitted changes).
+// and it is the source tree's own: the last commit that changed the binary's inputs, with -dirty
+// when they have uncommitted changes.
 TEST_F(RunCommand, OutputsNameTheCommitOfTheBinary) {
   const fs::path out = dir_ / "out";
   const Outcome o = gpf("run '" + write_scene("tiny.toml", kTinyScene).string() +
@@ -438,7 +439,10 @@ TEST_F(RunCommand, OutputsNameTheCommitOfTheBinary) {
   ASSERT_TRUE(parameters.has_value());
   EXPECT_EQ(parameters->commit, commit);
   EXPECT_NE(gpf("--version").out.find("(commit " + commit + ")"), std::string::npos);
-  FILE* git = ::popen("git -C '" GPF_SOURCE_DIR "' rev-parse --short=12 HEAD 2>/dev/null", "r");
+  FILE* git =
+      ::popen("git -C '" GPF_SOURCE_DIR
+              "' log -1 --format=%H -- src shaders CMakeLists.txt cmake 2>/dev/null | cut -c1-12",
+              "r");
   char head[64] = {};
   const bool got = git && std::fgets(head, sizeof head, git);
   const bool in_git = git && ::pclose(git) == 0 && got;
