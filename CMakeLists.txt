@@ -19,6 +19,17 @@ pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 
+# --- build identity: version and git commit, regenerated at every build (cmake/build_info.cmake)
+set(GPF_BUILD_INFO ${CMAKE_BINARY_DIR}/generated/build_info.cpp)
+add_custom_target(gpf_build_info_file
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${GPF_BUILD_INFO}
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${GPF_BUILD_INFO}
+  COMMENT "Build identity (git commit)")
+add_library(gpf_build_info STATIC ${GPF_BUILD_INFO})
+add_dependencies(gpf_build_info gpf_build_info_file)
+target_include_directories(gpf_build_info PUBLIC src)
+
 # --- engine: event-driven core, no dependency on I/O or rendering -------------------------
 add_library(gpf_engine STATIC
   src/engine/cell_grid.cpp
@@ -163,8 +174,7 @@ add_library(gpf_run STATIC
   src/run/progress.cpp
   src/run/stop_signal.cpp)
 target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render
-  nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
-target_compile_definitions(gpf_run PRIVATE GPF_VERSION="${PROJECT_VERSION}")
+  gpf_build_info nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 
 # --- command line -------------------------------------------------------------------------
 add_executable(gpf
@@ -180,7 +190,6 @@ add_executable(gpf
   src/cli/export_command.cpp)
 target_link_libraries(gpf PRIVATE gpf_run fmt::fmt
   nlohmann_json::nlohmann_json)
-target_compile_definitions(gpf PRIVATE GPF_VERSION="${PROJECT_VERSION}")
 
 # --- install: cmake --install build --prefix DIR (no root needed with a prefix of one's own) --
 # DIR/bin/gpf, its shaders in DIR/share/gpf/shaders (read from there, see shader.hpp), the
@@ -281,6 +290,12 @@ if(BUILD_TESTING)
   add_test(NAME doc_blocks COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/docs/run_doc_blocks.py
     --source ${CMAKE_SOURCE_DIR} --gpf $<TARGET_FILE:gpf>)
   set_tests_properties(doc_blocks PROPERTIES TIMEOUT 1500)
+  # docs/reproduction.md follows from the committed results and claims; the chain from gpf sweep
+  # through the results files to --check, which fails on an edited or mixed results file.
+  add_test(NAME reproduction_report
+    COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/reproduction/test_report.py)
+  set_tests_properties(reproduction_report PROPERTIES ENVIRONMENT "GPF_BINARY=$<TARGET_FILE:gpf>"
+    TIMEOUT 300)
   # summary.json has exactly the keys docs/file-format.md documents, each with its unit.
   add_test(NAME summary_schema
     COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/run/check_summary_schema.py
