@@ -30,12 +30,12 @@ def main(path):
     print("| dataset under /observables | shape | unit | what |")
     print("|---|---|---|---|")
     for name, shape, unit, what in rows:
-        if name.endswith(("_err", "_err_lower_bound")):
+        if name.endswith(("_err", "_err_lower_bound", "_err_inefficiency")):
             continue
         err = " (error: `%s_err`)" % name if name + "_err" in names else ""
         if name + "_err_lower_bound" in names:
-            err = " (error: `%s_err`, 1 in `%s_err_lower_bound` where it is a lower bound)" % (
-                name, name)
+            err = (" (error: `%s_err`, 1 in `%s_err_lower_bound` where it is a lower bound, "
+                   "statistical inefficiency `%s_err_inefficiency`)" % (name, name, name))
         shape_text = "x".join(str(s) for s in shape) if shape else "scalar"
         print(f"| `{name}` | {shape_text} | {unit} | {what.replace('|', '/')}{err} |")
     print()

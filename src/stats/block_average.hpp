@@ -19,6 +19,11 @@
 // over the levels is not taken for noise). There the error is e_l. With no plateau
 // (still growing at the longest blocks, or fewer than three levels) the error is e_L and marked
 // as a lower bound. The unit-in-progress block (incomplete) counts in totals but not in errors.
+//
+// Statistical inefficiency: s = p_0 (e / e_0)^2, p_0 the stored blocks' length in samples and e_0
+// their error, e the error read: how many consecutive samples count as one independent one
+// (e^2 = s sigma^2 / N). Exact when the samples are correlated over more than p_0; when they are
+// not, the stored blocks are already independent and s comes out near p_0, an upper bound.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -40,6 +45,7 @@ struct BlockError {
   double error = std::numeric_limits<double>::quiet_NaN();
   bool lower_bound = true;          // no plateau: the true error is likely larger
   std::uint64_t block_samples = 0;  // samples per block where the error was read
+  double inefficiency = std::numeric_limits<double>::quiet_NaN();  // s, see the top of this file
 };
 
 class BlockSeries {
@@ -118,12 +124,17 @@ class BlockSeries {
     const std::size_t last = e.size() - 1;
     // A plateau needs two longer levels that agree with it: one alone is too noisy (it has the
     // fewest blocks) to tell a rise of a third from scatter.
+    const auto read = [&](std::size_t l, bool bound) {
+      const double s = e[0] > 0 ? double(length[0]) * (e[l] / e[0]) * (e[l] / e[0])
+                                : std::numeric_limits<double>::quiet_NaN();
+      return BlockError{e[l], bound, length[l], s};
+    };
     for (std::size_t l = 0; l + 2 <= last; ++l) {
       bool flat = true;
       for (std::size_t m = l + 1; m <= last && flat; ++m) flat = e[m] - e[l] <= d[m];
-      if (flat) return BlockError{e[l], false, length[l]};
+      if (flat) return read(l, false);
     }
-    return BlockError{e[last], true, length[last]};
+    return read(last, true);
   }
 
   // The complete blocks, then 2, 4, ... of them merged while at least B remain (level 0 always).

@@ -51,6 +51,9 @@ inline int slot(double x, double lo, double h, int nb) {
 
 constexpr const char* kLowerBoundText =
     "1 where the blocking analysis found no plateau: the error beside it is a lower bound";
+constexpr const char* kInefficiencyText =
+    "statistical inefficiency of the error beside it: consecutive samples per independent one, "
+    "p0 (err / err0)^2 from the blocking analysis (docs/model.md#errors)";
 
 Observable make(std::string path, std::vector<std::size_t> shape, std::vector<double> values,
                 std::string unit, std::string description) {
@@ -412,19 +415,22 @@ std::vector<Observable> ChannelStatistics::results() const {
   std::vector<Observable> out;
   const auto profile = [&](const std::string& name, double BinEstimate::*field,
                            const std::string& unit, const std::string& what) {
-    std::vector<double> v(nbins), err(nbins), bound(nbins);
+    std::vector<double> v(nbins), err(nbins), bound(nbins), ineff(nbins);
     for (int b = 0; b < bins; ++b) {
       v[b] = bin_estimate(series_.totals(), b).*field;
       const BlockError e =
           series_.blocking([&](const double* s) { return bin_estimate(s, b).*field; });
       err[b] = e.error;
       bound[b] = e.lower_bound;
+      ineff[b] = e.inefficiency;
     }
     out.push_back(make("profiles/" + name, {nbins}, std::move(v), unit, what));
     out.push_back(make("profiles/" + name + "_err", {nbins}, std::move(err), unit,
                        "standard error of profiles/" + name + " from a blocking analysis"));
     out.push_back(make("profiles/" + name + "_err_lower_bound", {nbins}, std::move(bound), "1",
                        kLowerBoundText));
+    out.push_back(make("profiles/" + name + "_err_inefficiency", {nbins}, std::move(ineff), "1",
+                       kInefficiencyText));
   };
 
   {
@@ -545,7 +551,7 @@ std::vector<Observable> ChannelStatistics::results() const {
     for (const auto* comp : {"x", "y"}) {
       const auto& hist = comp[0] == 'x' ? hist_ux_ : hist_uy_;
       std::vector<double> l1(nbins), noise(nbins), kl(nbins), ek(nbins), ek_err(nbins),
-          ek_bound(nbins);
+          ek_bound(nbins), ek_ineff(nbins);
       for (int b = 0; b < bins; ++b) {
         const double* hh = hist.data() + std::size_t(b) * (hb + 2);
         const GaussianDistance d =
@@ -559,6 +565,7 @@ std::vector<Observable> ChannelStatistics::results() const {
             series_.blocking([&](const double* s) { return bin_estimate(s, b).*f; });
         ek_err[b] = e.error;
         ek_bound[b] = e.lower_bound;
+        ek_ineff[b] = e.inefficiency;
       }
       const std::string c = comp;
       out.push_back(make("gaussianity/l1_" + c, {nbins}, std::move(l1), "1",
@@ -576,6 +583,8 @@ std::vector<Observable> ChannelStatistics::results() const {
                "standard error of gaussianity/excess_kurtosis_" + c + " from a blocking analysis"));
       out.push_back(make("gaussianity/excess_kurtosis_" + c + "_err_lower_bound", {nbins},
                          std::move(ek_bound), "1", kLowerBoundText));
+      out.push_back(make("gaussianity/excess_kurtosis_" + c + "_err_inefficiency", {nbins},
+                         std::move(ek_ineff), "1", kInefficiencyText));
     }
   }
 
@@ -642,6 +651,7 @@ std::vector<Observable> ChannelStatistics::results() const {
     out.push_back(scalar(path + "_err", e.error, unit,
                          "standard error of " + path + " from a blocking analysis"));
     out.push_back(scalar(path + "_err_lower_bound", e.lower_bound, "1", kLowerBoundText));
+    out.push_back(scalar(path + "_err_inefficiency", e.inefficiency, "1", kInefficiencyText));
   };
   const auto gl = [this](const double* s, int ch) { return s[global(ch)]; };
   const auto per_time = [&](const double* s, int ch) {

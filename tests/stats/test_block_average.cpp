@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <random>
 #include <sstream>
 
@@ -101,6 +102,39 @@ TEST(Blocking, UncorrelatedSamplesHaveTheirPlateauAtTheFinestBlocks) {
   }
   EXPECT_LE(marked, 6);  // as above
   EXPECT_GE(at_finest, 10);
+}
+
+// The inefficiency p0 (e / e0)^2 is exact when the stored blocks (p0 samples) are shorter than
+// the correlations; when they are longer, the stored blocks are independent and it can only say
+// "at most about p0".
+TEST(Blocking, InefficiencyIsTheKnownOneWhenTheStoredBlocksAreShorterThanTheCorrelations) {
+  // phi = 0.95: s = 39, correlation time ~20 samples; 1500 samples give stored blocks of 4
+  // samples, merged up to 64 (3 correlation times). The plateau is read where the blocks are 1-3
+  // correlation times long, where the error is still ~15 % short of its limit (as in the error
+  // tests above), ~25 % squared: the mean over 20 seeds measured 0.75 s. The bound 0.6 s would
+  // fail for an estimate that ignored the correlations beyond the stored blocks (4 / 39 = 0.1 s),
+  // and 1.2 s for one that counted them twice.
+  double sum = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    Ar1 process(0.95, seed);
+    BlockSeries series = fill(process, 1500);
+    ASSERT_LE(series.samples_per_block(), 4u);
+    sum += mean_error(series).inefficiency;
+  }
+  const double s = (1 + 0.95) / (1 - 0.95);
+  std::printf("mean inefficiency / s = %.3f\n", sum / 20 / s);
+  EXPECT_GT(sum / 20 / s, 0.6);
+  EXPECT_LT(sum / 20 / s, 1.2);
+  // Independent samples in blocks of one: s = 1 within the plateau's scatter.
+  double sum1 = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    Ar1 process(0.0, seed);
+    BlockSeries series = fill(process, 300);
+    ASSERT_EQ(series.samples_per_block(), 1u);
+    sum1 += mean_error(series).inefficiency;
+  }
+  std::printf("mean inefficiency of independent samples = %.3f\n", sum1 / 20);
+  EXPECT_NEAR(sum1 / 20, 1.0, 0.3);
 }
 
 TEST(Blocking, CheckpointRoundTripGivesTheSameErrors) {
