@@ -44,7 +44,7 @@ class Stat:
 
     def __init__(self, samples, singles=None):
         xs = [x for x in samples if x is not None and math.isfinite(x)]
-        self.n = len(xs)
+        self.n, self.of = len(xs), len(samples)
         self.mean = sum(xs) / self.n if xs else float("nan")
         if self.n >= 2:
             var = sum((x - self.mean) ** 2 for x in xs) / (self.n - 1)
@@ -56,7 +56,10 @@ class Stat:
         self.single = sum(ss) / len(ss) if ss else float("nan")
 
     def text(self, digits=2):
-        return pm(self.mean, self.se, digits, self.single)
+        """mean ± replica error [single-run error], and how many replicas have a value when
+        not all do (a refused fit, an empty bin)."""
+        missing = f" ({self.n} of {self.of})" if self.n < self.of else ""
+        return pm(self.mean, self.se, digits, self.single) + missing
 
 
 def pm(value, error, digits=2, single=None):
@@ -586,6 +589,90 @@ def cell(text):
     return str(text).replace("|", "\\|")
 
 
+def centre_value(key):
+    return lambda v, p: centre(v, p, key)
+
+
+def at_bin(key, paper_bin):
+    return lambda v, p: v[key][p.bin_at(paper_bin)]
+
+
+def largest(key):
+    return lambda v, p: max(v[key], key=lambda x: abs(x) if x is not None else -1)
+
+
+def cxx_crossing(v, p):
+    b = p.bin_at(9)
+    return crossing(v["derived/cxx_window_centres"], v["derived/cxx_weighted_1d"][b])
+
+
+# Per sweep: the parameter that labels its points, and the columns of its table (label, value
+# of one replica, digits).
+SWEEP_TABLES = {
+    "fig1-smooth": ("system.area_fraction", "ν", [
+        ("largest exc. kurt. u_x", largest("gaussianity/excess_kurtosis_x"), 2),
+        ("largest exc. kurt. u_y", largest("gaussianity/excess_kurtosis_y"), 2),
+        ("largest skew u_x", largest("profiles/skew_ux"), 2),
+        ("largest skew u_y", largest("profiles/skew_uy"), 2),
+        ("Kn bins 9-10", centre_value("profiles/Kn"), 3),
+        ("Kn formula", centre_value("profiles/Kn_enskog"), 3),
+        ("momentum balance", lambda v, p: v["momentum_balance"], 3),
+        ("energy balance", lambda v, p: v["energy_balance"], 3)]),
+    "fig2-3-dissipation": ("collisions.e_n", "e_n", [
+        ("ν bins 9-10", centre_value("profiles/nu"), 3),
+        ("exc. kurt. u_x bin 1", at_bin("gaussianity/excess_kurtosis_x", 1), 2),
+        ("skew u_x bin 5", at_bin("profiles/skew_ux", 5), 2),
+        ("exc. kurt. u_x bin 9", at_bin("gaussianity/excess_kurtosis_x", 9), 2),
+        ("α_x bin 9 (+)", at_bin("tails/alpha_x_pos", 9), 2),
+        ("α_y bin 9 (+)", at_bin("tails/alpha_y_pos", 9), 2),
+        ("α Gaussian", at_bin("tails/alpha_gaussian_x_pos", 9), 1),
+        ("g order bin 9", at_bin("derived/g_order", 9), 3),
+        ("C_xx < 0 beyond [d]", cxx_crossing, 1)]),
+    "fig4-rough": ("system.area_fraction", "ν", [
+        ("peak u_x bin 1 [σ]", at_bin("derived/mode_ux", 1), 2),
+        ("skew u_x bin 1", at_bin("profiles/skew_ux", 1), 2),
+        ("skew u_x bin 9", at_bin("profiles/skew_ux", 9), 2),
+        ("largest exc. kurt. u_y", largest("gaussianity/excess_kurtosis_y"), 2),
+        ("largest skew u_y", largest("profiles/skew_uy"), 2)]),
+    "fig4-roughness": ("collisions.beta_w", "β_w", [
+        ("skew u_x bin 1", at_bin("profiles/skew_ux", 1), 2),
+        ("peak u_x bin 1 [σ]", at_bin("derived/mode_ux", 1), 2),
+        ("skew c_x bin 1", at_bin("derived/skew_cx", 1), 2),
+        ("exc. kurt. c_x bin 1", at_bin("derived/exkurt_cx", 1), 2)]),
+    "fig2-alpha-density": ("system.area_fraction", "ν", [
+        ("α_x bin 9 (+)", at_bin("tails/alpha_x_pos", 9), 2),
+        ("α_y bin 9 (+)", at_bin("tails/alpha_y_pos", 9), 2),
+        ("ν bins 9-10", centre_value("profiles/nu"), 3)]),
+    "fig4-rough-tails": ("collisions.beta_w", "β_w", [
+        ("α_x bin 9 (+)", at_bin("tails/alpha_x_pos", 9), 2),
+        ("α_y bin 9 (+)", at_bin("tails/alpha_y_pos", 9), 2),
+        ("ν bins 9-10", centre_value("profiles/nu"), 3)]),
+    "fields-fine-bins": ("collisions.e_n", "e_n", [
+        ("ν bins 17-20 of 36", lambda v, p: sum(v["profiles/nu"][16:20]) / 4, 3)]),
+}
+
+
+def sweep_tables(points):
+    out = []
+    for sweep in FIGURE_SWEEPS:
+        pts = points.get(sweep, [])
+        if not pts or sweep not in SWEEP_TABLES:
+            continue
+        key, symbol, columns = SWEEP_TABLES[sweep]
+        rows = [f"| {symbol} | replicas | " + " | ".join(c[0] for c in columns) + " |",
+                "|---|---|" + "---|" * len(columns)]
+        for p in sorted(pts, key=lambda p: p.param(key)):
+            cells = []
+            for _, fn, digits in columns:
+                try:
+                    cells.append(p.combined(lambda v, fn=fn, p=p: fn(v, p)).text(digits))
+                except (KeyError, TypeError, IndexError, ValueError):
+                    cells.append("n/a")
+            rows.append(f"| {p.param(key):g} | {p.R} | " + " | ".join(cells) + " |")
+        out.append(f"### {sweep}\n\n" + "\n".join(rows) + "\n")
+    return "\n".join(out) if out else "_No results yet._"
+
+
 def error_table(points):
     """Replica scatter against the single-run errors, for the quantities a referee asks about."""
     rows = ["| point | quantity | replicas | replica mean ± replica error | mean single-run error | "
@@ -705,6 +792,9 @@ are the paper's: 1 and 18 next to the walls, 9 and 10 at the centre; u_x = c_x �
 bin's instantaneous mean, u_y = c_y, σ_i = √⟨u_i²⟩. α is the exponent of the positive tail of
 P(u/σ) (the paper's reading) by least squares on log-log axes from 2.5σ, beside the
 maximum-likelihood exponent above the u_min the Kolmogorov-Smirnov distance chooses.
+With R = 4 replicas a replica error has R - 1 = 3 degrees of freedom: a difference of 3 errors
+("significant" in the claims file) has a two-sided probability of about 0.06 by chance
+(Student's t), not 0.003 as for a Gaussian.
 
 Verdicts: {summary or 'none'}.
 
@@ -717,6 +807,12 @@ Verdicts: {summary or 'none'}.
 ## Criteria written after numbers were seen, and changed criteria
 
 {history_section(claims)}
+
+## The points
+
+Replica mean ± replica error of each point (single-run errors are in the results files).
+
+{sweep_tables(points)}
 
 ## Replica errors against single-run errors
 

@@ -68,6 +68,9 @@ def main():
 
     gpf = os.environ["GPF_BINARY"]
     with tempfile.TemporaryDirectory(prefix="gpf-report-") as work:
+        if os.environ.get("GPF_KEEP"):
+            work = os.environ["GPF_KEEP"]
+            os.makedirs(work, exist_ok=True)
         with open(os.path.join(work, "scene.toml"), "w") as f:
             f.write(SCENE)
         sweep = run([gpf, "sweep", os.path.join(work, "scene.toml"), "--out",
