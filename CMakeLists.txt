@@ -161,6 +161,7 @@ add_library(gpf_run STATIC
   src/run/wave_pictures.cpp
   src/run/frame_session.cpp
   src/run/progress.cpp
+  src/run/replica_combine.cpp
   src/run/stop_signal.cpp)
 target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render
   nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
@@ -172,6 +173,7 @@ add_executable(gpf
   src/cli/run_command.cpp
   src/cli/render_command.cpp
   src/cli/sweep_command.cpp
+  src/cli/sweep_replicas.cpp
   src/cli/bench_command.cpp
   src/cli/plot_panels.cpp
   src/cli/plot_command.cpp
@@ -236,7 +238,8 @@ if(BUILD_TESTING)
   gpf_test(test_h5md tests/h5md/test_h5md.cpp)
   target_link_libraries(test_h5md PRIVATE gpf_h5md)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
-    tests/cli/test_sweep.cpp tests/cli/test_sweep_points.cpp tests/cli/test_signals.cpp
+    tests/cli/test_sweep.cpp tests/cli/test_sweep_points.cpp tests/cli/test_sweep_replicas.cpp
+    tests/cli/test_signals.cpp
     tests/cli/test_render_command.cpp tests/cli/test_plot_command.cpp tests/cli/test_robustness.cpp)
   target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
@@ -256,7 +259,7 @@ if(BUILD_TESTING)
     COMMAND ${CMAKE_SOURCE_DIR}/tests/install/test_install.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(Install.PrefixHoldsGpfShadersScenesAndDocs PROPERTIES TIMEOUT 300)
   gpf_test(test_run tests/run/test_errors.cpp tests/run/test_run_job.cpp tests/run/test_waves.cpp
-    tests/run/test_wave_pictures.cpp)
+    tests/run/test_wave_pictures.cpp tests/run/test_replica_combine.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)
   # Mutated scenes through the gpf binary: a result or a clean error, never a crash or a hang
   # (GPF_FUZZ_COUNT, GPF_FUZZ_SEED for longer runs; docs/architecture.md#fuzzing).

@@ -167,15 +167,19 @@ int figures_command(const FiguresOptions& o) {
     return kExitFailure;
   }
 
-  // The finished points (a partly finished sweep draws what it has).
+  // The finished points (a partly finished sweep draws what it has). With replicas, a point is
+  // its replica group: the replicas' mean from combined.h5, with the replica errors as error
+  // bars.
+  const bool replicas = index.contains("replica_groups") && index["replica_groups"].is_array();
+  const json& entries = replicas ? index["replica_groups"] : index.at("points");
   std::vector<Point> points;
   json missing = json::array();
-  for (const json& p : index.at("points")) {
+  for (const json& p : entries) {
     Point pt;
     pt.folder = p.value("folder", "");
     pt.parameters = p.value("parameters", json::object());
-    const std::filesystem::path file = o.dir / pt.folder / "run.h5";
-    const std::string status = p.value("status", "unknown");
+    const std::filesystem::path file = o.dir / pt.folder / (replicas ? "combined.h5" : "run.h5");
+    const std::string status = p.value(replicas ? "state" : "status", "unknown");
     try {
       pt.run = std::make_unique<RunData>(load_run(file));
     } catch (const std::exception& e) {
@@ -195,13 +199,15 @@ int figures_command(const FiguresOptions& o) {
   }
   if (points.empty()) {
     fmt::print(stderr,
-               "gpf: error: {}: none of the {} points has a finished run.h5 yet; nothing "
+               "gpf: error: {}: none of the {} points has a finished {} yet; nothing "
                "drawn\n",
-               o.dir.string(), index.at("points").size());
+               o.dir.string(), entries.size(), replicas ? "combined.h5" : "run.h5");
     return kExitFailure;
   }
 
-  const std::filesystem::path first_summary = o.dir / points.front().folder / "summary.json";
+  // combined.json holds the scene under the same key as summary.json.
+  const std::filesystem::path first_summary =
+      o.dir / points.front().folder / (replicas ? "combined.json" : "summary.json");
   json fixed = json::object();
   for (const char* k : {"system.area_fraction", "collisions.e_n", "collisions.beta_w"}) {
     if (std::find(keys.begin(), keys.end(), k) != keys.end()) continue;
@@ -364,7 +370,7 @@ int figures_command(const FiguresOptions& o) {
   }
   if (!o.quiet)
     fmt::print("{}: {} panels of {} from {} of {} points\n", (out / "figures.json").string(),
-               d.index().size(), figure, points.size(), index.at("points").size());
+               d.index().size(), figure, points.size(), entries.size());
   return kExitOk;
 }
 

@@ -100,6 +100,16 @@ int run_command(const RunOptions& options) {
           scene.path.string(), keys, keys));
       return kExitUsage;
     }
+    // Running only the first replica would quietly give one seed where the scene asks for R.
+    if (scene.run.replicas > 1) {
+      report_error(fmt::format(
+          "{}: run.replicas = {} asks for {} runs with the seeds {} to {}; run them with gpf "
+          "sweep {} (each into seed=<s>/, combined into combined.h5), or one of them with --set "
+          "run.replicas=1",
+          scene.path.string(), scene.run.replicas, scene.run.replicas, scene.engine.seed,
+          scene.engine.seed + std::uint64_t(scene.run.replicas - 1), scene.path.string()));
+      return kExitUsage;
+    }
     // Created before the run, so that an unwritable place fails now rather than after hours.
     const std::filesystem::path out_dir =
         options.out.empty() ? std::filesystem::path("renders") / scene.name : options.out;

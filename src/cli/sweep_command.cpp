@@ -26,6 +26,7 @@
 
 #include "cli/cli_error.hpp"
 #include "cli/run_command.hpp"
+#include "cli/sweep_replicas.hpp"
 #include "io/atomic_file.hpp"
 #include "run/progress.hpp"
 #include "run/run_job.hpp"
@@ -356,9 +357,12 @@ class SweepRunner {
       r.dir = p.folder.empty() ? out_ : out_ / p.folder;
       runs_.push_back(std::move(r));
     }
+    groups_ = replica_groups(sweep, out_);
   }
 
   std::vector<PointRun>& runs() { return runs_; }
+  std::vector<ReplicaGroup>& groups() { return groups_; }
+  bool finished(int index) const { return runs_[std::size_t(index)].status == Status::finished; }
   const fs::path& out() const { return out_; }
 
   // Decides for every point whether it is done, to be resumed or to be started, before anything
@@ -469,6 +473,12 @@ class SweepRunner {
       unstarted += r.status == Status::pending && !r.stopped;
     }
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    int uncombined = 0;
+    if (!stop) {
+      uncombined = combine_finished_groups(
+          groups_, sweep_, [&](int i) { return finished(i); }, options_.quiet);
+      write_index();
+    }
     if (stop) {
       fmt::print(stderr,
                  "gpf: sweep {} stopped by {} after {}: {} point(s) checkpointed, {} not started, "
@@ -481,7 +491,7 @@ class SweepRunner {
       fmt::print("gpf: sweep {}: {} points, {} run, {} skipped, {} failed in {}; wrote {}\n",
                  sweep_.name, runs_.size(), int(runs_.size()) - skipped - failed, skipped, failed,
                  duration_text(seconds), (out_ / "index.json").string());
-    return failed ? kExitFailure : kExitOk;
+    return failed || uncombined ? kExitFailure : kExitOk;
   }
 
   // Reads the key values of a finished point; false if its summary.json is unusable.
@@ -521,19 +531,27 @@ class SweepRunner {
                 {"wall_seconds", r.status == Status::finished || r.status == Status::failed
                                      ? Json(r.wall_seconds)
                                      : Json(nullptr)}};
+      if (r.point->replica >= 0) {
+        p["replica_of"] = r.point->replica_of.empty() ? "." : r.point->replica_of;
+        p["seed"] = r.point->scene.engine.seed;
+      }
       for (const auto& [k, v] : r.values.items()) p[k] = v;
       if (r.status == Status::failed) p["error"] = r.error;
       if (!r.slurm_id.empty()) p["slurm"] = {{"task", r.slurm_id}, {"state", r.slurm_state}};
       points.push_back(std::move(p));
     }
-    const Json index = {
-        {"name", sweep_.name},
-        {"scene", sweep_.path.string()},
-        {"overrides", options_.overrides},
-        {"keys", sweep_.keys},
-        {"order", "cartesian product: the first key varies slowest, the last fastest"},
-        {"units", std::move(units)},
-        {"points", std::move(points)}};
+    Json index = {{"name", sweep_.name},
+                  {"scene", sweep_.path.string()},
+                  {"overrides", options_.overrides},
+                  {"keys", sweep_.keys},
+                  {"order", "cartesian product: the first key varies slowest, the last fastest"},
+                  {"units", std::move(units)},
+                  {"points", std::move(points)}};
+    if (sweep_.replicas > 1) {
+      index["replicas"] = sweep_.replicas;
+      index["replica_groups"] =
+          replica_groups_json(groups_, sweep_, [&](int i) { return finished(i); });
+    }
     write_file_atomically(out_ / "index.json", index.dump(2) + "\n");
   }
 
@@ -645,6 +663,7 @@ class SweepRunner {
   fs::path out_;
   StatusLine line_;
   std::vector<PointRun> runs_;
+  std::vector<ReplicaGroup> groups_;
   std::size_t reported_ = 0;
 };
 
@@ -654,6 +673,19 @@ int list_points(const Sweep& sweep) {
   int index = 0;
   for (const SweepPoint& p : sweep.points)
     fmt::print("{}\t{}\n", index++, p.folder.empty() ? "." : p.folder);
+  return kExitOk;
+}
+
+// The replica that finishes its group last combines it: array tasks end separately, and the
+// later of two that end together sees both finished (each writes its results before it looks).
+int combine_group_of(const SweepOptions& options, const Sweep& sweep, SweepRunner& runner,
+                     int index) {
+  for (ReplicaGroup& g : runner.groups()) {
+    if (std::find(g.points.begin(), g.points.end(), index) == g.points.end()) continue;
+    std::vector<ReplicaGroup> one = {g};
+    const auto done = [&](int i) { return finished_run_folder(runner.runs()[std::size_t(i)].dir); };
+    return combine_finished_groups(one, sweep, done, options.quiet) ? kExitFailure : kExitOk;
+  }
   return kExitOk;
 }
 
@@ -677,7 +709,7 @@ int run_point(const SweepOptions& options, const Sweep& sweep, SweepRunner& runn
   }
   if (r.status == Status::finished) {
     if (!options.quiet) fmt::print("gpf: point {} {}: already finished, skipped\n", index, r.name);
-    return kExitOk;
+    return combine_group_of(options, sweep, runner, index);
   }
   install_stop_handlers();
   std::error_code ec;
@@ -708,7 +740,7 @@ int run_point(const SweepOptions& options, const Sweep& sweep, SweepRunner& runn
     } catch (const std::exception&) {
     }
   }
-  return status;
+  return status == kExitOk ? combine_group_of(options, sweep, runner, index) : status;
 }
 
 // ---- Slurm ----------------------------------------------------------------------------------
@@ -1099,6 +1131,10 @@ std::string age_text(const fs::path& p) {
 int sweep_status(const Sweep& sweep, SweepRunner& runner) {
   const fs::path out = runner.out(), dir = slurm_dir(out);
   runner.survey();
+  // Groups whose last task could not combine them (or whose replicas were rerun) are combined
+  // here, so that --status leaves every finished group's combined.h5 in place.
+  const int uncombined = combine_finished_groups(
+      runner.groups(), sweep, [&](int i) { return runner.finished(i); }, false);
   bool queried = false;
   const std::map<int, TaskState> tasks = task_states(read_arrays(out), queried);
   int counts[4] = {0, 0, 0, 0};  // done, running, pending, failed
@@ -1184,7 +1220,7 @@ int sweep_status(const Sweep& sweep, SweepRunner& runner) {
     } catch (const std::exception& e) {
       print_error(e.what());
     }
-  if (counts[0] == int(rows.size())) return kExitOk;
+  if (counts[0] == int(rows.size())) return uncombined ? kExitFailure : kExitOk;
   // Without an answer from Slurm (controller down or busy), points it may still run are not
   // given up for: a loop that waits on exit status 4 goes on waiting.
   bool in_queue = !queried && !read_arrays(out).empty() && counts[3] == 0;

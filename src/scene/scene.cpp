@@ -987,6 +987,42 @@ Scene parse_scene(const std::string& text, const std::filesystem::path& path,
   return build_scene(file, text, path, overrides, {});
 }
 
+namespace {
+
+// Every point becomes run.replicas points of consecutive seeds. Each is the point's scene with
+// system.seed = s and run.replicas = 1 (what its `gpf run` is given with --set), so that it is an
+// ordinary run whose folder a sweep skips, resumes or refuses as any other point's.
+void expand_replicas(Sweep& sweep) {
+  const int replicas = sweep.points.front().scene.run.replicas;
+  sweep.replicas = replicas;
+  if (replicas <= 1) return;
+  const std::uint64_t first = sweep.points.front().scene.engine.seed;
+  if (first > std::uint64_t(std::numeric_limits<std::int64_t>::max()) - std::uint64_t(replicas))
+    throw SceneError(fmt::format(
+        "{}: system.seed = {} leaves no room for {} consecutive seeds; "
+        "allowed: system.seed <= {}",
+        sweep.path.string(), first, replicas, std::numeric_limits<std::int64_t>::max() - replicas));
+  std::vector<SweepPoint> expanded;
+  expanded.reserve(sweep.points.size() * std::size_t(replicas));
+  for (const SweepPoint& base : sweep.points)
+    for (int k = 0; k < replicas; ++k) {
+      SweepPoint p = base;
+      const std::uint64_t seed = base.scene.engine.seed + std::uint64_t(k);
+      p.replica = k;
+      p.replica_of = base.folder;
+      p.folder = (base.folder.empty() ? "" : base.folder + "/") + fmt::format("seed={}", seed);
+      for (const std::string& o :
+           {fmt::format("system.seed={}", seed), std::string("run.replicas=1")})
+        p.overrides.push_back(o), p.scene.overrides.push_back(o);
+      p.scene.engine.seed = seed;
+      p.scene.run.replicas = 1;
+      expanded.push_back(std::move(p));
+    }
+  sweep.points = std::move(expanded);
+}
+
+}  // namespace
+
 Sweep parse_sweep(const std::string& text, const std::filesystem::path& path,
                   const std::vector<std::string>& overrides) {
   const std::string where = path.string();
@@ -999,6 +1035,7 @@ Sweep parse_sweep(const std::string& text, const std::filesystem::path& path,
     point.scene = build_scene(file, text, path, overrides, {});
     sweep.name = point.scene.name;
     sweep.points.push_back(std::move(point));
+    expand_replicas(sweep);
     return sweep;
   }
   const auto fail = [&](const std::string& label, const std::string& what) {
@@ -1026,6 +1063,10 @@ Sweep parse_sweep(const std::string& text, const std::filesystem::path& path,
                       "; a swept key is written \"section.key\", e.g. \"collisions.e_n\"");
     const KeySpec* spec = find_key(*spec_section, key_name);
     if (!spec) fail(label, unknown_key_message(*spec_section, key_name));
+    if (spec_section->name == "run" && spec->key == "replicas")
+      fail(label,
+           "the number of replicas cannot be swept: every point has the same; allowed: "
+           "run.replicas in [run] or with --set");
     if (spec_section->name.empty() && spec->key == "name")
       fail(label,
            "name cannot be swept: all points share the sweep's name and are told apart by their "
@@ -1112,6 +1153,18 @@ Sweep parse_sweep(const std::string& text, const std::filesystem::path& path,
     }
   }
   sweep.name = sweep.points.front().scene.name;  // --set name= may have changed it
+  if (sweep.points.front().scene.run.replicas > 1 &&
+      std::find(sweep.keys.begin(), sweep.keys.end(), "system.seed") != sweep.keys.end())
+    fail("sweep.\"system.seed\"",
+         fmt::format("cannot be swept with run.replicas = {}: the replicas take the seeds "
+                     "system.seed, system.seed + 1, ... themselves; allowed: sweep system.seed "
+                     "with run.replicas = 1, or give the first seed as system.seed",
+                     sweep.points.front().scene.run.replicas));
+  if (sweep.points.size() * std::size_t(sweep.points.front().scene.run.replicas) > 100000)
+    fail("[sweep]", fmt::format("has {} points with run.replicas = {}, more than 100000 runs; "
+                                "allowed: at most 100000 points times replicas",
+                                sweep.points.size(), sweep.points.front().scene.run.replicas));
+  expand_replicas(sweep);
   return sweep;
 }
 

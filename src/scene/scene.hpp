@@ -29,6 +29,7 @@ struct RunSettings {
   double steady_window = 2e4;  // with "auto": collisions per particle the flow must stay flat
   double sample = 3e5;         // collisions per particle while sampling
   double sample_every = 0;     // time between samples; 0 = derived from the collision time
+  int replicas = 1;            // independent seeds per point, run by gpf sweep
 };
 
 // [output]: what is written besides summary.json and run.h5.
@@ -131,6 +132,11 @@ struct SweepPoint {
   std::vector<std::pair<std::string, SweepValue>> parameters;  // full key, value; in key order
   std::vector<std::string> overrides;  // "system.area_fraction=0.015", ... (without --set)
   Scene scene;  // the base scene with the command line's and the point's overrides, validated
+  // With run.replicas = R > 1 every point becomes R points of seeds s, s + 1, ..., s + R - 1
+  // (s = system.seed) in "<folder>/seed=<s>": replica is 0..R-1 and replica_of the folder of
+  // the point they replicate ("" for a plain scene). replica is -1 without replicas.
+  int replica = -1;
+  std::string replica_of;
 };
 
 struct Sweep {
@@ -138,6 +144,7 @@ struct Sweep {
   std::filesystem::path path;
   std::vector<std::string> keys;  // in file order; the first varies slowest
   std::vector<SweepPoint> points;
+  int replicas = 1;  // run.replicas: points of one replica group are consecutive
 };
 
 // Reads a scene file with or without [sweep] (a plain scene is a sweep of one point) and

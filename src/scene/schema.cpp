@@ -204,6 +204,12 @@ const std::vector<SectionSpec>& sections() {
        .allowed = "sample_every = 0 (automatic) or > 0",
        .meaning = "Time between samples (snapshots at fixed times, so averages are time "
                   "averages). 0 = automatic, see below."},
+      {.section = "run", .key = "replicas", .field = GPF_INT(run.replicas),
+       .bounds = closed(1, 1000),
+       .meaning = "Independent runs of the scene, and of every sweep point, with the seeds "
+                  "`seed`, `seed + 1`, ..., each in a folder `seed=<s>`, combined into "
+                  "`combined.h5` and `combined.json` (replica mean and standard error; see "
+                  "Replicas below). Only `gpf sweep` runs them: `gpf run` refuses replicas > 1."},
     }},
     {"stats", {
       {.section = "stats", .key = "bins", .field = GPF_INT(stats.bins), .bounds = closed(1, 1000),
