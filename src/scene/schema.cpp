@@ -209,7 +209,7 @@ const std::vector<SectionSpec>& sections() {
        .meaning = "Independent runs of the scene, and of every sweep point, with the seeds "
                   "`seed`, `seed + 1`, ..., each in a folder `seed=<s>`, combined into "
                   "`combined.h5` and `combined.json` (replica mean and standard error; see "
-                  "Replicas below). Only `gpf sweep` runs them: `gpf run` refuses replicas > 1."},
+                  "[Replicas](#replicas-runreplicas)). Only `gpf sweep` runs them: `gpf run` refuses replicas > 1."},
     }},
     {"stats", {
       {.section = "stats", .key = "bins", .field = GPF_INT(stats.bins), .bounds = closed(1, 1000),
