@@ -15,14 +15,11 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "common/build_info.hpp"
 #include "h5md/h5md_file.hpp"
 #include "h5md/h5md_reader.hpp"
 #include "io/atomic_file.hpp"
 #include "scene/schema.hpp"
-
-#ifndef GPF_VERSION
-#define GPF_VERSION "unknown"
-#endif
 
 namespace gpf {
 namespace {
@@ -196,10 +193,14 @@ void combine_replicas(const ReplicaSet& set, const std::string& command_line) {
           "{} and {} are not replicas of one scene: they differ in {}; only system.seed may "
           "differ",
           first.dir.string(), r.dir.string(), d));
-    if (r.parameters.version != first.parameters.version)
+    if (r.parameters.version != first.parameters.version ||
+        r.parameters.commit != first.parameters.commit)
       throw ReplicaError(fmt::format(
-          "{} and {} were written by different gpf builds ({} and {}); run them with one build",
-          first.dir.string(), r.dir.string(), first.parameters.version, r.parameters.version));
+          "{} and {} were written by different gpf builds (version {}, commit {} and version {}, "
+          "commit {}); run them with one build",
+          first.dir.string(), r.dir.string(), first.parameters.version,
+          first.parameters.commit.empty() ? "unrecorded" : first.parameters.commit,
+          r.parameters.version, r.parameters.commit.empty() ? "unrecorded" : r.parameters.commit));
     if (!seeds.insert(r.parameters.seed).second)
       throw ReplicaError(
           fmt::format("{}: the seed {} is there twice, so the replicas are not "
@@ -275,15 +276,16 @@ void combine_replicas(const ReplicaSet& set, const std::string& command_line) {
   DirectoryLock lock(set.dir);
   try {
     H5mdHeader header = first.reader.header();
-    header.creator_version = GPF_VERSION;
+    header.creator_version = std::string(gpf_version());
     H5mdWriter w(set.dir / kCombinedH5, header);
     w.write(out);
     w.write_attributes("replicas", {{"count", std::int64_t(R)},
                                     {"seeds", join(seed_texts, " ")},
                                     {"folders", join(folders, " ")},
-                                    {"version", first.parameters.version}});
+                                    {"version", first.parameters.version},
+                                    {"commit", first.parameters.commit}});
     w.write_parameters(first.parameters.scene, command_line, first.parameters.seed,
-                       first.parameters.version);
+                       first.parameters.version, first.parameters.commit);
     w.close();
   } catch (const std::exception& e) {
     throw ReplicaError(e.what());
@@ -295,6 +297,7 @@ void combine_replicas(const ReplicaSet& set, const std::string& command_line) {
   j["schema_version"] = 1;
   j["name"] = first.summary.value("name", "");
   j["version"] = first.parameters.version;
+  j["commit"] = first.parameters.commit;
   j["replicas"] = R;
   j["seeds"] = Json::array();
   for (const Replica& r : replicas) j["seeds"].push_back(r.parameters.seed);

@@ -71,7 +71,7 @@ class Combine : public ::testing::Test {
 
   // A finished run folder seed=<seed> with a profile (and its errors), a histogram without
   // errors and a scalar, as run.h5 and summary.json hold them.
-  fs::path replica(int seed, double shift, const std::string& version = "test",
+  fs::path replica(int seed, double shift, const std::string& commit = "0123456789ab",
                    const std::string& extra = "") {
     const fs::path d = dir_ / ("seed=" + std::to_string(seed));
     fs::create_directories(d);
@@ -81,7 +81,7 @@ class Combine : public ::testing::Test {
                       : std::vector<std::string>{"system.seed=" + std::to_string(seed), extra});
     gpf::H5mdHeader header;
     header.author = "test";
-    header.creator_version = version;
+    header.creator_version = "test";
     header.scales = {9, 3, 9, true};
     header.length = 20;
     header.width = 9;
@@ -91,7 +91,7 @@ class Combine : public ::testing::Test {
              {"vdf/ux", {2, 2}, {shift, 1, 2, 3 * shift}, "1", "histogram"},
              {"pressure_Z", {}, {2 + shift}, "1", "Z"},
              {"pressure_Z_err", {}, {0.05}, "1", "its error"}});
-    w.write_parameters(kScene, "test", std::uint64_t(seed), version);
+    w.write_parameters(kScene, "test", std::uint64_t(seed), "test", commit);
     w.close();
     nlohmann::ordered_json s = {{"schema_version", 2},
                                 {"seed", seed},
@@ -132,6 +132,7 @@ TEST_F(Combine, WritesTheReplicaMeanAndErrorsThatAReaderReadsBack) {
   EXPECT_EQ(std::get<std::int64_t>(a.at("count")), 3);
   EXPECT_EQ(std::get<std::string>(a.at("seeds")), "1 2 3");
   EXPECT_EQ(std::get<std::string>(a.at("version")), "test");
+  EXPECT_EQ(std::get<std::string>(a.at("commit")), "0123456789ab");
 
   std::ifstream in(dir_ / "combined.json");
   const auto j = nlohmann::json::parse(in);
@@ -143,7 +144,7 @@ TEST_F(Combine, WritesTheReplicaMeanAndErrorsThatAReaderReadsBack) {
 }
 
 TEST_F(Combine, RefusesOtherScenesOtherBuildsUnfinishedRunsAndOneSeedTwice) {
-  const fs::path a = replica(1, 0), b = replica(2, 0.1, "test", "run.sample=400");
+  const fs::path a = replica(1, 0), b = replica(2, 0.1, "0123456789ab", "run.sample=400");
   const auto message = [&](const std::vector<fs::path>& folders) -> std::string {
     try {
       gpf::combine_replicas({dir_, folders}, "test");
@@ -153,7 +154,7 @@ TEST_F(Combine, RefusesOtherScenesOtherBuildsUnfinishedRunsAndOneSeedTwice) {
     return "";
   };
   EXPECT_NE(message({a, b}).find("run.sample"), std::string::npos) << message({a, b});
-  const fs::path c = replica(3, 0.1, "other");
+  const fs::path c = replica(3, 0.1, "0123456789ab-dirty");
   EXPECT_NE(message({a, c}).find("different gpf builds"), std::string::npos) << message({a, c});
   EXPECT_NE(message({a, a}).find("twice"), std::string::npos);
   const fs::path d = replica(4, 0.2);
