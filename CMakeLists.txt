@@ -183,6 +183,9 @@ add_executable(gpf
   src/cli/run_command.cpp
   src/cli/render_command.cpp
   src/cli/sweep_command.cpp
+  src/cli/sweep_support.cpp
+  src/cli/sweep_slurm.cpp
+  src/cli/sweep_status.cpp
   src/cli/sweep_replicas.cpp
   src/cli/bench_command.cpp
   src/cli/plot_panels.cpp
