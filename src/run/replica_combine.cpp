@@ -223,7 +223,9 @@ void combine_replicas(const ReplicaSet& set, const std::string& command_line) {
   const std::string R_text = std::to_string(R);
   std::vector<Observable> out;
   for (const std::string& name : names) {
-    if (twin_of(name, "_err") || twin_of(name, "_err_lower_bound")) continue;
+    if (twin_of(name, "_err") || twin_of(name, "_err_lower_bound") ||
+        twin_of(name, "_err_inefficiency"))
+      continue;
     std::vector<std::vector<double>> values, errors;
     Observable base;
     for (const Replica& r : replicas) {
@@ -262,6 +264,14 @@ void combine_replicas(const ReplicaSet& set, const std::string& command_line) {
       }
       out.push_back({name + "_err_single_lower_bound", base.shape, std::move(any), "1",
                      "1 where the single-run error of at least one replica is a lower bound"});
+    }
+    if (name_set.count(name + "_err_inefficiency")) {
+      std::vector<std::vector<double>> s;
+      for (const Replica& r : replicas)
+        s.push_back(r.reader.read(name + "_err_inefficiency").values);
+      out.push_back({name + "_err_single_inefficiency", base.shape, combine_values(s, {}).mean, "1",
+                     "mean of the replicas' statistical inefficiencies (their " + name +
+                         "_err_inefficiency)"});
     }
   }
 
@@ -309,7 +319,7 @@ void combine_replicas(const ReplicaSet& set, const std::string& command_line) {
                                   : Json::object();
   for (const auto& [key, v] : first.summary.items()) {
     if (!v.is_number() || key == "seed" || key == "schema_version" || ends_with(key, "_err") ||
-        ends_with(key, "_err_lower_bound"))
+        ends_with(key, "_err_lower_bound") || ends_with(key, "_err_inefficiency"))
       continue;
     std::vector<std::vector<double>> values(R), errors;
     bool all = true;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -90,7 +91,8 @@ class Combine : public ::testing::Test {
              {"profiles/Ux_err", {2}, {0.1, 0.2}, "d tau-1", "its error"},
              {"vdf/ux", {2, 2}, {shift, 1, 2, 3 * shift}, "1", "histogram"},
              {"pressure_Z", {}, {2 + shift}, "1", "Z"},
-             {"pressure_Z_err", {}, {0.05}, "1", "its error"}});
+             {"pressure_Z_err", {}, {0.05}, "1", "its error"},
+             {"pressure_Z_err_inefficiency", {}, {10 + 10 * shift}, "1", "inefficiency"}});
     w.write_parameters(kScene, "test", std::uint64_t(seed), "test", commit);
     w.close();
     nlohmann::ordered_json s = {{"schema_version", 2},
@@ -128,6 +130,11 @@ TEST_F(Combine, WritesTheReplicaMeanAndErrorsThatAReaderReadsBack) {
   EXPECT_NEAR(h_err[3], 0.9 / std::sqrt(3.0), 1e-14);
   EXPECT_NEAR(h_err[1], 0, 1e-15);
   EXPECT_EQ(r.read("profiles/Ux").unit, "d tau-1");
+  // Twins are combined with their dataset, never as results of their own.
+  EXPECT_NEAR(r.read("pressure_Z_err_single_inefficiency").values[0], 13, 1e-12);
+  const std::vector<std::string> names = r.observables();
+  EXPECT_EQ(std::count(names.begin(), names.end(), "pressure_Z_err_inefficiency_err"), 0);
+  EXPECT_EQ(std::count(names.begin(), names.end(), "profiles/Ux_err_err"), 0);
   const auto a = r.read_attributes("replicas");
   EXPECT_EQ(std::get<std::int64_t>(a.at("count")), 3);
   EXPECT_EQ(std::get<std::string>(a.at("seeds")), "1 2 3");
