@@ -724,7 +724,7 @@ def history_section(claims):
 def figures_commit(folder):
     try:
         with open(os.path.join(folder, "figures.json")) as f:
-            return json.load(f).get("commit")
+            return json.load(f).get("runs_commit")
     except (OSError, json.JSONDecodeError):
         return None
 

@@ -9,6 +9,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -123,14 +124,16 @@ class Drawer {
 
 }  // namespace
 
-std::string detect_figure(const std::vector<std::string>& keys, double beta_w) {
+std::string detect_figure(const std::vector<std::string>& keys, double beta_w, double e_n) {
   if (keys.size() != 1) return "generic";
   if (keys[0] == "collisions.e_n") return "fig2-3";
   if (keys[0] == "collisions.beta_w") return "fig4-roughness";
   if (keys[0] == "system.area_fraction") {
     if (!std::isfinite(beta_w)) return "generic";
-    // The paper's smooth walls are beta_w = 0.9, its rough ones 0.1.
-    return beta_w >= 0.5 ? "fig1" : "fig4-density";
+    // The paper's smooth walls are beta_w = 0.9, its rough ones 0.1; its density series are
+    // quasi-elastic (e_n = 0.99), a dissipative one is the tails' density dependence.
+    if (beta_w < 0.5) return "fig4-density";
+    return std::isfinite(e_n) && e_n < 0.95 ? "alpha-density" : "fig1";
   }
   return "generic";
 }
@@ -218,7 +221,10 @@ int figures_command(const FiguresOptions& o) {
       fixed.contains("collisions.beta_w") && fixed["collisions.beta_w"].is_number()
           ? fixed["collisions.beta_w"].get<double>()
           : kNaN;
-  const std::string figure = detect_figure(keys, beta_w);
+  const double e_n = fixed.contains("collisions.e_n") && fixed["collisions.e_n"].is_number()
+                         ? fixed["collisions.e_n"].get<double>()
+                         : kNaN;
+  const std::string figure = detect_figure(keys, beta_w, e_n);
   std::string fixed_text;
   for (auto it = fixed.begin(); it != fixed.end(); ++it)
     if (it.value().is_number())
@@ -359,6 +365,21 @@ int figures_command(const FiguresOptions& o) {
                {9}, n);
       }
       vdf_panels("fig2b", "2b", 'y', true, {9, 5, 14});
+      // Bins 5 and 14 are mirror images across the centre line: P_5(u_y) over P_14(-u_y).
+      {
+        const auto by_en = [](const Point& a, const Point& b) { return a.value < b.value; };
+        std::vector<BinCurve> mirror;
+        for (const Point* p : {&*std::min_element(points.begin(), points.end(), by_en),
+                               &*std::max_element(points.begin(), points.end(), by_en)}) {
+          mirror.push_back(
+              {p->run.get(), paper_bin(5, p->run->bins), p->label + ": bin 5, P(u_y)"});
+          mirror.push_back({p->run.get(), paper_bin(14, p->run->bins),
+                            p->label + ": bin 14, P(\u2212u_y)", true});
+        }
+        d.draw("fig2b-uy-mirror", "2b",
+               "P(u_y) of bin 5 over P(-u_y) of bin 14 at the smallest and largest e_n",
+               titled(vdf_plot(mirror, 'y', false, h), "bins 5 and 14, mirrored"), {5, 14}, 2);
+      }
       profile_panels("fig3a", "3a");
       // Figure 3b: correlations at the strongest dissipation, and g(x) at the weakest.
       const auto by_value = [](const Point& a, const Point& b) { return a.value < b.value; };
@@ -382,8 +403,31 @@ int figures_command(const FiguresOptions& o) {
     } else if (figure == "fig4-density") {
       vdf_panels("fig4", "4", 'x', false, {1});
       vdf_panels("fig4", "4, upper inset", 'x', false, {9});
+      vdf_panels("fig4", "4 (text)", 'y', false, {1, 9});
     } else if (figure == "fig4-roughness") {
       vdf_panels("fig4-inset", "4, lower inset", 'x', false, {1});
+      d.draw("fig5-cx-bin1", "5", "P(c_x) in bin 1 for each point, lab frame",
+             titled(cx_plot(curves_in_bin(1), h), "bin 1"), {1}, n);
+    } else if (figure == "alpha-density") {
+      std::vector<ScalarSeries> alpha;
+      for (char c : {'x', 'y'}) {
+        ScalarSeries s{fmt::format("\u03b1_{}, bin 9, u_{} > 0", c, c), {}, {}, {}};
+        for (const Point& p : points) {
+          double a = 0, e = 0;
+          tail_exponent(*p.run, c, true, paper_bin(9, p.run->bins), a, e);
+          s.x.push_back(p.value);
+          s.y.push_back(a);
+          s.y_err.push_back(e);
+        }
+        alpha.push_back(std::move(s));
+      }
+      d.draw("alpha-density", "Sec. IV",
+             "tail exponents of bin 9's positive tails against the area fraction",
+             titled(scalar_plot(alpha, "\u03bd", "\u03b1", false, h), "power-law exponents"), {9},
+             n);
+      vdf_panels("alpha-density", "-", 'x', true, {9});
+      vdf_panels("alpha-density", "-", 'y', true, {9});
+      profile_panels("alpha-density", "-");
     } else {
       vdf_panels("vdf", "-", 'x', false, {1, 5, 9});
       profile_panels("profiles", "-");
@@ -394,8 +438,11 @@ int figures_command(const FiguresOptions& o) {
   }
 
   json used = json::array();
-  for (const Point& p : points)
+  std::set<std::string> commits;
+  for (const Point& p : points) {
     used.push_back({{"folder", p.folder}, {"parameters", p.parameters}});
+    commits.insert(p.run->commit);
+  }
   const json result = {{"sweep", index.value("name", "")},
                        {"dir", o.dir.string()},
                        {"figure", figure},
@@ -403,6 +450,10 @@ int figures_command(const FiguresOptions& o) {
                        {"fixed", fixed},
                        {"points_used", used},
                        {"points_missing", missing},
+                       // The builds that made the runs drawn (one, unless the sweep mixes them).
+                       {"runs_commit", commits.size() == 1 ? json(*commits.begin())
+                                                           : json(std::vector<std::string>(
+                                                                 commits.begin(), commits.end()))},
                        {"panels", d.index()}};
   try {
     write_file_atomically(out / "figures.json", result.dump(2) + "\n");

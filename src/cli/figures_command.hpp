@@ -18,10 +18,11 @@ struct FiguresOptions {
   bool quiet = false;
 };
 
-// The figure a sweep reproduces: "fig1" (area fraction, smooth walls), "fig2-3" (e_n),
-// "fig4-density" (area fraction, rough walls), "fig4-roughness" (beta_w), or "generic".
-// keys: the swept keys; beta_w: the walls' fixed roughness (NaN if unknown).
-std::string detect_figure(const std::vector<std::string>& keys, double beta_w);
+// The figure a sweep reproduces: "fig1" (area fraction, smooth walls, quasi-elastic),
+// "alpha-density" (area fraction, smooth walls, e_n < 0.95), "fig2-3" (e_n), "fig4-density"
+// (area fraction, rough walls), "fig4-roughness" (beta_w), or "generic". keys: the swept keys;
+// beta_w, e_n: the fixed wall roughness and restitution (NaN if unknown or swept).
+std::string detect_figure(const std::vector<std::string>& keys, double beta_w, double e_n);
 
 int figures_command(const FiguresOptions& options);
 

@@ -94,6 +94,9 @@ RunData load_run(const std::filesystem::path& path) {
   if (d.edges_u.size() < 2) throw std::runtime_error(path.string() + ": vdf/edges_u too short");
   d.ux = read(r, "vdf/ux", nb * (d.edges_u.size() - 1));
   d.uy = read(r, "vdf/uy", nb * (d.edges_u.size() - 1));
+  d.edges_cx = read(r, "vdf/edges_cx", 0);
+  if (d.edges_cx.size() < 2) throw std::runtime_error(path.string() + ": vdf/edges_cx too short");
+  d.cx = read(r, "vdf/cx", nb * (d.edges_cx.size() - 1));
   d.ux_P0 = read(r, "vdf/ux_P0", nb);
   d.uy_P0 = read(r, "vdf/uy_P0", nb);
   d.dx = read(r, "pair_correlation/dx", 0);
@@ -130,6 +133,7 @@ RunData load_run(const std::filesystem::path& path) {
   d.y_pos = tail("y_pos");
   d.y_neg = tail("y_neg");
   d.Kn = read(r, "Kn", 1).front();
+  if (const auto p = r.parameters()) d.commit = p->commit;
   return d;
 }
 
@@ -203,9 +207,10 @@ PlotSpec vdf_plot(const std::vector<BinCurve>& curves, char component, bool log_
     s.label = curves[k].label;
     s.line_px = 0.8 * paper_unit_px(height);
     for (std::size_t i = 0; i < u.size(); ++i) {
-      if (log_x && !(u[i] > 0)) continue;
+      const double x = curves[k].mirrored ? -u[i] : u[i];
+      if (log_x && !(x > 0)) continue;
       const double v = P0 > 0 ? P[i] / P0 : kNaN;
-      s.x.push_back(u[i]);
+      s.x.push_back(x);
       s.y.push_back(v > 0 ? v : kNaN);  // empty bins break the line on the log axis
       if (v > 0) {
         umax = std::max(umax, std::fabs(u[i]));
@@ -229,6 +234,30 @@ PlotSpec vdf_plot(const std::vector<BinCurve>& curves, char component, bool log_
   // P(0) = 1, but an asymmetric distribution (rough walls) peaks higher, away from u = 0.
   p.y.hi = std::max(3.0, 1.6 * pmax);
   p.series.push_back(gaussian(log_x ? 0.1 : -std::ceil(umax), std::ceil(umax), log_x, height));
+  return p;
+}
+
+PlotSpec cx_plot(const std::vector<BinCurve>& curves, int height) {
+  PlotSpec p;
+  p.style = PlotStyle::paper(height);
+  const bool gravity = curves.empty() || curves.front().run->scales.gravity;
+  p.x.label = gravity ? "c_x/\u221a(gW)" : "c_x/\u221aT_0";
+  p.y.label = "P(c_x)";
+  for (std::size_t k = 0; k < curves.size(); ++k) {
+    const RunData& run = *curves[k].run;
+    const std::vector<double> c = centres(run.edges_cx);
+    const std::vector<double> P = row(run.cx, run.bins, curves[k].bin - 1);
+    Series s = paper_series(static_cast<int>(k), height);
+    s.label = curves[k].label;
+    s.line_px = 0.8 * paper_unit_px(height);
+    // The density per unit of the plotted variable: P(c) dc = P(c / v) d(c / v).
+    const double v = run.scales.velocity;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      s.x.push_back(c[i] / v);
+      s.y.push_back(P[i] * v);
+    }
+    p.series.push_back(std::move(s));
+  }
   return p;
 }
 

@@ -24,6 +24,7 @@ struct RunData {
   std::vector<double> edges_u;       // edges of the stored densities (they widen in the tails)
   std::vector<double> ux, uy;        // bins x (edges_u - 1) densities
   std::vector<double> ux_P0, uy_P0;  // per bin, the density at u = 0
+  std::vector<double> edges_cx, cx;  // the lab-frame c_x histogram: edges, bins x densities
   std::vector<double> skew_ux;
   std::vector<double> dx, g, g_err, cxx;  // dx per separation, g and Cxx bins x dx
   // Tail fits per bin: exponent, error and |u|/sigma range (bins x 2) of each tail.
@@ -36,6 +37,7 @@ struct RunData {
   Tail x_pos, x_neg, y_pos, y_neg;
   std::vector<double> mle_umin, mle_alpha_umin_gaussian;  // the grid and a Gaussian's alpha on it
   double Kn = 0;
+  std::string commit;  // /parameters/commit: the gpf build that made the run ("" if unrecorded)
 };
 
 // Reads a run; throws std::runtime_error "<file>: <what is missing>" for anything that is not
@@ -54,6 +56,7 @@ struct BinCurve {
   const RunData* run;
   int bin;  // 1-based
   std::string label;
+  bool mirrored = false;  // drawn against -u: P_b(-u), to lay a bin over its mirror image
 };
 // P(u_i/σ_i)/P(0) of each curve, markers joined by thin lines, log y, with the Gaussian
 // exp(-u²/2) dashed. component 'x' or 'y'. log_x: log-log over u > 0 (the paper's figure 2b).
@@ -62,6 +65,9 @@ render::PlotSpec vdf_plot(const std::vector<BinCurve>& curves, char component, b
 
 // Profile of one field across the channel for each run: "Ux" (U_x/sqrt(gW)), "T" (T/(gW)) or
 // "nu", against y/W, with error bars.
+// P(c_x) of each curve in the lab frame, c_x in units of sqrt(gW) (or sqrt(T0)), linear axes.
+render::PlotSpec cx_plot(const std::vector<BinCurve>& curves, int height);
+
 render::PlotSpec profile_plot(const std::vector<Labelled>& runs, const std::string& field,
                               int height);
 

@@ -28,10 +28,10 @@ using gpf_test::read_json;
 using nlohmann::json;
 
 // Milliseconds per run; 9 bins so that bin 10 is out of range.
-std::string base_scene(double beta_w) {
+std::string base_scene(double beta_w, double e_n = 0.9) {
   return "name = \"tiny\"\n[system]\nparticles = 60\nwidth = 9\narea_fraction = 0.3\n"
-         "[collisions]\ne_n = 0.9\nbeta_w = " +
-         std::to_string(beta_w) +
+         "[collisions]\ne_n = " +
+         std::to_string(e_n) + "\nbeta_w = " + std::to_string(beta_w) +
          "\n[run]\nwarmup = 50\nsample = 300\n[stats]\nbins = 9\n"
          "pair_range = 3\n";
 }
@@ -260,8 +260,8 @@ class Figures : public ::testing::Test {
   Outcome gpf(const std::string& args) { return gpf_test::run_gpf(dir_, dir_, args); }
 
   // Sweeps the tiny scene over sweep_line into DIR/out and draws its figures at 400x300.
-  json sweep_and_draw(double beta_w, const std::string& sweep_line) {
-    std::ofstream(dir_ / "s.toml") << base_scene(beta_w) << "[sweep]\n" << sweep_line << "\n";
+  json sweep_and_draw(double beta_w, const std::string& sweep_line, double e_n = 0.9) {
+    std::ofstream(dir_ / "s.toml") << base_scene(beta_w, e_n) << "[sweep]\n" << sweep_line << "\n";
     const Outcome s = gpf("sweep s.toml --out out -j 2 --quiet");
     EXPECT_EQ(s.status, 0) << s.err;
     const Outcome f = gpf("figures out --size 400x300 --quiet");
@@ -291,8 +291,11 @@ class Figures : public ::testing::Test {
 }  // namespace
 
 TEST_F(Figures, AreaFractionSweepWithSmoothWallsIsFigure1) {
-  const json index = sweep_and_draw(0.9, "\"system.area_fraction\" = [0.2, 0.3]");
+  const json index = sweep_and_draw(0.9, "\"system.area_fraction\" = [0.2, 0.3]", 0.99);
   EXPECT_EQ(index.at("figure"), "fig1");
+  // figures.json names the build that made the runs it drew.
+  const json summary = read_json(dir_ / "out" / "area_fraction=0.2" / "summary.json");
+  EXPECT_EQ(index.at("runs_commit"), summary.at("commit"));
   EXPECT_EQ(index.at("fixed").at("collisions.beta_w"), 0.9);
   EXPECT_EQ(index.at("points_used").size(), 2u);
   const auto files = check_panels(index);
@@ -304,14 +307,21 @@ TEST_F(Figures, AreaFractionSweepWithSmoothWallsIsFigure1) {
 TEST_F(Figures, RoughWallsAndDissipationSweepsAreTheirFigures) {
   const json rough = sweep_and_draw(0.1, "\"system.area_fraction\" = [0.2, 0.3]");
   EXPECT_EQ(rough.at("figure"), "fig4-density");
-  EXPECT_EQ(check_panels(rough), (std::set<std::string>{"fig4-ux-bin1.png", "fig4-ux-bin9.png"}));
+  EXPECT_EQ(check_panels(rough), (std::set<std::string>{"fig4-ux-bin1.png", "fig4-ux-bin9.png",
+                                                        "fig4-uy-bin1.png", "fig4-uy-bin9.png"}));
+  fs::remove_all(dir_ / "out");
+  // Dissipative disks swept in density: the tails' dependence on the mean density.
+  const json density = sweep_and_draw(0.9, "\"system.area_fraction\" = [0.2, 0.3]", 0.8);
+  EXPECT_EQ(density.at("figure"), "alpha-density");
+  EXPECT_EQ(check_panels(density).count("alpha-density.png"), 1u);
   fs::remove_all(dir_ / "out");
   const json en = sweep_and_draw(0.9, "\"collisions.e_n\" = [0.95, 0.8]");
   EXPECT_EQ(en.at("figure"), "fig2-3");
   const auto files = check_panels(en);
-  for (const char* f : {"fig2a-alpha.png", "fig2a-alpha-umin-x.png", "fig2a-alpha-umin-y.png",
-                        "fig2a-ux-bin5.png", "fig2b-uy-bin14.png", "fig3a-nu.png",
-                        "fig3b-g-en0.8.png", "fig3b-cxx-en0.8.png", "fig3b-g-en0.95.png"})
+  for (const char* f :
+       {"fig2a-alpha.png", "fig2a-alpha-umin-x.png", "fig2a-alpha-umin-y.png", "fig2a-ux-bin5.png",
+        "fig2b-uy-bin14.png", "fig2b-uy-mirror.png", "fig3a-nu.png", "fig3b-g-en0.8.png",
+        "fig3b-cxx-en0.8.png", "fig3b-g-en0.95.png"})
     EXPECT_EQ(files.count(f), 1u) << f;
   const auto csv_lines = [&](const std::string& file, const std::string& series) {
     std::ifstream in(dir_ / "out" / "figures" / file);
@@ -330,6 +340,16 @@ TEST_F(Figures, RoughWallsAndDissipationSweepsAreTheirFigures) {
     EXPECT_LT(v, 0) << row;
     EXPECT_GT(v, -1) << row;
   }
+  // The mirror panel draws bin 14 against -u_y: its first point (the histogram's lowest u) lies
+  // at the highest x, the negative of bin 5's first.
+  const auto first_x = [&](const std::string& series) {
+    const std::string row = csv_lines("fig2b-uy-mirror.csv", series).at(0);
+    const std::size_t err = row.rfind(','), y = row.rfind(',', err - 1), x = row.rfind(',', y - 1);
+    return std::stod(row.substr(x + 1, y - x - 1));
+  };
+  // (The first rows of both are the smallest e_n's, drawn first.)
+  EXPECT_DOUBLE_EQ(first_x("bin 14, P"), -first_x("bin 5, P"));
+  EXPECT_GT(first_x("bin 14, P"), 0);
   // fig2a-alpha draws a Gaussian's alpha over the same fit ranges beside each exponent (one
   // value per point), and fig2a-alpha-umin the Gaussian curve and the paper's value.
   EXPECT_EQ(csv_lines("fig2a-alpha.csv", "of a Gaussian, same fit ranges").size(), 4u);
@@ -374,7 +394,8 @@ TEST_F(Figures, PanelsAsSvgOrPdfByTheFormatOption) {
                           " --out " + format);
     ASSERT_EQ(f.status, 0) << f.err;
     const json index = read_json(dir_ / format / "figures.json");
-    ASSERT_EQ(index.at("panels").size(), 1u);
+    ASSERT_EQ(index.at("panels").size(), 2u);  // P(u_x) and P(c_x) of bin 1
+    EXPECT_EQ(index.at("panels")[1].at("file"), std::string("fig5-cx-bin1.") + format);
     const std::string file = index.at("panels")[0].at("file");
     EXPECT_EQ(file, std::string("fig4-inset-ux-bin1.") + format);
     const std::string text = gpf_test::read_text(dir_ / format / file);
