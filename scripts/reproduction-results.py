@@ -34,6 +34,10 @@ COPIED = [
     "Kn", "Kn_dilute",
 ]
 TAIL_SIDES = ["x_pos", "x_neg", "y_pos", "y_neg"]
+# Of each side's maximum-likelihood table, what the report reads (alpha against u_min is in the
+# figures).
+MLE_FIELDS = ["alpha", "alpha_err", "u_min", "tail_count", "lr_exponential", "p_exponential",
+              "lr_stretched", "p_stretched"]
 
 
 def fail(message):
@@ -170,9 +174,11 @@ def replica_values(run):
             key = f"tails/{stem}_{side}"
             if run.has(key):
                 put(key, run.get(key), run.get(key + "_err") if run.has(key + "_err") else None)
-    for key in sorted(run.obs):  # maximum-likelihood tails, where the run has them
-        if key.startswith("tails/mle"):
-            put(key, run.get(key))
+    for side in TAIL_SIDES:  # maximum-likelihood tails, where the run has them
+        for field in MLE_FIELDS:
+            key = f"tails/mle_{side}/{field}"
+            if run.has(key):
+                put(key, run.get(key))
 
     bins = len(run.get("profiles/nu"))
     edges_u = run.get("vdf/edges_u")
