@@ -32,7 +32,7 @@ done
 figures=docs/reproduction/figures
 rm -rf "$figures.partial"
 mkdir -p "$figures.partial"
-for sweep in fig1-smooth fig2-3-dissipation fig4-rough fig4-roughness; do
+for sweep in "${sweeps[@]}"; do
   "$gpf" figures "$runs/$sweep" --out "$figures.partial/$sweep" --size 1200x900 --quiet
 done
 rm -rf "$figures"

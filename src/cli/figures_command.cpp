@@ -177,6 +177,12 @@ int figures_command(const FiguresOptions& o) {
   const json& entries = replicas ? index["replica_groups"] : index.at("points");
   std::vector<Point> points;
   json missing = json::array();
+  // A replica group is unsteady when any of its replicas is.
+  std::set<std::string> unsteady_groups;
+  if (replicas)
+    for (const json& r : index.at("points"))
+      if (r.contains("balances_steady") && r["balances_steady"] == false)
+        unsteady_groups.insert(r.value("replica_of", ""));
   for (const json& p : entries) {
     Point pt;
     pt.folder = p.value("folder", "");
@@ -197,7 +203,9 @@ int figures_command(const FiguresOptions& o) {
             (pt.label.empty() ? "" : ", ") + key_symbol(k) + " = " + value_text(pt.parameters[k]);
     if (pt.label.empty()) pt.label = pt.folder == "." ? index.value("name", "run") : pt.folder;
     // A point whose balances are off is drawn, but says so in every legend it appears in.
-    if (p.contains("balances_steady") && p["balances_steady"] == false) pt.label += " (not steady)";
+    if ((p.contains("balances_steady") && p["balances_steady"] == false) ||
+        unsteady_groups.count(pt.folder))
+      pt.label += " (not steady)";
     points.push_back(std::move(pt));
   }
   if (points.empty()) {
@@ -283,13 +291,33 @@ int figures_command(const FiguresOptions& o) {
     if (figure == "fig1") {
       vdf_panels("fig1a", "1a", 'x', false, {1, 5, 9});
       vdf_panels("fig1a", "1a", 'y', false, {1, 5, 9});
-      ScalarSeries kn{"", {}, {}, {}};
+      // Kn of the centre bins (9, 10): measured, from the collision rate and mean speed there,
+      // and Enskog's formula at their measured nu; runs without bin-wise Kn give the channel's.
+      ScalarSeries measured{"measured, bins 9-10", {}, {}, {}};
+      ScalarSeries enskog{"Enskog's l_f at the measured \u03bd", {}, {}, {}};
       for (const Point& p : points) {
-        kn.x.push_back(p.value);
-        kn.y.push_back(p.run->Kn);
+        const RunData& r = *p.run;
+        const auto centre = [&](const std::vector<double>& v) {
+          return (v[static_cast<std::size_t>(paper_bin(9, r.bins) - 1)] +
+                  v[static_cast<std::size_t>(paper_bin(10, r.bins) - 1)]) /
+                 2;
+        };
+        measured.x.push_back(p.value);
+        enskog.x.push_back(p.value);
+        enskog.y_err.push_back(kNaN);
+        if (r.Kn_bins.empty()) {
+          measured.y.push_back(kNaN);
+          measured.y_err.push_back(kNaN);
+          enskog.y.push_back(r.Kn);
+        } else {
+          measured.y.push_back(centre(r.Kn_bins));
+          measured.y_err.push_back(centre(r.Kn_bins_err));
+          enskog.y.push_back(centre(r.Kn_enskog));
+        }
       }
-      d.draw("fig1a-Kn", "1a, left inset", "Knudsen number against the area fraction",
-             titled(scalar_plot({kn}, "\u03bd", "Kn", true, h), "Kn"), {}, n);
+      d.draw("fig1a-Kn", "1a, left inset",
+             "Knudsen number of the centre bins against the area fraction: measured and Enskog's",
+             titled(scalar_plot({measured, enskog}, "\u03bd", "Kn", true, h), "Kn"), {9, 10}, n);
       profile_panels("fig1b", "1b");
     } else if (figure == "fig2-3") {
       vdf_panels("fig2a", "2a", 'x', false, {9, 1});

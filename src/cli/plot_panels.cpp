@@ -133,6 +133,12 @@ RunData load_run(const std::filesystem::path& path) {
   d.y_pos = tail("y_pos");
   d.y_neg = tail("y_neg");
   d.Kn = read(r, "Kn", 1).front();
+  if (has("profiles/Kn") && has("profiles/Kn_enskog")) {
+    d.Kn_bins = read(r, "profiles/Kn", nb);
+    d.Kn_bins_err =
+        has("profiles/Kn_err") ? read(r, "profiles/Kn_err", nb) : std::vector<double>(nb, kNaN);
+    d.Kn_enskog = read(r, "profiles/Kn_enskog", nb);
+  }
   if (const auto p = r.parameters()) d.commit = p->commit;
   return d;
 }

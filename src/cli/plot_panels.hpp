@@ -37,6 +37,9 @@ struct RunData {
   Tail x_pos, x_neg, y_pos, y_neg;
   std::vector<double> mle_umin, mle_alpha_umin_gaussian;  // the grid and a Gaussian's alpha on it
   double Kn = 0;
+  // Bin-wise Knudsen numbers: measured (mean free path from the collision rate and mean speed)
+  // with its error, and Enskog's formula at the bin's measured nu (empty in runs without them).
+  std::vector<double> Kn_bins, Kn_bins_err, Kn_enskog;
   std::string commit;  // /parameters/commit: the gpf build that made the run ("" if unrecorded)
 };
 

@@ -296,6 +296,20 @@ TEST_F(Figures, AreaFractionSweepWithSmoothWallsIsFigure1) {
   // figures.json names the build that made the runs it drew.
   const json summary = read_json(dir_ / "out" / "area_fraction=0.2" / "summary.json");
   EXPECT_EQ(index.at("runs_commit"), summary.at("commit"));
+  // fig1a-Kn: the measured Kn of the centre bins and Enskog's at their measured nu, a point per
+  // run each; the measured one from the collision rate, which a gas of 60 disks in 9 bins has.
+  std::ifstream kn(dir_ / "out" / "figures" / "fig1a-Kn.csv");
+  int measured = 0, formula = 0;
+  for (std::string line; std::getline(kn, line);) {
+    if (line.find("measured, bins 9-10") != std::string::npos) {
+      ++measured;
+      const std::size_t err = line.rfind(','), y = line.rfind(',', err - 1);
+      EXPECT_GT(std::stod(line.substr(y + 1, err - y - 1)), 0) << line;
+    }
+    formula += line[0] != '#' && line.find("Enskog") != std::string::npos;
+  }
+  EXPECT_EQ(measured, 2);
+  EXPECT_EQ(formula, 2);
   EXPECT_EQ(index.at("fixed").at("collisions.beta_w"), 0.9);
   EXPECT_EQ(index.at("points_used").size(), 2u);
   const auto files = check_panels(index);

@@ -275,8 +275,8 @@ TEST_F(Sweep, FolderWithAnotherScenesResultsIsRefused) {
   write_scene("s.toml", same);
   const Outcome again = gpf("sweep s.toml --out out");
   EXPECT_EQ(again.status, 0) << again.err;
-  for (const json& p : read_json(dir_ / "out" / "index.json")["points"])
-    EXPECT_EQ(p["action"], "skipped");
+  const json written_index = read_json(dir_ / "out" / "index.json");
+  for (const json& p : written_index["points"]) EXPECT_EQ(p["action"], "skipped");
 }
 
 TEST_F(Sweep, AFailingPointIsReportedAndTheOthersFinish) {
@@ -306,7 +306,8 @@ TEST_F(Sweep, APlainSceneIsASweepOfOnePointInTheOutputDirectory) {
   EXPECT_EQ(index["points"][0]["status"], "finished");
 }
 
-// The paper's scenes: its parameters, and the values of each figure in the documented order.
+// The paper's scenes: its parameters, and the values of each figure in the documented order,
+// each point as 4 replicas (seeds 1-4) of 1e5 collisions per particle of sampling.
 TEST(PaperScenes, HoldThePapersParametersAndPoints) {
   struct Expected {
     const char* file;
@@ -324,14 +325,17 @@ TEST(PaperScenes, HoldThePapersParametersAndPoints) {
   for (const Expected& x : all) {
     const gpf::Sweep sweep = gpf::load_sweep(fs::path(GPF_SOURCE_DIR) / "scenes" / x.file);
     ASSERT_EQ(sweep.keys, std::vector<std::string>{x.key}) << x.file;
-    ASSERT_EQ(sweep.points.size(), x.values.size()) << x.file;
-    for (std::size_t k = 0; k < x.values.size(); ++k) {
-      EXPECT_EQ(std::get<double>(sweep.points[k].parameters[0].second.value), x.values[k]);
+    constexpr std::size_t kReplicas = 4;
+    ASSERT_EQ(sweep.points.size(), kReplicas * x.values.size()) << x.file;
+    for (std::size_t k = 0; k < sweep.points.size(); ++k) {
+      EXPECT_EQ(std::get<double>(sweep.points[k].parameters[0].second.value),
+                x.values[k / kReplicas]);
       const gpf::Scene& s = sweep.points[k].scene;
+      EXPECT_EQ(s.engine.seed, 1 + k % kReplicas) << x.file;
       EXPECT_EQ(s.engine.particles, 900) << x.file;
       EXPECT_EQ(s.engine.width, 31.0) << x.file;
       EXPECT_EQ(s.stats.bins, 18) << x.file;
-      EXPECT_EQ(s.run.sample, 3e5) << x.file;
+      EXPECT_EQ(s.run.sample, 1e5) << x.file;
       EXPECT_TRUE(s.run.warmup_auto) << x.file;
       EXPECT_EQ(s.engine.e_w, s.engine.e_n) << x.file;
     }

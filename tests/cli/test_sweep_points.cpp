@@ -129,8 +129,8 @@ TEST_F(SweepPoints, PointsRunOneByOneMatchALocalSweepAndStatusFollowsThem) {
   EXPECT_EQ(s.status, 0) << s.out;
   EXPECT_NE(s.out.find("6 points: 6 done"), std::string::npos) << s.out;
   // index.json is brought up to date, so gpf figures and scripts see the points.
-  for (const json& p : read_json(dir_ / "by-point" / "index.json")["points"])
-    EXPECT_EQ(p["status"], "finished");
+  const json written_index = read_json(dir_ / "by-point" / "index.json");
+  for (const json& p : written_index["points"]) EXPECT_EQ(p["status"], "finished");
 
   EXPECT_EQ(gpf("sweep s.toml --out by-point --point 6").status, 2);
   EXPECT_EQ(gpf("sweep s.toml --out by-point --point -1").status, 2);

@@ -147,13 +147,20 @@ TEST_F(SweepReplicas, EveryPointRunsAsThreeSeedsAndIsCombinedIntoTheirMeanAndErr
   ASSERT_EQ(f.status, 0) << f.err;
   const json figures = read_json(dir_ / "out" / "figures" / "figures.json");
   EXPECT_EQ(figures["points_used"].size(), 2u) << figures.dump();
+  // A point with an unsteady replica says so in the legends, as a single unsteady run does.
+  bool unsteady = false;
+  const json replica_index = read_json(dir_ / "out" / "index.json");
+  for (const json& r : replica_index["points"])
+    unsteady |= r.value("balances_steady", true) == false;
+  const std::string csv = gpf_test::read_text(dir_ / "out" / "figures" / "fig3a-Ux.csv");
+  EXPECT_EQ(csv.find("(not steady)") != std::string::npos, unsteady) << csv.substr(0, 600);
 
   // Run again: every replica is skipped, the combined files are kept.
   const auto stamp = fs::last_write_time(point / "combined.h5");
   const Outcome again = gpf("sweep s.toml --out out");
   ASSERT_EQ(again.status, 0) << again.err;
-  for (const json& p : read_json(dir_ / "out" / "index.json")["points"])
-    EXPECT_EQ(p["action"], "skipped");
+  const json rerun_index = read_json(dir_ / "out" / "index.json");
+  for (const json& p : rerun_index["points"]) EXPECT_EQ(p["action"], "skipped");
   EXPECT_EQ(fs::last_write_time(point / "combined.h5"), stamp);
 }
 

@@ -28,12 +28,14 @@ class Claims : public ::testing::Test {
   void SetUp() override { scratch_ = gpf_test::fresh_test_dir("gpf-claims"); }
   void TearDown() override { fs::remove_all(scratch_); }
 
-  // Runs a bundled scene with overrides into scratch/run and opens its run.h5.
+  // Runs a bundled scene with overrides into scratch/run and opens its run.h5 (one replica: the
+  // figure scenes ask gpf sweep for four).
   gpf::H5mdReader run(const std::string& scene, const std::string& sets) {
     const auto out = scratch_ / "run";
     const auto outcome =
         gpf_test::run_gpf(GPF_SOURCE_DIR, scratch_,
-                          "run scenes/" + scene + " --quiet --out '" + out.string() + "' " + sets);
+                          "run scenes/" + scene + " --quiet --set run.replicas=1 --out '" +
+                              out.string() + "' " + sets);
     EXPECT_EQ(outcome.status, 0) << outcome.err;
     return gpf::H5mdReader(out / "run.h5");
   }
