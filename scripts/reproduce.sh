@@ -33,7 +33,7 @@ figures=docs/reproduction/figures
 rm -rf "$figures.partial"
 mkdir -p "$figures.partial"
 for sweep in "${sweeps[@]}"; do
-  "$gpf" figures "$runs/$sweep" --out "$figures.partial/$sweep" --size 1200x900 --quiet
+  "$gpf" figures "$runs/$sweep" --out "$figures.partial/$sweep" --size 960x720 --quiet
 done
 rm -rf "$figures"
 mv "$figures.partial" "$figures"
