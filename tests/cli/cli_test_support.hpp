@@ -96,4 +96,27 @@ inline Outcome run_gpf(const std::filesystem::path& cwd, const std::filesystem::
   return o;
 }
 
+// A test with a scratch folder of its own (fresh_test_dir(prefix), removed afterwards) in which
+// gpf runs and scenes are written.
+class ScratchTest : public ::testing::Test {
+ protected:
+  explicit ScratchTest(std::string prefix) : prefix_(std::move(prefix)) {}
+  void SetUp() override { dir_ = fresh_test_dir(prefix_); }
+  void TearDown() override {
+    std::error_code ec;
+    std::filesystem::remove_all(dir_, ec);
+  }
+  std::filesystem::path write_scene(const std::string& name, const std::string& text) {
+    const std::filesystem::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p;
+  }
+  Outcome gpf(const std::string& args) { return run_gpf(dir_, dir_, args); }
+
+  std::filesystem::path dir_;
+
+ private:
+  std::string prefix_;
+};
+
 }  // namespace gpf_test

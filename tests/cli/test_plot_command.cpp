@@ -250,14 +250,9 @@ TEST_F(PlotCommand, SvgAndPdfByTheExtensionWithTheirDataAsCsv) {
 
 namespace {
 
-class Figures : public ::testing::Test {
+class Figures : public gpf_test::ScratchTest {
  protected:
-  void SetUp() override { dir_ = gpf_test::fresh_test_dir("gpf-test-figures"); }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  Outcome gpf(const std::string& args) { return gpf_test::run_gpf(dir_, dir_, args); }
+  Figures() : ScratchTest("gpf-test-figures") {}
 
   // Sweeps the tiny scene over sweep_line into DIR/out and draws its figures at 400x300.
   json sweep_and_draw(double beta_w, const std::string& sweep_line, double e_n = 0.9) {
@@ -284,8 +279,6 @@ class Figures : public ::testing::Test {
     }
     return files;
   }
-
-  fs::path dir_;
 };
 
 }  // namespace

@@ -45,15 +45,12 @@ trajectory_every = 2.0
 checkpoint_every = 0.02
 )";
 
-class Resume : public ::testing::Test {
+class Resume : public gpf_test::ScratchTest {
  protected:
+  Resume() : ScratchTest("gpf-test-resume") {}
   void SetUp() override {
-    dir_ = gpf_test::fresh_test_dir("gpf-test-resume");
-    std::ofstream(dir_ / "scene.toml") << kScene;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
+    ScratchTest::SetUp();
+    write_scene("scene.toml", kScene);
   }
 
   // Starts gpf with args; kills it after `kill_after` seconds (unless negative), or as soon as
@@ -87,8 +84,6 @@ class Resume : public ::testing::Test {
     ::waitpid(pid, &status, 0);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
-
-  fs::path dir_;
 };
 
 // A kill can land after a run has written its files but before the process exits. The run

@@ -48,15 +48,12 @@ trajectory_every = 20.0
 log_every = 0.2
 )";
 
-class Signals : public ::testing::Test {
+class Signals : public gpf_test::ScratchTest {
  protected:
+  Signals() : ScratchTest("gpf-test-signals") {}
   void SetUp() override {
-    dir_ = gpf_test::fresh_test_dir("gpf-test-signals");
-    std::ofstream(dir_ / "scene.toml") << kScene;
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
+    ScratchTest::SetUp();
+    write_scene("scene.toml", kScene);
   }
 
   // Starts argv (argv[0] a path) with stdout and stderr into log; CI unset, like a user's shell.
@@ -100,8 +97,6 @@ class Signals : public ::testing::Test {
     argv.insert(argv.end(), args.begin(), args.end());
     return finish(start(argv, dir_ / "gpf.txt"));
   }
-
-  fs::path dir_;
 };
 
 std::size_t count(const std::string& text, const std::string& what) {

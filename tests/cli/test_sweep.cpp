@@ -52,23 +52,9 @@ const std::vector<std::string> kFolders2x2 = {
     "area_fraction=0.2,e_n=0.95", "area_fraction=0.2,e_n=0.9", "area_fraction=0.3,e_n=0.95",
     "area_fraction=0.3,e_n=0.9"};
 
-class Sweep : public ::testing::Test {
+class Sweep : public gpf_test::ScratchTest {
  protected:
-  void SetUp() override { dir_ = gpf_test::fresh_test_dir("gpf-test-sweep"); }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  fs::path write_scene(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p;
-  }
-
-  Outcome gpf(const std::string& args) { return gpf_test::run_gpf(dir_, dir_, args); }
-
-  fs::path dir_;
+  Sweep() : ScratchTest("gpf-test-sweep") {}
 };
 
 // Every observable of two run.h5 files bit for bit.

@@ -46,17 +46,13 @@ const std::vector<std::string> kFolders = {
     "area_fraction=0.2,e_n=0.95", "area_fraction=0.2,e_n=0.9", "area_fraction=0.2,e_n=0.85",
     "area_fraction=0.3,e_n=0.95", "area_fraction=0.3,e_n=0.9", "area_fraction=0.3,e_n=0.85"};
 
-class SweepPoints : public ::testing::Test {
+class SweepPoints : public gpf_test::ScratchTest {
  protected:
+  SweepPoints() : ScratchTest("gpf-test-points") {}
   void SetUp() override {
-    dir_ = gpf_test::fresh_test_dir("gpf-test-points");
-    std::ofstream(dir_ / "s.toml") << kScene;
+    ScratchTest::SetUp();
+    write_scene("s.toml", kScene);
   }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  Outcome gpf(const std::string& args) { return gpf_test::run_gpf(dir_, dir_, args); }
 
   // A stand-in for a Slurm command on PATH: a shell script.
   void fake(const std::string& name, const std::string& body) {
@@ -74,8 +70,6 @@ class SweepPoints : public ::testing::Test {
     ::setenv("PATH", plain.c_str(), 1);
     return o;
   }
-
-  fs::path dir_;
 };
 
 void expect_identical_results(const fs::path& a, const fs::path& b) {

@@ -47,20 +47,9 @@ const char* kSweep = R"([sweep]
 "collisions.e_n" = [0.95, 0.9]
 )";
 
-class SweepReplicas : public ::testing::Test {
+class SweepReplicas : public gpf_test::ScratchTest {
  protected:
-  void SetUp() override { dir_ = gpf_test::fresh_test_dir("gpf-test-replicas"); }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  fs::path write_scene(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p;
-  }
-  Outcome gpf(const std::string& args) { return gpf_test::run_gpf(dir_, dir_, args); }
-  fs::path dir_;
+  SweepReplicas() : ScratchTest("gpf-test-replicas") {}
 };
 
 }  // namespace
