@@ -393,26 +393,22 @@ int figures_command(const FiguresOptions& o) {
                {9}, n);
       }
       vdf_panels("fig2b", "2b", 'y', true, {9, 5, 14});
-      // Bins 5 and 14 are mirror images across the centre line: P_5(u_y) over P_14(-u_y).
-      {
-        const auto by_en = [](const Point& a, const Point& b) { return a.value < b.value; };
-        std::vector<BinCurve> mirror;
-        for (const Point* p : {&*std::min_element(points.begin(), points.end(), by_en),
-                               &*std::max_element(points.begin(), points.end(), by_en)}) {
-          mirror.push_back(
-              {p->run.get(), paper_bin(5, p->run->bins), p->label + ": bin 5, P(u_y)"});
-          mirror.push_back({p->run.get(), paper_bin(14, p->run->bins),
-                            p->label + ": bin 14, P(\u2212u_y)", true});
-        }
-        d.draw("fig2b-uy-mirror", "2b",
-               "P(u_y) of bin 5 over P(-u_y) of bin 14 at the smallest and largest e_n",
-               titled(vdf_plot(mirror, 'y', false, h), "bins 5 and 14, mirrored"), {5, 14}, 2);
-      }
-      profile_panels("fig3a", "3a");
-      // Figure 3b: correlations at the strongest dissipation, and g(x) at the weakest.
+      // The strongest and the weakest dissipation (smallest and largest e_n).
       const auto by_value = [](const Point& a, const Point& b) { return a.value < b.value; };
       const Point& lo = *std::min_element(points.begin(), points.end(), by_value);
       const Point& hi = *std::max_element(points.begin(), points.end(), by_value);
+      // Bins 5 and 14 are mirror images across the centre line: P_5(u_y) over P_14(-u_y).
+      std::vector<BinCurve> mirror;
+      for (const Point* p : {&lo, &hi}) {
+        mirror.push_back({p->run.get(), paper_bin(5, p->run->bins), p->label + ": bin 5, P(u_y)"});
+        mirror.push_back(
+            {p->run.get(), paper_bin(14, p->run->bins), p->label + ": bin 14, P(\u2212u_y)", true});
+      }
+      d.draw("fig2b-uy-mirror", "2b",
+             "P(u_y) of bin 5 over P(-u_y) of bin 14 at the smallest and largest e_n",
+             titled(vdf_plot(mirror, 'y', false, h), "bins 5 and 14, mirrored"), {5, 14}, 2);
+      profile_panels("fig3a", "3a");
+      // Figure 3b: correlations at the strongest dissipation, and g(x) at the weakest.
       const auto bins_of = [&](const Point& p) {
         std::vector<BinCurve> c;
         for (int k : {1, 5, 9})
