@@ -252,6 +252,11 @@ def dissipation(points, count=5):
     return need(points, "fig2-3-dissipation", count=count)
 
 
+def dissipation_at(points, e_n):
+    """The point of the dissipation sweep at one e_n, as need() gives it."""
+    return need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - e_n) < 1e-9, 1)
+
+
 def claim_bin1_gaussian(points):
     pts, why = dissipation(points)
     if why:
@@ -284,7 +289,7 @@ def centre(v, p, key):
 
 
 def claim_plug(points):
-    pts, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.8) < 1e-9, 1)
+    pts, why = dissipation_at(points, 0.8)
     if why:
         return why, NOT_JUDGED
     p = pts[0]
@@ -304,7 +309,7 @@ def mle_text(p, comp):
 
 
 def claim_tail_exponents(points):
-    pts, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.8) < 1e-9, 1)
+    pts, why = dissipation_at(points, 0.8)
     if why:
         return why, NOT_JUDGED
     p = pts[0]
@@ -344,7 +349,7 @@ def replica_reading(p, comp):
 
 
 def claim_tails_power_law(points):
-    pts, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.8) < 1e-9, 1)
+    pts, why = dissipation_at(points, 0.8)
     if why:
         return why, NOT_JUDGED
     p = pts[0]
@@ -363,7 +368,7 @@ def claim_alpha_density(points):
     dense, why = need(points, "fig2-alpha-density", count=3)
     if why:
         return why, NOT_JUDGED
-    base, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.8) < 1e-9, 1)
+    base, why = dissipation_at(points, 0.8)
     if why:
         return why, NOT_JUDGED
     series = sorted(dense, key=lambda p: p.param("system.area_fraction")) + base
@@ -413,7 +418,7 @@ def crossing(centres, averages):
 
 
 def claim_cxx_sign(points):
-    pts, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.8) < 1e-9, 1)
+    pts, why = dissipation_at(points, 0.8)
     if why:
         return why, NOT_JUDGED
     p = pts[0]
@@ -433,7 +438,7 @@ def claim_cxx_sign(points):
 
 
 def claim_cxx_elastic(points):
-    pts, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.99) < 1e-9, 1)
+    pts, why = dissipation_at(points, 0.99)
     if why:
         return why, NOT_JUDGED
     p = pts[0]
@@ -497,7 +502,7 @@ def claim_rough_tails(points):
     r, why = need(points, "fig4-rough-tails", count=1)
     if why:
         return why, NOT_JUDGED
-    s, why = need(points, "fig2-3-dissipation", lambda p: abs(p.param("collisions.e_n") - 0.8) < 1e-9, 1)
+    s, why = dissipation_at(points, 0.8)
     if why:
         return why, NOT_JUDGED
     out, ok = [], True
