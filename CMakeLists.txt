@@ -164,6 +164,8 @@ target_link_libraries(render_bench PRIVATE gpf_render)
 # --- run: the run protocol (warm-up, sampling, checkpoints, frames) and its outputs --------
 add_library(gpf_run STATIC
   src/run/run_job.cpp
+  src/run/run_schedule.cpp
+  src/run/sampling_stops.cpp
   src/run/run_estimate.cpp
   src/run/run_file.cpp
   src/run/run_report.cpp
@@ -176,6 +178,10 @@ add_library(gpf_run STATIC
   src/run/stop_signal.cpp)
 target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render
   gpf_build_info nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
+
+# gpf run's sampling phase at fixed work, for instruction counts (bench/sampling_profile.cpp).
+add_executable(sampling_profile bench/sampling_profile.cpp)
+target_link_libraries(sampling_profile PRIVATE gpf_run)
 
 # --- command line -------------------------------------------------------------------------
 add_executable(gpf

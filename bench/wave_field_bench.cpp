@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   const std::uint64_t c0 = sim.counters().collisions();
   const double t0 = sim.time(), start = cpu_seconds();
   constexpr double kSpan = 20;
-  sim.advance_events_to(t0 + kSpan);
+  sim.advance_to(t0 + kSpan);
   const double engine_ns = (cpu_seconds() - start) * 1e9;
   const double collisions = double(sim.counters().collisions() - c0);
   const double engine_ns_per_time = engine_ns / kSpan;

@@ -21,6 +21,8 @@
 #include "engine/simulation.hpp"
 #include "run/progress.hpp"
 #include "run/run_job.hpp"
+#include "run/run_schedule.hpp"
+#include "run/sampling_stops.hpp"
 #include "run/wave_output.hpp"
 #include "scene/scene.hpp"
 #include "stats/channel_statistics.hpp"
@@ -171,10 +173,10 @@ double thread_seconds() {
 }
 
 // One simulation, warmed up once, then timed (CPU time of the thread) in alternating segments
-// of the same length in simulated time: bare (advance_to) and sampled, as gpf run's sampling
-// phase does it (snapshot, statistics and run summary every sample_every = 2.5 collisions per
-// particle, the collision observer on, the wave field on its own clock). Alternating makes a
-// busy minute of the host slow both alike, so their ratio is steadier than either rate. The
+// of the same length in simulated time: bare (no stops) and sampled, through gpf run's own
+// schedule and sampling stops (snapshot, statistics and run summary every sample_every = 2.5
+// collisions per particle, the collision observer on, the wave field on its own clock). Alternating
+// makes a busy minute of the host slow both alike, so their ratio is steadier than either rate. The
 // sampled values are not used.
 struct SampledJob {
   const SampledCase* bench_case = nullptr;
@@ -187,7 +189,6 @@ struct SampledJob {
   double wave_every = 0, wave_origin = 0;
   std::uint64_t wave_samples = 0;
   Snapshot snap;
-  std::vector<DiskState> wave_disks;
 
   struct Round {
     double bare_rate = 0, sampled_rate = 0;
@@ -223,40 +224,27 @@ struct SampledJob {
     waves.emplace(c);
   }
 
-  // Advances by `samples` sampling intervals, sampling or not; returns the collisions.
+  // Advances by `samples` sampling intervals, sampling or not, through the run's own schedule
+  // and sampling stops; returns the collisions.
   std::uint64_t advance(int samples, bool sampled) {
     Simulation& s = *sim;
     const std::uint64_t before = s.counters().collisions();
-    const double t_end = s.time() + samples * sample_every;
-    if (!sampled) {
-      s.advance_to(t_end);
-      // The wave clock skips what was not sampled.
-      if (waves)
-        wave_samples = std::max<std::uint64_t>(
-            wave_samples, std::uint64_t(std::ceil((s.time() - wave_origin) / wave_every)));
-      return s.counters().collisions() - before;
-    }
+    const double t_start = s.time(), t_end = t_start + samples * sample_every;
+    RunSchedule schedule;
+    std::uint64_t taken = 0;
+    SamplingStops stops(s, *stats, *summary, waves ? &*waves : nullptr);
     CollisionFanOut fanout(*summary, *stats);
-    s.set_observer(&fanout);
-    const double t_start = s.time();
-    for (int k = 1; k <= samples; ++k) {
-      const double t = k < samples ? t_start + k * sample_every : t_end;
-      if (waves) {
-        for (;;) {
-          const double next = wave_origin + double(wave_samples) * wave_every;
-          if (!(next <= t)) break;
-          if (s.time() < next) s.advance_events_to(next);
-          s.states_at(next, wave_disks);
-          waves->sample(next, wave_disks);
-          ++wave_samples;
-        }
-      }
-      s.advance_to(t);
-      s.snapshot(snap);
-      stats->sample(snap);
-      summary->sample(snap);
+    if (sampled) {
+      stops.add_to(schedule,
+                   {t_start, sample_every, &taken, wave_origin, wave_every, &wave_samples});
+      s.set_observer(&fanout);
     }
+    schedule.advance(s, t_end);
     s.set_observer(nullptr);
+    // The wave clock skips what was not sampled.
+    if (waves && !sampled)
+      wave_samples = std::max<std::uint64_t>(
+          wave_samples, std::uint64_t(std::ceil((s.time() - wave_origin) / wave_every)));
     return s.counters().collisions() - before;
   }
 

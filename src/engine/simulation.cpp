@@ -114,6 +114,8 @@ void Simulation::init_common() {
     d.slot = cells_.insert(i, cell);
   }
   pending_.assign(size(), Pending{kNever, kNever, kNone, 0, 0, 0});
+  wraps_.assign(size(), Wraps{0, 0});
+  events_to_frame_check_ = frame_check_interval();
   index_of_.resize(size());
   for (int i = 0; i < size(); ++i) pending_[i].id = index_of_[i] = i;
   schedule_next_sort();
@@ -150,15 +152,18 @@ void Simulation::sort_storage() {
   for (int k = 0; k < n; ++k) new_of[old_of[k]] = k;
   BigVector<Disk> disks(n);
   BigVector<Pending> pending(n);
+  BigVector<Wraps> wraps(n);
   for (int k = 0; k < n; ++k) {
     const int old = old_of[k];
     disks[k] = disks_[old];
+    wraps[k] = wraps_[old];
     pending[k] = pending_[old];
     if (pending[k].partner >= 0) pending[k].partner = new_of[pending[k].partner];
     index_of_[pending[k].id] = k;
   }
   disks_.swap(disks);
   pending_.swap(pending);
+  wraps_.swap(wraps);
   cells_.renumber(new_of);
   queue_.renumber(new_of);
   ++counters_.storage_sorts;
@@ -182,25 +187,42 @@ void Simulation::sync(int i, double t) {
 
 void Simulation::sync_all(double t) {
   for (int i = 0; i < size(); ++i) sync(i, t);
-  time_ = t;
-  if (config_.comoving_frame) follow_mean_flow();
 }
 
-void Simulation::follow_mean_flow() {
+void Simulation::after_event(double t) {
+  maybe_sort_storage();
+  if (--events_to_frame_check_ == 0) [[unlikely]] {
+    events_to_frame_check_ = frame_check_interval();
+    if (config_.comoving_frame) follow_mean_flow(t);
+  }
+}
+
+std::uint64_t Simulation::frame_check_interval() const {
+  return kFrameCheckEventsPerDisk * std::uint64_t(size());
+}
+
+void Simulation::follow_mean_flow(double t) {
   // Summed in the users' order of disks, whatever the storage order: the same bits with or
-  // without sort_storage.
+  // without sort_storage. Each velocity at t, as sync() would make it, without moving a disk.
+  const double g = config_.gravity;
   double mean = 0, square = 0;
   for (int id = 0; id < size(); ++id) {
     const Disk& d = disks_[index_of_[id]];
-    mean += d.vx, square += d.vx * d.vx;
+    const double vx = d.vx + g * (t - d.t);
+    mean += vx, square += vx * vx;
   }
   mean /= size();
   const double spread = std::sqrt(std::max(square / size() - mean * mean, 0.0));
   // Re-centring costs a full re-prediction (about one collision per disk), so only when the
   // mean has drifted by a good fraction of the spread of velocities: crossings then matter.
   if (!(std::fabs(mean) > 0.25 * spread && std::fabs(mean) > 1e-12)) return;
-  frame_x_ = std::fmod(frame_offset(time_), config_.length);
-  frame_t_ = time_;
+  sync_all(t);
+  const double L = config_.length;
+  const double offset = frame_offset(t);
+  const double wrapped = std::fmod(offset, L);
+  frame_wraps_ += std::llround((offset - wrapped) / L);
+  frame_x_ = wrapped;
+  frame_t_ = t;
   frame_v_ += mean;
   for (Disk& d : disks_) d.vx -= mean;
   for (int i = 0; i < size(); ++i) predict(i), schedule(i);
@@ -209,37 +231,70 @@ void Simulation::follow_mean_flow() {
 void Simulation::advance_to(double t) {
   if (t < time_) throw std::invalid_argument("advance_to: time runs forward only");
   while (queue_.top_time() <= t) {
-    process(queue_.top(), queue_.top_time());
-    maybe_sort_storage();
-  }
-  sync_all(t);
-}
-
-void Simulation::advance_events_to(double t) {
-  if (t < time_) throw std::invalid_argument("advance_events_to: time runs forward only");
-  // The same events, in the same order, as advance_to's loop: only the final sync is left out.
-  while (queue_.top_time() <= t) {
-    process(queue_.top(), queue_.top_time());
-    maybe_sort_storage();
+    const double te = queue_.top_time();
+    process(queue_.top(), te);
+    after_event(te);
   }
   time_ = t;
 }
 
-bool Simulation::advance_events_within(double t, std::uint64_t max_events) {
-  if (t < time_) throw std::invalid_argument("advance_events_within: time runs forward only");
+Simulation::Advance Simulation::advance_within(double t, std::uint64_t max_events,
+                                               std::uint64_t collision_units) {
+  if (t < time_) throw std::invalid_argument("advance_within: time runs forward only");
   for (std::uint64_t k = 0; k < max_events; ++k) {
-    if (!(queue_.top_time() <= t)) {
-      time_ = t;
-      return true;
+    if (collision_units_done() >= collision_units) return Advance::collisions;
+    const double te = queue_.top_time();
+    if (!(te <= t) || te == kNever) {
+      if (t < kNever) time_ = t;  // never infinity: with no event left time() stays
+      return Advance::time;
     }
-    process(queue_.top(), queue_.top_time());
-    maybe_sort_storage();
+    process(queue_.top(), te);
+    after_event(te);
+    // The time of the event that reached the target: a caller reads the disks there.
+    if (collision_units_done() >= collision_units) {
+      time_ = te;
+      return Advance::collisions;
+    }
   }
   if (!(queue_.top_time() <= t)) {
     time_ = t;
-    return true;
+    return Advance::time;
   }
-  return false;
+  return Advance::budget;
+}
+
+double Simulation::reduced_frame_offset(double t) const {
+  // Reduced once: each disk's frame x lies in its cell, i.e. in [0, L] up to round-off, so one
+  // subtraction or addition of L wraps the sum.
+  const double L = config_.length;
+  double offset = std::fmod(frame_offset(t), L);
+  if (offset < 0) offset += L;
+  if (!(offset < L)) offset = 0;
+  return offset;
+}
+
+inline DiskState Simulation::lab_state(int k, double t, double offset) const {
+  const double L = config_.length, W = config_.width;
+  const Disk& d = disks_[k];
+  // As sync(): the same expressions, so that the states are those of a disk moved to t.
+  const double dt = t - d.t;
+  const double gdt = config_.gravity * dt;
+  double x = d.x + (d.vx + 0.5 * gdt) * dt + offset;
+  double y = d.y + d.vy * dt;
+  // With masks: whether a disk's x wraps depends on the offset, a coin toss for a branch.
+  const __m128d v = _mm_set_sd(x), l = _mm_set_sd(L);
+  const __m128d below = _mm_sub_sd(v, _mm_and_pd(_mm_cmpge_sd(v, l), l));
+  x = _mm_cvtsd_f64(_mm_add_sd(below, _mm_and_pd(_mm_cmplt_sd(below, _mm_setzero_pd()), l)));
+  if (!(x >= 0 && x < L)) [[unlikely]] {  // -tiny + L rounded to L, or far out
+    x = std::fmod(x, L);
+    if (x < 0) x += L;
+    if (!(x < L)) x = 0;
+  }
+  if (cells_.periodic_y()) {
+    y = y < 0 ? y + W : y;
+    y = y >= W ? y - W : y;
+  }
+  return {x, y, (d.vx + gdt) + frame_v_, d.vy};
 }
 
 void Simulation::states_at(double t, std::vector<DiskState>& out) const {
@@ -250,38 +305,10 @@ void Simulation::states_at(double t, std::vector<DiskState>& out) const {
   if (t > time_)
     for (int i = 0; i < n; ++i)
       if (queue_.time_of(i) < t) throw std::logic_error("states_at: an event is due before t");
-  const double L = config_.length, W = config_.width, g = config_.gravity;
-  // The frame offset reduced once: each disk's frame x lies in its cell, i.e. in [0, L] up to
-  // round-off, so one subtraction or addition of L wraps the sum.
-  double offset = std::fmod(frame_offset(t), L);
-  if (offset < 0) offset += L;
-  if (!(offset < L)) offset = 0;
-  const double frame_v = frame_v_;
-  const bool periodic_y = cells_.periodic_y();
+  const double offset = reduced_frame_offset(t);
   out.resize(n);
   DiskState* o = out.data();
-  for (int i = 0; i < n; ++i) {
-    const Disk& d = disks_[i];
-    // As sync(): the same expressions, so that the states are those advance_to(t) would give.
-    const double dt = t - d.t;
-    const double gdt = g * dt;
-    double x = d.x + (d.vx + 0.5 * gdt) * dt + offset;
-    double y = d.y + d.vy * dt;
-    // With masks: whether a disk's x wraps depends on the offset, a coin toss for a branch.
-    const __m128d v = _mm_set_sd(x), l = _mm_set_sd(L);
-    const __m128d below = _mm_sub_sd(v, _mm_and_pd(_mm_cmpge_sd(v, l), l));
-    x = _mm_cvtsd_f64(_mm_add_sd(below, _mm_and_pd(_mm_cmplt_sd(below, _mm_setzero_pd()), l)));
-    if (!(x >= 0 && x < L)) [[unlikely]] {  // -tiny + L rounded to L, or far out
-      x = std::fmod(x, L);
-      if (x < 0) x += L;
-      if (!(x < L)) x = 0;
-    }
-    if (periodic_y) {
-      y = y < 0 ? y + W : y;
-      y = y >= W ? y - W : y;
-    }
-    o[i] = {x, y, (d.vx + gdt) + frame_v, d.vy};
-  }
+  for (int i = 0; i < n; ++i) o[i] = lab_state(i, t, offset);
 }
 
 void Simulation::advance_collisions(std::uint64_t collisions) {
@@ -295,12 +322,12 @@ void Simulation::advance_collisions(std::uint64_t collisions) {
   while (counters_.collisions() < target && queue_.top_time() < kNever && idle < patience) {
     last = queue_.top_time();
     process(queue_.top(), last);
-    maybe_sort_storage();
+    after_event(last);
     const std::uint64_t now = counters_.collisions();
     idle = (idle + 1) & -std::uint64_t(now == seen);  // no branch on the kind of event
     seen = now;
   }
-  sync_all(last);
+  time_ = last;
 }
 
 void Simulation::prefetch_bucket() {
@@ -466,18 +493,18 @@ void Simulation::cross_cell(int i, double t) {
   const int nx = cells_.nx(), ny = cells_.ny();
   switch (p.crossing) {
     case 0:
-      if (ix == 0) ix = nx, d.x += config_.length;
+      if (ix == 0) ix = nx, d.x += config_.length, --wraps_[i].x;
       --ix;
       break;
     case 1:
-      if (++ix == nx) ix = 0, d.x -= config_.length;
+      if (++ix == nx) ix = 0, d.x -= config_.length, ++wraps_[i].x;
       break;
     case 2:
-      if (iy == 0) iy = ny, d.y += config_.width;
+      if (iy == 0) iy = ny, d.y += config_.width, --wraps_[i].y;
       --iy;
       break;
     default:
-      if (++iy == ny) iy = 0, d.y -= config_.width;
+      if (++iy == ny) iy = 0, d.y -= config_.width, ++wraps_[i].y;
       break;
   }
   d.ix = ix;
@@ -643,34 +670,59 @@ void Simulation::snapshot(Snapshot& out) const {
   out.y.resize(n);
   out.vx.resize(n);
   out.vy.resize(n);
-  const double W = config_.width;
+  const double offset = reduced_frame_offset(time_);
   for (int i = 0; i < n; ++i) {
-    const Disk& d = disks_[i];
+    const DiskState d = lab_state(i, time_, offset);
     const int id = pending_[i].id;
-    const double x = lab_x(d.x, time_);
-    double y = d.y;
-    if (cells_.periodic_y()) {
-      if (y < 0) y += W;
-      if (y >= W) y -= W;
-    }
-    out.x[id] = x;
-    out.y[id] = y;
-    out.vx[id] = d.vx + frame_v_;
+    out.x[id] = d.x;
+    out.y[id] = d.y;
+    out.vx[id] = d.vx;
     out.vy[id] = d.vy;
   }
 }
 
 double Simulation::kinetic_energy() const {
+  const double g = config_.gravity;
   double e = 0;
   for (int id = 0; id < size(); ++id) {  // in the users' order, as in follow_mean_flow
     const Disk& d = disks_[index_of_[id]];
-    e += (d.vx + frame_v_) * (d.vx + frame_v_) + d.vy * d.vy;
+    const double vx = (d.vx + g * (time_ - d.t)) + frame_v_;
+    e += vx * vx + d.vy * d.vy;
   }
   return 0.5 * e;
 }
 
+void Simulation::images(std::vector<std::int32_t>& image_x,
+                        std::vector<std::int32_t>& image_y) const {
+  const int n = size();
+  const double L = config_.length;
+  const double offset = reduced_frame_offset(time_);
+  // The whole frame offset is frame_wraps_ L + frame_offset(t); the reduced one lost a whole
+  // number of L besides, found here once for all disks.
+  const std::int64_t offset_wraps = frame_wraps_ + std::llround((frame_offset(time_) - offset) / L);
+  image_x.resize(n);
+  image_y.resize(n);
+  for (int k = 0; k < n; ++k) {
+    const Disk& d = disks_[k];
+    const double dt = time_ - d.t;
+    // Unreduced x (frame position in its cell plus the reduced offset) against the wrapped one
+    // that snapshot gives: they differ by a whole number of L, 0, 1 or 2.
+    const double raw = d.x + (d.vx + 0.5 * config_.gravity * dt) * dt + offset;
+    const double lab = lab_state(k, time_, offset).x;
+    const std::int64_t shed = std::llround((raw - lab) / L);
+    const int id = pending_[k].id;
+    image_x[id] = std::int32_t(wraps_[k].x + offset_wraps + shed);
+    std::int32_t iy = wraps_[k].y;
+    if (cells_.periodic_y()) {
+      const double y = d.y + d.vy * dt;
+      iy += y < 0 ? -1 : (y >= config_.width ? 1 : 0);
+    }
+    image_y[id] = iy;
+  }
+}
+
 // Versions and what each changed: docs/file-format.md#format-versions.
-static constexpr std::uint32_t kStateVersion = 5;
+static constexpr std::uint32_t kStateVersion = 6;
 
 void Simulation::save(std::ostream& out) const {
   ArchiveWriter w(out);
@@ -683,7 +735,8 @@ void Simulation::save(std::ostream& out) const {
   cells_.save(w);
   queue_.save(w);
   w.put(counters_);
-  w.put(frame_v_), w.put(frame_x_), w.put(frame_t_);
+  w.put(frame_v_), w.put(frame_x_), w.put(frame_t_), w.put(frame_wraps_);
+  w.put(wraps_), w.put(events_to_frame_check_);
   w.tag("GPFSTEND");
   if (!w.good()) throw std::runtime_error("checkpoint: write failed");
 }
@@ -701,11 +754,13 @@ Simulation Simulation::load(std::istream& in) {
   s.cells_.load(r);
   s.queue_.load(r);
   r.get(s.counters_);
-  r.get(s.frame_v_), r.get(s.frame_x_), r.get(s.frame_t_);
+  r.get(s.frame_v_), r.get(s.frame_x_), r.get(s.frame_t_), r.get(s.frame_wraps_);
+  r.get(s.wraps_), r.get(s.events_to_frame_check_);
   r.expect("GPFSTEND");
   s.reserve_scratch();  // scratch, not state
   if (s.disks_.size() != static_cast<std::size_t>(s.config_.particles) ||
-      s.pending_.size() != s.disks_.size() || s.queue_.size() != s.size())
+      s.pending_.size() != s.disks_.size() || s.queue_.size() != s.size() ||
+      s.wraps_.size() != s.disks_.size() || s.events_to_frame_check_ == 0)
     throw std::runtime_error("checkpoint: inconsistent sizes");
   s.index_of_.assign(s.size(), -1);
   for (int k = 0; k < s.size(); ++k) {

@@ -38,30 +38,35 @@ class Simulation {
   // Starts from given states (tests); throws if disks overlap or leave the channel.
   Simulation(const EngineConfig& config, const std::vector<DiskState>& disks);
 
-  // Processes every event up to time t, then brings all disks to t.
+  // Processes every event up to time t and sets time() to t. No disk is moved for the caller:
+  // each stays at the clock of its last event, and every read (snapshot, states_at,
+  // kinetic_energy) extrapolates along the free flights. So when a caller stops, and how often,
+  // never changes a bit of what follows: a run observed every step continues exactly as one
+  // observed never.
   void advance_to(double t);
-  // Processes every event up to time t and sets time() to t, but leaves each disk at its own
-  // clock: syncing rounds positions differently from an uninterrupted free flight, so a run
-  // that calls this continues bit for bit as one that never did. The frame is re-centred only
-  // at syncs (advance_to, advance_collisions), never here. Until the next sync, read the disks
-  // with states_at(time()); snapshot() and kinetic_energy() need synced clocks. (An
-  // advance_collisions that handles no event syncs to time(), which is then this t.)
-  void advance_events_to(double t);
-  // As advance_events_to(t), but processes at most max_events events: returns true once every
-  // event up to t is done (time() is then t), false with events before t left (time() then
-  // unchanged, the disks at their own clocks). Calling it again goes on with the same events in
-  // the same order, so a caller can watch a run's progress between calls (run/stall_watch.hpp)
-  // and end with advance_to(t) exactly as if it had called only that.
-  bool advance_events_within(double t, std::uint64_t max_events);
+  // As advance_to(t), but processes at most max_events events and stops at the event that
+  // brings collision_units_done() to collision_units: returns which came first. With `time`
+  // every event up to t is done (time() is t); with `collisions` time() is the time of that
+  // last event; with `budget` events before t are left and time() is unchanged. Calling it again
+  // goes on with the same events in the same order, so a caller can watch a run's progress
+  // between calls (run/stall_watch.hpp) and end exactly where an uninterrupted call would.
+  enum class Advance { time, collisions, budget };
+  Advance advance_within(double t, std::uint64_t max_events,
+                         std::uint64_t collision_units = UINT64_MAX);
+  // 2 pair + wall collisions: each disk counts its own. collisions_per_particle() is this / N,
+  // and a target in collisions per particle is a whole number of these units.
+  std::uint64_t collision_units_done() const {
+    return 2 * counters_.pair_collisions + counters_.wall_collisions;
+  }
   // The time of the next pending event (infinity if none).
   double next_event_time() { return queue_.top_time(); }
   // Lab-frame states of all disks at t (x in [0, L), periodic y in [0, W)), extrapolated along
-  // their free flights; no event may be pending before t (as right after advance_events_to(t)
-  // or advance_to(t)). In storage order, not id order: for fields that need no identities.
+  // their free flights; no event may be pending before t (as right after
+  // advance_to(t)). In storage order, not id order: for fields that need no identities.
   // Throws std::invalid_argument if t < time(), std::logic_error if an event is due before t.
   void states_at(double t, std::vector<DiskState>& out) const;
-  // Processes events until the given number of further collisions (pair + wall) happened, then
-  // brings all disks to the time of the last one. Returns early if no collision can come (no
+  // Processes events until the given number of further collisions (pair + wall) happened;
+  // time() is then the time of the last one. Returns early if no collision can come (no
   // event left, or 1000 N + 1e6 events in a row without one): check counters() after.
   void advance_collisions(std::uint64_t collisions);
   // Collisions per particle: (2 pair + wall) / N, each disk counting its own collisions.
@@ -74,9 +79,14 @@ class Simulation {
   const CellGrid& cells() const { return cells_; }
   int size() const { return static_cast<int>(disks_.size()); }
 
-  // Disk states at time(); valid after advance_to / advance_collisions (all clocks agree then).
+  // Disk states at time(), in id order, extrapolated along the free flights as states_at.
   void snapshot(Snapshot& out) const;
   double kinetic_energy() const;
+  // How many times each disk (in id order) has crossed the periodic edges of the lab box since
+  // the start: its unwrapped lab position is snapshot's x + image_x L (and y + image_y W where y
+  // is periodic; 0 between walls). Counted from the crossings themselves, so exact however far
+  // a disk travels between two reads.
+  void images(std::vector<std::int32_t>& image_x, std::vector<std::int32_t>& image_y) const;
 
   void set_observer(CollisionObserver* observer) { observer_ = observer; }
 
@@ -162,7 +172,16 @@ class Simulation {
   void schedule(int i);
   void reschedule_top(int i);
   void sync_all(double t);
-  void follow_mean_flow();  // re-centre the frame on the mean velocity if it drifted
+  // After every event at time t: the storage sort and the frame check, each on its own count of
+  // the engine's own work, so that both happen at the same events however the caller stops.
+  void after_event(double t);
+  std::uint64_t frame_check_interval() const;
+  static constexpr std::uint64_t kFrameCheckEventsPerDisk = 4;
+  std::uint64_t events_to_frame_check_ = 0;
+  void follow_mean_flow(double t);  // re-centre the frame on the mean velocity if it drifted
+  // Disk k's lab state at t >= its clock, x in [0, L) given the frame offset reduced to [0, L).
+  DiskState lab_state(int k, double t, double reduced_offset) const;
+  double reduced_frame_offset(double t) const;
   double frame_offset(double t) const { return frame_x_ + frame_v_ * (t - frame_t_); }
   // Lab-frame x in [0, L) of a frame position at time t.
   double lab_x(double x, double t) const {
@@ -193,7 +212,14 @@ class Simulation {
   Counters counters_;
   CollisionObserver* observer_ = nullptr;
   // Frame moving at frame_v_ along x: lab x = frame x + frame_offset(t), lab vx = vx + frame_v_.
+  // frame_x_ is kept in [0, L); frame_wraps_ counts the L it shed, for the images.
   double frame_v_ = 0, frame_x_ = 0, frame_t_ = 0;
+  std::int64_t frame_wraps_ = 0;
+  // Per disk (storage order): the L (x) and W (y) its frame position shed at the periodic edges.
+  struct Wraps {
+    std::int32_t x, y;
+  };
+  BigVector<Wraps> wraps_;
 };
 
 }  // namespace gpf

@@ -15,6 +15,10 @@ struct RunClock {
   bool steady = false;      // with warm-up "auto": steady state reached
   double steady_since = 0;  // time from which the flow was steady
   double sampling_origin_cpp = 0;
+  std::uint64_t sampling_origin_units = 0;  // Simulation::collision_units_done() then
+  // The warm-up step under way (a checkpoint may fall inside one): where it began and ends.
+  bool warmup_step_open = false;
+  double warmup_step_t0 = 0, warmup_step_c0 = 0, warmup_step_end = 0;
   double sampling_begin = 0;  // time of sampling start
   std::uint64_t samples = 0;  // samples taken
   std::uint64_t frames = 0;   // trajectory frames written

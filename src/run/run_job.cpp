@@ -28,6 +28,8 @@
 #include "run/run_estimate.hpp"
 #include "run/run_file.hpp"
 #include "run/run_report.hpp"
+#include "run/run_schedule.hpp"
+#include "run/sampling_stops.hpp"
 #include "run/stall_watch.hpp"
 #include "run/stop_signal.hpp"
 #include "run/wave_output.hpp"
@@ -96,6 +98,10 @@ struct RunJob::State {
   std::unique_ptr<WaveField> waves;             // with [waves], from the start of sampling
   std::vector<DiskState> wave_disks;            // scratch of sample_waves
   Snapshot snap;
+  RunSchedule schedule;  // the stops of the current phase (build_schedule)
+  std::optional<SamplingStops> sampling;
+  Progress* progress = nullptr;  // of the current phase, for the pauses
+  const char* phase_label = "";
   Clock::time_point session_start = Clock::now(), last_checkpoint = Clock::now();
   double disk_limit = std::numeric_limits<double>::infinity();  // bytes this run may write
   std::optional<StallWatch> watch;  // looks at the progress between budgets of events
@@ -146,7 +152,6 @@ struct RunJob::State {
     trajectory->append(std::int64_t(sim->counters().collisions()), snap);
     clock.trajectory_bytes = trajectory->bytes();
     clock.trajectory_hash = trajectory->hash();
-    ++clock.frames;
   }
 
   // Opens the font and the GL context before the first collision, so that a machine that
@@ -191,7 +196,6 @@ struct RunJob::State {
     const render::Image& image = renderer->draw(snap, sim->collisions_per_particle());
     folder->cover_frames(clock.render_frames + 1);  // listed before the file is written
     sink->add(image, clock.render_frames);
-    ++clock.render_frames;
     clock.render_range_fixed = true;
     clock.render_lo = renderer->renderer().range_lo();
     clock.render_hi = renderer->renderer().range_hi();
@@ -218,54 +222,58 @@ struct RunJob::State {
     open_waves();
   }
 
-  void sample_waves(double t) {
-    if (sim->time() < t) events_to(t);
-    sim->states_at(t, wave_disks);
-    waves->sample(t, wave_disks);
-    ++clock.waves_samples;
+  // The stops of the phase the run is in: trajectory and rendered frames throughout (frame k
+  // at k every), and while sampling the statistics and the wave field. Rebuilt at each phase and
+  // after a resume; the counts they go on from are the clock's.
+  void build_schedule() {
+    schedule.clear();
+    if (trajectory)
+      schedule.add("trajectory", 0, scene.output.trajectory_every, 0, clock.frames,
+                   [this](double) { write_frame(); });
+    if (renderer)
+      schedule.add("render", 0, scene.render.every, 0, clock.render_frames,
+                   [this](double) { render_frame(); });
+    if (clock.phase != 1) return;
+    sampling.emplace(*sim, stats, summary, waves.get());
+    const SamplingClock c{clock.sampling_begin, clock.sample_every, &clock.samples,
+                          clock.waves_origin,   clock.waves_every,  &clock.waves_samples};
+    sampling->add_to(schedule, c, [this](const Snapshot& s) {
+      // The schedule counts this sample once it returns.
+      if ((clock.samples + 1) % kSamplesPerSeriesPoint == 0) record_series(s);
+    });
   }
 
-  // Advances to time t, stopping on the way for every trajectory frame, rendered frame and
-  // wave-field sample (the next stop is the earliest; a time shared by several is one stop). The
-  // wave field reads the disks without bringing them to a common time, so it leaves the
-  // trajectory, and every other output, as it would be without it.
-  void advance_to(double t) {
-    constexpr double never = std::numeric_limits<double>::infinity();
-    const double traj_every = scene.output.trajectory_every;
-    const double render_every = renderer ? scene.render.every : 0;
-    for (;;) {
-      const double next_traj = traj_every > 0 ? double(clock.frames) * traj_every : never;
-      const double next_render =
-          render_every > 0 ? double(clock.render_frames) * render_every : never;
-      const double next_wave =
-          waves ? clock.waves_origin + double(clock.waves_samples) * clock.waves_every : never;
-      const double next = std::min({next_traj, next_render, next_wave});
-      if (!(next <= t)) break;
-      if (next_traj == next || next_render == next) {
-        go_to(std::max(sim->time(), next));
-        if (next_traj == next) write_frame();
-        if (next_render == next) render_frame();
-      }
-      if (next_wave == next) sample_waves(next);
+  // Between budgets of events and after stops: the stall watch, the progress line, signals and
+  // the periodic checkpoint. None of them touches the engine's state.
+  void pause() {
+    watch->look(*sim);
+    if (progress) show_progress();
+    maybe_checkpoint();
+  }
+
+  void show_progress() {
+    const double cpp = sim->collisions_per_particle();
+    if (clock.phase == 0) {
+      const RunSettings& run = scene.run;
+      progress->update(phase_label, cpp, run.warmup_auto ? run.warmup_max : run.warmup,
+                       sim->counters().collisions());
+    } else {
+      progress->update(phase_label, cpp - clock.sampling_origin_cpp, scene.run.sample,
+                       sim->counters().collisions());
     }
-    go_to(t);
   }
 
-  // sim->advance_events_to(t) a budget of events at a time, with a look at the run's progress
-  // after each: a run that stalls ends in an error instead of never returning. The same events
-  // in the same order, so every result is the bits of an unwatched run.
-  void events_to(double t) {
-    while (!sim->advance_events_within(t, StallWatch::kBudget)) watch->look(*sim);
-  }
-  // sim->advance_to(t), watched.
-  void go_to(double t) {
-    events_to(t);
-    sim->advance_to(t);
+  // Collision units (Simulation::collision_units_done) of a count in collisions per particle.
+  std::uint64_t units_of(double collisions_per_particle) const {
+    return std::uint64_t(std::ceil(collisions_per_particle * double(scene.engine.particles)));
   }
 
   void record_series() {
     sim->snapshot(snap);
-    series.sample(snap, sim->counters());
+    record_series(snap);
+  }
+  void record_series(const Snapshot& now) {
+    series.sample(now, sim->counters());
     ++clock.series_points;
   }
 
@@ -334,27 +342,38 @@ struct RunJob::State {
                        1 / *r.energy_balance_ratio);
   }
 
-  void warm_up(Progress& progress) {
+  void warm_up(Progress& progress_line) {
     const RunSettings& run = scene.run;
     Simulation& s = *sim;
     const double target = run.warmup_auto ? run.warmup_max : run.warmup;
+    const std::uint64_t target_units = units_of(target);
     const double step_cpp =
         std::clamp((run.warmup_auto ? run.steady_window : run.warmup) / 200, 0.5, kWarmupStepMax);
     if (clock.warmup_chunk_dt == 0) {
       clock.warmup_chunk_dt = step_cpp / enskog_rate(scene, scene.engine.temperature);
       record_series();  // the state at t = 0
     }
-    while (s.collisions_per_particle() < target) {
-      const double t0 = s.time(), c0 = s.collisions_per_particle();
-      advance_to(t0 + clock.warmup_chunk_dt);
+    progress = &progress_line;
+    phase_label = run.warmup_auto ? "warmup (auto)" : "warmup";
+    build_schedule();
+    while (clock.warmup_step_open || s.collision_units_done() < target_units) {
+      if (!clock.warmup_step_open) {
+        clock.warmup_step_open = true;
+        clock.warmup_step_t0 = s.time();
+        clock.warmup_step_c0 = s.collisions_per_particle();
+        clock.warmup_step_end = s.time() + clock.warmup_chunk_dt;
+      }
+      // The warm-up ends at the collision that reaches its length, wherever the step ends.
+      schedule.advance(s, clock.warmup_step_end, target_units, [this] { pause(); });
+      clock.warmup_step_open = false;
       watch->look(s);
       record_series();
-      const double rate = (s.collisions_per_particle() - c0) / (s.time() - t0);
+      const double rate =
+          (s.collisions_per_particle() - clock.warmup_step_c0) / (s.time() - clock.warmup_step_t0);
       // Next step of about step_cpp collisions per particle; doubled while nothing happens.
       clock.warmup_chunk_dt = rate > 0 ? step_cpp / rate : 2 * clock.warmup_chunk_dt;
       if (rate > 0) clock.rate_estimate = rate;
-      progress.update(run.warmup_auto ? "warmup (auto)" : "warmup", s.collisions_per_particle(),
-                      target, s.counters().collisions());
+      show_progress();
       if (run.warmup_auto && s.collisions_per_particle() >= run.steady_window &&
           clock.series_points % kSteadyCheckEvery == 0) {
         if (const auto since = series.steady_since(run.steady_window)) {
@@ -382,6 +401,7 @@ struct RunJob::State {
     const RunLimits limits = run_limits(scene, out);
     check_run_fits(scene, estimate_run(scene, clock.rate_estimate, run.sample), limits, false);
     clock.warmup_end_cpp = clock.sampling_origin_cpp = s.collisions_per_particle();
+    clock.sampling_origin_units = s.collision_units_done();
     clock.warmup_end_time = clock.sampling_begin = s.time();
     stats.begin(s.time());
     summary.begin_sampling(s.time());
@@ -389,32 +409,18 @@ struct RunJob::State {
     clock.phase = 1;
   }
 
-  void sample(Progress& progress) {
+  void sample(Progress& progress_line) {
     Simulation& s = *sim;
     s.set_observer(&fanout);
-    const double target = clock.sampling_origin_cpp + scene.run.sample;
-    std::uint64_t idle = 0;
-    progress.set_detail([this] { return balances_so_far(); });
-    while (s.collisions_per_particle() < target) {
-      const std::uint64_t before = s.counters().collisions();
-      ++clock.samples;
-      advance_to(clock.sampling_begin + double(clock.samples) * clock.sample_every);
-      watch->look(s);
-      s.snapshot(snap);
-      stats.sample(snap);
-      summary.sample(snap);
-      if (clock.samples % kSamplesPerSeriesPoint == 0) record_series();
-      progress.update("sample", s.collisions_per_particle() - clock.sampling_origin_cpp,
-                      scene.run.sample, s.counters().collisions());
-      idle = s.counters().collisions() == before ? idle + 1 : 0;
-      if (idle >= 1000000)
-        throw std::runtime_error(fmt::format(
-            "no collision in the last {} sampling intervals (t = {:.6g}); the run cannot reach "
-            "its target",
-            idle, s.time()));
-      maybe_checkpoint();
-    }
-    progress.set_detail({});
+    progress = &progress_line;
+    phase_label = "sample";
+    progress_line.set_detail([this] { return balances_so_far(); });
+    build_schedule();
+    // The run ends at the collision that reaches its target, whatever its stops.
+    schedule.advance(s, RunSchedule::kForever,
+                     clock.sampling_origin_units + units_of(scene.run.sample), [this] { pause(); });
+    progress_line.set_detail({});
+    progress = nullptr;
     s.set_observer(nullptr);
     summary.end_sampling(s.time());
     summary.end_run(s.kinetic_energy());

@@ -31,8 +31,10 @@ double wrap(double x, double L) {
 }  // namespace
 
 TEST(EventLogic, FreeFallAcrossCellsAndWrapsFollowsTheParabola) {
-  // One disk starting upstream against gravity: it turns back, then falls through ~50 wraps.
-  const EngineConfig c = box(10, 5, BoundaryY::walls, 1.0);
+  // One disk starting upstream against gravity: it turns back, then falls through ~50 wraps. In
+  // the lab frame: a frame that follows the disk would hide the crossings.
+  EngineConfig c = box(10, 5, BoundaryY::walls, 1.0);
+  c.comoving_frame = false;
   Simulation s(c, {{5.0, 2.5, -7.0, 0.0}});
   Snapshot snap;
   for (double t : {1.0, 6.9, 7.0, 7.1, 20.0, 33.3}) {

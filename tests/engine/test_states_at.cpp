@@ -1,5 +1,5 @@
-// Disk states at a time without syncing: advance_events_to + states_at leave the trajectory bit
-// for bit as it was, and give the states advance_to + snapshot would.
+// Reading the engine never changes it: stops at any times, states_at, snapshots and images leave
+// the trajectory bit for bit as that of a run that never stopped.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -34,12 +34,6 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
-Simulation clone(const Simulation& sim) {
-  std::stringstream state;
-  sim.save(state);
-  return Simulation::load(state);
-}
-
 // states (storage order of sim) against a snapshot (id order) of a run with the same storage
 // order; x compared as a periodic coordinate, so that 0 and L - tiny agree. Returns the largest
 // difference of any component.
@@ -71,74 +65,130 @@ class StatesAt : public ::testing::TestWithParam<bool> {
   EngineConfig config() const { return GetParam() ? periodic_channel() : walled_channel(); }
 };
 
-TEST_P(StatesAt, ProbingLeavesTheTrajectoryBitIdentical) {
+bool same_state(const Simulation& a, const Simulation& b) {
+  Snapshot x, y;
+  a.snapshot(x);
+  b.snapshot(y);
+  const Counters &p = a.counters(), &q = b.counters();
+  return x.time == y.time && same_bits(x.x, y.x) && same_bits(x.y, y.y) && same_bits(x.vx, y.vx) &&
+         same_bits(x.vy, y.vy) && a.frame_velocity() == b.frame_velocity() &&
+         p.pair_collisions == q.pair_collisions && p.wall_collisions == q.wall_collisions &&
+         p.tc_elastic == q.tc_elastic && p.cell_crossings == q.cell_crossings &&
+         p.stale_events == q.stale_events;
+}
+
+// Every read the run protocol makes (snapshot, states_at, kinetic energy, images) at stops that
+// line up with nothing, against one run that never stops: the same events, the same bits.
+TEST_P(StatesAt, StoppingAndReadingNeverChangeTheTrajectory) {
   const EngineConfig c = config();
   Simulation plain(c), probed(c);
   std::vector<DiskState> states;
-  Snapshot a, b;
-  constexpr double kSyncEvery = 0.5;  // as a statistics sampler would
-  int probes = 0, compared = 0;
-  for (int k = 1; plain.collisions_per_particle() < 300; ++k) {
-    const double t_sync = k * kSyncEvery;
-    for (double t = probed.time() + probe_step(probes); t < t_sync; t += probe_step(++probes)) {
-      probed.advance_events_to(t);
-      EXPECT_EQ(probed.time(), t);
-      probed.states_at(t, states);
-    }
-    // A probe exactly at the sync time gives the synced run's states.
-    probed.advance_events_to(t_sync);
-    probed.states_at(t_sync, states);
-    plain.advance_to(t_sync);
-    plain.snapshot(a);
-    if (k % 10 == 0) {
-      ASSERT_LT(max_difference(probed, states, a), 1e-12) << "t = " << t_sync;
-      ++compared;
-    }
-    probed.advance_to(t_sync);
+  std::vector<std::int32_t> ix, iy;
+  Snapshot s;
+  double t = 0;
+  int probes = 0;
+  while (probed.collisions_per_particle() < 300) {
+    t += probe_step(probes++);
+    probed.advance_to(t);
+    EXPECT_EQ(probed.time(), t);
+    probed.states_at(t, states);
+    probed.snapshot(s);
+    probed.images(ix, iy);
+    EXPECT_GT(probed.kinetic_energy(), 0);
   }
-  ASSERT_GT(compared, 5);
-  EXPECT_NE(plain.frame_velocity(), 0.0);  // the frame offset was exercised
-  probed.snapshot(b);
-  EXPECT_EQ(a.time, b.time);
-  EXPECT_TRUE(same_bits(a.x, b.x) && same_bits(a.y, b.y));
-  EXPECT_TRUE(same_bits(a.vx, b.vx) && same_bits(a.vy, b.vy));
-  EXPECT_EQ(plain.frame_velocity(), probed.frame_velocity());
-  const Counters &p = plain.counters(), &q = probed.counters();
-  EXPECT_EQ(p.pair_collisions, q.pair_collisions);
-  EXPECT_EQ(p.wall_collisions, q.wall_collisions);
-  EXPECT_EQ(p.tc_elastic, q.tc_elastic);
-  EXPECT_EQ(p.cell_crossings, q.cell_crossings);
-  EXPECT_EQ(p.stale_events, q.stale_events);
+  plain.advance_to(t);
+  EXPECT_NE(plain.frame_velocity(), 0.0);  // the frame re-centred on the way
+  EXPECT_TRUE(same_state(plain, probed));
   // And collision-driven advancing after a probe continues alike too.
   const std::uint64_t before = probed.counters().collisions();
-  probed.advance_events_to(probed.time() + 0.0123);
+  probed.advance_to(probed.time() + 0.0123);
   const std::uint64_t probed_collisions = probed.counters().collisions() - before;
   ASSERT_LT(probed_collisions, 5000u);
   plain.advance_collisions(5000);
   probed.advance_collisions(5000 - probed_collisions);
-  plain.snapshot(a);
-  probed.snapshot(b);
-  EXPECT_EQ(a.time, b.time);
-  EXPECT_TRUE(same_bits(a.x, b.x) && same_bits(a.vx, b.vx));
+  EXPECT_TRUE(same_state(plain, probed));
 }
 
-TEST_P(StatesAt, MatchesTheSnapshotOfASyncedCopy) {
+// A stop at a collision target ends at the event that reaches it, wherever the time stops fall.
+TEST_P(StatesAt, CollisionTargetsStopAtTheSameEvent) {
+  const EngineConfig c = config();
+  Simulation coarse(c), fine(c);
+  const std::uint64_t target = 2 * 200 * 150;  // 150 collisions per particle
+  ASSERT_EQ(coarse.advance_within(1e9, UINT64_MAX, target), Simulation::Advance::collisions);
+  for (int k = 1;; ++k) {
+    const Simulation::Advance a = fine.advance_within(0.05 * k, 13, target);
+    if (a == Simulation::Advance::collisions) break;
+    ASSERT_LT(fine.time(), coarse.time() + 1);
+  }
+  EXPECT_GE(coarse.collision_units_done(), target);
+  EXPECT_LE(coarse.collision_units_done(), target + 1);  // a pair adds 2 units at once
+  EXPECT_TRUE(same_state(coarse, fine));
+}
+
+// The images count every crossing of the periodic edges: unwrapped positions read rarely (the
+// disks cross the box many times in between) equal those followed by small steps.
+TEST_P(StatesAt, ImagesUnwrapAnyNumberOfCrossings) {
+  const EngineConfig c = config();
+  const double L = c.length, W = c.width;
+  const bool periodic_y = c.boundary_y == BoundaryY::periodic;
+  Simulation sim(c);
+  sim.advance_to(20);  // flowing
+  Snapshot s;
+  std::vector<std::int32_t> ix, iy;
+  sim.snapshot(s);
+  sim.images(ix, iy);
+  const std::vector<std::int32_t> start_ix = ix, start_iy = iy;
+  const int n = sim.size();
+  // Unwrapped positions followed in steps short enough that no disk moves half a box, by
+  // minimum-image increments of the wrapped ones.
+  std::vector<double> followed_x(n), followed_y(n), last_x = s.x, last_y = s.y, start_x(n);
+  for (int i = 0; i < n; ++i) {
+    followed_x[i] = start_x[i] = s.x[i] + ix[i] * L;
+    followed_y[i] = s.y[i] + iy[i] * W;
+  }
+  for (int k = 1; k <= 1500; ++k) {
+    sim.advance_to(20 + k * 0.02);
+    sim.snapshot(s);
+    for (int i = 0; i < n; ++i) {
+      followed_x[i] += min_image(s.x[i] - last_x[i], L);
+      followed_y[i] += periodic_y ? min_image(s.y[i] - last_y[i], W) : s.y[i] - last_y[i];
+    }
+    last_x = s.x, last_y = s.y;
+  }
+  sim.images(ix, iy);
+  double worst = 0, travelled = 0;
+  int crossed = 0;
+  for (int i = 0; i < n; ++i) {
+    crossed += ix[i] != start_ix[i] || iy[i] != start_iy[i];
+    worst = std::max(worst, std::fabs(s.x[i] + ix[i] * L - followed_x[i]));
+    worst = std::max(worst, std::fabs(s.y[i] + iy[i] * W - followed_y[i]));
+    if (!periodic_y) {
+      EXPECT_EQ(iy[i], 0);
+    }
+    travelled = std::max(travelled, std::fabs(followed_x[i] - start_x[i]));
+  }
+  // The test saw crossings: many per disk in the gravity-driven flow, some in the elastic gas.
+  if (periodic_y) {
+    EXPECT_GT(crossed, n / 10);
+  } else {
+    EXPECT_GT(travelled, 3 * L);
+  }
+  // Round-off of sums of a few thousand increments of O(1): far below a box.
+  EXPECT_LT(worst, 1e-6 * L);
+}
+
+TEST_P(StatesAt, StatesAtNowAreTheSnapshot) {
   Simulation sim(config());
-  sim.advance_to(30);  // flowing, the frame re-centred
-  ASSERT_NE(sim.frame_velocity(), 0.0);
+  sim.advance_to(30);
   std::vector<DiskState> states;
   Snapshot s;
-  double worst = 0;
-  for (int k = 0; k < 60; ++k) {
-    Simulation copy = clone(sim);  // unsynced clocks and all
+  for (int k = 0; k < 20; ++k) {
     const double t = sim.time() + 3 * probe_step(k);
-    sim.advance_events_to(t);
+    sim.advance_to(t);
     sim.states_at(t, states);
-    copy.advance_to(t);
-    copy.snapshot(s);
-    worst = std::max(worst, max_difference(copy, states, s));
+    sim.snapshot(s);
+    ASSERT_EQ(max_difference(sim, states, s), 0.0);
   }
-  EXPECT_LT(worst, 1e-12);
 }
 
 INSTANTIATE_TEST_SUITE_P(Channels, StatesAt, ::testing::Values(false, true),
@@ -150,7 +200,7 @@ TEST(StatesAtPreconditions, RefusesTimesItCannotAnswer) {
   std::vector<DiskState> states;
   const double now = sim.time();
   EXPECT_THROW(sim.states_at(now - 0.1, states), std::invalid_argument);
-  EXPECT_THROW(sim.advance_events_to(now - 0.1), std::invalid_argument);
+  EXPECT_THROW(sim.advance_to(now - 0.1), std::invalid_argument);
   EXPECT_THROW(sim.states_at(now + 100, states), std::logic_error);  // events are due before
   sim.states_at(now, states);
   EXPECT_EQ(states.size(), std::size_t(sim.size()));
@@ -185,29 +235,22 @@ TEST(FastFmod, SameBitsAsFmod) {
 
 // The run protocol advances in budgets of events and looks at the next event's time in between
 // (run/stall_watch.hpp): the same events in the same order as advance_to, so the same bits.
-TEST(AdvanceEventsWithin, BudgetsOfEventsGiveTheBitsOfAdvanceTo) {
+TEST(AdvanceWithin, BudgetsOfEventsGiveTheBitsOfAdvanceTo) {
   for (const EngineConfig& config : {walled_channel(), periodic_channel()}) {
     Simulation whole(config), budgets(config);
-    Snapshot a, b;
     for (int step = 1; step <= 40; ++step) {
       const double t = 0.25 * step;
       whole.advance_to(t);
       int calls = 0;
-      while (!budgets.advance_events_within(t, 7)) {
+      while (budgets.advance_within(t, 7) == Simulation::Advance::budget) {
         ++calls;
         EXPECT_LE(budgets.next_event_time(), t);
         EXPECT_LT(budgets.time(), t);
       }
       EXPECT_EQ(budgets.time(), t);
       EXPECT_GT(budgets.next_event_time(), t);
-      budgets.advance_to(t);
       EXPECT_GT(calls, 0);
-      whole.snapshot(a);
-      budgets.snapshot(b);
-      ASSERT_TRUE(same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.vx, b.vx) &&
-                  same_bits(a.vy, b.vy))
-          << "t = " << t;
-      ASSERT_EQ(whole.counters().collisions(), budgets.counters().collisions());
+      ASSERT_TRUE(same_state(whole, budgets)) << "t = " << t;
     }
   }
 }

@@ -103,5 +103,65 @@ TEST(RunJob, ResumedFromACheckpointItMatchesTheUninterruptedRun) {
   EXPECT_TRUE(same_bits(a.vx, b.vx));
 }
 
+// What a run records, and how often, never changes what it simulates: every combination of
+// trajectory frames, rendered frames, the wave field, sampling intervals and checkpoints at
+// every pause ends in the same state at the same time after the same collisions, bit for bit.
+TEST(RunJob, RecordingNeverChangesThePhysics) {
+  const std::string base = R"(name = "recording"
+[system]
+particles = 300
+area_fraction = 0.4
+seed = 5
+[run]
+warmup = 150
+sample = 200
+)";
+  const std::vector<std::pair<std::string, std::vector<std::string>>> variants = {
+      {"nothing", {"output.checkpoint_every=0"}},
+      {"trajectory", {"output.trajectory_every=0.5", "output.checkpoint_every=0"}},
+      {"dense", {"output.trajectory_every=0.013", "run.sample_every=0.07"}},
+      {"sparse", {"run.sample_every=3.1", "output.checkpoint_every=1e-9"}},
+      {"waves", {"waves.enabled=true", "run.sample_every=0.2", "output.checkpoint_every=0"}},
+      {"frames",
+       {"render.every=0.4", "render.width=64", "render.height=36", "movie.enabled=false",
+        "output.checkpoint_every=0"}},
+  };
+  Progress quiet(false);
+  struct End {
+    Snapshot state;
+    Counters counters;
+    double time;
+  };
+  std::vector<End> ends;
+  for (const auto& [name, sets] : variants) {
+    const auto dir = fresh_dir() / name;
+    std::filesystem::create_directories(dir);
+    RunJob job(parse_scene(base, "recording.toml", sets), dir, "test");
+    job.run(quiet, true);
+    End e;
+    job.simulation().snapshot(e.state);
+    e.counters = job.simulation().counters();
+    e.time = job.simulation().time();
+    ends.push_back(std::move(e));
+  }
+  for (std::size_t k = 1; k < ends.size(); ++k) {
+    const End &a = ends[0], &b = ends[k];
+    const std::string& name = variants[k].first;
+    EXPECT_EQ(a.time, b.time) << name;
+    EXPECT_EQ(a.counters.pair_collisions, b.counters.pair_collisions) << name;
+    EXPECT_EQ(a.counters.wall_collisions, b.counters.wall_collisions) << name;
+    EXPECT_EQ(a.counters.cell_crossings, b.counters.cell_crossings) << name;
+    EXPECT_TRUE(same_bits(a.state.x, b.state.x) && same_bits(a.state.y, b.state.y) &&
+                same_bits(a.state.vx, b.state.vx) && same_bits(a.state.vy, b.state.vy))
+        << name;
+  }
+  // The run ended at its target, not at a sample: 350 collisions per particle, to one pair.
+  const double cpp =
+      (2.0 * double(ends[0].counters.pair_collisions) + double(ends[0].counters.wall_collisions)) /
+      300;
+  EXPECT_GE(cpp, 350);
+  EXPECT_LE(cpp, 350 + 2.0 / 300);
+}
+
 }  // namespace
 }  // namespace gpf

@@ -383,7 +383,7 @@ TEST(WaveField, FieldOfASimulationConservesArea) {
   std::vector<DiskState> states;
   for (int k = 1; k <= 20; ++k) {
     const double t = 5 + 0.05 * k;
-    sim.advance_events_to(t);
+    sim.advance_to(t);
     sim.states_at(t, states);
     f.sample(t, states);
   }
