@@ -37,6 +37,18 @@ struct RunClock {
   bool waves_automatic = false;
   double waves_frame_velocity = 0, waves_origin = 0;
   std::uint64_t waves_samples = 0;
+  // [waves] transits: what the sampling measured of the pattern's own clock when it ended.
+  int transits_state = 0;        // TransitsState
+  double transits_measured = 0;  // sampling time |c - U| / L
+  double transits_speed = 0;     // |c - U| it was measured with (sqrt(g d))
+};
+
+// Whether a run's sampling covered [waves] transits.
+enum TransitsState : int {
+  transits_not_asked = 0,
+  transits_reached = 1,
+  transits_cut = 2,      // the bound transits_max_factor came first
+  transits_no_wave = 3,  // the whole width has no travelling wave: nothing to count
 };
 
 }  // namespace gpf

@@ -66,6 +66,16 @@ double enskog_rate(const Scene& scene, double temperature) {
   return 2 * std::sqrt(std::numbers::pi) * n * henderson_g0(nu) * std::sqrt(temperature);
 }
 
+// Whether a band's analysis shows a travelling wave: a structure well above the level of
+// uncorrelated disks whose dominant mode moves relative to the mean flow by more than its errors
+// (docs/model.md#density-waves).
+bool travelling_wave(const WaveAnalysis& a) {
+  constexpr double kStructure = 20;  // S_max / S_noise
+  if (!(a.mode >= 0 && a.S_max_over_noise > kStructure)) return false;
+  const double err = std::hypot(a.phase_speed_err, a.mean_flow_err);
+  return std::fabs(a.phase_speed - a.mean_flow) > 3 * err;
+}
+
 // What a run of the scene writes into its folder, for the folder's manifest.
 RunOutputs run_outputs(const Scene& scene) {
   RunOutputs o;
@@ -356,6 +366,7 @@ struct RunJob::State {
     progress = &progress_line;
     phase_label = run.warmup_auto ? "warmup (auto)" : "warmup";
     build_schedule();
+    watch->mark(s);
     while (clock.warmup_step_open || s.collision_units_done() < target_units) {
       if (!clock.warmup_step_open) {
         clock.warmup_step_open = true;
@@ -396,6 +407,7 @@ struct RunJob::State {
     // One sample per 2.5 collisions per particle: consecutive samples are then nearly
     // independent (docs/performance.md says what the statistics cost).
     clock.sample_every = run.sample_every > 0 ? run.sample_every : 2.5 / clock.rate_estimate;
+    check_samples_reachable();
     // The output of the sampling, now with the measured collision rate: refused before it
     // begins if it cannot fit (the estimate before the run assumed a rate).
     const RunLimits limits = run_limits(scene, out);
@@ -409,6 +421,67 @@ struct RunJob::State {
     clock.phase = 1;
   }
 
+  // The sampling ends at its collision target, whatever its interval: an interval longer than
+  // the sampling would end it with no sample at all, so it is refused before sampling begins.
+  void check_samples_reachable() const {
+    const double duration = scene.run.sample / clock.rate_estimate;
+    constexpr double kFewest = 10;
+    if (duration / clock.sample_every >= kFewest) return;
+    const bool automatic = !(scene.run.sample_every > 0);
+    throw std::runtime_error(fmt::format(
+        "{}: run.sample_every = {:.6g} gives about {:.3g} samples in the whole sampling ({:.6g} "
+        "collisions per particle take about {:.6g} time units at the measured rate of {:.3g} per "
+        "particle and unit time), fewer than {}: {}",
+        scene.path.string(), clock.sample_every, duration / clock.sample_every, scene.run.sample,
+        duration, clock.rate_estimate, kFewest,
+        automatic
+            ? "the automatic interval follows the collision rate of the warm-up; warm the "
+              "flow up first (run.warmup) or set run.sample_every"
+            : fmt::format("choose run.sample_every <= {:.3g}, or \"auto\"", duration / kFewest)));
+  }
+
+  // After run.sample: samples on until the whole width's travelling wave has crossed the box
+  // scene.waves.transits times relative to the flow, L / |c - U| each, with c and U measured from
+  // the field so far (they settle as it grows), or until transits_max_factor times the time
+  // run.sample took. Deterministic in the run's state: the analysis reads the field, and the
+  // field is the same whatever else is recorded.
+  void sample_transits() {
+    Simulation& s = *sim;
+    const double L = scene.engine.length;
+    const double took = s.time() - clock.sampling_begin;
+    const double cap = clock.sampling_begin + scene.waves.transits_max_factor * took;
+    for (;;) {
+      std::optional<WaveAnalysis> a;
+      try {
+        a = analyse_band(wave_bands(*waves, {clock.waves_every, clock.waves_automatic})[0]);
+      } catch (const std::invalid_argument&) {
+        // Too few rows to analyse yet: sample on.
+      }
+      if (a && !travelling_wave(*a)) {
+        clock.transits_state = transits_no_wave;
+        clock.transits_measured = NAN;
+        return;
+      }
+      const double relative = a ? std::fabs(a->phase_speed - a->mean_flow) : 0;
+      clock.transits_speed = relative;
+      clock.transits_measured = (s.time() - clock.sampling_begin) * relative / L;
+      if (a && clock.transits_measured >= scene.waves.transits) {
+        clock.transits_state = transits_reached;
+        return;
+      }
+      if (s.time() >= cap) {
+        clock.transits_state = transits_cut;
+        return;
+      }
+      // To the time the current speeds ask for, a little beyond; a tenth of the cap's stretch at
+      // most at once, so that the speeds are measured again as the field grows.
+      const double need =
+          relative > 0 ? clock.sampling_begin + 1.02 * scene.waves.transits * L / relative : cap;
+      const double until = std::min({cap, need, s.time() + 0.1 * (cap - clock.sampling_begin)});
+      schedule.advance(s, std::max(until, s.time()), UINT64_MAX, [this] { pause(); });
+    }
+  }
+
   void sample(Progress& progress_line) {
     Simulation& s = *sim;
     s.set_observer(&fanout);
@@ -416,9 +489,12 @@ struct RunJob::State {
     phase_label = "sample";
     progress_line.set_detail([this] { return balances_so_far(); });
     build_schedule();
-    // The run ends at the collision that reaches its target, whatever its stops.
+    watch->mark(s);
+    // The run ends at the collision that reaches its target, whatever its stops, or later when
+    // [waves] transits asks for more of the pattern's own clock.
     schedule.advance(s, RunSchedule::kForever,
                      clock.sampling_origin_units + units_of(scene.run.sample), [this] { pause(); });
+    if (waves && scene.waves.transits > 0) sample_transits();
     progress_line.set_detail({});
     progress = nullptr;
     s.set_observer(nullptr);
@@ -445,6 +521,15 @@ struct RunJob::State {
         scalar("run/warmup_time", clock.warmup_end_time, t_unit, "time when sampling began"),
         scalar("run/sample_every", clock.sample_every, t_unit, "time between samples"),
         scalar("run/samples", double(clock.samples), "1", "samples taken"),
+        scalar("run/sampling_time", sim->time() - clock.sampling_begin, t_unit,
+               "simulated time of the sampling"),
+        scalar("waves/transits", scene.waves.transits > 0 ? clock.transits_measured : NAN, "1",
+               "transits of the box relative to the flow that the sampling covered, sampling "
+               "time |c - U| / L of the whole width's wave (NaN: not asked, or no travelling "
+               "wave)"),
+        scalar("waves/transits_reached", clock.transits_state == transits_reached ? 1 : 0, "1",
+               "1 if the sampling covered waves.transits transits; 0 if not asked, cut by "
+               "waves.transits_max_factor, or the whole width has no travelling wave"),
     };
   }
 

@@ -13,7 +13,10 @@ namespace gpf {
 StallWatch::StallWatch(const Scene& scene, double rate) : scene_(scene), rate_(rate) {}
 
 void StallWatch::mark(Simulation& sim) {
-  last_time_ = window_time_ = sim.time();
+  // How far the engine has got, as look() measures it: time() stays where the caller last
+  // stopped while budgets of events go on beyond it.
+  const double next = sim.next_event_time();
+  last_time_ = window_time_ = std::isfinite(next) ? std::max(sim.time(), next) : sim.time();
   last_cpp_ = window_cpp_ = sim.collisions_per_particle();
   marked_ = true;
 }
@@ -47,7 +50,7 @@ void StallWatch::collapse(double rate, double time) const {
 }
 
 void StallWatch::look(Simulation& sim) {
-  if (!marked_) mark(sim);
+  if (!marked_) return mark(sim);
   if (!(rate_ > 0 && std::isfinite(rate_))) return;
   // How far the engine has got: every event before its next one is done.
   const double next = sim.next_event_time();

@@ -23,13 +23,17 @@ void install_stop_handlers() {
   action.sa_handler = record_signal;
   sigemptyset(&action.sa_mask);
   action.sa_flags = SA_RESTART;  // reads and writes in progress go on; the loop sees the flag
-  for (int signal : {SIGTERM, SIGINT, SIGUSR1}) {
+  // SIGHUP: a closed ssh session or a batch system's stop; each ends the run with a checkpoint.
+  for (int signal : {SIGTERM, SIGINT, SIGUSR1, SIGHUP}) {
     // A signal ignored on entry stays ignored: a shell's `cmd &` ignores SIGINT, and so does
     // whoever asked for it with `trap '' INT`.
     struct sigaction old {};
     if (sigaction(signal, nullptr, &old) == 0 && old.sa_handler == SIG_IGN) continue;
     sigaction(signal, &action, nullptr);
   }
+  // `gpf run ... | head`: a reader that went away makes writes fail with EPIPE (reported as an
+  // error) instead of killing the run before its results are written.
+  ::signal(SIGPIPE, SIG_IGN);
 }
 
 int stop_signal() {
@@ -44,6 +48,8 @@ const char* stop_signal_name(int signal) {
       return "SIGINT";
     case SIGUSR1:
       return "SIGUSR1";
+    case SIGHUP:
+      return "SIGHUP";
   }
   static thread_local char text[32];
   std::snprintf(text, sizeof text, "signal %d", signal);

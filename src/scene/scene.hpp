@@ -89,6 +89,10 @@ struct WaveSettings {
   double every = 0;
   WaveFrame frame = WaveFrame::mean_flow;
   double max_megabytes = 256;
+  // Sampling at least this many transits of the box relative to the flow, L / |c - U| each, of
+  // the whole width's travelling wave, beyond run.sample; 0: run.sample alone.
+  double transits = 0;
+  double transits_max_factor = 10;  // at most this times the time run.sample took
 };
 
 struct Scene {

@@ -278,7 +278,7 @@ const std::vector<SectionSpec>& sections() {
        .unit = "wall-clock seconds", .bounds = at_least(0),
        .allowed = "checkpoint_every >= 0 (0 = no checkpoints)",
        .meaning = "Real time between checkpoints of the run. 0 = no checkpoints (SIGTERM, "
-                  "SIGINT and SIGUSR1 still write one before the run stops)."},
+                  "SIGINT, SIGUSR1 and SIGHUP still write one before the run stops)."},
       {.section = "output", .key = "log_every", .field = GPF_REAL(output.log_every),
        .unit = "wall-clock seconds", .bounds = at_least(0),
        .allowed = "log_every >= 0 (0 = no progress lines)",
@@ -478,6 +478,18 @@ const std::vector<SectionSpec>& sections() {
        .unit = "MB", .bounds = closed(1, 1e6),
        .meaning = "Bound on the stored field (nu and j of every band): beyond it the oldest "
                   "rows are dropped, and run.h5 says how many."},
+      {.section = "waves", .key = "transits", .field = GPF_REAL(waves.transits), .unit = "1",
+       .bounds = closed(0, 1e4),
+       .meaning = "Sample at least this many transits of the box relative to the flow, "
+                  "L / |c - U| each (c the whole width's phase speed, U its mean flow, both "
+                  "measured as the run goes), beyond `run.sample`: the length of a pattern's own "
+                  "clock. Applies when the whole width has a travelling wave; 0 = `run.sample` "
+                  "alone."},
+      {.section = "waves", .key = "transits_max_factor", .field = GPF_REAL(waves.transits_max_factor),
+       .unit = "1", .bounds = closed(1, 1e3),
+       .meaning = "Bound on the sampling that `transits` asks for: at most this many times the "
+                  "simulated time `run.sample` took; a run that stops there says so "
+                  "(`waves/transits_reached` = 0)."},
     }},
   };
   // clang-format on

@@ -174,6 +174,24 @@ TEST_F(Signals, SigintAndSigusr1StopTheWarmUpWithACheckpoint) {
   }
 }
 
+// SIGHUP (a closed ssh session) stops a run like SIGTERM: within moments, with a checkpoint that
+// resumes to the result of the run that was never stopped. (That the run looks between budgets
+// of events, whatever its stops, is RunSchedule.PausesBetweenBudgetsWhateverTheStops.)
+TEST_F(Signals, SighupStopsTheSamplingWithACheckpoint) {
+  ASSERT_EQ(gpf({"run", "scene.toml", "--out", "whole", "--quiet"}), 0);
+  const fs::path log = dir_ / "hup.log";
+  const pid_t pid = start(
+      {GPF_BINARY, "run", "scene.toml", "--out", "hup", "--set", "output.checkpoint_every=0"}, log);
+  ASSERT_TRUE(wait_for(pid, [&] { return read_text(log).find(" sample: ") != std::string::npos; }))
+      << read_text(log);
+  ::kill(pid, SIGHUP);
+  EXPECT_EQ(finish(pid), 3) << read_text(log);
+  EXPECT_NE(read_text(log).find("gpf: stopped by SIGHUP while sampling"), std::string::npos)
+      << read_text(log);
+  ASSERT_EQ(gpf({"run", "--resume", "hup", "--quiet"}), 0) << read_text(dir_ / "gpf.txt");
+  expect_identical_runs(dir_ / "whole" / "run.h5", dir_ / "hup" / "run.h5", 3);
+}
+
 // --quiet silences the progress lines too, and log_every = 0 switches them off.
 TEST_F(Signals, QuietOrLogEveryZeroWritesNoProgressLines) {
   const fs::path quiet = dir_ / "quiet.log", off = dir_ / "off.log";
