@@ -422,10 +422,11 @@ struct RunJob::State {
   }
 
   // The sampling ends at its collision target, whatever its interval: an interval longer than
-  // the sampling would end it with no sample at all, so it is refused before sampling begins.
+  // the sampling would end it with one sample or none (no mean, no error), so it is refused
+  // before sampling begins.
   void check_samples_reachable() const {
     const double duration = scene.run.sample / clock.rate_estimate;
-    constexpr double kFewest = 10;
+    constexpr double kFewest = 2;
     if (duration / clock.sample_every >= kFewest) return;
     const bool automatic = !(scene.run.sample_every > 0);
     throw std::runtime_error(fmt::format(

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/build_info.hpp"
@@ -118,6 +119,20 @@ Json summary_json(const RunOutcome& run, const std::string& version) {
                    {"tc_elastic", r.tc_elastic}};
   units["sampling.samples"] = unit::dimensionless;
   units["sampling.time"] = unit::time;
+  {
+    const bool asked = scene.waves.enabled && scene.waves.transits > 0;
+    const char* state[] = {"not asked (waves.transits = 0)", "reached",
+                           "cut by waves.transits_max_factor",
+                           "no travelling wave in the whole width"};
+    j["sampling"]["transits_asked"] = asked ? scene.waves.transits : 0.0;
+    j["sampling"]["transits"] = asked && std::isfinite(clock.transits_measured)
+                                    ? Json(clock.transits_measured)
+                                    : Json(nullptr);
+    j["sampling"]["transits_reached"] = clock.transits_state == transits_reached;
+    j["sampling"]["transits_note"] = state[std::clamp(clock.transits_state, 0, 3)];
+    units["sampling.transits_asked"] = unit::dimensionless;
+    units["sampling.transits"] = unit::dimensionless;
+  }
   units["sampling.sample_every"] = unit::time;
   units["sampling.collision_rate_estimate"] = unit::rate;
   units["sampling.pair_collisions"] = unit::dimensionless;
@@ -168,6 +183,10 @@ void print_report(const RunOutcome& run, const Json& summary,
   const auto value = [&](const char* key) {
     return summary.contains(key) && summary[key].is_number() ? summary[key].get<double>() : NAN;
   };
+  if (scene.waves.enabled && scene.waves.transits > 0)
+    fmt::print("gpf: {:.3g} of {:.3g} transits of the box relative to the flow sampled ({})\n",
+               clock.transits_measured, scene.waves.transits,
+               summary["sampling"]["transits_note"].get<std::string>());
   if (scene.engine.gravity > 0)
     fmt::print(
         "gpf: momentum balance {:.4f} +- {:.4f}, energy balance {:.4f} +- {:.4f} (1 in "

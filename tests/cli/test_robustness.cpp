@@ -413,6 +413,39 @@ TEST_F(Robustness, DisksThatStopCollidingEndTheRunWithAnError) {
   expect_one_error_line(g, {"system.gravity = 1e12", "allowed: gravity = 0 (none) or 1e-6"});
 }
 
+// A run ends at its collision target whatever its sampling interval: a healthy flow sampled
+// rarely (intervals longer than the stall watch's window, from t = 0) is no stall, and an
+// interval longer than the whole sampling is refused before sampling begins.
+TEST_F(Robustness, RareSamplesAreNoStallAndAnIntervalBeyondTheRunIsRefused) {
+  const std::string tiny = R"(name = "tiny"
+[system]
+particles = 60
+width = 8
+area_fraction = 0.3
+[collisions]
+e_n = 0.9
+[run]
+warmup = 0
+sample = 1000
+[stats]
+bins = 4
+)";
+  std::ofstream(dir_ / "tiny.toml") << tiny;
+  // About 4 samples in ~420 time units: each interval spans ~250 expected collisions per
+  // particle, beyond the stall watch's window of 100.
+  const Result rare =
+      gpf({"run", "tiny.toml", "--out", "rare", "--quiet", "--set", "run.sample_every=100"});
+  EXPECT_EQ(rare.status, 0) << rare.err;
+  const auto summary = gpf_test::read_json(dir_ / "rare" / "summary.json");
+  EXPECT_GE(summary["collisions_per_particle"].get<double>(), 1000);
+  EXPECT_LT(summary["collisions_per_particle"].get<double>(), 1000.1);
+  const Result never =
+      gpf({"run", "tiny.toml", "--out", "never", "--quiet", "--set", "run.sample_every=1e6"});
+  EXPECT_EQ(never.status, 1);
+  expect_one_error_line(never, {"run.sample_every = 1e+06", "choose run.sample_every <="});
+  EXPECT_FALSE(fs::exists(dir_ / "never" / "summary.json"));
+}
+
 // ---- 6, 7: bounds on output and memory ---------------------------------------------------------
 
 TEST_F(Robustness, RunawayOutputAndMemoryAreRefusedBeforeTheRunWithTheEstimate) {
