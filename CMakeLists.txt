@@ -177,6 +177,15 @@ add_library(gpf_run STATIC
 target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render
   gpf_build_info nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 
+# --- theory: kinetic theory of the channel flow, beside the simulation (docs/theory.md) ------
+# Nothing of the engine: Chebyshev collocation, Newton and eigenvalues with Eigen.
+add_library(gpf_theory STATIC
+  src/theory/chebyshev.cpp
+  src/theory/channel_flow.cpp
+  src/theory/orr_sommerfeld.cpp)
+target_include_directories(gpf_theory PUBLIC src)
+target_link_libraries(gpf_theory PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+
 # --- command line -------------------------------------------------------------------------
 add_executable(gpf
   src/cli/main.cpp
@@ -192,8 +201,9 @@ add_executable(gpf
   src/cli/plot_command.cpp
   src/cli/figures_command.cpp
   src/cli/waves_command.cpp
-  src/cli/export_command.cpp)
-target_link_libraries(gpf PRIVATE gpf_run fmt::fmt
+  src/cli/export_command.cpp
+  src/cli/theory_command.cpp)
+target_link_libraries(gpf PRIVATE gpf_run gpf_theory fmt::fmt
   nlohmann_json::nlohmann_json)
 
 # --- install: cmake --install build --prefix DIR (no root needed with a prefix of one's own) --
@@ -249,6 +259,9 @@ if(BUILD_TESTING)
   target_link_libraries(test_io PRIVATE gpf_io nlohmann_json::nlohmann_json)
   gpf_test(test_h5md tests/h5md/test_h5md.cpp)
   target_link_libraries(test_h5md PRIVATE gpf_h5md)
+  gpf_test(test_theory tests/theory/test_chebyshev.cpp tests/theory/test_channel_flow.cpp
+    tests/theory/test_orr_sommerfeld.cpp)
+  target_link_libraries(test_theory PRIVATE gpf_theory)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
     tests/cli/test_sweep.cpp tests/cli/test_sweep_points.cpp tests/cli/test_sweep_replicas.cpp
     tests/cli/test_signals.cpp
