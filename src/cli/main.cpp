@@ -16,6 +16,7 @@
 #include "cli/render_command.hpp"
 #include "cli/run_command.hpp"
 #include "cli/sweep_command.hpp"
+#include "cli/theory_command.hpp"
 #include "cli/waves_command.hpp"
 #include "common/build_info.hpp"
 #include "render/render_benchmark.hpp"
@@ -248,6 +249,24 @@ int main(int argc, char** argv) {
       "GSD: the HOOMD schema, a 2-D box L x W centred on the origin, walls at y = -W/2 and W/2. "
       "XYZ: lab coordinates, Lattice and pbc=\"T F F\". See docs/export.md.");
 
+  gpf::TheoryOptions theory;
+  CLI::App* theory_cmd = app.add_subcommand(
+      "theory", "Solve kinetic theory's steady channel flow for a scene into DIR/theory.h5");
+  theory_cmd->add_option("scene", theory.scene, "Scene file (TOML), see docs/scenes.md")
+      ->required();
+  theory_cmd->add_option("--out", theory.out, "Output directory (default: renders/<name>-theory/)");
+  theory_cmd
+      ->add_option("--set", theory.overrides,
+                   "Override a scene key: section.key=value (a TOML value), repeatable")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  theory_cmd->add_flag("--json", theory.json, "Print the solution as JSON on stdout");
+  theory_cmd->add_option("--points", theory.points, "Chebyshev intervals across the channel")
+      ->check(CLI::Range(8, 400));
+  theory_cmd->add_option("--g0", theory.contact,
+                         "Pair correlation at contact: torquato (default) or henderson");
+  theory_cmd->footer("Model, equations, wall conditions and limits: docs/theory.md.");
+
   // An unknown command is named, with the nearest known one, before CLI11 would call it an
   // unexpected argument.
   std::vector<std::string> command_names;
@@ -299,6 +318,10 @@ int main(int argc, char** argv) {
     if (figures_cmd->parsed()) return gpf::figures_command(figures);
     if (waves_cmd->parsed()) return gpf::waves_command(waves);
     if (export_cmd->parsed()) return gpf::export_command(export_options);
+    if (theory_cmd->parsed()) {
+      theory.command_line = run.command_line;
+      return gpf::theory_command(theory);
+    }
   } catch (const std::exception& e) {  // the commands report their own errors; this is a backstop
     gpf::print_error(e.what());
     return gpf::kExitFailure;

@@ -1,0 +1,239 @@
+#include "cli/theory_command.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "cli/cli_error.hpp"
+#include "cli/run_command.hpp"
+#include "common/build_info.hpp"
+#include "common/units.hpp"
+#include "h5md/h5md_file.hpp"
+#include "run/run_file.hpp"
+#include "scene/scene.hpp"
+#include "theory/channel_flow.hpp"
+
+namespace gpf {
+namespace {
+
+using theory::ChannelFlowSolution;
+
+std::vector<double> to_vector(const Eigen::VectorXd& v) {
+  return {v.data(), v.data() + v.size()};
+}
+
+// Bin means of a profile over the scene's strips [k W / bins, (k + 1) W / bins), to set beside
+// run.h5's profiles.
+std::vector<double> bin_means(const ChannelFlowSolution& s, const Eigen::VectorXd& f, int bins) {
+  std::vector<double> out(bins);
+  const double w = s.params.width;
+  for (int k = 0; k < bins; ++k) out[k] = s.grid.mean_over(f, k * w / bins, (k + 1) * w / bins);
+  return out;
+}
+
+struct Profile {
+  const char* name;
+  const Eigen::VectorXd* values;
+  const char* unit;
+  const char* description;
+};
+
+std::vector<Profile> profiles(const ChannelFlowSolution& s, const Eigen::VectorXd& y) {
+  return {
+      {"y", &y, unit::length, "Chebyshev-Lobatto points across the channel, 0 and W the walls"},
+      {"nu", &s.nu, unit::dimensionless, "area fraction"},
+      {"Ux", &s.velocity, unit::velocity, "mean velocity along gravity"},
+      {"T", &s.temperature, unit::temperature, "granular temperature per degree of freedom"},
+      {"pressure", &s.pressure, unit::stress, "p = rho T (1 + (1 + e_n) nu g0), uniform"},
+      {"shear_stress", &s.shear_stress, unit::stress, "sigma_xy = mu dUx/dy"},
+      {"viscosity", &s.viscosity, "m tau-1", "shear viscosity mu"},
+      {"conductivity", &s.conductivity, "m d+2 tau-1 d-2", "thermal conductivity lambda"},
+      {"dissipation", &s.dissipation, "m tau-3", "collisional loss of fluctuation energy per area"},
+      {"heat_flux", &s.heat_flux, "m tau-3", "q_y = -lambda dT/dy"},
+      {"g0", &s.g0, unit::dimensionless, "pair correlation at contact used by the theory"},
+      {"Kn", &s.knudsen, unit::dimensionless,
+       "pi / (8 sqrt 2 nu g0) / W with Henderson's g0, as profiles/Kn_enskog of run.h5"},
+  };
+}
+
+struct Scalar {
+  const char* name;
+  double value;
+  const char* unit;
+  const char* description;
+};
+
+std::vector<Scalar> scalars(const ChannelFlowSolution& s) {
+  return {
+      {"normal_stress", s.normal_stress, unit::stress, "the uniform p_yy"},
+      {"slip_velocity", s.slip_velocity[0], unit::velocity, "Ux at the walls"},
+      {"wall_shear_stress", s.wall_shear[0], unit::stress, "x-momentum each wall takes"},
+      {"wall_dissipation", s.wall_dissipation[0], "m tau-3", "energy lost at each wall"},
+      {"bulk_dissipation", s.bulk_dissipation, "m d tau-3", "collisional loss over the width"},
+      {"gravity_work", s.gravity_work, "m d tau-3", "integral of rho g Ux over the width"},
+      {"weight", s.weight, "m tau-2", "integral of rho g over the width"},
+      {"mass_flux", s.mass_flux, "m tau-1", "integral of rho Ux over the width"},
+      {"mean_area_fraction", s.mean_area_fraction, unit::dimensionless, "mean of nu over [0, W]"},
+      {"residual", s.residual, unit::dimensionless, "largest scaled residual of the equations"},
+  };
+}
+
+void write_theory_file(const std::filesystem::path& path, const Scene& scene,
+                       const ChannelFlowSolution& s, const std::string& command_line) {
+  H5mdHeader header;
+  header.author = run_author();
+  header.author_email = run_author_email();
+  header.creator_version = std::string(gpf_version());
+  const EngineConfig& e = scene.engine;
+  header.scales = {e.width, std::sqrt(e.gravity * e.width), e.gravity * e.width, true};
+  header.length = e.length;
+  header.width = e.width;
+  header.boundary_y = e.boundary_y;
+  H5mdWriter w(path, header);
+  std::vector<Observable> out;
+  const std::size_t m = std::size_t(s.grid.n + 1);
+  const Eigen::VectorXd y = s.grid.y;
+  for (const Profile& p : profiles(s, y))
+    out.push_back({std::string("theory/profiles/") + p.name,
+                   {m},
+                   to_vector(*p.values),
+                   p.unit,
+                   p.description});
+  const int bins = scene.stats.bins;
+  std::vector<double> centres(bins);
+  for (int k = 0; k < bins; ++k) centres[k] = (k + 0.5) * e.width / bins;
+  out.push_back({"theory/bins/y", {std::size_t(bins)}, centres, unit::length, "bin centres"});
+  out.push_back({"theory/bins/nu",
+                 {std::size_t(bins)},
+                 bin_means(s, s.nu, bins),
+                 unit::dimensionless,
+                 "nu averaged over each of the scene's bins"});
+  out.push_back({"theory/bins/Ux",
+                 {std::size_t(bins)},
+                 bin_means(s, s.velocity, bins),
+                 unit::velocity,
+                 "Ux averaged over each bin"});
+  out.push_back({"theory/bins/T",
+                 {std::size_t(bins)},
+                 bin_means(s, s.temperature, bins),
+                 unit::temperature,
+                 "T averaged over each bin"});
+  for (const Scalar& c : scalars(s))
+    out.push_back({std::string("theory/") + c.name, {}, {c.value}, c.unit, c.description});
+  w.write(out);
+  w.write_attributes(
+      "theory",
+      {{"model", std::string("Navier-Stokes-order kinetic theory of smooth inelastic disks, "
+                             "docs/theory.md")},
+       {"contact",
+        std::string(s.params.contact == theory::ContactModel::torquato ? "torquato" : "henderson")},
+       {"points", s.grid.n},
+       {"iterations", s.iterations},
+       {"continuation", s.continuation.empty() ? std::string("none") : s.continuation},
+       {"continuation_steps", s.continuation_steps}});
+  std::string scene_text = scene.text;
+  for (const auto& o : scene.overrides) scene_text += "\n# --set " + o;
+  w.write_parameters(scene_text, command_line, e.seed, std::string(gpf_version()),
+                     std::string(gpf_commit()));
+  w.close();
+}
+
+nlohmann::json to_json(const Scene& scene, const ChannelFlowSolution& s) {
+  nlohmann::json j;
+  j["scene"] = scene.path.string();
+  j["parameters"] = {{"width", s.params.width},   {"area_fraction", s.params.area_fraction},
+                     {"e_n", s.params.e_n},       {"e_w", s.params.e_w},
+                     {"beta_w", s.params.beta_w}, {"gravity", s.params.gravity}};
+  j["solver"] = {{"points", s.grid.n},
+                 {"iterations", s.iterations},
+                 {"continuation", s.continuation.empty() ? "none" : s.continuation},
+                 {"continuation_steps", s.continuation_steps},
+                 {"residual", s.residual}};
+  for (const Scalar& c : scalars(s)) j[c.name] = c.value;
+  const Eigen::VectorXd y = s.grid.y;
+  for (const Profile& p : profiles(s, y)) j["profiles"][p.name] = to_vector(*p.values);
+  const int bins = scene.stats.bins;
+  j["bins"]["nu"] = bin_means(s, s.nu, bins);
+  j["bins"]["Ux"] = bin_means(s, s.velocity, bins);
+  j["bins"]["T"] = bin_means(s, s.temperature, bins);
+  return j;
+}
+
+std::string set_key(const std::string& argument) {
+  std::string key = argument.substr(0, argument.find('='));
+  std::erase_if(key, [](unsigned char c) { return std::isspace(c); });
+  return key;
+}
+
+}  // namespace
+
+int theory_command(const TheoryOptions& options) {
+  Scene scene;
+  try {
+    scene = load_scene(options.scene, options.overrides);
+  } catch (const SceneError& e) {
+    print_error(e.what());
+    return kExitUsage;
+  }
+  for (const auto& key : scene.swept_keys)
+    if (std::none_of(options.overrides.begin(), options.overrides.end(),
+                     [&](const std::string& o) { return set_key(o) == key; })) {
+      print_error(
+          fmt::format("{}: is a sweep (its [sweep] lists {}); give each swept key with "
+                      "--set to choose one point",
+                      scene.path.string(), key));
+      return kExitUsage;
+    }
+  const EngineConfig& e = scene.engine;
+  if (e.boundary_y != BoundaryY::walls) {
+    print_error(
+        fmt::format("{}: system.boundary_y: the theory needs walls across y", scene.path.string()));
+    return kExitUsage;
+  }
+  theory::ChannelFlowParams p;
+  p.width = e.width, p.area_fraction = scene.area_fraction, p.e_n = e.e_n, p.e_w = e.e_w;
+  p.beta_w = e.beta_w, p.gravity = e.gravity, p.points = options.points;
+  if (options.contact == "torquato")
+    p.contact = theory::ContactModel::torquato;
+  else if (options.contact == "henderson")
+    p.contact = theory::ContactModel::henderson;
+  else {
+    print_error(fmt::format("--g0 {}: allowed: torquato, henderson", options.contact));
+    return kExitUsage;
+  }
+  ChannelFlowSolution s;
+  try {
+    s = theory::solve_channel_flow(p);
+  } catch (const theory::TheoryError& err) {
+    print_error(fmt::format("{}: {}", scene.path.string(), err.what()));
+    return kExitFailure;
+  }
+  const std::filesystem::path dir =
+      options.out.empty() ? std::filesystem::path("renders") / (scene.name + "-theory")
+                          : options.out;
+  try {
+    std::filesystem::create_directories(dir);
+    write_theory_file(dir / "theory.h5", scene, s, options.command_line);
+  } catch (const std::exception& err) {
+    print_error(fmt::format("{}: {}", (dir / "theory.h5").string(), err.what()));
+    return kExitFailure;
+  }
+  if (options.json) {
+    std::cout << to_json(scene, s).dump(2) << "\n";
+  } else {
+    fmt::print(
+        "{}: nu = {}, e_n = {}, beta_w = {}: Ux centre {:.4g}, wall {:.4g} sqrt(g d); "
+        "T centre {:.4g}, wall {:.4g} g d; nu centre {:.4g}, wall {:.4g}; {}\n",
+        scene.name, p.area_fraction, p.e_n, p.beta_w, s.grid.value_at(s.velocity, p.width / 2),
+        s.slip_velocity[0], s.grid.value_at(s.temperature, p.width / 2), s.temperature[0],
+        s.grid.value_at(s.nu, p.width / 2), s.nu[0], (dir / "theory.h5").string());
+  }
+  return kExitOk;
+}
+
+}  // namespace gpf
