@@ -182,7 +182,8 @@ target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h
 add_library(gpf_theory STATIC
   src/theory/chebyshev.cpp
   src/theory/channel_flow.cpp
-  src/theory/orr_sommerfeld.cpp)
+  src/theory/orr_sommerfeld.cpp
+  src/theory/stability.cpp)
 target_include_directories(gpf_theory PUBLIC src)
 target_link_libraries(gpf_theory PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
 
@@ -260,7 +261,7 @@ if(BUILD_TESTING)
   gpf_test(test_h5md tests/h5md/test_h5md.cpp)
   target_link_libraries(test_h5md PRIVATE gpf_h5md)
   gpf_test(test_theory tests/theory/test_chebyshev.cpp tests/theory/test_channel_flow.cpp
-    tests/theory/test_orr_sommerfeld.cpp)
+    tests/theory/test_orr_sommerfeld.cpp tests/theory/test_stability.cpp)
   target_link_libraries(test_theory PRIVATE gpf_theory)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
     tests/cli/test_sweep.cpp tests/cli/test_sweep_points.cpp tests/cli/test_sweep_replicas.cpp
