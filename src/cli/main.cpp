@@ -265,6 +265,14 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(8, 400));
   theory_cmd->add_option("--g0", theory.contact,
                          "Pair correlation at contact: torquato (default) or henderson");
+  theory_cmd->add_flag("--stability", theory.stability,
+                       "Also the linear stability of the steady flow: growth rate, phase speed "
+                       "and leading mode per wavenumber");
+  theory_cmd
+      ->add_option("--k", theory.k_range,
+                   "With --stability: N wavenumbers from K1 to K2 in 1/d (default: the "
+                   "channel's own, 2 pi j / L for j = 1..16)")
+      ->type_name("K1:K2:N");
   theory_cmd->footer("Model, equations, wall conditions and limits: docs/theory.md.");
 
   // An unknown command is named, with the nearest known one, before CLI11 would call it an

@@ -8,6 +8,8 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
+#include <sstream>
 
 #include "cli/cli_error.hpp"
 #include "cli/run_command.hpp"
@@ -17,6 +19,7 @@
 #include "run/run_file.hpp"
 #include "scene/scene.hpp"
 #include "theory/channel_flow.hpp"
+#include "theory/stability.hpp"
 
 namespace gpf {
 namespace {
@@ -83,8 +86,52 @@ std::vector<Scalar> scalars(const ChannelFlowSolution& s) {
   };
 }
 
+// "K1:K2:N": N wavenumbers evenly from K1 to K2 (N = 1: K1 alone). Empty: the channel's own.
+std::vector<double> wavenumbers(const std::string& range, double length) {
+  std::vector<double> ks;
+  if (range.empty()) {
+    for (int j = 1; j <= 16; ++j) ks.push_back(2 * std::numbers::pi * j / length);
+    return ks;
+  }
+  double k1 = 0, k2 = 0;
+  int n = 0;
+  char c1 = 0, c2 = 0;
+  std::istringstream in(range);
+  if (!(in >> k1 >> c1 >> k2 >> c2 >> n) || c1 != ':' || c2 != ':' || !in.eof() || n < 1 ||
+      n > 1000 || !(k1 >= 0) || !(k2 >= k1))
+    throw std::invalid_argument(fmt::format(
+        "--k {}: expected K1:K2:N with 0 <= K1 <= K2 and 1 <= N <= 1000, e.g. 0.05:1:20", range));
+  for (int j = 0; j < n; ++j) ks.push_back(n == 1 ? k1 : k1 + (k2 - k1) * j / (n - 1));
+  return ks;
+}
+
+struct StabilityScan {
+  std::vector<double> k, growth, speed;
+  theory::StabilityResult most_unstable;
+};
+
+StabilityScan scan(const ChannelFlowSolution& s, const std::vector<double>& ks) {
+  StabilityScan out;
+  const theory::BaseState base = theory::base_of(s);
+  bool first = true;
+  for (double k : ks) {
+    theory::StabilityResult r = theory::linear_stability(base, k);
+    out.k.push_back(k), out.growth.push_back(r.growth_rate), out.speed.push_back(r.phase_speed);
+    if (first || r.growth_rate > out.most_unstable.growth_rate) out.most_unstable = std::move(r);
+    first = false;
+  }
+  return out;
+}
+
+std::vector<double> parts(const Eigen::VectorXcd& v, bool imaginary) {
+  std::vector<double> out(v.size());
+  for (Eigen::Index i = 0; i < v.size(); ++i) out[i] = imaginary ? v[i].imag() : v[i].real();
+  return out;
+}
+
 void write_theory_file(const std::filesystem::path& path, const Scene& scene,
-                       const ChannelFlowSolution& s, const std::string& command_line) {
+                       const ChannelFlowSolution& s, const StabilityScan* stab,
+                       const std::string& command_line) {
   H5mdHeader header;
   header.author = run_author();
   header.author_email = run_author_email();
@@ -125,6 +172,42 @@ void write_theory_file(const std::filesystem::path& path, const Scene& scene,
                  "T averaged over each bin"});
   for (const Scalar& c : scalars(s))
     out.push_back({std::string("theory/") + c.name, {}, {c.value}, c.unit, c.description});
+  if (stab) {
+    const std::size_t nk = stab->k.size();
+    out.push_back({"theory/stability/k",
+                   {nk},
+                   stab->k,
+                   unit::inverse_length,
+                   "wavenumbers along x; perturbations ~ exp(i k x + s t)"});
+    out.push_back({"theory/stability/growth_rate",
+                   {nk},
+                   stab->growth,
+                   unit::rate,
+                   "Re s of the leading mode"});
+    out.push_back({"theory/stability/phase_speed",
+                   {nk},
+                   stab->speed,
+                   unit::velocity,
+                   "-Im s / k of the leading mode"});
+    const theory::StabilityMode& mode = stab->most_unstable.leading;
+    const std::string lead = "theory/stability/leading_mode/";
+    out.push_back({lead + "k",
+                   {},
+                   {stab->most_unstable.k},
+                   unit::inverse_length,
+                   "the wavenumber of largest growth rate"});
+    out.push_back({lead + "s_real", {}, {mode.s.real()}, unit::rate, "Re s"});
+    out.push_back({lead + "s_imag", {}, {mode.s.imag()}, unit::rate, "Im s"});
+    const std::pair<const char*, const Eigen::VectorXcd*> fields[] = {
+        {"nu", &mode.nu}, {"Ux", &mode.ux}, {"Uy", &mode.uy}, {"T", &mode.t}};
+    for (const auto& [name, v] : fields)
+      for (bool im : {false, true})
+        out.push_back({lead + name + (im ? "_imag" : "_real"),
+                       {m},
+                       parts(*v, im),
+                       "1",
+                       "eigenvector on theory/profiles/y, largest component 1"});
+  }
   w.write(out);
   w.write_attributes(
       "theory",
@@ -143,7 +226,8 @@ void write_theory_file(const std::filesystem::path& path, const Scene& scene,
   w.close();
 }
 
-nlohmann::json to_json(const Scene& scene, const ChannelFlowSolution& s) {
+nlohmann::json to_json(const Scene& scene, const ChannelFlowSolution& s,
+                       const StabilityScan* stab) {
   nlohmann::json j;
   j["scene"] = scene.path.string();
   j["parameters"] = {{"width", s.params.width},   {"area_fraction", s.params.area_fraction},
@@ -161,6 +245,18 @@ nlohmann::json to_json(const Scene& scene, const ChannelFlowSolution& s) {
   j["bins"]["nu"] = bin_means(s, s.nu, bins);
   j["bins"]["Ux"] = bin_means(s, s.velocity, bins);
   j["bins"]["T"] = bin_means(s, s.temperature, bins);
+  if (stab) {
+    for (std::size_t i = 0; i < stab->k.size(); ++i)
+      j["stability"]["modes"].push_back(
+          {{"k", stab->k[i]}, {"growth_rate", stab->growth[i]}, {"phase_speed", stab->speed[i]}});
+    const theory::StabilityMode& mode = stab->most_unstable.leading;
+    j["stability"]["leading_mode"] = {{"k", stab->most_unstable.k},
+                                      {"s", {mode.s.real(), mode.s.imag()}},
+                                      {"nu_abs", to_vector(mode.nu.cwiseAbs())},
+                                      {"Ux_abs", to_vector(mode.ux.cwiseAbs())},
+                                      {"Uy_abs", to_vector(mode.uy.cwiseAbs())},
+                                      {"T_abs", to_vector(mode.t.cwiseAbs())}};
+  }
   return j;
 }
 
@@ -206,6 +302,12 @@ int theory_command(const TheoryOptions& options) {
     print_error(fmt::format("--g0 {}: allowed: torquato, henderson", options.contact));
     return kExitUsage;
   }
+  try {
+    theory::validate(p);
+  } catch (const theory::TheoryError& err) {
+    print_error(fmt::format("{}: {}", scene.path.string(), err.what()));
+    return kExitUsage;
+  }
   ChannelFlowSolution s;
   try {
     s = theory::solve_channel_flow(p);
@@ -213,18 +315,38 @@ int theory_command(const TheoryOptions& options) {
     print_error(fmt::format("{}: {}", scene.path.string(), err.what()));
     return kExitFailure;
   }
+  std::optional<StabilityScan> stab;
+  if (options.stability) {
+    std::vector<double> ks;
+    try {
+      ks = wavenumbers(options.k_range, e.length);
+    } catch (const std::invalid_argument& err) {
+      print_error(err.what());
+      return kExitUsage;
+    }
+    try {
+      stab = scan(s, ks);
+    } catch (const theory::TheoryError& err) {
+      print_error(fmt::format("{}: {}", scene.path.string(), err.what()));
+      return kExitFailure;
+    }
+  } else if (!options.k_range.empty()) {
+    print_error("--k needs --stability");
+    return kExitUsage;
+  }
+  const StabilityScan* stab_ptr = stab ? &*stab : nullptr;
   const std::filesystem::path dir =
       options.out.empty() ? std::filesystem::path("renders") / (scene.name + "-theory")
                           : options.out;
   try {
     std::filesystem::create_directories(dir);
-    write_theory_file(dir / "theory.h5", scene, s, options.command_line);
+    write_theory_file(dir / "theory.h5", scene, s, stab_ptr, options.command_line);
   } catch (const std::exception& err) {
     print_error(fmt::format("{}: {}", (dir / "theory.h5").string(), err.what()));
     return kExitFailure;
   }
   if (options.json) {
-    std::cout << to_json(scene, s).dump(2) << "\n";
+    std::cout << to_json(scene, s, stab_ptr).dump(2) << "\n";
   } else {
     fmt::print(
         "{}: nu = {}, e_n = {}, beta_w = {}: Ux centre {:.4g}, wall {:.4g} sqrt(g d); "
@@ -232,6 +354,10 @@ int theory_command(const TheoryOptions& options) {
         scene.name, p.area_fraction, p.e_n, p.beta_w, s.grid.value_at(s.velocity, p.width / 2),
         s.slip_velocity[0], s.grid.value_at(s.temperature, p.width / 2), s.temperature[0],
         s.grid.value_at(s.nu, p.width / 2), s.nu[0], (dir / "theory.h5").string());
+    if (stab)
+      for (std::size_t i = 0; i < stab->k.size(); ++i)
+        fmt::print("  k = {:.5g} 1/d: growth rate {:+.4e} 1/tau, phase speed {:.5g} sqrt(g d)\n",
+                   stab->k[i], stab->growth[i], stab->speed[i]);
   }
   return kExitOk;
 }

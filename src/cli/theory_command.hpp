@@ -15,6 +15,8 @@ struct TheoryOptions {
   int points = 64;                   // Chebyshev intervals across the channel
   std::string contact = "torquato";  // the pair correlation at contact
   std::string command_line;          // stored in theory.h5
+  bool stability = false;            // also the linear stability of the steady flow
+  std::string k_range;               // "K1:K2:N"; empty: 2 pi j / L, j = 1..16
 };
 
 int theory_command(const TheoryOptions& options);

@@ -265,26 +265,6 @@ ChannelFlowSolution unpack(const Problem& pr, const Eigen::VectorXd& x) {
   return s;
 }
 
-void check(const ChannelFlowParams& p) {
-  auto bad = [](const std::string& what) { throw TheoryError(what); };
-  if (!(p.width > 1)) bad(fmt::format("system.width = {} must exceed 1 d", p.width));
-  if (!(p.area_fraction > 0 && p.area_fraction < contact_limit(p.contact)))
-    bad(fmt::format("system.area_fraction = {} must lie in (0, {})", p.area_fraction,
-                    contact_limit(p.contact)));
-  if (!(p.gravity > 0))
-    bad(fmt::format("system.gravity = {}: the theory describes flow driven by gravity (> 0)",
-                    p.gravity));
-  if (!(p.e_n > 0 && p.e_n <= 1)) bad(fmt::format("collisions.e_n = {} must lie in (0, 1]", p.e_n));
-  if (!(p.e_w > 0 && p.e_w <= 1)) bad(fmt::format("collisions.e_w = {} must lie in (0, 1]", p.e_w));
-  if (!(p.beta_w >= 0 && p.beta_w < 1))
-    bad(
-        fmt::format("collisions.beta_w = {}: walls with beta_w = 1 take no momentum, so no "
-                    "steady flow exists; the theory needs 0 <= beta_w < 1",
-                    p.beta_w));
-  if (p.points < 8 || p.points > 400)
-    bad(fmt::format("{} Chebyshev points: between 8 and 400 are allowed", p.points));
-}
-
 // Follows the solution from an easy parameter value to the wanted one, with steps that grow
 // after a success and halve after a failure.
 std::optional<Eigen::VectorXd> continuation(const ChannelFlowParams& target,
@@ -316,8 +296,28 @@ std::optional<Eigen::VectorXd> continuation(const ChannelFlowParams& target,
 
 }  // namespace
 
+void validate(const ChannelFlowParams& p) {
+  auto bad = [](const std::string& what) { throw TheoryError(what); };
+  if (!(p.width > 1)) bad(fmt::format("system.width = {} must exceed 1 d", p.width));
+  if (!(p.area_fraction > 0 && p.area_fraction < contact_limit(p.contact)))
+    bad(fmt::format("system.area_fraction = {} must lie in (0, {})", p.area_fraction,
+                    contact_limit(p.contact)));
+  if (!(p.gravity > 0))
+    bad(fmt::format("system.gravity = {}: the theory describes flow driven by gravity (> 0)",
+                    p.gravity));
+  if (!(p.e_n > 0 && p.e_n <= 1)) bad(fmt::format("collisions.e_n = {} must lie in (0, 1]", p.e_n));
+  if (!(p.e_w > 0 && p.e_w <= 1)) bad(fmt::format("collisions.e_w = {} must lie in (0, 1]", p.e_w));
+  if (!(p.beta_w >= 0 && p.beta_w < 1))
+    bad(
+        fmt::format("collisions.beta_w = {}: walls with beta_w = 1 take no momentum, so no "
+                    "steady flow exists; the theory needs 0 <= beta_w < 1",
+                    p.beta_w));
+  if (p.points < 8 || p.points > 400)
+    bad(fmt::format("{} Chebyshev points: between 8 and 400 are allowed", p.points));
+}
+
 ChannelFlowSolution solve_channel_flow(const ChannelFlowParams& params) {
-  check(params);
+  validate(params);
   const Problem pr(params);
   Eigen::VectorXd x = initial_guess(pr);
   const NewtonResult direct = newton(pr, x);

@@ -86,6 +86,9 @@ struct ChannelFlowSolution {
   double residual = 0;         // largest scaled residual at the end
 };
 
+// Throws TheoryError naming the scene key whose value the theory cannot take.
+void validate(const ChannelFlowParams& params);
+
 // Throws TheoryError saying which parameter is out of range or that Newton's method found no
 // solution even with continuation.
 ChannelFlowSolution solve_channel_flow(const ChannelFlowParams& params);

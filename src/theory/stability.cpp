@@ -74,13 +74,36 @@ Complex wall_linear(const Field& p, const Field& t, const Field& u, Eigen::Index
          g(a, b, c + Complex(0, h * su)).imag() / (h * su) * u.d[i];
 }
 
+// Matrix taking values at the N + 1 Lobatto points to Chebyshev coefficients c_0..c_N.
+Eigen::MatrixXd chebyshev_coefficients(int n) {
+  Eigen::MatrixXd c(n + 1, n + 1);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double half = (i == 0 || i == n ? 0.5 : 1.0) * (j == 0 || j == n ? 0.5 : 1.0);
+      c(j, i) = 2.0 / n * half * std::cos(std::numbers::pi * j * i / n);
+    }
+  return c;
+}
+
+StabilityMode mode_of(Complex s, Eigen::VectorXcd full, int m, bool resolved) {
+  Eigen::Index imax = 0;
+  full.cwiseAbs().maxCoeff(&imax);
+  full /= full[imax];
+  StabilityMode mode;
+  mode.s = s;
+  mode.nu = full.segment(0, m), mode.ux = full.segment(m, m);
+  mode.uy = full.segment(2 * m, m), mode.t = full.segment(3 * m, m);
+  mode.resolved = resolved;
+  return mode;
+}
+
 }  // namespace
 
 BaseState base_of(const ChannelFlowSolution& s) {
   return {s.params, s.grid, s.nu, s.velocity, s.temperature};
 }
 
-StabilityResult linear_stability(const BaseState& base, double k) {
+StabilityResult linear_stability(const BaseState& base, double k, bool all_modes) {
   const ChannelFlowParams& p = base.params;
   const int m = base.grid.n + 1;
   const int size = 4 * m;
@@ -173,20 +196,38 @@ StabilityResult linear_stability(const BaseState& base, double k) {
   StabilityResult out;
   out.k = k;
   out.eigenvalues = es.eigenvalues();
-  int best = 0;
-  for (int i = 1; i < nr; ++i)
-    if (out.eigenvalues[i].real() > out.eigenvalues[best].real()) best = i;
-  const Eigen::VectorXcd vr = es.eigenvectors().col(best);
-  const Eigen::VectorXcd vw = elim * vr;
-  Eigen::VectorXcd full(size);
-  for (int i = 0; i < nr; ++i) full[rest[i]] = vr[i];
-  for (int i = 0; i < nb; ++i) full[wall_idx[i]] = vw[i];
-  Eigen::Index imax = 0;
-  full.cwiseAbs().maxCoeff(&imax);
-  full /= full[imax];
-  out.leading.s = out.eigenvalues[best];
-  out.leading.nu = full.segment(0, m), out.leading.ux = full.segment(m, m);
-  out.leading.uy = full.segment(2 * m, m), out.leading.t = full.segment(3 * m, m);
+  // The full eigenvector (wall values restored) of mode j.
+  auto full_vector = [&](int j) {
+    const Eigen::VectorXcd vr = es.eigenvectors().col(j);
+    const Eigen::VectorXcd vw = elim * vr;
+    Eigen::VectorXcd full(size);
+    for (int i = 0; i < nr; ++i) full[rest[i]] = vr[i];
+    for (int i = 0; i < nb; ++i) full[wall_idx[i]] = vw[i];
+    return full;
+  };
+  // Collocating d/dy at the interior points only leaves p' ~ T_N(x), zero derivative there, as a
+  // spurious pressure mode (and its mixtures); such modes, and any mode the grid does not
+  // resolve, carry a sizeable share of their Chebyshev coefficients in the last two.
+  const Eigen::MatrixXd cheb = chebyshev_coefficients(m - 1);
+  int best = -1;
+  for (int j = 0; j < nr; ++j) {
+    const Eigen::VectorXcd f = full_vector(j);
+    double tail = 0, total = 0;
+    for (int b = 0; b < 4; ++b) {
+      const Eigen::VectorXcd c = cheb * f.segment(b * m, m);
+      total += c.cwiseAbs().sum();
+      tail += std::abs(c[m - 1]) + std::abs(c[m - 2]);
+    }
+    const bool resolved = tail <= kSpuriousTail * total;
+    if (all_modes) out.modes.push_back(mode_of(out.eigenvalues[j], f, m, resolved));
+    if (!resolved) {
+      ++out.spurious;
+      continue;
+    }
+    if (best < 0 || out.eigenvalues[j].real() > out.eigenvalues[best].real()) best = j;
+  }
+  if (best < 0) throw TheoryError("linear stability: no resolved mode; use more points");
+  out.leading = mode_of(out.eigenvalues[best], full_vector(best), m, true);
   out.growth_rate = out.leading.s.real();
   out.phase_speed = k != 0 ? -out.leading.s.imag() / k : 0;
   return out;

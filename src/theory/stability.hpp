@@ -5,6 +5,7 @@
 // resulting eigenproblem s phi = A phi solved in full (docs/theory.md#linear-stability).
 #include <Eigen/Dense>
 #include <complex>
+#include <vector>
 
 #include "theory/channel_flow.hpp"
 
@@ -24,17 +25,24 @@ struct StabilityMode {
   // Eigenvector on the grid, normalised so that the largest |component| of all four is 1 and
   // real where it is largest.
   Eigen::VectorXcd nu, ux, uy, t;
+  bool resolved = true;  // false: left out as unresolved or spurious (kSpuriousTail)
 };
 
 struct StabilityResult {
   double k = 0;
-  Eigen::VectorXcd eigenvalues;  // all, unsorted
-  StabilityMode leading;         // largest Re s
-  double growth_rate = 0;        // Re s of the leading mode
-  double phase_speed = 0;        // -Im s / k (0 at k = 0)
+  Eigen::VectorXcd eigenvalues;      // all, unsorted
+  StabilityMode leading;             // largest Re s
+  double growth_rate = 0;            // Re s of the leading mode
+  double phase_speed = 0;            // -Im s / k (0 at k = 0)
+  int spurious = 0;                  // modes left out of the leading one as unresolved
+  std::vector<StabilityMode> modes;  // every mode, only when asked for
 };
 
+// A mode whose last two Chebyshev coefficients hold more than this share of all of them is
+// not resolved by the grid (or is the grid's spurious pressure mode) and never leads.
+inline constexpr double kSpuriousTail = 1e-3;
+
 // Throws TheoryError if the eigenvalue solver fails.
-StabilityResult linear_stability(const BaseState& base, double k);
+StabilityResult linear_stability(const BaseState& base, double k, bool all_modes = false);
 
 }  // namespace gpf::theory

@@ -79,3 +79,42 @@ TEST(Stability, LongitudinalModesUniformAcrossTheChannel) {
   EXPECT_GT(std::abs(s[0].imag()) + std::abs(s[1].imag()) + std::abs(s[2].imag()), 0.1);
   EXPECT_LT(r.growth_rate, 1e-8);
 }
+
+TEST(Stability, NeighbouringSteadyStateIsANeutralModeAtZeroWavenumber) {
+  // At k = 0 the steady flows of slightly different mean area fraction are steady solutions of
+  // the same equations, so their difference is a mode with s = 0, and its shape is the derivative
+  // of the steady profiles with respect to the mean area fraction.
+  ChannelFlowParams p;
+  p.width = 20, p.area_fraction = 0.3, p.e_n = 0.95, p.e_w = 0.95, p.beta_w = 0.8, p.points = 32;
+  const ChannelFlowSolution s = solve_channel_flow(p);
+  const StabilityResult r = linear_stability(base_of(s), 0);
+  const Transport<double> t = transport(0.3, s.temperature.mean(), p.e_n, p.contact);
+  // The decay rate of the slowest viscous mode sets the scale; the neutral mode is zero to the
+  // base state's residual (1e-9 relative), far below 1e-5 of that scale.
+  const double scale = t.viscosity / t.rho * std::pow(std::numbers::pi / p.width, 2);
+  Eigen::Index at = 0;
+  r.eigenvalues.cwiseAbs().minCoeff(&at);
+  EXPECT_LT(std::abs(r.eigenvalues[at]), 1e-5 * scale);
+  // It is the leading mode too: nothing in this base state grows.
+  EXPECT_LT(r.growth_rate, 1e-5 * scale);
+  // Shape: d nu / d nu_mean by central differences (error ~ 1e-6 from the step), against the
+  // leading mode's nu (the neutral one), both scaled to their largest value.
+  ChannelFlowParams lo = p, hi = p;
+  lo.area_fraction -= 1e-3, hi.area_fraction += 1e-3;
+  const Eigen::VectorXd dnu = solve_channel_flow(hi).nu - solve_channel_flow(lo).nu;
+  const Eigen::VectorXd shape = dnu / dnu.cwiseAbs().maxCoeff();
+  // The collocation also has a spurious pressure mode p' ~ T_N with s = 0 at k = 0
+  // (docs/theory.md#linear-stability), which the eigensolver may mix with the physical one: the
+  // shape must lie in the span of the nu parts of the modes with s = 0.
+  const StabilityResult all = linear_stability(base_of(s), 0, true);
+  std::vector<Eigen::VectorXcd> null;
+  for (const StabilityMode& mode : all.modes)
+    if (std::abs(mode.s) < 1e-5 * scale) null.push_back(mode.nu);
+  ASSERT_GE(null.size(), 1u);
+  ASSERT_LE(null.size(), 2u);
+  Eigen::MatrixXcd basis(shape.size(), Eigen::Index(null.size()));
+  for (std::size_t j = 0; j < null.size(); ++j) basis.col(Eigen::Index(j)) = null[j];
+  const Eigen::VectorXcd target = shape.cast<Complex>();
+  const Eigen::VectorXcd fit = basis * basis.colPivHouseholderQr().solve(target);
+  EXPECT_LT((fit - target).cwiseAbs().maxCoeff(), 1e-4);
+}
