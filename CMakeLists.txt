@@ -261,8 +261,10 @@ if(BUILD_TESTING)
   gpf_test(test_h5md tests/h5md/test_h5md.cpp)
   target_link_libraries(test_h5md PRIVATE gpf_h5md)
   gpf_test(test_theory tests/theory/test_chebyshev.cpp tests/theory/test_channel_flow.cpp
-    tests/theory/test_orr_sommerfeld.cpp tests/theory/test_stability.cpp)
-  target_link_libraries(test_theory PRIVATE gpf_theory)
+    tests/theory/test_orr_sommerfeld.cpp tests/theory/test_stability.cpp
+    tests/theory/test_theory_command.cpp)
+  target_link_libraries(test_theory PRIVATE gpf_theory nlohmann_json::nlohmann_json)
+  add_dependencies(test_theory gpf)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
     tests/cli/test_sweep.cpp tests/cli/test_sweep_points.cpp tests/cli/test_sweep_replicas.cpp
     tests/cli/test_signals.cpp
