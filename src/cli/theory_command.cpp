@@ -106,7 +106,7 @@ std::vector<double> wavenumbers(const std::string& range, double length) {
 }
 
 struct StabilityScan {
-  std::vector<double> k, growth, speed;
+  std::vector<double> k, growth, speed, unresolved;
   theory::StabilityResult most_unstable;
 };
 
@@ -117,6 +117,7 @@ StabilityScan scan(const ChannelFlowSolution& s, const std::vector<double>& ks) 
   for (double k : ks) {
     theory::StabilityResult r = theory::linear_stability(base, k);
     out.k.push_back(k), out.growth.push_back(r.growth_rate), out.speed.push_back(r.phase_speed);
+    out.unresolved.push_back(r.unresolved_growth_rate);
     if (first || r.growth_rate > out.most_unstable.growth_rate) out.most_unstable = std::move(r);
     first = false;
   }
@@ -189,6 +190,11 @@ void write_theory_file(const std::filesystem::path& path, const Scene& scene,
                    stab->speed,
                    unit::velocity,
                    "-Im s / k of the leading mode"});
+    out.push_back({"theory/stability/unresolved_growth_rate",
+                   {nk},
+                   stab->unresolved,
+                   unit::rate,
+                   "largest Re s of the modes left out as unresolved (-inf: none)"});
     const theory::StabilityMode& mode = stab->most_unstable.leading;
     const std::string lead = "theory/stability/leading_mode/";
     out.push_back({lead + "k",
@@ -248,7 +254,12 @@ nlohmann::json to_json(const Scene& scene, const ChannelFlowSolution& s,
   if (stab) {
     for (std::size_t i = 0; i < stab->k.size(); ++i)
       j["stability"]["modes"].push_back(
-          {{"k", stab->k[i]}, {"growth_rate", stab->growth[i]}, {"phase_speed", stab->speed[i]}});
+          {{"k", stab->k[i]},
+           {"growth_rate", stab->growth[i]},
+           {"phase_speed", stab->speed[i]},
+           {"unresolved_growth_rate", std::isfinite(stab->unresolved[i])
+                                          ? nlohmann::json(stab->unresolved[i])
+                                          : nlohmann::json(nullptr)}});
     const theory::StabilityMode& mode = stab->most_unstable.leading;
     j["stability"]["leading_mode"] = {{"k", stab->most_unstable.k},
                                       {"s", {mode.s.real(), mode.s.imag()}},
@@ -356,8 +367,13 @@ int theory_command(const TheoryOptions& options) {
         s.grid.value_at(s.nu, p.width / 2), s.nu[0], (dir / "theory.h5").string());
     if (stab)
       for (std::size_t i = 0; i < stab->k.size(); ++i)
-        fmt::print("  k = {:.5g} 1/d: growth rate {:+.4e} 1/tau, phase speed {:.5g} sqrt(g d)\n",
-                   stab->k[i], stab->growth[i], stab->speed[i]);
+        fmt::print(
+            "  k = {:.5g} 1/d: growth rate {:+.4e} 1/tau, phase speed {:.5g} sqrt(g d){}\n",
+            stab->k[i], stab->growth[i], stab->speed[i],
+            stab->unresolved[i] > stab->growth[i]
+                ? fmt::format(" (an unresolved mode decays slower: {:+.4e}; try more --points)",
+                              stab->unresolved[i])
+                : "");
   }
   return kExitOk;
 }

@@ -222,6 +222,7 @@ StabilityResult linear_stability(const BaseState& base, double k, bool all_modes
     if (all_modes) out.modes.push_back(mode_of(out.eigenvalues[j], f, m, resolved));
     if (!resolved) {
       ++out.spurious;
+      out.unresolved_growth_rate = std::max(out.unresolved_growth_rate, out.eigenvalues[j].real());
       continue;
     }
     if (best < 0 || out.eigenvalues[j].real() > out.eigenvalues[best].real()) best = j;

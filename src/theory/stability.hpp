@@ -4,6 +4,7 @@
 // base state and collocated on its Chebyshev grid, the wall conditions eliminated, and the
 // resulting eigenproblem s phi = A phi solved in full (docs/theory.md#linear-stability).
 #include <Eigen/Dense>
+#include <cmath>
 #include <complex>
 #include <vector>
 
@@ -30,11 +31,14 @@ struct StabilityMode {
 
 struct StabilityResult {
   double k = 0;
-  Eigen::VectorXcd eigenvalues;      // all, unsorted
-  StabilityMode leading;             // largest Re s
-  double growth_rate = 0;            // Re s of the leading mode
-  double phase_speed = 0;            // -Im s / k (0 at k = 0)
-  int spurious = 0;                  // modes left out of the leading one as unresolved
+  Eigen::VectorXcd eigenvalues;  // all, unsorted
+  StabilityMode leading;         // largest Re s
+  double growth_rate = 0;        // Re s of the leading mode
+  double phase_speed = 0;        // -Im s / k (0 at k = 0)
+  int spurious = 0;              // modes left out of the leading one as unresolved
+  // The largest Re s among those (-inf if none): an unresolved mode that decays more slowly than
+  // the leading one is worth a look at more points.
+  double unresolved_growth_rate = -INFINITY;
   std::vector<StabilityMode> modes;  // every mode, only when asked for
 };
 
