@@ -63,8 +63,9 @@ Vec<S> residual(const Problem& pr, const Vec<S>& x, const Scales& sc) {
     r[i] = (dshear[i] + rho[i] * p.gravity) / sc.momentum;
     r[m + i] = (dflux[i] + mu[i] * du[i] * du[i] - gamma[i]) / sc.energy;
   }
-  // Lower wall (y = 0): the gas's shear stress is what the wall takes, and the heat flux into
-  // the gas, -q_y = lambda dT/dy pointing up, is what the wall puts in. The upper wall mirrors it.
+  // Lower wall (y = 0): the gas's shear stress is what the wall takes, and the heat flux
+  // q_y = -lambda dT/dy, pointing into the gas there, is what the wall puts in. The upper wall
+  // mirrors both.
   const WallFluxes<S> lo = wall_fluxes(press[0], t[0], u[0], p.e_w, p.beta_w);
   const WallFluxes<S> hi = wall_fluxes(press[m - 1], t[m - 1], u[m - 1], p.e_w, p.beta_w);
   r[0] = (shear[0] - lo.shear) / sc.momentum_wall;
