@@ -87,3 +87,21 @@ TEST(ChannelFlow, RejectsFrictionlessWalls) {
   p.beta_w = 1;
   EXPECT_THROW(solve_channel_flow(p), TheoryError);
 }
+
+TEST(ChannelFlow, ContinuationReachesTheDenseInelasticChannel) {
+  // The paper's dense case at e_n = 0.8 (scenes/plug-formation.toml): Newton from a uniform state
+  // fails, continuation in e_n from 0.99 finds it. The balances then hold as for a direct solve,
+  // to the truncation error of g0's kink at nu = 0.69 (measured 3e-7 at N = 64), and the centre
+  // packs towards, never beyond, close packing.
+  ChannelFlowParams p;
+  p.width = 31, p.area_fraction = 0.56, p.e_n = 0.8, p.e_w = 0.8, p.beta_w = 0.9;
+  const ChannelFlowSolution s = solve_channel_flow(p);
+  EXPECT_EQ(s.continuation, "e_n");
+  EXPECT_GT(s.continuation_steps, 0);
+  EXPECT_NEAR(s.wall_shear[0] + s.wall_shear[1], s.weight, 1e-5 * s.weight);
+  const double losses = s.bulk_dissipation + s.wall_dissipation[0] + s.wall_dissipation[1];
+  EXPECT_NEAR(s.gravity_work, losses, 1e-5 * s.gravity_work);
+  EXPECT_NEAR(s.mean_area_fraction, 0.56, 1e-9);
+  EXPECT_GT(s.nu.maxCoeff(), 0.85);
+  EXPECT_LT(s.nu.maxCoeff(), 0.9069);
+}
