@@ -349,8 +349,9 @@ ChannelFlowSolution solve_channel_flow(const ChannelFlowParams& params) {
     }
   }
   throw TheoryError(fmt::format(
-      "no steady solution found for W = {}, nu = {}, e_n = {}, e_w = {}, beta_w = {} with {} "
-      "points: Newton's method from a uniform state: {}; continuation in e_n from 0.99 and in "
+      "no steady solution found for W = {}, nu = {}, e_n = {}, e_w = {}, beta_w = {} on N = {} "
+      "Chebyshev intervals: Newton's method from a uniform state: {}; continuation in e_n from "
+      "0.99 and in "
       "the area fraction from 0.05 failed too",
       params.width, params.area_fraction, params.e_n, params.e_w, params.beta_w, params.points,
       direct.why));
