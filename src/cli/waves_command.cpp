@@ -20,6 +20,52 @@ std::string bands_text(const std::vector<WaveBandRecord>& bands) {
   return out;
 }
 
+std::string pm(double value, double err) {
+  return fmt::format("{:.5g} +- {:.2g}", value, err);
+}
+
+// One band as text: the class and why, the numbers with units and counts, the phase speed only
+// for travelling waves.
+void print_band(const WaveBandRecord& band, const WaveAnalysis& a) {
+  fmt::print("bins {}-{}: {}{} ({})\n", band.bin_lo, band.bin_hi, wave_class_name(a.wave_class),
+             a.slugs ? " + slugs" : "", a.class_reason);
+  fmt::print(
+      "  from {} of {} stored rows ({} blocks of {}, {} dropped before), {} columns of {:.4g} d\n",
+      a.blocks * a.block_rows, band.rows, a.blocks, a.block_rows, band.rows_dropped, band.columns,
+      a.dx);
+  fmt::print(
+      "  S_max/S_noise {:.4g} (at {:.4g} d); dominant wavelength {:.4g} d; coherence {:.3f} "
+      "(smallest at a lag of {:.3g} tau); phase step {:.3g} rad per sample\n",
+      a.S_max_over_noise, a.S_max_wavelength, a.wavelength, a.coherence, a.coherence_lag * a.dt,
+      a.phase_step);
+  if (a.wave_class == WaveClass::travelling)
+    fmt::print("  phase speed c {} d/tau (lab)\n", pm(a.phase_speed, a.phase_speed_err));
+  else
+    fmt::print("  no phase speed: not travelling waves ({})\n", a.class_reason);
+  fmt::print("  mean flow {} d/tau; kinematic speed dj/dnu {} d/tau; power fraction {:.3f}\n",
+             pm(a.mean_flow, a.mean_flow_err), pm(a.kinematic_speed, a.kinematic_speed_err),
+             a.power_fraction);
+  fmt::print("  slugs: {} ({})\n", a.slugs ? "yes" : "no", a.slugs_reason);
+  fmt::print("  slug cores ({} cells, nu >= 0.6): nu {}, j {} d/tau, core velocity {} d/tau\n",
+             a.core_cells, pm(a.slug_nu.value, a.slug_nu.err), pm(a.slug_j.value, a.slug_j.err),
+             pm(a.core_velocity.value, a.core_velocity.err));
+  fmt::print("  gas ({} cells, nu < 0.3): nu {}, j {} d/tau; shock speed {} d/tau\n", a.gas_cells,
+             pm(a.gas_nu.value, a.gas_nu.err), pm(a.gas_j.value, a.gas_j.err),
+             pm(a.shock_speed.value, a.shock_speed.err));
+  if (a.slug_nature != SlugNature::undetermined)
+    fmt::print("  slugs are a {}: c explained by core velocity {}, shock speed {}, c_kin {}\n",
+               slug_nature_name(a.slug_nature), a.core_explains ? "yes" : "no",
+               a.shock_explains ? "yes" : "no", a.kinematic_explains ? "yes" : "no");
+  else
+    fmt::print("  what the slugs are: undetermined ({})\n", a.slug_nature_reason);
+  fmt::print(
+      "  growth ({} windows of {} rows): fastest {} tau^-1 at wavelength {:.4g} d; slugs "
+      "per length {:.3g} -> {:.3g} d^-1 (first -> last window)\n",
+      a.growth_windows, a.window_rows, pm(a.fastest_growth_rate, a.fastest_growth_rate_err),
+      a.fastest_growth_wavelength, a.slugs_per_length.empty() ? NAN : a.slugs_per_length.front(),
+      a.slugs_per_length.empty() ? NAN : a.slugs_per_length.back());
+}
+
 }  // namespace
 
 int waves_command(const WavesOptions& o) {
@@ -77,15 +123,10 @@ int waves_command(const WavesOptions& o) {
   for (const WaveBandRecord& band : bands) {
     try {
       const WaveAnalysis a = analyse_band(band, options);
-      out["bands"].push_back(wave_json(a, band.bin_lo, band.bin_hi));
-      if (!o.json)
-        fmt::print(
-            "bins {:>2}-{:<2}  S/S_noise max {:8.3g}  wavelength {:8.4g} d  phase speed {:8.4g} "
-            "+- {:.2g}  mean flow {:8.4g} +- {:.2g}  power fraction {:.3f}  kinematic speed "
-            "{:8.4g} +- {:.2g}  ({} rows of {} columns, {} blocks)\n",
-            band.bin_lo, band.bin_hi, a.S_max_over_noise, a.wavelength, a.phase_speed,
-            a.phase_speed_err, a.mean_flow, a.mean_flow_err, a.power_fraction, a.kinematic_speed,
-            a.kinematic_speed_err, band.rows, band.columns, a.blocks);
+      nlohmann::ordered_json report = wave_report_json(a, band.bin_lo, band.bin_hi);
+      report["counts"]["rows_dropped"] = band.rows_dropped;
+      out["bands"].push_back(std::move(report));
+      if (!o.json) print_band(band, a);
     } catch (const std::invalid_argument& e) {
       print_error(
           fmt::format("{}: bins {}-{}: {}", file.string(), band.bin_lo, band.bin_hi, e.what()));

@@ -128,6 +128,8 @@ Json summary_json(const RunOutcome& run, const std::string& version) {
     units["waves[].bins"] = unit::dimensionless;
     units["waves[].S_max_over_noise"] = unit::dimensionless;
     units["waves[].wavelength"] = unit::length;
+    units["waves[].coherence"] = unit::dimensionless;
+    units["waves[].mean_flow_err"] = unit::velocity;
     units["waves[].phase_speed"] = unit::velocity;
     units["waves[].phase_speed_err"] = unit::velocity;
     units["waves[].mean_flow"] = unit::velocity;

@@ -78,6 +78,7 @@ void validate(const WaveFieldView& f, const WaveAnalysisOptions& o) {
     fail("frame_velocity = ", f.frame_velocity, " must be finite");
   if (!std::isfinite(o.lambda_min) || o.lambda_min < 0)
     fail("lambda_min = ", o.lambda_min, " must be finite and >= 0");
+  if (o.growth_windows < 3) fail("growth_windows = ", o.growth_windows, " must be >= 3");
   if (o.kinematic_window < 0 || o.kinematic_window > f.columns)
     fail("kinematic_window = ", o.kinematic_window, " must be in [0, columns = ", f.columns,
          "] (0 = automatic)");
@@ -136,6 +137,17 @@ std::pair<double, double> mean_and_error(const V& v) {
   return {mean, std::sqrt(ss / (n - 1) / n)};
 }
 
+std::string fmt_number(double x) {
+  std::ostringstream s;
+  s.precision(3);
+  s << x;
+  return s.str();
+}
+
+std::string fmt_share(const char* what, double share, const char* bound) {
+  return "the share of " + std::string(what) + " is " + fmt_number(100 * share) + " %, " + bound;
+}
+
 }  // namespace
 
 std::vector<double> structure_factor_noise(const std::vector<double>& k, double dx) {
@@ -191,87 +203,115 @@ std::vector<double> structure_factor_noise(const std::vector<double>& k, double 
   return s0;
 }
 
-WaveAnalysis analyse_waves(const WaveFieldView& f, const WaveAnalysisOptions& o) {
-  validate(f, o);
-  const int M = f.columns, B = o.blocks, T = f.rows / B, nk = M / 2, nc = M / 2 + 1;
-  const std::size_t used = std::size_t(B) * T;
-  const double count_per_nu = f.dx * f.band_height / kDiskArea;
-  const auto at = [M](const double* field, std::size_t row, int m) { return field[row * M + m]; };
+namespace {
 
-  WaveAnalysis r;
-  r.blocks = B;
-  r.block_rows = T;
-  r.dx = f.dx;
-  r.length = M * f.dx;
-  r.frame_velocity = f.frame_velocity;
+// The field and the shape of the analysis, shared by its stages.
+struct Field {
+  const WaveFieldView& f;
+  const WaveAnalysisOptions& o;
+  int M, B, T, nk, nc;
+  std::size_t used;
+  double count_per_nu;
+  Field(const WaveFieldView& view, const WaveAnalysisOptions& options)
+      : f(view),
+        o(options),
+        M(view.columns),
+        B(options.blocks),
+        T(view.rows / options.blocks),
+        nk(view.columns / 2),
+        nc(view.columns / 2 + 1),
+        used(std::size_t(B) * std::size_t(T)),
+        count_per_nu(view.dx * view.band_height / kDiskArea) {}
+  double nu(std::size_t row, int m) const { return f.nu[row * M + m]; }
+  double j(std::size_t row, int m) const { return f.j[row * M + m]; }
+};
 
-  // --- means and the mean flow --------------------------------------------------------------
-  std::vector<double> nu_b(B, 0.0), j_b(B, 0.0);
-  for (int b = 0; b < B; ++b)
-    for (std::size_t t = std::size_t(b) * T; t < std::size_t(b + 1) * T; ++t)
-      for (int m = 0; m < M; ++m) nu_b[b] += at(f.nu, t, m), j_b[b] += at(f.j, t, m);
+// Row-wise transforms of the count fluctuations along x, T rows at a time, and in place along t.
+struct Transforms {
+  const Field& F;
+  FftwArray<double> in;
+  FftwArray<fftw_complex> out;
+  std::unique_ptr<Plan> along_x, along_t;
+  explicit Transforms(const Field& field)
+      : F(field), in(std::size_t(field.T) * field.M), out(std::size_t(field.T) * field.nc) {
+    int M = F.M, T = F.T;
+    std::lock_guard lock(planner_mutex());
+    // Rows along x (r2c, e^{-i k x}), then columns along t with e^{+i omega t} (FFTW_BACKWARD)
+    // in place; FFTW_ESTIMATE neither touches the arrays nor depends on timings.
+    along_x = std::make_unique<Plan>(fftw_plan_many_dft_r2c(1, &M, T, in.p, nullptr, 1, M, out.p,
+                                                            nullptr, 1, F.nc, FFTW_ESTIMATE));
+    along_t =
+        std::make_unique<Plan>(fftw_plan_many_dft(1, &T, F.nc, out.p, nullptr, F.nc, 1, out.p,
+                                                  nullptr, F.nc, 1, FFTW_BACKWARD, FFTW_ESTIMATE));
+  }
+  // Block b's count fluctuations into `in`, and their transform along x into `out`.
+  void block(int b) {
+    for (int t = 0; t < F.T; ++t) {
+      const std::size_t row = std::size_t(b) * F.T + t;
+      double mean = 0;
+      for (int m = 0; m < F.M; ++m) mean += F.nu(row, m);
+      mean = mean * F.count_per_nu / F.M;
+      for (int m = 0; m < F.M; ++m)
+        in.p[std::size_t(t) * F.M + m] = F.nu(row, m) * F.count_per_nu - mean;
+    }
+    fftw_execute(along_x->p);
+  }
+  std::complex<double> at(int t, int n) const {  // a_{k_n}(t) of the last block, n = 1 .. nk
+    const fftw_complex& z = out.p[std::size_t(t) * F.nc + n];
+    return {z[0], z[1]};
+  }
+};
+
+void mean_flow(const Field& F, WaveAnalysis& r) {
+  std::vector<double> nu_b(F.B, 0.0), j_b(F.B, 0.0);
+  for (int b = 0; b < F.B; ++b)
+    for (std::size_t t = std::size_t(b) * F.T; t < std::size_t(b + 1) * F.T; ++t)
+      for (int m = 0; m < F.M; ++m) nu_b[b] += F.nu(t, m), j_b[b] += F.j(t, m);
   double nu_sum = 0, j_sum = 0;
-  for (int b = 0; b < B; ++b) nu_sum += nu_b[b], j_sum += j_b[b];
-  r.mean_nu = nu_sum / (double(used) * M);
-  r.mean_count = nu_sum * count_per_nu / double(used);
-  std::vector<double> u_b(B);
-  for (int b = 0; b < B; ++b) u_b[b] = nu_b[b] > 0 ? j_b[b] / nu_b[b] : kNaN;
+  for (int b = 0; b < F.B; ++b) nu_sum += nu_b[b], j_sum += j_b[b];
+  r.mean_nu = nu_sum / (double(F.used) * F.M);
+  r.mean_count = nu_sum * F.count_per_nu / double(F.used);
+  std::vector<double> u_b(F.B);
+  for (int b = 0; b < F.B; ++b) u_b[b] = nu_b[b] > 0 ? j_b[b] / nu_b[b] : kNaN;
   r.mean_flow = nu_sum > 0 ? j_sum / nu_sum : kNaN;
   r.mean_flow_err = mean_and_error(u_b).second;
+}
 
-  // --- static structure factor and spectrum -------------------------------------------------
+// S(k), S_noise, the space-time power and S per growth window.
+void spectrum(const Field& F, Transforms& X, WaveAnalysis& r) {
+  const int T = F.T, nk = F.nk;
   r.k.resize(nk);
   for (int n = 1; n <= nk; ++n) r.k[n - 1] = 2 * kPi * n / r.length;
-  r.S_noise = structure_factor_noise(r.k, f.dx);
+  r.S_noise = structure_factor_noise(r.k, F.f.dx);
   r.omega.resize(T);
-  for (int i = 0; i < T; ++i) r.omega[i] = 2 * kPi * (i - T / 2) / (T * f.dt);
+  for (int i = 0; i < T; ++i) r.omega[i] = 2 * kPi * (i - T / 2) / (T * F.f.dt);
   std::vector<double> hann(T);
   double hann2 = 0;
   for (int t = 0; t < T; ++t) {
     hann[t] = 0.5 * (1 - std::cos(2 * kPi * t / T));
     hann2 += hann[t] * hann[t];
   }
-
-  FftwArray<double> in(std::size_t(T) * M);
-  FftwArray<fftw_complex> out(std::size_t(T) * nc);
-  std::unique_ptr<Plan> along_x, along_t;
-  {
-    std::lock_guard lock(planner_mutex());
-    // Rows along x (r2c, e^{-i k x}), then columns along t with e^{+i omega t} (FFTW_BACKWARD)
-    // in place; FFTW_ESTIMATE neither touches the arrays nor depends on timings.
-    along_x = std::make_unique<Plan>(fftw_plan_many_dft_r2c(1, &M, T, in.p, nullptr, 1, M, out.p,
-                                                            nullptr, 1, nc, FFTW_ESTIMATE));
-    along_t = std::make_unique<Plan>(fftw_plan_many_dft(
-        1, &T, nc, out.p, nullptr, nc, 1, out.p, nullptr, nc, 1, FFTW_BACKWARD, FFTW_ESTIMATE));
-  }
-  // Block b's count fluctuations into `in`, and their transform along x into `out`.
-  const auto transform_block = [&](int b) {
-    for (int t = 0; t < T; ++t) {
-      const std::size_t row = std::size_t(b) * T + t;
-      double mean = 0;
-      for (int m = 0; m < M; ++m) mean += at(f.nu, row, m);
-      mean = mean * count_per_nu / M;
-      for (int m = 0; m < M; ++m)
-        in.p[std::size_t(t) * M + m] = at(f.nu, row, m) * count_per_nu - mean;
-    }
-    fftw_execute(along_x->p);
-  };
-
+  const int G = r.growth_windows, R = r.window_rows;
+  r.S_window.assign(std::size_t(G) * nk, 0.0);
   std::vector<double> s_sum(nk, 0.0);
   r.power.assign(std::size_t(nk) * T, 0.0);
-  for (int b = 0; b < B; ++b) {
-    transform_block(b);
-    for (int t = 0; t < T; ++t)
+  for (int b = 0; b < F.B; ++b) {
+    X.block(b);
+    for (int t = 0; t < T; ++t) {
+      const int w = (b * T + t) / R;
       for (int n = 1; n <= nk; ++n) {
-        fftw_complex& z = out.p[std::size_t(t) * nc + n];
-        s_sum[n - 1] += z[0] * z[0] + z[1] * z[1];
+        fftw_complex& z = X.out.p[std::size_t(t) * F.nc + n];
+        const double p = z[0] * z[0] + z[1] * z[1];
+        s_sum[n - 1] += p;
+        if (w < G) r.S_window[std::size_t(w) * nk + n - 1] += p;
         z[0] *= hann[t];
         z[1] *= hann[t];
       }
-    fftw_execute(along_t->p);
+    }
+    fftw_execute(X.along_t->p);
     for (int n = 1; n <= nk; ++n)
       for (int i = 0; i < T; ++i) {
-        const fftw_complex& z = out.p[std::size_t((i - T / 2 + T) % T) * nc + n];
+        const fftw_complex& z = X.out.p[std::size_t((i - T / 2 + T) % T) * F.nc + n];
         r.power[std::size_t(n - 1) * T + i] += z[0] * z[0] + z[1] * z[1];
       }
   }
@@ -279,69 +319,103 @@ WaveAnalysis analyse_waves(const WaveFieldView& f, const WaveAnalysisOptions& o)
   r.S.resize(nk);
   r.S_over_noise.resize(nk);
   for (int n = 0; n < nk; ++n) {
-    r.S[n] = s_sum[n] / (double(used) * r.mean_count);
+    r.S[n] = s_sum[n] / (double(F.used) * r.mean_count);
     r.S_over_noise[n] = r.S[n] / r.S_noise[n];
   }
-  for (double& p : r.power) p /= B * T * hann2 * r.mean_count;
+  for (double& v : r.S_window) v /= R * r.mean_count;
+  for (double& p : r.power) p /= F.B * T * hann2 * r.mean_count;
+}
 
-  // Wavelengths L / n >= lambda_min; the relative slack keeps L / n == lambda_min in.
-  const auto eligible = [&](int n) { return r.length / (n + 1) >= o.lambda_min * (1 - 1e-12); };
+// Wavelengths L / n >= lambda_min; the relative slack keeps L / n == lambda_min in.
+bool eligible(const WaveAnalysis& r, const WaveAnalysisOptions& o, int n) {
+  return r.length / (n + 1) >= o.lambda_min * (1 - 1e-12);
+}
+
+void structure_maximum(const Field& F, WaveAnalysis& r) {
   r.S_max_over_noise = r.S_max_wavelength = kNaN;
-  for (int n = 0; n < nk && eligible(n); ++n) {
+  for (int n = 0; n < F.nk && eligible(r, F.o, n); ++n) {
     const double v = r.S_over_noise[n];
     if (std::isnan(v) || v <= r.S_max_over_noise)
       continue;  // v <= NaN is false: the first value is taken
     r.S_max_over_noise = v;
     r.S_max_wavelength = r.length / (n + 1);
   }
+}
 
-  // --- dominant mode ------------------------------------------------------------------------
-  r.wavelength = r.phase_speed = r.phase_speed_err = r.omega_peak = r.power_fraction = kNaN;
-  double best = 0;
-  std::vector<double> total(nk, 0.0);
-  for (int n = 0; n < nk; ++n)
-    for (int i = 0; i < T; ++i) total[n] += r.power[std::size_t(n) * T + i];
-  for (int n = 0; n < nk && eligible(n); ++n)
-    if (total[n] > best) best = total[n], r.mode = n;
-  if (r.mode >= 0) {
-    const int n = r.mode;
-    const double k = r.k[n];
-    r.wavelength = 2 * kPi / k;
-    const double* p = &r.power[std::size_t(n) * T];
-    const int peak = int(std::max_element(p, p + T) - p);
-    r.power_fraction = (p[(peak + T - 1) % T] + p[peak] + p[(peak + 1) % T]) / total[n];
-    r.omega_peak = r.omega[peak] + k * f.frame_velocity;
-    // Phase slope per block: a line through the unwrapped phase, t centred on the block.
-    Eigen::MatrixXd design(T, 2);
-    for (int t = 0; t < T; ++t) design(t, 0) = 1, design(t, 1) = (t - 0.5 * (T - 1)) * f.dt;
-    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(design);
-    Eigen::VectorXd phase(T);
-    std::vector<double> c_b(B);
-    for (int b = 0; b < B; ++b) {
-      transform_block(b);
-      double prev = 0;
-      for (int t = 0; t < T; ++t) {
-        const fftw_complex& z = out.p[std::size_t(t) * nc + n + 1];
-        const double raw = std::atan2(z[1], z[0]);
-        phase(t) = t == 0 ? raw : phase(t - 1) + std::remainder(raw - prev, 2 * kPi);
-        prev = raw;
-      }
-      const double omega_frame = -qr.solve(phase)(1);
-      c_b[b] = omega_frame / k + f.frame_velocity;
+// R(tau) for tau = 1 .. T over the whole series: its minimum and where it occurs.
+void coherence(const std::vector<std::complex<double>>& a, int T, WaveAnalysis& r) {
+  r.coherence = kNaN;
+  r.coherence_lag = 0;
+  for (int tau = 1; tau <= T && std::size_t(tau) < a.size(); ++tau) {
+    std::complex<double> sum = 0;
+    double weight = 0;
+    for (std::size_t t = 0; t + tau < a.size(); ++t) {
+      sum += a[t + tau] * std::conj(a[t]);
+      weight += std::abs(a[t + tau]) * std::abs(a[t]);
     }
-    std::tie(r.phase_speed, r.phase_speed_err) = mean_and_error(c_b);
+    const double R = weight > 0 ? std::abs(sum) / weight : kNaN;
+    if (!(R >= r.coherence)) r.coherence = R, r.coherence_lag = tau;  // NaN: the first is taken
   }
+}
 
-  // --- kinematic waves: j(nu) on windows of W columns --------------------------------------
-  const int W =
-      o.kinematic_window > 0 ? o.kinematic_window : std::clamp(int(std::lround(5 / f.dx)), 1, M);
+// The dominant mode: its power fraction, per-block phase speeds and its coherence.
+void dominant_mode(const Field& F, Transforms& X, WaveAnalysis& r) {
+  const int T = F.T;
+  r.wavelength = r.phase_speed = r.phase_speed_err = r.omega_peak = r.power_fraction = kNaN;
+  r.phase_step = kNaN;
+  double best = 0;
+  std::vector<double> total(F.nk, 0.0);
+  for (int n = 0; n < F.nk; ++n)
+    for (int i = 0; i < T; ++i) total[n] += r.power[std::size_t(n) * T + i];
+  for (int n = 0; n < F.nk && eligible(r, F.o, n); ++n)
+    if (total[n] > best) best = total[n], r.mode = n;
+  if (r.mode < 0) {
+    r.coherence = kNaN;
+    return;
+  }
+  const int n = r.mode;
+  const double k = r.k[n];
+  r.wavelength = 2 * kPi / k;
+  const double* p = &r.power[std::size_t(n) * T];
+  const int peak = int(std::max_element(p, p + T) - p);
+  r.power_fraction = (p[(peak + T - 1) % T] + p[peak] + p[(peak + 1) % T]) / total[n];
+  r.omega_peak = r.omega[peak] + k * F.f.frame_velocity;
+  // Phase slope per block: a line through the unwrapped phase, t centred on the block.
+  Eigen::MatrixXd design(T, 2);
+  for (int t = 0; t < T; ++t) design(t, 0) = 1, design(t, 1) = (t - 0.5 * (T - 1)) * F.f.dt;
+  const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(design);
+  Eigen::VectorXd phase(T);
+  std::vector<double> c_b(F.B), omega_b(F.B);
+  std::vector<std::complex<double>> series(F.used);
+  for (int b = 0; b < F.B; ++b) {
+    X.block(b);
+    double prev = 0;
+    for (int t = 0; t < T; ++t) {
+      const std::complex<double> z = X.at(t, n + 1);
+      series[std::size_t(b) * T + t] = z;
+      const double raw = std::arg(z);
+      phase(t) = t == 0 ? raw : phase(t - 1) + std::remainder(raw - prev, 2 * kPi);
+      prev = raw;
+    }
+    omega_b[b] = -qr.solve(phase)(1);
+    c_b[b] = omega_b[b] / k + F.f.frame_velocity;
+  }
+  std::tie(r.phase_speed, r.phase_speed_err) = mean_and_error(c_b);
+  r.phase_step = std::abs(mean_and_error(omega_b).first) * F.f.dt;
+  coherence(series, T, r);
+}
+
+void kinematic_speed(const Field& F, WaveAnalysis& r) {
+  const int M = F.M, T = F.T;
+  const int W = F.o.kinematic_window > 0 ? F.o.kinematic_window
+                                         : std::clamp(int(std::lround(5 / F.f.dx)), 1, M);
   r.kinematic_window = W;
   const int windows = M / W;
-  std::vector<double> nu_w(used * windows), j_w(used * windows);
-  for (std::size_t t = 0; t < used; ++t)
+  std::vector<double> nu_w(F.used * windows), j_w(F.used * windows);
+  for (std::size_t t = 0; t < F.used; ++t)
     for (int w = 0; w < windows; ++w) {
       double sn = 0, sj = 0;
-      for (int m = w * W; m < (w + 1) * W; ++m) sn += at(f.nu, t, m), sj += at(f.j, t, m);
+      for (int m = w * W; m < (w + 1) * W; ++m) sn += F.nu(t, m), sj += F.j(t, m);
       nu_w[t * windows + w] = sn / W;
       j_w[t * windows + w] = sj / W;
     }
@@ -358,8 +432,8 @@ WaveAnalysis analyse_waves(const WaveFieldView& f, const WaveAnalysisOptions& o)
   };
   Eigen::Matrix3d g_all = Eigen::Matrix3d::Zero();
   Eigen::Vector3d rhs_all = Eigen::Vector3d::Zero();
-  std::vector<double> b_b(B);
-  for (int b = 0; b < B; ++b) {
+  std::vector<double> b_b(F.B);
+  for (int b = 0; b < F.B; ++b) {
     Eigen::Matrix3d g = Eigen::Matrix3d::Zero();
     Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
     for (std::size_t i = std::size_t(b) * T * windows; i < std::size_t(b + 1) * T * windows; ++i) {
@@ -376,6 +450,257 @@ WaveAnalysis analyse_waves(const WaveFieldView& f, const WaveAnalysisOptions& o)
   r.flux_fit = {c(0), c(1), c(2)};
   r.kinematic_speed = c(1);
   r.kinematic_speed_err = mean_and_error(b_b).second;
+}
+
+// The histogram of nu and the slug verdict.
+void slug_verdict(const Field& F, WaveAnalysis& r) {
+  std::array<double, kHistogramBins> h{};
+  std::size_t dense = 0;
+  for (std::size_t t = 0; t < F.used; ++t)
+    for (int m = 0; m < F.M; ++m) {
+      const double v = F.nu(t, m);
+      dense += v >= kDenseNu;
+      h[std::clamp(int(std::floor(v / kHistogramBin)), 0, kHistogramBins - 1)] += 1;
+    }
+  const double cells = double(F.used) * F.M;
+  for (double& v : h) v /= cells;
+  r.nu_histogram = h;
+  r.dense_share = double(dense) / cells;
+  if (r.dense_share < kDenseShare) {
+    r.slugs_reason = fmt_share("cells with nu >= 0.6", r.dense_share, "below 5 %");
+    return;
+  }
+  const int split = int(std::lround(kDenseNu / kHistogramBin));
+  const int gas = int(std::max_element(h.begin(), h.begin() + split) - h.begin());
+  const int slug = int(std::max_element(h.begin() + split, h.end()) - h.begin());
+  const double dip = *std::min_element(h.begin() + gas, h.begin() + slug + 1);
+  if (!(dip < 0.5 * std::min(h[gas], h[slug]))) {
+    r.slugs_reason = "nu is not bimodal: no bin between the gas peak at nu " +
+                     fmt_number(gas * kHistogramBin) + " and the dense peak at " +
+                     fmt_number(slug * kHistogramBin) + " holds less than half the lower peak";
+    return;
+  }
+  r.slugs = true;
+  r.slugs_reason = fmt_share("cells with nu >= 0.6", r.dense_share, "at least 5 %") +
+                   ", bimodal (gas peak at nu " + fmt_number(gas * kHistogramBin) +
+                   ", dense peak at " + fmt_number(slug * kHistogramBin) + ")";
+}
+
+bool explains(double c, double c_err, const Estimate& x) {
+  return std::abs(c - x.value) <= kAgreeSigmas * std::hypot(c_err, x.err);
+}
+
+// Core velocity, slug and gas states and the shock speed, per block; the verdicts.
+void slug_states(const Field& F, WaveAnalysis& r) {
+  struct Sums {
+    double core_nu = 0, core_j = 0, gas_nu = 0, gas_j = 0;
+    std::size_t core = 0, gas = 0;
+  };
+  std::vector<Sums> blocks(F.B);
+  for (int b = 0; b < F.B; ++b)
+    for (std::size_t t = std::size_t(b) * F.T; t < std::size_t(b + 1) * F.T; ++t)
+      for (int m = 0; m < F.M; ++m) {
+        const double v = F.nu(t, m), jv = F.j(t, m);
+        Sums& s = blocks[b];
+        if (v >= kDenseNu) s.core_nu += v, s.core_j += jv, ++s.core;
+        if (v < kGasNu) s.gas_nu += v, s.gas_j += jv, ++s.gas;
+      }
+  Sums all;
+  for (const Sums& s : blocks) {
+    all.core_nu += s.core_nu, all.core_j += s.core_j, all.core += s.core;
+    all.gas_nu += s.gas_nu, all.gas_j += s.gas_j, all.gas += s.gas;
+  }
+  r.core_cells = all.core;
+  r.gas_cells = all.gas;
+  const auto states = [](const Sums& s) {
+    const double ns = s.core_nu / double(s.core), js = s.core_j / double(s.core);
+    const double ng = s.gas_nu / double(s.gas), jg = s.gas_j / double(s.gas);
+    return std::array<double, 6>{s.core_j / s.core_nu, ns, js, ng, jg, (js - jg) / (ns - ng)};
+  };
+  std::array<std::vector<double>, 6> per_block;
+  bool every_block = true;
+  for (const Sums& s : blocks) {
+    every_block = every_block && s.core > 0 && s.gas > 0;
+    const std::array<double, 6> v = s.core > 0 && s.gas > 0
+                                        ? states(s)
+                                        : std::array<double, 6>{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+    for (int q = 0; q < 6; ++q) per_block[q].push_back(v[q]);
+  }
+  const std::array<double, 6> pooled =
+      all.core > 0 && all.gas > 0 ? states(all)
+                                  : std::array<double, 6>{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+  Estimate* out[6] = {&r.core_velocity, &r.slug_nu, &r.slug_j, &r.gas_nu, &r.gas_j, &r.shock_speed};
+  for (int q = 0; q < 6; ++q) *out[q] = {pooled[q], mean_and_error(per_block[q]).second};
+
+  if (r.wave_class != WaveClass::travelling) {
+    r.slug_nature_reason = std::string("the band is classed ") + wave_class_name(r.wave_class) +
+                           ", not travelling waves";
+    return;
+  }
+  if (!every_block) {
+    r.slug_nature_reason = "some block has no core cells (nu >= 0.6) or no gas cells (nu < 0.3)";
+    return;
+  }
+  const double c = r.phase_speed, e = r.phase_speed_err;
+  r.core_explains = explains(c, e, r.core_velocity);
+  r.shock_explains = explains(c, e, r.shock_speed);
+  r.kinematic_explains = explains(c, e, {r.kinematic_speed, r.kinematic_speed_err});
+  r.slug_nature = r.core_explains ? SlugNature::moving_cluster : SlugNature::kinematic_wave;
+  r.slug_nature_reason =
+      r.core_explains ? "the core velocity equals the phase speed within 3 combined errors"
+                      : "the core velocity differs from the phase speed by more than 3 combined "
+                        "errors: disks pass through the slugs";
+}
+
+// Runs of adjacent columns (periodic) with nu >= nu_dense at least kSlugLength long, in one row.
+int dense_runs(const Field& F, std::size_t row) {
+  const int need = std::max(1, int(std::ceil(kSlugLength / F.f.dx - 1e-9)));
+  int start = -1;  // a column that is not dense: runs are counted from there, so none wraps
+  for (int m = 0; m < F.M && start < 0; ++m)
+    if (F.nu(row, m) < kDenseNu) start = m;
+  if (start < 0) return 1;  // the whole row is dense: one slug
+  int runs = 0, length = 0;
+  for (int i = 1; i <= F.M; ++i) {
+    const bool dense = F.nu(row, (start + i) % F.M) >= kDenseNu;
+    if (dense) ++length;
+    if ((!dense || i == F.M) && length > 0) runs += length >= need, length = 0;
+  }
+  return runs;
+}
+
+// Growth rates per k from S per window, and the slugs per length per window.
+void growth(const Field& F, WaveAnalysis& r) {
+  const int G = r.growth_windows, nk = F.nk;
+  r.window_time.resize(G);
+  for (int w = 0; w < G; ++w)
+    r.window_time[w] = (w * r.window_rows + 0.5 * (r.window_rows - 1)) * F.f.dt;
+  r.growth_rate.assign(nk, kNaN);
+  r.growth_rate_err.assign(nk, kNaN);
+  r.growth_fit_windows.assign(nk, 0);
+  for (int n = 0; n < nk; ++n) {
+    int last = 0;  // the window of the largest S_w: the linear stage ends there
+    for (int w = 1; w < G; ++w)
+      if (r.S_window[std::size_t(w) * nk + n] > r.S_window[std::size_t(last) * nk + n]) last = w;
+    const int m = last + 1;
+    r.growth_fit_windows[n] = m;
+    if (m < 3) continue;
+    double st = 0, sy = 0, stt = 0, sty = 0;
+    bool positive = true;
+    for (int w = 0; w < m; ++w) {
+      const double S = r.S_window[std::size_t(w) * nk + n];
+      positive = positive && S > 0;
+      const double t = r.window_time[w], y = std::log(S);
+      st += t, sy += y, stt += t * t, sty += t * y;
+    }
+    if (!positive) continue;
+    const double d = m * stt - st * st, slope = (m * sty - st * sy) / d;
+    const double intercept = (sy - slope * st) / m;
+    double rss = 0;
+    for (int w = 0; w < m; ++w) {
+      const double e =
+          std::log(r.S_window[std::size_t(w) * nk + n]) - intercept - slope * r.window_time[w];
+      rss += e * e;
+    }
+    r.growth_rate[n] = slope / 2;
+    r.growth_rate_err[n] = 0.5 * std::sqrt(rss / (m - 2) * m / d);
+  }
+  r.fastest_growth_wavelength = r.fastest_growth_rate = r.fastest_growth_rate_err = kNaN;
+  for (int n = 0; n < nk && eligible(r, F.o, n); ++n)
+    if (!(r.growth_rate[n] <= r.fastest_growth_rate) && !std::isnan(r.growth_rate[n])) {
+      r.fastest_growth_rate = r.growth_rate[n];
+      r.fastest_growth_rate_err = r.growth_rate_err[n];
+      r.fastest_growth_wavelength = 2 * kPi / r.k[n];
+    }
+  r.slugs_per_length.assign(G, 0.0);
+  for (int w = 0; w < G; ++w) {
+    double runs = 0;
+    for (int t = 0; t < r.window_rows; ++t)
+      runs += dense_runs(F, std::size_t(w) * r.window_rows + t);
+    r.slugs_per_length[w] = runs / r.window_rows / r.length;
+  }
+}
+
+void classify(WaveAnalysis& r) {
+  const double S = r.S_max_over_noise;
+  if (!(S > kWeakS)) {
+    r.wave_class = WaveClass::none;
+    r.class_reason = "S_max/S_noise " + fmt_number(S) + " <= 3";
+  } else if (S <= kStructureS) {
+    r.wave_class = WaveClass::weak;
+    r.class_reason = "3 < S_max/S_noise " + fmt_number(S) + " <= 20";
+  } else if (!(r.coherence >= kCoherent)) {
+    r.wave_class = WaveClass::structure;
+    r.class_reason = "S_max/S_noise " + fmt_number(S) + " > 20 but coherence " +
+                     fmt_number(r.coherence) + " < 0.5: the pattern does not keep its phase";
+  } else if (!(std::abs(r.phase_speed) > kAgreeSigmas * r.phase_speed_err)) {
+    r.wave_class = WaveClass::structure;
+    r.class_reason = "coherent (" + fmt_number(r.coherence) + ") but the phase speed " +
+                     fmt_number(r.phase_speed) + " +- " + fmt_number(r.phase_speed_err) +
+                     " is within 3 errors of 0: the pattern stands in the lab";
+  } else if (!(r.phase_step < kMaxPhaseStep)) {
+    r.wave_class = WaveClass::structure;
+    r.class_reason = "the phase moves " + fmt_number(r.phase_step) +
+                     " rad per sample (>= pi/2): its speed may be aliased";
+  } else {
+    r.wave_class = WaveClass::travelling;
+    r.class_reason = "S_max/S_noise " + fmt_number(S) + " > 20, coherence " +
+                     fmt_number(r.coherence) + " >= 0.5, phase speed nonzero by more than 3 errors";
+  }
+}
+
+}  // namespace
+
+const char* wave_class_name(WaveClass c) {
+  switch (c) {
+    case WaveClass::none:
+      return "none";
+    case WaveClass::weak:
+      return "weak";
+    case WaveClass::structure:
+      return "structure";
+    case WaveClass::travelling:
+      return "travelling waves";
+  }
+  return "?";
+}
+
+const char* slug_nature_name(SlugNature n) {
+  switch (n) {
+    case SlugNature::undetermined:
+      return "undetermined";
+    case SlugNature::moving_cluster:
+      return "moving cluster";
+    case SlugNature::kinematic_wave:
+      return "kinematic wave";
+  }
+  return "?";
+}
+
+WaveAnalysis analyse_waves(const WaveFieldView& f, const WaveAnalysisOptions& o) {
+  validate(f, o);
+  const Field F(f, o);
+  WaveAnalysis r;
+  r.blocks = F.B;
+  r.block_rows = F.T;
+  r.rows = f.rows;
+  r.columns = f.columns;
+  r.dx = f.dx;
+  r.dt = f.dt;
+  r.length = F.M * f.dx;
+  r.frame_velocity = f.frame_velocity;
+  // At least 2 rows per window (validate leaves >= 16 rows used, so >= 8 windows).
+  r.growth_windows = std::min(o.growth_windows, int(F.used / 2));
+  r.window_rows = int(F.used / std::size_t(r.growth_windows));
+  Transforms X(F);
+  mean_flow(F, r);
+  spectrum(F, X, r);
+  structure_maximum(F, r);
+  dominant_mode(F, X, r);
+  kinematic_speed(F, r);
+  classify(r);
+  slug_verdict(F, r);
+  slug_states(F, r);
+  growth(F, r);
   return r;
 }
 
@@ -427,23 +752,170 @@ std::vector<Observable> wave_observables(const WaveAnalysis& a, const std::strin
          "dj/dnu at the mean nu of a quadratic least-squares fit of windowed j(nu), lab frame");
   scalar("kinematic_speed_err", a.kinematic_speed_err, unit::velocity,
          "standard error over blocks");
+  scalar("coherence", a.coherence, "1",
+         "min over lags of 1 .. block_rows rows of |sum a(t+tau) a*(t)| / sum |a(t+tau)||a(t)| "
+         "of the dominant mode");
+  scalar("coherence_lag", a.coherence_lag * a.dt, unit::time,
+         "the lag where the coherence is smallest");
+  scalar("phase_step", a.phase_step, "1",
+         "radians the dominant mode's phase moves per sample, frame of the columns");
+  scalar("class", double(int(a.wave_class)), "1",
+         "0 none, 1 weak, 2 structure, 3 travelling waves (docs/model.md#density-waves)");
+  scalar("slugs", a.slugs ? 1 : 0, "1", "1: the band has slugs (dense share and bimodal nu)");
+  scalar("dense_share", a.dense_share, "1", "share of cells with nu >= 0.6");
+  array("nu_histogram", {std::size_t(kHistogramBins)},
+        std::vector<double>(a.nu_histogram.begin(), a.nu_histogram.end()), "1",
+        "share of the cells (row, column) with nu in [0.05 i, 0.05 (i + 1)), the last bin open");
+  const auto estimate = [&](const char* name, const Estimate& e, const char* unit,
+                            const std::string& description) {
+    scalar(name, e.value, unit, description);
+    scalar((std::string(name) + "_err").c_str(), e.err, unit, "standard error over blocks");
+  };
+  estimate("core_velocity", a.core_velocity, unit::velocity,
+           "sum j / sum nu over the cells with nu >= 0.6: mean lab velocity in the slug cores");
+  estimate("slug_nu", a.slug_nu, "1", "mean nu of the cells with nu >= 0.6");
+  estimate("slug_j", a.slug_j, unit::velocity, "mean j of the cells with nu >= 0.6");
+  estimate("gas_nu", a.gas_nu, "1", "mean nu of the cells with nu < 0.3");
+  estimate("gas_j", a.gas_j, unit::velocity, "mean j of the cells with nu < 0.3");
+  estimate("shock_speed", a.shock_speed, unit::velocity,
+           "(j_slug - j_gas) / (nu_slug - nu_gas), the chord of j(nu)");
+  scalar("slug_nature", double(int(a.slug_nature)), "1",
+         "0 undetermined, 1 moving cluster (core velocity = phase speed), 2 kinematic wave");
+  const std::size_t G = a.window_time.size();
+  array("growth/time", {G}, a.window_time, unit::time,
+        "mid time of each window from the first used row");
+  array("growth/S", {G, nk}, a.S_window, "1", "S(k) in each window [window][k]");
+  array("growth/rate", {nk}, a.growth_rate, unit::rate,
+        "half the slope of ln S_w(k) against time up to its largest window (linear stage)");
+  array("growth/rate_err", {nk}, a.growth_rate_err, unit::rate, "standard error of the fit");
+  scalar("growth/fastest_wavelength", a.fastest_growth_wavelength, unit::length,
+         "wavelength of the largest growth rate (>= lambda_min)");
+  scalar("growth/fastest_rate", a.fastest_growth_rate, unit::rate, "that growth rate");
+  scalar("growth/fastest_rate_err", a.fastest_growth_rate_err, unit::rate, "its standard error");
+  array("growth/slugs_per_length", {G}, a.slugs_per_length, unit::inverse_length,
+        "runs of >= 5 d of columns with nu >= 0.6 per row, over L, in each window");
   return v;
 }
 
+namespace {
+nlohmann::ordered_json number(double x) {
+  return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
+}
+nlohmann::ordered_json numbers(const std::vector<double>& v) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (double x : v) out.push_back(number(x));
+  return out;
+}
+}  // namespace
+
 nlohmann::ordered_json wave_json(const WaveAnalysis& a, int bin_lo, int bin_hi) {
-  const auto number = [](double x) {
-    return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr);
-  };
   nlohmann::ordered_json j;
   j["bins"] = {bin_lo, bin_hi};
+  j["class"] = wave_class_name(a.wave_class);
+  j["slugs"] = a.slugs;
   j["S_max_over_noise"] = number(a.S_max_over_noise);
   j["wavelength"] = number(a.wavelength);
+  j["coherence"] = number(a.coherence);
   j["phase_speed"] = number(a.phase_speed);
   j["phase_speed_err"] = number(a.phase_speed_err);
   j["mean_flow"] = number(a.mean_flow);
+  j["mean_flow_err"] = number(a.mean_flow_err);
   j["power_fraction"] = number(a.power_fraction);
   j["kinematic_speed"] = number(a.kinematic_speed);
   j["kinematic_speed_err"] = number(a.kinematic_speed_err);
+  return j;
+}
+
+nlohmann::ordered_json wave_report_json(const WaveAnalysis& a, int bin_lo, int bin_hi) {
+  using J = nlohmann::ordered_json;
+  const bool travelling = a.wave_class == WaveClass::travelling;
+  const J blocks = {{"blocks", a.blocks}, {"block_rows", a.block_rows}, {"columns", a.columns}};
+  const J all_rows = {{"rows", a.blocks * a.block_rows}, {"columns", a.columns}};
+  const auto value = [](double v, const char* unit, const J& counts) {
+    return J{{"value", number(v)}, {"unit", unit}, {"counts", counts}};
+  };
+  const auto with_err = [](double v, double e, const char* unit, const J& counts) {
+    return J{{"value", number(v)}, {"err", number(e)}, {"unit", unit}, {"counts", counts}};
+  };
+  J j;
+  j["bins"] = {bin_lo, bin_hi};
+  j["counts"] = {{"rows_stored", a.rows},        {"rows_used", a.blocks * a.block_rows},
+                 {"columns", a.columns},         {"blocks", a.blocks},
+                 {"block_rows", a.block_rows},   {"growth_windows", a.growth_windows},
+                 {"window_rows", a.window_rows}, {"core_cells", a.core_cells},
+                 {"gas_cells", a.gas_cells}};
+  j["class"] = wave_class_name(a.wave_class);
+  j["class_reason"] = a.class_reason;
+  j["slugs"] = a.slugs;
+  j["slugs_reason"] = a.slugs_reason;
+  j["S_max_over_noise"] = value(a.S_max_over_noise, "1", all_rows);
+  j["S_max_wavelength"] = value(a.S_max_wavelength, unit::length, all_rows);
+  j["wavelength"] = value(a.wavelength, unit::length, all_rows);
+  j["coherence"] = value(a.coherence, "1",
+                         {{"rows", a.blocks * a.block_rows},
+                          {"lags", a.block_rows},
+                          {"pairs_at_longest_lag", (a.blocks - 1) * a.block_rows}});
+  j["power_fraction"] = value(a.power_fraction, "1", blocks);
+  j["phase_step"] = value(a.phase_step, "1", blocks);
+  j["mode_phase_speed"] = with_err(a.phase_speed, a.phase_speed_err, unit::velocity, blocks);
+  if (travelling) {
+    j["phase_speed"] = with_err(a.phase_speed, a.phase_speed_err, unit::velocity, blocks);
+  } else {
+    j["phase_speed"] = nullptr;
+    j["phase_speed_why_not"] =
+        std::string("classed ") + wave_class_name(a.wave_class) + ": " + a.class_reason;
+  }
+  j["mean_flow"] = with_err(a.mean_flow, a.mean_flow_err, unit::velocity, blocks);
+  j["mean_nu"] = value(a.mean_nu, "1", all_rows);
+  j["mean_count"] = value(a.mean_count, "1", all_rows);
+  j["kinematic_speed"] =
+      with_err(a.kinematic_speed, a.kinematic_speed_err, unit::velocity,
+               {{"blocks", a.blocks},
+                {"block_rows", a.block_rows},
+                {"windows_per_row", a.kinematic_window > 0 ? a.columns / a.kinematic_window : 0},
+                {"window_columns", a.kinematic_window}});
+  j["dense_share"] = value(a.dense_share, "1", all_rows);
+  j["nu_histogram"] = {{"bin_width", kHistogramBin},
+                       {"share", numbers({a.nu_histogram.begin(), a.nu_histogram.end()})},
+                       {"unit", "1"},
+                       {"counts", all_rows}};
+  const J core = {{"blocks", a.blocks}, {"cells", a.core_cells}};
+  const J gas = {{"blocks", a.blocks}, {"cells", a.gas_cells}};
+  const auto est = [&](const Estimate& e, const char* unit, const J& counts) {
+    return with_err(e.value, e.err, unit, counts);
+  };
+  J slugs;
+  slugs["core_velocity"] = est(a.core_velocity, unit::velocity, core);
+  slugs["slug_nu"] = est(a.slug_nu, "1", core);
+  slugs["slug_j"] = est(a.slug_j, unit::velocity, core);
+  slugs["gas_nu"] = est(a.gas_nu, "1", gas);
+  slugs["gas_j"] = est(a.gas_j, unit::velocity, gas);
+  slugs["shock_speed"] =
+      est(a.shock_speed, unit::velocity,
+          {{"blocks", a.blocks}, {"core_cells", a.core_cells}, {"gas_cells", a.gas_cells}});
+  slugs["nature"] = slug_nature_name(a.slug_nature);
+  slugs["nature_reason"] = a.slug_nature_reason;
+  if (a.slug_nature != SlugNature::undetermined)
+    slugs["explains_phase_speed"] = {{"core_velocity", a.core_explains},
+                                     {"shock_speed", a.shock_explains},
+                                     {"kinematic_speed", a.kinematic_explains}};
+  j["slug_states"] = std::move(slugs);
+  const J windows = {
+      {"windows", a.growth_windows}, {"window_rows", a.window_rows}, {"columns", a.columns}};
+  J g;
+  g["time"] = {{"values", numbers(a.window_time)}, {"unit", unit::time}};
+  g["k"] = {{"values", numbers(a.k)}, {"unit", unit::inverse_length}};
+  g["rate"] = {{"values", numbers(a.growth_rate)},
+               {"err", numbers(a.growth_rate_err)},
+               {"fit_windows", a.growth_fit_windows},
+               {"unit", unit::rate}};
+  g["fastest_wavelength"] = value(a.fastest_growth_wavelength, unit::length, windows);
+  g["fastest_rate"] =
+      with_err(a.fastest_growth_rate, a.fastest_growth_rate_err, unit::rate, windows);
+  g["slugs_per_length"] = {
+      {"values", numbers(a.slugs_per_length)}, {"unit", unit::inverse_length}, {"counts", windows}};
+  g["counts"] = windows;
+  j["growth"] = std::move(g);
   return j;
 }
 

@@ -42,6 +42,9 @@
 //   a block are fitted by least squares with j = a + b (nu - nubar) + c (nu - nubar)^2, nubar =
 //   mean nu of the used field. kinematic_speed = b (= dj/dnu at nubar) from all blocks pooled,
 //   kinematic_speed_err = std(b_blocks) / sqrt(blocks). Lab frame, like phase_speed.
+// - Coherence, classes, slugs, slug states and growth: docs/model.md#density-waves (the criteria
+//   there are the constants below). R(tau) = |sum_t a(t + tau) a^*(t)| / sum_t |a(t + tau)||a(t)|
+//   over the used rows; coherence = min over tau = 1 .. block_rows.
 // An empty band (<N> = 0) or a flat field gives NaN where a quantity is undefined.
 // Results are bit-identical from run to run (FFTW_ESTIMATE plans, no threads); the FFTW planner
 // is serialised, so analyses may run in parallel threads.
@@ -71,11 +74,39 @@ struct WaveAnalysisOptions {
   double lambda_min = 5;     // d: shortest wavelength for the maximum of S and the dominant mode
   int blocks = 8;            // independent time blocks (>= 2): spectrum average and error bars
   int kinematic_window = 0;  // columns per window of the j(nu) fit; 0 = the number closest to 5 d
+  int growth_windows = 16;   // windows of S(k, t) for the growth rates (>= 3; at most rows / 2)
+};
+
+// The criteria of docs/model.md#density-waves, fixed before calibration.
+inline constexpr double kWeakS = 3;        // S_max/S_noise above this: at least weak
+inline constexpr double kStructureS = 20;  // above this: structure or travelling waves
+inline constexpr double kCoherent = 0.5;   // coherence at least this: coherent
+inline constexpr double kMaxPhaseStep = 1.5707963267948966;  // pi / 2 rad per sample
+inline constexpr double kDenseNu = 0.6;                      // nu_dense: the slugs' dense phase
+inline constexpr double kGasNu = 0.3;                        // nu_dense / 2: gas cells
+inline constexpr double kDenseShare = 0.05;                  // cells with nu >= nu_dense for slugs
+inline constexpr double kHistogramBin = 0.05;                // nu histogram bin width on [0, 0.95)
+inline constexpr int kHistogramBins = 19;
+inline constexpr double kSlugLength = 5;   // d: shortest run of dense columns counted
+inline constexpr double kAgreeSigmas = 3;  // "explains": within 3 combined errors
+
+enum class WaveClass { none, weak, structure, travelling };
+// "none", "weak", "structure", "travelling waves"
+const char* wave_class_name(WaveClass c);
+
+// How the slugs move: the same disks with them, or disks passing through.
+enum class SlugNature { undetermined, moving_cluster, kinematic_wave };
+const char* slug_nature_name(SlugNature n);  // "undetermined", "moving cluster", "kinematic wave"
+
+// A block-averaged number: value from the pooled data, err = std(block values) / sqrt(blocks).
+struct Estimate {
+  double value = 0, err = 0;
 };
 
 struct WaveAnalysis {
   int blocks = 0, block_rows = 0;  // rows used = blocks * block_rows
   double dx = 0, length = 0;       // column width and L (d)
+  double dt = 0;                   // time between rows (tau)
   double frame_velocity = 0;       // of the columns (sqrt(g d))
   double mean_count = 0;           // <N>, disks in the band
   double mean_nu = 0;              // nubar
@@ -104,6 +135,40 @@ struct WaveAnalysis {
   int kinematic_window = 0;                             // W (columns)
   double kinematic_speed = 0, kinematic_speed_err = 0;  // (sqrt(g d))
   std::array<double, 3> flux_fit{};                     // a, b, c of the pooled j(nu) fit
+
+  // Counts behind the numbers.
+  int rows = 0, columns = 0;  // of the field given (rows used: blocks * block_rows)
+
+  // Coherence and class.
+  double coherence = 0;   // min over lags of R(tau); NaN without a mode
+  int coherence_lag = 0;  // the lag (rows) where it is smallest
+  double phase_step = 0;  // |mean omega_frame| dt: radians the phase moves per sample
+  WaveClass wave_class = WaveClass::none;
+  std::string class_reason;  // why this class (the first criterion that decided it)
+
+  // Slugs, from the pooled nu of the used rows.
+  std::array<double, kHistogramBins> nu_histogram{};  // share of cells per bin of width 0.05
+  double dense_share = 0;                             // share of cells with nu >= nu_dense
+  bool slugs = false;
+  std::string slugs_reason;
+
+  // What the slugs are (NaN where a block has no core or gas cells).
+  std::size_t core_cells = 0, gas_cells = 0;  // over the used rows
+  Estimate core_velocity, slug_nu, slug_j, gas_nu, gas_j, shock_speed;
+  bool core_explains = false, shock_explains = false, kinematic_explains = false;
+  SlugNature slug_nature = SlugNature::undetermined;
+  std::string slug_nature_reason;
+
+  // Growth: S(k) per window of window_rows rows.
+  int growth_windows = 0, window_rows = 0;
+  std::vector<double> window_time;       // [windows] mid time of each window, from row 0 (tau)
+  std::vector<double> S_window;          // [windows][k.size()]
+  std::vector<double> growth_rate;       // [k.size()] (tau^-1); NaN: fewer than 3 windows
+  std::vector<double> growth_rate_err;   // [k.size()]
+  std::vector<int> growth_fit_windows;   // [k.size()] windows in the linear-stage fit
+  double fastest_growth_wavelength = 0;  // d
+  double fastest_growth_rate = 0, fastest_growth_rate_err = 0;
+  std::vector<double> slugs_per_length;  // [windows] dense runs >= 5 d per row, over L (d^-1)
 };
 
 // Throws std::invalid_argument naming the offending field and what is allowed.
@@ -116,9 +181,15 @@ std::vector<double> structure_factor_noise(const std::vector<double>& k, double 
 // The analysis as observables under `prefix` ("prefix/k", "prefix/power", ...).
 std::vector<Observable> wave_observables(const WaveAnalysis& a, const std::string& prefix);
 
-// {"bins": [bin_lo, bin_hi], "S_max_over_noise", "wavelength" (of the dominant mode),
-// "phase_speed", "phase_speed_err", "mean_flow", "power_fraction", "kinematic_speed",
-// "kinematic_speed_err"}; NaN as null.
+// The run summary's entry: {"bins": [bin_lo, bin_hi], "class", "slugs", "S_max_over_noise",
+// "wavelength" (of the dominant mode), "coherence", "phase_speed", "phase_speed_err" (the
+// dominant mode's, whatever the class), "mean_flow", "mean_flow_err", "power_fraction",
+// "kinematic_speed", "kinematic_speed_err"}; NaN as null.
 nlohmann::ordered_json wave_json(const WaveAnalysis& a, int bin_lo, int bin_hi);
+
+// The full report of `gpf waves --json`: class and slug verdicts with their reasons, every number
+// with its unit and error and the counts it comes from; the phase speed of the waves only for
+// travelling waves (else null and why not). rows_stored: rows of the field in the file.
+nlohmann::ordered_json wave_report_json(const WaveAnalysis& a, int bin_lo, int bin_hi);
 
 }  // namespace gpf

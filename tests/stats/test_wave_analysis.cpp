@@ -271,15 +271,282 @@ TEST(WaveAnalysis, BadInputIsRefusedByName) {
   expect_invalid(good, bad, "lambda_min");
 }
 
+// A dense band (31 d high, like the whole channel's width) so that a pattern of a few tenths in
+// nu stands far above the noise level, with Gaussian noise of sigma on every cell.
+Field dense_band(int rows, int columns, double dt) {
+  Field f(rows, columns);
+  f.dt = dt;
+  f.band_height = 31;
+  return f;
+}
+
+void add_noise(Field& f, double sigma, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0, sigma);
+  for (double& v : f.nu) v += noise(rng);
+}
+
+// nu = 0.35 + 0.2 cos(k x - omega t) plus noise, 4 wavelengths in L = 64, c = 3 in the lab; its
+// crests (0.55) stay 2.5 noise sigmas below nu_dense.
+Field noisy_wave(double frame_velocity) {
+  Field f = dense_band(512, 64, 0.25);
+  f.frame_velocity = frame_velocity;
+  const double k = 2 * kPi * 4 / 64, omega = 2 * kPi * 3 / 16;
+  for (int r = 0; r < f.rows; ++r)
+    for (int m = 0; m < f.columns; ++m) {
+      const double t = r * f.dt, x = (m + 0.5) * f.dx + frame_velocity * t;
+      f.nu[std::size_t(r) * f.columns + m] = 0.35 + 0.2 * std::cos(k * x - omega * t);
+    }
+  add_noise(f, 0.02, 11);
+  for (std::size_t i = 0; i < f.nu.size(); ++i) f.j[i] = 2.5 * f.nu[i];
+  return f;
+}
+
+TEST(WaveAnalysis, NoiseIsClassedNoneWithLowCoherence) {
+  // Independent Gaussian noise on every cell: S / S_noise ~ 64 (1.97)^2 / 756 ~ 0.3 (count noise
+  // 1.97 per cell against 756 disks), far below 3, and
+  // the dominant mode's phase is independent from row to row. Its R(tau) is the mean of ~ 7 * 64
+  // independent unit phasors, Rayleigh with sigma = 1 / sqrt(2 * 448) = 0.033 at the longest
+  // lag; 0.2 is 6 sigma.
+  Field f = dense_band(512, 64, 0.25);
+  for (double& v : f.nu) v = 0.3;
+  add_noise(f, 0.05, 3);
+  const WaveAnalysis a = analyse_waves(f.view());
+  EXPECT_LT(a.coherence, 0.2);
+  EXPECT_EQ(a.wave_class, WaveClass::none);
+  EXPECT_FALSE(a.slugs);
+  EXPECT_NE(a.class_reason.find("<= 3"), std::string::npos) << a.class_reason;
+}
+
+TEST(WaveAnalysis, NoisyTravellingWaveIsCoherentAndTravelling) {
+  // The noise moves a_k by ~6 against its amplitude ~250 (phase scatter ~0.03 rad): R ~ 0.999;
+  // 0.95 leaves room and is far above what any incoherent pattern reaches. The frame of the
+  // columns changes no R(tau) (it adds the same k V tau to every pair).
+  for (const double v : {0.0, 1.0}) {
+    SCOPED_TRACE("frame_velocity " + std::to_string(v));
+    const WaveAnalysis a = analyse_waves(noisy_wave(v).view());
+    if (verbose())
+      std::printf("noisy wave V %g: S/noise %.3g coherence %.4f c %.4f +- %.2g\n", v,
+                  a.S_max_over_noise, a.coherence, a.phase_speed, a.phase_speed_err);
+    EXPECT_GT(a.S_max_over_noise, 20);
+    EXPECT_GT(a.coherence, 0.95);
+    EXPECT_EQ(a.wave_class, WaveClass::travelling) << a.class_reason;
+    // Noise scatters the block speeds; 5 block errors (t with 7 degrees of freedom: p ~ 0.002).
+    EXPECT_NEAR(a.phase_speed, 3, 5 * a.phase_speed_err);
+    EXPECT_FALSE(a.slugs);  // < 1 % of the cells reach 0.6
+  }
+}
+
+TEST(WaveAnalysis, RedrawnClustersAreStructure) {
+  // Four dense clusters (Gaussian bumps, 3 d wide) at positions drawn afresh every 4 rows: strong
+  // long-wave structure, but the phase of every mode is new after 4 rows. Over lags of 4 .. 64
+  // rows R is the mean of ~ 448 / 4 independent phasors: sigma 0.07, and 0.3 is 4 sigma.
+  Field f = dense_band(512, 64, 0.25);
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> where(0, 64);
+  std::vector<double> centre(4);
+  for (int r = 0; r < f.rows; ++r) {
+    if (r % 4 == 0)
+      for (double& c : centre) c = where(rng);
+    for (int m = 0; m < f.columns; ++m) {
+      double nu = 0.1;
+      for (double c : centre) {
+        const double d = std::remainder(m + 0.5 - c, 64.0);
+        nu += 0.7 * std::exp(-d * d / (2 * 3.0 * 3.0));
+      }
+      f.nu[std::size_t(r) * f.columns + m] = std::min(nu, 0.85);
+    }
+  }
+  const WaveAnalysis a = analyse_waves(f.view());
+  if (verbose())
+    std::printf("redrawn clusters: S/noise %.3g coherence %.4f\n", a.S_max_over_noise, a.coherence);
+  EXPECT_GT(a.S_max_over_noise, 20);
+  EXPECT_LT(a.coherence, 0.3);
+  EXPECT_EQ(a.wave_class, WaveClass::structure);
+  EXPECT_NE(a.class_reason.find("coherence"), std::string::npos) << a.class_reason;
+}
+
+TEST(WaveAnalysis, StandingWaveIsStructure) {
+  // 0.4 + 0.3 cos(k x) cos(omega t): a_k is real, its phase jumps by pi at every node in time.
+  // At omega tau = pi / 2 the pairs cancel: R(tau) = |<cos w t cos w (t + tau)>| / <|...|> ~ 0
+  // (up to the few periods per field); 0.3 is far above that.
+  Field f = dense_band(512, 64, 0.25);
+  const double k = 2 * kPi * 4 / 64, omega = 2 * kPi / 10;
+  for (int r = 0; r < f.rows; ++r)
+    for (int m = 0; m < f.columns; ++m)
+      f.nu[std::size_t(r) * f.columns + m] =
+          0.4 + 0.3 * std::cos(k * (m + 0.5)) * std::cos(omega * r * f.dt);
+  add_noise(f, 0.01, 5);
+  const WaveAnalysis a = analyse_waves(f.view());
+  if (verbose())
+    std::printf("standing wave: S/noise %.3g coherence %.4f (lag %d)\n", a.S_max_over_noise,
+                a.coherence, a.coherence_lag);
+  EXPECT_GT(a.S_max_over_noise, 20);
+  EXPECT_LT(a.coherence, 0.3);
+  EXPECT_EQ(a.wave_class, WaveClass::structure);
+}
+
+TEST(WaveAnalysis, JitteringClustersFixedInTheLabAreStructure) {
+  // Two clusters at fixed lab positions, each row shifted by an independent jitter of 1 d:
+  // the phase of k_2 scatters by ~0.1 rad (coherent), but it does not advance. The per-block
+  // speeds scatter around 0, so |c| stays within 3 block errors unless a t statistic with 7
+  // degrees of freedom exceeds 3 (p ~ 0.02 for this fixed draw).
+  Field f = dense_band(512, 64, 0.25);
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> jitter(0, 1);
+  for (int r = 0; r < f.rows; ++r) {
+    const double shift = jitter(rng);
+    for (int m = 0; m < f.columns; ++m) {
+      double nu = 0.1;
+      for (const double c : {16.0, 48.0}) {
+        const double d = std::remainder(m + 0.5 - c - shift, 64.0);
+        nu += 0.7 * std::exp(-d * d / (2 * 4.0 * 4.0));
+      }
+      f.nu[std::size_t(r) * f.columns + m] = nu;
+    }
+  }
+  const WaveAnalysis a = analyse_waves(f.view());
+  if (verbose())
+    std::printf("jittering clusters: S/noise %.3g coherence %.4f c %.3g +- %.2g\n",
+                a.S_max_over_noise, a.coherence, a.phase_speed, a.phase_speed_err);
+  EXPECT_GT(a.S_max_over_noise, 20);
+  EXPECT_GT(a.coherence, 0.5);
+  EXPECT_EQ(a.wave_class, WaveClass::structure);
+  EXPECT_NE(a.class_reason.find("stands"), std::string::npos) << a.class_reason;
+}
+
+// Two slugs of 32 columns at nu_s = 0.8 in gas at nu_g in L = 128, shifted by one column per row
+// to +x (speed dx / dt), so that every cell is exactly one of the two states; nu gets noise of
+// 0.01, and j = flux(nu) cell by cell.
+template <class Flux>
+Field two_slugs(double dt, double nu_g, Flux flux) {
+  Field f = dense_band(512, 128, dt);
+  for (int r = 0; r < f.rows; ++r)
+    for (int m = 0; m < f.columns; ++m)
+      f.nu[std::size_t(r) * f.columns + m] = ((m - r) % 64 + 64) % 64 < 32 ? 0.8 : nu_g;
+  add_noise(f, 0.01, 29);
+  for (std::size_t i = 0; i < f.nu.size(); ++i) f.j[i] = flux(f.nu[i]);
+  return f;
+}
+
+TEST(WaveAnalysis, RigidClusterMovesWithItsMaterial) {
+  // Slugs moving at c = 2 whose disks all move at c (j = c nu), in gas moving at c / 2: the core
+  // velocity is c exactly (j / nu = c in every core cell), the chord
+  // (0.8 c - 0.05 c) / 0.7 = 1.07 c is not.
+  const double c = 2;
+  const Field f = two_slugs(0.5, 0.1, [c](double nu) { return (nu >= 0.45 ? c : c / 2) * nu; });
+  const WaveAnalysis a = analyse_waves(f.view());
+  if (verbose())
+    std::printf("rigid: c %.6f +- %.2g core %.6f +- %.2g shock %.4f +- %.2g coherence %.4f\n",
+                a.phase_speed, a.phase_speed_err, a.core_velocity.value, a.core_velocity.err,
+                a.shock_speed.value, a.shock_speed.err, a.coherence);
+  ASSERT_EQ(a.wave_class, WaveClass::travelling) << a.class_reason;
+  EXPECT_TRUE(a.slugs) << a.slugs_reason;
+  // The pattern moves one column per row exactly; the noise moves the phase of k_2 (amplitude
+  // ~2000 against noise ~7) by ~3e-3 rad: the speed to within 5 block errors.
+  EXPECT_NEAR(a.phase_speed, c, 5 * a.phase_speed_err);
+  EXPECT_NEAR(a.core_velocity.value, c, 1e-12);            // sum c nu / sum nu, rounding only
+  EXPECT_NEAR(a.shock_speed.value, 0.75 * c / 0.7, 0.01);  // noise moves the states by ~1e-3
+  EXPECT_TRUE(a.core_explains);
+  EXPECT_FALSE(a.shock_explains);
+  EXPECT_EQ(a.slug_nature, SlugNature::moving_cluster) << a.slug_nature_reason;
+  EXPECT_NEAR(a.slug_nu.value, 0.8, 0.001);  // noise 0.01 over 2^15 cells: 6e-5 per mean
+  EXPECT_NEAR(a.gas_nu.value, 0.1, 0.001);
+  // Two slugs of 32 d in every row and window.
+  for (double s : a.slugs_per_length) EXPECT_DOUBLE_EQ(s, 2.0 / 128);
+}
+
+TEST(WaveAnalysis, KinematicWaveLetsDisksThrough) {
+  // j = f(nu) = nu (10 - 5 nu): slug material moves at u(0.8) = 6, gas at u(0.2) = 9, and a front
+  // between the two states at the chord (f(0.8) - f(0.2)) / 0.6 = 5 (Rankine-Hugoniot): the
+  // pattern is made to move at 5 (one column per 0.2). Disks pass through: core velocity 6.
+  const Field f = two_slugs(0.2, 0.2, [](double nu) { return nu * (10 - 5 * nu); });
+  const WaveAnalysis a = analyse_waves(f.view());
+  if (verbose())
+    std::printf("kinematic: c %.6f +- %.2g core %.5f +- %.2g shock %.5f +- %.2g kin %.4f\n",
+                a.phase_speed, a.phase_speed_err, a.core_velocity.value, a.core_velocity.err,
+                a.shock_speed.value, a.shock_speed.err, a.kinematic_speed);
+  ASSERT_EQ(a.wave_class, WaveClass::travelling) << a.class_reason;
+  EXPECT_NEAR(a.phase_speed, 5, 5 * a.phase_speed_err);
+  // Core velocity 10 - 5 <nu^2> / <nu> = 6 - 5 sigma^2 / 0.8 = 6 - 6e-4 for sigma = 0.01.
+  EXPECT_NEAR(a.core_velocity.value, 6, 2e-3);
+  // The chord of a quadratic between the two means is exact; the noise's variance cancels in
+  // j_s - j_g, and the means move by ~6e-5: 1e-2 is generous.
+  EXPECT_NEAR(a.shock_speed.value, 5, 1e-2);
+  EXPECT_FALSE(a.core_explains);
+  EXPECT_TRUE(a.shock_explains);
+  EXPECT_EQ(a.slug_nature, SlugNature::kinematic_wave) << a.slug_nature_reason;
+}
+
+TEST(WaveAnalysis, SlugsNeedADenseSecondMode) {
+  // Uniformly random nu in [0, 0.9]: a third of the cells are dense, but nu is not bimodal.
+  Field f = dense_band(512, 64, 0.25);
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> any(0, 0.9);
+  for (double& v : f.nu) v = any(rng);
+  const WaveAnalysis a = analyse_waves(f.view());
+  EXPECT_GT(a.dense_share, 0.3);
+  EXPECT_FALSE(a.slugs);
+  EXPECT_NE(a.slugs_reason.find("bimodal"), std::string::npos) << a.slugs_reason;
+  double total = 0;
+  for (double h : a.nu_histogram) total += h;
+  EXPECT_NEAR(total, 1, 1e-12);
+}
+
+TEST(WaveAnalysis, GrowingModeGivesItsGrowthRate) {
+  // nu = 0.4 + 1e-4 e^{s t} cos(k x - omega t), s = 0.05, over t = 0 .. 128: S_w(k) is e^{2 s t}
+  // averaged over each window, a constant factor times e^{2 s t_mid}, so ln S_w is linear in
+  // t_mid with slope 2 s exactly. Noise of 1e-6 keeps every other mode finite; its share in S at
+  // k_4 is ~1e-5 in the first window, which moves the rate by < 1e-5.
+  constexpr double s = 0.05;
+  Field f = dense_band(512, 64, 0.25);
+  const double k = 2 * kPi * 4 / 64, omega = 2 * kPi * 3 / 16;
+  for (int r = 0; r < f.rows; ++r)
+    for (int m = 0; m < f.columns; ++m) {
+      const double t = r * f.dt;
+      f.nu[std::size_t(r) * f.columns + m] =
+          0.4 + 1e-4 * std::exp(s * t) * std::cos(k * (m + 0.5) - omega * t);
+    }
+  add_noise(f, 1e-6, 37);
+  const WaveAnalysis a = analyse_waves(f.view());
+  ASSERT_EQ(a.growth_windows, 16);
+  ASSERT_EQ(a.window_rows, 32);
+  if (verbose())
+    std::printf("growth: rate %.6f +- %.2g fastest %.6f at %g\n", a.growth_rate[3],
+                a.growth_rate_err[3], a.fastest_growth_rate, a.fastest_growth_wavelength);
+  EXPECT_EQ(a.growth_fit_windows[3], 16);  // still growing at the end: every window
+  EXPECT_NEAR(a.growth_rate[3], s, 1e-4);
+  EXPECT_DOUBLE_EQ(a.fastest_growth_wavelength, 16);
+  EXPECT_NEAR(a.fastest_growth_rate, s, 1e-4);
+  // A wave of constant amplitude grows at 0: noise moves its S_w by ~1 % from window to window
+  // (8 tau apart), so a fit over >= 3 windows has |rate| ~ 1e-3; 5e-3 is 5 of those. Fewer than
+  // 3 windows (the largest S_w among the first two) leave no rate.
+  const WaveAnalysis steady = analyse_waves(noisy_wave(0).view());
+  if (steady.growth_fit_windows[3] >= 3)
+    EXPECT_NEAR(steady.growth_rate[3], 0, 5e-3);
+  else
+    EXPECT_TRUE(std::isnan(steady.growth_rate[3]));
+}
+
 TEST(WaveAnalysis, JsonAndObservables) {
   const Field f = travelling_wave(0);
   const WaveAnalysis a = analyse_waves(f.view());
   const nlohmann::ordered_json j = wave_json(a, 2, 5);
   std::vector<std::string> keys;
   for (const auto& [key, value] : j.items()) keys.push_back(key);
-  const std::vector<std::string> expected = {
-      "bins",      "S_max_over_noise", "wavelength",      "phase_speed",        "phase_speed_err",
-      "mean_flow", "power_fraction",   "kinematic_speed", "kinematic_speed_err"};
+  const std::vector<std::string> expected = {"bins",
+                                             "class",
+                                             "slugs",
+                                             "S_max_over_noise",
+                                             "wavelength",
+                                             "coherence",
+                                             "phase_speed",
+                                             "phase_speed_err",
+                                             "mean_flow",
+                                             "mean_flow_err",
+                                             "power_fraction",
+                                             "kinematic_speed",
+                                             "kinematic_speed_err"};
   EXPECT_EQ(keys, expected);
   EXPECT_EQ(j["bins"], nlohmann::ordered_json({2, 5}));
   EXPECT_NEAR(j["phase_speed"].get<double>(), 3, 3e-9);
@@ -306,6 +573,46 @@ TEST(WaveAnalysis, JsonAndObservables) {
   EXPECT_EQ(find("waves/band_0/phase_speed").unit, "d tau-1");
   EXPECT_TRUE(find("waves/band_0/phase_speed").shape.empty());
   for (const Observable& o : obs) EXPECT_FALSE(o.description.empty()) << o.path;
+  EXPECT_EQ(find("waves/band_0/growth/S").shape, (std::vector<std::size_t>{16, 32}));
+  EXPECT_EQ(find("waves/band_0/class").values, std::vector<double>{double(int(a.wave_class))});
+}
+
+// Every number of the report lies under an object with its unit (its counts aside), and those
+// with "value" say what they were counted from.
+void expect_units(const nlohmann::ordered_json& j, const std::string& path, bool unit = false) {
+  if (j.is_object()) {
+    if (j.contains("value")) {
+      EXPECT_TRUE(j.contains("counts") && j.contains("unit")) << path;
+    }
+    for (const auto& [key, value] : j.items())
+      if (key != "counts" && key != "bins")
+        expect_units(value, path + "." + key, unit || j.contains("unit"));
+  } else if (j.is_array()) {
+    for (const auto& v : j) expect_units(v, path + "[]", unit);
+  } else if (j.is_number()) {
+    EXPECT_TRUE(unit) << path;
+  }
+}
+
+TEST(WaveAnalysis, ReportCarriesUnitsCountsAndThePhaseSpeedOnlyForWaves) {
+  const WaveAnalysis wave = analyse_waves(noisy_wave(0).view());
+  const nlohmann::ordered_json j = wave_report_json(wave, 1, 18);
+  expect_units(j, "band");
+  EXPECT_EQ(j["class"], "travelling waves");
+  EXPECT_NEAR(j["phase_speed"]["value"].get<double>(), 3, 0.1);
+  EXPECT_EQ(j["phase_speed"]["unit"], "d tau-1");
+  EXPECT_EQ(j["phase_speed"]["counts"]["blocks"], 8);
+  EXPECT_TRUE(j["mean_flow"]["err"].is_number());
+  EXPECT_EQ(j["counts"]["rows_used"], 512);
+
+  Field flat = dense_band(512, 64, 0.25);
+  for (double& v : flat.nu) v = 0.3;
+  add_noise(flat, 0.05, 3);
+  const nlohmann::ordered_json none = wave_report_json(analyse_waves(flat.view()), 1, 18);
+  expect_units(none, "none");
+  EXPECT_EQ(none["class"], "none");
+  EXPECT_TRUE(none["phase_speed"].is_null());
+  EXPECT_NE(none["phase_speed_why_not"].get<std::string>().find("none"), std::string::npos);
 }
 
 }  // namespace
