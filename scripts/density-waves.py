@@ -396,7 +396,17 @@ class P:
         self.xc = next((x for x in rec["extra"] if x["bins"] == CENTRE_BAND), None)
 
     def get(self, k):
-        v = self.w.get(k)
+        w = self.w
+        # gpf waves --json gives {"value", "err", "unit", "counts"} per number, and the waves'
+        # phase_speed only where it classes the band travelling waves; this study's criteria use
+        # the dominant mode's drift (mode_phase_speed) whatever gpf's class.
+        if k.startswith("phase_speed") and "mode_phase_speed" in w:
+            k = "mode_" + k
+        v = w.get(k)
+        if v is None and k.endswith("_err") and isinstance(w.get(k[:-4]), dict):
+            v = w[k[:-4]].get("err")
+        elif isinstance(v, dict):
+            v = v.get("value")
         return float("nan") if v is None else float(v)
 
     @property
@@ -605,8 +615,16 @@ their row mean removed; a_k(t) is their Fourier sum over x at wavenumber k = 2 p
 - **power_fraction.** The space-time spectrum P(k, omega) is the block mean of the squared
   Hann-windowed Fourier transform in time of a_k(t). power_fraction is the share of the dominant
   mode's power in its highest frequency bin and the two next to it: 1 for a wave of constant
-  shape and speed, about 3 / (rows per block) for noise spread over all frequencies. It says how
-  much of that mode is one coherent travelling wave.
+  shape and speed, about 3 / (rows per block) for noise spread over all frequencies. It cannot
+  tell coherent waves from anything else in these runs: a block lasts 1.5-3.3 time units, so a
+  frequency bin is 1.9-4.3 wide, far wider than the dominant mode's frequency in the moving frame
+  (0.11-0.25); the whole of that mode's power then sits in the central bins whatever it does.
+- **coherence** (gpf's own verdict, [model.md](model.md#density-waves)). The smallest, over lags
+  up to one block, of the amplitude-weighted mean of e^{i (phi(t + tau) - phi(t))} of the dominant
+  mode: 1 for a pattern that moves at a steady speed, near 0 for noise, clusters that form at new
+  places and standing waves. With it `gpf waves` classes each band none / weak / structure /
+  travelling waves, says whether it has slugs, what the slugs are (core velocity and shock speed
+  against c) and how fast each mode grows; the criteria of this study below are the script's.
 - **mean_flow** (U). sum j / sum nu over the whole field: the area-weighted mean lab-frame
   velocity of the band's disks (for band 0, the mean c_x of all disks).
 - **kinematic_speed** (c_kin). nu and j are averaged over windows of 5 columns (5 d) at every
@@ -1116,9 +1134,9 @@ LIMITS_MD = """## Limits of this study and of the tool
   drawing later, so a movie of the steady waves also shows their formation.
 - The co-moving camera follows the mean c_x of a band of bins; a camera moving at a set velocity
   (the wave's phase speed, `render.comoving_velocity`) would hold a slug still.
-- `gpf waves --json` gives no error of the mean flow and no wavelength of S_max; this script
-  reads them from run.h5 (`analysis/mean_flow_err`, `analysis/S_max_wavelength`). Slug
-  segments and the hexatic order are computed here, not by gpf.
+- This script reads the error of the mean flow and the wavelength of S_max from run.h5
+  (`analysis/mean_flow_err`, `analysis/S_max_wavelength`; `gpf waves --json` gives both as well).
+  Slug segments and the hexatic order are computed here, not by gpf.
 """
 
 

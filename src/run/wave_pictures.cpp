@@ -166,11 +166,24 @@ render::PlotSpec wave_spectrum_spec(const WaveBandRecord& band, const WaveAnalys
   return render::spectrum_plot(fig, height);
 }
 
+std::optional<std::pair<double, double>> spacetime_colour_range(const Scene& scene) {
+  if (scene.render.spacetime_range_auto) return std::nullopt;
+  return std::pair(scene.render.spacetime_range_lo, scene.render.spacetime_range_hi);
+}
+
 void write_wave_spacetime(const WaveBandRecord& band, const WaveAnalysis& analysis,
-                          const std::filesystem::path& png, int width, int height) {
-  const render::PlotSpec spec =
+                          const std::filesystem::path& png, int width, int height,
+                          std::optional<std::pair<double, double>> range) {
+  render::PlotSpec spec =
       wave_spacetime_spec(band, &analysis, SpacetimeFrame::mean_flow, "", height);
+  if (range && spec.image) std::tie(spec.image->lo, spec.image->hi) = *range;
   render::write_png(png, render::render_plot(spec, width, height));
+}
+
+void write_wave_spacetime(const WaveBandRecord& band, const WaveAnalysis& analysis,
+                          const std::filesystem::path& png, const Scene& scene) {
+  write_wave_spacetime(band, analysis, png, scene.render.width, scene.render.height,
+                       spacetime_colour_range(scene));
 }
 
 }  // namespace gpf

@@ -8,11 +8,13 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "common/vocabulary.hpp"
 #include "h5md/h5md_reader.hpp"
 #include "render/plot/plot.hpp"
 #include "run/wave_output.hpp"
+#include "scene/scene.hpp"
 #include "stats/wave_analysis.hpp"
 
 namespace gpf {
@@ -46,10 +48,18 @@ render::PlotSpec wave_structure_spec(const WaveBandRecord& band, const WaveAnaly
 render::PlotSpec wave_spectrum_spec(const WaveBandRecord& band, const WaveAnalysis& analysis,
                                     const std::string& title_prefix, int height);
 
+// The colour range of nu that [render] spacetime_range asks for; nullopt for "auto" (the
+// percentiles of the values).
+std::optional<std::pair<double, double>> spacetime_colour_range(const Scene& scene);
+
 // DIR/spacetime.png of a run with [waves]: band's nu(x, t) in its mean-flow frame with the
-// phase-speed line, width x height pixels, written atomically. Throws render::FontError,
-// std::runtime_error (the PNG).
+// phase-speed line, width x height pixels, coloured over `range` (nullopt: the percentiles),
+// written atomically. Throws render::FontError, std::runtime_error (the PNG).
 void write_wave_spacetime(const WaveBandRecord& band, const WaveAnalysis& analysis,
-                          const std::filesystem::path& png, int width, int height);
+                          const std::filesystem::path& png, int width, int height,
+                          std::optional<std::pair<double, double>> range = std::nullopt);
+// The same with the range of the scene's render.spacetime_range.
+void write_wave_spacetime(const WaveBandRecord& band, const WaveAnalysis& analysis,
+                          const std::filesystem::path& png, const Scene& scene);
 
 }  // namespace gpf

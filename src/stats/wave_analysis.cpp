@@ -537,6 +537,10 @@ void slug_states(const Field& F, WaveAnalysis& r) {
                            ", not travelling waves";
     return;
   }
+  if (!r.slugs) {
+    r.slug_nature_reason = "the band has no slugs (" + r.slugs_reason + ")";
+    return;
+  }
   if (!every_block) {
     r.slug_nature_reason = "some block has no core cells (nu >= 0.6) or no gas cells (nu < 0.3)";
     return;
@@ -583,7 +587,7 @@ void growth(const Field& F, WaveAnalysis& r) {
       if (r.S_window[std::size_t(w) * nk + n] > r.S_window[std::size_t(last) * nk + n]) last = w;
     const int m = last + 1;
     r.growth_fit_windows[n] = m;
-    if (m < 3) continue;
+    if (m < kGrowthFitWindows) continue;
     double st = 0, sy = 0, stt = 0, sty = 0;
     bool positive = true;
     for (int w = 0; w < m; ++w) {
@@ -605,8 +609,11 @@ void growth(const Field& F, WaveAnalysis& r) {
     r.growth_rate_err[n] = 0.5 * std::sqrt(rss / (m - 2) * m / d);
   }
   r.fastest_growth_wavelength = r.fastest_growth_rate = r.fastest_growth_rate_err = kNaN;
+  // Only modes that grow by more than 3 errors compete: in a steady field every S_w scatters, and
+  // the largest of many noisy slopes would otherwise pass for the fastest growth.
   for (int n = 0; n < nk && eligible(r, F.o, n); ++n)
-    if (!(r.growth_rate[n] <= r.fastest_growth_rate) && !std::isnan(r.growth_rate[n])) {
+    if (!(r.growth_rate[n] <= r.fastest_growth_rate) &&
+        r.growth_rate[n] > kAgreeSigmas * r.growth_rate_err[n]) {
       r.fastest_growth_rate = r.growth_rate[n];
       r.fastest_growth_rate_err = r.growth_rate_err[n];
       r.fastest_growth_wavelength = 2 * kPi / r.k[n];

@@ -163,7 +163,7 @@ struct WaveAnalysis {
   int growth_windows = 0, window_rows = 0;
   std::vector<double> window_time;       // [windows] mid time of each window, from row 0 (tau)
   std::vector<double> S_window;          // [windows][k.size()]
-  std::vector<double> growth_rate;       // [k.size()] (tau^-1); NaN: fewer than 3 windows
+  std::vector<double> growth_rate;       // [k.size()] (tau^-1); NaN: fewer than 4 windows
   std::vector<double> growth_rate_err;   // [k.size()]
   std::vector<int> growth_fit_windows;   // [k.size()] windows in the linear-stage fit
   double fastest_growth_wavelength = 0;  // d

@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include "render/output/png_writer.hpp"
 #include "run/frame_session.hpp"
@@ -122,6 +124,28 @@ TEST(WavePictures, SpacetimePngOfTheRunHasItsSizeAndTheWavesFrameNeedsAPhaseSpee
   EXPECT_TRUE(wave_spacetime_spec(band, nullptr, SpacetimeFrame::lab, "", 360).series.empty());
   EXPECT_EQ(parse_spacetime_frame("wave"), SpacetimeFrame::wave);
   EXPECT_THROW(parse_spacetime_frame("waves"), std::invalid_argument);
+}
+
+// render.spacetime_range colours DIR/spacetime.png drawn from the field, as it does the frames'
+// diagram: a range far above every value paints the field in viridis' lowest colour, where the
+// percentiles spread it over the whole map, so the two pictures differ.
+TEST(WavePictures, SpacetimePngHonoursTheScenesColourRange) {
+  EXPECT_EQ(spacetime_colour_range(camera_scene("spacetime_range = [0.0, 0.8]\n")),
+            std::optional(std::pair(0.0, 0.8)));
+  EXPECT_FALSE(spacetime_colour_range(camera_scene("spacetime_range = \"auto\"\n")));
+  const WaveBandRecord band = synthetic_band();
+  WaveAnalysis a;
+  a.phase_speed = std::nan(""), a.mean_flow = 1.2;
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto fixed = dir / ("gpf-wave-range-" + std::to_string(::getpid()) + ".png");
+  const auto percentiles = dir / ("gpf-wave-auto-" + std::to_string(::getpid()) + ".png");
+  write_wave_spacetime(band, a, fixed, 320, 180, std::pair(50.0, 60.0));
+  write_wave_spacetime(band, a, percentiles, 320, 180);
+  const render::Image f = render::read_png(fixed), p = render::read_png(percentiles);
+  ASSERT_EQ(f.rgba.size(), p.rgba.size());
+  EXPECT_NE(f.rgba, p.rgba);
+  std::filesystem::remove(fixed);
+  std::filesystem::remove(percentiles);
 }
 
 }  // namespace gpf

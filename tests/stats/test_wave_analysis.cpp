@@ -519,10 +519,10 @@ TEST(WaveAnalysis, GrowingModeGivesItsGrowthRate) {
   EXPECT_DOUBLE_EQ(a.fastest_growth_wavelength, 16);
   EXPECT_NEAR(a.fastest_growth_rate, s, 1e-4);
   // A wave of constant amplitude grows at 0: noise moves its S_w by ~1 % from window to window
-  // (8 tau apart), so a fit over >= 3 windows has |rate| ~ 1e-3; 5e-3 is 5 of those. Fewer than
-  // 3 windows (the largest S_w among the first two) leave no rate.
+  // (8 tau apart), so a fit over >= 4 windows has |rate| ~ 1e-3; 5e-3 is 5 of those. Fewer than
+  // 4 windows (the largest S_w among the first three) leave no rate.
   const WaveAnalysis steady = analyse_waves(noisy_wave(0).view());
-  if (steady.growth_fit_windows[3] >= 3)
+  if (steady.growth_fit_windows[3] >= 4)
     EXPECT_NEAR(steady.growth_rate[3], 0, 5e-3);
   else
     EXPECT_TRUE(std::isnan(steady.growth_rate[3]));
