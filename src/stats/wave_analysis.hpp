@@ -89,6 +89,7 @@ inline constexpr double kHistogramBin = 0.05;                // nu histogram bin
 inline constexpr int kHistogramBins = 19;
 inline constexpr double kSlugLength = 5;   // d: shortest run of dense columns counted
 inline constexpr double kAgreeSigmas = 3;  // "explains": within 3 combined errors
+inline constexpr int kGrowthFitWindows = 4;  // fewest windows of a growth fit
 
 enum class WaveClass { none, weak, structure, travelling };
 // "none", "weak", "structure", "travelling waves"
