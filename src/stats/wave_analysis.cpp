@@ -512,23 +512,22 @@ void slug_states(const Field& F, WaveAnalysis& r) {
   }
   r.core_cells = all.core;
   r.gas_cells = all.gas;
+  // A state without cells is NaN (0 / 0), and so is the shock speed that needs it.
   const auto states = [](const Sums& s) {
-    const double ns = s.core_nu / double(s.core), js = s.core_j / double(s.core);
-    const double ng = s.gas_nu / double(s.gas), jg = s.gas_j / double(s.gas);
-    return std::array<double, 6>{s.core_j / s.core_nu, ns, js, ng, jg, (js - jg) / (ns - ng)};
+    const double core = double(s.core), gas = double(s.gas);
+    const double ns = s.core ? s.core_nu / core : kNaN, js = s.core ? s.core_j / core : kNaN;
+    const double ng = s.gas ? s.gas_nu / gas : kNaN, jg = s.gas ? s.gas_j / gas : kNaN;
+    const double u = s.core ? s.core_j / s.core_nu : kNaN;
+    return std::array<double, 6>{u, ns, js, ng, jg, (js - jg) / (ns - ng)};
   };
   std::array<std::vector<double>, 6> per_block;
   bool every_block = true;
   for (const Sums& s : blocks) {
     every_block = every_block && s.core > 0 && s.gas > 0;
-    const std::array<double, 6> v = s.core > 0 && s.gas > 0
-                                        ? states(s)
-                                        : std::array<double, 6>{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+    const std::array<double, 6> v = states(s);
     for (int q = 0; q < 6; ++q) per_block[q].push_back(v[q]);
   }
-  const std::array<double, 6> pooled =
-      all.core > 0 && all.gas > 0 ? states(all)
-                                  : std::array<double, 6>{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+  const std::array<double, 6> pooled = states(all);
   Estimate* out[6] = {&r.core_velocity, &r.slug_nu, &r.slug_j, &r.gas_nu, &r.gas_j, &r.shock_speed};
   for (int q = 0; q < 6; ++q) *out[q] = {pooled[q], mean_and_error(per_block[q]).second};
 

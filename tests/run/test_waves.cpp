@@ -143,6 +143,13 @@ TEST(Waves, DissipativeChannelHasWavesItsElasticControlNone) {
   EXPECT_NEAR(trajectory_phase_speed(wavy), c, 0.03 * c);
   // The slugs travel faster than the mean flow (they are carried by the fast centre).
   EXPECT_GT(c, analysis_value(wavy, "mean_flow"));
+  // The verdicts of docs/model.md: the waves keep their phase over a block (measured 0.999:
+  // they cross the channel in it without changing shape), the elastic fluid's longest modes
+  // lose theirs (measured 0.01-0.03, noise level). 0.9 and 0.5 sit far from both.
+  EXPECT_EQ(analysis_value(wavy, "class"), double(int(WaveClass::travelling)));
+  EXPECT_GT(analysis_value(wavy, "coherence"), 0.9);
+  EXPECT_EQ(analysis_value(elastic, "class"), double(int(WaveClass::none)));
+  EXPECT_LT(analysis_value(elastic, "coherence"), 0.5);
 }
 
 // The field reads the disks without bringing them to a common time: statistics and trajectory
