@@ -87,8 +87,8 @@ inline constexpr double kGasNu = 0.3;                        // nu_dense / 2: ga
 inline constexpr double kDenseShare = 0.05;                  // cells with nu >= nu_dense for slugs
 inline constexpr double kHistogramBin = 0.05;                // nu histogram bin width on [0, 0.95)
 inline constexpr int kHistogramBins = 19;
-inline constexpr double kSlugLength = 5;   // d: shortest run of dense columns counted
-inline constexpr double kAgreeSigmas = 3;  // "explains": within 3 combined errors
+inline constexpr double kSlugLength = 5;     // d: shortest run of dense columns counted
+inline constexpr double kAgreeSigmas = 3;    // "explains": within 3 combined errors
 inline constexpr int kGrowthFitWindows = 4;  // fewest windows of a growth fit
 
 enum class WaveClass { none, weak, structure, travelling };
