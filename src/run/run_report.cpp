@@ -181,12 +181,20 @@ void print_report(const RunOutcome& run, const Json& summary,
       const auto number = [&](const char* key) {
         return band[key].is_number() ? band[key].get<double>() : NAN;
       };
+      if (!band.contains("class")) continue;  // not analysed: the note above said why
+      const std::string cls = band["class"].get<std::string>();
+      // A phase speed is the waves' speed only where they travel coherently.
+      const std::string speed = cls == "travelling waves"
+                                    ? fmt::format("phase speed {:.4g} +- {:.2g}",
+                                                  number("phase_speed"), number("phase_speed_err"))
+                                    : std::string("no phase speed");
       fmt::print(
-          "gpf: waves in bins {}-{}: S/S_noise up to {:.3g}, dominant wavelength {:.4g} d, phase "
-          "speed {:.4g} +- {:.2g} against mean flow {:.4g}, kinematic {:.4g} +- {:.2g}\n",
-          band["bins"][0].get<int>(), band["bins"][1].get<int>(), number("S_max_over_noise"),
-          number("wavelength"), number("phase_speed"), number("phase_speed_err"),
-          number("mean_flow"), number("kinematic_speed"), number("kinematic_speed_err"));
+          "gpf: waves in bins {}-{}: {}{} (S/S_noise up to {:.3g}, coherence {:.3f}), dominant "
+          "wavelength {:.4g} d, {} against mean flow {:.4g}, kinematic {:.4g} +- {:.2g}\n",
+          band["bins"][0].get<int>(), band["bins"][1].get<int>(), cls,
+          band.value("slugs", false) ? " + slugs" : "", number("S_max_over_noise"),
+          number("coherence"), number("wavelength"), speed, number("mean_flow"),
+          number("kinematic_speed"), number("kinematic_speed_err"));
     }
   fmt::print("gpf: wrote {}\ngpf: wrote {}\n", (out_dir / "run.h5").string(),
              (out_dir / "summary.json").string());
