@@ -256,6 +256,7 @@ if(BUILD_TESTING)
   target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
+  target_sources(test_cli PRIVATE tests/cli/test_waves_command.cpp)
   # Against a real Slurm: scripts/local-slurm.sh starts a one-node cluster for each test
   # (docs/cluster.md); a few minutes, one test at a time. Skipped only where Slurm cannot start.
   add_executable(test_slurm tests/cli/test_slurm.cpp)

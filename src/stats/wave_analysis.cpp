@@ -911,6 +911,11 @@ nlohmann::ordered_json wave_report_json(const WaveAnalysis& a, int bin_lo, int b
   J g;
   g["time"] = {{"values", numbers(a.window_time)}, {"unit", unit::time}};
   g["k"] = {{"values", numbers(a.k)}, {"unit", unit::inverse_length}};
+  J S = J::array();  // [window][k], as in run.h5
+  const std::size_t nk = a.k.size();
+  for (std::size_t w = 0; w < a.window_time.size(); ++w)
+    S.push_back(numbers({a.S_window.begin() + w * nk, a.S_window.begin() + (w + 1) * nk}));
+  g["S"] = {{"values", std::move(S)}, {"unit", "1"}, {"counts", windows}};
   g["rate"] = {{"values", numbers(a.growth_rate)},
                {"err", numbers(a.growth_rate_err)},
                {"fit_windows", a.growth_fit_windows},

@@ -604,6 +604,9 @@ TEST(WaveAnalysis, ReportCarriesUnitsCountsAndThePhaseSpeedOnlyForWaves) {
   EXPECT_EQ(j["phase_speed"]["counts"]["blocks"], 8);
   EXPECT_TRUE(j["mean_flow"]["err"].is_number());
   EXPECT_EQ(j["counts"]["rows_used"], 512);
+  // S(k, t) per window as in run.h5: [16 windows][32 k].
+  ASSERT_EQ(j["growth"]["S"]["values"].size(), 16u);
+  EXPECT_EQ(j["growth"]["S"]["values"][0].size(), 32u);
 
   Field flat = dense_band(512, 64, 0.25);
   for (double& v : flat.nu) v = 0.3;
