@@ -478,6 +478,30 @@ TEST(WaveAnalysis, KinematicWaveLetsDisksThrough) {
   EXPECT_EQ(a.slug_nature, SlugNature::kinematic_wave) << a.slug_nature_reason;
 }
 
+TEST(WaveAnalysis, SmallKinematicWaveMovesAtDjDnuWhileItsDisksMoveAtJOverNu) {
+  // j = f(nu) = nu (10 - 5 nu) and nu = 0.4 + 0.05 cos(k (x - c t)) with c = f'(0.4) = 6, the
+  // speed of a small kinematic wave; the disks move at j / nu = u(nu) ~ u(0.4) = 8.
+  Field f = dense_band(512, 64, 0.1);
+  const double k = 2 * kPi * 2 / 64, c = 6;
+  for (int r = 0; r < f.rows; ++r)
+    for (int m = 0; m < f.columns; ++m) {
+      const double nu = 0.4 + 0.05 * std::cos(k * (m + 0.5 - c * r * f.dt));
+      f.nu[std::size_t(r) * f.columns + m] = nu;
+      f.j[std::size_t(r) * f.columns + m] = nu * (10 - 5 * nu);
+    }
+  const WaveAnalysis a = analyse_waves(f.view());
+  if (verbose())
+    std::printf("small kinematic: c %.6f kin %.6f U %.6f\n", a.phase_speed, a.kinematic_speed,
+                a.mean_flow);
+  // A sampled harmonic translates with an exactly linear phase: c to rounding.
+  EXPECT_NEAR(a.phase_speed, c, 1e-9);
+  // Windows of 5 columns average nu^2 over a window, not the window mean squared: the fit's
+  // slope can move by up to ~ 5 var_within / amplitude ~ 1e-3 (var_within ~ (0.05 k 5)^2 / 12).
+  EXPECT_NEAR(a.kinematic_speed, c, 0.01);
+  // The disks: U = 10 - 5 <nu^2> / <nu> = 10 - 5 (0.16 + 0.00125) / 0.4 = 7.984.
+  EXPECT_NEAR(a.mean_flow, 10 - 5 * (0.16 + 0.05 * 0.05 / 2) / 0.4, 1e-9);
+}
+
 TEST(WaveAnalysis, SlugsNeedADenseSecondMode) {
   // Uniformly random nu in [0, 0.9]: a third of the cells are dense, but nu is not bimodal.
   Field f = dense_band(512, 64, 0.25);
