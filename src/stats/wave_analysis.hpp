@@ -34,7 +34,8 @@
 //   omega) with i the first omega of the largest P(k, .) and its neighbours taken cyclically (the
 //   DFT is periodic in omega): the share of the Hann main lobe. An on-bin pure wave gives 1, a pure
 //   wave half-way between bins 0.98; noise spread over all omega gives ~3 / T. omega_peak = omega_i
-//   + k frame_velocity (lab).
+//   + k frame_velocity (lab). A block shorter than the mode's period in the frame puts all its
+//   power in the central bins whatever the mode does, so the class rests on the coherence instead.
 // - mean_flow U = sum j / sum nu over the used field (j is lab-frame: a lab-frame velocity);
 //   mean_flow_err = std / sqrt(blocks) of the same ratio per block.
 // - Kinematic waves. nu and j averaged over non-overlapping windows of W = kinematic_window
