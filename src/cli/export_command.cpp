@@ -32,14 +32,16 @@ bool parse_index(const std::string& s, long long& out) {
 constexpr std::uint32_t kHoomdSchema = gsd_version(1, 4);
 
 // The HOOMD box is centred on the origin: GSD position = lab position - (L/2, W/2), x wrapped
-// into [-L/2, L/2) also after rounding to float32, which HOOMD insists on.
-float centred(double v, double edge, bool wrap) {
+// into [-L/2, L/2) also after rounding to float32, which HOOMD insists on. wraps counts the
+// edges added (+1) or taken off (-1) by that wrap, which the GSD image must make up for.
+float centred(double v, double edge, bool wrap, std::int32_t& wraps) {
   const double c = v - edge / 2;
   float f = static_cast<float>(c);
+  wraps = 0;
   if (wrap) {
     const float half = static_cast<float>(edge / 2);
-    if (f >= half) f = static_cast<float>(c - edge);
-    if (f < -half) f = static_cast<float>(c + edge);
+    if (f >= half) f = static_cast<float>(c - edge), wraps = -1;
+    if (f < -half) f = static_cast<float>(c + edge), wraps = 1;
   }
   return f;
 }
@@ -51,8 +53,13 @@ void write_gsd(const H5mdReader& run, const std::filesystem::path& out, FrameRan
   GsdWriter gsd(out, "gpf " + std::string(gpf_version()), "hoomd", kHoomdSchema);
   Snapshot s;
   std::vector<float> pos(3 * n), vel(3 * n);
+  // HOOMD's unwrapped position is position + image * (Lx, Ly): run.h5's counts, less the edges
+  // the centring wrap added.
+  const bool images = run.has_images();
+  std::vector<std::int32_t> image_x, image_y, image(3 * n);
   for (std::size_t k = range.first; k < range.end; ++k) {
     const std::int64_t step = run.read_frame(k, s);
+    if (images) run.read_images(k, image_x, image_y);
     if (k == range.first) {
       // Time-independent chunks in the first frame only: GSD readers take a chunk missing from
       // a frame from frame 0.
@@ -80,9 +87,15 @@ void write_gsd(const H5mdReader& run, const std::filesystem::path& out, FrameRan
       }
     }
     for (std::size_t i = 0; i < n; ++i) {
-      pos[3 * i] = centred(s.x[i], h.length, true);
-      pos[3 * i + 1] = centred(s.y[i], h.width, periodic_y);
+      std::int32_t wraps_x = 0, wraps_y = 0;
+      pos[3 * i] = centred(s.x[i], h.length, true, wraps_x);
+      pos[3 * i + 1] = centred(s.y[i], h.width, periodic_y, wraps_y);
       pos[3 * i + 2] = 0;
+      if (images) {
+        image[3 * i] = image_x[i] - wraps_x;
+        image[3 * i + 1] = image_y[i] - wraps_y;
+        image[3 * i + 2] = 0;
+      }
       vel[3 * i] = static_cast<float>(s.vx[i]);
       vel[3 * i + 1] = static_cast<float>(s.vy[i]);
       vel[3 * i + 2] = 0;
@@ -91,6 +104,7 @@ void write_gsd(const H5mdReader& run, const std::filesystem::path& out, FrameRan
     gsd.write_chunk("configuration/step", GsdType::uint64, 1, 1, &gsd_step);
     gsd.write_chunk("particles/position", GsdType::float32, n, 3, pos.data());
     gsd.write_chunk("particles/velocity", GsdType::float32, n, 3, vel.data());
+    if (images) gsd.write_chunk("particles/image", GsdType::int32, n, 3, image.data());
     // The simulated time, which HOOMD's step alone does not give (gpf's step counts events).
     gsd.write_chunk("log/gpf/time", GsdType::float64, 1, 1, &s.time);
     gsd.end_frame();
@@ -105,8 +119,11 @@ void write_xyz(const H5mdReader& run, const std::filesystem::path& out, FrameRan
   XyzFrame frame;
   frame.snapshot = &s;
   frame.periodic_y = run.header().boundary_y == BoundaryY::periodic;
+  std::vector<std::int32_t> image_x, image_y;
+  if (run.has_images()) frame.image_x = &image_x, frame.image_y = &image_y;
   for (std::size_t k = range.first; k < range.end; ++k) {
     frame.step = run.read_frame(k, s);
+    if (run.has_images()) run.read_images(k, image_x, image_y);
     text.clear();
     append_xyz_frame(text, frame);
     file.write(text);

@@ -164,8 +164,10 @@ struct H5mdWriter::Impl {
 
   // Trajectory, created with the first frame.
   std::size_t particles = 0;
-  h5::Dataset position, velocity, step, time;
+  bool with_images = false;
+  h5::Dataset position, velocity, image, step, time;
   std::vector<double> buffer;
+  std::vector<std::int32_t> image_buffer;
 
   std::map<std::string, Series> series;
 
@@ -255,8 +257,9 @@ struct H5mdWriter::Impl {
     h5::write_attribute(site, o, "temperature_scale_definition", s.gravity ? "g W" : "T0");
   }
 
-  void create_trajectory(std::size_t n) {
+  void create_trajectory(std::size_t n, bool images) {
     particles = n;
+    with_images = images;
     const std::size_t frame_bytes = n * 2 * sizeof(double);
     if (frame_bytes >= (std::size_t{1} << 32))
       throw std::invalid_argument("H5mdWriter: frames of more than 2^28 disks are not supported");
@@ -280,6 +283,17 @@ struct H5mdWriter::Impl {
     site(H5Lcreate_hard(file.get(), "/particles/all/position/time", file.get(),
                         "/particles/all/velocity/time", H5P_DEFAULT, H5P_DEFAULT),
          "link /particles/all/velocity/time");
+    if (!images) return;
+    // H5MD's image element: integer counts of box edges, [frame][N][D], sampled with position
+    // (so sharing its step and time); no unit, since the counts are multiples of the edges.
+    image = create_extendible(site, file.get(), "/particles/all/image/value", H5T_STD_I32LE, row,
+                              chunk, options.gzip_level);
+    site(H5Lcreate_hard(file.get(), "/particles/all/position/step", file.get(),
+                        "/particles/all/image/step", H5P_DEFAULT, H5P_DEFAULT),
+         "link /particles/all/image/step");
+    site(H5Lcreate_hard(file.get(), "/particles/all/position/time", file.get(),
+                        "/particles/all/image/time", H5P_DEFAULT, H5P_DEFAULT),
+         "link /particles/all/image/time");
   }
 
   void describe(Series& s) {
@@ -321,6 +335,7 @@ struct H5mdWriter::Impl {
   void release_objects() {
     position.reset();
     velocity.reset();
+    image.reset();
     step.reset();
     time.reset();
     for (auto& [name, s] : series) {
@@ -352,16 +367,27 @@ H5mdWriter::~H5mdWriter() {
   impl_->file.reset();
 }
 
-void H5mdWriter::append_frame(std::int64_t step, double time, const Snapshot& snapshot) {
+void H5mdWriter::append_frame(std::int64_t step, double time, const Snapshot& snapshot,
+                              std::span<const std::int32_t> image_x,
+                              std::span<const std::int32_t> image_y) {
   Impl& m = live();
   const std::size_t n = snapshot.x.size();
   if (snapshot.y.size() != n || snapshot.vx.size() != n || snapshot.vy.size() != n)
     throw std::invalid_argument("H5mdWriter::append_frame: snapshot arrays differ in length");
   if (n == 0) throw std::invalid_argument("H5mdWriter::append_frame: snapshot without disks");
-  if (!m.position) m.create_trajectory(n);
+  const bool images = !image_x.empty() || !image_y.empty();
+  if (images && (image_x.size() != n || image_y.size() != n))
+    throw std::invalid_argument("H5mdWriter::append_frame: " + std::to_string(n) + " disks, but " +
+                                std::to_string(image_x.size()) + " and " +
+                                std::to_string(image_y.size()) + " image counts");
+  if (!m.position) m.create_trajectory(n, images);
   if (n != m.particles)
     throw std::invalid_argument("H5mdWriter::append_frame: " + std::to_string(n) +
                                 " disks, but the trajectory has " + std::to_string(m.particles));
+  if (images != m.with_images)
+    throw std::invalid_argument(std::string("H5mdWriter::append_frame: a frame ") +
+                                (images ? "with" : "without") + " image counts in a trajectory " +
+                                (m.with_images ? "with" : "without") + " them");
 
   // H5MD stores (frame, particle, dimension): interleave the engine's separate arrays.
   m.buffer.resize(2 * n);
@@ -377,6 +403,15 @@ void H5mdWriter::append_frame(std::int64_t step, double time, const Snapshot& sn
   }
   append_rows(m.site, m.velocity.get(), H5T_NATIVE_DOUBLE, 1, m.buffer.data(),
               "append to /particles/all/velocity/value");
+  if (images) {
+    m.image_buffer.resize(2 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      m.image_buffer[2 * i] = image_x[i];
+      m.image_buffer[2 * i + 1] = image_y[i];
+    }
+    append_rows(m.site, m.image.get(), H5T_NATIVE_INT32, 1, m.image_buffer.data(),
+                "append to /particles/all/image/value");
+  }
   append_rows(m.site, m.step.get(), H5T_NATIVE_INT64, 1, &step,
               "append to /particles/all/position/step");
   append_rows(m.site, m.time.get(), H5T_NATIVE_DOUBLE, 1, &time,

@@ -60,9 +60,13 @@ class H5mdWriter {
   // Without close() the file is closed but keeps its .partial name.
   ~H5mdWriter();
 
-  // Appends one frame to /particles/all/{position,velocity}. All frames must have the same
-  // number of disks (std::invalid_argument otherwise).
-  void append_frame(std::int64_t step, double time, const Snapshot& snapshot);
+  // Appends one frame to /particles/all/{position,velocity} and, when image_x and image_y are
+  // given (one count per disk of the crossings of the periodic edges, Simulation::images), to
+  // /particles/all/image, whose counts unwrap the positions. All frames must have the same
+  // number of disks, and either all or none of them images (std::invalid_argument otherwise).
+  void append_frame(std::int64_t step, double time, const Snapshot& snapshot,
+                    std::span<const std::int32_t> image_x = {},
+                    std::span<const std::int32_t> image_y = {});
 
   // Appends one sample of the time series /observables/<name>/{step,time,value}. Samples are
   // buffered and written in blocks, so calling this per sample is cheap.

@@ -80,7 +80,7 @@ struct H5mdReader::Impl {
   H5mdHeader header;
   std::vector<std::string> observables, series, fields;
   // Trajectory datasets, open for repeated frame reads (invalid without a trajectory).
-  h5::Dataset position, velocity, step, time;
+  h5::Dataset position, velocity, image, step, time;  // image invalid in files without one
   std::size_t frames = 0, particles = 0;
 
   explicit Impl(const std::filesystem::path& p) : path(p), site(p.string()) {}
@@ -220,6 +220,12 @@ struct H5mdReader::Impl {
       site.fail_plain("inconsistent trajectory: position, velocity, step and time disagree");
     frames = p[0];
     particles = p[1];
+    if (!h5::link_exists(f, "/particles/all/image/value")) return;
+    image = h5::Dataset(site(H5Dopen2(f, "/particles/all/image/value", H5P_DEFAULT), what));
+    if (dims_of(site, image.get(), what) != p)
+      site.fail_plain(
+          "inconsistent trajectory: /particles/all/image/value is not of the shape "
+          "of position");
   }
 
   // Reads frame k of a (frames, N, 2) dataset into buf (N * 2 values).
@@ -447,6 +453,35 @@ std::int64_t H5mdReader::read_frame(std::size_t k, Snapshot& out) const {
   }
   return m.read_element<std::int64_t>(m.step.get(), H5T_NATIVE_INT64, k,
                                       "read /particles/all/position/step");
+}
+
+bool H5mdReader::has_images() const {
+  return bool(impl_->image);
+}
+
+void H5mdReader::read_images(std::size_t k, std::vector<std::int32_t>& image_x,
+                             std::vector<std::int32_t>& image_y) const {
+  const Impl& m = *impl_;
+  if (!m.image) m.site.fail_plain("the trajectory has no /particles/all/image");
+  if (k >= m.frames)
+    m.site.fail_plain("no frame " + std::to_string(k) + " (the file holds " +
+                      std::to_string(m.frames) + ")");
+  const char* what = "read /particles/all/image/value";
+  h5::Dataspace file_space(m.site(H5Dget_space(m.image.get()), what));
+  const hsize_t start[3] = {k, 0, 0}, count[3] = {1, m.particles, 2};
+  m.site(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr),
+         what);
+  h5::Dataspace mem(m.site(H5Screate_simple(3, count, nullptr), what));
+  std::vector<std::int32_t> buf(2 * m.particles);
+  m.site(H5Dread(m.image.get(), H5T_NATIVE_INT32, mem.get(), file_space.get(), H5P_DEFAULT,
+                 buf.data()),
+         what);
+  image_x.resize(m.particles);
+  image_y.resize(m.particles);
+  for (std::size_t i = 0; i < m.particles; ++i) {
+    image_x[i] = buf[2 * i];
+    image_y[i] = buf[2 * i + 1];
+  }
 }
 
 std::optional<H5mdParameters> H5mdReader::parameters() const {

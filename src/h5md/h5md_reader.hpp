@@ -71,6 +71,12 @@ class H5mdReader {
   std::size_t particles() const;
   // Fills out (time, box, positions, velocities) from frame k < frames(); returns its step.
   std::int64_t read_frame(std::size_t k, Snapshot& out) const;
+  // Whether the trajectory has /particles/all/image (files of earlier gpf builds have none).
+  bool has_images() const;
+  // Each disk's image counts in frame k < frames(): its unwrapped position is
+  // (x + image_x L, y + image_y W). Throws if the file has no images.
+  void read_images(std::size_t k, std::vector<std::int32_t>& image_x,
+                   std::vector<std::int32_t>& image_y) const;
 
   std::optional<H5mdParameters> parameters() const;
 

@@ -17,7 +17,7 @@
 
 namespace gpf {
 
-inline constexpr std::uint32_t kCheckpointVersion = 8;
+inline constexpr std::uint32_t kCheckpointVersion = 9;
 
 struct CheckpointHeader {
   std::string scene_text, scene_path, command_line;

@@ -87,10 +87,19 @@ TrajectorySpool::~TrajectorySpool() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-void TrajectorySpool::append(std::int64_t step, const Snapshot& frame) {
-  const std::size_t n = frame.x.size();
+void TrajectorySpool::append(std::int64_t step, const Snapshot& frame,
+                             std::span<const std::int32_t> image_x,
+                             std::span<const std::int32_t> image_y) {
+  const std::size_t n = particles_;
+  if (frame.x.size() != n || frame.y.size() != n || frame.vx.size() != n || frame.vy.size() != n ||
+      image_x.size() != n || image_y.size() != n)
+    throw std::invalid_argument("TrajectorySpool::append: a frame of " + std::to_string(n) +
+                                " disks needs " + std::to_string(n) +
+                                " positions, velocities and image counts");
+  // 2 n int32 image counts fill n doubles: the frame stays a whole number of 8-byte words,
+  // which the hash reads.
   std::vector<double>& buffer = buffer_;
-  buffer.resize(2 + 4 * n);
+  buffer.resize(2 + 5 * n);
   std::memcpy(buffer.data(), &step, sizeof step);
   buffer[1] = frame.time;
   double* out = buffer.data() + 2;
@@ -98,6 +107,9 @@ void TrajectorySpool::append(std::int64_t step, const Snapshot& frame) {
     std::memcpy(out, v->data(), n * sizeof(double));
     out += n;
   }
+  auto* images = reinterpret_cast<char*>(out);
+  std::memcpy(images, image_x.data(), n * sizeof(std::int32_t));
+  std::memcpy(images + n * sizeof(std::int32_t), image_y.data(), n * sizeof(std::int32_t));
   const std::size_t bytes = buffer.size() * sizeof(double);
   if (!write_all_at(fd_, reinterpret_cast<const char*>(buffer.data()), bytes, bytes_)) {
     const int err = errno;
@@ -115,12 +127,14 @@ void TrajectorySpool::sync() {
 }
 
 void TrajectorySpool::read(std::uint64_t frames, double length, double width,
-                           const std::function<void(std::int64_t, const Snapshot&)>& f) {
+                           const FrameReader& f) {
   Snapshot frame;
   frame.length = length;
   frame.width = width;
   for (auto* v : {&frame.x, &frame.y, &frame.vx, &frame.vy}) v->resize(particles_);
+  std::vector<std::int32_t> image_x(particles_), image_y(particles_);
   const std::size_t n = particles_ * sizeof(double);
+  const std::size_t m = particles_ * sizeof(std::int32_t);
   std::uint64_t at = 0;
   for (std::uint64_t k = 0; k < frames; ++k) {
     std::int64_t step = 0;
@@ -131,10 +145,14 @@ void TrajectorySpool::read(std::uint64_t frames, double length, double width,
       ok = ok && read_all(fd_, reinterpret_cast<char*>(v->data()), n, at);
       at += n;
     }
+    for (auto* v : {&image_x, &image_y}) {
+      ok = ok && read_all(fd_, reinterpret_cast<char*>(v->data()), m, at);
+      at += m;
+    }
     if (!ok)
       throw std::runtime_error(path_.string() + ": trajectory frame " + std::to_string(k) +
                                " is missing");
-    f(step, frame);
+    f(step, frame, image_x, image_y);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -28,17 +29,22 @@ class TrajectorySpool {
   TrajectorySpool(const TrajectorySpool&) = delete;
   TrajectorySpool& operator=(const TrajectorySpool&) = delete;
 
-  // Appends one frame: its step (collisions so far), time, positions and velocities.
-  void append(std::int64_t step, const Snapshot& frame);
+  // Appends one frame: its step (collisions so far), time, positions and velocities, and each
+  // disk's count of crossings of the periodic edges along x and y (Simulation::images), which
+  // unwrap the positions. std::invalid_argument if the arrays are not all of particles disks.
+  void append(std::int64_t step, const Snapshot& frame, std::span<const std::int32_t> image_x,
+              std::span<const std::int32_t> image_y);
   // Syncs: the bytes counted so far are on disk.
   void sync();
   std::uint64_t bytes() const { return bytes_; }
   // The hash of the bytes so far.
   std::uint64_t hash() const { return hash_; }
 
-  // Calls f(step, frame) for each of the first `frames` frames; frame carries length and width.
-  void read(std::uint64_t frames, double length, double width,
-            const std::function<void(std::int64_t, const Snapshot&)>& f);
+  // Calls f(step, frame, image_x, image_y) for each of the first `frames` frames; frame carries
+  // length and width.
+  using FrameReader = std::function<void(
+      std::int64_t, const Snapshot&, std::span<const std::int32_t>, std::span<const std::int32_t>)>;
+  void read(std::uint64_t frames, double length, double width, const FrameReader& f);
   // Closes and deletes the file.
   void remove();
   const std::filesystem::path& path() const { return path_; }

@@ -26,6 +26,9 @@ void append_xyz_frame(std::string& out, const XyzFrame& f) {
   const std::size_t n = s.x.size();
   if (s.y.size() != n || s.vx.size() != n || s.vy.size() != n)
     throw std::invalid_argument("append_xyz_frame: snapshot arrays differ in length");
+  const bool images = f.image_x || f.image_y;
+  if (images && !(f.image_x && f.image_y && f.image_x->size() == n && f.image_y->size() == n))
+    throw std::invalid_argument("append_xyz_frame: not one image count per disk");
   number(out, std::int64_t(n));
   out += '\n';
   // The cell's third edge (1 d along z, not periodic) only makes the cell a valid 3-D one for
@@ -34,7 +37,13 @@ void append_xyz_frame(std::string& out, const XyzFrame& f) {
   number(out, s.length);
   out += " 0 0 0 ";
   number(out, s.width);
-  out += " 0 0 0 1\" Origin=\"0 0 0\" Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 pbc=\"T ";
+  // velo is the name OVITO maps to its Velocity; ASE's get_velocities() divides momenta by
+  // masses (m = 1, so both columns repeat velo's numbers and ones).
+  out +=
+      " 0 0 0 1\" Origin=\"0 0 0\" Properties=species:S:1:pos:R:3:velo:R:3:momenta:R:3:masses:R:1:"
+      "radius:R:1";
+  if (images) out += ":image:I:3";
+  out += " pbc=\"T ";
   out += f.periodic_y ? "T" : "F";
   out += " F\" time=";
   number(out, s.time);
@@ -52,7 +61,18 @@ void append_xyz_frame(std::string& out, const XyzFrame& f) {
     out += ' ';
     number(out, s.vy[i]);
     out += " 0 ";
+    number(out, s.vx[i]);
+    out += ' ';
+    number(out, s.vy[i]);
+    out += " 0 1 ";
     number(out, f.radius);
+    if (images) {
+      out += ' ';
+      number(out, std::int64_t((*f.image_x)[i]));
+      out += ' ';
+      number(out, std::int64_t((*f.image_y)[i]));
+      out += " 0";
+    }
     out += '\n';
   }
 }

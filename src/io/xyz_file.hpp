@@ -4,6 +4,7 @@
 // step) and one line per disk. docs/export.md#extended-xyz.
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "engine/snapshot.hpp"
 
@@ -11,6 +12,10 @@ namespace gpf {
 
 struct XyzFrame {
   const Snapshot* snapshot = nullptr;  // positions in [0, L) x [0, W), velocities; lab frame
+  // Each disk's crossings of the periodic edges (unwrapped position = pos + image * edge), as
+  // the column image; both null: no such column.
+  const std::vector<std::int32_t>* image_x = nullptr;
+  const std::vector<std::int32_t>* image_y = nullptr;
   std::int64_t step = 0;
   bool periodic_y = false;  // false: walls at y = 0 and y = W
   double radius = 0.5;      // d / 2

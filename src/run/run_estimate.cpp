@@ -51,7 +51,7 @@ double rate_of(const Scene& scene) {
 }  // namespace
 
 double trajectory_frame_bytes(double n) {
-  return 16 + 32 * n;
+  return 16 + 40 * n;
 }
 
 double rendered_frame_bytes(const Scene& scene) {

@@ -39,7 +39,8 @@ struct RunLimits {
 };
 RunLimits run_limits(const Scene& scene, const std::filesystem::path& out);
 
-// Bytes of one trajectory frame of n disks in the spool and in run.h5 (step, time, x, y, vx, vy).
+// Bytes of one trajectory frame of n disks in the spool and in run.h5 (step, time, x, y, vx, vy,
+// and the int32 image counts along x and y).
 double trajectory_frame_bytes(double n);
 // Bytes of one PNG frame (and its movie frame) of the scene's size, as a bound.
 double rendered_frame_bytes(const Scene& scene);

@@ -72,7 +72,10 @@ void write_run_file(const std::filesystem::path& path, const RunFileContents& c)
   if (c.trajectory)
     c.trajectory->read(
         c.trajectory_frames, scene.engine.length, scene.engine.width,
-        [&](std::int64_t step, const Snapshot& frame) { w.append_frame(step, frame.time, frame); });
+        [&](std::int64_t step, const Snapshot& frame, std::span<const std::int32_t> image_x,
+            std::span<const std::int32_t> image_y) {
+          w.append_frame(step, frame.time, frame, image_x, image_y);
+        });
   // Time series as H5MD observables /observables/<name>/{step,time,value}.
   const std::vector<double>& times = c.series.time();
   for (const Observable& o : c.series.results()) {

@@ -149,7 +149,11 @@ struct RunJob::State {
   void write_frame() {
     check_disk(2 * trajectory_frame_bytes(scene.engine.particles));
     sim->snapshot(snap);
-    trajectory->append(std::int64_t(sim->counters().collisions()), snap);
+    // The image counts unwrap the positions: between two frames a fast disk may cross the box
+    // several times, which no minimum-image difference of the positions can tell.
+    std::vector<std::int32_t> image_x, image_y;
+    sim->images(image_x, image_y);
+    trajectory->append(std::int64_t(sim->counters().collisions()), snap, image_x, image_y);
     clock.trajectory_bytes = trajectory->bytes();
     clock.trajectory_hash = trajectory->hash();
   }

@@ -62,6 +62,14 @@ Snapshot frame(int k) {
   return s;
 }
 
+// Image counts of frame k along x (sign 1) or y (sign -1): different for every disk and frame,
+// with both signs and a count beyond 16 bits.
+std::vector<std::int32_t> images(int k, int sign) {
+  std::vector<std::int32_t> v(kDisks);
+  for (int i = 0; i < kDisks; ++i) v[i] = sign * (i - 3) * (k + 1) * (i == 6 ? 100000 : 1);
+  return v;
+}
+
 H5mdHeader header(BoundaryY boundary = BoundaryY::walls) {
   H5mdHeader h;
   h.author = "Test Author";
@@ -102,7 +110,8 @@ class H5md : public ::testing::Test {
                       BoundaryY boundary = BoundaryY::walls) {
     const fs::path path = dir_ / name;
     H5mdWriter w(path, header(boundary), options);
-    for (int k = 0; k < 3; ++k) w.append_frame(100 * k, frame(k).time, frame(k));
+    for (int k = 0; k < 3; ++k)
+      w.append_frame(100 * k, frame(k).time, frame(k), images(k, 1), images(k, -1));
     w.describe_observable("kinetic_energy", "m d+2 tau-2", "total kinetic energy");
     for (int i = 0; i < kLongSeries; ++i)
       w.append_observable("kinetic_energy", i, 0.5 * i, 1.0 / (i + 3));
@@ -148,6 +157,13 @@ TEST_F(H5md, RoundTripIsBitIdentical) {
     expect_bits(s.y, want.y, "y");
     expect_bits(s.vx, want.vx, "vx");
     expect_bits(s.vy, want.vy, "vy");
+  }
+  ASSERT_TRUE(r.has_images());
+  for (int k = 0; k < 3; ++k) {
+    std::vector<std::int32_t> ix, iy;
+    r.read_images(k, ix, iy);
+    EXPECT_EQ(ix, images(k, 1)) << "frame " << k;
+    EXPECT_EQ(iy, images(k, -1)) << "frame " << k;
   }
 
   EXPECT_EQ(r.observables(),
@@ -601,6 +617,8 @@ TEST_F(H5md, RejectsMisuse) {
   EXPECT_THROW(w.write({bad}), std::invalid_argument);
   bad = {"/absolute", {}, {1}, "d", ""};
   EXPECT_THROW(w.write({bad}), std::invalid_argument);
+  EXPECT_THROW(w.append_frame(0, 0, frame(0), std::vector<std::int32_t>(3), images(0, -1)),
+               std::invalid_argument);
   w.append_frame(0, 0, frame(0));
   Snapshot fewer = frame(1);
   fewer.x.pop_back();
@@ -608,14 +626,19 @@ TEST_F(H5md, RejectsMisuse) {
   fewer.vx.pop_back();
   fewer.vy.pop_back();
   EXPECT_THROW(w.append_frame(1, 1, fewer), std::invalid_argument);
+  // A trajectory begun without image counts takes no frame with them.
+  EXPECT_THROW(w.append_frame(1, 1, frame(1), images(1, 1), images(1, -1)), std::invalid_argument);
   w.close();
   EXPECT_TRUE(fs::exists(path));
   EXPECT_THROW(w.append_frame(2, 2, frame(2)), std::logic_error);
   EXPECT_THROW(w.close(), std::logic_error);
 
-  // A file with a frame but no results is still valid.
+  // A file with a frame but no results is still valid; it has no image counts to read.
   H5mdReader r(path);
   EXPECT_EQ(r.frames(), 1u);
+  EXPECT_FALSE(r.has_images());
+  std::vector<std::int32_t> ix, iy;
+  EXPECT_THROW(r.read_images(0, ix, iy), std::runtime_error);
   EXPECT_TRUE(r.observables().empty());
   EXPECT_FALSE(r.parameters().has_value());
   Snapshot s;

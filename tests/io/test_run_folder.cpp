@@ -8,7 +8,9 @@
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "io/atomic_file.hpp"
 #include "io/run_folder.hpp"
@@ -231,26 +233,44 @@ Snapshot frame(double t) {
   return s;
 }
 
+// Image counts of the three disks, different for each disk and each k.
+std::vector<std::int32_t> images(std::int32_t k) {
+  return {k, 2 * k, -5 * k};
+}
+
 TEST(TrajectorySpool, AResumeKeepsOnlyTheBytesTheCheckpointCounted) {
   const fs::path path = fresh_dir() / "trajectory.partial";
   std::uint64_t bytes = 0, hash = 0;
   {
     TrajectorySpool s(path, 3);
-    s.append(1, frame(1));
-    s.append(2, frame(2));
+    s.append(1, frame(1), images(1), images(-1));
+    s.append(2, frame(2), images(2), images(-2));
     bytes = s.bytes(), hash = s.hash();
-    s.append(3, frame(3));  // after the "checkpoint": redone
+    s.append(3, frame(3), images(7), images(7));  // after the "checkpoint": redone
     s.sync();
   }
   TrajectorySpool resumed(path, 3, bytes, hash);
   EXPECT_EQ(fs::file_size(path), bytes);
-  resumed.append(3, frame(3));
+  resumed.append(3, frame(3), images(3), images(-3));
   int frames = 0;
-  resumed.read(3, 10, 5, [&](std::int64_t step, const Snapshot& f) {
-    EXPECT_EQ(step, ++frames);
-    EXPECT_EQ(f.time, double(step));
-  });
+  resumed.read(3, 10, 5,
+               [&](std::int64_t step, const Snapshot& f, std::span<const std::int32_t> image_x,
+                   std::span<const std::int32_t> image_y) {
+                 EXPECT_EQ(step, ++frames);
+                 EXPECT_EQ(f.time, double(step));
+                 EXPECT_EQ(f.vx, frame(double(step)).vx);
+                 const auto k = std::int32_t(step);
+                 EXPECT_EQ(std::vector<std::int32_t>(image_x.begin(), image_x.end()), images(k));
+                 EXPECT_EQ(std::vector<std::int32_t>(image_y.begin(), image_y.end()), images(-k));
+               });
   EXPECT_EQ(frames, 3);
+}
+
+TEST(TrajectorySpool, RefusesAFrameWithoutAnImageCountPerDisk) {
+  TrajectorySpool s(fresh_dir() / "trajectory.partial", 3);
+  const std::vector<std::int32_t> two{0, 1};
+  EXPECT_THROW(s.append(1, frame(1), two, images(1)), std::invalid_argument);
+  EXPECT_EQ(s.bytes(), 0u);
 }
 
 TEST(TrajectorySpool, AShortOrForeignSpoolIsRefusedAndNeverPadded) {
@@ -258,8 +278,8 @@ TEST(TrajectorySpool, AShortOrForeignSpoolIsRefusedAndNeverPadded) {
   std::uint64_t bytes = 0, hash = 0;
   {
     TrajectorySpool s(path, 3);
-    s.append(1, frame(1));
-    s.append(2, frame(2));
+    s.append(1, frame(1), images(0), images(0));
+    s.append(2, frame(2), images(0), images(0));
     bytes = s.bytes(), hash = s.hash();
   }
   fs::resize_file(path, bytes - 8);
@@ -274,8 +294,8 @@ TEST(TrajectorySpool, AShortOrForeignSpoolIsRefusedAndNeverPadded) {
   EXPECT_EQ(fs::file_size(path), bytes - 8);  // not padded
   {
     TrajectorySpool other(path, 3);  // another run's frames, of the same length
-    other.append(1, frame(1));
-    other.append(2, frame(2.5));
+    other.append(1, frame(1), images(0), images(0));
+    other.append(2, frame(2.5), images(0), images(0));
   }
   try {
     TrajectorySpool resumed(path, 3, bytes, hash);
