@@ -6,6 +6,12 @@ and python3-ase (ase.io, extended XYZ) -- and compared frame by frame with run.h
 Also every error gpf export promises: one line, exit status 2 for a bad command line and 1 for a
 run it cannot export, and no file written.
 
+The motion: a fast channel whose disks cross the box several times between two frames, run twice
+(recording never changes the physics): once with frames far apart, once with frames so close
+that minimum-image increments unwrap them. The unwrapped positions (and their mean-square
+displacement) of run.h5's image counts, of GSD's particles/image and of the extended XYZ's image
+column must all be those of the close frames. And the data files of gpf plot read by numpy.
+
 Run by ctest (test `export`) as: /usr/bin/python3 tests/export/test_export.py, with GPF_BINARY
 naming the gpf binary.
 """
@@ -54,6 +60,26 @@ sample = 10
 trajectory_every = 0.5
 """
 
+# Gravity-driven and nearly elastic: the flow speeds up to many box lengths between two frames.
+FAST = """name = "fast"
+[system]
+particles = 120
+width = 10
+area_fraction = 0.3
+seed = 5
+[collisions]
+e_n = 0.97
+beta_w = 0.95
+[run]
+warmup = 200
+sample = 400
+[output]
+trajectory_every = 8
+"""
+# The same run recorded 128 times as often; 1/16 is exact in binary, so every frame time of FAST
+# is one of these.
+FINE_EVERY = 1 / 16
+
 # No trajectory at all.
 NO_TRAJECTORY = """name = "plain"
 [system]
@@ -77,19 +103,46 @@ def stored(run_h5):
         box = p["box"]
         boundary = [b.decode() if isinstance(b, bytes) else b for b in box.attrs["boundary"]]
         return dict(position=p["position/value"][()], velocity=p["velocity/value"][()],
+                    image=p["image/value"][()] if "image" in p else None,
                     step=p["position/step"][()], time=p["position/time"][()],
                     edges=box["edges"][()], boundary=boundary)
+
+
+def unwrapped(ref):
+    """run.h5's unwrapped positions: position + image * (L, W)."""
+    return ref["position"] + ref["image"] * ref["edges"]
+
+
+def unwrapped_by_increments(position, L, W, periodic_y):
+    """Positions unwrapped from frame to frame by the minimum image (right only while no disk
+    moves half a box between frames), and the largest increment."""
+    d = np.diff(position, axis=0)
+    d[..., 0] -= L * np.round(d[..., 0] / L)
+    if periodic_y:
+        d[..., 1] -= W * np.round(d[..., 1] / W)
+    steps = np.concatenate([position[:1], d])
+    return np.cumsum(steps, axis=0), np.abs(d).max()
+
+
+def msd(r):
+    """Mean-square displacement over all disks and time origins, for each lag of 1.. frames."""
+    return np.array([np.mean(np.sum((r[lag:] - r[:-lag]) ** 2, axis=2))
+                     for lag in range(1, len(r))])
 
 
 class Export(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.dir = tempfile.mkdtemp(prefix="gpf-test-export-")
-        for name, text in (("walls", WALLS), ("periodic", PERIODIC), ("plain", NO_TRAJECTORY)):
+        for name, text in (("walls", WALLS), ("periodic", PERIODIC), ("plain", NO_TRAJECTORY),
+                           ("fast", FAST)):
             with open(os.path.join(cls.dir, name + ".toml"), "w") as f:
                 f.write(text)
             r = gpf("run", name + ".toml", "--out", name, "--quiet", cwd=cls.dir)
             assert r.returncode == 0, r.stderr
+        r = gpf("run", "fast.toml", "--out", "fast-fine", "--quiet", "--set",
+                f"output.trajectory_every={FINE_EVERY}", cwd=cls.dir)
+        assert r.returncode == 0, r.stderr
 
     @classmethod
     def tearDownClass(cls):
@@ -144,6 +197,14 @@ class Export(unittest.TestCase):
                 self.assertLess(np.max(np.abs(dx)), tol)
                 self.assertLess(np.max(np.abs(dy)), tol)
                 np.testing.assert_allclose(vel[:, :2], ref["velocity"][j], rtol=1e-7, atol=1e-6)
+                # HOOMD's unwrapped position, position + image * box, is run.h5's less the
+                # offset (the centring wrap after rounding is made up for in the image).
+                image = frame.particles.image
+                np.testing.assert_array_equal(image[:, 2], 0)
+                if not periodic_y:
+                    np.testing.assert_array_equal(image[:, 1], 0)
+                np.testing.assert_allclose(pos[:, :2] + image[:, :2] * [L, W] + offset,
+                                           unwrapped(ref)[j], rtol=0, atol=tol)
                 self.assertEqual(frame.log["gpf/time"][0], ref["time"][j])
                 if periodic_y:
                     self.assertNotIn("gpf/walls_y", frame.log)
@@ -198,7 +259,13 @@ class Export(unittest.TestCase):
             np.testing.assert_array_equal(atoms.positions[:, :2], ref["position"][j])
             np.testing.assert_array_equal(atoms.positions[:, 2], 0)
             np.testing.assert_array_equal(atoms.arrays["velo"][:, :2], ref["velocity"][j])
+            # ASE's own velocities (momenta / masses, m = 1), exactly.
+            np.testing.assert_array_equal(atoms.get_velocities()[:, :2], ref["velocity"][j])
+            np.testing.assert_array_equal(atoms.get_velocities()[:, 2], 0)
+            np.testing.assert_array_equal(atoms.get_masses(), 1)
             np.testing.assert_array_equal(atoms.arrays["radius"], 0.5)
+            np.testing.assert_array_equal(atoms.arrays["image"][:, :2], ref["image"][j])
+            np.testing.assert_array_equal(atoms.arrays["image"][:, 2], 0)
             self.assertEqual(atoms.info["time"], ref["time"][j])
             self.assertEqual(atoms.info["step"], ref["step"][j])
 
@@ -211,6 +278,74 @@ class Export(unittest.TestCase):
         self.check_xyz("periodic", self.path("periodic.xyz"))
         self.export("periodic/run.h5", "--out", "tail.xyz", "--frames", "3:")
         self.check_xyz("periodic", self.path("tail.xyz"), 3)
+
+    # -- the motion -----------------------------------------------------------------------------
+
+    def test_unwrapped_positions_carry_the_motion(self):
+        coarse = stored(self.path("fast", "run.h5"))
+        fine = stored(self.path("fast-fine", "run.h5"))
+        L, W = coarse["edges"]
+        # Recording never changes the physics: each far-apart frame is the close frame of its
+        # time, bit for bit.
+        at = np.searchsorted(fine["time"], coarse["time"])
+        np.testing.assert_array_equal(fine["time"][at], coarse["time"])
+        np.testing.assert_array_equal(fine["position"][at], coarse["position"])
+        np.testing.assert_array_equal(fine["image"][at], coarse["image"])
+        ref, largest = unwrapped_by_increments(fine["position"], L, W, False)
+        self.assertLess(largest, L / 4)  # the close frames are close enough to unwrap
+        ref = ref[at]
+        # Disks cross the box several times between two far-apart frames: their positions
+        # alone cannot say where they went.
+        self.assertGreaterEqual(np.abs(np.diff(coarse["image"][..., 0], axis=0)).max(), 3)
+        wrong, _ = unwrapped_by_increments(coarse["position"], L, W, False)
+        self.assertGreater(np.max(np.abs(msd(wrong) / msd(ref) - 1)), 0.5)
+        np.testing.assert_array_equal(coarse["image"][..., 1], 0)  # walls: no y images
+
+        h5 = unwrapped(coarse)
+        np.testing.assert_allclose(h5, ref, rtol=0, atol=1e-8)
+
+        self.export("fast", "--format", "gsd", "--quiet")
+        with gsd.hoomd.open(self.path("fast", "run.gsd"), "rb") as traj:
+            via_gsd = np.array([f.particles.position[:, :2].astype(np.float64) +
+                                f.particles.image[:, :2] * [L, W] + f.log["gpf/lab_offset"]
+                                for f in traj])
+        self.export("fast", "--format", "xyz", "--quiet")
+        via_xyz = np.array([a.positions[:, :2] + a.arrays["image"][:, :2] *
+                            [a.cell[0, 0], a.cell[1, 1]]
+                            for a in ase.io.read(self.path("fast", "run.xyz"), index=":")])
+        np.testing.assert_array_equal(via_xyz, h5)
+        np.testing.assert_allclose(via_gsd, ref, rtol=0, atol=4e-7 * L)  # float32 positions
+        want = msd(ref)
+        for name, r, rtol in (("run.h5", h5, 1e-12), ("GSD", via_gsd, 1e-6),
+                              ("XYZ", via_xyz, 1e-12)):
+            np.testing.assert_allclose(msd(r), want, rtol=rtol, err_msg=name)
+
+    def test_images_of_a_periodic_box_unwrap_both_directions(self):
+        ref = stored(self.path("periodic", "run.h5"))
+        L, W = ref["edges"]
+        by_steps, largest = unwrapped_by_increments(ref["position"], L, W, True)
+        self.assertLess(largest, min(L, W) / 4)
+        np.testing.assert_allclose(unwrapped(ref), by_steps, rtol=0, atol=1e-9)
+        self.assertGreater(np.abs(ref["image"]).sum(), 0)  # some disk did cross an edge
+
+    # -- gpf plot's data files --------------------------------------------------------------------
+
+    def test_plot_data_reads_with_numpy(self):
+        for what, panels in (("profiles", 3), ("gx", 1)):
+            out = self.path("fast", what + ".svg")
+            r = gpf("plot", "fast", "--what", what, "--out", out, cwd=self.dir)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            csv = self.path("fast", what + ".csv")
+            with open(csv, encoding="utf-8") as f:
+                head = [next(f) for _ in range(4)]
+            # Three comment lines, whatever the number of panels, then the header.
+            self.assertEqual([line[0] for line in head], ["#", "#", "#", "p"], head)
+            self.assertEqual(head[2].count(" panel "), panels, head[2])
+            data = np.genfromtxt(csv, delimiter=",", skip_header=3, names=True, dtype=None,
+                                 encoding="utf-8")
+            self.assertEqual(data.dtype.names, ("panel", "series", "x", "y", "y_err"))
+            self.assertEqual(sorted(set(data["panel"])), list(range(1, panels + 1)))
+            self.assertTrue(np.all(np.isfinite(data["x"])))
 
     # -- errors ---------------------------------------------------------------------------------
 
