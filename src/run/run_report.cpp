@@ -89,7 +89,15 @@ Json summary_json(const RunOutcome& run, const std::string& version) {
   // The scalars at the top of run.h5's /observables, under their names there, with errors:
   // collision_rate, mean_tc_fraction, pressure_Z, dissipation_rate, mean_flow_rate,
   // momentum_balance, energy_balance, Kn, Kn_dilute (docs/model.md#observables).
-  for (const Observable& o : run.headline) put(o.path, finite(o.values[0]), o.unit);
+  // The _err_lower_bound twins are flags (1 or 0 in run.h5), booleans here like every other
+  // flag of summary.json.
+  for (const Observable& o : run.headline) {
+    const double v = o.values[0];
+    if (o.path.ends_with("_err_lower_bound"))
+      j[o.path] = std::isfinite(v) ? Json(v != 0) : Json(nullptr);
+    else
+      put(o.path, finite(v), o.unit);
+  }
   j["steady_state"] = {
       {"warmup", scene.run.warmup_auto ? Json("auto") : Json(scene.run.warmup)},
       {"reached", scene.run.warmup_auto ? Json(clock.steady) : Json(nullptr)},

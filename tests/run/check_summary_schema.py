@@ -6,7 +6,8 @@ the density-wave field and a periodic box without gravity, and for each the keys
 (nested objects flattened to `a.b`, the elements of `waves` to `waves[].key`; the scene is one
 key) against the table after "<!-- summary keys" in docs/file-format.md: every documented key
 is there (`waves[]...` only in the run with [waves]), no undocumented key is, `units` names
-exactly the documented keys with a unit, with the documented units, and no number lacks one.
+exactly the documented keys with a unit, with the documented units, and no number lacks one;
+the `_err_lower_bound` flags are booleans.
 """
 import argparse
 import json
@@ -106,6 +107,12 @@ def check(name, summary, docs, optional, with_waves):
             continue
         if isinstance(v, (int, float)) and not isinstance(v, bool) and k not in units:
             problems.append(f"{name}: {k} is a number without a unit")
+    for k, v in got.items():
+        # Flags are booleans (null where the quantity is not defined), never 1.0 / 0.0.
+        if k.endswith("_err_lower_bound") and not (v is None or isinstance(v, bool)):
+            problems.append(f"{name}: {k} = {v!r} is not a boolean")
+    if not any(k.endswith("_err_lower_bound") and isinstance(v, bool) for k, v in got.items()):
+        problems.append(f"{name}: no _err_lower_bound flag is a boolean")
     if summary.get("schema_version") != 2:
         problems.append(f"{name}: schema_version {summary.get('schema_version')!r}, not 2")
     return problems
