@@ -850,13 +850,16 @@ TEST(FigureFile, CsvHoldsEveryPlottedPointWithItsUnits) {
   const PlotSpec& first = fig.specs[0];
   const std::string csv = plot_csv(fig);
   EXPECT_EQ(csv.rfind("# test: three lines\n", 0), 0u) << csv;
-  EXPECT_NE(csv.find("# panel 1 \"first, panel\": x = t [\u221a(d/g)], y = y [1]\n"),
+  // Three comment lines, whatever the number of panels: all panels on the third.
+  EXPECT_NE(csv.find("\n# panel 1 \"first, panel\": x = t [\u221a(d/g)], y = y [1]; panel 2 "
+                     "\"second\": x = x [1], y = P(u_x) [1], value = area fraction \u03bd [1]\n"
+                     "panel,series,"),
             std::string::npos)
       << csv;
-  EXPECT_NE(csv.find("# panel 2 \"second\": x = x [1], y = P(u_x) [1], value = area fraction "
-                     "\u03bd [1]\n"),
-            std::string::npos)
-      << csv;
+  std::size_t comment_lines = 0;
+  for (std::size_t at = 0; at < csv.size() && csv[at] == '#'; at = csv.find('\n', at) + 1)
+    ++comment_lines;
+  EXPECT_EQ(comment_lines, 3u) << csv;
   std::string header;
   const auto rows = csv_rows(csv, &header);
   EXPECT_EQ(header, "panel,series,x,y,y_err,value");

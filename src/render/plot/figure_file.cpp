@@ -75,18 +75,21 @@ std::string plot_csv(const Figure& f) {
       "# One row per plotted point: panel (1 = the first), series (its legend text), x and y in "
       "the units below, y_err (the error drawn; empty: none stored)" +
       std::string(images ? "; value: an image cell's value at its centre (x, y)" : "") + ".\n";
+  // Every panel on the third line: three comment lines whatever the figure, so that a reader
+  // skips a fixed number of lines to the header (numpy.genfromtxt's skip_header = 3).
+  out += "#";
   for (std::size_t p = 0; p < f.specs.size(); ++p) {
     const PlotSpec& s = f.specs[p];
     const auto [xn, xu] = name_and_unit(s.x.label);
     const auto [yn, yu] = name_and_unit(s.y.label);
-    out += fmt::format("# panel {}{}: x = {} [{}], y = {} [{}]", p + 1,
+    out += fmt::format("{} panel {}{}: x = {} [{}], y = {} [{}]", p == 0 ? "" : ";", p + 1,
                        s.title.empty() ? "" : " \"" + comment(s.title) + "\"", xn, xu, yn, yu);
     if (s.image) {
       const auto [vn, vu] = name_and_unit(s.image->colorbar);
       out += fmt::format(", value = {} [{}]", vn.empty() ? "image" : vn, vu);
     }
-    out += "\n";
   }
+  out += "\n";
   out += images ? "panel,series,x,y,y_err,value\n" : "panel,series,x,y,y_err\n";
   const std::string tail = images ? ",\n" : "\n";
   for (std::size_t p = 0; p < f.specs.size(); ++p) {

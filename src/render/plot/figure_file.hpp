@@ -33,13 +33,13 @@ struct Figure {
   std::string source;  // what the data are, for the data file's first line ("gpf plot ...")
 };
 
-// The data file of a figure (docs/plots.md#data-files): comment lines starting with '#' that
-// say what each panel's x and y are and in which unit (from the axis label: its bracketed end,
-// "[√(d/g)]", or 1 where it has none), then a header row "panel,series,x,y,y_err" (",value"
-// added when a panel has an image) and one row per point: the panel's number from 1, the
-// series' label (or name; series with neither are left out), x (bin centres for a histogram),
-// y, its error; image cells as rows "panel,<colour bar title>,x,y,,value" at the cells'
-// centres. NaN is an empty field.
+// The data file of a figure (docs/plots.md#data-files): three comment lines starting with '#'
+// (the source, what a row holds, and what each panel's x and y are and in which unit, from the
+// axis label: its bracketed end, "[√(d/g)]", or 1 where it has none), then a header row
+// "panel,series,x,y,y_err" (",value" added when a panel has an image) and one row per point: the
+// panel's number from 1, the series' label (or name; series with neither are left out), x (bin
+// centres for a histogram), y, its error; image cells as rows "panel,<colour bar title>,x,y,,value"
+// at the cells' centres. NaN is an empty field.
 std::string plot_csv(const Figure& figure);
 
 // The data file beside a figure file: the same path with the extension .csv.
