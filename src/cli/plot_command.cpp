@@ -25,8 +25,6 @@ bool is_wave_kind(const std::string& what) {
   return what == "spacetime" || what == "structure" || what == "spectrum";
 }
 
-// The density-wave pictures, from /observables/waves of the run: the band's field for the
-// space-time diagram, its stored analysis for all three.
 // The lines gpf plot prints for what it wrote: the figure, then its data.
 void print_written(const std::filesystem::path& out) {
   fmt::print("{}\n{}\n", out.string(), render::data_path(out).string());
@@ -38,6 +36,9 @@ std::string source_line(const PlotOptions& o, const std::filesystem::path& file,
                      file.string());
 }
 
+// The density-wave pictures, from /observables/waves of the run: the band's field for the
+// space-time diagram, its stored analysis for all three. A run without the field is refused
+// with status 2, as gpf waves refuses it: the scene was not asked for it.
 int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
               const std::filesystem::path& out, int width, int height) {
   SpacetimeFrame frame = SpacetimeFrame::mean_flow;
@@ -53,11 +54,13 @@ int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
   try {
     const H5mdReader reader(file);
     bands = read_wave_field(reader);
-    if (bands.empty())
-      throw std::runtime_error(fmt::format(
-          "{}: holds no density-wave field (/observables/waves); run the scene with [waves] "
-          "enabled = true",
-          file.string()));
+    if (bands.empty()) {
+      fmt::print(stderr,
+                 "gpf: error: {}: holds no density-wave field (/observables/waves); run the "
+                 "scene with [waves] enabled = true\n",
+                 file.string());
+      return kExitUsage;
+    }
     if (o.band < 0 || static_cast<std::size_t>(o.band) >= bands.size()) {
       fmt::print(stderr,
                  "gpf: error: --band {}: the run has bands 0..{} (0: the whole width, then "

@@ -134,7 +134,7 @@ TEST_F(PlotCommand, DensityWavePicturesRefuseWhatTheRunCannotShow) {
                  "--frame: \"comoving\" is not a frame; allowed: \"lab\", \"mean_flow\"");
   expect_refused("waves --what spectrum --band 2", 2, "--band 2: the run has bands 0..1");
   expect_refused("waves --what structure --band -1", 2, "--band -1");
-  expect_refused("run --what spacetime", 1, "holds no density-wave field (/observables/waves)");
+  expect_refused("run --what spacetime", 2, "holds no density-wave field (/observables/waves)");
 }
 
 TEST_F(PlotCommand, BadInputIsOneErrorLineAndNoFile) {
