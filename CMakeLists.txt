@@ -201,6 +201,10 @@ add_executable(gpf
   src/cli/export_command.cpp)
 target_link_libraries(gpf PRIVATE gpf_run fmt::fmt
   nlohmann_json::nlohmann_json)
+# An installed gpf runs a bundled scene by its bare name from DIR/share/gpf/scenes.
+file(RELATIVE_PATH GPF_INSTALLED_SCENES_FROM_BIN /${CMAKE_INSTALL_BINDIR}
+  /${CMAKE_INSTALL_DATADIR}/gpf/scenes)
+target_compile_definitions(gpf PRIVATE GPF_INSTALLED_SCENE_DIR="${GPF_INSTALLED_SCENES_FROM_BIN}")
 
 # --- install: cmake --install build --prefix DIR (no root needed with a prefix of one's own) --
 # DIR/bin/gpf, its shaders in DIR/share/gpf/shaders (read from there, see shader.hpp), the

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 
@@ -51,6 +52,36 @@ std::string ignored_by_resume(const RunOptions& o) {
   return given;
 }
 
+// The scenes installed with gpf (cmake --install): PREFIX/share/gpf/scenes, found from
+// PREFIX/bin/gpf's own path; empty for a gpf that runs from its build folder.
+std::filesystem::path installed_scene_dir() {
+#ifdef GPF_INSTALLED_SCENE_DIR
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return {};
+  const auto dir = (exe.parent_path() / GPF_INSTALLED_SCENE_DIR).lexically_normal();
+  if (std::filesystem::is_directory(dir, ec)) return dir;
+#endif
+  return {};
+}
+
+// The scene file to load: the path as given, or, for a bare name (no folder) that is not in the
+// working folder, the installed scene of that name (with or without .toml), so that
+// `gpf run quickstart.toml` works from anywhere with an installed gpf. A scene found nowhere is
+// a SceneError that names the installed scenes' folder.
+std::filesystem::path find_scene(const std::filesystem::path& scene) {
+  std::error_code ec;
+  if (std::filesystem::exists(scene, ec) || scene.has_parent_path()) return scene;
+  const std::filesystem::path dir = installed_scene_dir();
+  if (dir.empty()) return scene;
+  for (const auto& name : {scene, std::filesystem::path(scene.string() + ".toml")})
+    if (std::filesystem::is_regular_file(dir / name, ec)) return dir / name;
+  throw SceneError(fmt::format(
+      "{}: scene file not found, neither here nor among the installed scenes in {} (give a "
+      "path, or one of the names there, e.g. quickstart.toml)",
+      scene.string(), dir.string()));
+}
+
 }  // namespace
 
 const std::string& last_run_error() {
@@ -78,7 +109,7 @@ int run_command(const RunOptions& options) {
     try {
       std::vector<std::string> overrides = options.overrides;
       if (!options.gl.empty()) overrides.push_back("render.gl=" + options.gl);
-      scene = load_scene(options.scene, overrides);
+      scene = load_scene(find_scene(options.scene), overrides);
     } catch (const SceneError& e) {
       report_error(e.what());
       return kExitUsage;

@@ -33,6 +33,19 @@ bin/gpf --version
 bin/gpf "${scene[@]}" || fail "the installed gpf could not run and draw"
 ls "$prefix/run/frames/"*.png >/dev/null || fail "no frames drawn"
 
+# A bundled scene by its bare name, from a folder that has no such file: the installed one.
+mkdir "$prefix/elsewhere"
+(cd "$prefix/elsewhere" && "$prefix/bin/gpf" run quickstart.toml --out "$prefix/by-name" --quiet \
+  --set run.warmup=20 --set run.sample=20 --set system.particles=200) ||
+  fail "the installed gpf did not find its bundled scene quickstart.toml by name"
+[ -e "$prefix/by-name/run.h5" ] || fail "no run.h5 from the scene found by name"
+# A name found nowhere: one error that names the installed scenes' folder.
+if (cd "$prefix/elsewhere" && "$prefix/bin/gpf" run nosuch.toml 2>"$prefix/nosuch.txt"); then
+  fail "a scene found nowhere was run"
+fi
+grep -qF "$prefix/share/gpf/scenes" "$prefix/nosuch.txt" ||
+  fail "the error does not name the installed scenes: $(cat "$prefix/nosuch.txt")"
+
 # A broken installed shader must be the one that fails: the installed copy is what gpf reads.
 echo "this is not GLSL" >"$prefix/share/gpf/shaders/disk.frag"
 if bin/gpf "${scene[@]}" --force 2>"$prefix/broken.txt"; then
