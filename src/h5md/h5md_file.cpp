@@ -285,9 +285,10 @@ struct H5mdWriter::Impl {
          "link /particles/all/velocity/time");
     if (!images) return;
     // H5MD's image element: integer counts of box edges, [frame][N][D], sampled with position
-    // (so sharing its step and time); no unit, since the counts are multiples of the edges.
+    // (so sharing its step and time); unit 1, since the counts are multiples of the edges.
     image = create_extendible(site, file.get(), "/particles/all/image/value", H5T_STD_I32LE, row,
                               chunk, options.gzip_level);
+    write_unit(site, image.get(), unit::dimensionless);
     site(H5Lcreate_hard(file.get(), "/particles/all/position/step", file.get(),
                         "/particles/all/image/step", H5P_DEFAULT, H5P_DEFAULT),
          "link /particles/all/image/step");

@@ -30,7 +30,7 @@ e_n = 0.9
 warmup = 20
 sample = 40
 [output]
-trajectory_every = 1
+trajectory_every = 0.25  # close frames: the image check unwraps them by the minimum image
 [waves]
 enabled = true
 """
@@ -58,6 +58,10 @@ REQUIREMENTS = [
                   "elements with step Integer[variable], time Float[variable] and value "
                   "[variable][N][D], N and D the same for all, D = box dimension (Particles "
                   "group, Time-dependent data)"),
+    ("image", "particles/<group>/image, where present (gpf: always with a trajectory): "
+              "Integer value of position's shape, sampled with position (the same step and "
+              "time), 0 along a non-periodic dimension (Particles group: image); gpf: unwraps "
+              "the positions, position + image * edges"),
     ("time-dependent", "every time-dependent element (a group with step and value): step "
                        "Integer, 1-D; time, if present, Float or Integer of the same length; "
                        "value's first dimension that length; step and time monotonically "
@@ -231,6 +235,7 @@ class Checker:
                     self.fail("particles", f"{v.name}: first dimension is not variable")
             if len(shapes) > 1:
                 self.fail("particles", f"particle elements of different N or D: {shapes}")
+            self.check_image(g, boundary, edges)
         # every time-dependent element, every unit attribute
         units_seen = 0
 
@@ -281,6 +286,47 @@ class Checker:
         params = f.get("parameters")
         if params is None or params.attrs.get("complete") != 1:
             self.fail("complete", "/parameters has no complete = 1")
+
+    def check_image(self, g, boundary, edges):
+        if "position" not in g:
+            return
+        if "image" not in g:
+            self.fail("image", f"{g.name} has a position but no image")
+            return
+        image, position = g["image"], g["position"]
+        v = image.get("value")
+        if not isinstance(v, h5py.Dataset) or v.dtype.kind not in "iu" or \
+                v.shape != position["value"].shape:
+            self.fail("image", f"{image.name}/value is not Integer of position's shape")
+            return
+        for part in ("step", "time"):
+            if part not in image or image[part].id != position[part].id and \
+                    not np.array_equal(image[part][()], position[part][()]):
+                self.fail("image", f"{image.name}/{part} is not position's")
+        counts = v[()]
+        for d, b in enumerate(boundary):
+            if b == "none" and np.any(counts[..., d] != 0):
+                self.fail("image", f"{image.name}: images along non-periodic dimension {d}")
+        # Between two frames where a disk moved less than a quarter of the box (most of them
+        # here), the minimum image tells its displacement; the unwrapped positions, position +
+        # image * edges, must move by exactly that, crossings of the edges included.
+        pos = position["value"][()]
+        L = edges[()]
+        unwrapped = pos + counts * L
+        for k, b in enumerate(boundary):
+            if b != "periodic":
+                continue
+            d = np.diff(pos[..., k], axis=0)
+            d -= L[k] * np.round(d / L[k])
+            close = np.abs(d) < L[k] / 4
+            crossed = close & (np.diff(counts[..., k], axis=0) != 0)
+            if close.mean() < 0.9 or not crossed.any():
+                self.fail("image", f"{image.name}: too few close frames or no crossing to check "
+                                   f"along dimension {k}")
+            elif not np.allclose(np.diff(unwrapped[..., k], axis=0)[close], d[close], rtol=0,
+                                 atol=1e-9):
+                self.fail("image", f"{image.name} does not unwrap {position.name} along "
+                                   f"dimension {k}")
 
     def report(self):
         failed = 0
