@@ -328,6 +328,67 @@ class Export(unittest.TestCase):
         np.testing.assert_allclose(unwrapped(ref), by_steps, rtol=0, atol=1e-9)
         self.assertGreater(np.abs(ref["image"]).sum(), 0)  # some disk did cross an edge
 
+    # -- the neighbour recipes of docs/export.md ---------------------------------------------------
+    # freud is no Debian package, so the recipes' geometry is checked with scipy instead, whose
+    # periodic k-d tree and Voronoi diagram of explicit images stand in for freud's periodic box.
+
+    def walls_frame(self):
+        self.export("walls", "--format", "gsd", "--out", "recipe.gsd", "--frames", "-1",
+                    "--quiet")
+        with gsd.hoomd.open(self.path("recipe.gsd"), "rb") as traj:
+            frame = traj[0]
+            L, W = (float(v) for v in frame.configuration.box[:2])
+            return frame.particles.position[:, :2].astype(np.float64), L, W
+
+    def test_neighbours_in_a_box_padded_by_r_max_never_cross_the_walls(self):
+        from scipy.spatial import cKDTree
+        pos, L, W = self.walls_frame()
+        r_max = 2.5
+        # What the walls allow: pairs within r_max, x by the minimum image, y straight.
+        d = pos[:, None, :] - pos[None, :, :]
+        d[..., 0] -= L * np.round(d[..., 0] / L)
+        i, j = np.nonzero(np.triu(np.hypot(d[..., 0], d[..., 1]) < r_max, 1))
+        want = set(zip(i.tolist(), j.tolist()))
+
+        def pairs(height):  # every direction periodic, as in freud's box
+            shifted = pos + [L / 2, height / 2]
+            return cKDTree(shifted, boxsize=[L, height]).query_pairs(r_max)
+
+        self.assertEqual(pairs(W + 2 * r_max), want)
+        # The box as GSD gives it makes wall disks neighbours across the channel.
+        self.assertGreater(len(pairs(W) - want), 0)
+
+    def test_voronoi_with_mirror_images_keeps_every_cell_between_the_walls(self):
+        from scipy.spatial import Voronoi
+        pos, L, W = self.walls_frame()
+        n = len(pos)
+        lab_y = pos[:, 1] + W / 2
+        # The recipe: the disks at y - W and their mirror images at W - y in a periodic box
+        # 2 W high, here tiled explicitly (3 x 3 copies) for scipy.
+        doubled = np.concatenate([np.c_[pos[:, 0], lab_y - W], np.c_[pos[:, 0], W - lab_y]])
+        tiles = [doubled + [a * L, b * 2 * W] for a in (0, -1, 1) for b in (0, -1, 1)]
+        vor = Voronoi(np.concatenate(tiles))
+        area = 0.0
+        for k in range(n):
+            region = vor.regions[vor.point_region[k]]
+            self.assertNotIn(-1, region)
+            v = vor.vertices[region]
+            # Every corner between the walls (y - W in [-W, 0]), none beyond.
+            self.assertTrue(np.all(v[:, 1] >= -W - 1e-9) and np.all(v[:, 1] <= 1e-9), k)
+            x, y = v[:, 0], v[:, 1]
+            order = np.argsort(np.arctan2(y - y.mean(), x - x.mean()))
+            x, y = x[order], y[order]
+            area += 0.5 * abs(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1)))
+        # The cells of the disks tile the channel exactly.
+        self.assertAlmostEqual(area, L * W, delta=1e-9 * L * W)
+        # Without the mirror images (the box as GSD gives it, periodic in y) cells of wall disks
+        # reach across the walls.
+        naive = Voronoi(np.concatenate([pos + [a * L, b * W] for a in (0, -1, 1)
+                                        for b in (0, -1, 1)]))
+        corners = np.concatenate([naive.vertices[naive.regions[naive.point_region[k]]]
+                                  for k in range(n)])
+        self.assertGreater(np.abs(corners[:, 1]).max(), W / 2 + 0.1)
+
     # -- gpf plot's data files --------------------------------------------------------------------
 
     def test_plot_data_reads_with_numpy(self):
