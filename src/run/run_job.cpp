@@ -66,12 +66,10 @@ double enskog_rate(const Scene& scene, double temperature) {
   return 2 * std::sqrt(std::numbers::pi) * n * henderson_g0(nu) * std::sqrt(temperature);
 }
 
-// Whether a band's analysis shows a travelling wave: a structure well above the level of
-// uncorrelated disks whose dominant mode moves relative to the mean flow by more than its errors
-// (docs/model.md#density-waves).
+// Whether a band's transits can be counted: its verdict is a travelling wave
+// (docs/model.md#density-waves) that moves relative to the mean flow by more than its errors.
 bool travelling_wave(const WaveAnalysis& a) {
-  constexpr double kStructure = 20;  // S_max / S_noise
-  if (!(a.mode >= 0 && a.S_max_over_noise > kStructure)) return false;
+  if (a.wave_class != WaveClass::travelling) return false;
   const double err = std::hypot(a.phase_speed_err, a.mean_flow_err);
   return std::fabs(a.phase_speed - a.mean_flow) > 3 * err;
 }
@@ -558,8 +556,7 @@ struct RunJob::State {
     // frames' diagram is taken only as often as frames are drawn.
     bool wave_spacetime = false;
     if (whole_width) try {
-        write_wave_spacetime(wave_records[0], *whole_width, spacetime_path(), scene.render.width,
-                             scene.render.height);
+        write_wave_spacetime(wave_records[0], *whole_width, spacetime_path(), scene);
         wave_spacetime = true;
       } catch (const std::exception& e) {
         fmt::print(stderr, "gpf: note: {} was not drawn from the density-wave field: {}\n",
