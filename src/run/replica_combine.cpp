@@ -208,11 +208,18 @@ void combine_replicas(const ReplicaSet& set, const std::string& command_line) {
                       set.dir.string(), r.parameters.seed));
   }
 
-  // Every result of the first replica; the others must hold the same ones.
-  const std::vector<std::string> names = first.reader.observables();
+  // Every result of the first replica; the others must hold the same ones. The density-wave
+  // field and its analysis stay per replica: their shapes follow each run's own length, and a
+  // verdict is a replica's (gpf waves reads each run.h5).
+  const auto combined_names = [](const H5mdReader& reader) {
+    std::vector<std::string> names = reader.observables();
+    std::erase_if(names, [](const std::string& n) { return n.starts_with("waves/"); });
+    return names;
+  };
+  const std::vector<std::string> names = combined_names(first.reader);
   const std::set<std::string> name_set(names.begin(), names.end());
   for (const Replica& r : replicas)
-    if (r.reader.observables() != names)
+    if (combined_names(r.reader) != names)
       throw ReplicaError(fmt::format("{} and {} hold different datasets under /observables",
                                      first.dir.string(), r.dir.string()));
   const auto twin_of = [&](const std::string& name, const char* suffix) {
