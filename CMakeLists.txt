@@ -334,6 +334,11 @@ if(BUILD_TESTING)
     COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/run/check_summary_schema.py
     --doc ${CMAKE_SOURCE_DIR}/docs/file-format.md)
   set_tests_properties(summary_schema PROPERTIES ENVIRONMENT "GPF_BINARY=$<TARGET_FILE:gpf>")
+  # scripts/wave-study.py on tiny runs: its criteria, its report and --check; the committed
+  # docs/density-wave-study.md against its results file.
+  add_test(NAME wave_study COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/scripts/test_wave_study.py)
+  set_tests_properties(wave_study PROPERTIES ENVIRONMENT "GPF_BINARY=$<TARGET_FILE:gpf>"
+    TIMEOUT 600)
   # gpf export read back by the field's own readers (Debian's python3-gsd and python3-ase) and
   # compared frame by frame with run.h5 read by h5py.
   add_test(NAME export COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/export/test_export.py)

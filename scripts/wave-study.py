@@ -37,7 +37,8 @@ POINTS = [
 ]
 
 # The criteria, fixed before the runs (the report prints them).
-STEADY_TOLERANCE = 0.05  # |momentum_balance - 1|: steady within this
+STEADY_TOLERANCE = 0.02  # |momentum_balance - 1|: steady within this
+FLAT_ERRORS = 3.0        # a pattern's measure is flat if its two halves agree within this
 AGREE_ERRORS = 3.0       # two speeds agree within this many combined errors
 
 
@@ -102,6 +103,15 @@ def run_record(folder):
     for key in ("core_velocity", "shock_speed", "slug_nu", "gas_nu"):
         rec[key], rec[key + "_err"] = value(slugs.get(key)), error(slugs.get(key))
     rec["nature"] = slugs.get("nature")
+    growth = band.get("growth") or {}
+    # The dominant mode's S and the slugs per length in gpf's time windows, for the flatness test.
+    k = (growth.get("k") or {}).get("values") or []
+    S = (growth.get("S") or {}).get("values") or []
+    wl = rec["wavelength"]
+    if k and S and wl:
+        ik = min(range(len(k)), key=lambda i: abs(k[i] - 2 * math.pi / wl))
+        rec["S_dominant_windows"] = [row[ik] for row in S]
+    rec["slugs_per_length_windows"] = (growth.get("slugs_per_length") or {}).get("values")
     return rec
 
 
@@ -118,12 +128,33 @@ def results(out):
         f.write("\n")
 
 
+def flat(windows):
+    """Whether a series over gpf's time windows has no trend: the means of its two halves agree
+    within FLAT_ERRORS standard errors (the windows' scatter in each half). None: too short."""
+    v = [x for x in (windows or []) if x is not None]
+    if len(v) < 8:
+        return None
+    a, b = v[: len(v) // 2], v[len(v) // 2:]
+    ma, ea, _ = mean_err(a)
+    mb, eb, _ = mean_err(b)
+    return abs(ma - mb) <= FLAT_ERRORS * math.hypot(ea, eb)
+
+
+def pattern_flat(r):
+    """The pattern has stopped changing: S of the dominant mode and the slugs per length flat."""
+    tests = [flat(r.get("S_dominant_windows"))]
+    if r.get("slugs"):
+        tests.append(flat(r.get("slugs_per_length_windows")))
+    return all(t is not False for t in tests)
+
+
 def usable(r):
-    """A run enters a verdict only if it was steady and covered its transits (or had no wave)."""
+    """A run enters a verdict only if it was steady (balances and pattern) and covered its
+    transits (or had no travelling wave to count them by)."""
     mb = r["momentum_balance"]
     steady = mb is not None and abs(mb - 1) <= STEADY_TOLERANCE
     covered = r["transits_reached"] or r["class"] != "travelling waves"
-    return steady and covered
+    return steady and pattern_flat(r) and covered
 
 
 def mean_err(values):
@@ -184,9 +215,12 @@ def report_text(data):
       "run warms up for 5000 collisions per particle, then samples 1000 and on until the whole "
       "width's travelling wave has crossed the box 10 times relative to the flow "
       "(`waves.transits = 10`; at most 40 times the time the 1000 took).")
-    w(f"- A run **enters a verdict** only if it is steady (|momentum_balance - 1| <= "
-      f"{STEADY_TOLERANCE}) and covered its 10 transits (or has no travelling wave to count). "
-      "Others are listed, marked, and enter nothing.")
+    w(f"- A run **enters a verdict** only if it is steady, by the balances (|momentum_balance - "
+      f"1| <= {STEADY_TOLERANCE}) and by the pattern (in gpf's 16 time windows of the sampling, "
+      "the dominant mode's S and, with slugs, the slugs per length have no trend: the means of "
+      f"the two halves agree within {FLAT_ERRORS:g} standard errors), and covered its 10 "
+      "transits (or has no travelling wave to count). Others are listed, marked, and enter "
+      "nothing.")
     w("- The class of a run is gpf's own verdict for the whole width "
       "([model.md](model.md#density-waves): none, weak, structure, travelling waves). A point's "
       "verdict is the class all its usable runs share, else \"mixed\".")
@@ -203,8 +237,8 @@ def report_text(data):
     w("## Every run")
     w("")
     w("| point | seed | N | W (d) | e_n | momentum balance | sampling time | transits | class | "
-      "coherence | S_max/S_noise | c | U | enters |")
-    w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+      "coherence | S_max/S_noise | c | U | pattern flat | enters |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for p in data["points"]:
         for r in p["runs"]:
             w(f"| {p['name']} | {r['seed']} | {r['particles']} | {r['width']:g} | {r['e_n']:g} | "
@@ -212,7 +246,8 @@ def report_text(data):
               f"{fmt(r['transits'], digits=3)} | {r['class']}{' + slugs' if r['slugs'] else ''} | "
               f"{fmt(r['coherence'], digits=3)} | {fmt(r['S_max_over_noise'], digits=3)} | "
               f"{fmt(r['phase_speed'], r['phase_speed_err'])} | "
-              f"{fmt(r['mean_flow'], r['mean_flow_err'])} | {'yes' if usable(r) else 'no'} |")
+              f"{fmt(r['mean_flow'], r['mean_flow_err'])} | "
+              f"{'yes' if pattern_flat(r) else 'no'} | {'yes' if usable(r) else 'no'} |")
     w("")
     w("## Each point over its replicas")
     w("")
