@@ -44,8 +44,9 @@ SpacetimeFrame parse_spacetime_frame(const std::string& name) {
   if (name == "lab") return SpacetimeFrame::lab;
   if (name == "mean_flow") return SpacetimeFrame::mean_flow;
   if (name == "wave") return SpacetimeFrame::wave;
-  throw std::invalid_argument(
-      fmt::format("\"{}\" is not a frame; allowed: \"lab\", \"mean_flow\" or \"wave\"", name));
+  if (name == "measured") return SpacetimeFrame::measured;
+  throw std::invalid_argument(fmt::format(
+      "\"{}\" is not a frame; allowed: \"lab\", \"mean_flow\", \"wave\" or \"measured\"", name));
 }
 
 std::optional<WaveAnalysis> read_wave_analysis(const H5mdReader& r, std::size_t band) {
@@ -107,6 +108,22 @@ double band_mean_flow(const WaveBandRecord& b, const WaveAnalysis* a) {
   return nu > 0 ? j / nu : b.frame_velocity;
 }
 
+// X(t_r) - the band's lab displacement since the field's origin, from each row's mean flow
+// U_r = sum j / sum nu (trapezoids between rows; the mean flow of row 0 before it).
+std::vector<double> band_displacement(const WaveBandRecord& b, double dt, double t0) {
+  const std::size_t C = b.columns;
+  std::vector<double> X(b.rows);
+  double last = 0;
+  for (std::size_t r = 0; r < b.rows; ++r) {
+    double j = 0, nu = 0;
+    for (std::size_t i = 0; i < C; ++i) j += b.j[r * C + i], nu += b.nu[r * C + i];
+    const double U = nu > 0 ? j / nu : b.frame_velocity;
+    X[r] = r == 0 ? U * (t0 - b.origin_time) : X[r - 1] + 0.5 * (last + U) * dt;
+    last = U;
+  }
+  return X;
+}
+
 std::string band_name(const WaveBandRecord& b) {
   return b.bin_lo == b.bin_hi ? fmt::format("bin {}", b.bin_lo)
                               : fmt::format("bins {}\u2013{}", b.bin_lo, b.bin_hi);
@@ -117,7 +134,9 @@ render::PlotSpec wave_spacetime_spec(const WaveBandRecord& band, const WaveAnaly
   const render::WaveFieldArrays f = arrays_of(band);
   render::SpacetimeFigure fig;
   fig.velocity_unit = kVelocityUnit;
-  if (a) fig.phase_speed = a->phase_speed, fig.phase_speed_err = a->phase_speed_err;
+  // A phase speed only where the verdict is a travelling wave: elsewhere it measures nothing.
+  if (a && a->wave_class == WaveClass::travelling)
+    fig.phase_speed = a->phase_speed, fig.phase_speed_err = a->phase_speed_err;
   std::string frame_text;
   switch (frame) {
     case SpacetimeFrame::lab:
@@ -137,6 +156,12 @@ render::PlotSpec wave_spacetime_spec(const WaveBandRecord& band, const WaveAnaly
       fig.velocity = fig.phase_speed;
       fig.x_label = std::string("x \u2212 c t");
       frame_text = fmt::format("waves' frame, c = {:.3g} {}", fig.velocity, kVelocityUnit);
+      break;
+    case SpacetimeFrame::measured:
+      fig.displacement = band_displacement(band, f.dt, f.t0);
+      fig.velocity = band_mean_flow(band, a);
+      fig.x_label = std::string("x \u2212 X(t)");
+      frame_text = std::string("frame of its measured mean flow X(t)");
       break;
   }
   fig.frame_name = frame_text;
@@ -175,7 +200,7 @@ void write_wave_spacetime(const WaveBandRecord& band, const WaveAnalysis& analys
                           const std::filesystem::path& png, int width, int height,
                           std::optional<std::pair<double, double>> range) {
   render::PlotSpec spec =
-      wave_spacetime_spec(band, &analysis, SpacetimeFrame::mean_flow, "", height);
+      wave_spacetime_spec(band, &analysis, SpacetimeFrame::measured, "", height);
   if (range && spec.image) std::tie(spec.image->lo, spec.image->hi) = *range;
   render::write_png(png, render::render_plot(spec, width, height));
 }

@@ -21,7 +21,10 @@ namespace gpf {
 
 // The frame a space-time diagram is drawn in: the lab, the band's measured mean flow, or the
 // waves' measured phase speed (in which a travelling wave is an upright stripe).
-enum class SpacetimeFrame { lab, mean_flow, wave };
+// measured: the frame that follows the band's own mean flow row by row, X(t) = integral of
+// U_b(t) = sum j / sum nu of each row, so that a flow that still accelerates shows its waves
+// as they are.
+enum class SpacetimeFrame { lab, mean_flow, wave, measured };
 // "lab", "mean_flow" or "wave"; throws std::invalid_argument naming the allowed ones.
 SpacetimeFrame parse_spacetime_frame(const std::string& name);
 

@@ -101,6 +101,7 @@ TEST(WavePictures, SpacetimePngOfTheRunHasItsSizeAndTheWavesFrameNeedsAPhaseSpee
   const WaveBandRecord band = synthetic_band();
   WaveAnalysis a;
   a.phase_speed = 1.5, a.phase_speed_err = 0.01, a.mean_flow = std::nan("");
+  a.wave_class = WaveClass::travelling;
   // Without the analysis' mean flow the field's own, sum j / sum nu.
   EXPECT_NEAR(band_mean_flow(band, &a), 1.2, 1e-12);
   const auto png = std::filesystem::temp_directory_path() /
@@ -124,6 +125,57 @@ TEST(WavePictures, SpacetimePngOfTheRunHasItsSizeAndTheWavesFrameNeedsAPhaseSpee
   EXPECT_TRUE(wave_spacetime_spec(band, nullptr, SpacetimeFrame::lab, "", 360).series.empty());
   EXPECT_EQ(parse_spacetime_frame("wave"), SpacetimeFrame::wave);
   EXPECT_THROW(parse_spacetime_frame("waves"), std::invalid_argument);
+  // A band whose verdict is not a travelling wave gets no phase-speed line, nor a waves' frame.
+  WaveAnalysis structure = a;
+  structure.wave_class = WaveClass::structure;
+  EXPECT_TRUE(
+      wave_spacetime_spec(band, &structure, SpacetimeFrame::mean_flow, "", 360).series.empty());
+  EXPECT_FALSE(wave_spacetime_spec(band, &a, SpacetimeFrame::mean_flow, "", 360).series.empty());
+  EXPECT_THROW(wave_spacetime_spec(band, &structure, SpacetimeFrame::wave, "", 360),
+               std::invalid_argument);
+}
+
+// The measured frame X(t) follows each row's own mean flow: for a flow of constant speed it is
+// the mean-flow frame (up to the sums' round-off); for one that speeds up, a pattern carried by
+// the flow stands still in it where the mean-flow frame shears it.
+TEST(WavePictures, MeasuredFrameFollowsAFlowThatSpeedsUp) {
+  const WaveBandRecord steady = synthetic_band();
+  const auto values = [](const WaveBandRecord& b, SpacetimeFrame frame) {
+    return wave_spacetime_spec(b, nullptr, frame, "", 360).image->values;
+  };
+  const std::vector<double> m = values(steady, SpacetimeFrame::measured),
+                            u = values(steady, SpacetimeFrame::mean_flow);
+  ASSERT_EQ(m.size(), u.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < m.size(); ++i) worst = std::max(worst, std::fabs(m[i] - u[i]));
+  EXPECT_LT(worst, 1e-9);
+  // A bump carried at U(t) = 1 + 0.4 t (lab), sampled in columns moving at 1: X(t) = t + 0.2 t^2.
+  WaveBandRecord b = steady;
+  b.nu.clear(), b.j.clear();
+  for (std::size_t r = 0; r < b.rows; ++r) {
+    const double s = 0.5 * double(r);  // time since the origin
+    const double at = 16 + 0.2 * s * s;  // the bump's place in the columns' frame
+    for (std::size_t c = 0; c < b.columns; ++c) {
+      const double dx = std::remainder(double(c) + 0.5 - at, 32.0);
+      const double v = 0.2 + 0.5 * std::exp(-dx * dx / 4);
+      b.nu.push_back(v);
+      b.j.push_back((1 + 0.4 * s) * v);
+    }
+  }
+  const auto peak_spread = [&](const std::vector<double>& field) {
+    double lo = 1e9, hi = -1e9;
+    for (std::size_t r = 0; r < b.rows; ++r) {
+      const auto row = field.begin() + std::ptrdiff_t(r * b.columns);
+      const double p = double(std::max_element(row, row + std::ptrdiff_t(b.columns)) - row);
+      lo = std::min(lo, p), hi = std::max(hi, p);
+    }
+    return hi - lo;
+  };
+  // In the frame of the mean speed (1 + 0.4 x 5.75 over the rows) the bump runs 0.2 s^2 - 2.3 s,
+  // back by 6.6 columns and forth again; in the measured frame it stays within a column or two
+  // (the trapezoids and the interpolation).
+  EXPECT_LE(peak_spread(values(b, SpacetimeFrame::measured)), 2);
+  EXPECT_GE(peak_spread(values(b, SpacetimeFrame::mean_flow)), 5);
 }
 
 // render.spacetime_range colours DIR/spacetime.png drawn from the field, as it does the frames'

@@ -52,15 +52,18 @@ double cell_extent_hi(const WaveFieldArrays& f) {
 
 }  // namespace
 
-std::vector<double> field_in_frame(const WaveFieldArrays& f, double velocity) {
+namespace {
+
+// Row r shifted by shift(r) columns (periodic, linear between neighbours).
+template <class Shift>
+std::vector<double> shifted_rows(const WaveFieldArrays& f, Shift shift_of) {
   const int C = f.columns;
   std::vector<double> out(static_cast<std::size_t>(f.rows) * static_cast<std::size_t>(C));
   if (C < 1) return out;
   for (int r = 0; r < f.rows; ++r) {
-    const double t = f.t0 + r * f.dt;
     // Display column m shows frame position x_f = x' - shift; in columns, reduced modulo C first
     // so that a long run's large shifts keep their fractional part exact.
-    double shift = std::fmod((f.frame_velocity - velocity) * (t - f.origin_time) / f.dx, C);
+    double shift = std::fmod(shift_of(r), C);
     if (shift < 0) shift += C;
     const double* row = f.nu + static_cast<std::size_t>(r) * C;
     double* o = out.data() + static_cast<std::size_t>(r) * C;
@@ -77,8 +80,43 @@ std::vector<double> field_in_frame(const WaveFieldArrays& f, double velocity) {
   return out;
 }
 
+}  // namespace
+
+std::vector<double> field_in_frame(const WaveFieldArrays& f, double velocity) {
+  return shifted_rows(f, [&](int r) {
+    const double t = f.t0 + r * f.dt;
+    return (f.frame_velocity - velocity) * (t - f.origin_time) / f.dx;
+  });
+}
+
+std::vector<double> field_in_frame(const WaveFieldArrays& f,
+                                   const std::vector<double>& displacement) {
+  return shifted_rows(f, [&](int r) {
+    const double t = f.t0 + r * f.dt;
+    return (f.frame_velocity * (t - f.origin_time) - displacement.at(std::size_t(r))) / f.dx;
+  });
+}
+
 std::vector<PhaseLine> phase_speed_line(const WaveFieldArrays& f, const SpacetimeFigure& fig) {
   if (!std::isfinite(fig.phase_speed) || f.rows < 1 || f.columns < 1) return {};
+  if (!fig.displacement.empty()) {
+    // In a frame displaced by X(t): x = L/2 + c (t - t_m) - (X(t) - X(t_m)) from the middle row,
+    // row by row, up and down until it leaves the channel (one pass, as the straight line).
+    const double L = f.columns * f.dx;
+    const int mid = f.rows / 2;
+    const double tm = f.t0 + mid * f.dt, Xm = fig.displacement[std::size_t(mid)];
+    const auto x_at = [&](int r) {
+      return 0.5 * L + fig.phase_speed * (f.t0 + r * f.dt - tm) -
+             (fig.displacement[std::size_t(r)] - Xm);
+    };
+    int lo = mid, hi = mid;
+    while (lo > 0 && x_at(lo - 1) >= 0 && x_at(lo - 1) <= L) --lo;
+    while (hi + 1 < f.rows && x_at(hi + 1) >= 0 && x_at(hi + 1) <= L) ++hi;
+    std::vector<PhaseLine> out;
+    for (int r = lo; r < hi; ++r)
+      out.push_back({x_at(r), f.t0 + r * f.dt, x_at(r + 1), f.t0 + (r + 1) * f.dt});
+    return out;
+  }
   const double L = f.columns * f.dx;
   const double ta = cell_extent_lo(f), tb = cell_extent_hi(f);
   const double slope = fig.phase_speed - fig.velocity;  // d per unit time in the frame shown
@@ -99,7 +137,8 @@ PlotSpec spacetime_plot(const WaveFieldArrays& f, const SpacetimeFigure& fig, in
   Heatmap h;
   h.columns = f.columns;
   h.rows = f.rows;
-  h.values = field_in_frame(f, fig.velocity);
+  h.values = fig.displacement.empty() ? field_in_frame(f, fig.velocity)
+                                      : field_in_frame(f, fig.displacement);
   h.x0 = 0, h.x1 = L;
   h.y0 = cell_extent_lo(f), h.y1 = cell_extent_hi(f);
   p.y.lo = h.y0, p.y.hi = h.y1;
@@ -120,12 +159,17 @@ PlotSpec spacetime_plot(const WaveFieldArrays& f, const SpacetimeFigure& fig, in
   }
   h.colorbar = "area fraction \u03bd";
   p.image = std::move(h);
-  for (const PhaseLine& l : phase_speed_line(f, fig))
+  // One line, of one segment or (in a displaced frame) of one per row.
+  const std::vector<PhaseLine> line = phase_speed_line(f, fig);
+  if (!line.empty()) {
+    std::vector<double> xs{line.front().x0}, ts{line.front().t0};
+    for (const PhaseLine& l : line) xs.push_back(l.x1), ts.push_back(l.t1);
     add_line_over_image(
-        p, {l.x0, l.x1}, {l.t0, l.t1}, {213, 30, 30, 255},
+        p, std::move(xs), std::move(ts), {213, 30, 30, 255},
         fmt::format("phase speed c = {} {}", with_error(fig.phase_speed, fig.phase_speed_err),
                     fig.velocity_unit),
         height);
+  }
   p.legend = LegendPosition::automatic;  // outside the box: the field fills it
   return p;
 }

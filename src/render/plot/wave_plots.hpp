@@ -28,9 +28,16 @@ struct WaveFieldArrays {
 // the two stored columns either side (periodic), which keeps the row's mean exactly and smooths
 // a one-column feature by at most half a column.
 std::vector<double> field_in_frame(const WaveFieldArrays& field, double velocity);
+// The same in a frame that has moved by displacement[r] (d, lab) from origin_time at row r:
+// a frame that follows a flow whose speed changes, where no one velocity would do.
+std::vector<double> field_in_frame(const WaveFieldArrays& field,
+                                   const std::vector<double>& displacement);
 
 struct SpacetimeFigure {
-  double velocity = 0;     // of the frame shown, lab (sqrt(g d))
+  double velocity = 0;  // of the frame shown, lab (sqrt(g d))
+  // When not empty: the frame shown has moved by displacement[r] (d) at row r (velocity is then
+  // its mean, for the record), and the phase-speed line follows c (t - t_r) - displacement.
+  std::vector<double> displacement;
   std::string frame_name;  // for the title: "lab frame", "mean-flow frame", "waves' frame"
   std::string x_label;     // "x", "x − U t", ... (units are added)
   // Lab-frame phase speed drawn as a dashed line of slope phase_speed - velocity; NaN: no line.
