@@ -12,10 +12,12 @@
 #include <sstream>
 
 #include "cli/cli_error.hpp"
+#include "cli/render_command.hpp"
 #include "cli/run_command.hpp"
 #include "common/build_info.hpp"
 #include "common/units.hpp"
 #include "h5md/h5md_file.hpp"
+#include "h5md/h5md_reader.hpp"
 #include "run/run_file.hpp"
 #include "scene/scene.hpp"
 #include "theory/channel_flow.hpp"
@@ -279,6 +281,85 @@ std::string set_key(const std::string& argument) {
 
 }  // namespace
 
+namespace {
+
+// The run's bin profiles against the theory's bin means, in units of the run's errors: printed a
+// line per bin, and returned as JSON. The run must be of the same channel (W, nu, bins).
+nlohmann::ordered_json compare_with_run(const std::filesystem::path& run_path, const Scene& scene,
+                                        const ChannelFlowSolution& s) {
+  std::filesystem::path file = run_path;
+  if (std::filesystem::is_directory(file)) file /= "run.h5";
+  const H5mdReader run(file);
+  const int bins = scene.stats.bins;
+  const auto read = [&](const std::string& name) {
+    const std::vector<double> v = run.read("profiles/" + name).values;
+    if (v.size() != std::size_t(bins))
+      throw std::runtime_error(fmt::format(
+          "{}: profiles/{} has {} bins, the scene {} (stats.bins): not the same channel",
+          file.string(), name, v.size(), bins));
+    return v;
+  };
+  const std::optional<H5mdParameters> params = run.parameters();
+  if (params) {
+    std::string text;
+    std::vector<std::string> overrides;
+    split_stored_scene(params->scene, text, overrides);
+    const Scene other = parse_scene(text, file.string() + ":/parameters/scene", overrides);
+    if (other.engine.width != scene.engine.width || other.area_fraction != scene.area_fraction ||
+        other.engine.e_n != scene.engine.e_n || other.engine.beta_w != scene.engine.beta_w ||
+        other.engine.e_w != scene.engine.e_w)
+      throw std::runtime_error(fmt::format(
+          "{} is a run of another channel (W {}, nu {}, e_n {}, beta_w {}) than {} (W {}, nu {}, "
+          "e_n {}, beta_w {})",
+          file.string(), other.engine.width, other.area_fraction, other.engine.e_n,
+          other.engine.beta_w, scene.path.string(), scene.engine.width, scene.area_fraction,
+          scene.engine.e_n, scene.engine.beta_w));
+  }
+  nlohmann::ordered_json out;
+  out["run"] = file.string();
+  const std::pair<const char*, const Eigen::VectorXd*> fields[] = {
+      {"nu", &s.nu}, {"Ux", &s.velocity}, {"T", &s.temperature}};
+  for (const auto& [name, profile] : fields) {
+    const std::vector<double> sim = read(name), err = read(std::string(name) + "_err");
+    const std::vector<double> th = bin_means(s, *profile, bins);
+    std::vector<double> z(bins);
+    int beyond = 0;
+    double worst = 0;
+    for (int k = 0; k < bins; ++k) {
+      z[k] = err[k] > 0 ? (th[k] - sim[k]) / err[k] : NAN;
+      if (std::isfinite(z[k]))
+        beyond += std::fabs(z[k]) > 3, worst = std::max(worst, std::fabs(z[k]));
+    }
+    out[name] = {{"run", sim},
+                 {"run_err", err},
+                 {"theory", th},
+                 {"z", z},
+                 {"bins_beyond_3_errors", beyond},
+                 {"largest_abs_z", worst}};
+  }
+  return out;
+}
+
+void print_comparison(const nlohmann::ordered_json& c) {
+  fmt::print("against {}: z = (theory - run) / run's error, per bin\n",
+             c["run"].get<std::string>());
+  for (const char* name : {"nu", "Ux", "T"}) {
+    const auto& f = c[name];
+    const std::size_t bins = f["z"].size();
+    fmt::print("  {}: {} of {} bins beyond 3 errors (largest |z| {:.3g})\n", name,
+               f["bins_beyond_3_errors"].get<int>(), bins, f["largest_abs_z"].get<double>());
+    for (std::size_t k = 0; k < bins; ++k) {
+      const auto num = [&](const char* key) {
+        return f[key][k].is_number() ? f[key][k].get<double>() : NAN;
+      };
+      fmt::print("    bin {:2d}: run {:.5g} +- {:.2g}, theory {:.5g}, z {:+.3g}\n", k + 1,
+                 num("run"), num("run_err"), num("theory"), num("z"));
+    }
+  }
+}
+
+}  // namespace
+
 int theory_command(const TheoryOptions& options) {
   Scene scene;
   try {
@@ -356,8 +437,17 @@ int theory_command(const TheoryOptions& options) {
     print_error(fmt::format("{}: {}", (dir / "theory.h5").string(), err.what()));
     return kExitFailure;
   }
+  std::optional<nlohmann::ordered_json> compared;
+  if (!options.compare.empty()) try {
+      compared = compare_with_run(options.compare, scene, s);
+    } catch (const std::exception& err) {
+      print_error(err.what());
+      return kExitFailure;
+    }
   if (options.json) {
-    std::cout << to_json(scene, s, stab_ptr).dump(2) << "\n";
+    auto j = to_json(scene, s, stab_ptr);
+    if (compared) j["compare"] = *compared;
+    std::cout << j.dump(2) << "\n";
   } else {
     fmt::print(
         "{}: nu = {}, e_n = {}, beta_w = {}: Ux centre {:.4g}, wall {:.4g} sqrt(g d); "
@@ -375,6 +465,7 @@ int theory_command(const TheoryOptions& options) {
                               stab->unresolved[i])
                 : "");
   }
+  if (compared && !options.json) print_comparison(*compared);
   return kExitOk;
 }
 

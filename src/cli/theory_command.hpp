@@ -17,6 +17,7 @@ struct TheoryOptions {
   std::string command_line;          // stored in theory.h5
   bool stability = false;            // also the linear stability of the steady flow
   std::string k_range;               // "K1:K2:N"; empty: 2 pi j / L, j = 1..16
+  std::filesystem::path compare;     // a run of the same scene: bin by bin against it
 };
 
 int theory_command(const TheoryOptions& options);
