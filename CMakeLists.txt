@@ -177,23 +177,30 @@ add_library(gpf_run STATIC
 target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render
   gpf_build_info nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 
+# --- sweep: gpf sweep's points, local runner, Slurm arrays, --status and replicas ------------
+add_library(gpf_sweep STATIC
+  src/sweep/sweep.cpp
+  src/sweep/sweep_points.cpp
+  src/sweep/sweep_runner.cpp
+  src/sweep/child_process.cpp
+  src/sweep/sweep_slurm.cpp
+  src/sweep/sweep_status.cpp
+  src/sweep/sweep_replicas.cpp)
+target_link_libraries(gpf_sweep PUBLIC gpf_run nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
+
 # --- command line -------------------------------------------------------------------------
 add_executable(gpf
   src/cli/main.cpp
   src/cli/run_command.cpp
   src/cli/render_command.cpp
   src/cli/sweep_command.cpp
-  src/cli/sweep_support.cpp
-  src/cli/sweep_slurm.cpp
-  src/cli/sweep_status.cpp
-  src/cli/sweep_replicas.cpp
   src/cli/bench_command.cpp
   src/cli/plot_panels.cpp
   src/cli/plot_command.cpp
   src/cli/figures_command.cpp
   src/cli/waves_command.cpp
   src/cli/export_command.cpp)
-target_link_libraries(gpf PRIVATE gpf_run fmt::fmt
+target_link_libraries(gpf PRIVATE gpf_sweep gpf_run fmt::fmt
   nlohmann_json::nlohmann_json)
 
 # --- install: cmake --install build --prefix DIR (no root needed with a prefix of one's own) --

@@ -4,15 +4,9 @@
 #include <string>
 #include <vector>
 
-namespace gpf {
+#include "common/exit_status.hpp"
 
-// Exit statuses of gpf: 2 for a bad command line or scene (nothing was run or written), 1 for a
-// failure while running or writing, 3 for a run stopped by SIGTERM, SIGINT or SIGUSR1 after it
-// wrote its checkpoint (gpf run --resume continues it; docs/cluster.md).
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;
-inline constexpr int kExitUsage = 2;
-inline constexpr int kExitStopped = 3;
+namespace gpf {
 
 struct RunOptions {
   std::filesystem::path scene;

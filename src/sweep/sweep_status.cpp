@@ -1,16 +1,35 @@
-#include "cli/sweep_support.hpp"
+#include "sweep/sweep_status.hpp"
 
-namespace gpf::sweep_detail {
+#include <signal.h>
 
-// ---- --status -------------------------------------------------------------------------------
+#include <fmt/format.h>
 
-// An array task's exit status (DIR/slurm/point-I.exit) that leaves the point to be resumed:
-// done (the point is then finished), stopped with a checkpoint, or killed by a stop signal or
-// by Slurm's SIGKILL after a time limit. Anything else is a failure.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+
+#include "run/progress.hpp"
+#include "sweep/child_process.hpp"
+#include "sweep/sweep_slurm.hpp"
+
+namespace gpf::sweep {
+
 bool stopped_exit(int status) {
   if (status == kExitOk || status == kExitStopped) return true;
   const int signal = status - 128;
   return signal == SIGTERM || signal == SIGINT || signal == SIGUSR1 || signal == SIGKILL;
+}
+
+namespace {
+
+std::string read_first_line(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  return line;
 }
 
 std::string age_text(const fs::path& p) {
@@ -20,6 +39,8 @@ std::string age_text(const fs::path& p) {
   const double s = std::chrono::duration<double>(fs::file_time_type::clock::now() - t).count();
   return format_duration(std::max(0.0, s));
 }
+
+}  // namespace
 
 int sweep_status(const Sweep& sweep, SweepRunner& runner) {
   const fs::path out = runner.out(), dir = slurm_dir(out);
@@ -127,4 +148,4 @@ int sweep_status(const Sweep& sweep, SweepRunner& runner) {
   return in_queue ? kExitInProgress : kExitFailure;
 }
 
-}  // namespace gpf::sweep_detail
+}  // namespace gpf::sweep

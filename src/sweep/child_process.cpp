@@ -1,33 +1,27 @@
-#include "cli/sweep_support.hpp"
+#include "sweep/child_process.hpp"
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <fstream>
+#include <stdexcept>
 
 extern char** environ;
 
-namespace gpf::sweep_detail {
+namespace gpf::sweep {
 
-// Seconds for short runs, where "0:00" would say nothing; h:mm:ss beyond a minute.
-std::string duration_text(double seconds) {
-  return seconds < 60 ? fmt::format("{:.2g} s", seconds) : format_duration(seconds);
-}
-
-Json parameter_json(const SweepValue& v) {
-  return std::visit([](const auto& x) { return Json(x); }, v.value);
-}
-
-// The first leaf where two scene JSONs differ, "system.area_fraction: 0.1 here, 0.2 there".
-std::string first_difference(const Json& want, const Json& have, const std::string& prefix) {
-  if (want.is_object() && have.is_object()) {
-    for (const auto& [k, v] : want.items()) {
-      const std::string key = prefix.empty() ? k : prefix + "." + k;
-      if (!have.contains(k)) return key + " is missing from the stored run";
-      const std::string d = first_difference(v, have[k], key);
-      if (!d.empty()) return d;
-    }
-    return "";
-  }
-  if (want == have) return "";
-  return fmt::format("{} = {} in this sweep, {} in the stored run", prefix, want.dump(),
-                     have.dump());
-}
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
 
 std::string last_line(const fs::path& log) {
   std::ifstream in(log);
@@ -39,20 +33,12 @@ std::string last_line(const fs::path& log) {
   return last;
 }
 
-std::string read_first_line(const fs::path& p) {
-  std::ifstream in(p);
-  std::string line;
-  std::getline(in, line);
-  return line;
-}
-
 std::string exit_text(int status) {
   if (WIFEXITED(status)) return fmt::format("exit status {}", WEXITSTATUS(status));
   if (WIFSIGNALED(status)) return fmt::format("killed by signal {}", WTERMSIG(status));
   return "ended abnormally";
 }
 
-// A word for sh: as it is when it is safe, else in single quotes.
 std::string shell_quote(const std::string& s) {
   const bool plain = !s.empty() && s.find_first_not_of(
                                        "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
@@ -63,32 +49,6 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
-// Slurm's list syntax for sorted task ids: "0-3,5,7-8".
-std::string id_list(const std::vector<int>& ids) {
-  std::string out;
-  for (std::size_t i = 0; i < ids.size();) {
-    std::size_t j = i;
-    while (j + 1 < ids.size() && ids[j + 1] == ids[j] + 1) ++j;
-    // Appended piece by piece: `"," + std::string` trips a false -Wrestrict in GCC 12.
-    if (!out.empty()) out += ',';
-    out += j == i ? std::to_string(ids[i]) : fmt::format("{}-{}", ids[i], ids[j]);
-    i = j + 1;
-  }
-  return out;
-}
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  ::gmtime_r(&t, &tm);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
-}
-
-// ---- child processes --------------------------------------------------------------------------
-
-// Starts `gpf args...` (this very binary) with stdout and stderr appended to log and no stdin.
 pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -106,8 +66,6 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log) {
   return pid;
 }
 
-// Runs a program found on PATH (sbatch, squeue, ...) with no stdin and returns what it wrote;
-// kills it after timeout seconds, so that an unreachable controller does not hang gpf.
 Captured capture(const std::vector<std::string>& args, double timeout) {
   Captured c;
   int out_pipe[2], err_pipe[2];
@@ -194,4 +152,4 @@ std::string command_text(const std::vector<std::string>& args) {
   return s;
 }
 
-}  // namespace gpf::sweep_detail
+}  // namespace gpf::sweep

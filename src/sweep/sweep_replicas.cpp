@@ -1,12 +1,12 @@
-#include "cli/sweep_replicas.hpp"
+#include "sweep/sweep_replicas.hpp"
 
 #include <fmt/format.h>
 #include <cstdio>
 
-#include "cli/cli_error.hpp"
+#include "common/exit_status.hpp"
 #include "run/replica_combine.hpp"
 
-namespace gpf {
+namespace gpf::sweep {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
@@ -108,4 +108,4 @@ Json replica_groups_json(const std::vector<ReplicaGroup>& groups, const Sweep& s
   return list;
 }
 
-}  // namespace gpf
+}  // namespace gpf::sweep

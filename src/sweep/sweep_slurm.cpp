@@ -1,10 +1,45 @@
-#include "cli/sweep_support.hpp"
+#include "sweep/sweep_slurm.hpp"
 
-namespace gpf::sweep_detail {
+#include <fmt/format.h>
 
-// ---- Slurm ----------------------------------------------------------------------------------
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <fstream>
+#include <sstream>
 
-// Where gpf sweep --slurm keeps its files: DIR/slurm/.
+#include "io/atomic_file.hpp"
+#include "sweep/child_process.hpp"
+
+namespace gpf::sweep {
+
+namespace {
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  ::gmtime_r(&t, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return text;
+}
+
+}  // namespace
+
+std::string id_list(const std::vector<int>& ids) {
+  std::string out;
+  for (std::size_t i = 0; i < ids.size();) {
+    std::size_t j = i;
+    while (j + 1 < ids.size() && ids[j + 1] == ids[j] + 1) ++j;
+    // Appended piece by piece: `"," + std::string` trips a false -Wrestrict in GCC 12.
+    if (!out.empty()) out += ',';
+    out += j == i ? std::to_string(ids[i]) : fmt::format("{}-{}", ids[i], ids[j]);
+    i = j + 1;
+  }
+  return out;
+}
+
 fs::path slurm_dir(const fs::path& out) {
   return out / "slurm";
 }
@@ -355,4 +390,4 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
   return unreadable ? kExitFailure : kExitOk;
 }
 
-}  // namespace gpf::sweep_detail
+}  // namespace gpf::sweep

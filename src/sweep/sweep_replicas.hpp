@@ -10,7 +10,7 @@
 
 #include "scene/scene.hpp"
 
-namespace gpf {
+namespace gpf::sweep {
 
 struct ReplicaGroup {
   std::string folder;         // the point's folder, "" for a plain scene
@@ -37,4 +37,4 @@ nlohmann::ordered_json replica_groups_json(const std::vector<ReplicaGroup>& grou
                                            const Sweep& sweep,
                                            const std::function<bool(int)>& finished);
 
-}  // namespace gpf
+}  // namespace gpf::sweep
