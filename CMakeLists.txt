@@ -188,6 +188,14 @@ add_library(gpf_sweep STATIC
   src/sweep/sweep_replicas.cpp)
 target_link_libraries(gpf_sweep PUBLIC gpf_run nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
 
+# --- figures: the panels of run.h5 files and the paper's figures from a sweep --------------
+add_library(gpf_figures STATIC
+  src/figures/plot_panels.cpp
+  src/figures/paper_figures.cpp
+  src/figures/sweep_figures.cpp)
+target_link_libraries(gpf_figures PUBLIC gpf_render gpf_h5md gpf_stats nlohmann_json::nlohmann_json
+  PRIVATE gpf_io fmt::fmt)
+
 # --- command line -------------------------------------------------------------------------
 add_executable(gpf
   src/cli/main.cpp
@@ -195,12 +203,11 @@ add_executable(gpf
   src/cli/render_command.cpp
   src/cli/sweep_command.cpp
   src/cli/bench_command.cpp
-  src/cli/plot_panels.cpp
   src/cli/plot_command.cpp
   src/cli/figures_command.cpp
   src/cli/waves_command.cpp
   src/cli/export_command.cpp)
-target_link_libraries(gpf PRIVATE gpf_sweep gpf_run fmt::fmt
+target_link_libraries(gpf PRIVATE gpf_sweep gpf_figures gpf_run fmt::fmt
   nlohmann_json::nlohmann_json)
 
 # --- install: cmake --install build --prefix DIR (no root needed with a prefix of one's own) --

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "cli/plot_panels.hpp"
+#include "figures/plot_panels.hpp"
 #include "cli/run_command.hpp"
 #include "h5md/h5md_reader.hpp"
 #include "render/plot/figure_file.hpp"

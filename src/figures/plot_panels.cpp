@@ -1,4 +1,4 @@
-#include "cli/plot_panels.hpp"
+#include "figures/plot_panels.hpp"
 
 #include <fmt/format.h>
 
