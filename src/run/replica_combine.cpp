@@ -179,12 +179,10 @@ bool combined_outdated(const ReplicaSet& set) {
   return false;
 }
 
-void combine_replicas(const ReplicaSet& set, const std::string& command_line) {
-  if (set.replicas.size() < 2)
-    throw ReplicaError(fmt::format("{}: combining needs at least 2 replicas, got {}",
-                                   set.dir.string(), set.replicas.size()));
-  std::vector<Replica> replicas;
-  for (const fs::path& dir : set.replicas) replicas.push_back(read_replica(dir));
+namespace {
+
+// Refuses replicas that are not of one scene, of one build and of distinct seeds.
+void check_replicas(const ReplicaSet& set, const std::vector<Replica>& replicas) {
   const Replica& first = replicas.front();
   std::set<std::uint64_t> seeds;
   for (const Replica& r : replicas) {
@@ -207,8 +205,13 @@ void combine_replicas(const ReplicaSet& set, const std::string& command_line) {
                       "independent; allowed: distinct seeds",
                       set.dir.string(), r.parameters.seed));
   }
+}
 
-  // Every result of the first replica; the others must hold the same ones.
+// Every result of the first replica combined: mean and replica error, with the mean single-run
+// error and the replicas' chi-square where the runs give errors.
+std::vector<Observable> combined_observables(const std::vector<Replica>& replicas) {
+  const Replica& first = replicas.front();
+  // The others must hold the same results.
   const std::vector<std::string> names = first.reader.observables();
   const std::set<std::string> name_set(names.begin(), names.end());
   for (const Replica& r : replicas)
@@ -274,35 +277,15 @@ void combine_replicas(const ReplicaSet& set, const std::string& command_line) {
                          "_err_inefficiency)"});
     }
   }
+  return out;
+}
 
-  std::vector<std::string> seed_texts, folders;
-  for (const Replica& r : replicas) {
-    seed_texts.push_back(std::to_string(r.parameters.seed));
-    std::error_code ec;
-    const fs::path rel = fs::relative(r.dir, set.dir, ec);
-    folders.push_back(ec || rel.empty() ? r.dir.string() : rel.string());
-  }
-
-  DirectoryLock lock(set.dir);
-  try {
-    H5mdHeader header = first.reader.header();
-    header.creator_version = std::string(gpf_version());
-    H5mdWriter w(set.dir / kCombinedH5, header);
-    w.write(out);
-    w.write_attributes("replicas", {{"count", std::int64_t(R)},
-                                    {"seeds", join(seed_texts, " ")},
-                                    {"folders", join(folders, " ")},
-                                    {"version", first.parameters.version},
-                                    {"commit", first.parameters.commit}});
-    w.write_parameters(first.parameters.scene, command_line, first.parameters.seed,
-                       first.parameters.version, first.parameters.commit);
-    w.close();
-  } catch (const std::exception& e) {
-    throw ReplicaError(e.what());
-  }
-
-  // combined.json: every number at the top of the replicas' summary.json with its replica mean,
-  // replica error and mean single-run error.
+// combined.json: every number at the top of the replicas' summary.json with its replica mean,
+// replica error and mean single-run error.
+Json combined_summary(const std::vector<Replica>& replicas,
+                      const std::vector<std::string>& folders) {
+  const Replica& first = replicas.front();
+  const std::size_t R = replicas.size();
   Json j;
   j["schema_version"] = 1;
   j["name"] = first.summary.value("name", "");
@@ -346,8 +329,49 @@ void combine_replicas(const ReplicaSet& set, const std::string& command_line) {
   }
   j["units"] = std::move(units);
   j["scene"] = first.summary.contains("scene") ? first.summary["scene"] : Json(nullptr);
+  return j;
+}
+
+}  // namespace
+
+void combine_replicas(const ReplicaSet& set, const std::string& command_line) {
+  if (set.replicas.size() < 2)
+    throw ReplicaError(fmt::format("{}: combining needs at least 2 replicas, got {}",
+                                   set.dir.string(), set.replicas.size()));
+  std::vector<Replica> replicas;
+  for (const fs::path& dir : set.replicas) replicas.push_back(read_replica(dir));
+  check_replicas(set, replicas);
+  const std::vector<Observable> out = combined_observables(replicas);
+  const Replica& first = replicas.front();
+  const std::size_t R = replicas.size();
+  std::vector<std::string> seed_texts, folders;
+  for (const Replica& r : replicas) {
+    seed_texts.push_back(std::to_string(r.parameters.seed));
+    std::error_code ec;
+    const fs::path rel = fs::relative(r.dir, set.dir, ec);
+    folders.push_back(ec || rel.empty() ? r.dir.string() : rel.string());
+  }
+
+  DirectoryLock lock(set.dir);
   try {
-    write_file_atomically(set.dir / kCombinedJson, j.dump(2) + "\n");
+    H5mdHeader header = first.reader.header();
+    header.creator_version = std::string(gpf_version());
+    H5mdWriter w(set.dir / kCombinedH5, header);
+    w.write(out);
+    w.write_attributes("replicas", {{"count", std::int64_t(R)},
+                                    {"seeds", join(seed_texts, " ")},
+                                    {"folders", join(folders, " ")},
+                                    {"version", first.parameters.version},
+                                    {"commit", first.parameters.commit}});
+    w.write_parameters(first.parameters.scene, command_line, first.parameters.seed,
+                       first.parameters.version, first.parameters.commit);
+    w.close();
+  } catch (const std::exception& e) {
+    throw ReplicaError(e.what());
+  }
+  try {
+    write_file_atomically(set.dir / kCombinedJson,
+                          combined_summary(replicas, folders).dump(2) + "\n");
   } catch (const std::exception& e) {
     throw ReplicaError(e.what());
   }
