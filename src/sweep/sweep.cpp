@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <fstream>
 
 #include "io/atomic_file.hpp"
 #include "run/stop_signal.hpp"
@@ -91,6 +92,40 @@ int run_point(const SweepOptions& options, const Sweep& sweep, SweepRunner& runn
   return status == kExitOk ? combine_group_of(options, sweep, runner, index) : status;
 }
 
+// DIR/index.json names the sweep written there, its keys and the --set it was run with. Looking
+// at the folder (--status) or submitting it (--slurm) as another sweep would report or queue
+// points that are not the ones there: the first difference, "" if none or there is no index.
+std::string index_difference(const fs::path& out, const Sweep& sweep,
+                             const std::vector<std::string>& overrides) {
+  const fs::path path = out / "index.json";
+  std::ifstream in(path);
+  if (!in) return "";
+  Json index;
+  try {
+    index = Json::parse(in);
+  } catch (const Json::exception&) {
+    return "";  // not evidence of another sweep; a local sweep writes it again
+  }
+  const auto set_text = [](const Json& list) {
+    std::string text;
+    for (const Json& o : list)
+      text += " --set " + shell_quote(o.is_string() ? o.get<std::string>() : o.dump());
+    return text.empty() ? std::string(" no --set") : text;
+  };
+  const Json name = index.value("name", Json()), keys = index.value("keys", Json::array()),
+             written = index.value("overrides", Json::array());
+  if (name != sweep.name)
+    return fmt::format("{} is the index of the sweep {}, not of {}", path.string(), name.dump(),
+                       Json(sweep.name).dump());
+  if (keys != Json(sweep.keys))
+    return fmt::format("{} sweeps {}, the scene {} sweeps {}", path.string(), keys.dump(),
+                       sweep.path.string(), Json(sweep.keys).dump());
+  if (written != Json(overrides))
+    return fmt::format("{} was written with{}, this command has{}", path.string(),
+                       set_text(written), set_text(Json(overrides)));
+  return "";
+}
+
 }  // namespace
 
 int run_sweep(const SweepOptions& options, const RunInProcess& run_here) {
@@ -115,8 +150,18 @@ int run_sweep(const SweepOptions& options, const RunInProcess& run_here) {
     sweep.path = fs::absolute(sweep.path, ec).lexically_normal();
   }
   SweepRunner runner(options, sweep, out);
+  const char* doing = options.status ? "report on" : options.slurm ? "submit" : "run";
+  if (options.status || options.slurm) {
+    if (const std::string d = index_difference(out, sweep, options.overrides); !d.empty()) {
+      print_error(d);
+      print_error(
+          fmt::format("refusing to {} the sweep {} in {}: give the scene and --set it was "
+                      "run with, or use another --out",
+                      doing, sweep.name, out.string()));
+      return kExitUsage;
+    }
+  }
   try {
-    if (options.status) return sweep_status(sweep, runner);
     if (options.point) return run_point(options, sweep, runner, *options.point, run_here);
   } catch (const std::exception& e) {
     print_error(e.what());
@@ -128,10 +173,16 @@ int run_sweep(const SweepOptions& options, const RunInProcess& run_here) {
     // overwriting them could destroy hours of work: neither happens without the user.
     for (const auto& c : conflicts) print_error(c);
     print_error(
-        fmt::format("refusing to run the sweep {} into {}: use another --out, or delete "
+        fmt::format("refusing to {} the sweep {} {} {}: use another --out, or delete "
                     "the folders named above",
-                    sweep.name, out.string()));
+                    doing, sweep.name, options.status ? "in" : "into", out.string()));
     return kExitUsage;
+  }
+  try {
+    if (options.status) return sweep_status(sweep, runner);
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return kExitFailure;
   }
   try {
     fs::create_directories(out);

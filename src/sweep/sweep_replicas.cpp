@@ -51,6 +51,11 @@ bool all_finished(const ReplicaGroup& g, const std::function<bool(int)>& finishe
 
 }  // namespace
 
+bool needs_combining(const ReplicaGroup& group, const Sweep& sweep,
+                     const std::function<bool(int)>& finished) {
+  return all_finished(group, finished) && combined_outdated(replica_set(group, sweep));
+}
+
 int combine_finished_groups(std::vector<ReplicaGroup>& groups, const Sweep& sweep,
                             const std::function<bool(int)>& finished, bool quiet) {
   int failed = 0;

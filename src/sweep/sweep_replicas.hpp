@@ -31,6 +31,11 @@ bool finished_run_folder(const std::filesystem::path& dir);
 int combine_finished_groups(std::vector<ReplicaGroup>& groups, const Sweep& sweep,
                             const std::function<bool(int)>& finished, bool quiet);
 
+// A group whose replicas are all finished but whose combined files are missing or older than a
+// replica's run.h5.
+bool needs_combining(const ReplicaGroup& group, const Sweep& sweep,
+                     const std::function<bool(int)>& finished);
+
 // index.json's "replica_groups": folder, parameters, replicas and seeds, state ("combined",
 // "incomplete" or "failed"), the combined files.
 nlohmann::ordered_json replica_groups_json(const std::vector<ReplicaGroup>& groups,

@@ -244,18 +244,15 @@ exit "$status"
       fmt::arg("command", command_text(point_command)));
 }
 
-int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& runner) {
-  const fs::path out = runner.out(), dir = slurm_dir(out);
-  if (options.sbatch.find('\n') != std::string::npos) {
-    print_error("--sbatch: the options must be on one line");
-    return kExitUsage;
-  }
-  // Points with a live task are not submitted twice: two runs of one folder would clash.
-  const std::vector<ArrayRecord> previous = read_arrays(out);
-  bool queried = false;
-  const std::map<int, TaskState> tasks = task_states(previous, queried);
+namespace {
+
+// The points to submit: neither finished nor with a live task (two runs of one folder would
+// clash). Points Slurm still runs or queues are marked queued; a point whose checkpoint cannot
+// be resumed is named and counted in unreadable.
+std::vector<int> points_to_submit(SweepRunner& runner, const std::map<int, TaskState>& tasks,
+                                  int& unreadable) {
   std::vector<int> todo;
-  int unreadable = 0;  // points with a checkpoint that cannot be resumed: not submitted
+  unreadable = 0;
   for (PointRun& r : runner.runs()) {
     const auto t = tasks.find(r.index);
     if (r.status == Status::finished) continue;
@@ -273,18 +270,17 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
     }
     todo.push_back(r.index);
   }
-  int queued = 0, finished = 0;
-  for (const PointRun& r : runner.runs()) {
-    queued += r.action == Action::queued;
-    finished += r.status == Status::finished;
-  }
+  return todo;
+}
 
-  const int max_size = max_array_size(options.dry_run);
-  struct Chunk {
-    int offset;
-    std::vector<int> points, tasks;
-    std::string array;  // --array=...
-  };
+// One job array: the points of one block of MaxArraySize, task T running point offset + T.
+struct Chunk {
+  int offset;
+  std::vector<int> points, tasks;
+  std::string array;  // --array=...
+};
+
+std::vector<Chunk> array_chunks(const std::vector<int>& todo, int max_size, int throttle) {
   std::vector<Chunk> chunks;
   for (int p : todo) {
     const int offset = p / max_size * max_size;
@@ -293,54 +289,28 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
     chunks.back().tasks.push_back(p - offset);
   }
   for (Chunk& c : chunks)
-    c.array = id_list(c.tasks) + (options.throttle > 0 ? fmt::format("%{}", options.throttle) : "");
+    c.array = id_list(c.tasks) + (throttle > 0 ? fmt::format("%{}", throttle) : "");
+  return chunks;
+}
 
-  try {
-    fs::create_directories(dir);
-    const fs::path script = dir / "array.sh";
-    write_file_atomically(
-        script, array_script(options, sweep, out, chunks.empty() ? "0" : chunks.front().array));
-    fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
-                    fs::perm_options::add);
-  } catch (const std::exception& e) {
-    print_error(e.what());
-    return kExitFailure;
-  }
-  const fs::path script = dir / "array.sh";
-  if (chunks.empty()) {
-    runner.write_index();
-    fmt::print(
-        "gpf: sweep {}: nothing to submit ({} of {} points finished, {} queued or running)\n",
-        sweep.name, finished, runner.runs().size(), queued);
-    return kExitOk;
-  }
-  // Several arrays with a throttle run one after the other, so that K tasks at a time holds for
-  // the sweep, not for each array.
-  const auto sbatch_args = [&](const Chunk& c, const std::string& after) {
-    std::vector<std::string> a = {"sbatch", "--parsable", "--array=" + c.array};
-    if (!after.empty()) a.push_back("--dependency=afterany:" + after);
-    a.insert(a.end(), {script.string(), std::to_string(c.offset)});
-    return a;
-  };
-  if (options.dry_run) {
-    for (PointRun& r : runner.runs())
-      if (std::find(todo.begin(), todo.end(), r.index) != todo.end()) r.action = Action::none;
-    runner.write_index();
-    fmt::print("gpf: sweep {}: wrote {}; not submitted (--dry-run). To submit {} point(s):\n",
-               sweep.name, script.string(), todo.size());
-    std::string after;
-    for (std::size_t k = 0; k < chunks.size(); ++k) {
-      fmt::print("  {}\n", command_text(sbatch_args(chunks[k], after)));
-      if (options.throttle > 0) after = "<job id of the line above>";
-    }
-    return kExitOk;
-  }
+// Several arrays with a throttle run one after the other, so that K tasks at a time holds for
+// the sweep, not for each array.
+std::vector<std::string> sbatch_args(const Chunk& c, const std::string& after,
+                                     const fs::path& script) {
+  std::vector<std::string> a = {"sbatch", "--parsable", "--array=" + c.array};
+  if (!after.empty()) a.push_back("--dependency=afterany:" + after);
+  a.insert(a.end(), {script.string(), std::to_string(c.offset)});
+  return a;
+}
 
-  std::vector<ArrayRecord> submitted = previous;
+// Submits the arrays one by one, appending each to submitted; false if sbatch failed (the
+// arrays before it stay submitted).
+bool submit_chunks(const SweepOptions& options, const Sweep& sweep, SweepRunner& runner,
+                   const std::vector<Chunk>& chunks, std::vector<ArrayRecord>& submitted) {
+  const fs::path dir = slurm_dir(runner.out()), script = dir / "array.sh";
   std::string after;
-  bool sbatch_failed = false;
   for (const Chunk& c : chunks) {
-    const std::vector<std::string> args = sbatch_args(c, after);
+    const std::vector<std::string> args = sbatch_args(c, after, script);
     const Captured s = capture(args, 120);
     const std::string id = first_line_of(s.out).substr(0, first_line_of(s.out).find(';'));
     if (!s.started || s.status != 0 || id.empty() ||
@@ -351,8 +321,7 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
                        "without it"
           : first_line_of(s.err).empty() ? fmt::format("exit status {}", s.status)
                                          : first_line_of(s.err)));
-      sbatch_failed = true;
-      break;
+      return false;
     }
     submitted.push_back({id, c.offset, c.points});
     for (int p : c.points) {
@@ -368,19 +337,75 @@ int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& r
     std::fflush(stdout);
     if (options.throttle > 0) after = id;
   }
+  return true;
+}
+
+void write_jobs(const fs::path& out, const std::vector<ArrayRecord>& submitted) {
   Json arrays = Json::array();
   for (const ArrayRecord& a : submitted)
     arrays.push_back({{"job", a.job}, {"offset", a.offset}, {"points", a.points}});
+  write_file_atomically(slurm_dir(out) / "jobs.json",
+                        Json({{"updated", utc_now()}, {"arrays", arrays}}).dump(2) + "\n");
+}
+
+}  // namespace
+
+int submit_slurm(const SweepOptions& options, const Sweep& sweep, SweepRunner& runner) {
+  const fs::path out = runner.out(), dir = slurm_dir(out), script = dir / "array.sh";
+  if (options.sbatch.find('\n') != std::string::npos) {
+    print_error("--sbatch: the options must be on one line");
+    return kExitUsage;
+  }
+  const std::vector<ArrayRecord> previous = read_arrays(out);
+  bool queried = false;
+  int unreadable = 0;  // points with a checkpoint that cannot be resumed: not submitted
+  const std::vector<int> todo =
+      points_to_submit(runner, task_states(previous, queried), unreadable);
+  int queued = 0, finished = 0;
+  for (const PointRun& r : runner.runs()) {
+    queued += r.action == Action::queued;
+    finished += r.status == Status::finished;
+  }
+  const std::vector<Chunk> chunks =
+      array_chunks(todo, max_array_size(options.dry_run), options.throttle);
   try {
-    if (submitted.size() > previous.size())
-      write_file_atomically(dir / "jobs.json",
-                            Json({{"updated", utc_now()}, {"arrays", arrays}}).dump(2) + "\n");
+    fs::create_directories(dir);
+    write_file_atomically(
+        script, array_script(options, sweep, out, chunks.empty() ? "0" : chunks.front().array));
+    fs::permissions(script, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
+                    fs::perm_options::add);
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return kExitFailure;
+  }
+  if (chunks.empty()) {
+    if (!options.dry_run) runner.write_index();
+    fmt::print(
+        "gpf: sweep {}: nothing to submit ({} of {} points finished, {} queued or running)\n",
+        sweep.name, finished, runner.runs().size(), queued);
+    return kExitOk;
+  }
+  if (options.dry_run) {
+    // Only the script: index.json and jobs.json stay as they are, since nothing was submitted.
+    fmt::print("gpf: sweep {}: wrote {}; not submitted (--dry-run). To submit {} point(s):\n",
+               sweep.name, script.string(), todo.size());
+    std::string after;
+    for (const Chunk& c : chunks) {
+      fmt::print("  {}\n", command_text(sbatch_args(c, after, script)));
+      if (options.throttle > 0) after = "<job id of the line above>";
+    }
+    return kExitOk;
+  }
+  std::vector<ArrayRecord> submitted = previous;
+  const bool submitted_all = submit_chunks(options, sweep, runner, chunks, submitted);
+  try {
+    if (submitted.size() > previous.size()) write_jobs(out, submitted);
     runner.write_index();
   } catch (const std::exception& e) {
     print_error(e.what());
     return kExitFailure;
   }
-  if (sbatch_failed) return kExitFailure;
+  if (!submitted_all) return kExitFailure;
   if (!options.quiet)
     fmt::print(
         "gpf: sweep {}: {} point(s) submitted, {} finished, {} already queued; watch with: "

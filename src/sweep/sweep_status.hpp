@@ -10,7 +10,8 @@ namespace gpf::sweep {
 // by Slurm's SIGKILL after a time limit. Anything else is a failure.
 bool stopped_exit(int status);
 
-// Prints the table and returns 0 when every point is done, kExitInProgress while Slurm still
+// Prints the table of a surveyed runner (SweepRunner::survey) and writes nothing: no index.json,
+// no combined replicas. Returns 0 when every point is done, kExitInProgress while Slurm still
 // runs or queues some, kExitFailure otherwise.
 int sweep_status(const Sweep& sweep, SweepRunner& runner);
 

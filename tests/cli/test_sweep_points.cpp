@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -122,9 +123,8 @@ TEST_F(SweepPoints, PointsRunOneByOneMatchALocalSweepAndStatusFollowsThem) {
   s = gpf("sweep s.toml --out by-point --status");
   EXPECT_EQ(s.status, 0) << s.out;
   EXPECT_NE(s.out.find("6 points: 6 done"), std::string::npos) << s.out;
-  // index.json is brought up to date, so gpf figures and scripts see the points.
-  const json written_index = read_json(dir_ / "by-point" / "index.json");
-  for (const json& p : written_index["points"]) EXPECT_EQ(p["status"], "finished");
+  // --status only looks: the points ran one by one, and nothing wrote an index.
+  EXPECT_FALSE(fs::exists(dir_ / "by-point" / "index.json"));
 
   EXPECT_EQ(gpf("sweep s.toml --out by-point --point 6").status, 2);
   EXPECT_EQ(gpf("sweep s.toml --out by-point --point -1").status, 2);
@@ -140,7 +140,7 @@ TEST_F(SweepPoints, AFailedPointIsReportedByStatus) {
   EXPECT_EQ(s.status, 1);
   EXPECT_NE(s.out.find("1 failed"), std::string::npos) << s.out;
   EXPECT_NE(s.out.find("failed   " + kFolders[1]), std::string::npos) << s.out;
-  EXPECT_EQ(read_json(dir_ / "out" / "index.json")["points"][1]["status"], "failed");
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "index.json"));
 }
 
 TEST_F(SweepPoints, OptionsThatDoNotGoTogetherAreUsageErrors) {
@@ -151,6 +151,57 @@ TEST_F(SweepPoints, OptionsThatDoNotGoTogetherAreUsageErrors) {
     EXPECT_EQ(o.err.rfind("gpf: error: ", 0), 0u) << o.err;
   }
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+// Every file under dir with its contents and modification time, to tell that nothing was
+// written.
+std::map<std::string, std::pair<std::string, fs::file_time_type>> tree(const fs::path& dir) {
+  std::map<std::string, std::pair<std::string, fs::file_time_type>> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file())
+      files[fs::relative(e.path(), dir).string()] = {read_text(e.path()), e.last_write_time()};
+  return files;
+}
+
+// Looking writes nothing: --status and --slurm --dry-run of a finished sweep leave its folder as
+// it was, and given the scene without the --set it was run with (or another scene), they refuse
+// with exit status 2 and name the difference instead of reporting or queueing other points.
+TEST_F(SweepPoints, StatusAndDryRunWriteNothingAndRefuseAnotherSweep) {
+  const std::string set = " --set stats.pair_range=2";
+  ASSERT_EQ(gpf("sweep s.toml --out out -j 2 --quiet" + set).status, 0);
+  const auto before = tree(dir_ / "out");
+  ASSERT_EQ(before.count("index.json"), 1u);
+
+  const Outcome status = gpf("sweep s.toml --out out --status" + set);
+  EXPECT_EQ(status.status, 0) << status.out << status.err;
+  EXPECT_NE(status.out.find("6 points: 6 done"), std::string::npos) << status.out;
+  EXPECT_EQ(tree(dir_ / "out"), before);
+
+  for (const char* mode : {" --status", " --slurm --dry-run"}) {
+    const Outcome o = gpf(std::string("sweep s.toml --out out") + mode);
+    EXPECT_EQ(o.status, 2) << mode << ": " << o.out << o.err;
+    EXPECT_NE(o.err.find("was written with --set stats.pair_range=2, this command has no --set"),
+              std::string::npos)
+        << mode << ": " << o.err;
+    EXPECT_EQ(tree(dir_ / "out"), before) << mode;
+  }
+  // Another scene of the same name and keys with the same --set: its results differ from what
+  // the folder holds, and the refusal names the key.
+  write_scene("other.toml", std::string(kScene).replace(std::string(kScene).find("e_n = 0.9\n"), 10,
+                                                        "e_n = 0.9\ne_w = 0.5\n"));
+  for (const char* mode : {" --status", " --slurm --dry-run"}) {
+    const Outcome o = gpf(std::string("sweep other.toml --out out") + mode + set);
+    EXPECT_EQ(o.status, 2) << mode << ": " << o.out << o.err;
+    EXPECT_NE(o.err.find("collisions.e_w"), std::string::npos) << mode << ": " << o.err;
+    EXPECT_EQ(tree(dir_ / "out"), before) << mode;
+  }
+
+  // With the --set it was run with, --dry-run adds its script and nothing else.
+  const Outcome dry = gpf("sweep s.toml --out out --slurm --dry-run" + set);
+  EXPECT_EQ(dry.status, 0) << dry.err;
+  auto after = tree(dir_ / "out");
+  EXPECT_EQ(after.erase("slurm/array.sh"), 1u);
+  EXPECT_EQ(after, before);
 }
 
 // --dry-run writes the job array script and prints the sbatch commands: one task per
@@ -174,10 +225,9 @@ TEST_F(SweepPoints, DryRunWritesTheArrayScript) {
                        (out / "slurm" / "array.sh").string() + " 0"),
             std::string::npos)
       << o.out;
-  EXPECT_FALSE(fs::exists(out / "slurm" / "jobs.json"));  // nothing submitted
-  const json index = read_json(out / "index.json");
-  EXPECT_EQ(index["points"][1]["status"], "finished");
-  EXPECT_EQ(index["points"][0]["status"], "pending");
+  // Nothing submitted, and nothing but the script written.
+  EXPECT_FALSE(fs::exists(out / "slurm" / "jobs.json"));
+  EXPECT_FALSE(fs::exists(out / "index.json"));
   // The script is valid shell.
   EXPECT_EQ(std::system(("bash -n '" + (out / "slurm" / "array.sh").string() + "'").c_str()), 0);
 }

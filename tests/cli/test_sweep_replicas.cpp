@@ -168,7 +168,20 @@ TEST_F(SweepReplicas, ListAndPointSeeTheReplicasAndTheLastOneCombines) {
   EXPECT_TRUE(fs::exists(dir_ / "out" / "combined.json"));
   const Outcome status = gpf("sweep s.toml --out out --status");
   EXPECT_EQ(status.status, 0) << status.out << status.err;
-  EXPECT_EQ(read_json(dir_ / "out" / "index.json")["replica_groups"][0]["state"], "combined");
+  EXPECT_EQ(status.out.find("not combined"), std::string::npos) << status.out;
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "index.json"));  // --status only looks
+  // Combined files that went missing: --status names the group and what combines it, and
+  // combines nothing itself.
+  fs::remove(dir_ / "out" / "combined.json");
+  const Outcome missing = gpf("sweep s.toml --out out --status");
+  EXPECT_EQ(missing.status, 1) << missing.out << missing.err;
+  EXPECT_NE(missing.out.find("gpf: tiny: its 3 replicas are finished but not combined"),
+            std::string::npos)
+      << missing.out;
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "combined.json"));
+  ASSERT_EQ(gpf("sweep s.toml --out out --quiet").status, 0);
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "combined.json"));
+  EXPECT_EQ(gpf("sweep s.toml --out out --status").status, 0);
 }
 
 TEST_F(SweepReplicas, AKilledReplicaIsResumed) {
