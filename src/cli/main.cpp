@@ -127,7 +127,7 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("scene", sweep.scene, "Scene file (TOML) with a [sweep] section")
       ->required();
   sweep_cmd->add_option("-j,--jobs", sweep.jobs, "Points run at the same time (default: cores)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(gpf::check_at_least_one, "POSITIVE"));
   sweep_cmd->add_option("--out", sweep.out, "Output directory (default: renders/<name>/)");
   sweep_cmd
       ->add_option("--set", sweep.overrides,
@@ -145,7 +145,7 @@ int main(int argc, char** argv) {
       ->type_name("ARGS");
   sweep_cmd->add_option("--throttle", sweep.throttle, "With --slurm: at most K tasks at a time")
       ->type_name("K")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(gpf::check_at_least_one, "POSITIVE"));
   sweep_cmd->add_flag("--dry-run", sweep.dry_run,
                       "With --slurm: write DIR/slurm/array.sh and print the sbatch commands, "
                       "submit nothing");

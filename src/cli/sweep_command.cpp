@@ -1,9 +1,23 @@
 #include "cli/sweep_command.hpp"
 
+#include <stdexcept>
+
 #include "cli/cli_error.hpp"
 #include "cli/run_command.hpp"
 
 namespace gpf {
+
+std::string check_at_least_one(const std::string& text) {
+  std::size_t used = 0;
+  long long value = 0;
+  try {
+    value = std::stoll(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == text.size() && value >= 1) return "";
+  return "'" + text + "' is not allowed; allowed: a whole number of at least 1";
+}
 
 int sweep_command(const SweepOptions& options) {
   const int modes =

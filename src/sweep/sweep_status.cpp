@@ -107,18 +107,32 @@ Row point_row(PointRun& r, const TaskState* task, const fs::path& dir) {
 }
 
 // Replica groups whose replicas are all finished but whose combined files are missing or older
-// than a replica's run.h5 (their last task could not combine them, or a replica was run again):
-// --status only looks, so it names them and the command that combines them.
-int report_uncombined(const Sweep& sweep, SweepRunner& runner) {
+// than a replica's run.h5. While a replica's task is still in Slurm, that task is combining the
+// group as it ends (combining counts those); otherwise their last task could not combine them,
+// or a replica was run again. --status only looks, so it names them and the --point of a
+// finished replica, which skips the run and combines its group.
+int report_uncombined(const Sweep& sweep, SweepRunner& runner,
+                      const std::map<int, TaskState>& tasks, int& combining) {
   int uncombined = 0;
+  combining = 0;
   for (const ReplicaGroup& g : runner.groups()) {
     if (!needs_combining(g, sweep, [&](int i) { return runner.finished(i); })) continue;
     ++uncombined;
-    fmt::print(
-        "gpf: {}: its {} replicas are finished but not combined; gpf sweep {} --out {} "
-        "combines them\n",
-        g.folder.empty() ? sweep.name : sweep.name + "/" + g.folder, g.points.size(),
-        shell_quote(sweep.path.string()), shell_quote(runner.out().string()));
+    const bool live = std::any_of(g.points.begin(), g.points.end(), [&](int i) {
+      const auto t = tasks.find(i);
+      return t != tasks.end() && (running_state(t->second.state) || queued_state(t->second.state));
+    });
+    combining += live;
+    const std::string name = g.folder.empty() ? sweep.name : sweep.name + "/" + g.folder;
+    if (live)
+      fmt::print("gpf: {}: its {} replicas are finished; their last task is combining them\n", name,
+                 g.points.size());
+    else
+      fmt::print(
+          "gpf: {}: its {} replicas are finished but not combined; gpf sweep {} --out {} "
+          "--point {} combines them\n",
+          name, g.points.size(), shell_quote(sweep.path.string()),
+          shell_quote(runner.out().string()), g.points.back());
   }
   return uncombined;
 }
@@ -146,9 +160,11 @@ int sweep_status(const Sweep& sweep, SweepRunner& runner) {
              queried || arrays.empty() ? "" : " (Slurm did not answer)");
   for (const Row& row : rows)
     fmt::print("{:>4}  {:<7}  {:<{}}  {}\n", row.index, row.state, row.folder, width, row.detail);
-  const int uncombined = report_uncombined(sweep, runner);
+  int combining = 0;
+  const int uncombined = report_uncombined(sweep, runner, tasks, combining);
   std::fflush(stdout);
-  if (counts[0] == int(rows.size())) return uncombined ? kExitFailure : kExitOk;
+  if (counts[0] == int(rows.size()))
+    return uncombined == 0 ? kExitOk : uncombined == combining ? kExitInProgress : kExitFailure;
   // Without an answer from Slurm (controller down or busy), points it may still run are not
   // given up for: a loop that waits on exit status 4 goes on waiting.
   bool in_queue = !queried && !arrays.empty() && counts[3] == 0;

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -141,6 +142,20 @@ TEST_F(SweepPoints, AFailedPointIsReportedByStatus) {
   EXPECT_NE(s.out.find("1 failed"), std::string::npos) << s.out;
   EXPECT_NE(s.out.find("failed   " + kFolders[1]), std::string::npos) << s.out;
   EXPECT_FALSE(fs::exists(dir_ / "out" / "index.json"));
+}
+
+// -j and --throttle take a whole number of at least 1; anything else is one short line that
+// says so.
+TEST_F(SweepPoints, JobsAndThrottleBelowOneAreOneClearError) {
+  for (const char* args : {"-j 0", "-j -2", "-j 1.5", "--jobs=x", "--slurm --throttle 0"}) {
+    const Outcome o = gpf(std::string("sweep s.toml --out out ") + args);
+    EXPECT_EQ(o.status, 2) << args << ": " << o.err;
+    EXPECT_EQ(o.err.rfind("gpf: error: ", 0), 0u) << o.err;
+    EXPECT_NE(o.err.find("allowed: a whole number of at least 1"), std::string::npos) << o.err;
+    EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+    EXPECT_LT(o.err.size(), 120u) << o.err;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
 TEST_F(SweepPoints, OptionsThatDoNotGoTogetherAreUsageErrors) {

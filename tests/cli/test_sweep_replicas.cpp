@@ -179,7 +179,8 @@ TEST_F(SweepReplicas, ListAndPointSeeTheReplicasAndTheLastOneCombines) {
             std::string::npos)
       << missing.out;
   EXPECT_FALSE(fs::exists(dir_ / "out" / "combined.json"));
-  ASSERT_EQ(gpf("sweep s.toml --out out --quiet").status, 0);
+  EXPECT_NE(missing.out.find("--point 2 combines them"), std::string::npos) << missing.out;
+  ASSERT_EQ(gpf("sweep s.toml --out out --point 2 --quiet").status, 0);
   EXPECT_TRUE(fs::exists(dir_ / "out" / "combined.json"));
   EXPECT_EQ(gpf("sweep s.toml --out out --status").status, 0);
 }
