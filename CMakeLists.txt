@@ -284,6 +284,10 @@ if(BUILD_TESTING)
   add_test(NAME Install.PrefixHoldsGpfShadersScenesAndDocs
     COMMAND ${CMAKE_SOURCE_DIR}/tests/install/test_install.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(Install.PrefixHoldsGpfShadersScenesAndDocs PROPERTIES TIMEOUT 300)
+  gpf_test(test_sweep tests/sweep/test_sweep_library.cpp)
+  target_link_libraries(test_sweep PRIVATE gpf_sweep)
+  gpf_test(test_figures tests/figures/test_figures_library.cpp)
+  target_link_libraries(test_figures PRIVATE gpf_figures)
   gpf_test(test_run tests/run/test_errors.cpp tests/run/test_run_job.cpp tests/run/test_waves.cpp
     tests/run/test_wave_pictures.cpp tests/run/test_replica_combine.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)
