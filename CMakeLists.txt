@@ -193,7 +193,7 @@ add_library(gpf_figures STATIC
   src/figures/plot_panels.cpp
   src/figures/paper_figures.cpp
   src/figures/sweep_figures.cpp)
-target_link_libraries(gpf_figures PUBLIC gpf_render gpf_h5md gpf_stats nlohmann_json::nlohmann_json
+target_link_libraries(gpf_figures PUBLIC gpf_render gpf_h5md nlohmann_json::nlohmann_json
   PRIVATE gpf_io fmt::fmt)
 
 # --- command line -------------------------------------------------------------------------
