@@ -15,6 +15,10 @@ struct RunClock {
   bool steady = false;      // with warm-up "auto": steady state reached
   double steady_since = 0;  // time from which the flow was steady
   double sampling_origin_cpp = 0;
+  std::uint64_t sampling_origin_units = 0;  // Simulation::collision_units_done() then
+  // The warm-up step under way (a checkpoint may fall inside one): where it began and ends.
+  bool warmup_step_open = false;
+  double warmup_step_t0 = 0, warmup_step_c0 = 0, warmup_step_end = 0;
   double sampling_begin = 0;  // time of sampling start
   std::uint64_t samples = 0;  // samples taken
   std::uint64_t frames = 0;   // trajectory frames written
@@ -33,6 +37,18 @@ struct RunClock {
   bool waves_automatic = false;
   double waves_frame_velocity = 0, waves_origin = 0;
   std::uint64_t waves_samples = 0;
+  // [waves] transits: what the sampling measured of the pattern's own clock when it ended.
+  int transits_state = 0;        // TransitsState
+  double transits_measured = 0;  // sampling time |c - U| / L
+  double transits_speed = 0;     // |c - U| it was measured with (sqrt(g d))
+};
+
+// Whether a run's sampling covered [waves] transits.
+enum TransitsState : int {
+  transits_not_asked = 0,
+  transits_reached = 1,
+  transits_cut = 2,      // the bound transits_max_factor came first
+  transits_no_wave = 3,  // the whole width has no travelling wave: nothing to count
 };
 
 }  // namespace gpf

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/build_info.hpp"
@@ -89,7 +90,15 @@ Json summary_json(const RunOutcome& run, const std::string& version) {
   // The scalars at the top of run.h5's /observables, under their names there, with errors:
   // collision_rate, mean_tc_fraction, pressure_Z, dissipation_rate, mean_flow_rate,
   // momentum_balance, energy_balance, Kn, Kn_dilute (docs/model.md#observables).
-  for (const Observable& o : run.headline) put(o.path, finite(o.values[0]), o.unit);
+  // The _err_lower_bound twins are flags (1 or 0 in run.h5), booleans here like every other
+  // flag of summary.json.
+  for (const Observable& o : run.headline) {
+    const double v = o.values[0];
+    if (o.path.ends_with("_err_lower_bound"))
+      j[o.path] = std::isfinite(v) ? Json(v != 0) : Json(nullptr);
+    else
+      put(o.path, finite(v), o.unit);
+  }
   j["steady_state"] = {
       {"warmup", scene.run.warmup_auto ? Json("auto") : Json(scene.run.warmup)},
       {"reached", scene.run.warmup_auto ? Json(clock.steady) : Json(nullptr)},
@@ -118,6 +127,20 @@ Json summary_json(const RunOutcome& run, const std::string& version) {
                    {"tc_elastic", r.tc_elastic}};
   units["sampling.samples"] = unit::dimensionless;
   units["sampling.time"] = unit::time;
+  {
+    const bool asked = scene.waves.enabled && scene.waves.transits > 0;
+    const char* state[] = {"not asked (waves.transits = 0)", "reached",
+                           "cut by waves.transits_max_factor",
+                           "no travelling wave in the whole width"};
+    j["sampling"]["transits_asked"] = asked ? scene.waves.transits : 0.0;
+    j["sampling"]["transits"] = asked && std::isfinite(clock.transits_measured)
+                                    ? Json(clock.transits_measured)
+                                    : Json(nullptr);
+    j["sampling"]["transits_reached"] = clock.transits_state == transits_reached;
+    j["sampling"]["transits_note"] = state[std::clamp(clock.transits_state, 0, 3)];
+    units["sampling.transits_asked"] = unit::dimensionless;
+    units["sampling.transits"] = unit::dimensionless;
+  }
   units["sampling.sample_every"] = unit::time;
   units["sampling.collision_rate_estimate"] = unit::rate;
   units["sampling.pair_collisions"] = unit::dimensionless;
@@ -128,6 +151,8 @@ Json summary_json(const RunOutcome& run, const std::string& version) {
     units["waves[].bins"] = unit::dimensionless;
     units["waves[].S_max_over_noise"] = unit::dimensionless;
     units["waves[].wavelength"] = unit::length;
+    units["waves[].coherence"] = unit::dimensionless;
+    units["waves[].mean_flow_err"] = unit::velocity;
     units["waves[].phase_speed"] = unit::velocity;
     units["waves[].phase_speed_err"] = unit::velocity;
     units["waves[].mean_flow"] = unit::velocity;
@@ -168,6 +193,10 @@ void print_report(const RunOutcome& run, const Json& summary,
   const auto value = [&](const char* key) {
     return summary.contains(key) && summary[key].is_number() ? summary[key].get<double>() : NAN;
   };
+  if (scene.waves.enabled && scene.waves.transits > 0)
+    fmt::print("gpf: {:.3g} of {:.3g} transits of the box relative to the flow sampled ({})\n",
+               clock.transits_measured, scene.waves.transits,
+               summary["sampling"]["transits_note"].get<std::string>());
   if (scene.engine.gravity > 0)
     fmt::print(
         "gpf: momentum balance {:.4f} +- {:.4f}, energy balance {:.4f} +- {:.4f} (1 in "
@@ -179,12 +208,20 @@ void print_report(const RunOutcome& run, const Json& summary,
       const auto number = [&](const char* key) {
         return band[key].is_number() ? band[key].get<double>() : NAN;
       };
+      if (!band.contains("class")) continue;  // not analysed: the note above said why
+      const std::string cls = band["class"].get<std::string>();
+      // A phase speed is the waves' speed only where they travel coherently.
+      const std::string speed = cls == "travelling waves"
+                                    ? fmt::format("phase speed {:.4g} +- {:.2g}",
+                                                  number("phase_speed"), number("phase_speed_err"))
+                                    : std::string("no phase speed");
       fmt::print(
-          "gpf: waves in bins {}-{}: S/S_noise up to {:.3g}, dominant wavelength {:.4g} d, phase "
-          "speed {:.4g} +- {:.2g} against mean flow {:.4g}, kinematic {:.4g} +- {:.2g}\n",
-          band["bins"][0].get<int>(), band["bins"][1].get<int>(), number("S_max_over_noise"),
-          number("wavelength"), number("phase_speed"), number("phase_speed_err"),
-          number("mean_flow"), number("kinematic_speed"), number("kinematic_speed_err"));
+          "gpf: waves in bins {}-{}: {}{} (S/S_noise up to {:.3g}, coherence {:.3f}), dominant "
+          "wavelength {:.4g} d, {} against mean flow {:.4g}, kinematic {:.4g} +- {:.2g}\n",
+          band["bins"][0].get<int>(), band["bins"][1].get<int>(), cls,
+          band.value("slugs", false) ? " + slugs" : "", number("S_max_over_noise"),
+          number("coherence"), number("wavelength"), speed, number("mean_flow"),
+          number("kinematic_speed"), number("kinematic_speed_err"));
     }
   fmt::print("gpf: wrote {}\ngpf: wrote {}\n", (out_dir / "run.h5").string(),
              (out_dir / "summary.json").string());
