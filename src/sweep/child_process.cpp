@@ -16,6 +16,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "common/exit_status.hpp"
+
 extern char** environ;
 
 namespace gpf::sweep {
@@ -28,7 +30,7 @@ std::string last_line(const fs::path& log) {
   std::string line, last;
   while (std::getline(in, line))
     if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
-  if (last.rfind("gpf: error: ", 0) == 0) last = last.substr(12);
+  if (last.starts_with(kErrorPrefix)) last = last.substr(kErrorPrefix.size());
   if (last.size() > 400) last = last.substr(0, 397) + "...";
   return last;
 }
