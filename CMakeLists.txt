@@ -193,24 +193,38 @@ add_library(gpf_theory STATIC
 target_include_directories(gpf_theory PUBLIC src)
 target_link_libraries(gpf_theory PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
 
+# --- sweep: gpf sweep's points, local runner, Slurm arrays, --status and replicas ------------
+add_library(gpf_sweep STATIC
+  src/sweep/sweep.cpp
+  src/sweep/sweep_points.cpp
+  src/sweep/sweep_runner.cpp
+  src/sweep/child_process.cpp
+  src/sweep/sweep_slurm.cpp
+  src/sweep/sweep_status.cpp
+  src/sweep/sweep_replicas.cpp)
+target_link_libraries(gpf_sweep PUBLIC gpf_run nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
+
+# --- figures: the panels of run.h5 files and the paper's figures from a sweep --------------
+add_library(gpf_figures STATIC
+  src/figures/plot_panels.cpp
+  src/figures/paper_figures.cpp
+  src/figures/sweep_figures.cpp)
+target_link_libraries(gpf_figures PUBLIC gpf_render gpf_h5md nlohmann_json::nlohmann_json
+  PRIVATE gpf_io fmt::fmt)
+
 # --- command line -------------------------------------------------------------------------
 add_executable(gpf
   src/cli/main.cpp
   src/cli/run_command.cpp
   src/cli/render_command.cpp
   src/cli/sweep_command.cpp
-  src/cli/sweep_support.cpp
-  src/cli/sweep_slurm.cpp
-  src/cli/sweep_status.cpp
-  src/cli/sweep_replicas.cpp
   src/cli/bench_command.cpp
-  src/cli/plot_panels.cpp
   src/cli/plot_command.cpp
   src/cli/figures_command.cpp
   src/cli/waves_command.cpp
   src/cli/export_command.cpp
   src/cli/theory_command.cpp)
-target_link_libraries(gpf PRIVATE gpf_run gpf_theory fmt::fmt
+target_link_libraries(gpf PRIVATE gpf_sweep gpf_figures gpf_run gpf_theory fmt::fmt
   nlohmann_json::nlohmann_json)
 # An installed gpf runs a bundled scene by its bare name from DIR/share/gpf/scenes.
 file(RELATIVE_PATH GPF_INSTALLED_SCENES_FROM_BIN /${CMAKE_INSTALL_BINDIR}
@@ -297,6 +311,10 @@ if(BUILD_TESTING)
   add_test(NAME Install.PrefixHoldsGpfShadersScenesAndDocs
     COMMAND ${CMAKE_SOURCE_DIR}/tests/install/test_install.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(Install.PrefixHoldsGpfShadersScenesAndDocs PROPERTIES TIMEOUT 300)
+  gpf_test(test_sweep tests/sweep/test_sweep_library.cpp)
+  target_link_libraries(test_sweep PRIVATE gpf_sweep)
+  gpf_test(test_figures tests/figures/test_figures_library.cpp)
+  target_link_libraries(test_figures PRIVATE gpf_figures)
   gpf_test(test_run tests/run/test_errors.cpp tests/run/test_run_job.cpp tests/run/test_run_schedule.cpp tests/run/test_waves.cpp
     tests/run/test_wave_pictures.cpp tests/run/test_replica_combine.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)
