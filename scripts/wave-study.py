@@ -148,13 +148,24 @@ def pattern_flat(r):
     return all(t is not False for t in tests)
 
 
+def why_not(r):
+    """Why a run enters no verdict ("" if it does): not steady by the balances or by the
+    pattern, or its travelling wave not sampled for its transits."""
+    mb = r["momentum_balance"]
+    reasons = []
+    if mb is None or abs(mb - 1) > STEADY_TOLERANCE:
+        reasons.append(f"momentum balance {fmt(mb)}")
+    if not pattern_flat(r):
+        reasons.append("pattern still changing")
+    if r["class"] == "travelling waves" and not r["transits_reached"]:
+        reasons.append(f"{fmt(r['transits'], digits=3)} of 10 transits")
+    return ", ".join(reasons)
+
+
 def usable(r):
     """A run enters a verdict only if it was steady (balances and pattern) and covered its
     transits (or had no travelling wave to count them by)."""
-    mb = r["momentum_balance"]
-    steady = mb is not None and abs(mb - 1) <= STEADY_TOLERANCE
-    covered = r["transits_reached"] or r["class"] != "travelling waves"
-    return steady and pattern_flat(r) and covered
+    return why_not(r) == ""
 
 
 def mean_err(values):
@@ -247,7 +258,8 @@ def report_text(data):
               f"{fmt(r['coherence'], digits=3)} | {fmt(r['S_max_over_noise'], digits=3)} | "
               f"{fmt(r['phase_speed'], r['phase_speed_err'])} | "
               f"{fmt(r['mean_flow'], r['mean_flow_err'])} | "
-              f"{'yes' if pattern_flat(r) else 'no'} | {'yes' if usable(r) else 'no'} |")
+              f"{'yes' if pattern_flat(r) else 'no'} | "
+              f"{'yes' if usable(r) else 'no: ' + why_not(r)} |")
     w("")
     w("## Each point over its replicas")
     w("")
@@ -283,6 +295,20 @@ def report_text(data):
                 line += (f"; replica error of c {ce:.2g} against rms block error "
                          f"{s['phase_speed_block']:.2g}")
         w(line + ".")
+    w("")
+    w("## What this study does not show")
+    w("")
+    none = [p["name"] for p, s in summaries if s["usable"] == 0]
+    if none:
+        w(f"- No verdict at {', '.join(none)}: their runs are listed above with the reason each "
+          "enters nothing. Wider channels flow faster and need a longer warm-up than the 5000 "
+          "collisions per particle used here, and spend their collisions faster, so that 40 "
+          "times the time of the first 1000 was not enough for 10 transits.")
+    w("- One length (L = 380 d, where the longest mode the box allows is the dominant one at "
+      "W = 31 d): whether the wavelength is selected or set by the box, and when coarsening "
+      "ends, is not decided here.")
+    w("- Growth from a homogeneous start and the comparison with a linear stability analysis "
+      "are not part of these runs (each starts sampling after its warm-up).")
     w("")
     return "\n".join(out) + "\n"
 
