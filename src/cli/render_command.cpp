@@ -106,6 +106,8 @@ bool flag_overrides(const RenderOptions& o, std::vector<std::string>& out) {
     out.push_back("render.comoving=true");
     out.push_back(fmt::format("render.comoving_velocity={}", *v));
   }
+  // --movie asks for the movie whatever the stored scene said (movie.enabled).
+  if (o.movie) out.push_back("movie.enabled=true");
   return true;
 }
 
@@ -124,6 +126,14 @@ bool comoving_velocity_override(const H5mdReader& reader, std::vector<std::strin
         "--comoving-velocity waves: {} holds no measured phase speed (run the scene with [waves] "
         "enabled = true, long enough for its analysis); give a number instead",
         reader.path().string()));
+    return false;
+  }
+  if (a->wave_class != WaveClass::travelling) {
+    print_error(fmt::format(
+        "--comoving-velocity waves: the whole width of {} is classed \"{}\", not travelling "
+        "waves, so it has no phase speed to move with (gpf waves says why); give a number "
+        "instead",
+        reader.path().string(), wave_class_name(a->wave_class)));
     return false;
   }
   out.push_back("render.comoving=true");

@@ -87,6 +87,18 @@ std::optional<WaveAnalysis> read_wave_analysis(const H5mdReader& r, std::size_t 
   a.mean_flow_err = scalar("mean_flow_err");
   a.kinematic_speed = scalar("kinematic_speed");
   a.kinematic_speed_err = scalar("kinematic_speed_err");
+  // The verdict, where the file has one (a code of WaveClass); files without it carry no
+  // verdict, and their phase speed is drawn as the dominant mode's drift it always was.
+  if (std::find(stored.begin(), stored.end(), group + "class") != stored.end()) {
+    const double code = scalar("class");
+    if (!(code >= 0 && code <= double(int(WaveClass::travelling)) && code == std::floor(code)))
+      throw std::runtime_error(fmt::format("{}: /observables/{}class = {} is not a class",
+                                           r.path().string(), group, code));
+    a.wave_class = WaveClass(int(code));
+    a.coherence = scalar("coherence");
+  } else {
+    a.wave_class = WaveClass::travelling;
+  }
   // The file keeps the dominant mode's wavelength, not its index: the k it belongs to.
   a.mode = -1;
   if (std::isfinite(a.wavelength) && a.wavelength > 0) {
