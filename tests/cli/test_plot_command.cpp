@@ -113,7 +113,7 @@ TEST_F(PlotCommand, EveryKindMakesAPngOfTheRequestedSize) {
 
 TEST_F(PlotCommand, DensityWavePicturesInEveryFrameAndBand) {
   const std::vector<std::string> args = {"--what spacetime", "--what spacetime --frame lab",
-                                         "--what spacetime --frame wave --band 1",
+                                         "--what spacetime --frame measured --band 1",
                                          "--what structure", "--what spectrum --band 1"};
   for (std::size_t i = 0; i < args.size(); ++i) {
     const fs::path out = dir_ / ("wave" + std::to_string(i) + ".png");
@@ -133,6 +133,8 @@ TEST_F(PlotCommand, DensityWavePicturesRefuseWhatTheRunCannotShow) {
   expect_refused("waves --what spacetime --frame comoving", 2,
                  "--frame: \"comoving\" is not a frame; allowed: \"lab\", \"mean_flow\"");
   expect_refused("waves --what spectrum --band 2", 2, "--band 2: the run has bands 0..1");
+  // This run's bands are no travelling waves (e_n = 0.9, a short channel): no waves' frame.
+  expect_refused("waves --what spacetime --frame wave", 1, "has no measured phase speed");
   expect_refused("waves --what structure --band -1", 2, "--band -1");
   expect_refused("run --what spacetime", 2, "holds no density-wave field (/observables/waves)");
 }

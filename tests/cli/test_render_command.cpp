@@ -214,10 +214,36 @@ TEST_F(RenderCommand, ComovingVelocityIsTheSceneKeysOrThePhaseSpeedOfTheWaves) {
 }
 
 TEST_F(RenderCommand, ComovingVelocityWavesTakesThePhaseSpeedOfBandZero) {
-  std::ofstream(dir() / "waves.toml") << kScene << "[waves]\nenabled = true\n";
-  // Long enough for the analysis (8 blocks of 8 rows), with few frames.
-  Outcome o = gpf("run '" + (dir() / "waves.toml").string() +
-                  "' --out waves --quiet --set run.sample=500 --set output.trajectory_every=4");
+  // A field without a travelling wave (the small channel of kScene): nothing to move with.
+  std::ofstream(dir() / "calm.toml") << kScene << "[waves]\nenabled = true\n";
+  Outcome o = gpf("run '" + (dir() / "calm.toml").string() +
+                  "' --out calm --quiet --set run.sample=500 --set output.trajectory_every=4");
+  ASSERT_EQ(o.status, 0) << o.err;
+  o = gpf("render calm/run.h5 --quiet --out cv --comoving-velocity waves");
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("not travelling waves"), std::string::npos) << o.err;
+  // The wave channel of scenes/density-waves.toml, shortened (L = 190 d): its slugs travel
+  // within a few hundred collisions per particle, and gpf waves classes them travelling waves.
+  std::ofstream(dir() / "waves.toml") << R"(name = "waves"
+[system]
+particles = 1500
+width = 31
+area_fraction = 0.2
+[collisions]
+e_n = 0.8
+beta_w = 0.9
+[run]
+warmup = 500
+sample = 300
+[waves]
+enabled = true
+[output]
+trajectory_every = 4
+[render]
+width = 96
+height = 64
+)";
+  o = gpf("run '" + (dir() / "waves.toml").string() + "' --out waves --quiet");
   ASSERT_EQ(o.status, 0) << o.err;
   const double c = gpf::H5mdReader(dir() / "work" / "waves" / "run.h5")
                        .read("waves/band_0/analysis/phase_speed")
