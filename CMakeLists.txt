@@ -160,6 +160,9 @@ target_link_libraries(gpf_render PUBLIC Threads::Threads PRIVATE PkgConfig::EGL 
 
 add_executable(render_bench bench/render_bench.cpp)
 target_link_libraries(render_bench PRIVATE gpf_render)
+# PNG writing of real frames, wall and CPU time per frame (bench/png_profile.cpp).
+add_executable(png_profile bench/png_profile.cpp)
+target_link_libraries(png_profile PRIVATE gpf_render)
 
 # --- run: the run protocol (warm-up, sampling, checkpoints, frames) and its outputs --------
 add_library(gpf_run STATIC

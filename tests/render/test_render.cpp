@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 #include <vector>
@@ -340,6 +342,40 @@ TEST(Png, WrittenAndReadBackPixelsMatch) {
   int files = 0;
   for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++files;
   EXPECT_EQ(files, 2);
+  std::filesystem::remove_all(dir);
+}
+
+// Bands of rows are compressed on several threads; the file must be the same bytes whatever
+// their number, and read back exactly, for heights that do and do not fill the last band.
+TEST(Png, BytesDoNotDependOnThreadsAndReadBack) {
+  const auto dir = temp_dir();
+  const auto bytes_of = [](const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::vector<char>(std::istreambuf_iterator<char>(in), {});
+  };
+  for (const int height : {1, 31, 32, 33, 200}) {
+    for (const bool alpha : {false, true}) {
+      // Flat runs, a gradient and noise, as in a frame.
+      Image img = noise_image(101, height, !alpha);
+      for (int y = 0; y < height; ++y)
+        for (int x = 0; x < 60; ++x)
+          for (int c = 0; c < 3; ++c)
+            img.rgba[(std::size_t(y) * 101 + x) * 4 + c] =
+                std::uint8_t(x < 30 ? 40 + 50 * c : x * 3 + y + c);
+      std::vector<char> first;
+      for (const int threads : {1, 2, 3, 8}) {
+        const auto path = dir / (std::to_string(threads) + "-threads.png");
+        PngOptions o;
+        o.alpha = alpha;
+        o.threads = threads;
+        write_png(path, img, o);
+        const std::vector<char> bytes = bytes_of(path);
+        if (threads == 1) first = bytes;
+        EXPECT_TRUE(bytes == first) << "height " << height << ", " << threads << " threads";
+        EXPECT_TRUE(read_png(path).rgba == img.rgba) << "height " << height;
+      }
+    }
+  }
   std::filesystem::remove_all(dir);
 }
 

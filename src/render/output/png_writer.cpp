@@ -5,12 +5,17 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <system_error>
+#include <thread>
 #include <vector>
 
 namespace gpf::render {
@@ -32,37 +37,173 @@ void on_png_error(png_structp png, png_const_charp message) {
 
 void on_png_warning(png_structp, png_const_charp) {}
 
-bool encode(std::FILE* file, const Image& image, const PngOptions& options, png_bytep* rows,
-            ErrorBuffer& error) {
-  png_structp png =
-      png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, on_png_error, on_png_warning);
-  if (!png) {
-    std::snprintf(error.message, sizeof error.message, "out of memory");
-    return false;
+// The PNG is written here rather than by libpng so that the deflate stream can be made in
+// parallel: the filtered rows are cut into bands of a fixed height, each band is compressed
+// on its own (no dictionary shared across bands) and ended with a sync flush, so that the
+// bands' raw deflate data simply concatenate into one zlib stream, as pigz does. The band
+// height is fixed, not derived from the thread count, so the bytes never depend on the
+// threads. Each band is one IDAT chunk; zlib's header opens the first, the combined adler32
+// closes the stream in a last, 4-byte chunk.
+constexpr int kBandRows = 32;
+
+void put32(std::uint8_t* p, std::uint32_t v) {
+  p[0] = std::uint8_t(v >> 24), p[1] = std::uint8_t(v >> 16), p[2] = std::uint8_t(v >> 8);
+  p[3] = std::uint8_t(v);
+}
+
+// A whole chunk, length, type, data and CRC, from type and data.
+void append_chunk(std::vector<std::uint8_t>& out, const char type[4], const std::uint8_t* data,
+                  std::size_t size) {
+  const std::size_t at = out.size();
+  out.resize(at + 12 + size);
+  std::uint8_t* p = out.data() + at;
+  put32(p, std::uint32_t(size));
+  std::memcpy(p + 4, type, 4);
+  if (size) std::memcpy(p + 8, data, size);
+  put32(p + 8 + size, std::uint32_t(::crc32(0, p + 4, uInt(size + 4))));
+}
+
+struct Band {
+  std::unique_ptr<std::uint8_t[]> chunk;  // the IDAT chunk of this band
+  std::size_t size = 0;                   // of chunk
+  std::uint32_t adler = 1;
+  std::size_t raw_size = 0;
+  bool ok = false;
+};
+
+// Byte-wise a - b (mod 256) of the four bytes of two words at once.
+inline std::uint32_t sub_bytes(std::uint32_t a, std::uint32_t b) {
+  constexpr std::uint32_t kHigh = 0x80808080u;
+  return ((a | kHigh) - (b & ~kHigh)) ^ ((a ^ ~b) & kHigh);
+}
+
+// zlib's adler32 takes ~10 instructions a byte; a filtered frame is mostly zeros, and a word
+// of zeros only adds 8 a to b. Sums are reduced every 2^20 bytes, far below overflow.
+std::uint32_t adler32_of(const std::uint8_t* p, std::size_t n) {
+  constexpr std::uint64_t kMod = 65521;
+  std::uint64_t a = 1, b = 0;
+  while (n > 0) {
+    std::size_t m = std::min<std::size_t>(n, std::size_t(1) << 20);
+    n -= m;
+    for (; m >= 8; m -= 8, p += 8) {
+      std::uint64_t w;
+      std::memcpy(&w, p, 8);
+      if (w == 0) {
+        b += 8 * a;
+        continue;
+      }
+      for (int k = 0; k < 8; ++k) a += p[k], b += a;
+    }
+    for (; m > 0; --m) a += *p++, b += a;
+    a %= kMod;
+    b %= kMod;
   }
-  png_infop info = png_create_info_struct(png);
-  if (!info || setjmp(png_jmpbuf(png))) {
-    if (!info) std::snprintf(error.message, sizeof error.message, "out of memory");
-    png_destroy_write_struct(&png, &info);
-    return false;
+  return std::uint32_t(b << 16 | a);
+}
+
+// Rows [y0, y1) filtered and deflated. SUB (each byte minus the same channel of the pixel to
+// its left) turns a frame's flat background and disk interiors into runs of zeros, which
+// zlib's RLE strategy matches at distance 1; with no filter an RGB colour repeats only every
+// three bytes and RLE finds nothing to match.
+void compress_band(const Image& image, const PngOptions& options, int y0, int y1, bool first,
+                   bool last, Band& band) {
+  const std::size_t bpp = options.alpha ? 4 : 3;
+  const std::size_t w = std::size_t(image.width), stride = 1 + w * bpp;
+  band.raw_size = stride * std::size_t(y1 - y0);
+  // Pixels are stored as whole words, so an RGB row spills one byte into the next row's
+  // filter byte (written after it) or, for the last row, into the spare word at the end.
+  const std::unique_ptr<std::uint8_t[]> raw(new std::uint8_t[band.raw_size + 4]);
+  for (int y = y0; y < y1; ++y) {
+    const std::uint8_t* src = image.rgba.data() + std::size_t(y) * w * 4;
+    std::uint8_t* dst = raw.get() + std::size_t(y - y0) * stride;
+    *dst++ = options.sub_filter ? 1 : 0;
+    std::uint32_t left = 0;
+    for (std::size_t x = 0; x < w; ++x, src += 4, dst += bpp) {
+      std::uint32_t px;
+      std::memcpy(&px, src, 4);
+      const std::uint32_t out = options.sub_filter ? sub_bytes(px, left) : px;
+      std::memcpy(dst, &out, 4);
+      left = px;
+    }
   }
-  png_init_io(png, file);
-  png_set_compression_level(png, options.compression);
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, options.sub_filter ? PNG_FILTER_SUB : PNG_FILTER_NONE);
-  // RLE-like matching suits flat backgrounds and disk interiors and is faster than the default
-  // strategy at the same level.
-  png_set_compression_strategy(png, Z_RLE);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
-               static_cast<png_uint_32>(image.height), 8,
-               options.alpha ? PNG_COLOR_TYPE_RGB_ALPHA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
-  png_write_info(png, info);
-  // The rows in memory are RGBA; for an RGB file libpng drops the fourth byte itself.
-  if (!options.alpha) png_set_filler(png, 0, PNG_FILLER_AFTER);
-  png_write_image(png, rows);
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  return true;
+  band.adler = adler32_of(raw.get(), band.raw_size);
+  z_stream z{};
+  if (deflateInit2(&z, options.compression, Z_DEFLATED, -15, 8, Z_RLE) != Z_OK) return;
+  // Room for the chunk's length and type, zlib's header, the band and the CRC.
+  const std::size_t head = 8 + (first ? 2 : 0);
+  const std::size_t room = head + deflateBound(&z, uLong(band.raw_size)) + 16 + 4;
+  band.chunk.reset(new std::uint8_t[room]);
+  z.next_in = raw.get();
+  z.avail_in = uInt(band.raw_size);
+  z.next_out = band.chunk.get() + head;
+  z.avail_out = uInt(room - head - 4);
+  const int rc = deflate(&z, last ? Z_FINISH : Z_SYNC_FLUSH);
+  const std::size_t size = head - 8 + z.total_out;
+  deflateEnd(&z);
+  // A sync flush that filled the buffer may not be complete; the bound leaves room to spare.
+  if (rc != (last ? Z_STREAM_END : Z_OK) || z.avail_in != 0 || z.avail_out == 0) return;
+  std::uint8_t* p = band.chunk.get();
+  put32(p, std::uint32_t(size));
+  std::memcpy(p + 4, "IDAT", 4);
+  if (first) {
+    // CMF: deflate with a 32 kB window; FLG: the check bits and a level hint.
+    const int level = options.compression <= 1 ? 0 : options.compression < 6 ? 1 : 2;
+    p[8] = 0x78;
+    p[9] = std::uint8_t(level << 6);
+    p[9] = std::uint8_t(p[9] + (31 - (0x78 * 256 + p[9]) % 31));
+  }
+  put32(p + 8 + size, std::uint32_t(::crc32(0, p + 4, uInt(size + 4))));
+  band.size = 12 + size;
+  band.ok = true;
+}
+
+unsigned png_threads(int requested, int bands) {
+  const unsigned n = requested > 0
+                         ? unsigned(requested)
+                         : std::min(8u, std::max(1u, std::thread::hardware_concurrency()));
+  return std::min(n, unsigned(bands));
+}
+
+// The whole file in memory, or an empty vector if zlib failed.
+std::vector<std::uint8_t> encode(const Image& image, const PngOptions& options) {
+  const int bands = (image.height + kBandRows - 1) / kBandRows;
+  std::vector<Band> out(static_cast<std::size_t>(bands));
+  std::atomic<int> next{0};
+  const auto work = [&] {
+    for (int k; (k = next.fetch_add(1)) < bands;) {
+      compress_band(image, options, k * kBandRows, std::min(image.height, (k + 1) * kBandRows),
+                    k == 0, k == bands - 1, out[std::size_t(k)]);
+    }
+  };
+  {
+    std::vector<std::jthread> helpers;
+    for (unsigned t = 1; t < png_threads(options.threads, bands); ++t) helpers.emplace_back(work);
+    work();
+  }
+  std::vector<std::uint8_t> file;
+  std::size_t total = 8 + 25 + 16 + 12;
+  for (const Band& b : out) total += b.size;
+  file.reserve(total);
+  static constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  file.insert(file.end(), kSignature, kSignature + 8);
+  std::uint8_t ihdr[13];
+  put32(ihdr, std::uint32_t(image.width));
+  put32(ihdr + 4, std::uint32_t(image.height));
+  ihdr[8] = 8;                         // bit depth
+  ihdr[9] = options.alpha ? 6 : 2;     // RGBA or RGB
+  ihdr[10] = ihdr[11] = ihdr[12] = 0;  // deflate, adaptive filters, no interlace
+  append_chunk(file, "IHDR", ihdr, 13);
+  uLong adler = 1;
+  for (const Band& b : out) {
+    if (!b.ok) return {};
+    file.insert(file.end(), b.chunk.get(), b.chunk.get() + b.size);
+    adler = adler32_combine(adler, b.adler, z_off_t(b.raw_size));
+  }
+  std::uint8_t trailer[4];
+  put32(trailer, std::uint32_t(adler));
+  append_chunk(file, "IDAT", trailer, 4);
+  append_chunk(file, "IEND", nullptr, 0);
+  return file;
 }
 
 bool decode(std::FILE* file, Image& image, ErrorBuffer& error) {
@@ -124,31 +265,30 @@ void write_png(const std::filesystem::path& path, const Image& image, const PngO
   if (options.compression < 0 || options.compression > 9) {
     throw std::runtime_error("cannot write " + path.string() + ": compression must be 0..9");
   }
-  std::vector<png_bytep> rows(static_cast<std::size_t>(image.height));
-  for (int y = 0; y < image.height; ++y) {
-    // libpng takes non-const rows but only reads them when writing.
-    rows[y] =
-        const_cast<png_bytep>(image.rgba.data() + static_cast<std::size_t>(y) * image.width * 4);
-  }
+  const std::vector<std::uint8_t> bytes = encode(image, options);
+  if (bytes.empty()) throw std::runtime_error("cannot write " + path.string() + ": zlib failed");
   const std::filesystem::path tmp = temporary_name(path);
   // A name of its own, created here (O_EXCL): never a file or link that is already there.
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
-  std::FILE* file = fd >= 0 ? ::fdopen(fd, "wb") : nullptr;
-  if (!file) {
-    const int err = errno;
-    if (fd >= 0) ::close(fd);
-    throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(err));
+  if (fd < 0) {
+    throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(errno));
   }
-  ErrorBuffer error;
-  const bool encoded = encode(file, image, options, rows.data(), error);
-  const bool flushed = std::fflush(file) == 0;
-  const int saved_errno = errno;
-  const bool closed = std::fclose(file) == 0;
-  if (!encoded || !flushed || !closed) {
+  std::size_t done = 0;
+  int err = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      err = n < 0 ? errno : EIO;
+      break;
+    }
+    done += std::size_t(n);
+  }
+  if (::close(fd) != 0 && err == 0) err = errno;
+  if (err != 0) {
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
-    throw std::runtime_error("cannot write " + path.string() + ": " +
-                             (encoded ? std::strerror(saved_errno) : error.message));
+    throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(err));
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
