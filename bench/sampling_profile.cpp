@@ -5,9 +5,10 @@
 // clock), as `gpf bench --only sampling` times it. Observing never changes the trajectory, so
 // the modes' difference is the sampling's cost.
 // Usage: sampling_profile paper|wave WARMUP_PER_PARTICLE SAMPLES bare|stats
-//   valgrind --tool=callgrind --callgrind-out-file=cg.out --toggle-collect='run_sampling(*)'
+//   valgrind --tool=callgrind --callgrind-out-file=cg.out --toggle-collect='*run_sampling*'
 //       build/sampling_profile paper 2000 400 stats
-// (--toggle-collect leaves the warm-up out; callgrind_annotate --inclusive=yes splits the rest.)
+// (--toggle-collect leaves the warm-up out: run_sampling is in an anonymous namespace, hence
+// the leading *; callgrind_annotate --inclusive=yes splits the rest.)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -40,7 +41,6 @@ gpf::Scene scene_of(const std::string& kind) {
                                     int samples, bool sampled) {
   gpf::ChannelStatistics stats(scene.stats, scene.engine);
   gpf::RunSummary summary(scene.engine);
-  gpf::CollisionFanOut fanout(summary, stats);
   stats.begin(sim.time());
   summary.begin_sampling(sim.time());
   std::optional<gpf::WaveField> waves;
@@ -60,7 +60,8 @@ gpf::Scene scene_of(const std::string& kind) {
   gpf::SamplingStops stops(sim, stats, summary, waves ? &*waves : nullptr);
   if (sampled) {
     stops.add_to(schedule, {sim.time(), every, &taken, sim.time(), wc.every, &wave_samples});
-    sim.set_observer(&fanout);
+    stats.forward_collisions(&summary);
+    sim.set_observer(&stats);
   }
   schedule.advance(sim, sim.time() + samples * every);
   sim.set_observer(nullptr);

@@ -233,11 +233,11 @@ struct SampledJob {
     RunSchedule schedule;
     std::uint64_t taken = 0;
     SamplingStops stops(s, *stats, *summary, waves ? &*waves : nullptr);
-    CollisionFanOut fanout(*summary, *stats);
     if (sampled) {
       stops.add_to(schedule,
                    {t_start, sample_every, &taken, wave_origin, wave_every, &wave_samples});
-      s.set_observer(&fanout);
+      stats->forward_collisions(&*summary);
+      s.set_observer(&*stats);
     }
     schedule.advance(s, t_end);
     s.set_observer(nullptr);

@@ -98,7 +98,6 @@ struct RunJob::State {
   ChannelStatistics stats;
   TimeSeries series;
   RunSummary summary;
-  CollisionFanOut fanout{summary, stats};
   RunClock clock;
   std::unique_ptr<TrajectorySpool> trajectory;  // frames as they come, into run.h5 at the end
   std::unique_ptr<FrameSession> renderer;       // with [render] every > 0
@@ -487,7 +486,8 @@ struct RunJob::State {
 
   void sample(Progress& progress_line) {
     Simulation& s = *sim;
-    s.set_observer(&fanout);
+    stats.forward_collisions(&summary);  // one observer call per collision feeds both
+    s.set_observer(&stats);
     progress = &progress_line;
     phase_label = "sample";
     progress_line.set_detail([this] { return balances_so_far(); });
@@ -501,6 +501,7 @@ struct RunJob::State {
     progress_line.set_detail({});
     progress = nullptr;
     s.set_observer(nullptr);
+    stats.forward_collisions(nullptr);
     summary.end_sampling(s.time());
     summary.end_run(s.kinetic_energy());
     clock.phase = 2;

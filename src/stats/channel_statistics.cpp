@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <istream>
 #include <limits>
 #include <numbers>
@@ -11,6 +12,7 @@
 
 #include "common/hard_disks.hpp"
 #include "engine/archive.hpp"
+#include "stats/run_summary.hpp"
 #include "stats/tail_fit.hpp"
 #include "stats/tail_mle.hpp"
 
@@ -52,6 +54,19 @@ inline int floor_int(double v) {
 inline int slot(double x, double lo, double h, int nb) {
   const double r = (x - lo) / h;
   return r >= 0 ? (r < nb ? int(r) + 1 : nb + 1) : 0;
+}
+
+// Two doubles in one SSE2 (or NEON) register. The sums whose channels sit side by side are
+// added two at a time; each lane does the IEEE operations of the scalar code, so the bits are
+// the same.
+typedef double Double2 __attribute__((vector_size(16)));
+inline Double2 load2(const double* p) {
+  Double2 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store2(double* p, Double2 v) {
+  std::memcpy(p, &v, sizeof v);
 }
 
 constexpr const char* kLowerBoundText =
@@ -130,6 +145,7 @@ int ChannelStatistics::bin_of_row(int k) const {
 }
 
 void ChannelStatistics::on_collision(const CollisionRecord& c) {
+  if (summary_) summary_->record(c);
   if (!started_) return;
   double* g = series_.current() + global(0);
   if (c.tc_elastic) g[kTc] += 1;
@@ -153,28 +169,55 @@ void ChannelStatistics::on_collision(const CollisionRecord& c) {
 
 // Shares r_a dp_b among the bins crossed by the segment from r_j to r_i, by length along y.
 void ChannelStatistics::add_virial(const CollisionRecord& c) {
-  const double v[4] = {c.dx * c.dpx, c.dx * c.dpy, c.dy * c.dpx, c.dy * c.dpy};
+  static_assert(kVxy == kVxx + 1 && kVyx == kVxx + 2 && kVyy == kVxx + 3);
+  const Double2 dp = {c.dpx, c.dpy};
+  const Double2 vx = Double2{c.dx, c.dx} * dp, vy = Double2{c.dy, c.dy} * dp;  // r_x dp, r_y dp
   const double yi = c.y, yj = c.y - c.dy;  // yj may lie outside [0, W) with periodic y
   const double ya = std::min(yi, yj), yb = std::max(yi, yj), len = yb - ya;
   double* cur = series_.current();
-  const auto add = [&](int k, double f) {
-    double* b = cur + std::size_t(bin_of_row(k)) * kBinChannels;
-    b[kVxx] += f * v[0];
-    b[kVxy] += f * v[1];
-    b[kVyx] += f * v[2];
-    b[kVyy] += f * v[3];
+  const auto row = [&](int k) { return cur + std::size_t(bin_of_row(k)) * kBinChannels; };
+  const auto add = [](double* b, Double2 fx, Double2 fy) {
+    store2(b + kVxx, load2(b + kVxx) + fx);
+    store2(b + kVyx, load2(b + kVyx) + fy);
   };
   const int ka = floor_int(ya / bin_h_), kb = floor_int(yb / bin_h_);
-  // The two disks' bins at contact, for the bin-wise collision rate.
-  cur[std::size_t(bin_of_row(ka)) * kBinChannels + kColl] += 1;
-  cur[std::size_t(bin_of_row(kb)) * kBinChannels + kColl] += 1;
-  if (ka == kb || !(len > 0)) {
-    add(ka == kb ? ka : floor_int(yi / bin_h_), 1.0);  // ka: floor(yi / h) when equal
+  double* ba = row(ka);
+  if (ka == kb) {
+    // The two disks' bins at contact, for the bin-wise collision rate, are one: a count, so
+    // + 2 is exactly + 1 + 1. The whole segment is in it, and 1 v is v.
+    ba[kColl] += 2;
+    add(ba, vx, vy);
+    return;
+  }
+  double* bb = row(kb);
+  ba[kColl] += 1;
+  bb[kColl] += 1;
+  if (!(len > 0)) {
+    add(row(floor_int(yi / bin_h_)), vx, vy);
+    return;
+  }
+  if (kb == ka + 1) {
+    // A segment shorter than a bin crosses one edge: the loop below for two rows, whose bins
+    // are known.
+    const double edge = kb * bin_h_;
+    const double lo_a = std::max(ya, ka * bin_h_), hi_a = std::min(yb, edge);
+    const double lo_b = std::max(ya, edge), hi_b = std::min(yb, (kb + 1) * bin_h_);
+    if (hi_a > lo_a) {
+      const double f = (hi_a - lo_a) / len;
+      add(ba, Double2{f, f} * vx, Double2{f, f} * vy);
+    }
+    if (hi_b > lo_b) {
+      const double f = (hi_b - lo_b) / len;
+      add(bb, Double2{f, f} * vx, Double2{f, f} * vy);
+    }
     return;
   }
   for (int k = ka; k <= kb; ++k) {
     const double lo = std::max(ya, k * bin_h_), hi = std::min(yb, (k + 1) * bin_h_);
-    if (hi > lo) add(k, (hi - lo) / len);
+    if (hi > lo) {
+      const double f = (hi - lo) / len;
+      add(row(k), Double2{f, f} * vx, Double2{f, f} * vy);
+    }
   }
 }
 
@@ -211,8 +254,7 @@ void ChannelStatistics::sample(const Snapshot& s) {
     cx_hi_ = q + half;
     cx_range_set_ = true;
   }
-  ux_.resize(n);
-  uy_.resize(n);
+  u_.resize(2 * std::size_t(n));
   double* cur = series_.current();
   const double* tot = series_.totals();
   const int hb = cfg_.u_hist_bins, cb = cfg_.cx_hist_bins;
@@ -234,46 +276,41 @@ void ChannelStatistics::sample(const Snapshot& s) {
     c[kN] += nb;
     // The sums of this bin in locals (stores through c might alias s.vx, so the compiler would
     // keep them in memory), added once: the channels are 0 before, so the bits are the same.
-    double scx = 0, scy = 0, scxx = 0, scyy = 0, sux = 0, suy = 0, suxx = 0, suyy = 0, suxy = 0,
-           suxxx = 0, suyyy = 0, suxxxx = 0, suyyyy = 0;
+    // x and y go side by side in the two lanes of a Double2, each lane the scalar arithmetic:
+    // c_y = v_y - 0 and u_y = v_y - 0 are v_y, bit for bit.
+    Double2 sc = {0, 0}, scc = {0, 0}, su = {0, 0}, suu = {0, 0}, suuu = {0, 0}, suuuu = {0, 0};
+    double suxy = 0;
+    const Double2 ref_c = {ref, 0.0}, ref_u = {origin, 0.0};
     const double* vx = s.vx.data();
     const double* vy = s.vy.data();
-    double* uxs = ux_.data();
-    double* uys = uy_.data();
+    double* us = u_.data();
     for (int k = 0; k < nb; ++k) {
       const int i = m[k];
-      const double cx = vx[i] - ref, cy = vy[i];
-      const double ux = vx[i] - origin, uy = cy;
-      uxs[i] = ux;
-      uys[i] = uy;
-      scx += cx;
-      scy += cy;
-      scxx += cx * cx;
-      scyy += cy * cy;
-      const double ux2 = ux * ux, uy2 = uy * uy;
-      sux += ux;
-      suy += uy;
-      suxx += ux2;
-      suyy += uy2;
-      suxy += ux * uy;
-      suxxx += ux2 * ux;
-      suyyy += uy2 * uy;
-      suxxxx += ux2 * ux2;
-      suyyyy += uy2 * uy2;
+      const Double2 v = {vx[i], vy[i]};
+      const Double2 cv = v - ref_c, uv = v - ref_u;
+      store2(us + 2 * i, uv);
+      sc += cv;
+      scc += cv * cv;
+      const Double2 u2 = uv * uv;
+      su += uv;
+      suu += u2;
+      suxy += uv[0] * uv[1];
+      suuu += u2 * uv;
+      suuuu += u2 * u2;
     }
-    c[kCx] += scx;
-    c[kCy] += scy;
-    c[kCxx] += scxx;
-    c[kCyy] += scyy;
-    c[kUx] += sux;
-    c[kUy] += suy;
-    c[kUxx] += suxx;
-    c[kUyy] += suyy;
+    c[kCx] += sc[0];
+    c[kCy] += sc[1];
+    c[kCxx] += scc[0];
+    c[kCyy] += scc[1];
+    c[kUx] += su[0];
+    c[kUy] += su[1];
+    c[kUxx] += suu[0];
+    c[kUyy] += suu[1];
     c[kUxy] += suxy;
-    c[kUxxx] += suxxx;
-    c[kUyyy] += suyyy;
-    c[kUxxxx] += suxxxx;
-    c[kUyyyy] += suyyyy;
+    c[kUxxx] += suuu[0];
+    c[kUyyy] += suuu[1];
+    c[kUxxxx] += suuuu[0];
+    c[kUyyyy] += suuuu[1];
     // Running mean and sigma of u in this bin, this sample included.
     const double* t = tot + std::size_t(b) * kBinChannels;
     const double cnt = t[kN] + c[kN];
@@ -287,8 +324,8 @@ void ChannelStatistics::sample(const Snapshot& s) {
     for (int k = 0; k < nb; ++k) {
       const int i = m[k];
       // sigma = 0 (a lone disk about its own mean): no scale yet, nothing to histogram.
-      if (sx > 0) hux[slot((uxs[i] - mux) / sx, lo, hx, hb)] += 1;
-      if (sy > 0) huy[slot((uys[i] - muy) / sy, lo, hx, hb)] += 1;
+      if (sx > 0) hux[slot((us[2 * i] - mux) / sx, lo, hx, hb)] += 1;
+      if (sy > 0) huy[slot((us[2 * i + 1] - muy) / sy, lo, hx, hb)] += 1;
       hcx[slot(vx[i], cx_lo_, hc, cb)] += 1;
     }
     if (pair_sample) {
@@ -324,34 +361,34 @@ void ChannelStatistics::fill_pairs(const Snapshot& s, int bin, const int* member
   // order of sums as a scan that tests for the wrap at every partner.
   const int twice = 2 * count;
   sorted_x_.resize(twice);
-  sorted_ux_.resize(twice);
-  sorted_uy_.resize(twice);
+  sorted_u_.resize(2 * twice);
   for (int c = 0; c < count; ++c) {
     const int j = by_x_[c].i;
     sorted_x_[c] = by_x_[c].x;
     sorted_x_[c + count] = by_x_[c].x + L;
-    sorted_ux_[c] = sorted_ux_[c + count] = ux_[j];
-    sorted_uy_[c] = sorted_uy_[c + count] = uy_[j];
+    sorted_u_[2 * c] = sorted_u_[2 * (c + count)] = u_[2 * j];
+    sorted_u_[2 * c + 1] = sorted_u_[2 * (c + count) + 1] = u_[2 * j + 1];
   }
   const double* x = sorted_x_.data();
-  const double* ux = sorted_ux_.data();
-  const double* uy = sorted_uy_.data();
+  const double* u = sorted_u_.data();
   const double inv_res = 1 / cfg_.pair_resolution;
   double* acc = pairs_.data() + std::size_t(bin) * n_dx_ * kPairChannels;
   int end = 1;
   for (int a = 0; a < count; ++a) {
-    const double xa = x[a], uxa = ux[a], uya = uy[a];
+    const double xa = x[a];
+    const Double2 ua = load2(u + 2 * a), ua_swapped = {ua[1], ua[0]};
     end = std::max(end, a + 1);
     while (end < a + count && x[end] - xa < pair_range_) ++end;
     for (int c = a + 1; c < end; ++c) {
       const int k = std::min(int((x[c] - xa) * inv_res), n_dx_ - 1);
       double* p = acc + std::size_t(k) * kPairChannels;
-      p[kPairCount] += 1;
-      p[kPxx] += uxa * ux[c];
-      p[kPyy] += uya * uy[c];
-      p[kPxy] += 0.5 * (uxa * uy[c] + uya * ux[c]);
-      p[kPx] += uxa + ux[c];
-      p[kPy] += uya + uy[c];
+      const Double2 uc = load2(u + 2 * c);
+      const Double2 same = ua * uc;           // u_x,a u_x,c and u_y,a u_y,c
+      const Double2 cross = ua_swapped * uc;  // u_y,a u_x,c and u_x,a u_y,c
+      const double xy = 0.5 * (cross[1] + cross[0]);
+      store2(p + kPairCount, load2(p + kPairCount) + Double2{1.0, same[0]});
+      store2(p + kPyy, load2(p + kPyy) + Double2{same[1], xy});
+      store2(p + kPx, load2(p + kPx) + (ua + uc));
     }
   }
 }

@@ -84,6 +84,8 @@
 
 namespace gpf {
 
+class RunSummary;
+
 class ChannelStatistics : public CollisionObserver {
  public:
   // Throws std::invalid_argument on a configuration that cannot work (bins < 1, ...).
@@ -92,6 +94,9 @@ class ChannelStatistics : public CollisionObserver {
   void begin(double time);
   void sample(const Snapshot& s);
   void on_collision(const CollisionRecord& c) override;
+  // Also passes every collision to summary (null: to none), in place of a fan-out observer
+  // that would cost two more virtual calls per collision. Not part of the saved state.
+  void forward_collisions(RunSummary* summary) { summary_ = summary; }
   std::vector<Observable> results() const;
 
   // Full accumulator state, versioned binary; load() requires the same configuration (throws
@@ -151,6 +156,7 @@ class ChannelStatistics : public CollisionObserver {
     kGlobalChannels
   };
   // Pair-correlation sums per (bin, dx bin).
+  // fill_pairs adds (count, xx), (yy, xy) and (x, y) as pairs of neighbours.
   enum PairChannel { kPairCount, kPxx, kPyy, kPxy, kPx, kPy, kPairChannels };
 
   int bin_of(double y) const;
@@ -178,6 +184,7 @@ class ChannelStatistics : public CollisionObserver {
   std::vector<double> pairs_;  // [bin][dx][kPairChannels]
   std::uint64_t pair_samples_ = 0;
   std::vector<double> pair_visits_;  // [bin]: disk visits in the pair samples
+  RunSummary* summary_ = nullptr;
 
   // Scratch for sample(), not state.
   std::vector<int> bin_index_, order_, start_;
@@ -185,10 +192,10 @@ class ChannelStatistics : public CollisionObserver {
     double x;
     int i;
   };
-  std::vector<double> ux_, uy_;
+  std::vector<double> u_;  // [disk]: u_x, u_y of the current sample
   std::vector<int> cursor_;
   std::vector<XIndex> by_x_;
-  std::vector<double> sorted_x_, sorted_ux_, sorted_uy_;  // fill_pairs: by_x_ twice over
+  std::vector<double> sorted_x_, sorted_u_;  // fill_pairs: by_x_ twice over, u as (u_x, u_y)
 };
 
 }  // namespace gpf

@@ -21,20 +21,6 @@ void RunSummary::end_sampling(double time) {
   t_end_ = time;
 }
 
-void RunSummary::on_collision(const CollisionRecord& c) {
-  if (!sampling_) return;
-  if (c.tc_elastic) ++tc_elastic_;
-  if (c.kind == CollisionKind::pair) {
-    ++pairs_;
-    virial_ += c.dx * c.dpx + c.dy * c.dpy;
-    pair_loss_ += c.energy_loss;
-  } else {
-    ++walls_;
-    wall_loss_ += c.energy_loss;
-    wall_momentum_x_ -= c.dpx;
-  }
-}
-
 void RunSummary::sample(const Snapshot& s) {
   const size_t n = s.vx.size();
   if (n == 0) return;

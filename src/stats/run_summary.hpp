@@ -54,7 +54,22 @@ class RunSummary : public CollisionObserver {
 
   void start_run(double kinetic_energy) { energy_start_ = kinetic_energy; }
   void begin_sampling(double time);
-  void on_collision(const CollisionRecord& c) override;
+  void on_collision(const CollisionRecord& c) override { record(c); }
+  // on_collision's sums, inline: ChannelStatistics::forward_collisions passes each collision
+  // here from its own observer call, so that sampling makes one virtual call per collision.
+  void record(const CollisionRecord& c) {
+    if (!sampling_) return;
+    if (c.tc_elastic) ++tc_elastic_;
+    if (c.kind == CollisionKind::pair) {
+      ++pairs_;
+      virial_ += c.dx * c.dpx + c.dy * c.dpy;
+      pair_loss_ += c.energy_loss;
+    } else {
+      ++walls_;
+      wall_loss_ += c.energy_loss;
+      wall_momentum_x_ -= c.dpx;
+    }
+  }
   void sample(const Snapshot& snapshot);
   void end_sampling(double time);
   void end_run(double kinetic_energy) { energy_end_ = kinetic_energy; }
