@@ -1,14 +1,16 @@
 // PNG writing of real frames: reads each PNG given (frames of gpf run or gpf render), writes
-// it again REPEAT times with write_png's defaults and prints the median wall and CPU time (of
-// all threads) per frame, the written size, and whether it reads back identical.
-// Usage: png_profile REPEAT FRAME.png...
-//   build/png_profile 5 /path/to/frames/frame_0000{10..19}.png
+// it again REPEAT times with write_png's defaults (or N threads) and prints the median wall and CPU
+// time (of all threads) per frame, the written size, and whether it reads back identical. Usage:
+// png_profile [--threads N] REPEAT FRAME.png...
+//   build/gpf run scenes/quickstart.toml --set render.every=5 --out /tmp/qs-frames
+//   build/png_profile 5 /tmp/qs-frames/frames/frame_0000{10..19}.png
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "render/output/png_writer.hpp"
@@ -29,8 +31,14 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  gpf::render::PngOptions options;
+  if (argc > 2 && std::string(argv[1]) == "--threads") {
+    options.threads = std::atoi(argv[2]);
+    argc -= 2;
+    argv += 2;
+  }
   if (argc < 3) {
-    std::fprintf(stderr, "usage: png_profile REPEAT FRAME.png...\n");
+    std::fprintf(stderr, "usage: png_profile [--threads N] REPEAT FRAME.png...\n");
     return 2;
   }
   const int repeat = std::max(1, std::atoi(argv[1]));
@@ -44,7 +52,7 @@ int main(int argc, char** argv) {
     for (int r = 0; r < repeat; ++r) {
       const double c0 = cpu_ms();
       const auto w0 = std::chrono::steady_clock::now();
-      gpf::render::write_png(out, image);
+      gpf::render::write_png(out, image, options);
       wall.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count());
       cpu.push_back(cpu_ms() - c0);

@@ -183,10 +183,11 @@ void overlay_figures(std::FILE* out, const RenderBenchOptions& o, const Case& c)
 }
 
 void frame_figures(std::FILE* out, const RenderBenchOptions& o) {
-  std::fprintf(out,
-               "whole frame (disks, colour bar, caption; FrameRenderer), PNG (zlib 1) and "
-               "H.264 (RGBA -> yuv420p + libx264, crf %d, 2 threads) separately:\n",
-               MovieOptions{}.crf);
+  std::fprintf(
+      out,
+      "whole frame (disks, colour bar, caption; FrameRenderer), PNG (SUB filter, zlib 1, "
+      "bands on all cores) and H.264 (RGBA -> yuv420p + libx264, crf %d, 2 threads) separately:\n",
+      MovieOptions{}.crf);
   const auto png_path = std::filesystem::temp_directory_path() / "gpf_render_bench.png";
   for (const Case& c : kCases) {
     FrameOptions fo;
