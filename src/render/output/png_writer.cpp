@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -171,8 +172,12 @@ std::vector<std::uint8_t> encode(const Image& image, const PngOptions& options) 
   std::atomic<int> next{0};
   const auto work = [&] {
     for (int k; (k = next.fetch_add(1)) < bands;) {
-      compress_band(image, options, k * kBandRows, std::min(image.height, (k + 1) * kBandRows),
-                    k == 0, k == bands - 1, out[std::size_t(k)]);
+      // Out of memory in a helper thread would end the program; the band stays not ok instead.
+      try {
+        compress_band(image, options, k * kBandRows, std::min(image.height, (k + 1) * kBandRows),
+                      k == 0, k == bands - 1, out[std::size_t(k)]);
+      } catch (const std::bad_alloc&) {
+      }
     }
   };
   {
