@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "cli/cli_error.hpp"
 #include "cli/plot_panels.hpp"
 #include "cli/run_command.hpp"
 #include "h5md/h5md_reader.hpp"
@@ -44,7 +45,7 @@ int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
   try {
     frame = parse_spacetime_frame(o.frame);
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "gpf: error: --frame: {}\n", e.what());
+    print_error(fmt::format("--frame: {}", e.what()));
     return kExitUsage;
   }
   std::vector<WaveBandRecord> bands;
@@ -59,10 +60,10 @@ int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
           "enabled = true",
           file.string()));
     if (o.band < 0 || static_cast<std::size_t>(o.band) >= bands.size()) {
-      fmt::print(stderr,
-                 "gpf: error: --band {}: the run has bands 0..{} (0: the whole width, then "
-                 "waves.bands) ({})\n",
-                 o.band, bands.size() - 1, file.string());
+      print_error(
+          fmt::format("--band {}: the run has bands 0..{} (0: the whole width, then "
+                      "waves.bands) ({})",
+                      o.band, bands.size() - 1, file.string()));
       return kExitUsage;
     }
     const WaveBandRecord& band = bands[static_cast<std::size_t>(o.band)];
@@ -86,7 +87,7 @@ int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
               height,
               source_line(o, file, false) + fmt::format(", band {}, frame {}", o.band, o.frame)});
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf: error: {}\n", e.what());
+    print_error(e.what());
     return kExitFailure;
   }
   print_written(out);
@@ -123,21 +124,21 @@ int plot_command(const PlotOptions& o) {
   bool known = false;
   for (const char* k : kKinds) known = known || o.what == k;
   if (!known) {
-    fmt::print(stderr, "gpf: error: --what '{}' is not one of {}\n", o.what, plot_kinds());
+    print_error(fmt::format("--what '{}' is not one of {}", o.what, plot_kinds()));
     return kExitUsage;
   }
   int width = 0, height = 0;
   try {
     parse_size(o.size, width, height);
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "gpf: error: {}\n", e.what());
+    print_error(e.what());
     return kExitUsage;
   }
   if (!o.out.empty() && !render::figure_format(o.out)) {
     const std::string ext = o.out.extension().string();
-    fmt::print(stderr, "gpf: error: --out {}: {}; allowed: {}\n", o.out.string(),
-               ext.empty() ? "no extension" : "unknown extension '" + ext + "'",
-               render::kFigureExtensions);
+    print_error(fmt::format("--out {}: {}; allowed: {}", o.out.string(),
+                            ext.empty() ? "no extension" : "unknown extension '" + ext + "'",
+                            render::kFigureExtensions));
     return kExitUsage;
   }
   std::filesystem::path file = o.file;
@@ -150,14 +151,14 @@ int plot_command(const PlotOptions& o) {
   try {
     run = load_run(file);
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf: error: {}\n", e.what());
+    print_error(e.what());
     return kExitFailure;
   }
   std::vector<int> bins;
   try {
     bins = parse_bins(o.bins, run.bins);
   } catch (const std::invalid_argument& e) {
-    fmt::print(stderr, "gpf: error: {} ({})\n", e.what(), file.string());
+    print_error(fmt::format("{} ({})", e.what(), file.string()));
     return kExitUsage;
   }
   const std::filesystem::path out =
@@ -192,7 +193,7 @@ int plot_command(const PlotOptions& o) {
     const bool bins_used = o.what != "profiles";
     render::write_figure(out, {specs, panels, width, height, source_line(o, file, bins_used)});
   } catch (const std::exception& e) {
-    fmt::print(stderr, "gpf: error: {}\n", e.what());
+    print_error(e.what());
     return kExitFailure;
   }
   print_written(out);

@@ -26,8 +26,8 @@ struct RunOptions {
 };
 
 int run_command(const RunOptions& options);
-// The last error run_command printed (without "gpf: error: "), for gpf sweep --point's note of
-// a failed point; empty if none.
+// The last error run_command printed (its message, without kErrorPrefix), for gpf sweep --point's
+// note of a failed point; empty if none.
 const std::string& last_run_error();
 
 }  // namespace gpf
