@@ -270,7 +270,7 @@ if(BUILD_TESTING)
   add_test(NAME Install.PrefixHoldsGpfShadersScenesAndDocs
     COMMAND ${CMAKE_SOURCE_DIR}/tests/install/test_install.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(Install.PrefixHoldsGpfShadersScenesAndDocs PROPERTIES TIMEOUT 300)
-  gpf_test(test_run tests/run/test_errors.cpp tests/run/test_run_job.cpp tests/run/test_waves.cpp
+  gpf_test(test_run tests/run/test_error_bars.cpp tests/run/test_run_job.cpp tests/run/test_waves.cpp
     tests/run/test_wave_pictures.cpp tests/run/test_replica_combine.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)
   # Mutated scenes through the gpf binary: a result or a clean error, never a crash or a hang

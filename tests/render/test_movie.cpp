@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -531,21 +530,29 @@ TEST(FrameSink, MissingPartsAreOneErrorAndPngOnlyWritesNoMovie) {
   fs::remove_all(dir);
 }
 
-// Not a correctness test: prints the encoding speed at 1080p. Flat synthetic frames encode
-// faster than rendered disks, so this is an upper bound.
-TEST(Movie, EncodingSpeedAt1080p) {
-  const fs::path dir = temp_dir("speed");
-  constexpr int kFrames = 24;
-  std::vector<Image> frames;
-  for (int k = 0; k < 4; ++k) frames.push_back(frame(1920, 1080, k * 20));
-  MovieWriter movie(dir / "speed.mp4", 1920, 1080, 30);
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < kFrames; ++k) movie.add(frames[std::size_t(k % 4)]);
-  movie.close();
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("%s, default preset and crf, 1920x1080: %.1f fps\n", movie.codec_name().c_str(),
-              kFrames / s);
-  EXPECT_EQ(movie.frames(), kFrames);
+// The size the scenes render at by default: frames encode, decode to that size, in order.
+// (Its speed is gpf bench --render's to measure, not the test suite's.)
+TEST(Movie, FullHdFramesReadBackAsWritten) {
+  const fs::path dir = temp_dir("full-hd");
+  const fs::path path = dir / "movie.mp4";
+  constexpr int kW = 1920, kH = 1080, kFrames = 6;
+  {
+    MovieWriter movie(path, kW, kH, 30, test_options());
+    for (int k = 0; k < kFrames; ++k) movie.add(frame(kW, kH, k * 20));
+    movie.close();
+    EXPECT_EQ(movie.frames(), kFrames);
+  }
+  const Decoded d = decode(path);
+  EXPECT_EQ(d.width, kW);
+  EXPECT_EQ(d.height, kH);
+  ASSERT_EQ(d.frames.size(), std::size_t(kFrames));
+  for (int k : {0, kFrames - 1}) {
+    const Image& image = d.frames[std::size_t(k)];
+    const std::string where = "frame " + std::to_string(k);
+    expect_colour(mean(image, square_x(k * 20) + 2, kSquareY + 2, kSide - 4, kSide - 4), kSquare,
+                  where + " square");
+    expect_colour(mean(image, 0, 0, kW, 12), kBackground, where + " top rows");
+  }
   fs::remove_all(dir);
 }
 

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "common/vocabulary.hpp"
 #include "render/output/png_writer.hpp"
 #include "render/plot/figure_file.hpp"
 #include "render/plot/plot.hpp"
@@ -27,7 +28,6 @@ using namespace gpf::render;
 using gpf::CameraKind;
 using gpf::ColorBy;
 using gpf::ColormapChoice;
-using gpf::GlBackend;
 using gpf::name_of;
 using gpf::Panel;
 using gpf::PanelKind;

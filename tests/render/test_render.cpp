@@ -3,7 +3,6 @@
 // y in [-1, 11] has exactly 10 pixels per world unit, world y = 0 at image row 110.
 #include <gtest/gtest.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -343,8 +342,7 @@ TEST(Png, WrittenAndReadBackPixelsMatch) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(Png, RenderedFrameRoundTripsAndWritesFast) {
-  std::string why;
+TEST(Png, RenderedFrameRoundTrips) {
   std::unique_ptr<GlContext> ctx;
   try {
     ctx = GlContext::create(GlBackend::automatic, 1920, 1080);
@@ -363,12 +361,7 @@ TEST(Png, RenderedFrameRoundTripsAndWritesFast) {
   const Image frame = ctx->read_pixels();
   const auto dir = temp_dir();
   const auto path = dir / "frame.png";
-  const auto t0 = std::chrono::steady_clock::now();
   write_png(path, frame);
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("PNG 1920x1080 (900 disks) written in %.1f ms, %.0f kB\n", ms,
-              std::filesystem::file_size(path) / 1024.0);
   EXPECT_TRUE(read_png(path).rgba == frame.rgba);
   std::filesystem::remove_all(dir);
 }

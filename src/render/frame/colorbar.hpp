@@ -9,7 +9,6 @@
 #include "render/frame/colormap.hpp"
 #include "render/frame/image.hpp"
 #include "render/frame/text.hpp"
-#include "render/gl/disk_pass.hpp"
 
 namespace gpf::render {
 
