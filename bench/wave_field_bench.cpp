@@ -79,10 +79,10 @@ int main(int argc, char** argv) {
     WaveFieldConfig w;
     w.length = e.length;
     w.width = e.width;
-    w.column_width = c.column_width;
-    w.bands = c.bands;
+    w.settings.column_width = c.column_width;
+    for (const auto& [lo, hi] : c.bands) w.settings.bands.push_back({lo, hi});
     w.frame_velocity = sim.frame_velocity();
-    w.max_bytes = std::size_t{64} << 20;
+    w.settings.max_megabytes = 64;
     WaveField field(w);
     double when = t;  // rows must come in time order
     const double ns = fastest_ns(300, [&] { field.sample(when += 0.1, states); });

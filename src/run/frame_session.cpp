@@ -23,20 +23,10 @@ FrameSession::FrameSession(const Scene& scene)
     : scene_(scene), walls_(scene.engine.boundary_y == BoundaryY::walls) {
   const RenderSettings& r = scene.render;
   const bool gravity = scene.engine.gravity > 0;
-  render::FrameOptions o;
-  o.width = r.width;
-  o.height = r.height;
-  o.field = r.color_by;
-  o.colormap = r.colormap;
-  o.range_auto = r.range_auto;
-  o.range_lo = r.range_lo;
-  o.range_hi = r.range_hi;
-  o.backend = r.gl;
+  // The keys filled r.frame; what follows from the other sections is filled in here.
+  render::FrameOptions o = r.frame;
   o.bins = scene.stats.bins;
   o.velocity_unit = unit_names(gravity).velocity_display;
-  o.camera = r.camera;
-  o.bin_lines = r.bin_lines;
-  o.bin_numbers = r.bin_numbers;
   const std::vector<Panel>& panels = r.panels;
   o.side_fraction = render::side_fraction(panels);
   try {
@@ -53,7 +43,7 @@ FrameSession::FrameSession(const Scene& scene)
   } catch (const render::GlError& e) {
     throw std::runtime_error(fmt::format(
         "[render] needs an OpenGL context for its frames (render.gl = \"{}\"; allowed: {}): {}",
-        name_of(r.gl), allowed_names<GlBackend>(), e.what()));
+        name_of(r.frame.backend), allowed_names<GlBackend>(), e.what()));
   } catch (const render::FontError& e) {
     throw std::runtime_error(fmt::format("[render] needs a font for its frames: {}", e.what()));
   }
@@ -114,8 +104,8 @@ const render::Image& FrameSession::draw(const Snapshot& snap, double cpp) {
 void FrameSession::write_spacetime(const std::filesystem::path& path) const {
   if (!spacetime_ || spacetime_->rows() == 0) return;
   render::SpacetimeDiagram::Style st;
-  st.width = scene_.render.width;
-  st.height = scene_.render.height;
+  st.width = scene_.render.frame.width;
+  st.height = scene_.render.frame.height;
   st.time_unit = frame_time_unit(scene_);
   st.comoving = scene_.render.comoving;
   if (scene_.render.spacetime_range_auto)

@@ -55,7 +55,7 @@ double trajectory_frame_bytes(double n) {
 }
 
 double rendered_frame_bytes(const Scene& scene) {
-  const double pixels = double(scene.render.width) * double(scene.render.height);
+  const double pixels = double(scene.render.frame.width) * double(scene.render.frame.height);
   // A PNG of disks on a flat background: 1-1.5 bytes a pixel (2-3 MB at 1080p); an H.264 frame
   // a few percent of that.
   return (scene.render.frames ? 1.5 * pixels : 0) + (scene.movie.enabled ? 0.1 * pixels : 0);
@@ -84,7 +84,7 @@ RunEstimate estimate_run(const Scene& scene, double rate, double cpp_left) {
     r.render_frames = r.time / scene.render.every;
     r.frame_bytes = r.render_frames * rendered_frame_bytes(scene);
   }
-  if (scene.waves.enabled) r.waves_bytes = scene.waves.max_megabytes * 1e6;
+  if (scene.waves.enabled) r.waves_bytes = double(scene.waves.max_bytes());
 
   // Memory, per disk: the engine's records (~190 bytes), the snapshots and scratch of the run
   // and its statistics (~150), a checkpoint as it is assembled (~2 x the state), and the
@@ -101,7 +101,8 @@ RunEstimate estimate_run(const Scene& scene, double rate, double cpp_left) {
   memory += 8.0 * st.bins * (2.0 * st.u_hist_bins + st.cx_hist_bins + 8 * separations) * 3;
   if (scene.waves.enabled) memory += 4 * r.waves_bytes;  // the field, and its spectra at the end
   if (scene.render.every > 0)
-    memory += 4.0 * scene.render.width * scene.render.height * 24;  // frames, queues, GL buffers
+    // frames, queues, GL buffers
+    memory += 4.0 * scene.render.frame.width * scene.render.frame.height * 24;
   r.memory_bytes = memory + 64e6;  // the program itself, libraries, GL driver
   return r;
 }

@@ -462,8 +462,8 @@ struct RunJob::State {
     // frames' diagram is taken only as often as frames are drawn.
     bool wave_spacetime = false;
     if (whole_width) try {
-        write_wave_spacetime(wave_records[0], *whole_width, spacetime_path(), scene.render.width,
-                             scene.render.height);
+        write_wave_spacetime(wave_records[0], *whole_width, spacetime_path(),
+                             scene.render.frame.width, scene.render.frame.height);
         wave_spacetime = true;
       } catch (const std::exception& e) {
         fmt::print(stderr, "gpf: note: {} was not drawn from the density-wave field: {}\n",
@@ -618,7 +618,7 @@ std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir,
       state->open_waves();
       state->waves->load(file.in());
     }
-    if (!gl.empty()) state->scene.render.gl = parse_choice<GlBackend>(gl);
+    if (!gl.empty()) state->scene.render.frame.backend = parse_choice<GlBackend>(gl);
     state->open_renderer();
     if (state->renderer) state->renderer->load(r);
     file.finish();

@@ -14,9 +14,7 @@ WaveFieldConfig wave_field_config(const Scene& scene) {
   c.width = scene.engine.width;
   c.periodic_y = scene.engine.boundary_y == BoundaryY::periodic;
   c.bins = scene.stats.bins;
-  c.column_width = scene.waves.column_width;
-  for (const BinBand& b : scene.waves.bands) c.bands.emplace_back(b.lo, b.hi);
-  c.max_bytes = std::size_t(scene.waves.max_megabytes * 1e6);
+  c.settings = scene.waves;
   return c;
 }
 
@@ -32,9 +30,8 @@ WaveClock wave_clock(const Scene& scene, const Snapshot& start, double fallback)
   }
   const double dx =
       scene.engine.length / WaveField::column_count(scene.engine.length, ws.column_width);
-  const double automatic =
-      wave_sampling_interval(start.y, start.vx, start.width, scene.stats.bins,
-                             wave_field_config(scene).bands, dx, clock.frame_velocity);
+  const double automatic = wave_sampling_interval(start.y, start.vx, start.width, scene.stats.bins,
+                                                  ws.bands, dx, clock.frame_velocity);
   clock.every = automatic > 0 ? automatic : fallback;
   return clock;
 }

@@ -829,7 +829,7 @@ Scene build_scene(const toml::table& file, const std::string& text,
   if (!reader.given("collisions", "e_w")) e.e_w = e.e_n;  // the wall as a disk of infinite mass
   RenderSettings& rs = scene.render;
   if (!reader.given("render", "wall_depth"))
-    rs.camera.wall_depth = std::min(rs.camera.wall_depth, e.width);
+    rs.frame.camera.wall_depth = std::min(rs.frame.camera.wall_depth, e.width);
   const StatsConfig& st = scene.stats;
   if (!reader.given("render", "comoving_bins")) rs.comoving_bins = {1, st.bins};
   if (!reader.given("render", "spacetime_bins")) rs.spacetime_bins = {1, st.bins};
@@ -857,10 +857,10 @@ Scene build_scene(const toml::table& file, const std::string& text,
                               format_number(st.pair_range)),
                   "0 < pair_resolution < pair_range");
 
-  if (rs.camera.kind != CameraKind::channel && !rs.x_range_set)
+  if (rs.frame.camera.kind != CameraKind::channel && !rs.x_range_set)
     reader.fail(
         fmt::format("render.x_range is missing; render.camera = \"{}\" needs it; allowed: {}",
-                    name_of(rs.camera.kind), kXRangeText));
+                    name_of(rs.frame.camera.kind), kXRangeText));
   if (rs.spacetime_columns == 1)
     reader.reject("render", "spacetime_columns", "is out of range",
                   "0 (one column per d, at most 4096) or 2 <= spacetime_columns <= 10000");
@@ -905,14 +905,14 @@ Scene build_scene(const toml::table& file, const std::string& text,
                     format_number(kMinLength), std::floor(max_nu * 1e4) / 1e4));
   }
   // [render] rules that need the channel's geometry.
-  if (rs.camera.kind == CameraKind::wall && e.boundary_y != BoundaryY::walls)
+  if (rs.frame.camera.kind == CameraKind::wall && e.boundary_y != BoundaryY::walls)
     reader.reject("render", "camera", "shows a wall, but this channel has none",
                   "\"channel\" or \"window\" when system.boundary_y = \"periodic\"");
-  if (rs.x_range_set && rs.camera.x1 - rs.camera.x0 > e.length * (1 + 1e-12))
+  if (rs.x_range_set && rs.frame.camera.x1 - rs.frame.camera.x0 > e.length * (1 + 1e-12))
     reader.reject("render", "x_range",
                   fmt::format("is longer than the channel (L = {:.4g})", e.length),
                   std::string(kXRangeText));
-  if (rs.camera.wall_depth > e.width)
+  if (rs.frame.camera.wall_depth > e.width)
     reader.reject("render", "wall_depth",
                   fmt::format("is deeper than the channel is wide (system.width = {})",
                               format_number(e.width)),

@@ -12,8 +12,9 @@
 
 #include "common/vocabulary.hpp"
 #include "engine/config.hpp"
-#include "render/frame/camera.hpp"
+#include "render/frame/frame_options.hpp"
 #include "stats/stats_config.hpp"
+#include "stats/wave_settings.hpp"
 
 namespace gpf {
 
@@ -45,17 +46,16 @@ struct OutputSettings {
   double max_memory_gb = 0;
 };
 
-// [render]: frames drawn during the run (src/render/frame/frame_renderer.hpp).
+// [render]: frames drawn during the run. What each frame looks like is the renderer's own
+// FrameOptions, filled by the keys width, height, color_by, colormap, range, gl, camera, x_range,
+// wall, wall_depth, bin_lines and bin_numbers; the rest is when frames are drawn and what comes
+// with them.
 struct RenderSettings {
   double every = 0;    // time between frames; 0 = no frames
   bool frames = true;  // PNG files of the frames (false: only the movie, needs [movie])
-  int width = 1920, height = 1080;
-  ColorBy color_by = ColorBy::ux;
-  ColormapChoice colormap = ColormapChoice::automatic;
-  bool range_auto = true;  // range = "auto": fixed from the first rendered frame
-  double range_lo = 0, range_hi = 0;
-  GlBackend gl = GlBackend::automatic;
-  render::CameraSpec camera;  // wall_depth: at most the channel's width (filled in by the reader)
+  // range = "auto": fixed from the first rendered frame; camera.wall_depth: at most the
+  // channel's width (filled in by the reader).
+  render::FrameOptions frame;
   bool x_range_set = false;
   bool comoving = false;
   BinBand comoving_bins;                    // hi = 0: stats.bins (filled in by the reader)
@@ -80,17 +80,6 @@ struct MovieSettings {
   std::string preset = "superfast";  // an x264 preset name
 };
 
-// [waves]: the area fraction and flux along the channel, sampled on their own clock.
-struct WaveSettings {
-  bool enabled = false;
-  double column_width = 1;
-  std::vector<BinBand> bands;  // besides the whole width
-  bool every_auto = true;      // every = "auto": from the flow at the start of sampling
-  double every = 0;
-  WaveFrame frame = WaveFrame::mean_flow;
-  double max_megabytes = 256;
-};
-
 struct Scene {
   std::string name;                    // output goes to renders/<name>/ unless --out is given
   std::filesystem::path path;          // the file it came from
@@ -106,7 +95,7 @@ struct Scene {
   OutputSettings output;
   RenderSettings render;
   MovieSettings movie;
-  WaveSettings waves;
+  WaveSettings waves;  // [waves]
 };
 
 // Reads and validates a scene; each override is "section.key=value" with a TOML value.

@@ -313,24 +313,25 @@ const std::vector<SectionSpec>& sections() {
                   "the frames go only into the movie, which spares the PNG writing (it costs more "
                   "than drawing and encoding a frame) and the disk space (2-3 MB a 1080p frame). "
                   "A resumed run's movie is complete either way (see `[movie]`)."},
-      {.section = "render", .key = "width", .field = GPF_INT(render.width), .unit = "pixels",
+      {.section = "render", .key = "width", .field = GPF_INT(render.frame.width), .unit = "pixels",
        .bounds = closed(16, 8192), .meaning = "Width of each frame."},
-      {.section = "render", .key = "height", .field = GPF_INT(render.height), .unit = "pixels",
-       .bounds = closed(16, 8192), .meaning = "Height of each frame."},
-      {.section = "render", .key = "color_by", .field = GPF_CHOICE(render.color_by),
+      {.section = "render", .key = "height", .field = GPF_INT(render.frame.height),
+       .unit = "pixels", .bounds = closed(16, 8192), .meaning = "Height of each frame."},
+      {.section = "render", .key = "color_by", .field = GPF_CHOICE(render.frame.field),
        .meaning = "What colours each disk. `ux`, `uy`: the fluctuating velocity u = c - M, M the "
                   "instantaneous mean velocity of the disks in the same strip (`stats.bins` "
                   "strips across the width; the paper's bin-local mean). `speed`: \\|u\\| of that "
                   "fluctuating velocity. `cx`: lab-frame c_x. `density`: the local area fraction "
                   "around each disk (below). Velocities in sqrt(g d) (sqrt(T0/m) without "
                   "gravity)."},
-      {.section = "render", .key = "colormap", .field = GPF_CHOICE(render.colormap),
+      {.section = "render", .key = "colormap", .field = GPF_CHOICE(render.frame.colormap),
        .meaning = "`auto`: the diverging cool-warm map for the fluctuations `ux` and `uy` "
                   "(centred on 0), viridis for `speed`, `density` and `cx` (the lab-frame c_x of "
                   "a channel flow is mostly of one sign, so a sequential map shows its profile "
                   "best)."},
       {.section = "render", .key = "range",
-       .field = GPF_RANGE_OR_AUTO(render.range_auto, render.range_lo, render.range_hi),
+       .field = GPF_RANGE_OR_AUTO(render.frame.range_auto, render.frame.range_lo,
+                                  render.frame.range_hi),
        .unit = "as the field",
        .allowed = "\"auto\" or [lo, hi] with finite numbers lo < hi, e.g. range = [-0.5, 0.5]",
        .meaning = "The values at the two ends of the colour bar; values outside get the end "
@@ -341,9 +342,9 @@ const std::vector<SectionSpec>& sections() {
                   "\\|u\\|), and then kept for the whole run, so that a colour means the same value "
                   "in every frame. A resumed run keeps the range of the first frame (it is stored "
                   "in the checkpoint)."},
-      {.section = "render", .key = "gl", .field = GPF_CHOICE(render.gl),
+      {.section = "render", .key = "gl", .field = GPF_CHOICE(render.frame.backend),
        .meaning = "The OpenGL backend. `auto` tries EGL (surfaceless), then OSMesa."},
-      {.section = "render", .key = "camera", .field = GPF_CHOICE(render.camera.kind),
+      {.section = "render", .key = "camera", .field = GPF_CHOICE(render.frame.camera.kind),
        .meaning = "What the frame shows. `channel`: the whole channel (long ones in stacked "
                   "strips). `window`: the x range `x_range`, across the whole width. `wall`: a "
                   "close-up of the band of `wall_depth` next to the wall `wall`, over `x_range` "
@@ -352,7 +353,8 @@ const std::vector<SectionSpec>& sections() {
                   "/ L and the walls in view, and cuts a view much wider than the frame into "
                   "stacked strips."},
       {.section = "render", .key = "x_range",
-       .field = GPF_PAIR(render.x_range_set, render.camera.x0, render.camera.x1), .unit = "d",
+       .field = GPF_PAIR(render.x_range_set, render.frame.camera.x0, render.frame.camera.x1),
+       .unit = "d",
        .allowed = "[x0, x1] in d with finite x0 < x1 and x1 - x0 <= the channel length, e.g. "
                   "[0, 40]",
        .default_text = "(none)",
@@ -360,10 +362,10 @@ const std::vector<SectionSpec>& sections() {
                   "x = 0 or x = L (periodic images are drawn). Ignored by `camera = \"channel\"` "
                   "(not an error, so that one scene can switch cameras with `--set "
                   "render.camera=...`)."},
-      {.section = "render", .key = "wall", .field = GPF_CHOICE(render.camera.wall),
+      {.section = "render", .key = "wall", .field = GPF_CHOICE(render.frame.camera.wall),
        .meaning = "The wall of a `wall` camera (`bottom`: y = 0, bin 1; `top`: y = W, the last "
                   "bin); ignored by the others."},
-      {.section = "render", .key = "wall_depth", .field = GPF_REAL(render.camera.wall_depth),
+      {.section = "render", .key = "wall_depth", .field = GPF_REAL(render.frame.camera.wall_depth),
        .unit = "d", .bounds = above(0), .allowed = "0 < wall_depth <= system.width",
        .default_text = "6 (system.width if narrower)",
        .meaning = "The band of y a `wall` camera shows next to its wall; ignored by the others."},
@@ -392,10 +394,10 @@ const std::vector<SectionSpec>& sections() {
                   "the run) kept in [0, L), so that density waves moving at their phase speed "
                   "stand still (`gpf render --comoving-velocity waves` takes the phase speed "
                   "measured by `[waves]`). Ignored without `comoving = true`."},
-      {.section = "render", .key = "bin_lines", .field = GPF_BOOL(render.bin_lines),
+      {.section = "render", .key = "bin_lines", .field = GPF_BOOL(render.frame.bin_lines),
        .allowed = "true or false",
        .meaning = "Dashed lines between the `stats.bins` bins, over the disks."},
-      {.section = "render", .key = "bin_numbers", .field = GPF_BOOL(render.bin_numbers),
+      {.section = "render", .key = "bin_numbers", .field = GPF_BOOL(render.frame.bin_numbers),
        .allowed = "true or false",
        .meaning = "The bins' numbers (1 at y = 0) left of each strip."},
       {.section = "render", .key = "spacetime", .field = GPF_BOOL(render.spacetime),

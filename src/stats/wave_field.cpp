@@ -115,15 +115,15 @@ WaveField::WaveField(const WaveFieldConfig& config) : cfg_(config) {
   if (!(c.length >= 1) || !std::isfinite(c.length)) bad("length must be finite and >= 1 d");
   if (!(c.width > 0) || !std::isfinite(c.width)) bad("width must be finite and > 0");
   if (c.bins < 1) bad("bins must be >= 1");
-  if (!(c.column_width > 0) || !std::isfinite(c.column_width))
+  if (!(c.settings.column_width > 0) || !std::isfinite(c.settings.column_width))
     bad("column_width must be finite and > 0");
-  const double columns = column_count(c.length, c.column_width);
+  const double columns = column_count(c.length, c.settings.column_width);
   if (columns > 1e8) bad("column_width is too small for the length (more than 1e8 columns)");
   if (!(c.every >= 0) || !std::isfinite(c.every)) bad("every must be finite and >= 0");
   if (!std::isfinite(c.frame_velocity)) bad("frame_velocity must be finite");
   if (!std::isfinite(c.origin_time)) bad("origin_time must be finite");
-  for (std::size_t b = 0; b < c.bands.size(); ++b) {
-    const auto [lo, hi] = c.bands[b];
+  for (std::size_t b = 0; b < c.settings.bands.size(); ++b) {
+    const auto [lo, hi] = c.settings.bands[b];
     if (!(lo >= 1 && lo <= hi && hi <= c.bins))
       bad("band " + std::to_string(b + 1) + " = [" + std::to_string(lo) + ", " +
           std::to_string(hi) + "] is not within bins [1, " + std::to_string(c.bins) + "]");
@@ -135,7 +135,8 @@ WaveField::WaveField(const WaveFieldConfig& config) : cfg_(config) {
 
   band_lo_.push_back(0);
   band_hi_.push_back(c.bins - 1);
-  for (const auto& [lo, hi] : c.bands) band_lo_.push_back(lo - 1), band_hi_.push_back(hi - 1);
+  for (const auto& [lo, hi] : c.settings.bands)
+    band_lo_.push_back(lo - 1), band_hi_.push_back(hi - 1);
   // Groups: maximal runs of bins that no band edge separates.
   std::vector<bool> starts(c.bins + 1, false);
   for (std::size_t b = 0; b < band_lo_.size(); ++b)
@@ -150,10 +151,10 @@ WaveField::WaveField(const WaveFieldConfig& config) : cfg_(config) {
   }
 
   const std::size_t row_bytes = row_doubles() * sizeof(double) + sizeof(double) + sizeof(int64_t);
-  max_rows_ = c.max_bytes / row_bytes;
+  max_rows_ = c.settings.max_bytes() / row_bytes;
   if (max_rows_ < 1)
-    bad("max_bytes = " + std::to_string(c.max_bytes) + " holds less than one row (" +
-        std::to_string(row_bytes) + " bytes)");
+    bad("max_megabytes: " + std::to_string(c.settings.max_bytes()) +
+        " bytes hold less than one row (" + std::to_string(row_bytes) + " bytes)");
   acc_.assign(std::size_t(groups_) * (std::size_t(columns_) + 2) * 2, 0.0);
   own_.resize(kBlock + 4);
   step_.resize(kBlock + 4);
@@ -453,11 +454,12 @@ namespace {
 // The configuration as load() compares it.
 void put_config(ArchiveWriter& w, const WaveFieldConfig& c, int columns) {
   w.put(c.length), w.put(c.width), w.put(std::uint64_t(c.periodic_y)), w.put(std::int64_t(c.bins));
-  w.put(c.column_width), w.put(std::int64_t(columns));
+  w.put(c.settings.column_width), w.put(std::int64_t(columns));
   std::vector<std::int32_t> bands;
-  for (const auto& [lo, hi] : c.bands) bands.push_back(lo), bands.push_back(hi);
+  for (const auto& [lo, hi] : c.settings.bands) bands.push_back(lo), bands.push_back(hi);
   w.put(bands);
-  w.put(c.every), w.put(c.frame_velocity), w.put(c.origin_time), w.put(std::uint64_t(c.max_bytes));
+  w.put(c.every), w.put(c.frame_velocity), w.put(c.origin_time),
+      w.put(std::uint64_t(c.settings.max_bytes()));
 }
 
 }  // namespace
@@ -513,10 +515,10 @@ void WaveField::load(std::istream& in) {
 }
 
 double wave_sampling_interval(std::span<const double> y, std::span<const double> vx, double width,
-                              int bins, const std::vector<std::pair<int, int>>& bands, double dx,
+                              int bins, const std::vector<BinBand>& bands, double dx,
                               double frame_velocity) {
-  std::vector<std::pair<int, int>> all = bands;
-  all.insert(all.begin(), {1, bins});
+  std::vector<BinBand> all = bands;
+  all.insert(all.begin(), BinBand{1, bins});
   double fastest = 0;
   for (const auto& [lo, hi] : all) {
     double n = 0, sum = 0, sum2 = 0;

@@ -14,7 +14,7 @@
 // [0, L); 0 is the lab frame.
 //
 // Storage: every sample appends one row (time, sample index, nu and j of every band). Rows are
-// kept up to max_bytes; beyond that the oldest are dropped (rows_dropped counts them).
+// kept up to settings.max_bytes(); beyond that the oldest are dropped (rows_dropped counts them).
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -25,20 +25,19 @@
 #include <vector>
 
 #include "engine/snapshot.hpp"
+#include "stats/stats_config.hpp"
+#include "stats/wave_settings.hpp"
 
 namespace gpf {
 
 struct WaveFieldConfig {
   double length = 0, width = 0;  // channel L x W (d)
   bool periodic_y = false;
-  int bins = 18;            // the statistics' bins across the channel (StatsConfig::bins)
-  double column_width = 1;  // requested; actual dx = L / round(L / column_width)
-  // 1-based inclusive bin ranges; band 0 is always the whole width [1, bins], then these.
-  std::vector<std::pair<int, int>> bands;
-  double every = 0;           // time between samples (the caller's; kept for the record)
+  int bins = StatsConfig{}.bins;  // the statistics' bins across the channel (StatsConfig::bins)
+  WaveSettings settings;          // [waves]: column width, bands, the bound on the stored rows
+  double every = 0;           // the sampling interval in use: settings.every, or the automatic one
   double frame_velocity = 0;  // columns fixed in a frame moving at this velocity
   double origin_time = 0;     // t0 of that frame
-  std::size_t max_bytes = std::size_t{256} << 20;  // bound on the stored rows
 };
 
 class WaveField {
@@ -124,7 +123,7 @@ class WaveField {
 // samples, so that no wavenumber up to the columns' Nyquist limit aliases. 0 if every disk is at
 // rest in that frame (no interval follows from the flow).
 double wave_sampling_interval(std::span<const double> y, std::span<const double> vx, double width,
-                              int bins, const std::vector<std::pair<int, int>>& bands, double dx,
+                              int bins, const std::vector<BinBand>& bands, double dx,
                               double frame_velocity);
 
 }  // namespace gpf

@@ -57,7 +57,8 @@ TEST(Waves, SamplingRuleKeepsAFastFlowUnaliased) {
 
   const auto phase_speed = [&](double every) {
     WaveFieldConfig cfg;
-    cfg.length = L, cfg.width = W, cfg.bins = bins, cfg.column_width = dx, cfg.every = every;
+    cfg.length = L, cfg.width = W, cfg.bins = bins, cfg.settings.column_width = dx,
+    cfg.every = every;
     WaveField field(cfg);
     std::vector<DiskState> now = at_rest;
     for (int r = 0; r < 512; ++r) {

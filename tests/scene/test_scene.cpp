@@ -565,12 +565,12 @@ TEST(SceneStats, OverridesOfStatsAndOutput) {
 TEST(SceneRender, DefaultsAreNoFramesAt1080p) {
   const Scene s = parse("name = \"x\"\n");
   EXPECT_DOUBLE_EQ(s.render.every, 0.0);
-  EXPECT_EQ(s.render.width, 1920);
-  EXPECT_EQ(s.render.height, 1080);
-  EXPECT_EQ(name_of(s.render.color_by), "ux");
-  EXPECT_EQ(name_of(s.render.colormap), "auto");
-  EXPECT_TRUE(s.render.range_auto);
-  EXPECT_EQ(name_of(s.render.gl), "auto");
+  EXPECT_EQ(s.render.frame.width, 1920);
+  EXPECT_EQ(s.render.frame.height, 1080);
+  EXPECT_EQ(name_of(s.render.frame.field), "ux");
+  EXPECT_EQ(name_of(s.render.frame.colormap), "auto");
+  EXPECT_TRUE(s.render.frame.range_auto);
+  EXPECT_EQ(name_of(s.render.frame.backend), "auto");
 }
 
 TEST(SceneRender, EveryKeyIsRead) {
@@ -585,26 +585,26 @@ range = [0.1, 0.8]
 gl = "osmesa"
 )");
   EXPECT_DOUBLE_EQ(s.render.every, 2.5);
-  EXPECT_EQ(s.render.width, 640);
-  EXPECT_EQ(s.render.height, 360);
-  EXPECT_EQ(name_of(s.render.color_by), "density");
-  EXPECT_EQ(name_of(s.render.colormap), "coolwarm");
-  EXPECT_FALSE(s.render.range_auto);
-  EXPECT_DOUBLE_EQ(s.render.range_lo, 0.1);
-  EXPECT_DOUBLE_EQ(s.render.range_hi, 0.8);
-  EXPECT_EQ(name_of(s.render.gl), "osmesa");
+  EXPECT_EQ(s.render.frame.width, 640);
+  EXPECT_EQ(s.render.frame.height, 360);
+  EXPECT_EQ(name_of(s.render.frame.field), "density");
+  EXPECT_EQ(name_of(s.render.frame.colormap), "coolwarm");
+  EXPECT_FALSE(s.render.frame.range_auto);
+  EXPECT_DOUBLE_EQ(s.render.frame.range_lo, 0.1);
+  EXPECT_DOUBLE_EQ(s.render.frame.range_hi, 0.8);
+  EXPECT_EQ(name_of(s.render.frame.backend), "osmesa");
 }
 
 TEST(SceneRender, OverridesIncludingRangeAsListOrAuto) {
   const Scene s = parse("name = \"x\"\n[render]\nrange = [0, 1]\n",
                         {"render.every=5", "render.color_by=speed", "render.range=auto"});
   EXPECT_DOUBLE_EQ(s.render.every, 5.0);
-  EXPECT_EQ(name_of(s.render.color_by), "speed");
-  EXPECT_TRUE(s.render.range_auto);
+  EXPECT_EQ(name_of(s.render.frame.field), "speed");
+  EXPECT_TRUE(s.render.frame.range_auto);
   const Scene t = parse("name = \"x\"\n", {"render.range=[-2, 3]"});
-  EXPECT_FALSE(t.render.range_auto);
-  EXPECT_DOUBLE_EQ(t.render.range_lo, -2.0);
-  EXPECT_DOUBLE_EQ(t.render.range_hi, 3.0);
+  EXPECT_FALSE(t.render.frame.range_auto);
+  EXPECT_DOUBLE_EQ(t.render.frame.range_lo, -2.0);
+  EXPECT_DOUBLE_EQ(t.render.frame.range_hi, 3.0);
 }
 
 TEST(SceneRender, BadValuesNameKeyAndAllowed) {
@@ -648,7 +648,7 @@ TEST(SceneRender, FramesFalseNeedsAMovie) {
 
 TEST(SceneRender, CamerasSpaceTimeAndPanelsWithTheirDefaults) {
   const Scene d = parse("name = \"x\"\n");
-  EXPECT_EQ(name_of(d.render.camera.kind), "channel");
+  EXPECT_EQ(name_of(d.render.frame.camera.kind), "channel");
   EXPECT_FALSE(d.render.x_range_set);
   EXPECT_FALSE(d.render.comoving);
   EXPECT_EQ(d.render.comoving_bins.lo, 1);
@@ -685,15 +685,15 @@ at = [0.1, 0.2, 0.3, 0.4]
 [[render.panels]]
 kind = "T"
 )");
-  EXPECT_EQ(name_of(s.render.camera.kind), "wall");
-  EXPECT_DOUBLE_EQ(s.render.camera.x0, 5);
-  EXPECT_DOUBLE_EQ(s.render.camera.x1, 25);
-  EXPECT_EQ(name_of(s.render.camera.wall), "top");
-  EXPECT_DOUBLE_EQ(s.render.camera.wall_depth, 4.5);
+  EXPECT_EQ(name_of(s.render.frame.camera.kind), "wall");
+  EXPECT_DOUBLE_EQ(s.render.frame.camera.x0, 5);
+  EXPECT_DOUBLE_EQ(s.render.frame.camera.x1, 25);
+  EXPECT_EQ(name_of(s.render.frame.camera.wall), "top");
+  EXPECT_DOUBLE_EQ(s.render.frame.camera.wall_depth, 4.5);
   EXPECT_EQ(s.render.comoving_bins.lo, 5);
   EXPECT_EQ(s.render.comoving_bins.hi, 6);
-  EXPECT_TRUE(s.render.bin_lines);
-  EXPECT_FALSE(s.render.bin_numbers);
+  EXPECT_TRUE(s.render.frame.bin_lines);
+  EXPECT_FALSE(s.render.frame.bin_numbers);
   EXPECT_EQ(s.render.spacetime_bins.lo, 4);
   EXPECT_EQ(s.render.spacetime_columns, 80);
   EXPECT_TRUE(s.render.spacetime_range_auto);
@@ -710,7 +710,7 @@ kind = "T"
   const Scene o =
       parse("name = \"x\"\n", {"render.every=1", "render.camera=window", "render.x_range=[0, 10]",
                                "render.panels=[{kind=\"pdf_uy\", bins=[9]}]"});
-  EXPECT_EQ(name_of(o.render.camera.kind), "window");
+  EXPECT_EQ(name_of(o.render.frame.camera.kind), "window");
   ASSERT_EQ(o.render.panels.size(), 1u);
   EXPECT_EQ(o.render.panels[0].bins, std::vector<int>{9});
 }

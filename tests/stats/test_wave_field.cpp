@@ -26,7 +26,7 @@ WaveFieldConfig config(double length, double width, double column_width) {
   WaveFieldConfig c;
   c.length = length;
   c.width = width;
-  c.column_width = column_width;
+  c.settings.column_width = column_width;
   return c;
 }
 
@@ -140,7 +140,7 @@ TEST(WaveField, AreaAndFluxAreConservedInEveryRow) {
   const double L = 211.3, W = 17;
   for (double column_width : {0.3, 0.7, 1.0, 2.5}) {
     WaveFieldConfig c = config(L, W, column_width);
-    c.bands = {{1, 3}, {4, 15}, {16, 18}};
+    c.settings.bands = {{1, 3}, {4, 15}, {16, 18}};
     c.frame_velocity = 6.3;
     c.origin_time = 1.5;
     WaveField f(c);
@@ -193,7 +193,7 @@ TEST(WaveField, DisksJoinTheBandsOfTheirBins) {
     WaveFieldConfig c = config(30, 12, 1);
     c.bins = 6;  // h = 2
     c.periodic_y = periodic;
-    c.bands = {{1, 2}, {3, 3}, {5, 6}};
+    c.settings.bands = {{1, 2}, {3, 3}, {5, 6}};
     WaveField f(c);
     ASSERT_EQ(f.bands(), 4);
     EXPECT_EQ(f.band_bins(0), (std::pair<int, int>{1, 6}));
@@ -257,11 +257,11 @@ TEST(WaveField, ColumnsMoveWithTheFrame) {
 
 TEST(WaveField, RingKeepsTheNewestRowsInOrder) {
   WaveFieldConfig c = config(20, 5, 1);
-  c.bands = {{2, 5}};
+  c.settings.bands = {{2, 5}};
   const std::size_t row_bytes = 2 * 2 * 20 * sizeof(double) + 16;  // 2 bands, nu and j
-  c.max_bytes = 5 * row_bytes + row_bytes / 2;
+  c.settings.max_megabytes = (5 * row_bytes + row_bytes / 2) / 1e6;
   WaveField ring(c);
-  c.max_bytes = 100 * row_bytes;
+  c.settings.max_megabytes = 100 * row_bytes / 1e6;
   WaveField all(c);
   EXPECT_EQ(ring.max_rows(), 5u);
   for (int k = 0; k < 12; ++k) {
@@ -285,9 +285,10 @@ TEST(WaveField, RingKeepsTheNewestRowsInOrder) {
 
 TEST(WaveField, SavedAndLoadedFieldContinuesAsIfNeverStopped) {
   WaveFieldConfig c = config(33.3, 7, 1);
-  c.bands = {{1, 4}};
+  c.settings.bands = {{1, 4}};
   c.frame_velocity = 1.7;
-  c.max_bytes = 6 * (2 * 2 * 33 * sizeof(double) + 16);  // the ring has wrapped at the save
+  c.settings.max_megabytes =
+      6 * (2 * 2 * 33 * sizeof(double) + 16) / 1e6;  // the ring has wrapped at the save
   WaveField original(c), restored(c);
   for (int k = 0; k < 9; ++k) original.sample(k, random_disks(80, 33.3, 7, k));
   std::stringstream state;
@@ -310,7 +311,7 @@ TEST(WaveField, SavedAndLoadedFieldContinuesAsIfNeverStopped) {
   original.save(again);
   const std::string bytes = again.str();
   WaveFieldConfig other = c;
-  other.column_width = 2;
+  other.settings.column_width = 2;
   WaveField different(other);
   std::stringstream in(bytes);
   EXPECT_THROW(different.load(in), std::runtime_error);
@@ -337,17 +338,17 @@ TEST(WaveField, BadConfigurationsAreRefusedByName) {
   expect_refused(c, "width");
   c = good, c.bins = 0;
   expect_refused(c, "bins");
-  c = good, c.column_width = 0;
+  c = good, c.settings.column_width = 0;
   expect_refused(c, "column_width");
-  c = good, c.column_width = std::nan("");
+  c = good, c.settings.column_width = std::nan("");
   expect_refused(c, "column_width");
-  c = good, c.column_width = 1e-9;
+  c = good, c.settings.column_width = 1e-9;
   expect_refused(c, "column_width");
-  c = good, c.bands = {{0, 3}};
+  c = good, c.settings.bands = {{0, 3}};
   expect_refused(c, "band 1");
-  c = good, c.bands = {{1, 3}, {5, 4}};
+  c = good, c.settings.bands = {{1, 3}, {5, 4}};
   expect_refused(c, "band 2");
-  c = good, c.bands = {{1, 19}};
+  c = good, c.settings.bands = {{1, 19}};
   expect_refused(c, "band 1");
   c = good, c.every = -1;
   expect_refused(c, "every");
@@ -355,8 +356,8 @@ TEST(WaveField, BadConfigurationsAreRefusedByName) {
   expect_refused(c, "frame_velocity");
   c = good, c.origin_time = std::nan("");
   expect_refused(c, "origin_time");
-  c = good, c.max_bytes = 100;
-  expect_refused(c, "max_bytes");
+  c = good, c.settings.max_megabytes = 1e-4;
+  expect_refused(c, "max_megabytes");
 }
 
 TEST(WaveField, TimesMustNotDecrease) {

@@ -14,28 +14,13 @@
 #include "render/frame/colorbar.hpp"
 #include "render/frame/colormap.hpp"
 #include "render/frame/fields.hpp"
+#include "render/frame/frame_options.hpp"
 #include "render/frame/image.hpp"
 #include "render/frame/text.hpp"
 #include "render/gl/disk_pass.hpp"
 #include "render/gl/gl_context.hpp"
 
 namespace gpf::render {
-
-struct FrameOptions {
-  int width = 1920, height = 1080;
-  ColorBy field = ColorBy::ux;
-  ColormapChoice colormap = ColormapChoice::automatic;
-  bool range_auto = true;  // else [range_lo, range_hi]
-  double range_lo = 0, range_hi = 0;
-  GlBackend backend = GlBackend::automatic;
-  std::filesystem::path font = kDefaultFontPath;
-  int bins = 18;                              // strips for the bin-local mean velocity
-  std::string velocity_unit = "\u221a(g d)";  // shown on the colour bar of velocity fields
-  CameraSpec camera;                          // what part of the channel is shown
-  bool bin_lines = false;                     // dashed lines between the `bins` strips
-  bool bin_numbers = false;                   // the strips' numbers (1 at y = 0) at the left
-  double side_fraction = 0;  // width of a column at the right kept free for panels, of W
-};
 
 // Where the parts of the last frame went, in image pixels (top-left origin).
 struct FrameLayout {
