@@ -356,68 +356,98 @@ void ChannelStatistics::fill_pairs(const Snapshot& s, int bin, const int* member
   }
 }
 
-namespace {
-
 // Everything a bin reports, from one set of sums (the whole run or one block).
-struct BinEstimate {
+struct ChannelStatistics::BinEstimate {
   double nu, Ux, Uy, T, Txx, Tyy, Txy, skew_x, skew_y, kurt_x, kurt_y, exkurt_x, exkurt_y;
   double pk_xx, pk_xy, pk_yy, pc_xx, pc_xy, pc_yx, pc_yy;
   double mean_ux, mean_uy;  // time average of u (0 in bin_instantaneous)
   double collision_rate, Kn, Kn_enskog;
 };
 
+ChannelStatistics::BinEstimate ChannelStatistics::bin_estimate(const double* sums, int b) const {
+  const double L = engine_.length, W = engine_.width, h = bin_h_;
+  const double* c = sums + std::size_t(b) * kBinChannels;
+  const double* gl = sums + global(0);
+  const double n = c[kN], samples = gl[kSamples], dur = gl[kDuration];
+  BinEstimate e;
+  const double area = L * h;
+  e.nu = samples > 0 ? n / samples * kPi / 4 / area : kNaN;
+  const Central x = central(n, c[kUx], c[kUxx], c[kUxxx], c[kUxxxx]);
+  const Central y = central(n, c[kUy], c[kUyy], c[kUyyy], c[kUyyyy]);
+  e.Ux = n > 0 ? ref_x_[b] + c[kCx] / n : kNaN;
+  e.Uy = n > 0 ? c[kCy] / n : kNaN;
+  e.Txx = x.m2;
+  e.Tyy = y.m2;
+  e.Txy = n > 0 ? c[kUxy] / n - x.mean * y.mean : kNaN;
+  e.T = (e.Txx + e.Tyy) / 2;
+  e.skew_x = x.m3 / std::pow(x.m2, 1.5);
+  e.skew_y = y.m3 / std::pow(y.m2, 1.5);
+  e.kurt_x = x.m4 / (x.m2 * x.m2);
+  e.kurt_y = y.m4 / (y.m2 * y.m2);
+  e.exkurt_x = e.kurt_x - 3;
+  e.exkurt_y = e.kurt_y - 3;
+  const double density = samples > 0 ? n / samples / area : kNaN;
+  e.pk_xx = density * e.Txx;
+  e.pk_xy = density * e.Txy;
+  e.pk_yy = density * e.Tyy;
+  const double vnorm = dur > 0 ? 1 / (area * dur) : kNaN;
+  e.pc_xx = c[kVxx] * vnorm;
+  e.pc_xy = c[kVxy] * vnorm;
+  e.pc_yx = c[kVyx] * vnorm;
+  e.pc_yy = c[kVyy] * vnorm;
+  // Collisions per disk and unit time in the bin, and the mean free path from them with the
+  // mean speed of a Maxwellian at the bin's temperature, sqrt(pi T / 2) in two dimensions.
+  const double disks = samples > 0 ? n / samples : kNaN;
+  e.collision_rate = dur > 0 && disks > 0 ? c[kColl] / (dur * disks) : kNaN;
+  e.Kn = std::sqrt(kPi * e.T / 2) / e.collision_rate / W;
+  e.Kn_enskog = kPi / (8 * std::numbers::sqrt2 * e.nu * henderson_g0(e.nu)) / W;
+  e.mean_ux = x.mean;
+  e.mean_uy = y.mean;
+  return e;
+}
+
+namespace {
+
+// The fine uniform histogram of u / sigma: its bin count, bin width and edges, which the
+// velocity densities, the tail fits and the Gaussianity read alike.
+struct FineBins {
+  int count;
+  double width;
+  std::vector<double> edges;
+};
+FineBins fine_bins(const StatsConfig& cfg) {
+  FineBins f{cfg.u_hist_bins, 2 * cfg.u_hist_max / cfg.u_hist_bins, {}};
+  f.edges.resize(f.count + 1);
+  for (int k = 0; k <= f.count; ++k) f.edges[k] = -cfg.u_hist_max + k * f.width;
+  return f;
+}
+
 }  // namespace
 
+std::string ChannelStatistics::fluctuation_note() const {
+  return " (u_x = c_x - " + std::string(name_of(cfg_.mean)) + " mean, u_y = c_y; central)";
+}
+
+// One function per group of observables, in the order run.h5 lists them.
 std::vector<Observable> ChannelStatistics::results() const {
-  const int bins = cfg_.bins;
-  const double L = engine_.length, W = engine_.width, h = bin_h_;
-  const double N = engine_.particles, g_acc = engine_.gravity;
-  const UnitNames u = unit_names(engine_.gravity > 0);
-  const std::string mode(name_of(cfg_.mean));
-  const std::size_t nbins = bins;
-
-  const auto bin_estimate = [&](const double* sums, int b) {
-    const double* c = sums + std::size_t(b) * kBinChannels;
-    const double* gl = sums + global(0);
-    const double n = c[kN], samples = gl[kSamples], dur = gl[kDuration];
-    BinEstimate e;
-    const double area = L * h;
-    e.nu = samples > 0 ? n / samples * kPi / 4 / area : kNaN;
-    const Central x = central(n, c[kUx], c[kUxx], c[kUxxx], c[kUxxxx]);
-    const Central y = central(n, c[kUy], c[kUyy], c[kUyyy], c[kUyyyy]);
-    e.Ux = n > 0 ? ref_x_[b] + c[kCx] / n : kNaN;
-    e.Uy = n > 0 ? c[kCy] / n : kNaN;
-    e.Txx = x.m2;
-    e.Tyy = y.m2;
-    e.Txy = n > 0 ? c[kUxy] / n - x.mean * y.mean : kNaN;
-    e.T = (e.Txx + e.Tyy) / 2;
-    e.skew_x = x.m3 / std::pow(x.m2, 1.5);
-    e.skew_y = y.m3 / std::pow(y.m2, 1.5);
-    e.kurt_x = x.m4 / (x.m2 * x.m2);
-    e.kurt_y = y.m4 / (y.m2 * y.m2);
-    e.exkurt_x = e.kurt_x - 3;
-    e.exkurt_y = e.kurt_y - 3;
-    const double density = samples > 0 ? n / samples / area : kNaN;
-    e.pk_xx = density * e.Txx;
-    e.pk_xy = density * e.Txy;
-    e.pk_yy = density * e.Tyy;
-    const double vnorm = dur > 0 ? 1 / (area * dur) : kNaN;
-    e.pc_xx = c[kVxx] * vnorm;
-    e.pc_xy = c[kVxy] * vnorm;
-    e.pc_yx = c[kVyx] * vnorm;
-    e.pc_yy = c[kVyy] * vnorm;
-    // Collisions per disk and unit time in the bin, and the mean free path from them with the
-    // mean speed of a Maxwellian at the bin's temperature, sqrt(pi T / 2) in two dimensions.
-    const double disks = samples > 0 ? n / samples : kNaN;
-    e.collision_rate = dur > 0 && disks > 0 ? c[kColl] / (dur * disks) : kNaN;
-    e.Kn = std::sqrt(kPi * e.T / 2) / e.collision_rate / W;
-    e.Kn_enskog = kPi / (8 * std::numbers::sqrt2 * e.nu * henderson_g0(e.nu)) / W;
-    e.mean_ux = x.mean;
-    e.mean_uy = y.mean;
-    return e;
-  };
-
   std::vector<Observable> out;
+  add_profiles(out);
+  add_velocity_distributions(out);
+  add_tail_fits(out);
+  add_tail_mle(out);
+  add_gaussianity(out);
+  add_correlations(out);
+  add_system(out);
+  add_sampling(out);
+  return out;
+}
+
+// The bin-wise profiles, each with its blocking error.
+void ChannelStatistics::add_profiles(std::vector<Observable>& out) const {
+  const int bins = cfg_.bins;
+  const std::size_t nbins = bins;
+  const double h = bin_h_;
+  const UnitNames u = unit_names(engine_.gravity > 0);
   const auto profile = [&](const std::string& name, double BinEstimate::*field,
                            const std::string& unit, const std::string& what) {
     std::vector<double> v(nbins), err(nbins), bound(nbins), ineff(nbins);
@@ -444,7 +474,7 @@ std::vector<Observable> ChannelStatistics::results() const {
     out.push_back(
         make("profiles/y", {nbins}, std::move(y), u.length, "bin centres across the width"));
   }
-  const std::string fl = " (u_x = c_x - " + mode + " mean, u_y = c_y; central)";
+  const std::string fl = fluctuation_note();
   profile("nu", &BinEstimate::nu, "1", "area fraction: <disk centres in bin> pi d^2/4 / (L dy)");
   profile("Ux", &BinEstimate::Ux, u.velocity, "time-averaged mean streamwise velocity");
   profile("Uy", &BinEstimate::Uy, u.velocity, "time-averaged mean wall-normal velocity");
@@ -475,12 +505,18 @@ std::vector<Observable> ChannelStatistics::results() const {
           "l_f / W from Enskog's l_f = pi d / (8 sqrt2 nu g0) at the bin's nu, Henderson g0");
   profile("mean_ux", &BinEstimate::mean_ux, u.velocity,
           "time average of u_x before centring (0 in bin_instantaneous)");
+}
 
-  // --- velocity distributions -----------------------------------------------------------
-  const int hb = cfg_.u_hist_bins, cb = cfg_.cx_hist_bins;
-  const double hx = 2 * cfg_.u_hist_max / hb, hc = (cx_hi_ - cx_lo_) / cb;
-  std::vector<double> fine_edges(hb + 1);
-  for (int k = 0; k <= hb; ++k) fine_edges[k] = -cfg_.u_hist_max + k * hx;
+// Velocity distributions: u / sigma on widening bins with the fine counts, and c_x.
+void ChannelStatistics::add_velocity_distributions(std::vector<Observable>& out) const {
+  const int bins = cfg_.bins;
+  const std::size_t nbins = bins;
+  const UnitNames u = unit_names(engine_.gravity > 0);
+  const std::string mode(name_of(cfg_.mean));
+  const FineBins fine = fine_bins(cfg_);
+  const int hb = fine.count, cb = cfg_.cx_hist_bins;
+  const double hx = fine.width, hc = (cx_hi_ - cx_lo_) / cb;
+  const std::vector<double>& fine_edges = fine.edges;
   const std::vector<int> wide =
       widening_bins(hb, cfg_.u_hist_max, cfg_.vdf_fine_until, cfg_.vdf_growth);
   const std::size_t nw = wide.size() - 1;
@@ -546,255 +582,275 @@ std::vector<Observable> ChannelStatistics::results() const {
     out.push_back(make("vdf/cx_outside", {nbins}, std::move(outside), "1",
                        "fraction of vdf/cx samples outside the histogram range"));
   }
+}
 
-  // --- tails and Gaussianity --------------------------------------------------------------
-  {
-    const auto tails = [&](const std::vector<double>& hist, const std::string& comp, int sign) {
-      const std::string side = comp + (sign > 0 ? "_pos" : "_neg");
-      std::vector<double> alpha(nbins), err(nbins), range(2 * nbins), chi2(nbins), ag(nbins);
-      // The least-squares fit stops at the first bin under tail_min_count counts, so it reads
-      // the fine counts merged into uniform bins of ~tail_fit_width (whole fine bins, an edge
-      // kept at 0), as wide as the histograms' bins were when the fit was made.
-      int merge = std::max(1, int(std::lround(cfg_.tail_fit_width / hx)));
-      while (hb % merge || (hb / merge) % 2 != hb % 2) --merge;
-      const int mb = hb / merge;
-      std::vector<double> merged(mb);
-      for (int b = 0; b < bins; ++b) {
-        const double* fine = hist.data() + std::size_t(b) * (hb + 2) + 1;
-        for (int k = 0; k < mb; ++k) {
-          merged[k] = 0;
-          for (int j = 0; j < merge; ++j) merged[k] += fine[k * merge + j];
-        }
-        const TailFit f = fit_power_tail(merged.data(), mb, cfg_.u_hist_max, sign, cfg_.tail_start,
-                                         cfg_.tail_min_count, cfg_.tail_min_points);
-        alpha[b] = f.alpha;
-        err[b] = f.alpha_err;
-        range[2 * b] = f.from;
-        range[2 * b + 1] = f.to;
-        chi2[b] = f.chi2_per_dof;
-        ag[b] = f.alpha_gaussian;
-      }
-      const std::string what = "power-law exponent of P(u_" + comp + ") ~ |u|^-alpha, " +
-                               (sign > 0 ? "positive" : "negative") +
-                               " tail, weighted least squares on log-log (NaN: refused)";
-      out.push_back(make("tails/alpha_" + side, {nbins}, std::move(alpha), "1", what));
-      out.push_back(make("tails/alpha_" + side + "_err", {nbins}, std::move(err), "1",
-                         "error of tails/alpha_" + side + ", scaled by sqrt(chi2/dof) if > 1"));
-      out.push_back(make("tails/range_" + side, {nbins, 2}, std::move(range), "1",
-                         "|u| / sigma range of the fit (outer bin edges)"));
-      out.push_back(make("tails/chi2_" + side, {nbins}, std::move(chi2), "1",
-                         "chi2 per degree of freedom of the log-log line, counting errors"));
-      out.push_back(make("tails/alpha_gaussian_" + side, {nbins}, std::move(ag), "1",
-                         "alpha the same fit gives for a Gaussian over the same range; the tail "
-                         "is over-populated if tails/alpha_" +
-                             side + " is significantly smaller"));
-    };
-    tails(hist_ux_, "x", +1);
-    tails(hist_ux_, "x", -1);
-    tails(hist_uy_, "y", +1);
-    tails(hist_uy_, "y", -1);
-    // Maximum-likelihood tails (stats/tail_mle.hpp) on the fine counts of each side from u = 0
-    // outward, the overflow beyond u_hist_max the open last bin: u_min by the KS distance, and
-    // alpha at each u_min of a fixed grid beside the alpha a Gaussian gives there.
-    const int start = (hb + 1) / 2;  // the first fine edge at or above 0
-    const int side_bins = hb - start;
-    std::vector<double> side_edges(side_bins + 1);
-    for (int k = 0; k <= side_bins; ++k) side_edges[k] = fine_edges[start + k];
-    std::vector<double> grid;
-    for (double umin : kMleUMinGrid) {
-      double nearest = side_edges.front();
-      for (double e : side_edges)
-        if (std::abs(e - umin) < std::abs(nearest - umin)) nearest = e;
-      grid.push_back(nearest);
-    }
-    const std::size_t ng = grid.size();
-    {
-      std::vector<double> gauss(side_bins), ag(ng);
-      for (int k = 0; k < side_bins; ++k)
-        gauss[k] = gaussian_bin_probability(side_edges[k], side_edges[k + 1]);
-      const double beyond = 0.5 * std::erfc(side_edges.back() / std::numbers::sqrt2);
-      for (std::size_t j = 0; j < ng; ++j)
-        ag[j] = fit_power_law_at(side_edges, gauss, beyond, grid[j], 0).alpha;
-      out.push_back(make("tails/mle_umin", {ng}, grid, "1",
-                         "u_min grid (|u| / sigma, fine edges) of tails/mle_*/alpha_umin"));
-      out.push_back(make("tails/mle_alpha_umin_gaussian", {ng}, std::move(ag), "1",
-                         "maximum-likelihood power-law exponent of a unit Gaussian's exact fine "
-                         "bin probabilities above each tails/mle_umin"));
-    }
-    const auto mle = [&](const std::vector<double>& hist, const std::string& comp, int sign) {
-      const std::string side = "tails/mle_" + comp + (sign > 0 ? "_pos" : "_neg");
-      constexpr int kFields = 12;
-      static constexpr const char* names[kFields] = {"alpha",
-                                                     "alpha_err",
-                                                     "alpha_err_fisher",
-                                                     "u_min",
-                                                     "tail_count",
-                                                     "ks",
-                                                     "lambda",
-                                                     "b",
-                                                     "lr_exponential",
-                                                     "p_exponential",
-                                                     "lr_stretched",
-                                                     "p_stretched"};
-      std::vector<std::vector<double>> v(kFields, std::vector<double>(nbins, kNaN));
-      std::vector<double> au(nbins * ng, kNaN), au_err(nbins * ng, kNaN);
-      std::vector<double> counts(side_bins);
-      for (int b = 0; b < bins; ++b) {
-        const double* hh = hist.data() + std::size_t(b) * (hb + 2);
-        for (int k = 0; k < side_bins; ++k)
-          counts[k] = sign > 0 ? hh[start + k + 1] : hh[hb - start - k];
-        const double overflow = sign > 0 ? hh[hb + 1] : hh[0];
-        TailMleOptions o;
-        o.bootstrap = cfg_.tail_bootstrap;
-        // Its own fixed seed per bin and side: the same counts give the same errors.
-        o.seed = 1 + 4 * std::uint64_t(b) + (comp == "y" ? 2 : 0) + (sign > 0 ? 0 : 1);
-        const TailMleFit f = fit_tail_mle(side_edges, counts, overflow, o);
-        const double fields[kFields] = {f.alpha,
-                                        f.alpha_err,
-                                        f.alpha_err_fisher,
-                                        f.u_min,
-                                        f.tail_count,
-                                        f.ks,
-                                        f.lambda,
-                                        f.b,
-                                        f.lr_exponential,
-                                        f.p_exponential,
-                                        f.lr_stretched,
-                                        f.p_stretched};
-        for (int i = 0; i < kFields; ++i) v[i][b] = fields[i];
-        for (std::size_t j = 0; j < ng; ++j) {
-          const PowerLawAt a =
-              fit_power_law_at(side_edges, counts, overflow, grid[j], cfg_.tail_min_count);
-          au[b * ng + j] = a.alpha;
-          au_err[b * ng + j] = a.alpha_err;
-        }
-      }
-      const std::string tail = std::string(sign > 0 ? "positive" : "negative") + " tail of u_" +
-                               comp + " / sigma, fine counts, power law above u_min";
-      const TailMleOptions defaults;
-      const auto num = [](double x) {
-        std::ostringstream t;
-        t << x;
-        return t.str();
-      };
-      const std::string what[kFields] = {
-          "maximum-likelihood exponent alpha of P ~ |u|^-alpha (NaN: refused, too few counts)",
-          "bootstrap standard deviation of alpha, u_min re-selected per resample (NaN: no "
-          "bootstrap, below " +
-              num(defaults.bootstrap_min_count) + " tail counts or [stats] tail_bootstrap < 2)",
-          "error of alpha from the observed Fisher information at u_min",
-          "lower edge of the fit, chosen by the smallest Kolmogorov-Smirnov distance in [" +
-              num(defaults.u_min_lo) + ", " + num(defaults.u_min_hi) + "] sigma",
-          "counts at and above u_min (overflow included)",
-          "Kolmogorov-Smirnov distance of the fitted power law",
-          "rate of the exponential exp(-lambda |u| / sigma) fitted above u_min",
-          "b of the stretched exponential exp(-b (|u| / sigma)^1.5) fitted above u_min",
-          "log-likelihood ratio power law - exponential (> 0: the power law fits better)",
-          "two-sided Vuong p-value of the sign of lr_exponential",
-          "log-likelihood ratio power law - stretched exponential",
-          "two-sided Vuong p-value of the sign of lr_stretched"};
-      for (int i = 0; i < kFields; ++i)
-        out.push_back(
-            make(side + "/" + names[i], {nbins}, std::move(v[i]), "1", what[i] + "; " + tail));
-      out.push_back(make(side + "/alpha_umin", {nbins, ng}, std::move(au), "1",
-                         "maximum-likelihood alpha above each u_min of tails/mle_umin (NaN: "
-                         "fewer than tail_min_count counts); " +
-                             tail));
-      out.push_back(make(side + "/alpha_umin_err", {nbins, ng}, std::move(au_err), "1",
-                         "Fisher error of " + side + "/alpha_umin"));
-    };
-    mle(hist_ux_, "x", +1);
-    mle(hist_ux_, "x", -1);
-    mle(hist_uy_, "y", +1);
-    mle(hist_uy_, "y", -1);
-    for (const auto* comp : {"x", "y"}) {
-      const auto& hist = comp[0] == 'x' ? hist_ux_ : hist_uy_;
-      std::vector<double> l1(nbins), noise(nbins), kl(nbins), ek(nbins), ek_err(nbins),
-          ek_bound(nbins), ek_ineff(nbins);
-      for (int b = 0; b < bins; ++b) {
-        const double* hh = hist.data() + std::size_t(b) * (hb + 2);
-        const GaussianDistance d =
-            gaussian_distance(hh + 1, hb, cfg_.u_hist_max, hh[0], hh[hb + 1]);
-        l1[b] = d.l1;
-        noise[b] = d.l1_noise;
-        kl[b] = d.kl;
-        const auto f = comp[0] == 'x' ? &BinEstimate::exkurt_x : &BinEstimate::exkurt_y;
-        ek[b] = bin_estimate(series_.totals(), b).*f;
-        const BlockError e =
-            series_.blocking([&](const double* s) { return bin_estimate(s, b).*f; });
-        ek_err[b] = e.error;
-        ek_bound[b] = e.lower_bound;
-        ek_ineff[b] = e.inefficiency;
-      }
-      const std::string c = comp;
-      out.push_back(make("gaussianity/l1_" + c, {nbins}, std::move(l1), "1",
-                         "sum |f_k - pi_k| of the u_" + c +
-                             "/sigma histogram against N(0,1) bin probabilities, in [0, 2]"));
-      out.push_back(make(
-          "gaussianity/l1_noise_" + c, {nbins}, std::move(noise), "1",
-          "expected gaussianity/l1_" + c + " for the same number of independent Gaussian draws"));
-      out.push_back(make("gaussianity/kl_" + c, {nbins}, std::move(kl), "1",
-                         "Kullback-Leibler divergence of the histogram from N(0,1), nats"));
-      out.push_back(make("gaussianity/excess_kurtosis_" + c, {nbins}, std::move(ek), "1",
-                         "kurtosis - 3 of u_" + c));
-      out.push_back(
-          make("gaussianity/excess_kurtosis_" + c + "_err", {nbins}, std::move(ek_err), "1",
-               "standard error of gaussianity/excess_kurtosis_" + c + " from a blocking analysis"));
-      out.push_back(make("gaussianity/excess_kurtosis_" + c + "_err_lower_bound", {nbins},
-                         std::move(ek_bound), "1", kLowerBoundText));
-      out.push_back(make("gaussianity/excess_kurtosis_" + c + "_err_inefficiency", {nbins},
-                         std::move(ek_ineff), "1", kInefficiencyText));
-    }
-  }
-
-  // --- pair and velocity correlations ------------------------------------------------------
-  {
-    const std::size_t nd = n_dx_;
-    std::vector<double> dx(nd);
-    for (std::size_t k = 0; k < nd; ++k) dx[k] = (k + 0.5) * cfg_.pair_resolution;
-    std::vector<double> g(nbins * nd, kNaN), gerr(nbins * nd, kNaN), cxx(nbins * nd, kNaN),
-        cyy(nbins * nd, kNaN), cxy(nbins * nd, kNaN);
+// Least-squares power-law fits of each tail.
+void ChannelStatistics::add_tail_fits(std::vector<Observable>& out) const {
+  const int bins = cfg_.bins;
+  const std::size_t nbins = bins;
+  const FineBins fine = fine_bins(cfg_);
+  const int hb = fine.count;
+  const double hx = fine.width;
+  const auto tails = [&](const std::vector<double>& hist, const std::string& comp, int sign) {
+    const std::string side = comp + (sign > 0 ? "_pos" : "_neg");
+    std::vector<double> alpha(nbins), err(nbins), range(2 * nbins), chi2(nbins), ag(nbins);
+    // The least-squares fit stops at the first bin under tail_min_count counts, so it reads
+    // the fine counts merged into uniform bins of ~tail_fit_width (whole fine bins, an edge
+    // kept at 0), as wide as the histograms' bins were when the fit was made.
+    int merge = std::max(1, int(std::lround(cfg_.tail_fit_width / hx)));
+    while (hb % merge || (hb / merge) % 2 != hb % 2) --merge;
+    const int mb = hb / merge;
+    std::vector<double> merged(mb);
     for (int b = 0; b < bins; ++b) {
-      const BinEstimate e = bin_estimate(series_.totals(), b);
-      // Ideal-gas count per dx bin at the bin's mean density: samples <N_b>^2 ddx / L, over the
-      // pair samples.
-      const double visits = pair_visits_[b];
-      const double samples = double(pair_samples_);
-      const double norm = samples > 0 ? visits * visits / samples * cfg_.pair_resolution / L : 0;
-      for (std::size_t k = 0; k < nd; ++k) {
-        const double* p = pairs_.data() + (std::size_t(b) * nd + k) * kPairChannels;
-        const double n = p[kPairCount];
-        if (norm > 0) {
-          g[b * nd + k] = n / norm;
-          gerr[b * nd + k] = std::sqrt(n) / norm;
-        }
-        if (n <= 0) continue;
-        const double mx = e.mean_ux, my = e.mean_uy;
-        cxx[b * nd + k] = (p[kPxx] - mx * p[kPx] + n * mx * mx) / n / e.Txx;
-        cyy[b * nd + k] = (p[kPyy] - my * p[kPy] + n * my * my) / n / e.Tyy;
-        cxy[b * nd + k] = (p[kPxy] - 0.5 * (my * p[kPx] + mx * p[kPy]) + n * mx * my) / n / e.Txx;
+      const double* fine = hist.data() + std::size_t(b) * (hb + 2) + 1;
+      for (int k = 0; k < mb; ++k) {
+        merged[k] = 0;
+        for (int j = 0; j < merge; ++j) merged[k] += fine[k * merge + j];
+      }
+      const TailFit f = fit_power_tail(merged.data(), mb, cfg_.u_hist_max, sign, cfg_.tail_start,
+                                       cfg_.tail_min_count, cfg_.tail_min_points);
+      alpha[b] = f.alpha;
+      err[b] = f.alpha_err;
+      range[2 * b] = f.from;
+      range[2 * b + 1] = f.to;
+      chi2[b] = f.chi2_per_dof;
+      ag[b] = f.alpha_gaussian;
+    }
+    const std::string what = "power-law exponent of P(u_" + comp + ") ~ |u|^-alpha, " +
+                             (sign > 0 ? "positive" : "negative") +
+                             " tail, weighted least squares on log-log (NaN: refused)";
+    out.push_back(make("tails/alpha_" + side, {nbins}, std::move(alpha), "1", what));
+    out.push_back(make("tails/alpha_" + side + "_err", {nbins}, std::move(err), "1",
+                       "error of tails/alpha_" + side + ", scaled by sqrt(chi2/dof) if > 1"));
+    out.push_back(make("tails/range_" + side, {nbins, 2}, std::move(range), "1",
+                       "|u| / sigma range of the fit (outer bin edges)"));
+    out.push_back(make("tails/chi2_" + side, {nbins}, std::move(chi2), "1",
+                       "chi2 per degree of freedom of the log-log line, counting errors"));
+    out.push_back(make("tails/alpha_gaussian_" + side, {nbins}, std::move(ag), "1",
+                       "alpha the same fit gives for a Gaussian over the same range; the tail "
+                       "is over-populated if tails/alpha_" +
+                           side + " is significantly smaller"));
+  };
+  tails(hist_ux_, "x", +1);
+  tails(hist_ux_, "x", -1);
+  tails(hist_uy_, "y", +1);
+  tails(hist_uy_, "y", -1);
+}
+
+void ChannelStatistics::add_tail_mle(std::vector<Observable>& out) const {
+  const int bins = cfg_.bins;
+  const std::size_t nbins = bins;
+  const FineBins fine = fine_bins(cfg_);
+  const int hb = fine.count;
+  const std::vector<double>& fine_edges = fine.edges;
+  // Maximum-likelihood tails (stats/tail_mle.hpp) on the fine counts of each side from u = 0
+  // outward, the overflow beyond u_hist_max the open last bin: u_min by the KS distance, and
+  // alpha at each u_min of a fixed grid beside the alpha a Gaussian gives there.
+  const int start = (hb + 1) / 2;  // the first fine edge at or above 0
+  const int side_bins = hb - start;
+  std::vector<double> side_edges(side_bins + 1);
+  for (int k = 0; k <= side_bins; ++k) side_edges[k] = fine_edges[start + k];
+  std::vector<double> grid;
+  for (double umin : kMleUMinGrid) {
+    double nearest = side_edges.front();
+    for (double e : side_edges)
+      if (std::abs(e - umin) < std::abs(nearest - umin)) nearest = e;
+    grid.push_back(nearest);
+  }
+  const std::size_t ng = grid.size();
+  {
+    std::vector<double> gauss(side_bins), ag(ng);
+    for (int k = 0; k < side_bins; ++k)
+      gauss[k] = gaussian_bin_probability(side_edges[k], side_edges[k + 1]);
+    const double beyond = 0.5 * std::erfc(side_edges.back() / std::numbers::sqrt2);
+    for (std::size_t j = 0; j < ng; ++j)
+      ag[j] = fit_power_law_at(side_edges, gauss, beyond, grid[j], 0).alpha;
+    out.push_back(make("tails/mle_umin", {ng}, grid, "1",
+                       "u_min grid (|u| / sigma, fine edges) of tails/mle_*/alpha_umin"));
+    out.push_back(make("tails/mle_alpha_umin_gaussian", {ng}, std::move(ag), "1",
+                       "maximum-likelihood power-law exponent of a unit Gaussian's exact fine "
+                       "bin probabilities above each tails/mle_umin"));
+  }
+  const auto mle = [&](const std::vector<double>& hist, const std::string& comp, int sign) {
+    const std::string side = "tails/mle_" + comp + (sign > 0 ? "_pos" : "_neg");
+    constexpr int kFields = 12;
+    static constexpr const char* names[kFields] = {
+        "alpha",  "alpha_err", "alpha_err_fisher", "u_min",         "tail_count",   "ks",
+        "lambda", "b",         "lr_exponential",   "p_exponential", "lr_stretched", "p_stretched"};
+    std::vector<std::vector<double>> v(kFields, std::vector<double>(nbins, kNaN));
+    std::vector<double> au(nbins * ng, kNaN), au_err(nbins * ng, kNaN);
+    std::vector<double> counts(side_bins);
+    for (int b = 0; b < bins; ++b) {
+      const double* hh = hist.data() + std::size_t(b) * (hb + 2);
+      for (int k = 0; k < side_bins; ++k)
+        counts[k] = sign > 0 ? hh[start + k + 1] : hh[hb - start - k];
+      const double overflow = sign > 0 ? hh[hb + 1] : hh[0];
+      TailMleOptions o;
+      o.bootstrap = cfg_.tail_bootstrap;
+      // Its own fixed seed per bin and side: the same counts give the same errors.
+      o.seed = 1 + 4 * std::uint64_t(b) + (comp == "y" ? 2 : 0) + (sign > 0 ? 0 : 1);
+      const TailMleFit f = fit_tail_mle(side_edges, counts, overflow, o);
+      const double fields[kFields] = {f.alpha,
+                                      f.alpha_err,
+                                      f.alpha_err_fisher,
+                                      f.u_min,
+                                      f.tail_count,
+                                      f.ks,
+                                      f.lambda,
+                                      f.b,
+                                      f.lr_exponential,
+                                      f.p_exponential,
+                                      f.lr_stretched,
+                                      f.p_stretched};
+      for (int i = 0; i < kFields; ++i) v[i][b] = fields[i];
+      for (std::size_t j = 0; j < ng; ++j) {
+        const PowerLawAt a =
+            fit_power_law_at(side_edges, counts, overflow, grid[j], cfg_.tail_min_count);
+        au[b * ng + j] = a.alpha;
+        au_err[b * ng + j] = a.alpha_err;
       }
     }
-    out.push_back(make("pair_correlation/dx", {nd}, dx, u.length, "centres of the |dx| bins"));
-    out.push_back(
-        make("pair_correlation/g", {nbins, nd}, std::move(g), "1",
-             "g(dx) of pairs with both centres in the bin, |dx| along x (minimum "
-             "image); count L samples / (ddx (sum_samples N_b)^2) over the pair samples: pair "
-             "density over the mean density squared, ideal gas = 1 - 1/N"));
-    out.push_back(make("pair_correlation/g_err", {nbins, nd}, std::move(gerr), "1",
-                       "counting (Poisson) error of pair_correlation/g"));
-    out.push_back(
-        make("velocity_correlation/dx", {nd}, std::move(dx), u.length, "centres of the |dx| bins"));
-    const std::string vc = " over the pairs of pair_correlation/g, central" + fl;
-    out.push_back(make("velocity_correlation/Cxx", {nbins, nd}, std::move(cxx), "1",
-                       "<u_x(i) u_x(j)> / <u_x^2>" + vc));
-    out.push_back(make("velocity_correlation/Cyy", {nbins, nd}, std::move(cyy), "1",
-                       "<u_y(i) u_y(j)> / <u_y^2>" + vc));
-    out.push_back(make("velocity_correlation/Cxy", {nbins, nd}, std::move(cxy), "1",
-                       "<(u_x(i) u_y(j) + u_y(i) u_x(j)) / 2> / <u_x^2>" + vc));
-  }
+    const std::string tail = std::string(sign > 0 ? "positive" : "negative") + " tail of u_" +
+                             comp + " / sigma, fine counts, power law above u_min";
+    const TailMleOptions defaults;
+    const auto num = [](double x) {
+      std::ostringstream t;
+      t << x;
+      return t.str();
+    };
+    const std::string what[kFields] = {
+        "maximum-likelihood exponent alpha of P ~ |u|^-alpha (NaN: refused, too few counts)",
+        "bootstrap standard deviation of alpha, u_min re-selected per resample (NaN: no "
+        "bootstrap, below " +
+            num(defaults.bootstrap_min_count) + " tail counts or [stats] tail_bootstrap < 2)",
+        "error of alpha from the observed Fisher information at u_min",
+        "lower edge of the fit, chosen by the smallest Kolmogorov-Smirnov distance in [" +
+            num(defaults.u_min_lo) + ", " + num(defaults.u_min_hi) + "] sigma",
+        "counts at and above u_min (overflow included)",
+        "Kolmogorov-Smirnov distance of the fitted power law",
+        "rate of the exponential exp(-lambda |u| / sigma) fitted above u_min",
+        "b of the stretched exponential exp(-b (|u| / sigma)^1.5) fitted above u_min",
+        "log-likelihood ratio power law - exponential (> 0: the power law fits better)",
+        "two-sided Vuong p-value of the sign of lr_exponential",
+        "log-likelihood ratio power law - stretched exponential",
+        "two-sided Vuong p-value of the sign of lr_stretched"};
+    for (int i = 0; i < kFields; ++i)
+      out.push_back(
+          make(side + "/" + names[i], {nbins}, std::move(v[i]), "1", what[i] + "; " + tail));
+    out.push_back(make(side + "/alpha_umin", {nbins, ng}, std::move(au), "1",
+                       "maximum-likelihood alpha above each u_min of tails/mle_umin (NaN: "
+                       "fewer than tail_min_count counts); " +
+                           tail));
+    out.push_back(make(side + "/alpha_umin_err", {nbins, ng}, std::move(au_err), "1",
+                       "Fisher error of " + side + "/alpha_umin"));
+  };
+  mle(hist_ux_, "x", +1);
+  mle(hist_ux_, "x", -1);
+  mle(hist_uy_, "y", +1);
+  mle(hist_uy_, "y", -1);
+}
 
-  // --- whole system ------------------------------------------------------------------------
+// Distances of each bin's u / sigma from the unit Gaussian, and the excess kurtosis.
+void ChannelStatistics::add_gaussianity(std::vector<Observable>& out) const {
+  const int bins = cfg_.bins;
+  const std::size_t nbins = bins;
+  const int hb = cfg_.u_hist_bins;
+  for (const auto* comp : {"x", "y"}) {
+    const auto& hist = comp[0] == 'x' ? hist_ux_ : hist_uy_;
+    std::vector<double> l1(nbins), noise(nbins), kl(nbins), ek(nbins), ek_err(nbins),
+        ek_bound(nbins), ek_ineff(nbins);
+    for (int b = 0; b < bins; ++b) {
+      const double* hh = hist.data() + std::size_t(b) * (hb + 2);
+      const GaussianDistance d = gaussian_distance(hh + 1, hb, cfg_.u_hist_max, hh[0], hh[hb + 1]);
+      l1[b] = d.l1;
+      noise[b] = d.l1_noise;
+      kl[b] = d.kl;
+      const auto f = comp[0] == 'x' ? &BinEstimate::exkurt_x : &BinEstimate::exkurt_y;
+      ek[b] = bin_estimate(series_.totals(), b).*f;
+      const BlockError e = series_.blocking([&](const double* s) { return bin_estimate(s, b).*f; });
+      ek_err[b] = e.error;
+      ek_bound[b] = e.lower_bound;
+      ek_ineff[b] = e.inefficiency;
+    }
+    const std::string c = comp;
+    out.push_back(make("gaussianity/l1_" + c, {nbins}, std::move(l1), "1",
+                       "sum |f_k - pi_k| of the u_" + c +
+                           "/sigma histogram against N(0,1) bin probabilities, in [0, 2]"));
+    out.push_back(make(
+        "gaussianity/l1_noise_" + c, {nbins}, std::move(noise), "1",
+        "expected gaussianity/l1_" + c + " for the same number of independent Gaussian draws"));
+    out.push_back(make("gaussianity/kl_" + c, {nbins}, std::move(kl), "1",
+                       "Kullback-Leibler divergence of the histogram from N(0,1), nats"));
+    out.push_back(make("gaussianity/excess_kurtosis_" + c, {nbins}, std::move(ek), "1",
+                       "kurtosis - 3 of u_" + c));
+    out.push_back(
+        make("gaussianity/excess_kurtosis_" + c + "_err", {nbins}, std::move(ek_err), "1",
+             "standard error of gaussianity/excess_kurtosis_" + c + " from a blocking analysis"));
+    out.push_back(make("gaussianity/excess_kurtosis_" + c + "_err_lower_bound", {nbins},
+                       std::move(ek_bound), "1", kLowerBoundText));
+    out.push_back(make("gaussianity/excess_kurtosis_" + c + "_err_inefficiency", {nbins},
+                       std::move(ek_ineff), "1", kInefficiencyText));
+  }
+}
+
+// g(dx) and the velocity correlations of pairs within a bin.
+void ChannelStatistics::add_correlations(std::vector<Observable>& out) const {
+  const int bins = cfg_.bins;
+  const std::size_t nbins = bins;
+  const double L = engine_.length;
+  const UnitNames u = unit_names(engine_.gravity > 0);
+  const std::string fl = fluctuation_note();
+  const std::size_t nd = n_dx_;
+  std::vector<double> dx(nd);
+  for (std::size_t k = 0; k < nd; ++k) dx[k] = (k + 0.5) * cfg_.pair_resolution;
+  std::vector<double> g(nbins * nd, kNaN), gerr(nbins * nd, kNaN), cxx(nbins * nd, kNaN),
+      cyy(nbins * nd, kNaN), cxy(nbins * nd, kNaN);
+  for (int b = 0; b < bins; ++b) {
+    const BinEstimate e = bin_estimate(series_.totals(), b);
+    // Ideal-gas count per dx bin at the bin's mean density: samples <N_b>^2 ddx / L, over the
+    // pair samples.
+    const double visits = pair_visits_[b];
+    const double samples = double(pair_samples_);
+    const double norm = samples > 0 ? visits * visits / samples * cfg_.pair_resolution / L : 0;
+    for (std::size_t k = 0; k < nd; ++k) {
+      const double* p = pairs_.data() + (std::size_t(b) * nd + k) * kPairChannels;
+      const double n = p[kPairCount];
+      if (norm > 0) {
+        g[b * nd + k] = n / norm;
+        gerr[b * nd + k] = std::sqrt(n) / norm;
+      }
+      if (n <= 0) continue;
+      const double mx = e.mean_ux, my = e.mean_uy;
+      cxx[b * nd + k] = (p[kPxx] - mx * p[kPx] + n * mx * mx) / n / e.Txx;
+      cyy[b * nd + k] = (p[kPyy] - my * p[kPy] + n * my * my) / n / e.Tyy;
+      cxy[b * nd + k] = (p[kPxy] - 0.5 * (my * p[kPx] + mx * p[kPy]) + n * mx * my) / n / e.Txx;
+    }
+  }
+  out.push_back(make("pair_correlation/dx", {nd}, dx, u.length, "centres of the |dx| bins"));
+  out.push_back(
+      make("pair_correlation/g", {nbins, nd}, std::move(g), "1",
+           "g(dx) of pairs with both centres in the bin, |dx| along x (minimum "
+           "image); count L samples / (ddx (sum_samples N_b)^2) over the pair samples: pair "
+           "density over the mean density squared, ideal gas = 1 - 1/N"));
+  out.push_back(make("pair_correlation/g_err", {nbins, nd}, std::move(gerr), "1",
+                     "counting (Poisson) error of pair_correlation/g"));
+  out.push_back(
+      make("velocity_correlation/dx", {nd}, std::move(dx), u.length, "centres of the |dx| bins"));
+  const std::string vc = " over the pairs of pair_correlation/g, central" + fl;
+  out.push_back(make("velocity_correlation/Cxx", {nbins, nd}, std::move(cxx), "1",
+                     "<u_x(i) u_x(j)> / <u_x^2>" + vc));
+  out.push_back(make("velocity_correlation/Cyy", {nbins, nd}, std::move(cyy), "1",
+                     "<u_y(i) u_y(j)> / <u_y^2>" + vc));
+  out.push_back(make("velocity_correlation/Cxy", {nbins, nd}, std::move(cxy), "1",
+                     "<(u_x(i) u_y(j) + u_y(i) u_x(j)) / 2> / <u_x^2>" + vc));
+}
+
+// Whole-system values and balances, each with its blocking error.
+void ChannelStatistics::add_system(std::vector<Observable>& out) const {
+  const int bins = cfg_.bins;
+  const double L = engine_.length, W = engine_.width;
+  const double N = engine_.particles, g_acc = engine_.gravity;
+  const UnitNames u = unit_names(engine_.gravity > 0);
   const double nu = N * kPi / (4 * L * W);
   const double g0 = henderson_g0(nu);
   const double lf = kPi / (8 * std::numbers::sqrt2 * nu);
@@ -874,7 +930,12 @@ std::vector<Observable> ChannelStatistics::results() const {
   system_value([&](const double* s) { return -per_time(s, kHighDpx) / L; },
                "wall_high/shear_stress", u.stress,
                "x-force per length the disks exert on the wall at y = W", true);
+}
 
+// What the sampling was: its length, blocks and modes.
+void ChannelStatistics::add_sampling(std::vector<Observable>& out) const {
+  const UnitNames u = unit_names(engine_.gravity > 0);
+  const std::string mode(name_of(cfg_.mean));
   out.push_back(scalar("sampling/samples", double(series_.samples()), "1", "sample units used"));
   out.push_back(scalar("sampling/time", sampling_time(), u.time, "length of the sampling window"));
   out.push_back(scalar("sampling/blocks", series_.complete_blocks(), "1",
@@ -889,7 +950,6 @@ std::vector<Observable> ChannelStatistics::results() const {
                        "mean removed from c_x: 0 bin_instantaneous, 1 bin_time_averaged, 2 "
                        "channel_instantaneous; used: " +
                            mode));
-  return out;
 }
 
 void ChannelStatistics::save(std::ostream& out) const {

@@ -159,6 +159,19 @@ class ChannelStatistics : public CollisionObserver {
   void add_virial(const CollisionRecord& c);
   void fill_pairs(const Snapshot& s, int bin, const int* members, int count);
 
+  // results(), group by group.
+  struct BinEstimate;
+  BinEstimate bin_estimate(const double* sums, int b) const;
+  std::string fluctuation_note() const;  // how u is taken, for the descriptions
+  void add_profiles(std::vector<Observable>& out) const;
+  void add_velocity_distributions(std::vector<Observable>& out) const;
+  void add_tail_fits(std::vector<Observable>& out) const;
+  void add_tail_mle(std::vector<Observable>& out) const;
+  void add_gaussianity(std::vector<Observable>& out) const;
+  void add_correlations(std::vector<Observable>& out) const;
+  void add_system(std::vector<Observable>& out) const;
+  void add_sampling(std::vector<Observable>& out) const;
+
   StatsConfig cfg_;
   EngineConfig engine_;
   bool periodic_y_ = false;
