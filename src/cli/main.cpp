@@ -53,17 +53,8 @@ std::string unknown_command(const std::string& word, const std::vector<std::stri
   return "unknown command '" + word + "'; commands: " + list;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"gpf: gravity-driven granular channel flow of inelastic hard disks"};
-  app.name("gpf");
-  app.set_version_flag("--version",
-                       fmt::format("gpf {} (commit {})", gpf::gpf_version(), gpf::gpf_commit()),
-                       "Print the version and exit");
-  app.require_subcommand(1);
-
-  gpf::RunOptions run;
+// One function per command: its options and help.
+CLI::App* add_run(CLI::App& app, gpf::RunOptions& run) {
   CLI::App* run_cmd =
       app.add_subcommand("run", "Simulate a scene and write DIR/run.h5 and DIR/summary.json");
   run_cmd->add_option("scene", run.scene, "Scene file (TOML), see docs/scenes.md");
@@ -87,8 +78,10 @@ int main(int argc, char** argv) {
       "SIGTERM, SIGINT or SIGUSR1 write a checkpoint and end the run with exit status 3; "
       "gpf run --resume DIR continues it. Exit status: 0 done, 1 failure, 2 bad command line "
       "or scene, 3 stopped.");
+  return run_cmd;
+}
 
-  gpf::RenderOptions render;
+CLI::App* add_render(CLI::App& app, gpf::RenderOptions& render) {
   CLI::App* render_cmd = app.add_subcommand(
       "render", "Draw the frames of a stored trajectory (DIR/run.h5) again, without simulating");
   render_cmd->add_option("run", render.run, "The run: DIR/run.h5 or DIR, with a trajectory")
@@ -120,8 +113,10 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   render_cmd->add_flag("--movie", render.movie, "Also encode OUT/movie.mp4 from the frames");
   render_cmd->add_flag("--quiet,-q", render.quiet, "No closing message");
+  return render_cmd;
+}
 
-  gpf::SweepOptions sweep;
+CLI::App* add_sweep(CLI::App& app, gpf::SweepOptions& sweep) {
   CLI::App* sweep_cmd = app.add_subcommand(
       "sweep", "Run every point of a scene's [sweep] into DIR/<point>/ and write DIR/index.json");
   sweep_cmd->add_option("scene", sweep.scene, "Scene file (TOML) with a [sweep] section")
@@ -161,8 +156,10 @@ int main(int argc, char** argv) {
                    "when finished, resumed from its checkpoint, or started")
       ->type_name("I");
   sweep_cmd->footer("Slurm, --status, --list and --point: see docs/cluster.md.");
+  return sweep_cmd;
+}
 
-  gpf::BenchOptions bench;
+CLI::App* add_bench(CLI::App& app, gpf::BenchOptions& bench, bool& bench_render) {
   CLI::App* bench_cmd = app.add_subcommand("bench", "Measure engine speed on standard cases");
   bench_cmd->add_option(
       "--only", bench.only,
@@ -174,12 +171,13 @@ int main(int argc, char** argv) {
                    "each, with the spread")
       ->check(CLI::Range(1, 100));
   bench_cmd->add_flag("--quiet,-q", bench.quiet, "Print only the results");
-  bool bench_render = false;
   bench_cmd->add_flag("--render", bench_render,
                       "Measure the renderer instead: frames/s at 1920x1080 for N = 900 and 1e5, "
                       "PNG and H.264 separately");
+  return bench_cmd;
+}
 
-  gpf::PlotOptions plot;
+CLI::App* add_plot(CLI::App& app, gpf::PlotOptions& plot) {
   CLI::App* plot_cmd = app.add_subcommand(
       "plot", "Draw one run's distributions, profiles, correlations or tails as a PNG, SVG or PDF");
   plot_cmd->add_option("file", plot.file, "The run: DIR/run.h5 or DIR")->required();
@@ -203,8 +201,10 @@ int main(int argc, char** argv) {
   plot_cmd->footer(
       "In the paper's scalings: P(u/sigma)/P(0), U_x/sqrt(gW), T/(gW), nu against y/W. "
       "See docs/plots.md.");
+  return plot_cmd;
+}
 
-  gpf::WavesOptions waves;
+CLI::App* add_waves(CLI::App& app, gpf::WavesOptions& waves) {
   CLI::App* waves_cmd = app.add_subcommand(
       "waves",
       "Analyse a run's density-wave field: structure factor, phase speed, kinematic waves");
@@ -216,8 +216,10 @@ int main(int argc, char** argv) {
   waves_cmd->add_option("--lambda-min", waves.lambda_min,
                         "Shortest wavelength considered, in d (default 5)");
   waves_cmd->footer("Wavelengths in d, speeds in sqrt(g d). See docs/density-waves.md.");
+  return waves_cmd;
+}
 
-  gpf::FiguresOptions figures;
+CLI::App* add_figures(CLI::App& app, gpf::FiguresOptions& figures) {
   CLI::App* figures_cmd = app.add_subcommand(
       "figures", "Draw the paper's figure panels from a gpf sweep directory (DIR/index.json)");
   figures_cmd->add_option("dir", figures.dir, "Sweep output directory")->required();
@@ -230,8 +232,10 @@ int main(int argc, char** argv) {
       "The figure (1, 2-3, 4) is told from the swept key and the walls; only finished "
       "points are drawn; DIR/figures/figures.json lists the panels. See "
       "docs/plots.md.");
+  return figures_cmd;
+}
 
-  gpf::ExportOptions export_options;
+CLI::App* add_export(CLI::App& app, gpf::ExportOptions& export_options) {
   CLI::App* export_cmd = app.add_subcommand(
       "export", "Write a run's stored trajectory as GSD (HOOMD, OVITO, freud) or extended XYZ");
   export_cmd->add_option("file", export_options.file, "The run: DIR/run.h5 or DIR")->required();
@@ -247,9 +251,54 @@ int main(int argc, char** argv) {
   export_cmd->footer(
       "GSD: the HOOMD schema, a 2-D box L x W centred on the origin, walls at y = -W/2 and W/2. "
       "XYZ: lab coordinates, Lattice and pbc=\"T F F\". See docs/export.md.");
+  return export_cmd;
+}
 
-  // An unknown command is named, with the nearest known one, before CLI11 would call it an
-  // unexpected argument.
+// Every command with its options, which parsing fills.
+struct Commands {
+  gpf::RunOptions run;
+  gpf::RenderOptions render;
+  gpf::SweepOptions sweep;
+  gpf::BenchOptions bench;
+  bool bench_render = false;
+  gpf::PlotOptions plot;
+  gpf::WavesOptions waves;
+  gpf::FiguresOptions figures;
+  gpf::ExportOptions export_options;
+  CLI::App *run_cmd, *render_cmd, *sweep_cmd, *bench_cmd, *plot_cmd, *waves_cmd, *figures_cmd,
+      *export_cmd;
+
+  explicit Commands(CLI::App& app)
+      : run_cmd(add_run(app, run)),
+        render_cmd(add_render(app, render)),
+        sweep_cmd(add_sweep(app, sweep)),
+        bench_cmd(add_bench(app, bench, bench_render)),
+        plot_cmd(add_plot(app, plot)),
+        waves_cmd(add_waves(app, waves)),
+        figures_cmd(add_figures(app, figures)),
+        export_cmd(add_export(app, export_options)) {}
+
+  // The parsed command's exit status.
+  int dispatch() {
+    if (run_cmd->parsed()) {
+      gpf::install_stop_handlers();  // SIGTERM, SIGINT, SIGUSR1: checkpoint and exit 3
+      return gpf::run_command(run);
+    }
+    if (sweep_cmd->parsed()) return gpf::sweep_command(sweep);
+    if (render_cmd->parsed()) return gpf::render_command(render);
+    if (bench_cmd->parsed())
+      return bench_render ? gpf::render::run_render_benchmark({}) : gpf::run_bench(bench);
+    if (plot_cmd->parsed()) return gpf::plot_command(plot);
+    if (figures_cmd->parsed()) return gpf::figures_command(figures);
+    if (waves_cmd->parsed()) return gpf::waves_command(waves);
+    if (export_cmd->parsed()) return gpf::export_command(export_options);
+    return gpf::kExitUsage;
+  }
+};
+
+// An unknown command is named, with the nearest known one, before CLI11 would call it an
+// unexpected argument. False once the error is printed.
+bool command_word_known(CLI::App& app, int argc, char** argv) {
   std::vector<std::string> command_names;
   for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
     command_names.push_back(sub->get_name());
@@ -257,14 +306,28 @@ int main(int argc, char** argv) {
     std::string list;
     for (const std::string& n : command_names) list += (list.empty() ? "" : ", ") + n;
     gpf::print_error("a command is needed: " + list + "; see gpf --help");
-    return gpf::kExitUsage;
+    return false;
   }
   if (const std::string first = argv[1];
       !first.starts_with("-") &&
       std::find(command_names.begin(), command_names.end(), first) == command_names.end()) {
     gpf::print_error(unknown_command(first, command_names) + "; see gpf --help");
-    return gpf::kExitUsage;
+    return false;
   }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"gpf: gravity-driven granular channel flow of inelastic hard disks"};
+  app.name("gpf");
+  app.set_version_flag("--version",
+                       fmt::format("gpf {} (commit {})", gpf::gpf_version(), gpf::gpf_commit()),
+                       "Print the version and exit");
+  app.require_subcommand(1);
+  Commands commands(app);
+  if (!command_word_known(app, argc, argv)) return gpf::kExitUsage;
 
   try {
     app.parse(argc, argv);
@@ -280,28 +343,16 @@ int main(int argc, char** argv) {
     return gpf::kExitUsage;
   }
 
+  gpf::RunOptions& run = commands.run;
   for (int i = 0; i < argc; ++i) run.command_line += (i ? " " : "") + std::string(argv[i]);
-  if (run_cmd->parsed() && run.scene.empty() == run.resume.empty()) {
+  if (commands.run_cmd->parsed() && run.scene.empty() == run.resume.empty()) {
     gpf::print_error("run needs a scene file or --resume DIR (not both); see gpf run --help");
     return gpf::kExitUsage;
   }
-
   try {
-    if (run_cmd->parsed()) {
-      gpf::install_stop_handlers();  // SIGTERM, SIGINT, SIGUSR1: checkpoint and exit 3
-      return gpf::run_command(run);
-    }
-    if (sweep_cmd->parsed()) return gpf::sweep_command(sweep);
-    if (render_cmd->parsed()) return gpf::render_command(render);
-    if (bench_cmd->parsed())
-      return bench_render ? gpf::render::run_render_benchmark({}) : gpf::run_bench(bench);
-    if (plot_cmd->parsed()) return gpf::plot_command(plot);
-    if (figures_cmd->parsed()) return gpf::figures_command(figures);
-    if (waves_cmd->parsed()) return gpf::waves_command(waves);
-    if (export_cmd->parsed()) return gpf::export_command(export_options);
+    return commands.dispatch();
   } catch (const std::exception& e) {  // the commands report their own errors; this is a backstop
     gpf::print_error(e.what());
     return gpf::kExitFailure;
   }
-  return gpf::kExitUsage;
 }
