@@ -79,7 +79,10 @@ target_link_libraries(gpf_io PRIVATE nlohmann_json::nlohmann_json)
 # --- scene: the scene schema, TOML scenes and sweeps ---------------------------------------
 add_library(gpf_scene STATIC
   src/scene/schema.cpp
-  src/scene/scene.cpp
+  src/scene/scene_messages.cpp
+  src/scene/scene_reader.cpp
+  src/scene/scene_rules.cpp
+  src/scene/sweep.cpp
   src/scene/toml_nesting.cpp)
 target_link_libraries(gpf_scene PUBLIC gpf_engine nlohmann_json::nlohmann_json PRIVATE PkgConfig::TOMLPP fmt::fmt)
 
