@@ -295,10 +295,20 @@ if(BUILD_TESTING)
   add_test(NAME h5md_conformance
     COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/h5md/check_h5md_conformance.py)
   set_tests_properties(h5md_conformance PROPERTIES ENVIRONMENT "GPF_BINARY=$<TARGET_FILE:gpf>")
-  # Every code block of README.md and docs/*.md, run on fast copies of the scenes.
-  add_test(NAME doc_blocks COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/docs/run_doc_blocks.py
-    --source ${CMAKE_SOURCE_DIR} --gpf $<TARGET_FILE:gpf>)
-  set_tests_properties(doc_blocks PROPERTIES TIMEOUT 1500)
+  # Every code block of README.md and docs/*.md, run on fast copies of the scenes: one test per
+  # page (doc_blocks.README, doc_blocks.plots, ...), each in a scratch folder of its own, so that
+  # ctest -j spreads them.
+  file(GLOB gpf_doc_pages CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/*.md)
+  foreach(page ${CMAKE_SOURCE_DIR}/README.md ${gpf_doc_pages})
+    file(RELATIVE_PATH page_path ${CMAKE_SOURCE_DIR} ${page})
+    get_filename_component(page_name ${page} NAME_WE)
+    add_test(NAME doc_blocks.${page_name}
+      COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/docs/run_doc_blocks.py
+      --source ${CMAKE_SOURCE_DIR} --gpf $<TARGET_FILE:gpf> --doc ${page_path})
+    set_tests_properties(doc_blocks.${page_name} PROPERTIES TIMEOUT 900 LABELS doc_blocks)
+  endforeach()
+  # docs/cluster.md starts and stops the one-node cluster that test_slurm uses too.
+  set_tests_properties(doc_blocks.cluster PROPERTIES RESOURCE_LOCK local-slurm)
   # docs/reproduction.md follows from the committed results and claims; the chain from gpf sweep
   # through the results files to --check, which fails on an edited or mixed results file.
   add_test(NAME reproduction_report

@@ -1,15 +1,17 @@
 #!/usr/bin/python3
 """Runs every code block of README.md and docs/*.md, as a reader would paste them.
 
-Usage (ctest runs it as the test `doc_blocks`):
-    /usr/bin/python3 tests/docs/run_doc_blocks.py --source . --gpf build/gpf [--list] [-k TEXT]
+Usage (ctest runs it once per page, as the tests `doc_blocks.README`, `doc_blocks.plots`, ...):
+    /usr/bin/python3 tests/docs/run_doc_blocks.py --source . --gpf build/gpf [--doc PAGE]
+        [--list] [-k TEXT]
 
 Every fenced block must say its language. Blocks in `sh`/`bash` run in bash, blocks in `python`
 in /usr/bin/python3; `text` and `toml` blocks are output, layouts or scene snippets and are only
 counted. Any other language must carry an opt-out annotation.
 
-The blocks run in order (README.md first, then docs/ alphabetically) in one scratch folder that
-looks like the source tree to them:
+The blocks of a page run in order in one scratch folder of the page's own (all pages: README.md
+first, then docs/ alphabetically; --doc PAGE: that page alone), which looks like the source tree
+to them:
   - build/gpf is the gpf under test, scripts/ the source tree's;
   - scenes/ holds *fast* copies of the bundled scenes: the same files with at most 30 collisions
     per particle of warm-up and 3000 of sampling, frames of 320x180, and sweeps cut to their
@@ -32,6 +34,8 @@ visible in the source) and are all counted and listed in the report:
                                            (a documented kill)
   <!-- doc-test: before: COMMAND -->       runs the shell COMMAND first (what the block's own
                                            comment says it needs, e.g. the run it reads)
+Pages are independent of each other, so that they can run in parallel: a block that reads a run
+another page makes says what it needs with `before:`.
 A block fails when any command in it exits non-zero (bash: checked after every command, not
 only the last) or when it takes longer than its timeout.
 """
@@ -247,11 +251,17 @@ def main():
     ap.add_argument("--source", default=".")
     ap.add_argument("--gpf", default="build/gpf")
     ap.add_argument("--list", action="store_true", help="list the blocks and what would happen")
+    ap.add_argument("--doc", help="only this page (README.md or docs/NAME.md)")
     ap.add_argument("-k", default="", help="only blocks whose file:line contains this")
     ap.add_argument("--keep", action="store_true", help="keep the scratch folder")
     args = ap.parse_args()
 
-    blocks = [b for d in documents(args.source) for b in blocks_of(args.source, d)]
+    docs = documents(args.source)
+    if args.doc:
+        if args.doc not in docs:
+            raise SystemExit(f"--doc {args.doc}: not one of {', '.join(docs)}")
+        docs = [args.doc]
+    blocks = [b for d in docs for b in blocks_of(args.source, d)]
     counts = {"passed": 0, "failed": 0, "skipped": 0, "shape": 0, "data": 0}
     failures, skips, notes = [], [], []
     box = None if args.list else make_sandbox(args.source, args.gpf)
