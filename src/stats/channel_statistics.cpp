@@ -638,8 +638,6 @@ void ChannelStatistics::add_tail_fits(std::vector<Observable>& out) const {
 }
 
 void ChannelStatistics::add_tail_mle(std::vector<Observable>& out) const {
-  const int bins = cfg_.bins;
-  const std::size_t nbins = bins;
   const FineBins fine = fine_bins(cfg_);
   const int hb = fine.count;
   const std::vector<double>& fine_edges = fine.edges;
@@ -671,83 +669,84 @@ void ChannelStatistics::add_tail_mle(std::vector<Observable>& out) const {
                        "maximum-likelihood power-law exponent of a unit Gaussian's exact fine "
                        "bin probabilities above each tails/mle_umin"));
   }
-  const auto mle = [&](const std::vector<double>& hist, const std::string& comp, int sign) {
-    const std::string side = "tails/mle_" + comp + (sign > 0 ? "_pos" : "_neg");
-    constexpr int kFields = 12;
-    static constexpr const char* names[kFields] = {
-        "alpha",  "alpha_err", "alpha_err_fisher", "u_min",         "tail_count",   "ks",
-        "lambda", "b",         "lr_exponential",   "p_exponential", "lr_stretched", "p_stretched"};
-    std::vector<std::vector<double>> v(kFields, std::vector<double>(nbins, kNaN));
-    std::vector<double> au(nbins * ng, kNaN), au_err(nbins * ng, kNaN);
-    std::vector<double> counts(side_bins);
-    for (int b = 0; b < bins; ++b) {
-      const double* hh = hist.data() + std::size_t(b) * (hb + 2);
-      for (int k = 0; k < side_bins; ++k)
-        counts[k] = sign > 0 ? hh[start + k + 1] : hh[hb - start - k];
-      const double overflow = sign > 0 ? hh[hb + 1] : hh[0];
-      TailMleOptions o;
-      o.bootstrap = cfg_.tail_bootstrap;
-      // Its own fixed seed per bin and side: the same counts give the same errors.
-      o.seed = 1 + 4 * std::uint64_t(b) + (comp == "y" ? 2 : 0) + (sign > 0 ? 0 : 1);
-      const TailMleFit f = fit_tail_mle(side_edges, counts, overflow, o);
-      const double fields[kFields] = {f.alpha,
-                                      f.alpha_err,
-                                      f.alpha_err_fisher,
-                                      f.u_min,
-                                      f.tail_count,
-                                      f.ks,
-                                      f.lambda,
-                                      f.b,
-                                      f.lr_exponential,
-                                      f.p_exponential,
-                                      f.lr_stretched,
-                                      f.p_stretched};
-      for (int i = 0; i < kFields; ++i) v[i][b] = fields[i];
-      for (std::size_t j = 0; j < ng; ++j) {
-        const PowerLawAt a =
-            fit_power_law_at(side_edges, counts, overflow, grid[j], cfg_.tail_min_count);
-        au[b * ng + j] = a.alpha;
-        au_err[b * ng + j] = a.alpha_err;
-      }
+  for (const auto& [hist, comp] : {std::pair{&hist_ux_, "x"}, std::pair{&hist_uy_, "y"}})
+    for (int sign : {+1, -1}) add_tail_mle_side(out, *hist, comp, sign, side_edges, grid);
+}
+
+// One side of one component's tails, bin by bin: the fit of tail_mle.hpp and alpha at each u_min
+// of the grid.
+void ChannelStatistics::add_tail_mle_side(std::vector<Observable>& out,
+                                          const std::vector<double>& hist, const std::string& comp,
+                                          int sign, const std::vector<double>& side_edges,
+                                          const std::vector<double>& grid) const {
+  const int bins = cfg_.bins;
+  const std::size_t nbins = bins;
+  const int hb = cfg_.u_hist_bins;
+  const int start = (hb + 1) / 2;  // the first fine edge at or above 0
+  const int side_bins = hb - start;
+  const std::size_t ng = grid.size();
+  const std::string side = "tails/mle_" + comp + (sign > 0 ? "_pos" : "_neg");
+  constexpr int kFields = 12;
+  static constexpr const char* names[kFields] = {
+      "alpha",  "alpha_err", "alpha_err_fisher", "u_min",         "tail_count",   "ks",
+      "lambda", "b",         "lr_exponential",   "p_exponential", "lr_stretched", "p_stretched"};
+  std::vector<std::vector<double>> v(kFields, std::vector<double>(nbins, kNaN));
+  std::vector<double> au(nbins * ng, kNaN), au_err(nbins * ng, kNaN);
+  std::vector<double> counts(side_bins);
+  for (int b = 0; b < bins; ++b) {
+    const double* hh = hist.data() + std::size_t(b) * (hb + 2);
+    for (int k = 0; k < side_bins; ++k)
+      counts[k] = sign > 0 ? hh[start + k + 1] : hh[hb - start - k];
+    const double overflow = sign > 0 ? hh[hb + 1] : hh[0];
+    TailMleOptions o;
+    o.bootstrap = cfg_.tail_bootstrap;
+    // Its own fixed seed per bin and side: the same counts give the same errors.
+    o.seed = 1 + 4 * std::uint64_t(b) + (comp == "y" ? 2 : 0) + (sign > 0 ? 0 : 1);
+    const TailMleFit f = fit_tail_mle(side_edges, counts, overflow, o);
+    const double fields[kFields] = {
+        f.alpha,  f.alpha_err, f.alpha_err_fisher, f.u_min,         f.tail_count,   f.ks,
+        f.lambda, f.b,         f.lr_exponential,   f.p_exponential, f.lr_stretched, f.p_stretched};
+    for (int i = 0; i < kFields; ++i) v[i][b] = fields[i];
+    for (std::size_t j = 0; j < ng; ++j) {
+      const PowerLawAt a =
+          fit_power_law_at(side_edges, counts, overflow, grid[j], cfg_.tail_min_count);
+      au[b * ng + j] = a.alpha;
+      au_err[b * ng + j] = a.alpha_err;
     }
-    const std::string tail = std::string(sign > 0 ? "positive" : "negative") + " tail of u_" +
-                             comp + " / sigma, fine counts, power law above u_min";
-    const TailMleOptions defaults;
-    const auto num = [](double x) {
-      std::ostringstream t;
-      t << x;
-      return t.str();
-    };
-    const std::string what[kFields] = {
-        "maximum-likelihood exponent alpha of P ~ |u|^-alpha (NaN: refused, too few counts)",
-        "bootstrap standard deviation of alpha, u_min re-selected per resample (NaN: no "
-        "bootstrap, below " +
-            num(defaults.bootstrap_min_count) + " tail counts or [stats] tail_bootstrap < 2)",
-        "error of alpha from the observed Fisher information at u_min",
-        "lower edge of the fit, chosen by the smallest Kolmogorov-Smirnov distance in [" +
-            num(defaults.u_min_lo) + ", " + num(defaults.u_min_hi) + "] sigma",
-        "counts at and above u_min (overflow included)",
-        "Kolmogorov-Smirnov distance of the fitted power law",
-        "rate of the exponential exp(-lambda |u| / sigma) fitted above u_min",
-        "b of the stretched exponential exp(-b (|u| / sigma)^1.5) fitted above u_min",
-        "log-likelihood ratio power law - exponential (> 0: the power law fits better)",
-        "two-sided Vuong p-value of the sign of lr_exponential",
-        "log-likelihood ratio power law - stretched exponential",
-        "two-sided Vuong p-value of the sign of lr_stretched"};
-    for (int i = 0; i < kFields; ++i)
-      out.push_back(
-          make(side + "/" + names[i], {nbins}, std::move(v[i]), "1", what[i] + "; " + tail));
-    out.push_back(make(side + "/alpha_umin", {nbins, ng}, std::move(au), "1",
-                       "maximum-likelihood alpha above each u_min of tails/mle_umin (NaN: "
-                       "fewer than tail_min_count counts); " +
-                           tail));
-    out.push_back(make(side + "/alpha_umin_err", {nbins, ng}, std::move(au_err), "1",
-                       "Fisher error of " + side + "/alpha_umin"));
+  }
+  const std::string tail = std::string(sign > 0 ? "positive" : "negative") + " tail of u_" + comp +
+                           " / sigma, fine counts, power law above u_min";
+  const TailMleOptions defaults;
+  const auto num = [](double x) {
+    std::ostringstream t;
+    t << x;
+    return t.str();
   };
-  mle(hist_ux_, "x", +1);
-  mle(hist_ux_, "x", -1);
-  mle(hist_uy_, "y", +1);
-  mle(hist_uy_, "y", -1);
+  const std::string what[kFields] = {
+      "maximum-likelihood exponent alpha of P ~ |u|^-alpha (NaN: refused, too few counts)",
+      "bootstrap standard deviation of alpha, u_min re-selected per resample (NaN: no "
+      "bootstrap, below " +
+          num(defaults.bootstrap_min_count) + " tail counts or [stats] tail_bootstrap < 2)",
+      "error of alpha from the observed Fisher information at u_min",
+      "lower edge of the fit, chosen by the smallest Kolmogorov-Smirnov distance in [" +
+          num(defaults.u_min_lo) + ", " + num(defaults.u_min_hi) + "] sigma",
+      "counts at and above u_min (overflow included)",
+      "Kolmogorov-Smirnov distance of the fitted power law",
+      "rate of the exponential exp(-lambda |u| / sigma) fitted above u_min",
+      "b of the stretched exponential exp(-b (|u| / sigma)^1.5) fitted above u_min",
+      "log-likelihood ratio power law - exponential (> 0: the power law fits better)",
+      "two-sided Vuong p-value of the sign of lr_exponential",
+      "log-likelihood ratio power law - stretched exponential",
+      "two-sided Vuong p-value of the sign of lr_stretched"};
+  for (int i = 0; i < kFields; ++i)
+    out.push_back(
+        make(side + "/" + names[i], {nbins}, std::move(v[i]), "1", what[i] + "; " + tail));
+  out.push_back(make(side + "/alpha_umin", {nbins, ng}, std::move(au), "1",
+                     "maximum-likelihood alpha above each u_min of tails/mle_umin (NaN: "
+                     "fewer than tail_min_count counts); " +
+                         tail));
+  out.push_back(make(side + "/alpha_umin_err", {nbins, ng}, std::move(au_err), "1",
+                     "Fisher error of " + side + "/alpha_umin"));
 }
 
 // Distances of each bin's u / sigma from the unit Gaussian, and the excess kurtosis.

@@ -167,6 +167,9 @@ class ChannelStatistics : public CollisionObserver {
   void add_velocity_distributions(std::vector<Observable>& out) const;
   void add_tail_fits(std::vector<Observable>& out) const;
   void add_tail_mle(std::vector<Observable>& out) const;
+  void add_tail_mle_side(std::vector<Observable>& out, const std::vector<double>& hist,
+                         const std::string& comp, int sign, const std::vector<double>& side_edges,
+                         const std::vector<double>& grid) const;
   void add_gaussianity(std::vector<Observable>& out) const;
   void add_correlations(std::vector<Observable>& out) const;
   void add_system(std::vector<Observable>& out) const;
