@@ -167,6 +167,8 @@ target_link_libraries(render_bench PRIVATE gpf_render)
 # --- run: the run protocol (warm-up, sampling, checkpoints, frames) and its outputs --------
 add_library(gpf_run STATIC
   src/run/run_job.cpp
+  src/run/run_schedule.cpp
+  src/run/sampling_stops.cpp
   src/run/run_estimate.cpp
   src/run/run_file.cpp
   src/run/run_report.cpp
@@ -179,6 +181,20 @@ add_library(gpf_run STATIC
   src/run/stop_signal.cpp)
 target_link_libraries(gpf_run PUBLIC gpf_engine gpf_stats gpf_io gpf_scene gpf_h5md gpf_render
   gpf_build_info nlohmann_json::nlohmann_json PRIVATE fmt::fmt)
+
+# gpf run's sampling phase at fixed work, for instruction counts (bench/sampling_profile.cpp).
+add_executable(sampling_profile bench/sampling_profile.cpp)
+target_link_libraries(sampling_profile PRIVATE gpf_run)
+
+# --- theory: kinetic theory of the channel flow, beside the simulation (docs/theory.md) ------
+# Nothing of the engine: Chebyshev collocation, Newton and eigenvalues with Eigen.
+add_library(gpf_theory STATIC
+  src/theory/chebyshev.cpp
+  src/theory/channel_flow.cpp
+  src/theory/orr_sommerfeld.cpp
+  src/theory/stability.cpp)
+target_include_directories(gpf_theory PUBLIC src)
+target_link_libraries(gpf_theory PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
 
 # --- command line -------------------------------------------------------------------------
 add_executable(gpf
@@ -195,9 +211,14 @@ add_executable(gpf
   src/cli/plot_command.cpp
   src/cli/figures_command.cpp
   src/cli/waves_command.cpp
-  src/cli/export_command.cpp)
-target_link_libraries(gpf PRIVATE gpf_run fmt::fmt
+  src/cli/export_command.cpp
+  src/cli/theory_command.cpp)
+target_link_libraries(gpf PRIVATE gpf_run gpf_theory fmt::fmt
   nlohmann_json::nlohmann_json)
+# An installed gpf runs a bundled scene by its bare name from DIR/share/gpf/scenes.
+file(RELATIVE_PATH GPF_INSTALLED_SCENES_FROM_BIN /${CMAKE_INSTALL_BINDIR}
+  /${CMAKE_INSTALL_DATADIR}/gpf/scenes)
+target_compile_definitions(gpf PRIVATE GPF_INSTALLED_SCENE_DIR="${GPF_INSTALLED_SCENES_FROM_BIN}")
 
 # --- install: cmake --install build --prefix DIR (no root needed with a prefix of one's own) --
 # DIR/bin/gpf, its shaders in DIR/share/gpf/shaders (read from there, see shader.hpp), the
@@ -252,6 +273,11 @@ if(BUILD_TESTING)
   target_link_libraries(test_io PRIVATE gpf_io nlohmann_json::nlohmann_json)
   gpf_test(test_h5md tests/h5md/test_h5md.cpp)
   target_link_libraries(test_h5md PRIVATE gpf_h5md)
+  gpf_test(test_theory tests/theory/test_chebyshev.cpp tests/theory/test_channel_flow.cpp
+    tests/theory/test_orr_sommerfeld.cpp tests/theory/test_stability.cpp
+    tests/theory/test_theory_command.cpp)
+  target_link_libraries(test_theory PRIVATE gpf_theory nlohmann_json::nlohmann_json)
+  add_dependencies(test_theory gpf)
   gpf_test(test_cli tests/cli/test_run_command.cpp tests/cli/test_resume.cpp
     tests/cli/test_sweep.cpp tests/cli/test_sweep_points.cpp tests/cli/test_sweep_replicas.cpp
     tests/cli/test_signals.cpp
@@ -259,6 +285,7 @@ if(BUILD_TESTING)
   target_link_libraries(test_cli PRIVATE gpf_h5md gpf_io gpf_scene gpf_render nlohmann_json::nlohmann_json
     PkgConfig::LIBAV)
   add_dependencies(test_cli gpf)
+  target_sources(test_cli PRIVATE tests/cli/test_waves_command.cpp)
   # Against a real Slurm: scripts/local-slurm.sh starts a one-node cluster for each test
   # (docs/cluster.md); a few minutes, one test at a time. Skipped only where Slurm cannot start.
   add_executable(test_slurm tests/cli/test_slurm.cpp)
@@ -273,7 +300,7 @@ if(BUILD_TESTING)
   add_test(NAME Install.PrefixHoldsGpfShadersScenesAndDocs
     COMMAND ${CMAKE_SOURCE_DIR}/tests/install/test_install.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(Install.PrefixHoldsGpfShadersScenesAndDocs PROPERTIES TIMEOUT 300)
-  gpf_test(test_run tests/run/test_error_bars.cpp tests/run/test_run_job.cpp tests/run/test_waves.cpp
+  gpf_test(test_run tests/run/test_error_bars.cpp tests/run/test_run_job.cpp tests/run/test_run_schedule.cpp tests/run/test_waves.cpp
     tests/run/test_wave_pictures.cpp tests/run/test_replica_combine.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)
   # Mutated scenes through the gpf binary: a result or a clean error, never a crash or a hang
@@ -320,6 +347,11 @@ if(BUILD_TESTING)
     COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/run/check_summary_schema.py
     --doc ${CMAKE_SOURCE_DIR}/docs/file-format.md)
   set_tests_properties(summary_schema PROPERTIES ENVIRONMENT "GPF_BINARY=$<TARGET_FILE:gpf>")
+  # scripts/wave-study.py on tiny runs: its criteria, its report and --check; the committed
+  # docs/density-wave-study.md against its results file.
+  add_test(NAME wave_study COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/scripts/test_wave_study.py)
+  set_tests_properties(wave_study PROPERTIES ENVIRONMENT "GPF_BINARY=$<TARGET_FILE:gpf>"
+    TIMEOUT 600)
   # gpf export read back by the field's own readers (Debian's python3-gsd and python3-ase) and
   # compared frame by frame with run.h5 read by h5py.
   add_test(NAME export COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/export/test_export.py)

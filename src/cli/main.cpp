@@ -16,6 +16,7 @@
 #include "cli/render_command.hpp"
 #include "cli/run_command.hpp"
 #include "cli/sweep_command.hpp"
+#include "cli/theory_command.hpp"
 #include "cli/waves_command.hpp"
 #include "common/build_info.hpp"
 #include "render/render_benchmark.hpp"
@@ -254,6 +255,34 @@ CLI::App* add_export(CLI::App& app, gpf::ExportOptions& export_options) {
   return export_cmd;
 }
 
+CLI::App* add_theory(CLI::App& app, gpf::TheoryOptions& theory) {
+  CLI::App* theory_cmd = app.add_subcommand(
+      "theory", "Solve kinetic theory's steady channel flow for a scene into DIR/theory.h5");
+  theory_cmd->add_option("scene", theory.scene, "Scene file (TOML), see docs/scenes.md")
+      ->required();
+  theory_cmd->add_option("--out", theory.out, "Output directory (default: renders/<name>-theory/)");
+  theory_cmd
+      ->add_option("--set", theory.overrides,
+                   "Override a scene key: section.key=value (a TOML value), repeatable")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+  theory_cmd->add_flag("--json", theory.json, "Print the solution as JSON on stdout");
+  theory_cmd->add_option("--points", theory.points, "Chebyshev intervals across the channel")
+      ->check(CLI::Range(8, 400));
+  theory_cmd->add_option("--g0", theory.contact,
+                         "Pair correlation at contact: torquato (default) or henderson");
+  theory_cmd->add_flag("--stability", theory.stability,
+                       "Also the linear stability of the steady flow: growth rate, phase speed "
+                       "and leading mode per wavenumber");
+  theory_cmd
+      ->add_option("--k", theory.k_range,
+                   "With --stability: N wavenumbers from K1 to K2 in 1/d (default: the "
+                   "channel's own, 2 pi j / L for j = 1..16)")
+      ->type_name("K1:K2:N");
+  theory_cmd->footer("Model, equations, wall conditions and limits: docs/theory.md.");
+  return theory_cmd;
+}
+
 // Every command with its options, which parsing fills.
 struct Commands {
   gpf::RunOptions run;
@@ -265,8 +294,9 @@ struct Commands {
   gpf::WavesOptions waves;
   gpf::FiguresOptions figures;
   gpf::ExportOptions export_options;
+  gpf::TheoryOptions theory;
   CLI::App *run_cmd, *render_cmd, *sweep_cmd, *bench_cmd, *plot_cmd, *waves_cmd, *figures_cmd,
-      *export_cmd;
+      *export_cmd, *theory_cmd;
 
   explicit Commands(CLI::App& app)
       : run_cmd(add_run(app, run)),
@@ -276,7 +306,8 @@ struct Commands {
         plot_cmd(add_plot(app, plot)),
         waves_cmd(add_waves(app, waves)),
         figures_cmd(add_figures(app, figures)),
-        export_cmd(add_export(app, export_options)) {}
+        export_cmd(add_export(app, export_options)),
+        theory_cmd(add_theory(app, theory)) {}
 
   // The parsed command's exit status.
   int dispatch() {
@@ -292,6 +323,10 @@ struct Commands {
     if (figures_cmd->parsed()) return gpf::figures_command(figures);
     if (waves_cmd->parsed()) return gpf::waves_command(waves);
     if (export_cmd->parsed()) return gpf::export_command(export_options);
+    if (theory_cmd->parsed()) {
+      theory.command_line = run.command_line;
+      return gpf::theory_command(theory);
+    }
     return gpf::kExitUsage;
   }
 };

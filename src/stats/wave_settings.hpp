@@ -19,6 +19,11 @@ struct WaveSettings {
   double every = 0;
   WaveFrame frame = WaveFrame::mean_flow;
   double max_megabytes = 256;  // bound on the stored rows, in MB of 1e6 bytes
+  // Sampling at least this many transits of the box relative to the flow, L / |c - U| each, of
+  // the whole width's travelling wave, beyond run.sample; 0: run.sample alone (the run protocol's,
+  // src/run).
+  double transits = 0;
+  double transits_max_factor = 10;  // at most this times the time run.sample took
 
   std::size_t max_bytes() const {
     return static_cast<std::size_t>(std::llround(max_megabytes * 1e6));
