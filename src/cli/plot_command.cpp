@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "cli/cli_error.hpp"
-#include "cli/plot_panels.hpp"
 #include "cli/run_command.hpp"
+#include "figures/plot_panels.hpp"
 #include "h5md/h5md_reader.hpp"
 #include "render/plot/figure_file.hpp"
 #include "run/wave_output.hpp"
@@ -56,10 +56,10 @@ int wave_plot(const PlotOptions& o, const std::filesystem::path& file,
     const H5mdReader reader(file);
     bands = read_wave_field(reader);
     if (bands.empty()) {
-      fmt::print(stderr,
-                 "gpf: error: {}: holds no density-wave field (/observables/waves); run the "
-                 "scene with [waves] enabled = true\n",
-                 file.string());
+      print_error(fmt::format(
+          "{}: holds no density-wave field (/observables/waves); run the scene with [waves] "
+          "enabled = true",
+          file.string()));
       return kExitUsage;
     }
     if (o.band < 0 || static_cast<std::size_t>(o.band) >= bands.size()) {

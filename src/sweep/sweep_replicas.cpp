@@ -1,12 +1,12 @@
-#include "cli/sweep_replicas.hpp"
+#include "sweep/sweep_replicas.hpp"
 
 #include <fmt/format.h>
 #include <cstdio>
 
-#include "cli/cli_error.hpp"
+#include "common/exit_status.hpp"
 #include "run/replica_combine.hpp"
 
-namespace gpf {
+namespace gpf::sweep {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
@@ -50,6 +50,11 @@ bool all_finished(const ReplicaGroup& g, const std::function<bool(int)>& finishe
 }
 
 }  // namespace
+
+bool needs_combining(const ReplicaGroup& group, const Sweep& sweep,
+                     const std::function<bool(int)>& finished) {
+  return all_finished(group, finished) && combined_outdated(replica_set(group, sweep));
+}
 
 int combine_finished_groups(std::vector<ReplicaGroup>& groups, const Sweep& sweep,
                             const std::function<bool(int)>& finished, bool quiet) {
@@ -108,4 +113,4 @@ Json replica_groups_json(const std::vector<ReplicaGroup>& groups, const Sweep& s
   return list;
 }
 
-}  // namespace gpf
+}  // namespace gpf::sweep
