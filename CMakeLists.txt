@@ -79,7 +79,10 @@ target_link_libraries(gpf_io PRIVATE nlohmann_json::nlohmann_json)
 # --- scene: the scene schema, TOML scenes and sweeps ---------------------------------------
 add_library(gpf_scene STATIC
   src/scene/schema.cpp
-  src/scene/scene.cpp
+  src/scene/scene_messages.cpp
+  src/scene/scene_reader.cpp
+  src/scene/scene_rules.cpp
+  src/scene/sweep.cpp
   src/scene/toml_nesting.cpp)
 target_link_libraries(gpf_scene PUBLIC gpf_engine nlohmann_json::nlohmann_json PRIVATE PkgConfig::TOMLPP fmt::fmt)
 
@@ -318,7 +321,7 @@ if(BUILD_TESTING)
   target_link_libraries(test_sweep PRIVATE gpf_sweep)
   gpf_test(test_figures tests/figures/test_figures_library.cpp)
   target_link_libraries(test_figures PRIVATE gpf_figures)
-  gpf_test(test_run tests/run/test_errors.cpp tests/run/test_run_job.cpp tests/run/test_run_schedule.cpp tests/run/test_waves.cpp
+  gpf_test(test_run tests/run/test_error_bars.cpp tests/run/test_run_job.cpp tests/run/test_run_schedule.cpp tests/run/test_waves.cpp
     tests/run/test_wave_pictures.cpp tests/run/test_replica_combine.cpp)
   target_link_libraries(test_run PRIVATE gpf_run)
   # Mutated scenes through the gpf binary: a result or a clean error, never a crash or a hang
@@ -340,10 +343,20 @@ if(BUILD_TESTING)
   add_test(NAME h5md_conformance
     COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/h5md/check_h5md_conformance.py)
   set_tests_properties(h5md_conformance PROPERTIES ENVIRONMENT "GPF_BINARY=$<TARGET_FILE:gpf>")
-  # Every code block of README.md and docs/*.md, run on fast copies of the scenes.
-  add_test(NAME doc_blocks COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/docs/run_doc_blocks.py
-    --source ${CMAKE_SOURCE_DIR} --gpf $<TARGET_FILE:gpf>)
-  set_tests_properties(doc_blocks PROPERTIES TIMEOUT 1500)
+  # Every code block of README.md and docs/*.md, run on fast copies of the scenes: one test per
+  # page (doc_blocks.README, doc_blocks.plots, ...), each in a scratch folder of its own, so that
+  # ctest -j spreads them.
+  file(GLOB gpf_doc_pages CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/*.md)
+  foreach(page ${CMAKE_SOURCE_DIR}/README.md ${gpf_doc_pages})
+    file(RELATIVE_PATH page_path ${CMAKE_SOURCE_DIR} ${page})
+    get_filename_component(page_name ${page} NAME_WE)
+    add_test(NAME doc_blocks.${page_name}
+      COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tests/docs/run_doc_blocks.py
+      --source ${CMAKE_SOURCE_DIR} --gpf $<TARGET_FILE:gpf> --doc ${page_path})
+    set_tests_properties(doc_blocks.${page_name} PROPERTIES TIMEOUT 900 LABELS doc_blocks)
+  endforeach()
+  # docs/cluster.md starts and stops the one-node cluster that test_slurm uses too.
+  set_tests_properties(doc_blocks.cluster PROPERTIES RESOURCE_LOCK local-slurm)
   # docs/reproduction.md follows from the committed results and claims; the chain from gpf sweep
   # through the results files to --check, which fails on an edited or mixed results file.
   add_test(NAME reproduction_report

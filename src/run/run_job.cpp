@@ -712,7 +712,7 @@ std::unique_ptr<RunJob> RunJob::resume(const std::filesystem::path& out_dir,
       state->open_waves();
       state->waves->load(file.in());
     }
-    if (!gl.empty()) state->scene.render.gl = parse_choice<GlBackend>(gl);
+    if (!gl.empty()) state->scene.render.frame.backend = parse_choice<GlBackend>(gl);
     state->open_renderer();
     if (state->renderer) state->renderer->load(r);
     file.finish();

@@ -219,7 +219,7 @@ void write_wave_spacetime(const WaveBandRecord& band, const WaveAnalysis& analys
 
 void write_wave_spacetime(const WaveBandRecord& band, const WaveAnalysis& analysis,
                           const std::filesystem::path& png, const Scene& scene) {
-  write_wave_spacetime(band, analysis, png, scene.render.width, scene.render.height,
+  write_wave_spacetime(band, analysis, png, scene.render.frame.width, scene.render.frame.height,
                        spacetime_colour_range(scene));
 }
 
