@@ -54,6 +54,33 @@ std::string unknown_command(const std::string& word, const std::vector<std::stri
   return "unknown command '" + word + "'; commands: " + list;
 }
 
+// For a command line CLI11 refused: the first option word the command does not know and the
+// closest one it does, as "; did you mean '--set'?" (empty if nothing is close).
+std::string option_hint(const CLI::App& app, int argc, char** argv) {
+  if (argc < 2) return {};
+  const CLI::App* command = nullptr;
+  for (const CLI::App* sub : app.get_subcommands({}))
+    if (sub->get_name() == argv[1]) command = sub;
+  if (!command) return {};
+  std::vector<std::string> names;
+  for (const CLI::Option* o : command->get_options())
+    for (const std::string& n : o->get_lnames()) names.push_back("--" + n);
+  for (int i = 2; i < argc; ++i) {
+    std::string word = argv[i];
+    if (!word.starts_with("--")) continue;
+    word = word.substr(0, word.find('='));
+    if (std::find(names.begin(), names.end(), word) != names.end()) continue;
+    std::string best;
+    std::size_t best_distance = std::string::npos;
+    for (const std::string& n : names)
+      if (const std::size_t d = edit_distance(word, n); d < best_distance) best_distance = d, best = n;
+    if (best_distance <= std::max<std::size_t>(2, word.size() / 3))
+      return "; did you mean '" + best + "' (for " + word + ")?";
+    return {};
+  }
+  return {};
+}
+
 // One function per command: its options and help.
 CLI::App* add_run(CLI::App& app, gpf::RunOptions& run) {
   CLI::App* run_cmd =
@@ -192,7 +219,8 @@ CLI::App* add_plot(CLI::App& app, gpf::PlotOptions& plot) {
   plot_cmd->add_option("--band", plot.band,
                        "Density waves: the band of [waves], 0 (the whole width, default) first");
   plot_cmd->add_option("--frame", plot.frame,
-                       "spacetime: lab, mean_flow (default) or wave (the phase speed's)");
+                       "spacetime: lab, mean_flow (default), wave (the phase speed's) or "
+                       "measured (following the band's own mean flow)");
   plot_cmd->add_option("--out", plot.out,
                        "FILE.png, FILE.svg or FILE.pdf, its data beside it as FILE.csv (default: "
                        "DIR/plot-<what>.png)");
@@ -279,6 +307,9 @@ CLI::App* add_theory(CLI::App& app, gpf::TheoryOptions& theory) {
                    "With --stability: N wavenumbers from K1 to K2 in 1/d (default: the "
                    "channel's own, 2 pi j / L for j = 1..16)")
       ->type_name("K1:K2:N");
+  theory_cmd->add_option("--compare", theory.compare,
+                         "A run of the same channel (its folder or run.h5): nu, Ux and T bin by "
+                         "bin against the theory, in units of the run's errors");
   theory_cmd->footer("Model, equations, wall conditions and limits: docs/theory.md.");
   return theory_cmd;
 }
@@ -374,7 +405,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // One line in gpf's own format instead of CLI11's, with the usual status for usage errors.
-    gpf::print_error(std::string(e.what()) + "; see gpf --help");
+    gpf::print_error(std::string(e.what()) + option_hint(app, argc, argv) + "; see gpf --help");
     return gpf::kExitUsage;
   }
 
