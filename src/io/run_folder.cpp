@@ -82,42 +82,89 @@ bool all_digits(std::string_view s) {
   return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-// The temporaries gpf writes on the way to `file`: .<file>.tmp.<pid>.<n> (write_file_atomically),
-// <file>.tmp.<pid>.<n> (PNG files), <file>.part (movies), <file>.partial (run.h5).
-bool is_temporary_of(std::string_view name, std::string_view file) {
-  const auto tmp_suffix = [](std::string_view rest) {
-    if (!rest.starts_with(".tmp.")) return false;
-    rest.remove_prefix(5);
-    const auto dot = rest.find('.');
-    return dot != std::string_view::npos && all_digits(rest.substr(0, dot)) &&
-           all_digits(rest.substr(dot + 1));
-  };
-  if (name.size() > file.size() + 1 && name[0] == '.' && name.substr(1, file.size()) == file)
-    return tmp_suffix(name.substr(1 + file.size()));
-  if (name.size() > file.size() && name.substr(0, file.size()) == file) {
-    const std::string_view rest = name.substr(file.size());
-    return rest == ".part" || rest == ".partial" || tmp_suffix(rest);
+// How gpf writes each file of a run, and so the one form its temporary can take:
+// .<file>.tmp.<pid>.<n> (write_file_atomically), <file>.tmp.<pid>.<n> (PNG files),
+// <file>.part (movies), <file>.partial (run.h5); the trajectory spool has none.
+enum class Temporary { none, hidden, png, part, partial };
+
+Temporary temporary_of(std::string_view file) {
+  if (file == "run.h5") return Temporary::partial;
+  if (file == "summary.json" || file == "checkpoint.gpf") return Temporary::hidden;
+  if (file == "movie.mp4") return Temporary::part;
+  if (file.ends_with(".png")) return Temporary::png;  // spacetime.png, the frames
+  return Temporary::none;
+}
+
+// ".tmp.<pid>.<n>" with pid one of the run's processes: a temporary of another process is not
+// the run's, however much its name looks like one.
+bool tmp_suffix_of(std::string_view rest, const std::vector<std::int64_t>& pids) {
+  if (!rest.starts_with(".tmp.")) return false;
+  rest.remove_prefix(5);
+  const auto dot = rest.find('.');
+  if (dot == std::string_view::npos || !all_digits(rest.substr(0, dot)) ||
+      !all_digits(rest.substr(dot + 1)) || dot > 18)
+    return false;
+  const std::int64_t pid = std::stoll(std::string(rest.substr(0, dot)));
+  return std::find(pids.begin(), pids.end(), pid) != pids.end();
+}
+
+// Whether name is the temporary that one of the processes pids writes on the way to file.
+bool is_temporary_of(std::string_view name, std::string_view file,
+                     const std::vector<std::int64_t>& pids) {
+  switch (temporary_of(file)) {
+    case Temporary::none:
+      return false;
+    case Temporary::partial:
+      return name.size() == file.size() + 8 && name.starts_with(file) && name.ends_with(".partial");
+    case Temporary::part:
+      return name.size() == file.size() + 5 && name.starts_with(file) && name.ends_with(".part");
+    case Temporary::hidden:
+      return name.size() > file.size() + 1 && name[0] == '.' &&
+             name.substr(1, file.size()) == file &&
+             tmp_suffix_of(name.substr(1 + file.size()), pids);
+    case Temporary::png:
+      return name.size() > file.size() && name.starts_with(file) &&
+             tmp_suffix_of(name.substr(file.size()), pids);
   }
   return false;
 }
 
-// frame_<digits>.png (or one of its temporaries): its number.
-bool frame_number(std::string_view name, std::uint64_t& k) {
+// The number of frame k's file, frame_%06d.png: six digits, more only when needed.
+std::string frame_name(std::uint64_t k) {
+  char text[40];
+  std::snprintf(text, sizeof text, "frame_%06llu.png", static_cast<unsigned long long>(k));
+  return text;
+}
+
+// frame_%06d.png exactly (with temporaries of the processes pids, if given): its number.
+bool frame_number(std::string_view name, std::uint64_t& k,
+                  const std::vector<std::int64_t>* pids = nullptr) {
   if (!name.starts_with("frame_")) return false;
   const auto dot = name.find(".png");
   if (dot == std::string_view::npos) return false;
   const std::string_view digits = name.substr(6, dot - 6);
   if (!all_digits(digits) || digits.size() > 18) return false;
   const std::string_view file = name.substr(0, dot + 4);
-  if (name != file && !is_temporary_of(name, file)) return false;
+  if (name != file && !(pids && is_temporary_of(name, file, *pids))) return false;
   k = std::stoull(std::string(digits));
-  return true;
+  return file == frame_name(k);
 }
 
-// part_<a>_<b>.mp4 or open_<a>.mp4 (or a temporary of one): the movie's parts.
+// What the movie writer names its parts: part_%06d_%06d.mp4 (finished), open_%06d.mp4 (being
+// written, through open_%06d.mp4.part).
 bool is_movie_part(std::string_view name) {
-  return (name.starts_with("part_") || name.starts_with("open_")) &&
-         name.find(".mp4") != std::string_view::npos;
+  unsigned long long a = 0, b = 0;
+  char text[80];
+  const std::string s(name);
+  if (std::sscanf(s.c_str(), "part_%llu_%llu.mp4", &a, &b) == 2) {
+    std::snprintf(text, sizeof text, "part_%06llu_%06llu.mp4", a, b);
+    return s == text;
+  }
+  if (std::sscanf(s.c_str(), "open_%llu.mp4", &a) == 1) {
+    std::snprintf(text, sizeof text, "open_%06llu.mp4", a);
+    return s == text || s == std::string(text) + ".part";
+  }
+  return false;
 }
 
 std::vector<std::string> entries(const fs::path& dir) {
@@ -224,6 +271,8 @@ RunFolder::Manifest RunFolder::read_manifest(const fs::path& dir) {
       m.frames_end = j["frames"].get<std::uint64_t>();
     }
     m.movie_parts = j.value("movie_parts", false);
+    for (const auto& pid : j.value("pids", Json::array()))
+      m.pids.push_back(pid.get<std::int64_t>());
     for (const auto& d : j.value("created_dirs", Json::array())) {
       const std::string name = d.get<std::string>();
       if (name != kFramesDir && name != kPartsDir)
@@ -244,6 +293,7 @@ void RunFolder::write_manifest() const {
   j["name"] = m.name;
   j["state"] = m.state;
   j["pid"] = ::getpid();
+  j["pids"] = m.pids;
   j["host"] = host_name();
   j["updated"] = utc_now();
   j["files"] = m.files;
@@ -251,9 +301,9 @@ void RunFolder::write_manifest() const {
   j["movie_parts"] = m.movie_parts;
   j["created_dirs"] = m.created_dirs;
   j["note"] =
-      "The files this run writes (frames/frame_%06d.png below the number 'frames', everything "
-      "named part_* or open_* in movie-parts/): gpf removes only these, when --force replaces "
-      "the run.";
+      "The files this run writes (frames/frame_%06d.png below the number 'frames', "
+      "movie-parts/part_%06d_%06d.mp4 and open_%06d.mp4), and their temporaries (those of "
+      "the processes 'pids'): gpf removes only these, when --force replaces the run.";
   try {
     write_file_atomically(dir_ / kManifestName, j.dump(2) + "\n");
   } catch (const std::runtime_error& e) {
@@ -267,7 +317,7 @@ std::vector<std::string> RunFolder::existing_files(const fs::path& dir, const Ma
   for (const std::string& name : entries(dir)) {
     if (name == kLockName || name == kManifestName) continue;
     for (const std::string& f : m.files)
-      if (name == f || is_temporary_of(name, f)) {
+      if (name == f || is_temporary_of(name, f, m.pids)) {
         out.push_back(name);
         break;
       }
@@ -275,7 +325,7 @@ std::vector<std::string> RunFolder::existing_files(const fs::path& dir, const Ma
   if (m.frames && entry_at(dir / kFramesDir) == Entry::dir)
     for (const std::string& name : entries(dir / kFramesDir)) {
       std::uint64_t k = 0;
-      if (frame_number(name, k) && k < m.frames_end)
+      if (frame_number(name, k, &m.pids) && k < m.frames_end)
         out.push_back(std::string(kFramesDir) + "/" + name);
     }
   if (m.movie_parts && entry_at(dir / kPartsDir) == Entry::dir)
@@ -289,8 +339,12 @@ std::vector<std::string> RunFolder::in_the_way(const RunOutputs& o, const Manife
   const auto listed = [&](const std::string& name) {
     return old.present && std::find(old.files.begin(), old.files.end(), name) != old.files.end();
   };
-  std::vector<std::string> written(std::begin(kAlwaysWritten), std::end(kAlwaysWritten));
-  written.push_back("trajectory.partial");
+  const std::vector<std::int64_t> self{::getpid()};
+  std::vector<std::string> written;
+  if (o.results) {
+    written.assign(std::begin(kAlwaysWritten), std::end(kAlwaysWritten));
+    written.push_back("trajectory.partial");
+  }
   if (o.spacetime) written.push_back("spacetime.png");
   if (o.movie) written.push_back("movie.mp4");
   const std::vector<std::string> here = entries(dir_);
@@ -302,7 +356,7 @@ std::vector<std::string> RunFolder::in_the_way(const RunOutputs& o, const Manife
   };
   for (const std::string& f : written)
     for (const std::string& name : here)
-      if ((name == f || is_temporary_of(name, f)) && !listed(f)) names.push_back(shown(name));
+      if ((name == f || is_temporary_of(name, f, self)) && !listed(f)) names.push_back(shown(name));
   for (const char* name : {kLockName, kManifestName})
     if (entry_at(dir_ / name) == Entry::link) names.push_back(shown(name));
   const auto subfolder = [&](const char* sub, auto is_ours, auto owned) {
@@ -320,13 +374,13 @@ std::vector<std::string> RunFolder::in_the_way(const RunOutputs& o, const Manife
   if (o.frames)
     subfolder(
         kFramesDir,
-        [](const std::string& n) {
+        [&](const std::string& n) {
           std::uint64_t k;
-          return frame_number(n, k);
+          return frame_number(n, k, &self);
         },
         [&](const std::string& n) {
           std::uint64_t k = 0;
-          return frame_number(n, k) && old.frames && k < old.frames_end &&
+          return frame_number(n, k, &old.pids) && old.frames && k < old.frames_end &&
                  entry_at(dir_ / kFramesDir / n) == Entry::file;
         });
   if (o.movie)
@@ -379,7 +433,8 @@ void RunFolder::begin_new_run(const RunOutputs& outputs, bool replace, const std
   m.run = run_id_ = new_run_id();
   m.name = name;
   m.state = "running";
-  m.files = {"run.h5", "summary.json", "checkpoint.gpf"};
+  m.pids = {::getpid()};
+  if (outputs.results) m.files = {"run.h5", "summary.json", "checkpoint.gpf"};
   if (outputs.trajectory) m.files.push_back("trajectory.partial");
   if (outputs.spacetime) m.files.push_back("spacetime.png");
   if (outputs.movie) m.files.push_back("movie.mp4");
@@ -403,9 +458,41 @@ void RunFolder::begin_resume(const std::string& run_id) {
     throw refused((dir_ / kManifestName).string() + " belongs to run " + m.run +
                   ", the checkpoint to run " + run_id +
                   ": the folder's files are not the checkpoint's; the run cannot be resumed");
+  // A link planted where the run writes (between a kill and this resume) is refused: a rename
+  // over it would replace it, a write through it would change its target.
+  std::vector<std::string> written = m.files;
+  for (const std::string& f : m.files)
+    if (temporary_of(f) == Temporary::partial)
+      written.push_back(f + ".partial");
+    else if (temporary_of(f) == Temporary::part)
+      written.push_back(f + ".part");
+  if (m.frames) written.push_back(kFramesDir);
+  if (m.movie_parts) written.push_back(kPartsDir);
+  for (const std::string& f : written)
+    if (entry_at(dir_ / f) == Entry::link)
+      throw refused((dir_ / f).string() +
+                    ": it is a symbolic link, which gpf does not write through; the run cannot "
+                    "be resumed: remove the link");
+  // The temporaries of the processes that ran before: they died with them (this process holds
+  // the lock), and a file half written is written again.
+  for (const std::string& f : existing_files(dir_, m)) {
+    const std::string name = fs::path(f).filename().string();
+    std::uint64_t k = 0;
+    const bool frame = frame_number(name, k, &m.pids);
+    const bool temporary =
+        frame ? name != frame_name(k)
+              : std::any_of(m.files.begin(), m.files.end(), [&](const std::string& file) {
+                  return name != file && is_temporary_of(name, file, m.pids) &&
+                         temporary_of(file) != Temporary::partial &&
+                         temporary_of(file) != Temporary::part;
+                });
+    if (temporary && ::unlink((dir_ / f).c_str()) != 0 && errno != ENOENT)
+      throw unusable(fmt_error("cannot remove the stale " + (dir_ / f).string(), errno));
+  }
   manifest_ = std::move(m);
   run_id_ = run_id;
   manifest_.state = "running";
+  manifest_.pids.push_back(::getpid());
   write_manifest();
 }
 
@@ -415,9 +502,11 @@ void RunFolder::cover_frames(std::uint64_t end) {
   write_manifest();
 }
 
-void RunFolder::finish() {
+void RunFolder::finish(std::uint64_t frames_drawn) {
   Manifest& m = manifest_;
   m.state = "finished";
+  // Exactly the frames drawn: a frame_%06d.png beyond them is not the run's.
+  if (m.frames) m.frames_end = frames_drawn;
   std::erase_if(m.files, [&](const std::string& f) {
     return entry_at(dir_ / f) == Entry::none &&
            (f == "checkpoint.gpf" || f == "trajectory.partial");

@@ -33,8 +33,9 @@ class RunFolderError : public std::runtime_error {
   Kind kind_;
 };
 
-// What a run writes besides run.h5 and summary.json (always written).
+// What a run writes besides run.h5 and summary.json (always written, but by gpf render).
 struct RunOutputs {
+  bool results = true;       // run.h5, summary.json, checkpoint.gpf (false: gpf render's folder)
   bool checkpoints = false;  // checkpoint.gpf
   bool trajectory = false;   // trajectory.partial
   bool frames = false;       // frames/frame_%06d.png
@@ -68,9 +69,10 @@ class RunFolder {
 
   // Lists frames 0 .. end-1 (and a block beyond) in the manifest before they are written.
   void cover_frames(std::uint64_t end);
-  // The run has written its results: marks the manifest finished and drops from it the files
-  // the run removed (checkpoint, trajectory spool, movie parts).
-  void finish();
+  // The run has written its results, frames 0 .. frames_drawn-1 among them: marks the manifest
+  // finished, lists exactly those frames, and drops from it the files the run removed
+  // (checkpoint, trajectory spool, movie parts).
+  void finish(std::uint64_t frames_drawn);
 
   const std::filesystem::path& dir() const { return dir_; }
   const std::string& run_id() const { return run_id_; }
@@ -80,6 +82,7 @@ class RunFolder {
     bool present = false;
     std::string run, name, state;
     std::vector<std::string> files, created_dirs;
+    std::vector<std::int64_t> pids;  // the processes that wrote the run (their temporaries)
     bool frames = false, movie_parts = false;
     std::uint64_t frames_end = 0;
   };

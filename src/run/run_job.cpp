@@ -597,7 +597,7 @@ struct RunJob::State {
     std::filesystem::remove(checkpoint_path(), ec);
     if (trajectory) trajectory->remove();
     trajectory.reset();
-    folder->finish();
+    folder->finish(clock.render_frames);
     if (!quiet) print_report(outcome, summary_file, out);
     // Said even with --quiet: it changes what the numbers mean.
     const BalanceCheck balances = balance_check(outcome);

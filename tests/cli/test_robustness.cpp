@@ -340,6 +340,48 @@ TEST_F(Robustness, FilesGpfDidNotWriteAreNeverDeleted) {
   EXPECT_EQ(gpf({"run", "short.toml", "--out", "mine", "--quiet"}).status, 0);
   for (const auto& f : mine) EXPECT_EQ(read_text(out / f), "mine") << f;
   EXPECT_TRUE(fs::exists(out / "run.h5"));
+
+  // --force over another run removes the files it wrote, and nothing named like them: a frame
+  // that is not frame_%06d.png, one beyond the run's last frame, names like its temporaries,
+  // files in movie-parts/ that are not parts.
+  const std::vector<std::string> render{
+      "--set", "render.every=10",       "--set", "render.width=64",   "--set", "render.height=64",
+      "--set", "render.spacetime=true", "--set", "movie.enabled=true"};
+  const auto plant = [&](const fs::path& folder, const std::vector<std::string>& names) {
+    for (const auto& f : names) {
+      fs::create_directories((folder / f).parent_path());
+      std::ofstream(folder / f) << "mine";
+    }
+  };
+  std::vector<std::string> args{"run", "short.toml", "--out", "done", "--quiet"};
+  args.insert(args.end(), render.begin(), render.end());
+  ASSERT_EQ(gpf(args).status, 0);
+  const fs::path done = dir_ / "done";
+  ASSERT_TRUE(fs::exists(done / "frames" / "frame_000001.png"));
+  ASSERT_FALSE(fs::exists(done / "frames" / "frame_000200.png"));
+  const std::vector<std::string> foreign{"frames/frame_1.png",
+                                         "frames/frame_000200.png",
+                                         "frames/frame_001520.png",
+                                         "frames/frame_000001.png.tmp.x.1",
+                                         "run.h5.part",
+                                         "summary.json.partial",
+                                         "spacetime.png.part",
+                                         ".run.h5.tmp.1.2",
+                                         ".summary.json.tmp.1.2",
+                                         "notes.txt"};
+  plant(done, foreign);
+  ASSERT_EQ(gpf({"run", "short.toml", "--out", "done", "--quiet", "--force"}).status, 0);
+  for (const auto& f : foreign) EXPECT_EQ(read_text(done / f), "mine") << f;
+  EXPECT_FALSE(fs::exists(done / "frames" / "frame_000001.png"));  // the old run's
+  EXPECT_FALSE(fs::exists(done / "spacetime.png"));
+
+  // The same in the folder of a killed run, whose movie parts are still there.
+  killed_run("k", render);
+  const std::vector<std::string> parts{"movie-parts/part_of_my_holiday.mp4.txt",
+                                       "movie-parts/open_notes.mp4", "frames/frame_1.png"};
+  plant(dir_ / "k", parts);
+  ASSERT_EQ(gpf({"run", "short.toml", "--out", "k", "--quiet", "--force"}).status, 0);
+  for (const auto& f : parts) EXPECT_EQ(read_text(dir_ / "k" / f), "mine") << f;
 }
 
 // ---- 4: a full disk while run.h5 is written -----------------------------------------------------

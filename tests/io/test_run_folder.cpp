@@ -81,12 +81,14 @@ TEST(RunFolder, ALinkedLockFileIsRefused) {
 
 TEST(RunFolder, ANewRunListsItsFilesAndAnotherNeedsReplaceToRemoveThem) {
   const fs::path dir = fresh_dir();
+  // A temporary of this process (the run's) and one of another process.
+  const std::string tmp = ".summary.json.tmp." + std::to_string(::getpid()) + ".0";
   {
     RunFolder f(dir);
     f.begin_new_run(everything(), false, "first");
-    for (const char* name :
+    for (const std::string name :
          {"run.h5", "summary.json", "checkpoint.gpf", "trajectory.partial", "spacetime.png",
-          "movie.mp4", ".summary.json.tmp.12.0", "run.h5.partial"})
+          "movie.mp4", tmp.c_str(), "run.h5.partial", ".summary.json.tmp.1.0"})
       touch(dir / name);
     fs::create_directories(dir / "frames");
     for (int k = 0; k < 3; ++k)
@@ -106,11 +108,13 @@ TEST(RunFolder, ANewRunListsItsFilesAndAnotherNeedsReplaceToRemoveThem) {
 
   RunFolder f(dir);
   f.begin_new_run(everything(), true, "second");
-  for (const char* name : {"run.h5", "summary.json", "checkpoint.gpf", "trajectory.partial",
-                           "spacetime.png", "movie.mp4", ".summary.json.tmp.12.0", "run.h5.partial",
-                           "frames/frame_000000.png", "frames/frame_000002.png", "movie-parts"})
+  for (const std::string name :
+       {"run.h5", "summary.json", "checkpoint.gpf", "trajectory.partial", "spacetime.png",
+        "movie.mp4", tmp.c_str(), "run.h5.partial", "frames/frame_000000.png",
+        "frames/frame_000002.png", "movie-parts"})
     EXPECT_FALSE(fs::exists(dir / name)) << name;
-  for (const char* name : {"notes.txt", "summary.json.bak", "frames/notes.txt"})
+  for (const char* name :
+       {"notes.txt", "summary.json.bak", "frames/notes.txt", ".summary.json.tmp.1.0"})
     EXPECT_TRUE(fs::exists(dir / name)) << name;
   const auto manifest = nlohmann::json::parse(read(dir / RunFolder::kManifestName));
   EXPECT_EQ(manifest["name"], "second");
@@ -200,7 +204,7 @@ TEST(RunFolder, AFinishedRunIsRefusedUntilReplaced) {
     f.begin_new_run(RunOutputs{}, false, "done");
     touch(dir / "run.h5");
     touch(dir / "summary.json");
-    f.finish();
+    f.finish(0);
   }
   RunFolder f(dir);
   const std::string m =
