@@ -1,5 +1,7 @@
 #include "cli/export_command.hpp"
 
+#include <sys/stat.h>
+
 #include <fmt/format.h>
 
 #include <array>
@@ -190,6 +192,27 @@ int export_command(const ExportOptions& o) {
   }
   const std::filesystem::path out =
       o.out.empty() ? file.parent_path() / (file.stem().string() + "." + format) : o.out;
+  // The export is renamed over out when complete: whatever is there would be replaced, a device
+  // node or a link as well as a file.
+  struct stat st;
+  if (::lstat(out.c_str(), &st) == 0) {
+    if (!S_ISREG(st.st_mode)) {
+      const char* what = S_ISLNK(st.st_mode)                          ? "a symbolic link"
+                         : S_ISDIR(st.st_mode)                        ? "a folder"
+                         : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                                                                      : "not a regular file";
+      print_error(fmt::format(
+          "{}: is {}; gpf export writes a new regular file and never replaces anything else: "
+          "give another --out",
+          out.string(), what));
+      return kExitUsage;
+    }
+    if (!o.force) {
+      print_error(
+          fmt::format("{}: exists; use --force to replace it, or another --out", out.string()));
+      return kExitUsage;
+    }
+  }
   try {
     const H5mdReader run(file);
     if (run.frames() == 0) {

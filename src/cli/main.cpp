@@ -120,6 +120,9 @@ int main(int argc, char** argv) {
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
   render_cmd->add_flag("--movie", render.movie, "Also encode OUT/movie.mp4 from the frames");
+  render_cmd->add_flag("--force", render.force,
+                       "Replace what an earlier gpf render wrote to OUT (the files its "
+                       "gpf-manifest.json lists, and only those)");
   render_cmd->add_flag("--quiet,-q", render.quiet, "No closing message");
 
   gpf::SweepOptions sweep;
@@ -245,6 +248,8 @@ int main(int argc, char** argv) {
                    "Stored frames A:B (from A to B - 1, counted from 0), A:, :B or K (default all)")
       ->type_name("A:B");
   export_cmd->add_flag("--quiet,-q", export_options.quiet, "No closing message");
+  export_cmd->add_flag("--force", export_options.force,
+                       "Replace the file at --out if there is one (a regular file only)");
   export_cmd->footer(
       "GSD: the HOOMD schema, a 2-D box L x W centred on the origin, walls at y = -W/2 and W/2. "
       "XYZ: lab coordinates, Lattice and pbc=\"T F F\". See docs/export.md.");

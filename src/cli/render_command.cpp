@@ -13,6 +13,7 @@
 #include "cli/cli_error.hpp"
 #include "cli/run_command.hpp"
 #include "h5md/h5md_reader.hpp"
+#include "io/run_folder.hpp"
 #include "render/frame/fields.hpp"
 #include "render/output/movie_writer.hpp"
 #include "render/output/png_writer.hpp"
@@ -28,15 +29,14 @@ constexpr char kSetPrefix[] = "\n# --set ";
 
 // Collisions per particle at time t for the caption: (2 pair + wall collisions) / N, which the
 // trajectory's step (all collisions) cannot give, so it is interpolated linearly in time from
-// the run's time series; 2 step / N (every collision a pair one) if there is none.
+// the run's time series; 2 step / N (every collision a pair one) if there is none. A series
+// that is there but cannot be read is an error (a damaged file), never a reason to fall back.
 class CollisionsPerParticle {
  public:
   explicit CollisionsPerParticle(const H5mdReader& r) {
-    try {
+    const std::vector<std::string> names = r.series();
+    if (std::find(names.begin(), names.end(), "collisions_per_particle") != names.end())
       series_ = r.read_series("collisions_per_particle");
-    } catch (const std::exception&) {
-      series_ = {};
-    }
   }
   double at(double t, std::int64_t step, double n) const {
     const auto& ts = series_.time;
@@ -230,30 +230,63 @@ int render_command(const RenderOptions& options) {
     return kExitFailure;
   }
 
+  // Read before anything is written: a damaged series stops the render with nothing written.
+  std::optional<CollisionsPerParticle> cpp;
+  try {
+    cpp.emplace(*reader);
+  } catch (const std::exception& e) {
+    print_error(e.what());
+    return kExitFailure;
+  }
+
   const std::filesystem::path out = o.out.empty() ? o.run.parent_path() / "render" : o.out;
   const std::filesystem::path frames = out / "frames";
+  // The output folder is kept as a run's is (io/run_folder.hpp): locked, its files listed in a
+  // manifest before they are written, only those removed by --force, no link followed.
+  RunOutputs outputs;
+  outputs.results = false;
+  outputs.frames = true;
+  outputs.movie = o.movie;
+  outputs.spacetime = scene.render.spacetime;
+  std::optional<RunFolder> folder;
+  bool created = false;
   try {
-    std::filesystem::create_directories(frames);
-    // Frames of an earlier gpf render into the same place must not mix with these.
-    for (const auto& entry : std::filesystem::directory_iterator(frames)) {
-      const std::string name = entry.path().filename().string();
-      if (name.starts_with("frame_") && name.ends_with(".png")) std::filesystem::remove(entry);
-    }
+    if (std::filesystem::is_symlink(out))
+      throw RunFolderError(RunFolderError::Kind::refused,
+                           out.string() +
+                               " is a symbolic link; gpf does not write through links: "
+                               "use another --out");
+    if (std::filesystem::exists(o.run.parent_path() / RunFolder::kManifestName) &&
+        std::filesystem::exists(out) && std::filesystem::equivalent(out, o.run.parent_path()))
+      throw RunFolderError(RunFolderError::Kind::refused,
+                           out.string() +
+                               " is the run's own folder; gpf render writes into "
+                               "another one: use another --out");
+    created = std::filesystem::create_directories(out);
+    folder.emplace(out);
+    folder->begin_new_run(outputs, o.force, "gpf render " + o.run.string());
   } catch (const std::filesystem::filesystem_error& e) {
     print_error(
         fmt::format("cannot write the output directory {}: {}", out.string(), e.code().message()));
     return kExitFailure;
+  } catch (const RunFolderError& e) {
+    folder.reset();  // the lock file goes with it
+    std::error_code ec;
+    if (created) std::filesystem::remove(out, ec);  // a refusal leaves no folder it made
+    print_error(e.what());
+    return e.kind() == RunFolderError::Kind::refused ? kExitUsage : kExitFailure;
   }
 
   try {
+    std::filesystem::create_directories(frames);
     FrameSession session(scene);
     std::optional<render::MovieWriter> movie;
     Snapshot snap;
     const double n = double(reader->particles());
-    const CollisionsPerParticle cpp(*reader);
     for (std::size_t k = 0; k < reader->frames(); ++k) {
       const std::int64_t step = reader->read_frame(k, snap);
-      const render::Image& image = session.draw(snap, cpp.at(snap.time, step, n));
+      const render::Image& image = session.draw(snap, cpp->at(snap.time, step, n));
+      folder->cover_frames(k + 1);  // listed before the file is written
       render::write_png(frames / fmt::format("frame_{:06d}.png", k), image);
       if (o.movie) {
         if (!movie) {
@@ -267,6 +300,7 @@ int render_command(const RenderOptions& options) {
     }
     if (movie) movie->close();
     session.write_spacetime(out / "spacetime.png");
+    folder->finish(reader->frames());
     if (!o.quiet) {
       fmt::print("gpf: wrote {} frames to {}\n", reader->frames(), frames.string());
       if (session.has_spacetime()) fmt::print("gpf: wrote {}\n", (out / "spacetime.png").string());

@@ -18,6 +18,7 @@ struct RenderOptions {
   std::string gl;                      // --gl: render.gl
   std::vector<std::string> overrides;  // --set render.key=value / movie.key=value
   bool movie = false;                  // --movie: also OUT/movie.mp4
+  bool force = false;                  // --force: replace what an earlier gpf render wrote to OUT
   bool quiet = false;
 };
 

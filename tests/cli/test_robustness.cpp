@@ -7,6 +7,8 @@
 #include <signal.h>
 #include <sys/mount.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -382,6 +384,99 @@ TEST_F(Robustness, FilesGpfDidNotWriteAreNeverDeleted) {
   plant(dir_ / "k", parts);
   ASSERT_EQ(gpf({"run", "short.toml", "--out", "k", "--quiet", "--force"}).status, 0);
   for (const auto& f : parts) EXPECT_EQ(read_text(dir_ / "k" / f), "mine") << f;
+}
+
+// gpf render keeps its folder as a run does: no link followed, nothing it did not write removed
+// or written over, an earlier render replaced only with --force.
+TEST_F(Robustness, RenderNeverFollowsALinkNorDeletesWhatItDidNotWrite) {
+  ASSERT_EQ(gpf({"run", "short.toml", "--out", "r", "--quiet"}).status, 0);
+  const fs::path r = dir_ / "r";
+  const auto render = [&](std::vector<std::string> more) {
+    std::vector<std::string> args{"render",
+                                  "r",
+                                  "--quiet",
+                                  "--set",
+                                  "render.width=64",
+                                  "--set",
+                                  "render.height=64",
+                                  "--set",
+                                  "render.spacetime=true"};
+    args.insert(args.end(), more.begin(), more.end());
+    return gpf(args);
+  };
+  fs::create_directories(dir_ / "elsewhere");
+  std::ofstream(dir_ / "elsewhere" / "frame_000000.png") << "mine";
+  fs::create_directories(r / "render");
+  fs::create_directory_symlink(dir_ / "elsewhere", r / "render" / "frames");
+  for (const char* force : {"--quiet", "--force"}) {
+    const Result linked = render({force});
+    EXPECT_EQ(linked.status, 2) << linked.err;
+    expect_one_error_line(linked, {"r/render/frames (a symbolic link)"});
+  }
+  EXPECT_EQ(read_text(dir_ / "elsewhere" / "frame_000000.png"), "mine");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_ / "elsewhere"), fs::directory_iterator()), 1);
+
+  fs::remove(r / "render" / "frames");
+  const std::vector<std::string> mine{"render/frames/frame_999999.png", "render/movie.mp4",
+                                      "render/spacetime.png"};
+  for (const auto& f : mine) {
+    fs::create_directories((r / f).parent_path());
+    std::ofstream(r / f) << "mine";
+  }
+  for (const char* force : {"--quiet", "--force"}) {
+    const Result theirs = render({"--movie", force});
+    EXPECT_EQ(theirs.status, 2) << theirs.err;
+    expect_one_error_line(theirs, {"r/render/movie.mp4", "in the way"});
+  }
+  for (const auto& f : mine) EXPECT_EQ(read_text(r / f), "mine") << f;
+
+  // Its own earlier render is replaced with --force only; a folder refused is not created.
+  ASSERT_EQ(render({"--movie", "--out", "again"}).status, 0);
+  ASSERT_TRUE(fs::exists(dir_ / "again" / "frames" / "frame_000000.png"));
+  const Result twice = render({"--out", "again"});
+  EXPECT_EQ(twice.status, 2);
+  expect_one_error_line(twice, {"again", "--force"});
+  std::ofstream(dir_ / "again" / "frames" / "notes.txt") << "mine";
+  EXPECT_EQ(render({"--out", "again", "--force"}).status, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "again" / "movie.mp4"));  // the earlier render's
+  EXPECT_TRUE(fs::exists(dir_ / "again" / "frames" / "frame_000000.png"));
+  EXPECT_EQ(read_text(dir_ / "again" / "frames" / "notes.txt"), "mine");
+  EXPECT_EQ(render({"--out", "r"}).status, 2);  // the run's own folder
+  EXPECT_TRUE(fs::exists(r / "run.h5"));
+}
+
+// The export is renamed into place: over a device node, a fifo or a link that would replace it,
+// over an existing file without --force silently lose it.
+TEST_F(Robustness, ExportReplacesOnlyARegularFileAndOnlyWithForce) {
+  ASSERT_EQ(gpf({"run", "short.toml", "--out", "r", "--quiet"}).status, 0);
+  const fs::path gsd = dir_ / "r.gsd";
+  ASSERT_EQ(gpf({"export", "r", "--out", "r.gsd", "--quiet"}).status, 0);
+  const std::string first = read_text(gsd);
+  std::ofstream(gsd) << "mine";
+  const Result again = gpf({"export", "r", "--out", "r.gsd", "--quiet"});
+  EXPECT_EQ(again.status, 2);
+  expect_one_error_line(again, {"r.gsd: exists", "--force"});
+  EXPECT_EQ(read_text(gsd), "mine");
+  EXPECT_EQ(gpf({"export", "r", "--out", "r.gsd", "--quiet", "--force"}).status, 0);
+  EXPECT_EQ(read_text(gsd), first);
+
+  ASSERT_EQ(::mkfifo((dir_ / "pipe.gsd").c_str(), 0644), 0);
+  fs::create_symlink(dir_ / "target", dir_ / "link.gsd");
+  std::vector<std::string> odd{"pipe.gsd", "link.gsd"};
+  // A device node like /dev/full, made in the test's own folder (needs root).
+  if (::geteuid() == 0 && ::mknod((dir_ / "full.gsd").c_str(), S_IFCHR | 0666, makedev(1, 7)) == 0)
+    odd.push_back("full.gsd");
+  for (const std::string& name : odd) {
+    const Result r = gpf({"export", "r", "--out", name, "--quiet", "--force"});
+    EXPECT_EQ(r.status, 2) << name;
+    expect_one_error_line(r, {name + ": is ", "never replaces"});
+  }
+  EXPECT_TRUE(fs::is_fifo(dir_ / "pipe.gsd"));
+  EXPECT_TRUE(fs::is_symlink(dir_ / "link.gsd"));
+  EXPECT_FALSE(fs::exists(dir_ / "target"));
+  if (odd.size() == 3) {
+    EXPECT_TRUE(fs::is_character_file(dir_ / "full.gsd"));
+  }
 }
 
 // ---- 4: a full disk while run.h5 is written -----------------------------------------------------

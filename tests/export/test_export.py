@@ -334,7 +334,7 @@ class Export(unittest.TestCase):
 
     def walls_frame(self):
         self.export("walls", "--format", "gsd", "--out", "recipe.gsd", "--frames", "-1",
-                    "--quiet")
+                    "--quiet", "--force")
         with gsd.hoomd.open(self.path("recipe.gsd"), "rb") as traj:
             frame = traj[0]
             L, W = (float(v) for v in frame.configuration.box[:2])
