@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdio>
 #include <functional>
 #include <mutex>
 #include <stdexcept>
@@ -218,6 +219,36 @@ void write_string_dataset(const Site& site, hid_t loc, const char* name, std::st
       H5Dcreate2(loc, name, type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), what));
   std::string buf(text);
   site(H5Dwrite(set.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.c_str()), what);
+  write_digest(site, set.get(), digest(text));
+}
+
+std::string digest(std::string_view bytes) {
+  // FNV-1a: cheap, and any change of a byte changes it (what damage and hand edits do).
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  char text[32];
+  std::snprintf(text, sizeof text, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+void write_digest(const Site& site, hid_t set, std::string_view digest) {
+  write_attribute(site, set, kDigestAttribute, digest);
+}
+
+void check_digest(const Site& site, hid_t set, const std::string& dataset,
+                  std::string_view expected) {
+  if (!has_attribute(site, set, kDigestAttribute))
+    site.fail_plain(dataset + " is damaged: it has no " + kDigestAttribute +
+                    " attribute, which gpf writes on it");
+  const auto stored = read_string_attribute(site, set, kDigestAttribute);
+  if (stored.size() != 1 || stored.front() != expected)
+    site.fail_plain(dataset + " is damaged: its values do not match their digest " +
+                    kDigestAttribute + " (" + (stored.empty() ? "" : stored.front()) +
+                    "; they give " + std::string(expected) +
+                    "): it was changed after gpf wrote it");
 }
 
 std::string read_string_dataset(const Site& site, hid_t loc, const char* name) {

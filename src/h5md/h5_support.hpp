@@ -66,10 +66,27 @@ std::vector<long long> read_int_attribute(const Site& site, hid_t loc, const cha
 double read_double_attribute(const Site& site, hid_t loc, const char* name);
 std::vector<std::string> read_string_attribute(const Site& site, hid_t loc, const char* name);
 
-// Scalar string dataset (long texts such as a scene file: attributes are limited to 64 KiB).
+// Scalar string dataset (long texts such as a scene file: attributes are limited to 64 KiB), with
+// its digest.
 void write_string_dataset(const Site& site, hid_t loc, const char* name, std::string_view text);
 std::string read_string_dataset(const Site& site, hid_t loc, const char* name);
 
 bool link_exists(hid_t loc, const std::string& path);
+
+// Datasets without a chunk checksum (scalars, strings, small contiguous ones) carry a digest of
+// their values instead, in the attribute kDigestAttribute: "fnv1a64:" and 16 hex digits over the
+// bytes of the values as the reader gets them (native doubles and 64-bit integers, the text of a
+// string). A file that has them says so with kDigestsAttribute = 1 on /parameters.
+inline constexpr const char* kDigestAttribute = "gpf_digest";
+inline constexpr const char* kDigestsAttribute = "gpf_digests";
+std::string digest(std::string_view bytes);
+template <class T>
+std::string digest_of(std::span<const T> values) {
+  return digest(
+      std::string_view(reinterpret_cast<const char*>(values.data()), values.size_bytes()));
+}
+void write_digest(const Site& site, hid_t set, std::string_view digest);
+// Throws "<file>: <dataset> is damaged (...)" if set's digest is missing or is not `digest`.
+void check_digest(const Site& site, hid_t set, const std::string& dataset, std::string_view digest);
 
 }  // namespace gpf::h5

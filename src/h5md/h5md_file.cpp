@@ -534,6 +534,8 @@ void H5mdWriter::write(const std::vector<Observable>& observables) {
              what);
     write_unit(m.site, set.get(), o.unit);
     h5::write_attribute(m.site, set.get(), "description", o.description);
+    // A scalar has no chunk, so no Fletcher32 checksum: its digest guards it.
+    if (dims.empty()) h5::write_digest(m.site, set.get(), h5::digest_of(std::span(o.values)));
   }
 }
 
@@ -552,6 +554,10 @@ void H5mdWriter::write_parameters(const std::string& scene_text, const std::stri
       "write /parameters/seed"));
   m.site(H5Dwrite(set.get(), H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &seed),
          "write /parameters/seed");
+  const std::int64_t seed_value = static_cast<std::int64_t>(seed);
+  h5::write_digest(m.site, set.get(), h5::digest_of(std::span<const std::int64_t>(&seed_value, 1)));
+  // Readers then require the digests of the datasets that have no chunk checksum.
+  h5::write_attribute(m.site, p, h5::kDigestsAttribute, 1);
 }
 
 void H5mdWriter::flush() {

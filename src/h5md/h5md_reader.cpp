@@ -82,6 +82,7 @@ struct H5mdReader::Impl {
   // Trajectory datasets, open for repeated frame reads (invalid without a trajectory).
   h5::Dataset position, velocity, image, step, time;  // image invalid in files without one
   std::size_t frames = 0, particles = 0;
+  bool digests = false;  // the datasets without a chunk checksum carry digests
 
   explicit Impl(const std::filesystem::path& p) : path(p), site(p.string()) {}
 
@@ -126,6 +127,12 @@ struct H5mdReader::Impl {
       return true;
     };
     if (!complete_in("/parameters")) complete_in("/h5md");
+    if (h5::link_exists(f, "/parameters")) {
+      h5::Group p(site(H5Gopen2(f, "/parameters", H5P_DEFAULT), "open /parameters"));
+      digests =
+          h5::has_attribute(site, p.get(), h5::kDigestsAttribute) &&
+          h5::read_int_attribute(site, p.get(), h5::kDigestsAttribute) == std::vector<long long>{1};
+    }
     if (!complete)
       site.fail_plain(
           "incomplete: the run that wrote it did not finish (no complete mark in /parameters)");
@@ -138,6 +145,8 @@ struct H5mdReader::Impl {
     read_box();
     read_observables();
     open_trajectory();
+    // The scene is what every reader rebuilds the run from: a changed one is refused at once.
+    if (digests) read_parameters();
   }
 
   void read_box() {
@@ -228,6 +237,37 @@ struct H5mdReader::Impl {
           "of position");
   }
 
+  // The run's parameters, each checked against its digest (in files that have them).
+  std::optional<H5mdParameters> read_parameters() const {
+    const Impl& m = *this;
+    if (!h5::link_exists(m.file.get(), "/parameters/scene")) return std::nullopt;
+    h5::Group g(m.site(H5Gopen2(m.file.get(), "/parameters", H5P_DEFAULT), "open /parameters"));
+    H5mdParameters p;
+    // Each text checked against its digest: the scene is what every reader rebuilds the run from.
+    const auto text = [&](const char* name) {
+      std::string value = h5::read_string_dataset(m.site, g.get(), name);
+      if (m.digests) {
+        h5::Dataset set(
+            m.site(H5Dopen2(g.get(), name, H5P_DEFAULT), std::string("read /parameters/") + name));
+        h5::check_digest(m.site, set.get(), std::string("/parameters/") + name, h5::digest(value));
+      }
+      return value;
+    };
+    p.scene = text("scene");
+    p.command_line = text("command_line");
+    p.version = text("version");
+    if (h5::link_exists(g.get(), "commit")) p.commit = text("commit");
+    h5::Dataset seed(m.site(H5Dopen2(g.get(), "seed", H5P_DEFAULT), "read /parameters/seed"));
+    m.site(H5Dread(seed.get(), H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &p.seed),
+           "read /parameters/seed");
+    if (m.digests) {
+      const std::int64_t seed_value = static_cast<std::int64_t>(p.seed);
+      h5::check_digest(m.site, seed.get(), "/parameters/seed",
+                       h5::digest_of(std::span<const std::int64_t>(&seed_value, 1)));
+    }
+    return p;
+  }
+
   // Reads frame k of a (frames, N, 2) dataset into buf (N * 2 values).
   void read_slab(hid_t set, std::size_t k, std::vector<double>& buf, const char* what) const {
     h5::Dataspace file_space(site(H5Dget_space(set), what));
@@ -298,6 +338,9 @@ Observable H5mdReader::read(const std::string& path) const {
   o.path = path;
   for (hsize_t d : dims_of(m.site, set.get(), what)) o.shape.push_back(d);
   o.values = read_all<double>(m.site, set.get(), H5T_NATIVE_DOUBLE, what);
+  if (m.digests && o.shape.empty())
+    h5::check_digest(m.site, set.get(), "/observables/" + path,
+                     h5::digest_of(std::span<const double>(o.values)));
   // An area fraction lies in [0, 1]; everything else only has to be a number gpf can write.
   if (path == "profiles/nu")
     check_values(m.site, "/observables/" + path, o.values, false, 0.0, 1.0);
@@ -485,19 +528,7 @@ void H5mdReader::read_images(std::size_t k, std::vector<std::int32_t>& image_x,
 }
 
 std::optional<H5mdParameters> H5mdReader::parameters() const {
-  const Impl& m = *impl_;
-  if (!h5::link_exists(m.file.get(), "/parameters/scene")) return std::nullopt;
-  h5::Group g(m.site(H5Gopen2(m.file.get(), "/parameters", H5P_DEFAULT), "open /parameters"));
-  H5mdParameters p;
-  p.scene = h5::read_string_dataset(m.site, g.get(), "scene");
-  p.command_line = h5::read_string_dataset(m.site, g.get(), "command_line");
-  p.version = h5::read_string_dataset(m.site, g.get(), "version");
-  if (h5::link_exists(g.get(), "commit"))
-    p.commit = h5::read_string_dataset(m.site, g.get(), "commit");
-  h5::Dataset seed(m.site(H5Dopen2(g.get(), "seed", H5P_DEFAULT), "read /parameters/seed"));
-  m.site(H5Dread(seed.get(), H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &p.seed),
-         "read /parameters/seed");
-  return p;
+  return impl_->read_parameters();
 }
 
 }  // namespace gpf

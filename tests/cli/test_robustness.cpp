@@ -727,6 +727,98 @@ TEST_F(Robustness, DamagedResultsAreRefusedByRenderAndPlot) {
   EXPECT_EQ(gpf({"plot", "good/run.h5", "--what", "profiles"}).status, 0);
 }
 
+// The byte offset of text in a file (npos if it is not there).
+std::size_t find_in_file(const fs::path& file, const std::string& text) {
+  return read_text(file).find(text);
+}
+
+// What h5py does to change a text of another length: the dataset is deleted and written anew.
+void replace_scene(const fs::path& file, const std::string& from, const std::string& to) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, "/parameters/scene", H5P_DEFAULT);
+  const hid_t type = H5Dget_type(d);
+  std::string text(H5Tget_size(type), '\0');
+  H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data());
+  H5Tclose(type);
+  H5Dclose(d);
+  text = text.c_str();
+  text.replace(text.find(from), from.size(), to);
+  H5Ldelete(f, "/parameters/scene", H5P_DEFAULT);
+  const hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, text.size() + 1);
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t n =
+      H5Dcreate2(f, "/parameters/scene", t, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Dwrite(n, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.c_str());
+  H5Dclose(n);
+  H5Sclose(space);
+  H5Tclose(t);
+  H5Fclose(f);
+}
+
+// A scalar written the way another program would (scalars have no chunk, so no checksum).
+void overwrite_scalar(const fs::path& file, const char* dataset, double value) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, dataset, H5P_DEFAULT);
+  H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value);
+  H5Dclose(d);
+  H5Fclose(f);
+}
+
+// Damage no checksum of HDF5's sees: a scene, a scalar; and a damaged series behind a caption.
+TEST_F(Robustness, EveryReaderRefusesAChangedSceneScalarOrSeries) {
+  ASSERT_EQ(
+      gpf({"run", "short.toml", "--out", "good", "--quiet", "--set", "collisions.e_n=0.9"}).status,
+      0);
+  const fs::path good = dir_ / "good" / "run.h5";
+  for (const char* what : {"flipped-scene", "edited-scene", "scalar", "series"}) {
+    fs::create_directories(dir_ / what);
+    fs::copy_file(good, dir_ / what / "run.h5");
+  }
+  // A byte of the stored scene's text, found by searching the file for it.
+  const std::size_t at = find_in_file(dir_ / "flipped-scene/run.h5", "# --set collisions.e_n=0.9");
+  ASSERT_NE(at, std::string::npos);
+  flip_byte(dir_ / "flipped-scene/run.h5", haddr_t(at + 25));  // 0.9 -> 0.)
+  replace_scene(dir_ / "edited-scene/run.h5", "collisions.e_n=0.9", "collisions.e_n=0.1");
+  overwrite_scalar(dir_ / "scalar/run.h5", "/observables/collision_rate", 1.0);
+  flip_byte(
+      dir_ / "series/run.h5",
+      chunk_address(dir_ / "series/run.h5", "/observables/collisions_per_particle/value") + 12);
+
+  const std::vector<std::string> draw{"--quiet", "--set", "render.width=64", "--set",
+                                      "render.height=64"};
+  const auto reader_commands = [&](const std::string& run) {
+    std::vector<std::vector<std::string>> commands{
+        {"render", run}, {"plot", run, "--what", "profiles"}, {"export", run, "--format", "gsd"}};
+    commands[0].insert(commands[0].end(), draw.begin(), draw.end());
+    return commands;
+  };
+  for (const char* what : {"flipped-scene", "edited-scene"})
+    for (const auto& args : reader_commands(std::string(what) + "/run.h5")) {
+      const Result r = gpf(args);
+      EXPECT_EQ(r.status, 1) << what << " " << args[0];
+      expect_one_error_line(r, {std::string(what) + "/run.h5", "/parameters/scene is damaged"});
+    }
+  std::vector<std::string> render{"render", "series/run.h5"};
+  render.insert(render.end(), draw.begin(), draw.end());
+  const Result r = gpf(render);
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"series/run.h5", "collisions_per_particle", "checksum"});
+  EXPECT_FALSE(fs::exists(dir_ / "series" / "render" / "frames" / "frame_000000.png"));
+  // The scalar is read by whatever reads it: the reader itself refuses it.
+  try {
+    gpf::H5mdReader reader(dir_ / "scalar/run.h5");
+    reader.read("collision_rate");
+    ADD_FAILURE() << "a changed scalar was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/observables/collision_rate is damaged"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(gpf::H5mdReader(good).read("collision_rate"));
+  EXPECT_EQ(gpf(reader_commands("good/run.h5")[0]).status, 0);
+}
+
 // ---- 12: the smaller input errors -----------------------------------------------------------
 
 TEST_F(Robustness, EveryInputErrorExitsWithTwo) {
