@@ -317,6 +317,37 @@ TEST_F(Robustness, LinksInTheOutputFolderAreNeverFollowed) {
   EXPECT_FALSE(fs::exists(dir_ / "k" / "run.h5"));
 }
 
+// Between a kill and the resume: a link planted at run.h5 is refused (a rename would replace
+// it), a temporary the killed process left is removed by the resume.
+TEST_F(Robustness, AResumeRefusesALinkAtRunH5AndRemovesTheKilledRunsTemporaries) {
+  std::ofstream(dir_ / "target") << "precious";
+  killed_run("k");
+  fs::create_symlink(dir_ / "target", dir_ / "k" / "run.h5");
+  Result r = gpf({"run", "--resume", "k", "--quiet"});
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"k/run.h5: it is a symbolic link", "cannot be resumed"});
+  EXPECT_TRUE(fs::is_symlink(dir_ / "k" / "run.h5"));
+  EXPECT_EQ(read_text(dir_ / "target"), "precious");
+
+  killed_run(
+      "f", {"--set", "render.every=0.5", "--set", "render.width=64", "--set", "render.height=64"});
+  const auto pids = nlohmann::json::parse(read_text(dir_ / "f" / "gpf-manifest.json"))["pids"];
+  ASSERT_EQ(pids.size(), 1u);
+  const std::string dead = "frame_000000.png.tmp." + std::to_string(pids[0].get<long>()) + ".7";
+  const std::string other = "frame_000000.png.tmp.1.7";  // not the run's process: not its own
+  std::ofstream(dir_ / "f" / "frames" / dead) << "half";
+  std::ofstream(dir_ / "f" / "frames" / other) << "mine";
+  r = gpf({"run", "--resume", "f", "--quiet"}, 120);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "f" / "run.h5"));
+  EXPECT_FALSE(fs::exists(dir_ / "f" / "frames" / dead));
+  EXPECT_EQ(read_text(dir_ / "f" / "frames" / other), "mine");
+  for (const auto& e : fs::directory_iterator(dir_ / "f" / "frames")) {
+    const std::string name = e.path().filename().string();
+    EXPECT_TRUE(name.ends_with(".png") || name == other) << name;
+  }
+}
+
 // ---- 9: files gpf did not write ---------------------------------------------------------------
 
 TEST_F(Robustness, FilesGpfDidNotWriteAreNeverDeleted) {
