@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "cli/cli_error.hpp"
 #include "io/run_folder.hpp"
@@ -144,30 +146,44 @@ int run_command(const RunOptions& options) {
     // Created before the run, so that an unwritable place fails now rather than after hours.
     const std::filesystem::path out_dir =
         options.out.empty() ? std::filesystem::path("renders") / scene.name : options.out;
+    // The folders made here: a run refused or failing to start leaves none of them behind.
+    std::vector<std::filesystem::path> made;
+    for (std::filesystem::path p = out_dir; !p.empty() && !std::filesystem::exists(p);
+         p = p.parent_path())
+      made.push_back(p);
+    const auto unmake = [&] {
+      std::error_code ec;
+      for (const auto& p : made) std::filesystem::remove(p, ec);  // only if empty
+    };
     try {
       std::filesystem::create_directories(out_dir);
     } catch (const std::filesystem::filesystem_error& e) {
+      unmake();
       report_error(fmt::format("cannot create the output directory {}: {}", out_dir.string(),
                                e.code().message()));
       return kExitFailure;
     }
+    const auto refuse = [&](const std::string& message, int status) {
+      job.reset();  // releases the folder's lock, and removes the lock file
+      unmake();
+      report_error(message);
+      return status;
+    };
     try {
       job = std::make_unique<RunJob>(scene, out_dir, options.command_line, options.force);
     } catch (const RunFolderError& e) {
-      report_error(e.what());
-      return folder_status(e);
+      return refuse(e.what(), folder_status(e));
     } catch (const RunRefused& e) {  // more output or memory than the bounds allow
-      report_error(e.what());
-      return kExitUsage;
+      return refuse(e.what(), kExitUsage);
     } catch (const std::invalid_argument& e) {
       // The scene passed its own checks, so this is a rule only the engine knows.
-      report_error(
-          fmt::format("{}: the engine rejects this scene: {}", scene.path.string(), e.what()));
-      return kExitUsage;
+      return refuse(
+          fmt::format("{}: the engine rejects this scene: {}", scene.path.string(), e.what()),
+          kExitUsage);
     } catch (const std::exception& e) {  // e.g. out of memory for a huge N
-      report_error(
-          fmt::format("{}: cannot set up the simulation: {}", scene.path.string(), e.what()));
-      return kExitFailure;
+      return refuse(
+          fmt::format("{}: cannot set up the simulation: {}", scene.path.string(), e.what()),
+          kExitFailure);
     }
   }
   try {

@@ -96,12 +96,42 @@ RunEstimate estimate_run(const Scene& scene, double rate, double cpp_left) {
   } catch (const std::exception&) {
   }
   double memory = n * (256 + 200 + 512) + 8 * sites;
+  // A cell grid of the scene's own cell_size: (count + slots) ints per cell, however few disks
+  // (the automatic edge keeps the cells within a few per disk, which the per-disk term holds).
+  if (e.cell_size > 0) {
+    const double edge = std::max(e.cell_size, 1.0);
+    const double cells =
+        std::max(1.0, std::floor(e.length / edge)) * std::max(1.0, std::floor(e.width / edge));
+    const double slots =
+        std::min(n, std::floor(2.0 / std::sqrt(3.0) * edge * edge + 2 * edge + 1) + 1);
+    r.cell_bytes = 4 * cells * (slots + 1);
+    memory += r.cell_bytes;
+  }
   const auto& st = scene.stats;
   const double separations = std::ceil(std::min(st.pair_range, e.length / 2) / st.pair_resolution);
-  memory += 8.0 * st.bins * (2.0 * st.u_hist_bins + st.cx_hist_bins + 8 * separations) * 3;
-  if (scene.waves.enabled) memory += 4 * r.waves_bytes;  // the field, and its spectra at the end
+  // The accumulators with their block averages, then run.h5's statistics built from them (the
+  // observables, one more copy of every array) while they still exist.
+  r.stats_bytes = 8.0 * st.bins * (2.0 * st.u_hist_bins + st.cx_hist_bins + 8 * separations) * 4;
+  memory += r.stats_bytes;
+  if (scene.waves.enabled) {
+    // The field and its spectra at the end (bounded by max_megabytes), and what one row of
+    // columns needs however small that bound: the accumulators of every group of bins and a row
+    // of every band.
+    const double columns = WaveField::column_count(e.length, scene.waves.column_width);
+    const double bands = 1.0 + double(scene.waves.bands.size());
+    r.waves_columns = columns;
+    memory += 4 * r.waves_bytes + 8 * columns * (2 * (2 * bands + 1) + 2 * bands) * 2;
+  }
   if (scene.render.every > 0)
     memory += 4.0 * scene.render.width * scene.render.height * 24;  // frames, queues, GL buffers
+  if (scene.render.every > 0 && scene.render.spacetime) {
+    // The space-time diagram keeps every row (one a frame) until the end.
+    const double columns = scene.render.spacetime_columns > 0
+                               ? scene.render.spacetime_columns
+                               : std::clamp(std::round(e.length), 2.0, 4096.0);
+    r.spacetime_bytes = 8 * r.render_frames * (columns + 1);
+    memory += r.spacetime_bytes;
+  }
   r.memory_bytes = memory + 64e6;  // the program itself, libraries, GL driver
   return r;
 }
@@ -149,11 +179,32 @@ RunLimits run_limits(const Scene& scene, const std::filesystem::path& out) {
 
 void check_run_fits(const Scene& scene, const RunEstimate& e, const RunLimits& l, bool memory) {
   const std::string where = scene.path.string();
-  if (memory && !(e.memory_bytes <= l.memory_bytes))
-    throw RunRefused(
-        fmt::format("{}: the run needs about {} of memory for {} disks, more than {}; use fewer "
-                    "particles, or set output.max_memory_gb if the machine has the memory",
-                    where, bytes_text(e.memory_bytes), scene.engine.particles, l.memory_text));
+  // The density-wave field's own bound (stats/wave_field.cpp), before the run rather than at
+  // the end of its warm-up.
+  if (scene.waves.enabled && e.waves_columns > 1e8)
+    throw RunRefused(fmt::format(
+        "{}: waves.column_width = {:g} cuts the channel's {:g} d into {:.3g} columns, more than "
+        "1e8; use a larger waves.column_width",
+        where, scene.waves.column_width, scene.engine.length, e.waves_columns));
+  if (memory && !(e.memory_bytes <= l.memory_bytes)) {
+    // The largest parts that scale with the scene rather than with the disks, named with the
+    // key that sets them.
+    std::string parts;
+    const auto part = [&](double bytes, const std::string& what) {
+      if (bytes > 0.1 * e.memory_bytes)
+        parts += fmt::format(", {} for {}", bytes_text(bytes), what);
+    };
+    part(e.cell_bytes,
+         fmt::format("the cell grid (system.cell_size = {:g})", scene.engine.cell_size));
+    part(e.stats_bytes,
+         fmt::format("the statistics (stats.pair_resolution = {:g}, stats.bins = {})",
+                     scene.stats.pair_resolution, scene.stats.bins));
+    part(e.spacetime_bytes, "the space-time diagram (render.spacetime, render.spacetime_columns)");
+    throw RunRefused(fmt::format(
+        "{}: the run needs about {} of memory for {} disks{}, more than {}; use fewer "
+        "particles, or set output.max_memory_gb if the machine has the memory",
+        where, bytes_text(e.memory_bytes), scene.engine.particles, parts, l.memory_text));
+  }
   if (!(e.disk_bytes() <= l.disk_bytes))
     throw RunRefused(fmt::format(
         "{}: the run would write about {} ({}; over about {:.3g} time units at {:.3g} collisions "

@@ -26,6 +26,9 @@ struct RunEstimate {
   double render_frames = 0, frame_bytes = 0;           // PNG files and movie
   double waves_bytes = 0;
   double memory_bytes = 0;
+  // Parts of memory_bytes that scale with the scene's settings rather than with the disks.
+  double cell_bytes = 0, stats_bytes = 0, spacetime_bytes = 0;
+  double waves_columns = 0;  // columns of the density-wave field (0 without [waves])
   double disk_bytes() const { return trajectory_bytes + frame_bytes + waves_bytes; }
   // "trajectory 1e+303 frames of 28.8 kB = 2.9e+298 GB, ..." (the parts that are not 0).
   std::string disk_text() const;

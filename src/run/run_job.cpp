@@ -635,7 +635,9 @@ struct RunJob::State {
 
 RunJob::RunJob(const Scene& scene, std::filesystem::path out_dir, std::string command_line,
                bool replace)
-    : s_(std::make_unique<State>(scene, std::move(out_dir), std::move(command_line))) {
+    // The bounds are checked before the State allocates the statistics and the engine.
+    : s_((check_run_fits(scene, estimate_run(scene), run_limits(scene, out_dir)),
+          std::make_unique<State>(scene, std::move(out_dir), std::move(command_line)))) {
   State& s = *s_;
   // The folder is locked and checked before anything is built, and changed (the old run's files
   // removed, this run's manifest written) only once the engine and the renderer stand: a scene

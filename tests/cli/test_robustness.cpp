@@ -642,6 +642,46 @@ TEST_F(Robustness, RunawayOutputAndMemoryAreRefusedBeforeTheRunWithTheEstimate) 
 
 // A cooling gas collides ever more rarely: its time, and with it the frames it stores, grows far
 // beyond the estimate made from its start; the bound on what it writes holds all the same.
+// What scales with the scene's settings rather than its disks is in the estimate and checked
+// before it is allocated; a refusal leaves no folder behind.
+TEST_F(Robustness, SettingsThatNeedTooMuchMemoryAreRefusedBeforeAnythingIsAllocated) {
+  // A channel of 7.85e8 d: 1000 disks at nu = 1e-6 in a width of 1.001.
+  const std::vector<std::string> long_channel{"--set", "system.particles=1000",
+                                              "--set", "system.width=1.001",
+                                              "--set", "system.area_fraction=1e-6"};
+  struct Case {
+    std::vector<std::string> sets;
+    std::vector<std::string> words;
+  };
+  const std::vector<Case> cases{
+      {{"--set", "stats.pair_resolution=1e-6", "--set", "stats.bins=18"},
+       {"the run needs about", "stats.pair_resolution = 1e-06", "output.max_memory_gb"}},
+      {{"--set", "system.cell_size=1", "--set", "output.max_memory_gb=10"},
+       {"the run needs about", "the cell grid (system.cell_size = 1)",
+        "more than output.max_memory_gb = 10"}},
+      {{"--set", "waves.enabled=true", "--set", "waves.column_width=0.1"},
+       {"waves.column_width = 0.1", "more than 1e8", "use a larger waves.column_width"}},
+      {{"--set", "render.every=1e-3", "--set", "render.frames=false", "--set", "movie.enabled=true",
+        "--set", "render.spacetime=true", "--set", "render.spacetime_columns=10000", "--set",
+        "run.sample=1e6", "--set", "output.max_disk_gb=1e6"},
+       {"the run needs about", "the space-time diagram"}}};
+  int k = 0;
+  for (const Case& c : cases) {
+    const std::string out = "big/" + std::to_string(k++) + "/out";
+    std::vector<std::string> args{"run", "short.toml", "--out", out, "--quiet"};
+    if (k == 2 || k == 3) args.insert(args.end(), long_channel.begin(), long_channel.end());
+    args.insert(args.end(), c.sets.begin(), c.sets.end());
+    const auto t0 = std::chrono::steady_clock::now();
+    const Result r = gpf(args, 30);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.status, 2) << c.words[0] << "\n" << r.err;
+    expect_one_error_line(r, c.words);
+    EXPECT_LT(seconds, 10) << c.words[0];
+    EXPECT_FALSE(fs::exists(dir_ / "big")) << c.words[0];  // no folder it created
+  }
+}
+
 TEST_F(Robustness, ARunThatOutgrowsItsEstimateStopsAtTheDiskBound) {
   std::ofstream(dir_ / "cooling.toml") << R"(name = "cooling"
 [system]
