@@ -158,7 +158,9 @@ int plot_command(const PlotOptions& o) {
   }
   std::vector<int> bins;
   try {
-    bins = parse_bins(o.bins, run.bins);
+    // Profiles span every bin: --bins (whose default 1,5,9 a run of fewer bins lacks) is not
+    // theirs to check.
+    if (o.what != "profiles") bins = parse_bins(o.bins, run.bins);
   } catch (const std::invalid_argument& e) {
     fmt::print(stderr, "gpf: error: {} ({})\n", e.what(), file.string());
     return kExitUsage;

@@ -890,6 +890,17 @@ TEST_F(Robustness, EveryReaderRefusesAChangedSceneScalarOrSeries) {
   EXPECT_EQ(gpf(reader_commands("good/run.h5")[0]).status, 0);
 }
 
+TEST_F(Robustness, ProfilesOfARunOfFewBinsNeedNoBins) {
+  ASSERT_EQ(gpf({"run", "short.toml", "--out", "few", "--quiet", "--set", "stats.bins=4"}).status,
+            0);
+  const Result r = gpf({"plot", "few", "--what", "profiles"});
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "few" / "plot-profiles.png"));
+  const Result vdf = gpf({"plot", "few", "--what", "vdf"});  // the default 1,5,9 is theirs
+  EXPECT_EQ(vdf.status, 2);
+  expect_one_error_line(vdf, {"--bins: '5' is not a bin", "1..4"});
+}
+
 // ---- 12: the smaller input errors -----------------------------------------------------------
 
 TEST_F(Robustness, EveryInputErrorExitsWithTwo) {
