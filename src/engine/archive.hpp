@@ -2,6 +2,7 @@
 // Minimal binary archive for checkpoints: plain values and vectors of plain values, host byte
 // order. A checkpoint is read back by the same build only, which is what bit-identical resume
 // needs; a truncated or foreign stream is an error, never a half-restored state.
+#include <algorithm>
 #include <cstdint>
 #include <istream>
 #include <ostream>
@@ -43,10 +44,13 @@ class ArchiveReader {
     read(reinterpret_cast<char*>(&value), sizeof(T));
   }
   template <class T, class A>
-  void get(std::vector<T, A>& values, std::uint64_t max_size = 1ULL << 34) {
+  void get(std::vector<T, A>& values, std::uint64_t max_size = ~std::uint64_t(0)) {
     std::uint64_t n = 0;
     get(n);
-    if (n > max_size / sizeof(T)) throw std::runtime_error("checkpoint: implausible array size");
+    // More than the stream still holds is damage, refused before it is allocated; any size the
+    // stream does hold is read.
+    if (n > std::min(max_size, left()) / sizeof(T))
+      throw std::runtime_error("checkpoint: implausible array size");
     values.resize(n);
     read(reinterpret_cast<char*>(values.data()), n * sizeof(T));
   }
@@ -65,6 +69,14 @@ class ArchiveReader {
   }
 
  private:
+  std::uint64_t left() {
+    const std::istream::pos_type here = in_.tellg();
+    if (here == std::istream::pos_type(-1)) return ~std::uint64_t(0);  // not seekable
+    in_.seekg(0, std::ios::end);
+    const std::istream::pos_type end = in_.tellg();
+    in_.seekg(here);
+    return end > here ? std::uint64_t(end - here) : 0;
+  }
   void read(char* data, std::uint64_t bytes) {
     in_.read(data, static_cast<std::streamsize>(bytes));
     if (static_cast<std::uint64_t>(in_.gcount()) != bytes)

@@ -1,9 +1,10 @@
 #include "io/checkpoint_file.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <stdexcept>
+#include <vector>
 
 #include "io/atomic_file.hpp"
 
@@ -14,8 +15,9 @@ namespace {
 constexpr char kChecksumTag[] = "GPFSUM01";
 constexpr std::size_t kTrailerBytes = 8 + sizeof(std::uint64_t);
 
-std::uint64_t fnv1a(const char* data, std::size_t n) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
+constexpr std::uint64_t kFnvBasis = 0xcbf29ce484222325ULL;
+
+std::uint64_t fnv1a(const char* data, std::size_t n, std::uint64_t h = kFnvBasis) {
   for (std::size_t k = 0; k < n; ++k)
     h = (h ^ static_cast<unsigned char>(data[k])) * 0x100000001b3ULL;
   return h;
@@ -55,18 +57,42 @@ void write_checkpoint(const std::filesystem::path& path, const CheckpointHeader&
 }
 
 CheckpointReader::CheckpointReader(const std::filesystem::path& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw std::runtime_error("no checkpoint to resume from");
-  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
-  if (bytes.size() < kTrailerBytes ||
-      bytes.compare(bytes.size() - kTrailerBytes, 8, kChecksumTag, 8) != 0)
+  // Read from the file as the parts load, not copied into memory first: a checkpoint may be as
+  // large as the run's state (many GB), and every size and offset is 64-bit.
+  in_.open(path, std::ios::binary);
+  if (!in_) throw std::runtime_error("no checkpoint to resume from");
+  std::error_code ec;
+  const std::uint64_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw std::runtime_error("cannot tell its size: " + ec.message());
+  if (size < kTrailerBytes)
     throw std::runtime_error("truncated, or written by another version of gpf");
+  // The trailer, then the checksum in blocks: a file cut short is refused at once, a damaged one
+  // before any of it is restored.
+  const std::uint64_t payload = size - kTrailerBytes;
+  char trailer[kTrailerBytes];
+  in_.seekg(std::streamoff(payload));
+  in_.read(trailer, kTrailerBytes);
+  if (std::uint64_t(in_.gcount()) != kTrailerBytes || std::memcmp(trailer, kChecksumTag, 8) != 0)
+    throw std::runtime_error("truncated, or written by another version of gpf (its " +
+                             std::to_string(size) + " bytes do not end in the checksum trailer)");
+  in_.seekg(0);
+  std::vector<char> block(std::size_t(1) << 20);
+  std::uint64_t h = kFnvBasis;
+  for (std::uint64_t done = 0; done < payload;) {
+    const std::size_t n = std::size_t(std::min<std::uint64_t>(block.size(), payload - done));
+    in_.read(block.data(), std::streamsize(n));
+    if (std::uint64_t(in_.gcount()) != n)
+      throw std::runtime_error("cannot read it whole: it ends after " +
+                               std::to_string(done + std::uint64_t(in_.gcount())) + " of its " +
+                               std::to_string(size) + " bytes");
+    h = fnv1a(block.data(), n, h);
+    done += n;
+  }
   std::uint64_t sum = 0;
-  std::memcpy(&sum, bytes.data() + bytes.size() - sizeof sum, sizeof sum);
-  bytes.resize(bytes.size() - kTrailerBytes);
-  if (fnv1a(bytes.data(), bytes.size()) != sum)
-    throw std::runtime_error("the file is damaged (checksum mismatch)");
-  in_.str(std::move(bytes));
+  std::memcpy(&sum, trailer + 8, sizeof sum);
+  if (h != sum) throw std::runtime_error("the file is damaged (checksum mismatch)");
+  in_.clear();
+  in_.seekg(0);
   archive_.expect("GPFCHECK");
   std::uint32_t version = 0;
   archive_.get(version);

@@ -6,6 +6,7 @@
 // The format's versions: docs/file-format.md#format-versions.
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <istream>
 #include <ostream>
@@ -43,7 +44,7 @@ class CheckpointReader {
 
  private:
   CheckpointHeader header_;
-  std::istringstream in_;
+  std::ifstream in_;
   ArchiveReader archive_{in_};
 };
 

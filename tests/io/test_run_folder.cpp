@@ -2,17 +2,24 @@
 // on resume (io/trajectory_spool.hpp), without the gpf binary.
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <span>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "io/atomic_file.hpp"
+#include "io/checkpoint_file.hpp"
 #include "io/run_folder.hpp"
 #include "io/trajectory_spool.hpp"
 
@@ -212,6 +219,93 @@ TEST(RunFolder, AFinishedRunIsRefusedUntilReplaced) {
   EXPECT_NE(m.find("holds the results of a finished run of done"), std::string::npos) << m;
   EXPECT_NO_THROW(f.begin_new_run(RunOutputs{}, true, "again"));
   EXPECT_FALSE(fs::exists(dir / "run.h5"));
+}
+
+// FNV-1a, the checkpoint's checksum, from h over bytes; over n zero bytes it multiplies h by the
+// prime n times, which a file of holes needs without reading them.
+std::uint64_t fnv(std::uint64_t h, std::string_view bytes) {
+  for (const char c : bytes) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
+  return h;
+}
+std::uint64_t fnv_zeros(std::uint64_t h, std::uint64_t n) {
+  std::uint64_t p = 0x100000001b3ULL, r = 1;
+  for (; n; n >>= 1, p *= p)
+    if (n & 1) r *= p;
+  return h * r;
+}
+
+// A checkpoint above 4 GiB (its body an array of 4 GiB + 16 bytes, a hole in a sparse file) is
+// read whole: sizes and offsets are 64-bit, and nothing but the stream's end limits an array.
+TEST(CheckpointFile, AContainerAbove4GiBIsReadWhole) {
+  const fs::path dir = fresh_dir();
+  const fs::path small = dir / "small.gpf", big = dir / "big.gpf";
+  const std::uint64_t n = (std::uint64_t(1) << 32) + 16;
+  CheckpointHeader header;
+  header.scene_text = "name = \"big\"";
+  header.run_id = "0123456789abcdef";
+  write_checkpoint(small, header, [&](std::ostream&, ArchiveWriter& w) { w.put(n); });
+  std::string head = read(small);
+  head.resize(head.size() - 8 - 16);  // the end tag and the trailer
+  const std::string tail = "GPFCKEND";
+  const std::uint64_t sum = fnv(fnv_zeros(fnv(0xcbf29ce484222325ULL, head), n), tail);
+  std::string end = tail + "GPFSUM01" + std::string(8, '\0');
+  std::memcpy(end.data() + 16, &sum, 8);
+  {
+    const int fd = ::open(big.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ASSERT_GE(fd, 0);
+    ASSERT_TRUE(write_all_at(fd, head.data(), head.size(), 0));
+    ASSERT_TRUE(write_all_at(fd, end.data(), end.size(), head.size() + n));
+    ::close(fd);
+  }
+  ASSERT_EQ(fs::file_size(big), head.size() + n + 24);
+  // Read in a child whose address space is 1 GiB: the file is never held in memory whole.
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const rlimit limit{rlim_t(1) << 30, rlim_t(1) << 30};
+    ::setrlimit(RLIMIT_AS, &limit);
+    try {
+      CheckpointReader r(big);
+      const bool ok = r.header().run_id == header.run_id && r.archive().value<std::uint64_t>() == n;
+      r.in().seekg(std::streamoff(n), std::ios::cur);  // over the hole: it was hashed already
+      r.finish();
+      ::_exit(ok ? 0 : 2);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      ::_exit(1);
+    }
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+
+  // One byte short: refused as a whole, naming its size.
+  fs::resize_file(big, fs::file_size(big) - 1);
+  try {
+    CheckpointReader cut(big);
+    ADD_FAILURE() << "a truncated checkpoint was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(std::to_string(head.size() + n + 23) + " bytes"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+// An array that claims more than the stream holds is refused before it is allocated.
+TEST(CheckpointFile, AnArrayLargerThanTheStreamIsRefusedBeforeItIsAllocated) {
+  std::stringstream s;
+  ArchiveWriter w(s);
+  w.put(std::uint64_t(1) << 60);  // the size of a vector<double>, and nothing after it
+  ArchiveReader r(s);
+  std::vector<double> v;
+  try {
+    r.get(v);
+    ADD_FAILURE() << "read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("implausible array size"), std::string::npos);
+  }
+  EXPECT_TRUE(v.empty());
 }
 
 TEST(AtomicFile, NeverWritesThroughALink) {
