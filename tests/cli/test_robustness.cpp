@@ -329,14 +329,17 @@ TEST_F(Robustness, AResumeRefusesALinkAtRunH5AndRemovesTheKilledRunsTemporaries)
   EXPECT_TRUE(fs::is_symlink(dir_ / "k" / "run.h5"));
   EXPECT_EQ(read_text(dir_ / "target"), "precious");
 
-  killed_run(
-      "f", {"--set", "render.every=0.5", "--set", "render.width=64", "--set", "render.height=64"});
+  killed_run("f", {"--set", "run.sample=1500", "--set", "render.every=20", "--set",
+                   "render.width=64", "--set", "render.height=64", "--set", "movie.enabled=true"});
   const auto pids = nlohmann::json::parse(read_text(dir_ / "f" / "gpf-manifest.json"))["pids"];
   ASSERT_EQ(pids.size(), 1u);
   const std::string dead = "frame_000000.png.tmp." + std::to_string(pids[0].get<long>()) + ".7";
   const std::string other = "frame_000000.png.tmp.1.7";  // not the run's process: not its own
   std::ofstream(dir_ / "f" / "frames" / dead) << "half";
   std::ofstream(dir_ / "f" / "frames" / other) << "mine";
+  const std::vector<std::string> parts{"movie-parts/open_notes.mp4",
+                                       "movie-parts/part_of_my_holiday.mp4.txt"};
+  for (const auto& p : parts) std::ofstream(dir_ / "f" / p) << "mine";
   r = gpf({"run", "--resume", "f", "--quiet"}, 120);
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(fs::exists(dir_ / "f" / "run.h5"));
@@ -346,6 +349,8 @@ TEST_F(Robustness, AResumeRefusesALinkAtRunH5AndRemovesTheKilledRunsTemporaries)
     const std::string name = e.path().filename().string();
     EXPECT_TRUE(name.ends_with(".png") || name == other) << name;
   }
+  EXPECT_TRUE(fs::exists(dir_ / "f" / "movie.mp4"));
+  for (const auto& p : parts) EXPECT_EQ(read_text(dir_ / "f" / p), "mine") << p;
 }
 
 // ---- 9: files gpf did not write ---------------------------------------------------------------

@@ -34,6 +34,14 @@ bool parse_part(const fs::path& path, Part& part) {
   return true;
 }
 
+// open_%06d.mp4, a part being written, or its temporary open_%06d.mp4.part.
+bool is_open_part(const std::string& name) {
+  unsigned long long first = 0;
+  if (std::sscanf(name.c_str(), "open_%llu.mp4", &first) != 1) return false;
+  const std::string open = fmt::format("open_{:06d}.mp4", first);
+  return name == open || name == open + ".part";
+}
+
 std::vector<Part> finished_parts(const fs::path& dir) {
   std::vector<Part> parts;
   if (!fs::is_directory(dir)) return parts;
@@ -81,9 +89,10 @@ FrameSink::FrameSink(const FrameSinkOptions& options, std::uint64_t frames_done,
       std::uint64_t covered = 0;
       for (const auto& entry : fs::directory_iterator(parts_dir())) {
         const std::string name = entry.path().filename().string();
-        if (!name.starts_with("part_") && !name.starts_with("open_")) continue;  // not a part
         Part p;
-        if (!parse_part(entry.path(), p) || p.end > frames_done) fs::remove(entry.path());
+        // Only names this sink writes: a part_of_my_holiday.mp4 or open_notes.mp4 is not one.
+        if (parse_part(entry.path(), p) ? p.end > frames_done : is_open_part(name))
+          fs::remove(entry.path());
       }
       for (const Part& p : finished_parts(parts_dir())) {
         if (p.first != covered) break;
