@@ -162,7 +162,8 @@ class Mutator {
       case 5:  // a line duplicated elsewhere
         lines.insert(lines.begin() + long(pick(lines.size())), line);
         break;
-      case 6: {  // a key the scene may not have, in a random place
+      case 6: {  // a key the scene may not have, in a random place (the last ones: settings
+                 // whose memory scales with the scene, refused before they are allocated)
         static const char* keys[] = {"[render]\nevery = 0.5",
                                      "[movie]\nenabled = true",
                                      "[waves]\nenabled = true",
@@ -176,7 +177,12 @@ class Mutator {
                                      "[render]\ncolor_by = \"density\"",
                                      "[sweep]\n\"collisions.e_n\" = [0.9, 0.8]",
                                      "[a.b.c]\nd = 1",
-                                     "x.y.z = 1"};
+                                     "x.y.z = 1",
+                                     "[stats]\npair_resolution = 1e-6\nbins = 18",
+                                     "[system]\ncell_size = 1",
+                                     "[waves]\nenabled = true\ncolumn_width = 0.1",
+                                     "[render]\nevery = 0.001\nspacetime_columns = 10000",
+                                     "render.spacetime = true\nrender.every = 0.001"};
         lines.insert(lines.begin() + long(pick(lines.size() + 1)), one_of(keys));
         break;
       }
