@@ -7,6 +7,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 
@@ -26,6 +28,8 @@ namespace gpf {
 namespace {
 
 constexpr char kSetPrefix[] = "\n# --set ";
+// The name of a render in its folder's manifest, before the run it draws.
+const std::string kRenderName = "gpf render ";
 
 // Collisions per particle at time t for the caption: (2 pair + wall collisions) / N, which the
 // trajectory's step (all collisions) cannot give, so it is interpolated linearly in time from
@@ -256,15 +260,21 @@ int render_command(const RenderOptions& options) {
                            out.string() +
                                " is a symbolic link; gpf does not write through links: "
                                "use another --out");
-    if (std::filesystem::exists(o.run.parent_path() / RunFolder::kManifestName) &&
-        std::filesystem::exists(out) && std::filesystem::equivalent(out, o.run.parent_path()))
-      throw RunFolderError(RunFolderError::Kind::refused,
-                           out.string() +
-                               " is the run's own folder; gpf render writes into "
-                               "another one: use another --out");
+    // A run's folder (the trajectory's own, or another run's) is never a render's: --force
+    // there would replace the run.
+    if (const auto manifest = out / RunFolder::kManifestName; std::filesystem::exists(manifest)) {
+      std::ifstream in(manifest);
+      const auto j = nlohmann::json::parse(in, nullptr, false);
+      const bool render = j.is_object() && j.value("name", "").starts_with(kRenderName);
+      if (!render)
+        throw RunFolderError(RunFolderError::Kind::refused,
+                             out.string() + " holds a gpf run (" + manifest.string() +
+                                 "); gpf render writes only into a folder of its own: use "
+                                 "another --out");
+    }
     created = std::filesystem::create_directories(out);
     folder.emplace(out);
-    folder->begin_new_run(outputs, o.force, "gpf render " + o.run.string());
+    folder->begin_new_run(outputs, o.force, kRenderName + o.run.string());
   } catch (const std::filesystem::filesystem_error& e) {
     print_error(
         fmt::format("cannot write the output directory {}: {}", out.string(), e.code().message()));

@@ -477,8 +477,15 @@ TEST_F(Robustness, RenderNeverFollowsALinkNorDeletesWhatItDidNotWrite) {
   EXPECT_FALSE(fs::exists(dir_ / "again" / "movie.mp4"));  // the earlier render's
   EXPECT_TRUE(fs::exists(dir_ / "again" / "frames" / "frame_000000.png"));
   EXPECT_EQ(read_text(dir_ / "again" / "frames" / "notes.txt"), "mine");
-  EXPECT_EQ(render({"--out", "r"}).status, 2);  // the run's own folder
-  EXPECT_TRUE(fs::exists(r / "run.h5"));
+  for (const char* run : {"r", "other"}) {  // a run's folder, its own or another's
+    if (std::string(run) == "other") {
+      ASSERT_EQ(gpf({"run", "short.toml", "--out", "other", "--quiet"}).status, 0);
+    }
+    const Result into_run = render({"--out", run, "--force"});
+    EXPECT_EQ(into_run.status, 2);
+    expect_one_error_line(into_run, {std::string(run) + " holds a gpf run", "another --out"});
+    EXPECT_TRUE(fs::exists(dir_ / run / "run.h5"));
+  }
 }
 
 // The export is renamed into place: over a device node, a fifo or a link that would replace it,
