@@ -129,7 +129,7 @@ bool is_temporary_of(std::string_view name, std::string_view file,
   return false;
 }
 
-// The number of frame k's file, frame_%06d.png: six digits, more only when needed.
+// The file of frame k, frame_%06d.png: six digits, more only when needed.
 std::string frame_name(std::uint64_t k) {
   char text[40];
   std::snprintf(text, sizeof text, "frame_%06llu.png", static_cast<unsigned long long>(k));
