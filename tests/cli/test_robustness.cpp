@@ -657,10 +657,11 @@ TEST_F(Robustness, RunawayOutputAndMemoryAreRefusedBeforeTheRunWithTheEstimate) 
 // What scales with the scene's settings rather than its disks is in the estimate and checked
 // before it is allocated; a refusal leaves no folder behind.
 TEST_F(Robustness, SettingsThatNeedTooMuchMemoryAreRefusedBeforeAnythingIsAllocated) {
-  // A channel of 7.85e8 d: 1000 disks at nu = 1e-6 in a width of 1.001.
-  const std::vector<std::string> long_channel{"--set", "system.particles=1000",
-                                              "--set", "system.width=1.001",
-                                              "--set", "system.area_fraction=1e-6"};
+  // A channel of 7.85e8 d: 1000 disks at nu = 1e-6 in a width of 1.001 (no trajectory: its
+  // disk bound would refuse the run first).
+  const std::vector<std::string> long_channel{
+      "--set", "system.particles=1000",     "--set", "system.width=1.001",
+      "--set", "system.area_fraction=1e-6", "--set", "output.trajectory_every=0"};
   struct Case {
     std::vector<std::string> sets;
     std::vector<std::string> words;
