@@ -7,6 +7,8 @@
 #include <signal.h>
 #include <sys/mount.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -315,6 +317,42 @@ TEST_F(Robustness, LinksInTheOutputFolderAreNeverFollowed) {
   EXPECT_FALSE(fs::exists(dir_ / "k" / "run.h5"));
 }
 
+// Between a kill and the resume: a link planted at run.h5 is refused (a rename would replace
+// it), a temporary the killed process left is removed by the resume.
+TEST_F(Robustness, AResumeRefusesALinkAtRunH5AndRemovesTheKilledRunsTemporaries) {
+  std::ofstream(dir_ / "target") << "precious";
+  killed_run("k");
+  fs::create_symlink(dir_ / "target", dir_ / "k" / "run.h5");
+  Result r = gpf({"run", "--resume", "k", "--quiet"});
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"k/run.h5: it is a symbolic link", "cannot be resumed"});
+  EXPECT_TRUE(fs::is_symlink(dir_ / "k" / "run.h5"));
+  EXPECT_EQ(read_text(dir_ / "target"), "precious");
+
+  killed_run("f", {"--set", "run.sample=1500", "--set", "render.every=20", "--set",
+                   "render.width=64", "--set", "render.height=64", "--set", "movie.enabled=true"});
+  const auto pids = nlohmann::json::parse(read_text(dir_ / "f" / "gpf-manifest.json"))["pids"];
+  ASSERT_EQ(pids.size(), 1u);
+  const std::string dead = "frame_000000.png.tmp." + std::to_string(pids[0].get<long>()) + ".7";
+  const std::string other = "frame_000000.png.tmp.1.7";  // not the run's process: not its own
+  std::ofstream(dir_ / "f" / "frames" / dead) << "half";
+  std::ofstream(dir_ / "f" / "frames" / other) << "mine";
+  const std::vector<std::string> parts{"movie-parts/open_notes.mp4",
+                                       "movie-parts/part_of_my_holiday.mp4.txt"};
+  for (const auto& p : parts) std::ofstream(dir_ / "f" / p) << "mine";
+  r = gpf({"run", "--resume", "f", "--quiet"}, 120);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "f" / "run.h5"));
+  EXPECT_FALSE(fs::exists(dir_ / "f" / "frames" / dead));
+  EXPECT_EQ(read_text(dir_ / "f" / "frames" / other), "mine");
+  for (const auto& e : fs::directory_iterator(dir_ / "f" / "frames")) {
+    const std::string name = e.path().filename().string();
+    EXPECT_TRUE(name.ends_with(".png") || name == other) << name;
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "f" / "movie.mp4"));
+  for (const auto& p : parts) EXPECT_EQ(read_text(dir_ / "f" / p), "mine") << p;
+}
+
 // ---- 9: files gpf did not write ---------------------------------------------------------------
 
 TEST_F(Robustness, FilesGpfDidNotWriteAreNeverDeleted) {
@@ -340,6 +378,148 @@ TEST_F(Robustness, FilesGpfDidNotWriteAreNeverDeleted) {
   EXPECT_EQ(gpf({"run", "short.toml", "--out", "mine", "--quiet"}).status, 0);
   for (const auto& f : mine) EXPECT_EQ(read_text(out / f), "mine") << f;
   EXPECT_TRUE(fs::exists(out / "run.h5"));
+
+  // --force over another run removes the files it wrote, and nothing named like them: a frame
+  // that is not frame_%06d.png, one beyond the run's last frame, names like its temporaries,
+  // files in movie-parts/ that are not parts.
+  const std::vector<std::string> render{
+      "--set", "render.every=10",       "--set", "render.width=64",   "--set", "render.height=64",
+      "--set", "render.spacetime=true", "--set", "movie.enabled=true"};
+  const auto plant = [&](const fs::path& folder, const std::vector<std::string>& names) {
+    for (const auto& f : names) {
+      fs::create_directories((folder / f).parent_path());
+      std::ofstream(folder / f) << "mine";
+    }
+  };
+  std::vector<std::string> args{"run", "short.toml", "--out", "done", "--quiet"};
+  args.insert(args.end(), render.begin(), render.end());
+  ASSERT_EQ(gpf(args).status, 0);
+  const fs::path done = dir_ / "done";
+  ASSERT_TRUE(fs::exists(done / "frames" / "frame_000001.png"));
+  ASSERT_FALSE(fs::exists(done / "frames" / "frame_000200.png"));
+  const std::vector<std::string> foreign{"frames/frame_1.png",
+                                         "frames/frame_000200.png",
+                                         "frames/frame_001520.png",
+                                         "frames/frame_000001.png.tmp.x.1",
+                                         "run.h5.part",
+                                         "summary.json.partial",
+                                         "spacetime.png.part",
+                                         ".run.h5.tmp.1.2",
+                                         ".summary.json.tmp.1.2",
+                                         "notes.txt"};
+  plant(done, foreign);
+  ASSERT_EQ(gpf({"run", "short.toml", "--out", "done", "--quiet", "--force"}).status, 0);
+  for (const auto& f : foreign) EXPECT_EQ(read_text(done / f), "mine") << f;
+  EXPECT_FALSE(fs::exists(done / "frames" / "frame_000001.png"));  // the old run's
+  EXPECT_FALSE(fs::exists(done / "spacetime.png"));
+
+  // The same in the folder of a killed run, whose movie parts are still there.
+  killed_run("k", render);
+  const std::vector<std::string> parts{"movie-parts/part_of_my_holiday.mp4.txt",
+                                       "movie-parts/open_notes.mp4", "frames/frame_1.png"};
+  plant(dir_ / "k", parts);
+  ASSERT_EQ(gpf({"run", "short.toml", "--out", "k", "--quiet", "--force"}).status, 0);
+  for (const auto& f : parts) EXPECT_EQ(read_text(dir_ / "k" / f), "mine") << f;
+}
+
+// gpf render keeps its folder as a run does: no link followed, nothing it did not write removed
+// or written over, an earlier render replaced only with --force.
+TEST_F(Robustness, RenderNeverFollowsALinkNorDeletesWhatItDidNotWrite) {
+  ASSERT_EQ(gpf({"run", "short.toml", "--out", "r", "--quiet"}).status, 0);
+  const fs::path r = dir_ / "r";
+  const auto render = [&](std::vector<std::string> more) {
+    std::vector<std::string> args{"render",
+                                  "r",
+                                  "--quiet",
+                                  "--set",
+                                  "render.width=64",
+                                  "--set",
+                                  "render.height=64",
+                                  "--set",
+                                  "render.spacetime=true"};
+    args.insert(args.end(), more.begin(), more.end());
+    return gpf(args);
+  };
+  fs::create_directories(dir_ / "elsewhere");
+  std::ofstream(dir_ / "elsewhere" / "frame_000000.png") << "mine";
+  fs::create_directories(r / "render");
+  fs::create_directory_symlink(dir_ / "elsewhere", r / "render" / "frames");
+  for (const char* force : {"--quiet", "--force"}) {
+    const Result linked = render({force});
+    EXPECT_EQ(linked.status, 2) << linked.err;
+    expect_one_error_line(linked, {"r/render/frames (a symbolic link)"});
+  }
+  EXPECT_EQ(read_text(dir_ / "elsewhere" / "frame_000000.png"), "mine");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_ / "elsewhere"), fs::directory_iterator()), 1);
+
+  fs::remove(r / "render" / "frames");
+  const std::vector<std::string> mine{"render/frames/frame_999999.png", "render/movie.mp4",
+                                      "render/spacetime.png"};
+  for (const auto& f : mine) {
+    fs::create_directories((r / f).parent_path());
+    std::ofstream(r / f) << "mine";
+  }
+  for (const char* force : {"--quiet", "--force"}) {
+    const Result theirs = render({"--movie", force});
+    EXPECT_EQ(theirs.status, 2) << theirs.err;
+    expect_one_error_line(theirs, {"r/render/movie.mp4", "in the way"});
+  }
+  for (const auto& f : mine) EXPECT_EQ(read_text(r / f), "mine") << f;
+
+  // Its own earlier render is replaced with --force only; a folder refused is not created.
+  ASSERT_EQ(render({"--movie", "--out", "again"}).status, 0);
+  ASSERT_TRUE(fs::exists(dir_ / "again" / "frames" / "frame_000000.png"));
+  const Result twice = render({"--out", "again"});
+  EXPECT_EQ(twice.status, 2);
+  expect_one_error_line(twice, {"again", "--force"});
+  std::ofstream(dir_ / "again" / "frames" / "notes.txt") << "mine";
+  EXPECT_EQ(render({"--out", "again", "--force"}).status, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "again" / "movie.mp4"));  // the earlier render's
+  EXPECT_TRUE(fs::exists(dir_ / "again" / "frames" / "frame_000000.png"));
+  EXPECT_EQ(read_text(dir_ / "again" / "frames" / "notes.txt"), "mine");
+  for (const char* run : {"r", "other"}) {  // a run's folder, its own or another's
+    if (std::string(run) == "other") {
+      ASSERT_EQ(gpf({"run", "short.toml", "--out", "other", "--quiet"}).status, 0);
+    }
+    const Result into_run = render({"--out", run, "--force"});
+    EXPECT_EQ(into_run.status, 2);
+    expect_one_error_line(into_run, {std::string(run) + " holds a gpf run", "another --out"});
+    EXPECT_TRUE(fs::exists(dir_ / run / "run.h5"));
+  }
+}
+
+// The export is renamed into place: over a device node, a fifo or a link that would replace it,
+// over an existing file without --force silently lose it.
+TEST_F(Robustness, ExportReplacesOnlyARegularFileAndOnlyWithForce) {
+  ASSERT_EQ(gpf({"run", "short.toml", "--out", "r", "--quiet"}).status, 0);
+  const fs::path gsd = dir_ / "r.gsd";
+  ASSERT_EQ(gpf({"export", "r", "--out", "r.gsd", "--quiet"}).status, 0);
+  const std::string first = read_text(gsd);
+  std::ofstream(gsd) << "mine";
+  const Result again = gpf({"export", "r", "--out", "r.gsd", "--quiet"});
+  EXPECT_EQ(again.status, 2);
+  expect_one_error_line(again, {"r.gsd: exists", "--force"});
+  EXPECT_EQ(read_text(gsd), "mine");
+  EXPECT_EQ(gpf({"export", "r", "--out", "r.gsd", "--quiet", "--force"}).status, 0);
+  EXPECT_EQ(read_text(gsd), first);
+
+  ASSERT_EQ(::mkfifo((dir_ / "pipe.gsd").c_str(), 0644), 0);
+  fs::create_symlink(dir_ / "target", dir_ / "link.gsd");
+  std::vector<std::string> odd{"pipe.gsd", "link.gsd"};
+  // A device node like /dev/full, made in the test's own folder (needs root).
+  if (::geteuid() == 0 && ::mknod((dir_ / "full.gsd").c_str(), S_IFCHR | 0666, makedev(1, 7)) == 0)
+    odd.push_back("full.gsd");
+  for (const std::string& name : odd) {
+    const Result r = gpf({"export", "r", "--out", name, "--quiet", "--force"});
+    EXPECT_EQ(r.status, 2) << name;
+    expect_one_error_line(r, {name + ": is ", "never replaces"});
+  }
+  EXPECT_TRUE(fs::is_fifo(dir_ / "pipe.gsd"));
+  EXPECT_TRUE(fs::is_symlink(dir_ / "link.gsd"));
+  EXPECT_FALSE(fs::exists(dir_ / "target"));
+  if (odd.size() == 3) {
+    EXPECT_TRUE(fs::is_character_file(dir_ / "full.gsd"));
+  }
 }
 
 // ---- 4: a full disk while run.h5 is written -----------------------------------------------------
@@ -474,6 +654,47 @@ TEST_F(Robustness, RunawayOutputAndMemoryAreRefusedBeforeTheRunWithTheEstimate) 
 
 // A cooling gas collides ever more rarely: its time, and with it the frames it stores, grows far
 // beyond the estimate made from its start; the bound on what it writes holds all the same.
+// What scales with the scene's settings rather than its disks is in the estimate and checked
+// before it is allocated; a refusal leaves no folder behind.
+TEST_F(Robustness, SettingsThatNeedTooMuchMemoryAreRefusedBeforeAnythingIsAllocated) {
+  // A channel of 7.85e8 d: 1000 disks at nu = 1e-6 in a width of 1.001 (no trajectory: its
+  // disk bound would refuse the run first).
+  const std::vector<std::string> long_channel{
+      "--set", "system.particles=1000",     "--set", "system.width=1.001",
+      "--set", "system.area_fraction=1e-6", "--set", "output.trajectory_every=0"};
+  struct Case {
+    std::vector<std::string> sets;
+    std::vector<std::string> words;
+  };
+  const std::vector<Case> cases{
+      {{"--set", "stats.pair_resolution=1e-6", "--set", "stats.bins=18"},
+       {"the run needs about", "stats.pair_resolution = 1e-06", "output.max_memory_gb"}},
+      {{"--set", "system.cell_size=1", "--set", "output.max_memory_gb=10"},
+       {"the run needs about", "the cell grid (system.cell_size = 1)",
+        "more than output.max_memory_gb = 10"}},
+      {{"--set", "waves.enabled=true", "--set", "waves.column_width=0.1"},
+       {"waves.column_width = 0.1", "more than 1e8", "use a larger waves.column_width"}},
+      {{"--set", "render.every=1e-3", "--set", "render.frames=false", "--set", "movie.enabled=true",
+        "--set", "render.spacetime=true", "--set", "render.spacetime_columns=10000", "--set",
+        "run.sample=1e6", "--set", "output.max_disk_gb=1e6"},
+       {"the run needs about", "the space-time diagram"}}};
+  int k = 0;
+  for (const Case& c : cases) {
+    const std::string out = "big/" + std::to_string(k++) + "/out";
+    std::vector<std::string> args{"run", "short.toml", "--out", out, "--quiet"};
+    if (k == 2 || k == 3) args.insert(args.end(), long_channel.begin(), long_channel.end());
+    args.insert(args.end(), c.sets.begin(), c.sets.end());
+    const auto t0 = std::chrono::steady_clock::now();
+    const Result r = gpf(args, 30);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    EXPECT_EQ(r.status, 2) << c.words[0] << "\n" << r.err;
+    expect_one_error_line(r, c.words);
+    EXPECT_LT(seconds, 10) << c.words[0];
+    EXPECT_FALSE(fs::exists(dir_ / "big")) << c.words[0];  // no folder it created
+  }
+}
+
 TEST_F(Robustness, ARunThatOutgrowsItsEstimateStopsAtTheDiskBound) {
   std::ofstream(dir_ / "cooling.toml") << R"(name = "cooling"
 [system]
@@ -588,6 +809,109 @@ TEST_F(Robustness, DamagedResultsAreRefusedByRenderAndPlot) {
 
   // The undamaged file draws.
   EXPECT_EQ(gpf({"plot", "good/run.h5", "--what", "profiles"}).status, 0);
+}
+
+// The byte offset of text in a file (npos if it is not there).
+std::size_t find_in_file(const fs::path& file, const std::string& text) {
+  return read_text(file).find(text);
+}
+
+// What h5py does to change a text of another length: the dataset is deleted and written anew.
+void replace_scene(const fs::path& file, const std::string& from, const std::string& to) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, "/parameters/scene", H5P_DEFAULT);
+  const hid_t type = H5Dget_type(d);
+  std::string text(H5Tget_size(type), '\0');
+  H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.data());
+  H5Tclose(type);
+  H5Dclose(d);
+  text = text.c_str();
+  text.replace(text.find(from), from.size(), to);
+  H5Ldelete(f, "/parameters/scene", H5P_DEFAULT);
+  const hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, text.size() + 1);
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t n =
+      H5Dcreate2(f, "/parameters/scene", t, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Dwrite(n, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, text.c_str());
+  H5Dclose(n);
+  H5Sclose(space);
+  H5Tclose(t);
+  H5Fclose(f);
+}
+
+// A scalar written the way another program would (scalars have no chunk, so no checksum).
+void overwrite_scalar(const fs::path& file, const char* dataset, double value) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, dataset, H5P_DEFAULT);
+  H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value);
+  H5Dclose(d);
+  H5Fclose(f);
+}
+
+// Damage no checksum of HDF5's sees: a scene, a scalar; and a damaged series behind a caption.
+TEST_F(Robustness, EveryReaderRefusesAChangedSceneScalarOrSeries) {
+  ASSERT_EQ(
+      gpf({"run", "short.toml", "--out", "good", "--quiet", "--set", "collisions.e_n=0.9"}).status,
+      0);
+  const fs::path good = dir_ / "good" / "run.h5";
+  for (const char* what : {"flipped-scene", "edited-scene", "scalar", "series"}) {
+    fs::create_directories(dir_ / what);
+    fs::copy_file(good, dir_ / what / "run.h5");
+  }
+  // A byte of the stored scene's text, found by searching the file for it.
+  const std::size_t at = find_in_file(dir_ / "flipped-scene/run.h5", "# --set collisions.e_n=0.9");
+  ASSERT_NE(at, std::string::npos);
+  flip_byte(dir_ / "flipped-scene/run.h5", haddr_t(at + 25));  // 0.9 -> 0.)
+  replace_scene(dir_ / "edited-scene/run.h5", "collisions.e_n=0.9", "collisions.e_n=0.1");
+  overwrite_scalar(dir_ / "scalar/run.h5", "/observables/collision_rate", 1.0);
+  flip_byte(
+      dir_ / "series/run.h5",
+      chunk_address(dir_ / "series/run.h5", "/observables/collisions_per_particle/value") + 12);
+
+  const std::vector<std::string> draw{"--quiet", "--set", "render.width=64", "--set",
+                                      "render.height=64"};
+  const auto reader_commands = [&](const std::string& run) {
+    std::vector<std::vector<std::string>> commands{
+        {"render", run}, {"plot", run, "--what", "profiles"}, {"export", run, "--format", "gsd"}};
+    commands[0].insert(commands[0].end(), draw.begin(), draw.end());
+    return commands;
+  };
+  for (const char* what : {"flipped-scene", "edited-scene"})
+    for (const auto& args : reader_commands(std::string(what) + "/run.h5")) {
+      const Result r = gpf(args);
+      EXPECT_EQ(r.status, 1) << what << " " << args[0];
+      expect_one_error_line(r, {std::string(what) + "/run.h5", "/parameters/scene is damaged"});
+    }
+  std::vector<std::string> render{"render", "series/run.h5"};
+  render.insert(render.end(), draw.begin(), draw.end());
+  const Result r = gpf(render);
+  EXPECT_EQ(r.status, 1);
+  expect_one_error_line(r, {"series/run.h5", "collisions_per_particle", "checksum"});
+  EXPECT_FALSE(fs::exists(dir_ / "series" / "render" / "frames" / "frame_000000.png"));
+  // The scalar is read by whatever reads it: the reader itself refuses it.
+  try {
+    gpf::H5mdReader reader(dir_ / "scalar/run.h5");
+    reader.read("collision_rate");
+    ADD_FAILURE() << "a changed scalar was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/observables/collision_rate is damaged"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(gpf::H5mdReader(good).read("collision_rate"));
+  EXPECT_EQ(gpf(reader_commands("good/run.h5")[0]).status, 0);
+}
+
+TEST_F(Robustness, ProfilesOfARunOfFewBinsNeedNoBins) {
+  ASSERT_EQ(gpf({"run", "short.toml", "--out", "few", "--quiet", "--set", "stats.bins=4"}).status,
+            0);
+  const Result r = gpf({"plot", "few", "--what", "profiles"});
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "few" / "plot-profiles.png"));
+  const Result vdf = gpf({"plot", "few", "--what", "vdf"});  // the default 1,5,9 is theirs
+  EXPECT_EQ(vdf.status, 2);
+  expect_one_error_line(vdf, {"--bins: '5' is not a bin", "1..4"});
 }
 
 // ---- 12: the smaller input errors -----------------------------------------------------------
