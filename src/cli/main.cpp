@@ -73,7 +73,8 @@ std::string option_hint(const CLI::App& app, int argc, char** argv) {
     std::string best;
     std::size_t best_distance = std::string::npos;
     for (const std::string& n : names)
-      if (const std::size_t d = edit_distance(word, n); d < best_distance) best_distance = d, best = n;
+      if (const std::size_t d = edit_distance(word, n); d < best_distance)
+        best_distance = d, best = n;
     if (best_distance <= std::max<std::size_t>(2, word.size() / 3))
       return "; did you mean '" + best + "' (for " + word + ")?";
     return {};

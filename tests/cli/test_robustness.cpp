@@ -924,6 +924,13 @@ TEST_F(Robustness, EveryInputErrorExitsWithTwo) {
     EXPECT_EQ(r.status, 2) << set;
     expect_one_error_line(r, {"short.toml: ", "(from --set)", "allowed: "});
   }
+  // A misspelt option: the closest one the command knows, or none when nothing is close.
+  const Result typo = gpf({"run", "short.toml", "--quiet", "--sett", "x=1"});
+  EXPECT_EQ(typo.status, 2);
+  expect_one_error_line(typo, {"did you mean '--set' (for --sett)?"});
+  const Result far = gpf({"run", "short.toml", "--quiet", "--zzzzzzzzzz"});
+  EXPECT_EQ(far.status, 2);
+  EXPECT_EQ(far.err.find("did you mean"), std::string::npos) << far.err;
   EXPECT_FALSE(fs::exists(dir_ / "renders"));
 }
 

@@ -86,3 +86,45 @@ TEST_F(TheoryCommand, RefusesABadWavenumberRange) {
   EXPECT_EQ(o.status, 2);
   EXPECT_NE(o.err.find("gpf: error: --k 1:x:3"), std::string::npos) << o.err;
 }
+
+// --compare sets a run's bin profiles beside the theory's: z is (theory - run) / error bin by
+// bin, its counts follow from z, and a run of another channel is refused.
+TEST_F(TheoryCommand, CompareGivesEachBinInUnitsOfTheRunsErrors) {
+  const std::string run = (dir_ / "run").string();
+  Outcome o = gpf(
+      "run " + scene() + " --out " + run + " --quiet --set run.warmup=2000 --set run.sample=2000",
+      dir_);
+  ASSERT_EQ(o.status, 0) << o.err;
+  o = gpf("theory " + scene() + " --out " + (dir_ / "t").string() +
+              " --json --points 32 --compare " + run,
+          dir_);
+  ASSERT_EQ(o.status, 0) << o.err;
+  const nlohmann::json c = nlohmann::json::parse(o.out)["compare"];
+  for (const char* name : {"nu", "Ux", "T"}) {
+    const auto& f = c[name];
+    ASSERT_EQ(f["z"].size(), 18u) << name;
+    int beyond = 0;
+    for (std::size_t k = 0; k < 18; ++k) {
+      const double z = f["z"][k].get<double>();
+      const double expected = (f["theory"][k].get<double>() - f["run"][k].get<double>()) /
+                              f["run_err"][k].get<double>();
+      EXPECT_NEAR(z, expected, 1e-9 * std::max(1.0, std::fabs(z))) << name << " bin " << k;
+      beyond += std::fabs(z) > 3;
+    }
+    EXPECT_EQ(f["bins_beyond_3_errors"].get<int>(), beyond) << name;
+  }
+  // The mass constraint holds in both: the bin means of nu average to the scene's 0.56 (the run's
+  // bins hold all disks; the theory's integrate to the mean), so their means agree closely even
+  // where single bins differ by many errors.
+  double run_mean = 0, theory_mean = 0;
+  for (std::size_t k = 0; k < 18; ++k)
+    run_mean += c["nu"]["run"][k].get<double>() / 18,
+        theory_mean += c["nu"]["theory"][k].get<double>() / 18;
+  EXPECT_NEAR(theory_mean, 0.56, 1e-5);
+  EXPECT_NEAR(run_mean, 0.56, 0.01);
+  o = gpf("theory " + scene() + " --out " + (dir_ / "t").string() +
+              " --set collisions.e_n=0.8 --compare " + run,
+          dir_);
+  EXPECT_EQ(o.status, 1);
+  EXPECT_NE(o.err.find("is a run of another channel"), std::string::npos) << o.err;
+}
