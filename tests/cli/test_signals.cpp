@@ -110,15 +110,17 @@ std::size_t count(const std::string& text, const std::string& what) {
 // `nohup gpf run ... &` as on a login node: its log shows progress lines (stderr is a file, not
 // a terminal), and SIGTERM writes the checkpoint and ends the run with status 3 within moments.
 TEST_F(Signals, NohupRunLogsProgressAndCheckpointsOnSigterm) {
-  ASSERT_EQ(gpf({"run", "scene.toml", "--out", "whole", "--quiet"}), 0);
+  // A warm-up of several log intervals (0.2 s) even on a fast machine, so that it logs too.
+  ASSERT_EQ(gpf({"run", "scene.toml", "--out", "whole", "--quiet", "--set", "run.warmup=12000"}),
+            0);
 
   const fs::path log = dir_ / "nohup.log", pid_file = dir_ / "gpf.pid";
   // The shell starts gpf in the background under nohup and waits for it, so that its exit
   // status reaches the test.
   const pid_t shell =
       start({"/bin/sh", "-c",
-             "nohup '" GPF_BINARY "' run scene.toml --out stopped >'" + log.string() +
-                 "' 2>&1 & echo $! >'" + pid_file.string() + "'; wait $!"},
+             "nohup '" GPF_BINARY "' run scene.toml --set run.warmup=12000 --out stopped >'" +
+                 log.string() + "' 2>&1 & echo $! >'" + pid_file.string() + "'; wait $!"},
             dir_ / "shell.txt");
   // Stopped while sampling, after a few progress lines.
   ASSERT_TRUE(wait_for(shell, [&] {
@@ -152,13 +154,16 @@ TEST_F(Signals, NohupRunLogsProgressAndCheckpointsOnSigterm) {
 // SIGINT (Ctrl-C) and SIGUSR1 (Slurm's warning ahead of a time limit) do the same, here in the
 // warm-up, also with periodic checkpoints switched off.
 TEST_F(Signals, SigintAndSigusr1StopTheWarmUpWithACheckpoint) {
-  ASSERT_EQ(gpf({"run", "scene.toml", "--out", "whole", "--quiet"}), 0);
+  // A warm-up long enough to be caught in, even on a fast machine.
+  ASSERT_EQ(gpf({"run", "scene.toml", "--out", "whole", "--quiet", "--set", "run.warmup=12000"}),
+            0);
   for (const auto& [signal, name] : {std::pair{SIGINT, "SIGINT"}, std::pair{SIGUSR1, "SIGUSR1"}}) {
     SCOPED_TRACE(name);
     const std::string out = std::string("stopped-") + name;
     const fs::path log = dir_ / (out + ".log");
-    const pid_t pid = start(
-        {GPF_BINARY, "run", "scene.toml", "--out", out, "--set", "output.checkpoint_every=0"}, log);
+    const pid_t pid = start({GPF_BINARY, "run", "scene.toml", "--out", out, "--set",
+                             "output.checkpoint_every=0", "--set", "run.warmup=12000"},
+                            log);
     ASSERT_TRUE(wait_for(pid, [&] {
       return read_text(log).find(" warmup: ") != std::string::npos;
     })) << read_text(log);
