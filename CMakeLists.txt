@@ -282,6 +282,7 @@ if(BUILD_TESTING)
     tests/stats/test_block_average.cpp
     tests/stats/test_channel_statistics.cpp
     tests/stats/test_tail_mle.cpp
+    tests/stats/test_time_series.cpp
     tests/stats/test_stats_engine.cpp
     tests/stats/test_wave_analysis.cpp
     tests/stats/test_wave_field.cpp)

@@ -27,13 +27,17 @@ DOC = os.path.join(ROOT, "docs", "density-wave-study.md")
 
 NU, L = 0.2, 380.0  # fixed across the widths: N = 4 nu W L / pi
 
-# name, W, e_n. The e_n = 0.99 control must come out without waves.
+# name, W, e_n, and what a point needs beyond the scene. The e_n = 0.99 control must come out
+# without waves. The wider channels flow faster and take longer to become steady: with the
+# scene's 5000 collisions per particle of warm-up their runs were not steady by the balances,
+# and 40 times the time of the first 1000 did not reach 10 transits, so they warm up for 20000
+# and may sample up to 200 times that time (the criteria of the report are the same for all).
 POINTS = [
-    ("W21", 21.0, 0.8),
-    ("W31", 31.0, 0.8),
-    ("W41", 41.0, 0.8),
-    ("W61", 61.0, 0.8),
-    ("W31-elastic", 31.0, 0.99),
+    ("W21", 21.0, 0.8, []),
+    ("W31", 31.0, 0.8, []),
+    ("W41", 41.0, 0.8, ["run.warmup=20000", "waves.transits_max_factor=200"]),
+    ("W61", 61.0, 0.8, ["run.warmup=20000", "waves.transits_max_factor=200"]),
+    ("W31-elastic", 31.0, 0.99, []),
 ]
 
 # The criteria, fixed before the runs (the report prints them).
@@ -50,10 +54,12 @@ def gpf(args, **kw):
     return subprocess.run([GPF] + args, check=True, **kw)
 
 
-def run(out, jobs, quick):
-    for name, width, e_n in POINTS:
+def run(out, jobs, quick, only):
+    for name, width, e_n, more in POINTS:
+        if only and name not in only:
+            continue
         sets = [f"system.width={width}", f"system.particles={particles(width)}",
-                f"collisions.e_n={e_n}"]
+                f"collisions.e_n={e_n}"] + more
         if quick:  # the test's: tiny, short, 2 replicas
             sets = [f"system.width={width / 2}", f"system.particles={particles(width) // 8}",
                     f"collisions.e_n={e_n}", "run.warmup=200", "run.sample=300",
@@ -117,7 +123,7 @@ def run_record(folder):
 
 def results(out):
     points = []
-    for name, width, e_n in POINTS:
+    for name, width, e_n, _ in POINTS:
         folder = os.path.join(out, name)
         runs = sorted(d for d in os.listdir(folder) if d.startswith("seed="))
         points.append({"name": name, "width": width, "e_n": e_n,
@@ -225,7 +231,10 @@ def report_text(data):
       "beta_w = 0.9) at one width W and e_n, run as independent replicas (seeds 1, 2, 3). Each "
       "run warms up for 5000 collisions per particle, then samples 1000 and on until the whole "
       "width's travelling wave has crossed the box 10 times relative to the flow "
-      "(`waves.transits = 10`; at most 40 times the time the 1000 took).")
+      "(`waves.transits = 10`; at most 40 times the time the 1000 took). W = 41 and 61 d warm "
+      "up for 20000 and may sample up to 200 times that time: with 5000 and 40 their first "
+      "runs were not steady by the balances or stopped short of 10 transits (the criteria "
+      "below did not change).")
     w(f"- A run **enters a verdict** only if it is steady, by the balances (|momentum_balance - "
       f"1| <= {STEADY_TOLERANCE}) and by the pattern (in gpf's 16 time windows of the sampling, "
       "the dominant mode's S and, with slugs, the slugs per length have no trend: the means of "
@@ -333,12 +342,13 @@ def main():
     ap.add_argument("-j", type=int, default=2)
     ap.add_argument("--check", action="store_true")
     ap.add_argument("--quick", action="store_true", help="tiny runs, for the test")
+    ap.add_argument("--points", default="", help="run only these points (comma-separated)")
     ap.add_argument("--results", default=RESULTS)
     ap.add_argument("--doc", default=DOC)
     a = ap.parse_args()
     RESULTS, DOC = a.results, a.doc
     if a.what == "run":
-        run(a.out, a.j, a.quick)
+        run(a.out, a.j, a.quick, [p for p in a.points.split(",") if p])
     elif a.what == "results":
         results(a.out)
     else:

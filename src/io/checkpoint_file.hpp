@@ -18,7 +18,7 @@
 
 namespace gpf {
 
-inline constexpr std::uint32_t kCheckpointVersion = 9;
+inline constexpr std::uint32_t kCheckpointVersion = 10;
 
 struct CheckpointHeader {
   std::string scene_text, scene_path, command_line;

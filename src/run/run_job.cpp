@@ -118,7 +118,7 @@ struct RunJob::State {
         out(std::move(dir)),
         command_line(std::move(cmd)),
         stats(sc.stats, sc.engine),
-        series(sc.engine),
+        series(sc.engine, sc.waves.enabled),
         summary(sc.engine) {}
 
   std::filesystem::path checkpoint_path() const { return out / kCheckpointName; }

@@ -14,7 +14,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr char kMagic[9] = "GPFTSER1";
-constexpr std::uint64_t kVersion = 1;
+constexpr std::uint64_t kVersion = 2;
 
 double mean_of(const std::vector<double>& v, std::size_t from, std::size_t to) {
   double s = 0;
@@ -33,7 +33,32 @@ double student_critical(double z, double dof) {
 
 }  // namespace
 
-TimeSeries::TimeSeries(const EngineConfig& engine) : engine_(engine) {}
+TimeSeries::TimeSeries(const EngineConfig& engine, bool pattern)
+    : engine_(engine), pattern_(pattern) {}
+
+double TimeSeries::structure_max_of(const std::vector<double>& x, double length) {
+  const std::size_t n = x.size();
+  if (n == 0 || !(length > 0)) return kNaN;
+  const int modes = std::min(kPatternModes, int(std::floor(length / 5)));
+  double best = kNaN;
+  // exp(-i k_n x) by the powers of exp(-i k_1 x): one sincos per disk for all modes.
+  std::vector<double> re(modes, 0), im(modes, 0);
+  const double k1 = 2 * M_PI / length;
+  for (std::size_t j = 0; j < n; ++j) {
+    const double c1 = std::cos(k1 * x[j]), s1 = -std::sin(k1 * x[j]);
+    double c = c1, s = s1;
+    for (int m = 0; m < modes; ++m) {
+      re[m] += c, im[m] += s;
+      const double cn = c * c1 - s * s1;
+      s = c * s1 + s * c1, c = cn;
+    }
+  }
+  for (int m = 0; m < modes; ++m) {
+    const double S = (re[m] * re[m] + im[m] * im[m]) / double(n);
+    best = std::isnan(best) ? S : std::max(best, S);
+  }
+  return best;
+}
 
 void TimeSeries::sample(const Snapshot& s, const Counters& counters) {
   const std::size_t n = s.vx.size();
@@ -58,6 +83,7 @@ void TimeSeries::sample(const Snapshot& s, const Counters& counters) {
   flow_.push_back(mx);
   cpp_.push_back((2.0 * double(counters.pair_collisions) + double(counters.wall_collisions)) / dn);
   tc_fraction_.push_back(d_all > 0 ? double(d_tc) / double(d_all) : kNaN);
+  if (pattern_) structure_.push_back(structure_max_of(s.x, s.length));
   last_collisions_ = all;
   last_tc_ = counters.tc_elastic;
 }
@@ -65,7 +91,7 @@ void TimeSeries::sample(const Snapshot& s, const Counters& counters) {
 std::vector<Observable> TimeSeries::results() const {
   const UnitNames u = unit_names(engine_.gravity > 0);
   const std::vector<std::size_t> shape{time_.size()};
-  return {
+  std::vector<Observable> out = {
       {"time_series/time", shape, time_, u.time, "time of each sample"},
       {"time_series/kinetic_energy", shape, energy_, u.energy, "total kinetic energy, lab frame"},
       {"time_series/temperature", shape, temperature_, u.temperature,
@@ -76,13 +102,21 @@ std::vector<Observable> TimeSeries::results() const {
       {"time_series/tc_fraction", shape, tc_fraction_, "1",
        "fraction of the collisions since the previous sample made elastic by the TC rule"},
   };
+  if (pattern_)
+    out.push_back({"time_series/structure_max", shape, structure_, "1",
+                   "largest S(k) of the disks' x along the channel over the 16 longest "
+                   "wavelengths (at least 5 d): 1 for independent disks, large for slugs"});
+  return out;
 }
 
 std::optional<double> TimeSeries::steady_since(double window_cpp, double z, int blocks) const {
   const auto q = steady_since_series(time_, cpp_, flow_, window_cpp, z, blocks);
   const auto e = steady_since_series(time_, cpp_, energy_, window_cpp, z, blocks);
   if (!q || !e) return std::nullopt;
-  return std::max(*q, *e);
+  if (!pattern_) return std::max(*q, *e);
+  const auto p = steady_since_series(time_, cpp_, structure_, window_cpp, z, blocks);
+  if (!p) return std::nullopt;
+  return std::max({*q, *e, *p});
 }
 
 std::optional<double> steady_since_series(const std::vector<double>& time,
@@ -138,7 +172,8 @@ void TimeSeries::save(std::ostream& out) const {
   ArchiveWriter w(out);
   w.tag(kMagic);
   w.put(std::uint64_t(kVersion));
-  for (const auto* v : {&time_, &energy_, &temperature_, &flow_, &cpp_, &tc_fraction_}) w.put(*v);
+  for (const auto* v : {&time_, &energy_, &temperature_, &flow_, &cpp_, &tc_fraction_, &structure_})
+    w.put(*v);
   w.put(std::uint64_t(last_collisions_));
   w.put(std::uint64_t(last_tc_));
 }
@@ -148,7 +183,7 @@ void TimeSeries::load(std::istream& in) {
   r.expect(kMagic);
   if (r.value<std::uint64_t>() != kVersion)
     throw std::runtime_error("checkpoint: statistics written by another version of gpf");
-  for (auto* v : {&time_, &energy_, &temperature_, &flow_, &cpp_, &tc_fraction_})
+  for (auto* v : {&time_, &energy_, &temperature_, &flow_, &cpp_, &tc_fraction_, &structure_})
     *v = r.value<std::vector<double>>();
   last_collisions_ = r.value<std::uint64_t>();
   last_tc_ = r.value<std::uint64_t>();

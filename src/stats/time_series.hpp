@@ -16,12 +16,16 @@ namespace gpf {
 // across a checkpoint (an engine restored from its checkpoint does).
 class TimeSeries {
  public:
-  explicit TimeSeries(const EngineConfig& engine);
+  // pattern: also the series of the largest structure factor of the disks' x along the channel
+  // (structure_max below), and the steady-state test waits for it to level off too: a run of
+  // [waves] is steady only once its clusters have stopped growing or merging.
+  explicit TimeSeries(const EngineConfig& engine, bool pattern = false);
   void sample(const Snapshot& s, const Counters& counters);
   std::vector<Observable> results() const;
 
-  // Earliest time since which flow rate Q(t) and kinetic energy are both steady
-  // (steady_since_series on each, the later of the two); nullopt if not (yet) steady.
+  // Earliest time since which flow rate Q(t) and kinetic energy (and with `pattern` the
+  // structure) are all steady (steady_since_series on each, the latest of them); nullopt if not
+  // (yet) steady.
   std::optional<double> steady_since(double window_cpp, double z = 3, int blocks = 10) const;
 
   void save(std::ostream& out) const;
@@ -34,10 +38,19 @@ class TimeSeries {
   const std::vector<double>& flow_rate() const { return flow_; }
   const std::vector<double>& collisions_per_particle() const { return cpp_; }
   const std::vector<double>& tc_fraction() const { return tc_fraction_; }
+  const std::vector<double>& structure_max() const { return structure_; }
+
+  // max over n = 1 .. kPatternModes (wavelengths L / n >= 5 d) of S(k_n) = |sum_j exp(-i k_n
+  // x_j)|^2 / N, k_n = 2 pi n / L: the structure factor of the disk centres along the channel,
+  // 1 on average for independent disks (and at most a few for the largest of the modes), of
+  // order N / n^2 for a few dense slugs.
+  static double structure_max_of(const std::vector<double>& x, double length);
+  static constexpr int kPatternModes = 16;
 
  private:
   EngineConfig engine_;
-  std::vector<double> time_, energy_, temperature_, flow_, cpp_, tc_fraction_;
+  bool pattern_ = false;
+  std::vector<double> time_, energy_, temperature_, flow_, cpp_, tc_fraction_, structure_;
   std::uint64_t last_collisions_ = 0, last_tc_ = 0;
 };
 
