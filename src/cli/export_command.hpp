@@ -12,7 +12,7 @@ struct ExportOptions {
   std::filesystem::path out;   // empty: beside run.h5, run.gsd or run.xyz
   std::string frames;          // A:B (0-based, B excluded), K, A: or :B; empty: all
   bool quiet = false;
-  bool force = false;          // --force: replace an existing file at out
+  bool force = false;  // --force: replace an existing file at out
 };
 
 struct FrameRange {

@@ -123,7 +123,8 @@ RunEstimate estimate_run(const Scene& scene, double rate, double cpp_left) {
     memory += 4 * r.waves_bytes + 8 * columns * (2 * (2 * bands + 1) + 2 * bands) * 2;
   }
   if (scene.render.every > 0)
-    memory += 4.0 * scene.render.frame.width * scene.render.frame.height * 24;  // frames, queues, GL buffers
+    memory += 4.0 * scene.render.frame.width * scene.render.frame.height *
+              24;  // frames, queues, GL buffers
   if (scene.render.every > 0 && scene.render.spacetime) {
     // The space-time diagram keeps every row (one a frame) until the end.
     const double columns = scene.render.spacetime_columns > 0

@@ -438,8 +438,7 @@ ChannelStatistics::BinEstimate ChannelStatistics::bin_estimate(const double* sum
   e.collision_rate = dur > 0 && disks > 0 ? c[kColl] / (dur * disks) : kNaN;
   e.Kn = std::sqrt(kPi * e.T / 2) / e.collision_rate / W;
   // Undefined (not infinite) in a bin no disk centre can reach, as every value of such a bin.
-  e.Kn_enskog =
-      e.nu > 0 ? kPi / (8 * std::numbers::sqrt2 * e.nu * henderson_g0(e.nu)) / W : kNaN;
+  e.Kn_enskog = e.nu > 0 ? kPi / (8 * std::numbers::sqrt2 * e.nu * henderson_g0(e.nu)) / W : kNaN;
   e.mean_ux = x.mean;
   e.mean_uy = y.mean;
   return e;

@@ -153,7 +153,7 @@ TEST(WavePictures, MeasuredFrameFollowsAFlowThatSpeedsUp) {
   WaveBandRecord b = steady;
   b.nu.clear(), b.j.clear();
   for (std::size_t r = 0; r < b.rows; ++r) {
-    const double s = 0.5 * double(r);  // time since the origin
+    const double s = 0.5 * double(r);    // time since the origin
     const double at = 16 + 0.2 * s * s;  // the bump's place in the columns' frame
     for (std::size_t c = 0; c < b.columns; ++c) {
       const double dx = std::remainder(double(c) + 0.5 - at, 32.0);
