@@ -567,7 +567,7 @@ disagree. How to rerun: [at the end](#reproducing).
 
 > **Read with care.** This survey's verdicts rest on criteria a referee does not accept: its
 > coherence test (`power_fraction`) cannot fail at the block lengths it used, most points have
-> one seed, and 11 of its 48 runs end unsteady, yet enter the findings. gpf now gives each band a
+> one seed, and 11 of its 48 runs end unsteady, yet enter the findings. gpf gives each band a
 > verdict that can fail (docs/model.md#density-waves) and samples wave runs for a number of
 > transits of the pattern (`waves.transits`); the study that uses both, with replicas and
 > steadiness by the balances and the pattern, is [density-wave-study.md](density-wave-study.md).
