@@ -310,9 +310,8 @@ def report_text(data):
     none = [p["name"] for p, s in summaries if s["usable"] == 0]
     if none:
         w(f"- No verdict at {', '.join(none)}: their runs are listed above with the reason each "
-          "enters nothing. Wider channels flow faster and need a longer warm-up than the 5000 "
-          "collisions per particle used here, and spend their collisions faster, so that 40 "
-          "times the time of the first 1000 was not enough for 10 transits.")
+          "enters nothing. Wider channels flow faster and take longer to become steady: a "
+          "longer warm-up than this study gave them is needed there, and is not done.")
     w("- One length (L = 380 d, where the longest mode the box allows is the dominant one at "
       "W = 31 d): whether the wavelength is selected or set by the box, and when coarsening "
       "ends, is not decided here.")
