@@ -111,7 +111,8 @@ struct RunJob::State {
   const char* phase_label = "";
   Clock::time_point session_start = Clock::now(), last_checkpoint = Clock::now();
   double disk_limit = std::numeric_limits<double>::infinity();  // bytes this run may write
-  std::optional<StallWatch> watch;  // looks at the progress between budgets of events
+  std::optional<StallWatch> watch;   // looks at the progress between budgets of events
+  bool finished_checkpoint = false;  // this session checkpointed the finished sampling
 
   State(const Scene& sc, std::filesystem::path dir, std::string cmd)
       : scene(sc),
@@ -538,6 +539,12 @@ struct RunJob::State {
   }
 
   void finish(bool quiet) {
+    // The finished sampling checkpointed before anything is written: a disk that fills while
+    // run.h5 is written leaves this for --resume, which then only writes the outputs again.
+    if (scene.output.checkpoint_every > 0 && !finished_checkpoint) {
+      save_checkpoint();
+      finished_checkpoint = true;
+    }
     progress_wall();
     std::vector<Observable> results = stats.results();
     for (Observable& o : run_observables()) results.push_back(std::move(o));

@@ -541,6 +541,32 @@ TEST_F(Robustness, AFileSizeLimitWhileWritingRunH5IsOneErrorAndNoFile) {
   expect_clean_write_failure(r, dir_ / "full", "File too large");
 }
 
+// With checkpoints on, the finished sampling is checkpointed before run.h5 is written: a disk
+// that fills then (here a 600 kB file-size limit, above the ~260 kB checkpoint, below the ~1 MB
+// run.h5) leaves the checkpoint, and --resume writes the results of the uninterrupted run.
+TEST_F(Robustness, AFullDiskWhileWritingRunH5LeavesACheckpointToResume) {
+  const std::vector<std::string> sets = {"--set", "output.trajectory_every=0", "--set",
+                                         "output.checkpoint_every=300"};
+  std::vector<std::string> args = {"run", "short.toml", "--out", "whole", "--quiet"};
+  args.insert(args.end(), sets.begin(), sets.end());
+  ASSERT_EQ(gpf(args).status, 0);
+  args[3] = "full";
+  const Result r = gpf(args, 60, 600 << 10);
+  EXPECT_EQ(r.status, 1) << r.err;
+  expect_one_error_line(r, {"run.h5.partial", "File too large"});
+  EXPECT_FALSE(fs::exists(dir_ / "full" / "run.h5"));
+  ASSERT_TRUE(fs::exists(dir_ / "full" / "checkpoint.gpf"));
+  ASSERT_EQ(gpf({"run", "--resume", "full", "--quiet"}).status, 0);
+  EXPECT_FALSE(fs::exists(dir_ / "full" / "checkpoint.gpf"));
+  const auto a = gpf_test::read_json(dir_ / "whole" / "summary.json"),
+             b = gpf_test::read_json(dir_ / "full" / "summary.json");
+  for (const char* key : {"collisions", "time", "temperature", "momentum_balance"})
+    EXPECT_EQ(a[key], b[key]) << key;
+  const gpf::H5mdReader ra(dir_ / "whole" / "run.h5"), rb(dir_ / "full" / "run.h5");
+  for (const char* path : {"profiles/Ux", "profiles/T", "profiles/nu"})
+    EXPECT_TRUE(same_bits(ra.read(path).values, rb.read(path).values)) << path;
+}
+
 // The same on a real full file system: a 256 kB tmpfs (needs root and a kernel that lets it
 // mount one; skipped otherwise).
 TEST_F(Robustness, AFullDiskWhileWritingRunH5IsOneErrorAndNoFile) {
