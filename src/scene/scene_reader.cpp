@@ -464,6 +464,11 @@ std::string read_scene_text(const std::filesystem::path& path) {
     throw SceneError(fmt::format("{}: scene file not found", path.string()));
   if (std::filesystem::is_directory(status))
     throw SceneError(fmt::format("{}: is a directory, not a scene file", path.string()));
+  // A fifo would block on open until some writer came, possibly never; a socket cannot be read.
+  if (std::filesystem::is_fifo(status) || std::filesystem::is_socket(status))
+    throw SceneError(
+        fmt::format("{}: is a {}, not a scene file; allowed: a regular file (TOML text)",
+                    path.string(), std::filesystem::is_fifo(status) ? "fifo" : "socket"));
   // stdio rather than iostreams: a failed read (EIO, ...) must be an error, not an empty scene.
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (!file)

@@ -950,6 +950,11 @@ TEST_F(Robustness, EveryInputErrorExitsWithTwo) {
     EXPECT_EQ(r.status, 2) << set;
     expect_one_error_line(r, {"short.toml: ", "(from --set)", "allowed: "});
   }
+  // A fifo as the scene: refused at once, not waited on for a writer that never comes.
+  ASSERT_EQ(::mkfifo((dir_ / "pipe.toml").c_str(), 0600), 0);
+  const Result fifo = gpf({"run", "pipe.toml", "--quiet"}, 10);
+  EXPECT_EQ(fifo.status, 2);
+  expect_one_error_line(fifo, {"pipe.toml: is a fifo, not a scene file"});
   // A misspelt option: the closest one the command knows, or none when nothing is close.
   const Result typo = gpf({"run", "short.toml", "--quiet", "--sett", "x=1"});
   EXPECT_EQ(typo.status, 2);
