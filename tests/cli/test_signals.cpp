@@ -218,9 +218,14 @@ TEST_F(Signals, QuietOrLogEveryZeroWritesNoProgressLines) {
 // results of a sweep that was never stopped.
 TEST_F(Signals, StoppedLocalSweepResumesToTheSameResults) {
   std::ofstream(dir_ / "sweep.toml") << kScene << "[sweep]\n\"collisions.e_n\" = [0.9, 0.95]\n";
-  ASSERT_EQ(gpf({"sweep", "sweep.toml", "--out", "whole", "-j", "2", "--quiet"}), 0);
+  // Warm-ups long enough to be caught in, even on a fast machine.
+  ASSERT_EQ(gpf({"sweep", "sweep.toml", "--out", "whole", "-j", "2", "--quiet", "--set",
+                 "run.warmup=12000"}),
+            0);
   const fs::path log = dir_ / "sweep.log";
-  const pid_t pid = start({GPF_BINARY, "sweep", "sweep.toml", "--out", "stopped", "-j", "2"}, log);
+  const pid_t pid = start({GPF_BINARY, "sweep", "sweep.toml", "--out", "stopped", "-j", "2",
+                           "--set", "run.warmup=12000"},
+                          log);
   const fs::path point = dir_ / "stopped" / "e_n=0.9" / "gpf.log";
   ASSERT_TRUE(wait_for(pid, [&] {
     return read_text(point).find(" warmup: ") != std::string::npos;
@@ -234,7 +239,8 @@ TEST_F(Signals, StoppedLocalSweepResumesToTheSameResults) {
     EXPECT_EQ(p["status"], "pending") << p.dump();
     EXPECT_TRUE(fs::exists(dir_ / "stopped" / p["folder"].get<std::string>() / "checkpoint.gpf"));
   }
-  ASSERT_EQ(gpf({"sweep", "sweep.toml", "--out", "stopped", "-j", "2"}), 0)
+  ASSERT_EQ(
+      gpf({"sweep", "sweep.toml", "--out", "stopped", "-j", "2", "--set", "run.warmup=12000"}), 0)
       << read_text(dir_ / "gpf.txt");
   for (const auto& p : read_json(dir_ / "stopped" / "index.json")["points"])
     EXPECT_EQ(p["action"], "resumed");
