@@ -49,22 +49,17 @@ gpf::Scene scene_of(const std::string& kind) {
     gpf::Snapshot snap;
     sim.snapshot(snap);
     wc = gpf::wave_clock(scene, snap, every);
-    gpf::WaveFieldConfig c = gpf::wave_field_config(scene);
-    c.every = wc.every;
-    c.frame_velocity = wc.frame_velocity;
-    c.origin_time = sim.time();
-    waves.emplace(c);
+    waves.emplace(gpf::wave_field_config(scene, wc, sim.time()));
   }
   gpf::RunSchedule schedule;
   std::uint64_t taken = 0, wave_samples = 0;
   gpf::SamplingStops stops(sim, stats, summary, waves ? &*waves : nullptr);
   if (sampled) {
     stops.add_to(schedule, {sim.time(), every, &taken, sim.time(), wc.every, &wave_samples});
-    stats.forward_collisions(&summary);
-    sim.set_observer(&stats);
+    stops.observe();
   }
   schedule.advance(sim, sim.time() + samples * every);
-  sim.set_observer(nullptr);
+  stops.stop_observing();
   std::printf("samples %llu wave samples %llu ", (unsigned long long)taken,
               (unsigned long long)wave_samples);
 }

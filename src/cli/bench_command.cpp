@@ -217,11 +217,9 @@ struct SampledJob {
   void open_waves() {
     sim->snapshot(snap);
     const WaveClock wc = wave_clock(scene, snap, sample_every);
-    WaveFieldConfig c = wave_field_config(scene);
-    c.every = wave_every = wc.every;
-    c.frame_velocity = wc.frame_velocity;
-    c.origin_time = wave_origin = sim->time();
-    waves.emplace(c);
+    wave_every = wc.every;
+    wave_origin = sim->time();
+    waves.emplace(wave_field_config(scene, wc, wave_origin));
   }
 
   // Advances by `samples` sampling intervals, sampling or not, through the run's own schedule
@@ -236,11 +234,10 @@ struct SampledJob {
     if (sampled) {
       stops.add_to(schedule,
                    {t_start, sample_every, &taken, wave_origin, wave_every, &wave_samples});
-      stats->forward_collisions(&*summary);
-      s.set_observer(&*stats);
+      stops.observe();
     }
     schedule.advance(s, t_end);
-    s.set_observer(nullptr);
+    stops.stop_observing();
     // The wave clock skips what was not sampled.
     if (waves && !sampled)
       wave_samples = std::max<std::uint64_t>(

@@ -37,21 +37,6 @@ class CollisionObserver {
   virtual void on_collision(const CollisionRecord& c) = 0;
 };
 
-// Passes each collision to two observers, in order: the simulation holds one observer.
-class CollisionFanOut : public CollisionObserver {
- public:
-  CollisionFanOut(CollisionObserver& first, CollisionObserver& second)
-      : first_(first), second_(second) {}
-  void on_collision(const CollisionRecord& c) override {
-    first_.on_collision(c);
-    second_.on_collision(c);
-  }
-
- private:
-  CollisionObserver& first_;
-  CollisionObserver& second_;
-};
-
 struct Counters {
   std::uint64_t pair_collisions = 0;
   std::uint64_t wall_collisions = 0;

@@ -214,11 +214,8 @@ struct RunJob::State {
   }
 
   void open_waves() {
-    WaveFieldConfig c = wave_field_config(scene);
-    c.every = clock.waves_every;
-    c.frame_velocity = clock.waves_frame_velocity;
-    c.origin_time = clock.waves_origin;
-    waves = std::make_unique<WaveField>(c);
+    waves = std::make_unique<WaveField>(wave_field_config(
+        scene, {clock.waves_every, clock.waves_frame_velocity}, clock.waves_origin));
   }
 
   // At the start of sampling: the frame of the columns (the mean flow then, or the lab) and the
@@ -487,12 +484,11 @@ struct RunJob::State {
 
   void sample(Progress& progress_line) {
     Simulation& s = *sim;
-    stats.forward_collisions(&summary);  // one observer call per collision feeds both
-    s.set_observer(&stats);
     progress = &progress_line;
     phase_label = "sample";
     progress_line.set_detail([this] { return balances_so_far(); });
     build_schedule();
+    sampling->observe();
     watch->mark(s);
     // The run ends at the collision that reaches its target, whatever its stops, or later when
     // [waves] transits asks for more of the pattern's own clock.
@@ -501,8 +497,7 @@ struct RunJob::State {
     if (waves && scene.waves.transits > 0) sample_transits();
     progress_line.set_detail({});
     progress = nullptr;
-    s.set_observer(nullptr);
-    stats.forward_collisions(nullptr);
+    sampling->stop_observing();
     summary.end_sampling(s.time());
     summary.end_run(s.kinetic_energy());
     clock.phase = 2;

@@ -24,4 +24,14 @@ void SamplingStops::add_to(RunSchedule& schedule, const SamplingClock& clock,
                  });
 }
 
+void SamplingStops::observe() {
+  stats_.forward_collisions(&summary_);
+  sim_.set_observer(&stats_);
+}
+
+void SamplingStops::stop_observing() {
+  sim_.set_observer(nullptr);
+  stats_.forward_collisions(nullptr);
+}
+
 }  // namespace gpf

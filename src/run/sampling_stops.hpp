@@ -31,6 +31,10 @@ class SamplingStops {
   // after_sample(snapshot) runs after each statistics sample (the run's time series, progress).
   void add_to(RunSchedule& schedule, const SamplingClock& clock,
               std::function<void(const Snapshot&)> after_sample = {});
+  // The collisions while sampling: the statistics observe the engine and hand each collision on
+  // to the run summary (one observer call feeds both). observe() before advancing, stop() after.
+  void observe();
+  void stop_observing();
 
  private:
   Simulation& sim_;

@@ -18,6 +18,14 @@ WaveFieldConfig wave_field_config(const Scene& scene) {
   return c;
 }
 
+WaveFieldConfig wave_field_config(const Scene& scene, const WaveClock& clock, double origin_time) {
+  WaveFieldConfig c = wave_field_config(scene);
+  c.every = clock.every;
+  c.frame_velocity = clock.frame_velocity;
+  c.origin_time = origin_time;
+  return c;
+}
+
 WaveClock wave_clock(const Scene& scene, const Snapshot& start, double fallback) {
   const WaveSettings& ws = scene.waves;
   double sum = 0;

@@ -43,6 +43,8 @@ struct WaveClock {
   double every = 0, frame_velocity = 0;
 };
 WaveClock wave_clock(const Scene& scene, const Snapshot& start, double fallback);
+// The scene's field on that clock, its samples counted from origin_time.
+WaveFieldConfig wave_field_config(const Scene& scene, const WaveClock& clock, double origin_time);
 
 std::vector<WaveBandRecord> wave_bands(const WaveField& field, const WaveSampling& sampling);
 
