@@ -273,14 +273,21 @@ double Simulation::reduced_frame_offset(double t) const {
   return offset;
 }
 
-inline DiskState Simulation::lab_state(int k, double t, double offset) const {
-  const double L = config_.length, W = config_.width;
+inline DiskState Simulation::unwrapped_state(int k, double t, double offset) const {
   const Disk& d = disks_[k];
   // As sync(): the same expressions, so that the states are those of a disk moved to t.
   const double dt = t - d.t;
   const double gdt = config_.gravity * dt;
-  double x = d.x + (d.vx + 0.5 * gdt) * dt + offset;
-  double y = d.y + d.vy * dt;
+  return {d.x + (d.vx + 0.5 * gdt) * dt + offset, d.y + d.vy * dt, (d.vx + gdt) + frame_v_, d.vy};
+}
+
+inline DiskState Simulation::lab_state(int k, double t, double offset) const {
+  return wrapped(unwrapped_state(k, t, offset));
+}
+
+inline DiskState Simulation::wrapped(DiskState s) const {
+  const double L = config_.length, W = config_.width;
+  double x = s.x, y = s.y;
   // With masks: whether a disk's x wraps depends on the offset, a coin toss for a branch.
   const __m128d v = _mm_set_sd(x), l = _mm_set_sd(L);
   const __m128d below = _mm_sub_sd(v, _mm_and_pd(_mm_cmpge_sd(v, l), l));
@@ -294,7 +301,7 @@ inline DiskState Simulation::lab_state(int k, double t, double offset) const {
     y = y < 0 ? y + W : y;
     y = y >= W ? y - W : y;
   }
-  return {x, y, (d.vx + gdt) + frame_v_, d.vy};
+  return {x, y, s.vx, s.vy};
 }
 
 void Simulation::states_at(double t, std::vector<DiskState>& out) const {
@@ -703,21 +710,12 @@ void Simulation::images(std::vector<std::int32_t>& image_x,
   image_x.resize(n);
   image_y.resize(n);
   for (int k = 0; k < n; ++k) {
-    const Disk& d = disks_[k];
-    const double dt = time_ - d.t;
-    // Unreduced x (frame position in its cell plus the reduced offset) against the wrapped one
-    // that snapshot gives: they differ by a whole number of L, 0, 1 or 2.
-    const double raw = d.x + (d.vx + 0.5 * config_.gravity * dt) * dt + offset;
-    const double lab = lab_state(k, time_, offset).x;
-    const std::int64_t shed = std::llround((raw - lab) / L);
+    // The unreduced state (frame position in its cell plus the reduced offset) against the
+    // wrapped one that snapshot gives: they differ by a whole number of L (0, 1 or 2) and of W.
+    const DiskState raw = unwrapped_state(k, time_, offset), lab = wrapped(raw);
     const int id = pending_[k].id;
-    image_x[id] = std::int32_t(wraps_[k].x + offset_wraps + shed);
-    std::int32_t iy = wraps_[k].y;
-    if (cells_.periodic_y()) {
-      const double y = d.y + d.vy * dt;
-      iy += y < 0 ? -1 : (y >= config_.width ? 1 : 0);
-    }
-    image_y[id] = iy;
+    image_x[id] = std::int32_t(wraps_[k].x + offset_wraps + std::llround((raw.x - lab.x) / L));
+    image_y[id] = std::int32_t(wraps_[k].y + std::llround((raw.y - lab.y) / config_.width));
   }
 }
 

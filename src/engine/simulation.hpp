@@ -179,8 +179,11 @@ class Simulation {
   static constexpr std::uint64_t kFrameCheckEventsPerDisk = 4;
   std::uint64_t events_to_frame_check_ = 0;
   void follow_mean_flow(double t);  // re-centre the frame on the mean velocity if it drifted
-  // Disk k's lab state at t >= its clock, x in [0, L) given the frame offset reduced to [0, L).
+  // Disk k's lab state at t >= its clock, x in [0, L) given the frame offset reduced to [0, L):
+  // its free flight to t (unwrapped_state, x = frame x + offset), then wrapped into the box.
   DiskState lab_state(int k, double t, double reduced_offset) const;
+  DiskState unwrapped_state(int k, double t, double reduced_offset) const;
+  DiskState wrapped(DiskState s) const;
   double reduced_frame_offset(double t) const;
   double frame_offset(double t) const { return frame_x_ + frame_v_ * (t - frame_t_); }
   // Lab-frame x in [0, L) of a frame position at time t.
